@@ -1,0 +1,162 @@
+# lmscal — top-level build. Plain GNU make, out of tree into $(BUILDDIR).
+#
+#   make            all binaries            make test     every test tier
+#   make check      tests under ASan/UBSan  make bench    performance figures
+#   make fuzz       libFuzzer, bounded      make demo     simulator -> daemon -> solver
+#   make install    PREFIX, DESTDIR         make deps     Debian build dependencies
+#
+# Users own CFLAGS/CXXFLAGS; our flags live in the ALL_* variables.
+
+BUILDDIR   ?= build
+PREFIX     ?= /usr/local
+SYSCONFDIR ?= /etc
+UNITDIR    ?= $(PREFIX)/lib/systemd/system
+UDEVDIR    ?= $(PREFIX)/lib/udev/rules.d
+MANDIR     ?= $(PREFIX)/share/man
+DESTDIR    ?=
+
+CC        ?= cc
+CXX       ?= c++
+CLANG     ?= clang
+CFLAGS    ?= -O2 -g
+CXXFLAGS  ?= -O2 -g
+PKG_CONFIG ?= pkg-config
+FUZZ_SECONDS ?= 60
+VERSION   := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
+
+WARN      := -Wall -Wextra -Wshadow
+ifneq ($(WERROR),)
+WARN      += -Werror
+endif
+ifneq ($(SANITIZE),)
+SANFLAGS  := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -fno-sanitize-recover=all
+endif
+
+PKGS_C    := yaml-0.1 libsystemd
+PKGS_TEST := cmocka
+PKGS_CXX  := yaml-0.1 eigen3 nlohmann_json
+
+pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
+pc_libs   = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
+
+ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"' -Iproto -Idaemon -Itests/sim -Isolver
+ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
+ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
+C_LIBS       := $(call pc_libs,$(PKGS_C)) -lm
+TEST_LIBS    := $(call pc_libs,$(PKGS_TEST))
+CXX_LIBS     := $(call pc_libs,$(PKGS_CXX)) -lm
+ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
+
+# Sources by component.  Adding a module is adding a file: nothing here changes.
+PROTO_SRC  := $(wildcard proto/*.c)
+DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
+SIM_SRC    := $(filter-out tests/sim/main.c,$(wildcard tests/sim/*.c))
+SOLVER_SRC := $(filter-out solver/main.cpp,$(wildcard solver/*.cpp))
+UNIT_C     := $(wildcard tests/unit/test_*.c)
+UNIT_CXX   := $(wildcard tests/unit/test_*.cpp)
+BENCH_C    := $(wildcard tests/bench/bench_*.c)
+BENCH_CXX  := $(wildcard tests/bench/bench_*.cpp)
+FUZZ_SRC   := $(wildcard tests/fuzz/fuzz_*.c)
+
+obj = $(patsubst %.c,$(BUILDDIR)/obj/%.o,$(patsubst %.cpp,$(BUILDDIR)/obj/%.o,$(1)))
+
+LIBPROTO  := $(BUILDDIR)/lib/libproto.a
+LIBDAEMON := $(BUILDDIR)/lib/libdaemon.a
+LIBSIM    := $(BUILDDIR)/lib/libsim.a
+LIBSOLVER := $(BUILDDIR)/lib/libsolver.a
+
+BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(BUILDDIR)/lmscal
+UNIT_BINS  := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C)) \
+              $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX))
+BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
+              $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
+FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
+
+.PHONY: all deps test test-run unit e2e check bench bench-run fuzz demo demo-run \
+        install uninstall clean
+all: $(BINS)
+
+$(BUILDDIR)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
+$(BUILDDIR)/obj/%.o: %.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
+
+$(LIBPROTO): $(call obj,$(PROTO_SRC))
+$(LIBDAEMON): $(call obj,$(DAEMON_SRC))
+$(LIBSIM): $(call obj,$(SIM_SRC))
+$(LIBSOLVER): $(call obj,$(SOLVER_SRC))
+$(LIBPROTO) $(LIBDAEMON) $(LIBSIM) $(LIBSOLVER):
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBPROTO)
+	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
+$(BUILDDIR)/lms511-sim: $(call obj,tests/sim/main.c) $(LIBSIM) $(LIBPROTO)
+	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
+$(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
+	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
+
+# Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
+$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) $(TEST_LIBS) -o $@
+$(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX)): $(BUILDDIR)/tests/%: \
+		$(BUILDDIR)/obj/tests/unit/%.o $(LIBSOLVER) $(LIBPROTO)
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) $(TEST_LIBS) -o $@
+$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
+$(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX)): $(BUILDDIR)/bench/%: \
+		$(BUILDDIR)/obj/tests/bench/%.o $(LIBSOLVER) $(LIBPROTO)
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
+
+# Fuzzers are built with clang and libFuzzer from the protocol sources alone.
+$(BUILDDIR)/fuzz/%: tests/fuzz/%.c $(PROTO_SRC)
+	@mkdir -p $(@D)
+	$(CLANG) -g -O1 -Iproto -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined $^ -o $@
+
+# ---- top-level jobs: install what is missing first, then re-enter make so that
+# ---- pkg-config sees the freshly installed packages.
+deps:
+	@tools/deps.sh
+
+test: deps
+	@$(MAKE) --no-print-directory test-run
+test-run: all $(UNIT_BINS)
+	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
+
+check: deps
+	@$(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined \
+		CFLAGS="-O1 -g" CXXFLAGS="-O1 -g" test-run
+	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
+		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
+
+bench: deps
+	@$(MAKE) --no-print-directory bench-run
+bench-run: all $(BENCH_BINS)
+	@tools/run-bench.sh $(BUILDDIR) $(BENCH_BINS)
+
+fuzz: deps
+	@$(MAKE) --no-print-directory fuzz-run
+fuzz-run: $(FUZZ_BINS)
+	@set -e; for f in $(FUZZ_BINS); do \
+		n=$$(basename $$f); mkdir -p $(BUILDDIR)/fuzz/corpus-$$n; \
+		echo "fuzz: $$n for $(FUZZ_SECONDS) s"; \
+		$$f -max_total_time=$(FUZZ_SECONDS) -max_len=70000 -print_final_stats=1 \
+			$(BUILDDIR)/fuzz/corpus-$$n tests/fuzz/seeds 2>&1 | tail -n 12; \
+	done
+
+demo: deps
+	@$(MAKE) --no-print-directory demo-run
+demo-run: all
+	@tools/demo.sh $(BUILDDIR)
+
+clean:
+	rm -rf $(BUILDDIR)
+
+-include $(shell find $(BUILDDIR)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,70 @@
+/*
+ * detect.h — sphere arcs in one scan line (METHOD.md §2, §4).
+ *
+ * From a decoded LMDscandata telegram to accepted circle fits in the
+ * scanner frame (x, z).  Pure: no I/O, no allocation; all scratch space
+ * lives in struct detect_work, owned by the caller.
+ */
+#ifndef LMSCAL_DETECT_H
+#define LMSCAL_DETECT_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "lmd.h"
+
+struct detect_params {
+	double radius_m;        /* reference sphere radius R (0.075 m) */
+	double sigma_r_m;       /* statistical range noise σ_r (LMS511: 0.007 m) */
+	int    echo;            /* 1..5: DISTk channel used (first echo by default) */
+	double min_range_m;     /* nearer returns are ignored */
+	double max_range_m;     /* farther returns are ignored */
+	int    min_points;      /* points needed after trimming the end beams */
+	int    trim_end_beams;  /* mixed pixels dropped at each end of an arc */
+	double radius_tol_m;    /* accept r' <= R + radius_tol_m */
+	double rms_factor;      /* accept residual RMS <= rms_factor * σ_r */
+};
+/* Fills p with the defaults documented in detect.c. */
+void detect_params_default(struct detect_params *p);
+
+struct detect_fit {
+	double xc_m, zc_m;      /* circle centre, scanner frame */
+	double r_m;             /* fitted circle radius r' */
+	double rms_m;           /* geometric residual RMS */
+	double range_m;         /* distance scanner -> centre */
+	int    n_points;        /* points used in the fit */
+	int    first_beam, last_beam; /* beam indices of the arc, inclusive */
+	double cov[3][3];       /* covariance of (xc, zc, r), m² */
+};
+
+#define DETECT_MAX_FITS 16   /* spheres in one line: 3 are placed, 16 is ample */
+
+struct detect_result {
+	int n_fits;
+	struct detect_fit fit[DETECT_MAX_FITS];
+	int n_valid_points;     /* returns kept after range checks */
+	int n_segments;
+	int n_candidates;       /* segments passing the size gates */
+	int n_rejected;         /* candidates whose fit was rejected */
+};
+
+/* Scratch buffers, sized by the largest telegram (LMD_MAX_POINTS). */
+struct detect_work {
+	double x_m[LMD_MAX_POINTS];
+	double z_m[LMD_MAX_POINTS];
+	double r_m[LMD_MAX_POINTS];
+	double theta_rad[LMD_MAX_POINTS];
+	int    beam[LMD_MAX_POINTS];
+	int    seg_start[LMD_MAX_POINTS];
+	int    seg_len[LMD_MAX_POINTS];
+};
+
+/* Beam mapping of METHOD.md §2, the one place it lives:
+ * (x, z) = (−r·cos θ, −r·sin θ) for telegram angle θ. */
+void detect_beam_to_xz(double range_m, double theta_deg, double *x_m, double *z_m);
+
+/* Finds sphere arcs in the scan.  Returns the number of accepted fits
+ * (also out->n_fits), 0 when the echo channel is absent. */
+int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
+                struct detect_work *w, struct detect_result *out);
+
+#endif

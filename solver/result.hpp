@@ -1,0 +1,79 @@
+// result.hpp — what one solve produces: the data shared by the solver's
+// computation (solve.cpp), its JSON output, the version store and the
+// reports.  Plain data; units in names (metres, degrees, millimetres).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace lmscal {
+
+// Six parameters of a transform source -> target (METHOD.md §3):
+// p_t = (x, y, z) + R3(gamma)·R2(beta)·R1(alpha)·p_s; angles in degrees.
+struct Pose {
+	double x_m = 0, y_m = 0, z_m = 0;
+	double alpha_deg = 0, beta_deg = 0, gamma_deg = 0;
+};
+
+struct PoseEstimate {
+	Pose value;
+	Pose sigma;            // standard deviations, same units
+};
+
+struct Residual {
+	std::string id;            // TS point id
+	double dx_mm = 0, dy_mm = 0, dz_mm = 0; // observed − fitted, TS frame
+	double norm_mm = 0;
+	double standardised = 0;   // Baarda w statistic of the point (largest axis)
+};
+
+struct Check {
+	std::string name;          // "empirical_range", "sigma0", "outlier", …
+	bool ok = true;
+	std::string message;       // why, in words
+};
+
+struct InputFile {
+	std::string role;          // "vehicle", "survey", "spheres", "points"
+	std::string path;
+	std::string sha256;
+};
+
+struct CommonPoint {           // for reports
+	std::string id;
+	double scanner[3] = {0, 0, 0};   // scanner frame, m
+	double ts[3] = {0, 0, 0};        // TS frame, m
+};
+
+struct SolveResult {
+	std::string scanner;
+	std::string software_version;
+	std::string time_utc;          // RFC 3339
+	PoseEstimate vehicle_to_ts;
+	PoseEstimate scanner_to_ts;
+	PoseEstimate extrinsics;       // scanner -> vehicle
+	double scale = 1.0;            // 1 unless --scale
+	bool scale_estimated = false;
+	std::vector<Residual> residuals;
+	double rms_mm = 0;
+	double sigma0 = 0;
+	int redundancy = 0;
+	std::vector<Check> checks;
+	bool flagged = false;          // any check failed
+	std::vector<InputFile> inputs;
+	std::vector<CommonPoint> points;
+	std::map<std::string, std::vector<double>> roof_ts; // roof id -> TS xyz, m
+	std::map<std::string, double> settings;  // observation precisions assumed, …
+	int version = 0;               // store version number, 0 = not stored
+	int supersedes = 0;            // previous accepted version, 0 = none
+};
+
+// JSON of the contract (DESIGN.md, lmscal --json) plus the store's fields.
+nlohmann::json to_json(const SolveResult &r);
+SolveResult result_from_json(const nlohmann::json &j);   // throws on bad input
+nlohmann::json pose_json(const PoseEstimate &p);
+
+}  // namespace lmscal

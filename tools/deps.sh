@@ -1,0 +1,33 @@
+#!/bin/sh
+# Installs the Debian build dependencies that pkg-config (or PATH) cannot find.
+# Uses sudo when not root.  Does nothing when everything is present.
+set -eu
+missing=""
+need_pc() { pkg-config --exists "$1" 2>/dev/null || missing="$missing $2"; }
+need_bin() { command -v "$1" >/dev/null 2>&1 || missing="$missing $2"; }
+
+need_bin pkg-config pkg-config
+need_bin cc gcc
+need_bin c++ g++
+need_bin make make
+if command -v pkg-config >/dev/null 2>&1; then
+	need_pc yaml-0.1 libyaml-dev
+	need_pc cmocka libcmocka-dev
+	need_pc eigen3 libeigen3-dev
+	need_pc libsystemd libsystemd-dev
+	need_pc nlohmann_json nlohmann-json3-dev
+else
+	missing="$missing libyaml-dev libcmocka-dev libeigen3-dev libsystemd-dev nlohmann-json3-dev"
+fi
+need_bin clang clang
+need_bin python3 python3
+need_bin systemd-analyze systemd
+
+[ -n "$missing" ] || exit 0
+echo "deps: installing$missing" >&2
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+# shellcheck disable=SC2086
+$SUDO apt-get install -y -qq --no-install-recommends $missing

@@ -1,0 +1,15 @@
+#!/bin/sh
+# Runs the benchmark programs and scripts; each prints its own figures against its target.
+BUILDDIR=$1; shift
+export BUILDDIR
+rc=0
+for b in "$@"; do
+	echo "=== bench: $(basename "$b")"
+	"$b" || rc=1
+done
+for s in tests/bench/bench_*.sh; do
+	[ -e "$s" ] || continue
+	echo "=== bench: $s"
+	sh "$s" || rc=1
+done
+exit $rc
