@@ -156,6 +156,39 @@ demo: deps
 demo-run: all
 	@tools/demo.sh $(BUILDDIR)
 
+# ---- installation ----------------------------------------------------------
+MANPAGES := $(wildcard docs/*.1 docs/*.5 docs/*.8)
+INSTALL  ?= install
+
+install: all
+	$(INSTALL) -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/sbin
+	$(INSTALL) -m 0755 $(BUILDDIR)/lmscald $(DESTDIR)$(PREFIX)/sbin/lmscald
+	$(INSTALL) -m 0755 $(BUILDDIR)/lmscal $(DESTDIR)$(PREFIX)/bin/lmscal
+	$(INSTALL) -m 0755 $(BUILDDIR)/lms511-sim $(DESTDIR)$(PREFIX)/bin/lms511-sim
+	$(INSTALL) -d $(DESTDIR)$(UNITDIR) $(DESTDIR)$(UDEVDIR)
+	sed 's|/usr/local/sbin/lmscald|$(PREFIX)/sbin/lmscald|; s|/etc/lmscald/|$(SYSCONFDIR)/lmscald/|' \
+		etc/lmscald.service > $(DESTDIR)$(UNITDIR)/lmscald.service
+	chmod 0644 $(DESTDIR)$(UNITDIR)/lmscald.service
+	$(INSTALL) -m 0644 etc/70-lmscald-beeper.rules $(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules
+	$(INSTALL) -d $(DESTDIR)$(SYSCONFDIR)/lmscald
+	@# never overwrite a configuration the operator has edited
+	[ -e $(DESTDIR)$(SYSCONFDIR)/lmscald/lmscald.yaml ] || \
+		$(INSTALL) -m 0644 etc/lmscald.yaml $(DESTDIR)$(SYSCONFDIR)/lmscald/lmscald.yaml
+	[ -e $(DESTDIR)$(SYSCONFDIR)/lmscald/vehicle.yaml ] || \
+		$(INSTALL) -m 0644 etc/vehicle.yaml $(DESTDIR)$(SYSCONFDIR)/lmscald/vehicle.yaml
+	@set -e; for m in $(MANPAGES); do \
+		sec=$${m##*.}; $(INSTALL) -d $(DESTDIR)$(MANDIR)/man$$sec; \
+		$(INSTALL) -m 0644 $$m $(DESTDIR)$(MANDIR)/man$$sec/; \
+	done
+
+# Configuration files under SYSCONFDIR are left in place: they are the operator's.
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/sbin/lmscald $(DESTDIR)$(PREFIX)/bin/lmscal \
+		$(DESTDIR)$(PREFIX)/bin/lms511-sim $(DESTDIR)$(UNITDIR)/lmscald.service \
+		$(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules
+	@for m in $(MANPAGES); do sec=$${m##*.}; \
+		rm -f $(DESTDIR)$(MANDIR)/man$$sec/$$(basename $$m); done
+
 clean:
 	rm -rf $(BUILDDIR)
 
