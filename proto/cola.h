@@ -49,9 +49,11 @@ void cola_deframer_init(struct cola_deframer *d);
  * buffer is full: drain with cola_deframer_next, then feed the rest). */
 size_t cola_deframer_feed(struct cola_deframer *d, const uint8_t *p, size_t n);
 /* Yields the next complete, verified frame's payload.  Returns 1 and sets
- * *payload/*len (valid until the next feed or next call), 0 when more
+ * *payload and *len (valid until the next feed or next call), 0 when more
  * bytes are needed.  Rejected candidates are skipped one byte at a time. */
 int cola_deframer_next(struct cola_deframer *d, const uint8_t **payload, size_t *len);
+/* Bytes buffered but not yet yielded or skipped (an incomplete tail). */
+size_t cola_deframer_pending(const struct cola_deframer *d);
 
 /* ---- bounds-checked big-endian reader / writer ------------------------- */
 
