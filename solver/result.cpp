@@ -1,0 +1,313 @@
+// result.cpp — the JSON form of a SolveResult: the contract of
+// `lmscal solve --json` (DESIGN.md) plus the fields the version store keeps
+// (inputs with their SHA-256, points, roof points, settings, version chain).
+// result_from_json is the strict inverse: every missing or mistyped field is
+// an error naming its path, so a damaged store file is never half-read.
+#include "result.hpp"
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+#include "frames.hpp"
+
+namespace lmscal {
+
+using nlohmann::json;
+
+namespace {
+
+// Sigmas and σ0 are undefined without redundancy; they are stored as null
+// (which is what nlohmann writes for NaN) and read back as NaN.
+json num_or_null(double v)
+{
+	if (std::isfinite(v))
+		return json(v);
+	return json(nullptr);
+}
+
+[[noreturn]] void bad(const std::string &path, const std::string &why)
+{
+	throw std::runtime_error("field '" + path + "': " + why);
+}
+
+std::string join(const std::string &path, const std::string &key)
+{
+	return path.empty() ? key : path + "." + key;
+}
+
+const json &member(const json &j, const std::string &path, const std::string &key)
+{
+	if (!j.is_object())
+		bad(path.empty() ? "(top level)" : path, "not an object");
+	auto it = j.find(key);
+	if (it == j.end())
+		bad(join(path, key), "missing");
+	return *it;
+}
+
+double get_num(const json &j, const std::string &path, const std::string &key,
+	       bool null_is_nan = false)
+{
+	const json &v = member(j, path, key);
+	if (v.is_null() && null_is_nan)
+		return std::numeric_limits<double>::quiet_NaN();
+	if (!v.is_number())
+		bad(join(path, key), "not a number");
+	const double d = v.get<double>();
+	if (!std::isfinite(d))
+		bad(join(path, key), "not finite");
+	return d;
+}
+
+int get_int(const json &j, const std::string &path, const std::string &key)
+{
+	const json &v = member(j, path, key);
+	if (!v.is_number_integer())
+		bad(join(path, key), "not an integer");
+	const long long n = v.get<long long>();
+	if (n < std::numeric_limits<int>::min() || n > std::numeric_limits<int>::max())
+		bad(join(path, key), "out of range");
+	return (int)n;
+}
+
+bool get_bool(const json &j, const std::string &path, const std::string &key)
+{
+	const json &v = member(j, path, key);
+	if (!v.is_boolean())
+		bad(join(path, key), "not true/false");
+	return v.get<bool>();
+}
+
+std::string get_str(const json &j, const std::string &path, const std::string &key)
+{
+	const json &v = member(j, path, key);
+	if (!v.is_string())
+		bad(join(path, key), "not a string");
+	return v.get<std::string>();
+}
+
+void get_xyz(const json &v, const std::string &path, double out[3])
+{
+	if (!v.is_array() || v.size() != 3)
+		bad(path, "not an array of 3 numbers");
+	for (int i = 0; i < 3; i++) {
+		if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+			bad(path + "[" + std::to_string(i) + "]", "not a finite number");
+		out[i] = v[i].get<double>();
+	}
+}
+
+json xyz_json(const double p[3])
+{
+	return json::array({p[0], p[1], p[2]});
+}
+
+PoseEstimate pose_from_json(const json &j, const std::string &path)
+{
+	PoseEstimate p;
+	member(j, "", path);
+	const json &o = j[path];
+	p.value.x_m = get_num(o, path, "x");
+	p.value.y_m = get_num(o, path, "y");
+	p.value.z_m = get_num(o, path, "z");
+	p.value.alpha_deg = get_num(o, path, "alpha");
+	p.value.beta_deg = get_num(o, path, "beta");
+	p.value.gamma_deg = get_num(o, path, "gamma");
+	const std::string sp = path + ".sigma";
+	const json &s = member(o, path, "sigma");
+	p.sigma.x_m = get_num(s, sp, "x", true);
+	p.sigma.y_m = get_num(s, sp, "y", true);
+	p.sigma.z_m = get_num(s, sp, "z", true);
+	p.sigma.alpha_deg = get_num(s, sp, "alpha", true);
+	p.sigma.beta_deg = get_num(s, sp, "beta", true);
+	p.sigma.gamma_deg = get_num(s, sp, "gamma", true);
+	return p;
+}
+
+}  // namespace
+
+json pose_json(const PoseEstimate &p)
+{
+	json j;
+	j["x"] = p.value.x_m;
+	j["y"] = p.value.y_m;
+	j["z"] = p.value.z_m;
+	j["alpha"] = wrap360(p.value.alpha_deg);
+	j["beta"] = wrap360(p.value.beta_deg);
+	j["gamma"] = wrap360(p.value.gamma_deg);
+	json s;
+	s["x"] = num_or_null(p.sigma.x_m);
+	s["y"] = num_or_null(p.sigma.y_m);
+	s["z"] = num_or_null(p.sigma.z_m);
+	s["alpha"] = num_or_null(p.sigma.alpha_deg);
+	s["beta"] = num_or_null(p.sigma.beta_deg);
+	s["gamma"] = num_or_null(p.sigma.gamma_deg);
+	j["sigma"] = s;
+	return j;
+}
+
+json to_json(const SolveResult &r)
+{
+	json j;
+	j["scanner"] = r.scanner;
+	j["software_version"] = r.software_version;
+	j["time"] = r.time_utc;
+	j["vehicle_to_ts"] = pose_json(r.vehicle_to_ts);
+	j["scanner_to_ts"] = pose_json(r.scanner_to_ts);
+	j["extrinsics"] = pose_json(r.extrinsics);
+	j["scale"] = r.scale;
+	j["scale_estimated"] = r.scale_estimated;
+
+	json res = json::object();
+	for (const Residual &e : r.residuals) {
+		json o;
+		o["dx"] = e.dx_mm;
+		o["dy"] = e.dy_mm;
+		o["dz"] = e.dz_mm;
+		o["norm"] = e.norm_mm;
+		o["w"] = num_or_null(e.standardised);
+		res[e.id] = o;
+	}
+	j["residuals"] = res;
+	j["rms_mm"] = num_or_null(r.rms_mm);
+	j["sigma0"] = num_or_null(r.sigma0);
+	j["redundancy"] = r.redundancy;
+
+	json checks = json::array();
+	for (const Check &c : r.checks)
+		checks.push_back({{"name", c.name}, {"ok", c.ok}, {"message", c.message}});
+	j["checks"] = checks;
+	j["flagged"] = r.flagged;
+
+	json inputs = json::array();
+	for (const InputFile &f : r.inputs)
+		inputs.push_back({{"role", f.role}, {"path", f.path}, {"sha256", f.sha256}});
+	j["inputs"] = inputs;
+
+	json points = json::array();
+	for (const CommonPoint &p : r.points)
+		points.push_back({{"id", p.id}, {"scanner", xyz_json(p.scanner)}, {"ts", xyz_json(p.ts)}});
+	j["points"] = points;
+
+	json roof = json::object();
+	for (const auto &kv : r.roof_ts)
+		roof[kv.first] = kv.second;
+	j["roof_ts"] = roof;
+
+	json settings = json::object();
+	for (const auto &kv : r.settings)
+		settings[kv.first] = num_or_null(kv.second);
+	j["settings"] = settings;
+	j["version"] = r.version;
+	j["supersedes"] = r.supersedes;
+	return j;
+}
+
+SolveResult result_from_json(const json &j)
+{
+	if (!j.is_object())
+		throw std::runtime_error("not a JSON object");
+	SolveResult r;
+	r.scanner = get_str(j, "", "scanner");
+	r.software_version = get_str(j, "", "software_version");
+	r.time_utc = get_str(j, "", "time");
+	r.vehicle_to_ts = pose_from_json(j, "vehicle_to_ts");
+	r.scanner_to_ts = pose_from_json(j, "scanner_to_ts");
+	r.extrinsics = pose_from_json(j, "extrinsics");
+	r.scale = get_num(j, "", "scale");
+	r.scale_estimated = get_bool(j, "", "scale_estimated");
+
+	const json &res = member(j, "", "residuals");
+	if (!res.is_object())
+		bad("residuals", "not an object keyed by point id");
+	std::vector<Residual> by_key;
+	for (auto it = res.begin(); it != res.end(); ++it) {
+		const std::string p = "residuals." + it.key();
+		Residual e;
+		e.id = it.key();
+		e.dx_mm = get_num(it.value(), p, "dx");
+		e.dy_mm = get_num(it.value(), p, "dy");
+		e.dz_mm = get_num(it.value(), p, "dz");
+		e.norm_mm = get_num(it.value(), p, "norm");
+		e.standardised = get_num(it.value(), p, "w", true);
+		by_key.push_back(e);
+	}
+	r.rms_mm = get_num(j, "", "rms_mm", true);
+	r.sigma0 = get_num(j, "", "sigma0", true);
+	r.redundancy = get_int(j, "", "redundancy");
+
+	const json &checks = member(j, "", "checks");
+	if (!checks.is_array())
+		bad("checks", "not an array");
+	for (size_t i = 0; i < checks.size(); i++) {
+		const std::string p = "checks[" + std::to_string(i) + "]";
+		Check c;
+		c.name = get_str(checks[i], p, "name");
+		c.ok = get_bool(checks[i], p, "ok");
+		c.message = get_str(checks[i], p, "message");
+		r.checks.push_back(c);
+	}
+	r.flagged = get_bool(j, "", "flagged");
+
+	const json &inputs = member(j, "", "inputs");
+	if (!inputs.is_array())
+		bad("inputs", "not an array");
+	for (size_t i = 0; i < inputs.size(); i++) {
+		const std::string p = "inputs[" + std::to_string(i) + "]";
+		InputFile f;
+		f.role = get_str(inputs[i], p, "role");
+		f.path = get_str(inputs[i], p, "path");
+		f.sha256 = get_str(inputs[i], p, "sha256");
+		r.inputs.push_back(f);
+	}
+
+	const json &points = member(j, "", "points");
+	if (!points.is_array())
+		bad("points", "not an array");
+	for (size_t i = 0; i < points.size(); i++) {
+		const std::string p = "points[" + std::to_string(i) + "]";
+		CommonPoint c;
+		c.id = get_str(points[i], p, "id");
+		get_xyz(member(points[i], p, "scanner"), p + ".scanner", c.scanner);
+		get_xyz(member(points[i], p, "ts"), p + ".ts", c.ts);
+		r.points.push_back(c);
+	}
+
+	const json &roof = member(j, "", "roof_ts");
+	if (!roof.is_object())
+		bad("roof_ts", "not an object keyed by point id");
+	for (auto it = roof.begin(); it != roof.end(); ++it) {
+		double p[3];
+		get_xyz(it.value(), "roof_ts." + it.key(), p);
+		r.roof_ts[it.key()] = {p[0], p[1], p[2]};
+	}
+
+	const json &settings = member(j, "", "settings");
+	if (!settings.is_object())
+		bad("settings", "not an object");
+	for (auto it = settings.begin(); it != settings.end(); ++it)
+		r.settings[it.key()] = get_num(settings, "settings", it.key(), true);
+
+	r.version = get_int(j, "", "version");
+	r.supersedes = get_int(j, "", "supersedes");
+	if (r.version < 0)
+		bad("version", "negative");
+	if (r.supersedes < 0)
+		bad("supersedes", "negative");
+
+	// JSON objects lose their order: put the residuals back in the order of
+	// the common points (the solve's order), the rest after them by id.
+	std::set<std::string> placed;
+	for (const CommonPoint &c : r.points)
+		for (const Residual &e : by_key)
+			if (e.id == c.id && placed.insert(e.id).second)
+				r.residuals.push_back(e);
+	for (const Residual &e : by_key)
+		if (!placed.count(e.id))
+			r.residuals.push_back(e);
+	return r;
+}
+
+}  // namespace lmscal
