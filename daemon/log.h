@@ -1,0 +1,35 @@
+/*
+ * log.h — diagnostics of lmscald on stderr.
+ *
+ * One line per message, "<N>tag: text", N the syslog priority, so that
+ * journald files it at the right level.  Diagnostics only: results go to
+ * the results log (results.h).  A rate limiter keeps a repeating problem
+ * (a scanner that stays unreachable) from flooding the journal.
+ */
+#ifndef LMSCAL_LOG_H
+#define LMSCAL_LOG_H
+
+#include <syslog.h>
+
+/* Messages below this priority (numerically greater) are dropped;
+ * LOG_INFO by default, LOG_DEBUG with -v. */
+void log_set_level(int max_prio);
+int  log_get_level(void);
+
+/* Writes one diagnostic line with a single write(2). */
+void log_msg(int prio, const char *tag, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
+/* Token bucket per message source: at most burst lines per window_s. */
+struct log_limit {
+	double   window_start_s;
+	int      in_window;
+	unsigned suppressed;   /* lines dropped since the last printed one */
+};
+
+/* 1 when a line may be printed now (and then *suppressed_out receives how
+ * many were dropped before it), 0 when it must be dropped (and counted). */
+int log_limit_ok(struct log_limit *l, double now_s, int burst, double window_s,
+                 unsigned *suppressed_out);
+
+#endif
