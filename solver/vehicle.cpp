@@ -1,0 +1,256 @@
+// vehicle.cpp — reading vehicle.yaml into a VehicleConfig, and the vehicle
+// frame of METHOD.md §6 from the roof points.
+#include "vehicle.hpp"
+
+#include <cmath>
+#include <regex>
+
+#include "error.hpp"
+#include "frames.hpp"
+#include "yaml_util.hpp"
+
+namespace lmscal {
+
+const char *const kPoseParamNames[6] = {"x_m", "y_m", "z_m", "alpha_deg", "beta_deg", "gamma_deg"};
+
+std::vector<std::string> VehicleConfig::roof_ids() const
+{
+	return {edge_a[0], edge_a[1], edge_b[0], edge_b[1], front_antenna, rear_antenna};
+}
+
+const ScannerConfig *VehicleConfig::scanner(const std::string &name) const
+{
+	for (const auto &s : scanners)
+		if (s.name == name)
+			return &s;
+	return nullptr;
+}
+
+namespace {
+
+double positive(const std::string &file, const YamlNode &n, const std::string &field)
+{
+	double v = yaml_number(file, n, field);
+	if (!(v > 0))
+		input_fail(file, n.line, field, "must be > 0");
+	return v;
+}
+
+std::vector<double> number_list(const std::string &file, const YamlNode &n,
+				const std::string &field, size_t count)
+{
+	if (n.kind != YamlNode::Sequence || n.items.size() != count)
+		input_fail(file, n.line, field, "expected a list of " + std::to_string(count) + " numbers");
+	std::vector<double> out;
+	for (size_t i = 0; i < count; ++i)
+		out.push_back(yaml_number(file, n.items[i], field + "[" + std::to_string(i) + "]"));
+	return out;
+}
+
+void read_edge(const std::string &file, const YamlNode &n, const std::string &field,
+	       std::string out[2])
+{
+	if (n.kind != YamlNode::Sequence || n.items.size() != 2)
+		input_fail(file, n.line, field, "expected [FRONT_ID, REAR_ID]");
+	out[0] = yaml_string(file, n.items[0], field + "[0]");
+	out[1] = yaml_string(file, n.items[1], field + "[1]");
+}
+
+ScannerConfig read_scanner(const std::string &file, const YamlNode &n, const std::string &field)
+{
+	yaml_check_keys(file, n, field, {"name", "feature_id", "feature_xyz_m", "empirical_range"});
+	ScannerConfig s;
+	s.line = n.line;
+	const YamlNode *v = yaml_get(n, "name");
+	if (!v)
+		input_fail(file, n.line, field + ".name", "missing");
+	s.name = yaml_string(file, *v, field + ".name");
+	static const std::regex name_re("[a-z0-9_-]+");
+	if (!std::regex_match(s.name, name_re))
+		input_fail(file, v->line, field + ".name", "'" + s.name + "' is not [a-z0-9_-]+");
+	v = yaml_get(n, "feature_id");
+	if (!v)
+		input_fail(file, n.line, field + ".feature_id", "missing");
+	s.feature_id = yaml_string(file, *v, field + ".feature_id");
+	if ((v = yaml_get(n, "feature_xyz_m"))) {
+		auto xyz = number_list(file, *v, field + ".feature_xyz_m", 3);
+		s.feature_xyz_m = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+	}
+	if ((v = yaml_get(n, "empirical_range"))) {
+		std::string f = field + ".empirical_range";
+		std::vector<std::string> keys(kPoseParamNames, kPoseParamNames + 6);
+		yaml_check_keys(file, *v, f, keys);
+		for (int i = 0; i < 6; ++i) {
+			const YamlNode *p = yaml_get(*v, kPoseParamNames[i]);
+			if (!p)
+				input_fail(file, v->line, f + "." + kPoseParamNames[i], "missing");
+			auto ct = number_list(file, *p, f + "." + kPoseParamNames[i], 2);
+			if (!(ct[1] > 0))
+				input_fail(file, p->line, f + "." + kPoseParamNames[i],
+					   "tolerance must be > 0");
+			s.range[i].centre = ct[0];
+			s.range[i].tolerance = ct[1];
+			s.range[i].set = true;
+		}
+	}
+	return s;
+}
+
+}  // namespace
+
+VehicleConfig vehicle_load(const std::string &path)
+{
+	YamlNode root = yaml_load_file(path);
+	VehicleConfig c;
+	c.path = path;
+	yaml_check_keys(path, root, "", {"edge_a", "edge_b", "front_antenna", "rear_antenna",
+					 "antenna_height_m", "heading", "sphere", "precision",
+					 "scanners"});
+	const YamlNode *v;
+	if ((v = yaml_get(root, "edge_a")))
+		read_edge(path, *v, "edge_a", c.edge_a);
+	if ((v = yaml_get(root, "edge_b")))
+		read_edge(path, *v, "edge_b", c.edge_b);
+	if ((v = yaml_get(root, "front_antenna")))
+		c.front_antenna = yaml_string(path, *v, "front_antenna");
+	if ((v = yaml_get(root, "rear_antenna")))
+		c.rear_antenna = yaml_string(path, *v, "rear_antenna");
+	if ((v = yaml_get(root, "antenna_height_m"))) {
+		c.antenna_height_m = yaml_number(path, *v, "antenna_height_m");
+		if (std::fabs(c.antenna_height_m) > 10)
+			input_fail(path, v->line, "antenna_height_m", "implausible (|h| > 10 m)");
+	}
+	if ((v = yaml_get(root, "heading"))) {
+		std::string h = yaml_string(path, *v, "heading");
+		if (h == "platform")
+			c.heading = Heading::Platform;
+		else if (h == "horizontal")
+			c.heading = Heading::Horizontal;
+		else
+			input_fail(path, v->line, "heading", "'" + h + "' is not platform or horizontal");
+	}
+	if ((v = yaml_get(root, "sphere"))) {
+		yaml_check_keys(path, *v, "sphere", {"radius_m"});
+		if (const YamlNode *r = yaml_get(*v, "radius_m"))
+			c.sphere_radius_m = positive(path, *r, "sphere.radius_m");
+	}
+	if ((v = yaml_get(root, "precision"))) {
+		yaml_check_keys(path, *v, "precision",
+				{"ts_sigma_m", "sphere_sigma_floor_m", "points_sigma_m",
+				 "feature_sigma_m", "covariance", "min_spread_m", "match_tolerance_m"});
+		const YamlNode *p;
+		if ((p = yaml_get(*v, "ts_sigma_m")))
+			c.ts_sigma_m = positive(path, *p, "precision.ts_sigma_m");
+		if ((p = yaml_get(*v, "sphere_sigma_floor_m")))
+			c.sphere_sigma_floor_m = positive(path, *p, "precision.sphere_sigma_floor_m");
+		if ((p = yaml_get(*v, "points_sigma_m")))
+			c.points_sigma_m = positive(path, *p, "precision.points_sigma_m");
+		if ((p = yaml_get(*v, "feature_sigma_m")))
+			c.feature_sigma_m = positive(path, *p, "precision.feature_sigma_m");
+		if ((p = yaml_get(*v, "min_spread_m")))
+			c.min_spread_m = positive(path, *p, "precision.min_spread_m");
+		if ((p = yaml_get(*v, "match_tolerance_m")))
+			c.match_tolerance_m = positive(path, *p, "precision.match_tolerance_m");
+		if ((p = yaml_get(*v, "covariance"))) {
+			std::string s = yaml_string(path, *p, "precision.covariance");
+			if (s == "a_priori")
+				c.a_posteriori = false;
+			else if (s == "a_posteriori")
+				c.a_posteriori = true;
+			else
+				input_fail(path, p->line, "precision.covariance",
+					   "'" + s + "' is not a_priori or a_posteriori");
+		}
+	}
+	v = yaml_get(root, "scanners");
+	if (!v)
+		input_fail(path, root.line, "scanners", "missing");
+	if (v->kind != YamlNode::Sequence || v->items.empty())
+		input_fail(path, v->line, "scanners", "expected a non-empty list");
+	for (size_t i = 0; i < v->items.size(); ++i) {
+		ScannerConfig s = read_scanner(path, v->items[i], "scanners[" + std::to_string(i) + "]");
+		for (const auto &o : c.scanners) {
+			if (o.name == s.name)
+				input_fail(path, s.line, "scanners[" + std::to_string(i) + "].name",
+					   "duplicate scanner '" + s.name + "' (first at line " +
+					   std::to_string(o.line) + ")");
+		}
+		c.scanners.push_back(s);
+	}
+	// Roof ids must be six distinct points, and no feature point may be one of them.
+	auto ids = c.roof_ids();
+	for (size_t i = 0; i < ids.size(); ++i)
+		for (size_t j = i + 1; j < ids.size(); ++j)
+			if (ids[i] == ids[j])
+				input_fail(path, root.line, "edge_a/edge_b/front_antenna/rear_antenna",
+					   "roof point '" + ids[i] + "' has two roles");
+	for (const auto &s : c.scanners)
+		for (const auto &id : ids)
+			if (s.feature_id == id)
+				input_fail(path, s.line, "feature_id",
+					   "'" + id + "' is also a roof point");
+	return c;
+}
+
+namespace {
+
+double hdist(const Eigen::Vector3d &p, const Eigen::Vector3d &q)
+{
+	return std::hypot(q.x() - p.x(), q.y() - p.y());
+}
+
+// Slope angle from p to q: rise over horizontal run.
+double slope(const Eigen::Vector3d &p, const Eigen::Vector3d &q, const char *what)
+{
+	double h = hdist(p, q);
+	if (h < 1e-3)
+		throw InputError(std::string("roof points: ") + what +
+				 " has no horizontal length (points coincide in plan)");
+	return std::atan((q.z() - p.z()) / h);
+}
+
+}  // namespace
+
+VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,
+				     Heading heading)
+{
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	const Eigen::Vector3d &front = roof_T[4], &rear = roof_T[5];
+	const double beta = 0.5 * (slope(a0, a1, "edge a") + slope(b0, b1, "edge b"));
+	// Short edges a -> b: rear ends (a1 -> b1) and front ends (a0 -> b0).
+	const double s = 0.5 * (slope(a1, b1, "rear short edge") + slope(a0, b0, "front short edge"));
+	const double sa = std::sin(s) / std::cos(beta);
+	if (std::fabs(sa) > 1)
+		throw InputError("roof points: platform roll has no solution (|sin s / cos beta| > 1)");
+	const double alpha = -std::asin(sa);
+	const Eigen::Vector3d b = rear - front;
+	if (std::hypot(b.x(), b.y()) < 1e-3)
+		throw InputError("roof points: front and rear antenna coincide in plan");
+	const double gamma_h = -std::atan2(b.y(), b.x());
+	double gamma = gamma_h;
+	if (heading == Heading::Platform) {
+		const Eigen::Vector3d y0(std::sin(beta) * std::sin(alpha), std::cos(alpha),
+					 -std::cos(beta) * std::sin(alpha));
+		const double A = b.x() * y0.x() + b.y() * y0.y();
+		const double B = b.x() * y0.y() - b.y() * y0.x();
+		const double C = b.z() * y0.z();
+		const double rho = std::hypot(A, B);
+		const double q = -C / rho;
+		if (!(rho > 0) || std::fabs(q) > 1)
+			throw InputError("roof points: antenna line cannot lie in the platform's x-z plane "
+					 "(no heading root); check the roof point roles");
+		const double phi = std::atan2(B, A), d = std::acos(q);
+		const double g1 = phi + d, g2 = phi - d;
+		const double e1 = std::fabs(wrap180(rad2deg(g1 - gamma_h)));
+		const double e2 = std::fabs(wrap180(rad2deg(g2 - gamma_h)));
+		gamma = e1 <= e2 ? g1 : g2;
+		gamma = gamma_h + deg2rad(wrap180(rad2deg(gamma - gamma_h)));
+	}
+	VehicleFrame f;
+	f.R_TC = rotation_from_angles(alpha, beta, gamma);
+	f.O = front - antenna_height_m * f.R_TC.col(2);
+	f.angles_rad = Eigen::Vector3d(alpha, beta, gamma);
+	return f;
+}
+
+}  // namespace lmscal
