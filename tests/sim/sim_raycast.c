@@ -1,0 +1,139 @@
+/*
+ * sim_raycast.c — ray/sphere, ray/plane and ray/vertical-cylinder
+ * intersections.  Only the entry point of each surface counts: a beam that
+ * reaches a sphere's far side from inside is not an echo the device sees.
+ */
+#include "sim_raycast.h"
+
+#include <math.h>
+
+/* Hits closer than this are the beam's own origin (a surface through the
+ * scanner), not an echo. */
+#define RAY_MIN_RANGE_M 1e-6
+
+int sim_sphere_alive(const struct sim_sphere *sp, double t_s)
+{
+	return t_s >= sp->appear_s && t_s < sp->leave_s;
+}
+
+static int hit_sphere(const struct sim_sphere *sp, const double o[3], const double d[3],
+                      double *s_out, double *cosi)
+{
+	double oc[3] = { o[0] - sp->centre_m[0], o[1] - sp->centre_m[1], o[2] - sp->centre_m[2] };
+	double b = sim_dot3(oc, d);
+	double c = sim_dot3(oc, oc) - sp->radius_m * sp->radius_m;
+	double disc = b * b - c;
+	if (disc < 0.0 || c <= 0.0)     /* miss, or origin inside the sphere */
+		return 0;
+	double s = -b - sqrt(disc);
+	if (s <= RAY_MIN_RANGE_M)
+		return 0;
+	double p[3] = { oc[0] + s * d[0], oc[1] + s * d[1], oc[2] + s * d[2] };
+	*s_out = s;
+	*cosi = fabs(sim_dot3(p, d)) / sp->radius_m;
+	return 1;
+}
+
+static int hit_plane(const struct sim_plane *pl, const double o[3], const double d[3],
+                     double *s_out, double *cosi)
+{
+	double den = sim_dot3(pl->normal, d);
+	if (fabs(den) < 1e-12)
+		return 0;
+	double w[3] = { pl->point_m[0] - o[0], pl->point_m[1] - o[1], pl->point_m[2] - o[2] };
+	double s = sim_dot3(pl->normal, w) / den;
+	if (s <= RAY_MIN_RANGE_M)
+		return 0;
+	*s_out = s;
+	*cosi = fabs(den);
+	return 1;
+}
+
+static int hit_pole(const struct sim_pole *po, const double o[3], const double d[3],
+                    double *s_out, double *cosi)
+{
+	double best = INFINITY, best_cos = 0.0;
+	double ox = o[0] - po->base_m[0], oy = o[1] - po->base_m[1];
+	double z0 = po->base_m[2], z1 = po->base_m[2] + po->height_m;
+	double a = d[0] * d[0] + d[1] * d[1];
+	double r2 = po->radius_m * po->radius_m;
+	if (a > 1e-15) {                 /* mantle */
+		double b = ox * d[0] + oy * d[1];
+		double c = ox * ox + oy * oy - r2;
+		double disc = b * b - a * c;
+		if (disc >= 0.0 && c > 0.0) {
+			double s = (-b - sqrt(disc)) / a;
+			double z = o[2] + s * d[2];
+			if (s > RAY_MIN_RANGE_M && z >= z0 && z <= z1) {
+				double nx = (ox + s * d[0]) / po->radius_m;
+				double ny = (oy + s * d[1]) / po->radius_m;
+				best = s;
+				best_cos = fabs(nx * d[0] + ny * d[1]);
+			}
+		}
+	}
+	if (fabs(d[2]) > 1e-15) {        /* top and bottom discs */
+		for (int k = 0; k < 2; k++) {
+			double zc = k ? z1 : z0;
+			double s = (zc - o[2]) / d[2];
+			double x = ox + s * d[0], y = oy + s * d[1];
+			if (s > RAY_MIN_RANGE_M && s < best && x * x + y * y <= r2) {
+				best = s;
+				best_cos = fabs(d[2]);
+			}
+		}
+	}
+	if (!isfinite(best))
+		return 0;
+	*s_out = best;
+	*cosi = best_cos;
+	return 1;
+}
+
+/* Inserts h into the sorted list hits[0..*n), keeping at most max. */
+static void insert_hit(struct sim_hit *hits, int *n, int max, struct sim_hit h)
+{
+	int i = *n;
+	if (i == max) {
+		if (h.range_m >= hits[max - 1].range_m)
+			return;
+		i = max - 1;
+	} else {
+		(*n)++;
+	}
+	while (i > 0 && hits[i - 1].range_m > h.range_m) {
+		hits[i] = hits[i - 1];
+		i--;
+	}
+	hits[i] = h;
+}
+
+int sim_ray_cast(const struct sim_scene *sc, double t_s, const double o[3], const double d[3],
+                 double max_range_m, struct sim_hit *hits, int max)
+{
+	int n = 0;
+	double s, ci;
+	if (max <= 0)
+		return 0;
+	for (unsigned i = 0; i < sc->n_spheres; i++)
+		if (sim_sphere_alive(&sc->spheres[i], t_s) && hit_sphere(&sc->spheres[i], o, d, &s, &ci) &&
+		    s <= max_range_m)
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_SPHERE, (int)i });
+	for (unsigned i = 0; i < sc->n_planes; i++)
+		if (hit_plane(&sc->planes[i], o, d, &s, &ci) && s <= max_range_m)
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_PLANE, (int)i });
+	for (unsigned i = 0; i < sc->n_poles; i++)
+		if (hit_pole(&sc->poles[i], o, d, &s, &ci) && s <= max_range_m)
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_POLE, (int)i });
+	return n;
+}
+
+int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
+                      struct sim_hit *hits, int max)
+{
+	double d_s[3], d_v[3];
+	const struct sim_pose *vTs = &sc->scanner.vehicle_T_scanner;
+	sim_beam_dir_scanner(theta_deg, d_s);
+	sim_pose_rotate(vTs, d_s, d_v);
+	return sim_ray_cast(sc, t_s, vTs->t, d_v, sc->scanner.max_range_m, hits, max);
+}

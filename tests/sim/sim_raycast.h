@@ -1,0 +1,36 @@
+/*
+ * sim_raycast.h — casts one laser beam into a scene: intersections with the
+ * spheres alive at a scene time, the planes and the poles, sorted nearest
+ * first, one hit per surface (echo k = the k-th surface along the beam).
+ * Exact geometry in doubles; noise and quantisation are sim_scan.c's job.
+ */
+#ifndef LMSCAL_SIM_RAYCAST_H
+#define LMSCAL_SIM_RAYCAST_H
+
+#include "sim_scene.h"
+
+#define SIM_MAX_ECHOES 5
+
+struct sim_hit {
+	double range_m;      /* distance from the beam origin */
+	double cos_incidence;/* |cos| of the angle between beam and surface normal */
+	int    kind;         /* SIM_HIT_SPHERE, _PLANE, _POLE */
+	int    index;        /* into the scene's array of that kind */
+};
+
+enum { SIM_HIT_SPHERE = 1, SIM_HIT_PLANE, SIM_HIT_POLE };
+
+/* Casts the ray origin_v + s·dir_v (vehicle frame, dir_v unit, s > 0) at
+ * scene time t_s.  Writes up to max hits nearer than max_range_m, nearest
+ * first, and returns their count. */
+int sim_ray_cast(const struct sim_scene *sc, double t_s, const double origin_v[3],
+                 const double dir_v[3], double max_range_m, struct sim_hit *hits, int max);
+
+/* Casts the beam of telegram angle theta_deg of the scene's scanner. */
+int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
+                      struct sim_hit *hits, int max);
+
+/* 1 when sphere i is in place at scene time t_s. */
+int sim_sphere_alive(const struct sim_sphere *sp, double t_s);
+
+#endif

@@ -1,0 +1,716 @@
+/*
+ * sim_scene.c — strict YAML reader for lms511-sim scenes (libyaml document
+ * API).  Unknown keys, duplicate keys, wrong types, values out of range and
+ * missing required keys are errors "FILE:LINE:COL: message" (1-based, at
+ * the offending node).  It does not simulate anything: sim_raycast.c does.
+ *
+ * Schema (all lengths in metres, angles in degrees, vehicle frame = origin at
+ * the foot of the front antenna axis on the roof platform, X to the rear,
+ * Z up; METHOD.md §2):
+ *
+ *   scanner:                        # required
+ *     name: rear                    # default "scanner"
+ *     pose: [x, y, z, alpha, beta, gamma]   # required; scanner -> vehicle,
+ *                                   # p_vehicle = t + R3(γ)R2(β)R1(α) p_scanner
+ *     frequency_hz: 25              # 25, 35, 50, 75, 100
+ *     resolution_deg: 0.1667        # pair must be one the LMS511 offers:
+ *                                   # 25: .1667 .25 .5 1 | 35: .25 .5 | 50: .3333 .5 1
+ *                                   # 75: .5 1 | 100: .6667 1
+ *     start_deg: -5                 # telegram angles, -5 <= start < stop <= 185
+ *     stop_deg: 185
+ *     echoes: 1                     # 1..5 DIST channels (echo k = k-th surface)
+ *     rssi: 8                       # none | 8 | 16 (bits)
+ *     sigma_r_m: 0.007              # Gaussian range noise, 1 sigma, >= 0
+ *     max_range_m: 80               # no surface nearer: DIST 0
+ *     serial_number: 18110550
+ *     device_number: 1
+ *     first_telegram_counter: 0     # 0..65535, +1 per telegram sent
+ *     first_scan_counter: 0         # 0..65535, +1 per scan measured
+ *     first_tick_us: 0              # 0..4294967295: device tick of the first
+ *                                   # scan; near 2^32 to test the wrap
+ *     tx_delay_us: 40500            # transmission tick - generation tick
+ *   spheres:                        # optional, up to 64
+ *     - id: S1                      # required; the TS point id (a string)
+ *       centre_m: [x, y, z]         # required
+ *       radius_m: 0.075
+ *       appear_s: 0                 # scene time it is put in place
+ *       leave_s: 12                 # scene time it is taken away (default never)
+ *   planes:                         # optional, up to 16; infinite planes
+ *     - name: ground                # required
+ *       point: [x, y, z]            # required
+ *       normal: [x, y, z]           # required, non-zero (normalised here)
+ *   poles:                          # optional, up to 32; vertical cylinders
+ *     - name: post                  # required
+ *       base: [x, y, z]             # required, centre of the bottom
+ *       radius_m: 0.05              # required, > 0
+ *       height_m: 2.0               # required, > 0
+ *   roof:                           # optional; needed for --survey
+ *     C1: [x, y, z]                 # all six required (METHOD.md §6 roles)
+ *     C2: ...  C6: ...
+ *     antenna_height_m: 0.317
+ *   total_station:                  # optional; needed for --survey
+ *     vehicle_to_ts: [x, y, z, alpha, beta, gamma]   # required, p_ts = t + R p_vehicle
+ *     sigma_m: 0.0                  # survey noise per coordinate, 1 sigma
+ *   feature:                        # optional
+ *     id: "201"                     # TS point id of the housing feature point
+ *     point_scanner_m: [0, -0.063, 0]
+ */
+#include "sim_scene.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+/* Largest scene file read: scenes are hand-written, 1 MiB is generous and
+ * bounds what a wrong path (a device, a huge log) can make us read. */
+#define SCENE_FILE_MAX (1u << 20)
+
+struct ctx {
+	const char *name;
+	yaml_document_t *doc;
+	char *err;
+	size_t err_cap;
+	int failed;
+};
+
+static void fail_at(struct ctx *c, const yaml_node_t *n, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
+static void fail_at(struct ctx *c, const yaml_node_t *n, const char *fmt, ...)
+{
+	if (c->failed)
+		return;   /* keep the first error: later ones are often follow-ups */
+	c->failed = 1;
+	int k = snprintf(c->err, c->err_cap, "%s:%lu:%lu: ", c->name,
+	                 n ? (unsigned long)n->start_mark.line + 1 : 1ul,
+	                 n ? (unsigned long)n->start_mark.column + 1 : 1ul);
+	if (k < 0 || (size_t)k >= c->err_cap)
+		return;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(c->err + k, c->err_cap - (size_t)k, fmt, ap);
+	va_end(ap);
+}
+
+static const char *scalar(const yaml_node_t *n)
+{
+	return (const char *)n->data.scalar.value;
+}
+
+/* ---- typed readers: each reports its own error and returns -1 ---------- */
+
+static int get_double(struct ctx *c, const yaml_node_t *n, const char *key, double *out)
+{
+	if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) {
+		fail_at(c, n, "%s: expected a number", key);
+		return -1;
+	}
+	const char *s = scalar(n);
+	char *end;
+	errno = 0;
+	double v = strtod(s, &end);
+	if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+		fail_at(c, n, "%s: '%s' is not a finite number", key, s);
+		return -1;
+	}
+	*out = v;
+	return 0;
+}
+
+static int get_uint(struct ctx *c, const yaml_node_t *n, const char *key,
+                    unsigned long long max, unsigned long long *out)
+{
+	if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) {
+		fail_at(c, n, "%s: expected an integer", key);
+		return -1;
+	}
+	const char *s = scalar(n);
+	char *end;
+	errno = 0;
+	if (s[0] == '-' || s[0] == '+' || s[0] == '\0') {
+		fail_at(c, n, "%s: '%s' is not an unsigned integer", key, s);
+		return -1;
+	}
+	unsigned long long v = strtoull(s, &end, 10);
+	if (*end != '\0' || errno == ERANGE) {
+		fail_at(c, n, "%s: '%s' is not an unsigned integer", key, s);
+		return -1;
+	}
+	if (v > max) {
+		fail_at(c, n, "%s: %llu is above the maximum %llu", key, v, max);
+		return -1;
+	}
+	*out = v;
+	return 0;
+}
+
+static int get_string(struct ctx *c, const yaml_node_t *n, const char *key, char *dst,
+                      size_t cap)
+{
+	if (n->type != YAML_SCALAR_NODE) {
+		fail_at(c, n, "%s: expected a string", key);
+		return -1;
+	}
+	size_t len = n->data.scalar.length;
+	if (len == 0 || len >= cap) {
+		fail_at(c, n, "%s: length must be 1..%zu characters", key, cap - 1);
+		return -1;
+	}
+	for (size_t i = 0; i < len; i++) {
+		unsigned char ch = n->data.scalar.value[i];
+		if (ch < 0x21 || ch > 0x7e || ch == ',') {
+			fail_at(c, n, "%s: only printable ASCII without blanks or commas allowed", key);
+			return -1;
+		}
+	}
+	memcpy(dst, n->data.scalar.value, len);
+	dst[len] = '\0';
+	return 0;
+}
+
+static int get_vec(struct ctx *c, const yaml_node_t *n, const char *key, double *out,
+                   int count)
+{
+	if (n->type != YAML_SEQUENCE_NODE) {
+		fail_at(c, n, "%s: expected a list of %d numbers", key, count);
+		return -1;
+	}
+	int have = (int)(n->data.sequence.items.top - n->data.sequence.items.start);
+	if (have != count) {
+		fail_at(c, n, "%s: expected %d numbers, found %d", key, count, have);
+		return -1;
+	}
+	for (int i = 0; i < count; i++) {
+		yaml_node_t *it = yaml_document_get_node(c->doc, n->data.sequence.items.start[i]);
+		if (get_double(c, it, key, &out[i]) < 0)
+			return -1;
+	}
+	return 0;
+}
+
+/* ---- mappings: a table of the allowed keys ----------------------------- */
+
+struct keyval {
+	const yaml_node_t *key;
+	const yaml_node_t *val;
+};
+
+#define MAP_MAX_KEYS 24
+
+/* Collects a mapping's pairs, rejecting non-mappings, non-scalar keys,
+ * keys not in allowed[] and duplicates.  vals[i] is NULL when allowed[i]
+ * is absent. */
+static int read_map(struct ctx *c, const yaml_node_t *n, const char *what,
+                    const char *const *allowed, const yaml_node_t **vals)
+{
+	int na = 0;
+	while (allowed[na])
+		na++;
+	for (int i = 0; i < na; i++)
+		vals[i] = NULL;
+	if (n->type != YAML_MAPPING_NODE) {
+		fail_at(c, n, "%s: expected a mapping", what);
+		return -1;
+	}
+	for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
+		yaml_node_t *k = yaml_document_get_node(c->doc, p->key);
+		yaml_node_t *v = yaml_document_get_node(c->doc, p->value);
+		if (!k || !v || k->type != YAML_SCALAR_NODE) {
+			fail_at(c, k, "%s: keys must be plain words", what);
+			return -1;
+		}
+		int idx = -1;
+		for (int i = 0; i < na; i++)
+			if (strcmp(scalar(k), allowed[i]) == 0)
+				idx = i;
+		if (idx < 0) {
+			fail_at(c, k, "%s: unknown key '%s'", what, scalar(k));
+			return -1;
+		}
+		if (vals[idx]) {
+			fail_at(c, k, "%s: duplicate key '%s'", what, scalar(k));
+			return -1;
+		}
+		vals[idx] = v;
+	}
+	return 0;
+}
+
+static int need(struct ctx *c, const yaml_node_t *map, const yaml_node_t *v, const char *what,
+                const char *key)
+{
+	if (v)
+		return 0;
+	fail_at(c, map, "%s: missing required key '%s'", what, key);
+	return -1;
+}
+
+/* ---- sections ----------------------------------------------------------- */
+
+enum { SC_NAME, SC_POSE, SC_FREQ, SC_RES, SC_START, SC_STOP, SC_ECHOES, SC_RSSI, SC_SIGMA,
+       SC_MAXR, SC_SERIAL, SC_DEVNO, SC_TGC, SC_SCC, SC_TICK, SC_TXD };
+static const char *const scanner_keys[] = {
+	"name", "pose", "frequency_hz", "resolution_deg", "start_deg", "stop_deg", "echoes",
+	"rssi", "sigma_r_m", "max_range_m", "serial_number", "device_number",
+	"first_telegram_counter", "first_scan_counter", "first_tick_us", "tx_delay_us", NULL
+};
+
+static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner *sc)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	unsigned long long u;
+	if (read_map(c, n, "scanner", scanner_keys, v) < 0)
+		return -1;
+	if (v[SC_NAME] && get_string(c, v[SC_NAME], "scanner.name", sc->name, sizeof sc->name) < 0)
+		return -1;
+	if (need(c, n, v[SC_POSE], "scanner", "pose") < 0 ||
+	    get_vec(c, v[SC_POSE], "scanner.pose", sc->pose, 6) < 0)
+		return -1;
+	if (v[SC_FREQ] && get_double(c, v[SC_FREQ], "scanner.frequency_hz", &sc->frequency_hz) < 0)
+		return -1;
+	if (!sim_frequency_supported(sc->frequency_hz)) {
+		fail_at(c, v[SC_FREQ] ? v[SC_FREQ] : n,
+		        "scanner.frequency_hz: %g Hz is not one of 25, 35, 50, 75, 100",
+		        sc->frequency_hz);
+		return -1;
+	}
+	if (v[SC_RES] && get_double(c, v[SC_RES], "scanner.resolution_deg", &sc->resolution_deg) < 0)
+		return -1;
+	if (!sim_pair_supported(sc->frequency_hz, sc->resolution_deg)) {
+		fail_at(c, v[SC_RES] ? v[SC_RES] : n,
+		        "scanner.resolution_deg: %g deg is not offered at %g Hz",
+		        sc->resolution_deg, sc->frequency_hz);
+		return -1;
+	}
+	if (v[SC_START] && get_double(c, v[SC_START], "scanner.start_deg", &sc->start_deg) < 0)
+		return -1;
+	if (v[SC_STOP] && get_double(c, v[SC_STOP], "scanner.stop_deg", &sc->stop_deg) < 0)
+		return -1;
+	if (sc->start_deg < -5.0 || sc->stop_deg > 185.0 || sc->start_deg >= sc->stop_deg) {
+		fail_at(c, v[SC_START] ? v[SC_START] : (v[SC_STOP] ? v[SC_STOP] : n),
+		        "scanner: need -5 <= start_deg < stop_deg <= 185 (have %g, %g)",
+		        sc->start_deg, sc->stop_deg);
+		return -1;
+	}
+	if (v[SC_ECHOES]) {
+		if (get_uint(c, v[SC_ECHOES], "scanner.echoes", 5, &u) < 0)
+			return -1;
+		if (u < 1) {
+			fail_at(c, v[SC_ECHOES], "scanner.echoes: must be 1..5");
+			return -1;
+		}
+		sc->echoes = (int)u;
+	}
+	if (v[SC_RSSI]) {
+		const yaml_node_t *r = v[SC_RSSI];
+		const char *s = r->type == YAML_SCALAR_NODE ? scalar(r) : "";
+		if (strcmp(s, "none") == 0)
+			sc->rssi = SIM_RSSI_NONE;
+		else if (strcmp(s, "8") == 0)
+			sc->rssi = SIM_RSSI_8;
+		else if (strcmp(s, "16") == 0)
+			sc->rssi = SIM_RSSI_16;
+		else {
+			fail_at(c, r, "scanner.rssi: expected none, 8 or 16");
+			return -1;
+		}
+	}
+	if (v[SC_SIGMA]) {
+		if (get_double(c, v[SC_SIGMA], "scanner.sigma_r_m", &sc->sigma_r_m) < 0)
+			return -1;
+		if (sc->sigma_r_m < 0.0 || sc->sigma_r_m > 1.0) {
+			fail_at(c, v[SC_SIGMA], "scanner.sigma_r_m: must be 0..1 m");
+			return -1;
+		}
+	}
+	if (v[SC_MAXR]) {
+		if (get_double(c, v[SC_MAXR], "scanner.max_range_m", &sc->max_range_m) < 0)
+			return -1;
+		/* DIST1 is a uint16 in mm with scale 1.0: 65.535 m is the most it
+		 * can carry; beyond that the device would report no echo. */
+		if (sc->max_range_m <= 0.0 || sc->max_range_m > 80.0) {
+			fail_at(c, v[SC_MAXR], "scanner.max_range_m: must be in (0, 80]");
+			return -1;
+		}
+	}
+	if (v[SC_SERIAL]) {
+		if (get_uint(c, v[SC_SERIAL], "scanner.serial_number", UINT32_MAX, &u) < 0)
+			return -1;
+		sc->serial_number = (uint32_t)u;
+	}
+	if (v[SC_DEVNO]) {
+		if (get_uint(c, v[SC_DEVNO], "scanner.device_number", UINT16_MAX, &u) < 0)
+			return -1;
+		sc->device_number = (uint16_t)u;
+	}
+	if (v[SC_TGC]) {
+		if (get_uint(c, v[SC_TGC], "scanner.first_telegram_counter", UINT16_MAX, &u) < 0)
+			return -1;
+		sc->first_telegram_counter = (uint16_t)u;
+	}
+	if (v[SC_SCC]) {
+		if (get_uint(c, v[SC_SCC], "scanner.first_scan_counter", UINT16_MAX, &u) < 0)
+			return -1;
+		sc->first_scan_counter = (uint16_t)u;
+	}
+	if (v[SC_TICK]) {
+		if (get_uint(c, v[SC_TICK], "scanner.first_tick_us", UINT32_MAX, &u) < 0)
+			return -1;
+		sc->first_tick_us = (uint32_t)u;
+	}
+	if (v[SC_TXD]) {
+		if (get_uint(c, v[SC_TXD], "scanner.tx_delay_us", 1000000, &u) < 0)
+			return -1;
+		sc->tx_delay_us = (uint32_t)u;
+	}
+	return 0;
+}
+
+/* Calls fn for each item of an optional sequence, bounded by max. */
+static int for_each_item(struct ctx *c, const yaml_node_t *n, const char *what, unsigned max,
+                         unsigned *count,
+                         int (*fn)(struct ctx *, const yaml_node_t *, struct sim_scene *, unsigned),
+                         struct sim_scene *s)
+{
+	if (n->type != YAML_SEQUENCE_NODE) {
+		fail_at(c, n, "%s: expected a list", what);
+		return -1;
+	}
+	unsigned have = (unsigned)(n->data.sequence.items.top - n->data.sequence.items.start);
+	if (have > max) {
+		fail_at(c, n, "%s: at most %u entries (found %u)", what, max, have);
+		return -1;
+	}
+	for (unsigned i = 0; i < have; i++) {
+		yaml_node_t *it = yaml_document_get_node(c->doc, n->data.sequence.items.start[i]);
+		if (fn(c, it, s, i) < 0)
+			return -1;
+	}
+	*count = have;
+	return 0;
+}
+
+static const char *const sphere_keys[] = { "id", "centre_m", "radius_m", "appear_s", "leave_s", NULL };
+
+static int read_sphere(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	struct sim_sphere *sp = &s->spheres[i];
+	if (read_map(c, n, "spheres[]", sphere_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "spheres[]", "id") < 0 ||
+	    get_string(c, v[0], "spheres[].id", sp->id, sizeof sp->id) < 0)
+		return -1;
+	for (unsigned j = 0; j < i; j++)
+		if (strcmp(s->spheres[j].id, sp->id) == 0) {
+			fail_at(c, v[0], "spheres[].id: '%s' used twice", sp->id);
+			return -1;
+		}
+	if (need(c, n, v[1], "spheres[]", "centre_m") < 0 ||
+	    get_vec(c, v[1], "spheres[].centre_m", sp->centre_m, 3) < 0)
+		return -1;
+	sp->radius_m = 0.075;
+	if (v[2]) {
+		if (get_double(c, v[2], "spheres[].radius_m", &sp->radius_m) < 0)
+			return -1;
+		if (sp->radius_m <= 0.0 || sp->radius_m > 10.0) {
+			fail_at(c, v[2], "spheres[].radius_m: must be in (0, 10] m");
+			return -1;
+		}
+	}
+	sp->appear_s = 0.0;
+	sp->leave_s = INFINITY;
+	if (v[3] && get_double(c, v[3], "spheres[].appear_s", &sp->appear_s) < 0)
+		return -1;
+	if (v[4] && get_double(c, v[4], "spheres[].leave_s", &sp->leave_s) < 0)
+		return -1;
+	if (sp->appear_s < 0.0 || sp->leave_s <= sp->appear_s) {
+		fail_at(c, v[4] ? v[4] : n, "spheres[]: need 0 <= appear_s < leave_s");
+		return -1;
+	}
+	return 0;
+}
+
+static const char *const plane_keys[] = { "name", "point", "normal", NULL };
+
+static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	struct sim_plane *pl = &s->planes[i];
+	if (read_map(c, n, "planes[]", plane_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "planes[]", "name") < 0 ||
+	    get_string(c, v[0], "planes[].name", pl->name, sizeof pl->name) < 0)
+		return -1;
+	if (need(c, n, v[1], "planes[]", "point") < 0 ||
+	    get_vec(c, v[1], "planes[].point", pl->point_m, 3) < 0)
+		return -1;
+	if (need(c, n, v[2], "planes[]", "normal") < 0 ||
+	    get_vec(c, v[2], "planes[].normal", pl->normal, 3) < 0)
+		return -1;
+	double len = sim_norm3(pl->normal);
+	if (!(len > 1e-9)) {
+		fail_at(c, v[2], "planes[].normal: must not be zero");
+		return -1;
+	}
+	for (int k = 0; k < 3; k++)
+		pl->normal[k] /= len;
+	return 0;
+}
+
+static const char *const pole_keys[] = { "name", "base", "radius_m", "height_m", NULL };
+
+static int read_pole(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	struct sim_pole *po = &s->poles[i];
+	if (read_map(c, n, "poles[]", pole_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "poles[]", "name") < 0 ||
+	    get_string(c, v[0], "poles[].name", po->name, sizeof po->name) < 0)
+		return -1;
+	if (need(c, n, v[1], "poles[]", "base") < 0 ||
+	    get_vec(c, v[1], "poles[].base", po->base_m, 3) < 0)
+		return -1;
+	if (need(c, n, v[2], "poles[]", "radius_m") < 0 ||
+	    get_double(c, v[2], "poles[].radius_m", &po->radius_m) < 0)
+		return -1;
+	if (need(c, n, v[3], "poles[]", "height_m") < 0 ||
+	    get_double(c, v[3], "poles[].height_m", &po->height_m) < 0)
+		return -1;
+	if (po->radius_m <= 0.0 || po->height_m <= 0.0) {
+		fail_at(c, n, "poles[]: radius_m and height_m must be > 0");
+		return -1;
+	}
+	return 0;
+}
+
+static const char *const roof_keys[] = { "C1", "C2", "C3", "C4", "C5", "C6", "antenna_height_m", NULL };
+
+static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	if (read_map(c, n, "roof", roof_keys, v) < 0)
+		return -1;
+	for (int i = 0; i < SIM_ROOF_POINTS; i++) {
+		char key[16];
+		snprintf(key, sizeof key, "roof.C%d", i + 1);
+		if (need(c, n, v[i], "roof", roof_keys[i]) < 0 || get_vec(c, v[i], key, s->roof_m[i], 3) < 0)
+			return -1;
+	}
+	if (v[6]) {
+		if (get_double(c, v[6], "roof.antenna_height_m", &s->antenna_height_m) < 0)
+			return -1;
+		if (s->antenna_height_m < 0.0 || s->antenna_height_m > 5.0) {
+			fail_at(c, v[6], "roof.antenna_height_m: must be 0..5 m");
+			return -1;
+		}
+	}
+	s->has_roof = 1;
+	return 0;
+}
+
+static const char *const ts_keys[] = { "vehicle_to_ts", "sigma_m", NULL };
+
+static int read_ts(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	if (read_map(c, n, "total_station", ts_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "total_station", "vehicle_to_ts") < 0 ||
+	    get_vec(c, v[0], "total_station.vehicle_to_ts", s->vehicle_to_ts, 6) < 0)
+		return -1;
+	if (v[1]) {
+		if (get_double(c, v[1], "total_station.sigma_m", &s->ts_sigma_m) < 0)
+			return -1;
+		if (s->ts_sigma_m < 0.0 || s->ts_sigma_m > 1.0) {
+			fail_at(c, v[1], "total_station.sigma_m: must be 0..1 m");
+			return -1;
+		}
+	}
+	s->has_total_station = 1;
+	return 0;
+}
+
+static const char *const feature_keys[] = { "id", "point_scanner_m", NULL };
+
+static int read_feature(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	if (read_map(c, n, "feature", feature_keys, v) < 0)
+		return -1;
+	if (v[0] && get_string(c, v[0], "feature.id", s->feature_id, sizeof s->feature_id) < 0)
+		return -1;
+	if (v[1] && get_vec(c, v[1], "feature.point_scanner_m", s->feature_scanner_m, 3) < 0)
+		return -1;
+	return 0;
+}
+
+static const char *const top_keys[] = { "scanner", "spheres", "planes", "poles", "roof",
+                                        "total_station", "feature", NULL };
+
+static void set_defaults(struct sim_scene *s)
+{
+	memset(s, 0, sizeof *s);
+	struct sim_scanner *sc = &s->scanner;
+	snprintf(sc->name, sizeof sc->name, "scanner");
+	sc->frequency_hz = 25.0;
+	sc->resolution_deg = 0.1667;
+	sc->start_deg = -5.0;
+	sc->stop_deg = 185.0;
+	sc->echoes = 1;
+	sc->rssi = SIM_RSSI_8;
+	sc->sigma_r_m = 0.007;
+	sc->max_range_m = 80.0;
+	sc->serial_number = 18110550u;
+	sc->device_number = 1;
+	sc->tx_delay_us = 40500;
+	s->antenna_height_m = 0.317;
+	snprintf(s->feature_id, sizeof s->feature_id, "201");
+	s->feature_scanner_m[1] = -0.063;
+}
+
+static int read_root(struct ctx *c, const yaml_node_t *root, struct sim_scene *s)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	if (read_map(c, root, "scene", top_keys, v) < 0)
+		return -1;
+	if (need(c, root, v[0], "scene", "scanner") < 0 || read_scanner(c, v[0], &s->scanner) < 0)
+		return -1;
+	if (v[1] && for_each_item(c, v[1], "spheres", SIM_SCENE_MAX_SPHERES, &s->n_spheres,
+	                          read_sphere, s) < 0)
+		return -1;
+	if (v[2] && for_each_item(c, v[2], "planes", SIM_SCENE_MAX_PLANES, &s->n_planes,
+	                          read_plane, s) < 0)
+		return -1;
+	if (v[3] && for_each_item(c, v[3], "poles", SIM_SCENE_MAX_POLES, &s->n_poles,
+	                          read_pole, s) < 0)
+		return -1;
+	if (v[4] && read_roof(c, v[4], s) < 0)
+		return -1;
+	if (v[5] && read_ts(c, v[5], s) < 0)
+		return -1;
+	if (v[6] && read_feature(c, v[6], s) < 0)
+		return -1;
+	return 0;
+}
+
+int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_scene *s,
+                    char *err, size_t err_cap)
+{
+	set_defaults(s);
+	snprintf(s->path, sizeof s->path, "%s", name);
+	if (err_cap)
+		err[0] = '\0';
+
+	yaml_parser_t parser;
+	yaml_document_t doc;
+	if (!yaml_parser_initialize(&parser)) {
+		snprintf(err, err_cap, "%s: cannot initialise the YAML parser", name);
+		return -1;
+	}
+	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
+	if (!yaml_parser_load(&parser, &doc)) {
+		snprintf(err, err_cap, "%s:%lu:%lu: YAML syntax: %s", name,
+		         (unsigned long)parser.problem_mark.line + 1,
+		         (unsigned long)parser.problem_mark.column + 1,
+		         parser.problem ? parser.problem : "error");
+		yaml_parser_delete(&parser);
+		return -1;
+	}
+	struct ctx c = { name, &doc, err, err_cap, 0 };
+	yaml_node_t *root = yaml_document_get_root_node(&doc);
+	int rc = 0;
+	if (!root) {
+		snprintf(err, err_cap, "%s:1:1: empty scene (need at least 'scanner:')", name);
+		rc = -1;
+	} else if (read_root(&c, root, s) < 0) {
+		rc = -1;
+	}
+	yaml_document_delete(&doc);
+	yaml_parser_delete(&parser);
+	if (rc == 0) {
+		sim_pose_from6(&s->scanner.vehicle_T_scanner, s->scanner.pose);
+		sim_pose_from6(&s->ts_T_vehicle, s->vehicle_to_ts);
+	}
+	return rc;
+}
+
+int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_cap)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f) {
+		snprintf(err, err_cap, "%s: %s", path, strerror(errno));
+		return -1;
+	}
+	static char buf[SCENE_FILE_MAX + 1];
+	size_t n = fread(buf, 1, sizeof buf, f);
+	int bad = ferror(f);
+	fclose(f);
+	if (bad) {
+		snprintf(err, err_cap, "%s: read error", path);
+		return -1;
+	}
+	if (n > SCENE_FILE_MAX) {
+		snprintf(err, err_cap, "%s: larger than %u bytes, not a scene", path, SCENE_FILE_MAX);
+		return -1;
+	}
+	return sim_scene_parse(path, buf, n, s, err, err_cap);
+}
+
+/* ---- LMS511 scan geometry ----------------------------------------------- */
+
+/* Resolutions of the LMS5xx family (COLA-B.md §4 item 2). */
+static const double known_res[] = { 1.0 / 6.0, 0.25, 1.0 / 3.0, 0.5, 2.0 / 3.0, 0.75, 1.0 };
+
+static int res_index(double res_deg)
+{
+	for (unsigned i = 0; i < sizeof known_res / sizeof known_res[0]; i++)
+		if (fabs(res_deg - known_res[i]) < 1e-3)
+			return (int)i;
+	return -1;
+}
+
+int sim_resolution_known(double resolution_deg)
+{
+	return res_index(resolution_deg) >= 0;
+}
+
+int sim_frequency_supported(double f)
+{
+	return f == 25.0 || f == 35.0 || f == 50.0 || f == 75.0 || f == 100.0;
+}
+
+int sim_pair_supported(double f, double res_deg)
+{
+	/* Bit i of the mask: known_res[i] is offered at that frequency. */
+	unsigned mask;
+	if (f == 25.0)
+		mask = 1u << 0 | 1u << 1 | 1u << 3 | 1u << 6;
+	else if (f == 35.0)
+		mask = 1u << 1 | 1u << 3;
+	else if (f == 50.0)
+		mask = 1u << 2 | 1u << 3 | 1u << 6;
+	else if (f == 75.0)
+		mask = 1u << 3 | 1u << 6;
+	else if (f == 100.0)
+		mask = 1u << 4 | 1u << 6;
+	else
+		return 0;
+	int i = res_index(res_deg);
+	return i >= 0 && (mask >> i & 1u);
+}
+
+uint16_t sim_step_1e4deg(double resolution_deg)
+{
+	return (uint16_t)lround(resolution_deg * 10000.0);
+}
+
+unsigned sim_beam_count(double start_deg, double stop_deg, double resolution_deg)
+{
+	return (unsigned)lround((stop_deg - start_deg) / resolution_deg) + 1u;
+}

@@ -1,0 +1,99 @@
+/*
+ * sim_scene.h — what lms511-sim simulates: one scanner with its pose in the
+ * vehicle frame, spheres that come and go, planes, poles, the van's roof
+ * points and the total station.  Loaded from a strict YAML file (schema at
+ * the top of sim_scene.c); every error carries FILE:LINE:COL.
+ * Fixed capacities, no allocation after loading.
+ */
+#ifndef LMSCAL_SIM_SCENE_H
+#define LMSCAL_SIM_SCENE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sim_geom.h"
+
+#define SIM_SCENE_MAX_SPHERES 64
+#define SIM_SCENE_MAX_PLANES  16
+#define SIM_SCENE_MAX_POLES   32
+#define SIM_SCENE_NAME_MAX    31   /* names and point ids, without NUL */
+#define SIM_ROOF_POINTS       6    /* C1..C6 (METHOD.md §6) */
+
+enum sim_rssi { SIM_RSSI_NONE = 0, SIM_RSSI_8 = 8, SIM_RSSI_16 = 16 };
+
+struct sim_scanner {
+	char     name[SIM_SCENE_NAME_MAX + 1];
+	double   pose[6];               /* scanner -> vehicle: x, y, z m, α, β, γ deg */
+	struct sim_pose vehicle_T_scanner;
+	double   frequency_hz;
+	double   resolution_deg;
+	double   start_deg, stop_deg;   /* telegram angles of the first/last beam */
+	int      echoes;                /* 1..5 */
+	enum sim_rssi rssi;
+	double   sigma_r_m;             /* Gaussian range noise, 1σ */
+	double   max_range_m;           /* beyond: DIST 0 */
+	uint32_t serial_number;
+	uint16_t device_number;
+	uint16_t first_telegram_counter;
+	uint16_t first_scan_counter;
+	uint32_t first_tick_us;         /* device tick of the first scan */
+	uint32_t tx_delay_us;           /* transmission - generation tick */
+};
+
+struct sim_sphere {
+	char   id[SIM_SCENE_NAME_MAX + 1];
+	double centre_m[3];             /* vehicle frame */
+	double radius_m;
+	double appear_s, leave_s;       /* alive for appear_s <= t < leave_s */
+};
+
+struct sim_plane {
+	char   name[SIM_SCENE_NAME_MAX + 1];
+	double point_m[3];              /* vehicle frame */
+	double normal[3];               /* unit */
+};
+
+struct sim_pole {                       /* vertical (vehicle Z) cylinder */
+	char   name[SIM_SCENE_NAME_MAX + 1];
+	double base_m[3];
+	double radius_m, height_m;
+};
+
+struct sim_scene {
+	char   path[256];
+	struct sim_scanner scanner;
+	unsigned n_spheres, n_planes, n_poles;
+	struct sim_sphere spheres[SIM_SCENE_MAX_SPHERES];
+	struct sim_plane  planes[SIM_SCENE_MAX_PLANES];
+	struct sim_pole   poles[SIM_SCENE_MAX_POLES];
+
+	int    has_roof;
+	double roof_m[SIM_ROOF_POINTS][3];  /* C1..C6, vehicle frame */
+	double antenna_height_m;
+
+	int    has_total_station;
+	double vehicle_to_ts[6];            /* p_ts = t + R p_vehicle */
+	struct sim_pose ts_T_vehicle;
+	double ts_sigma_m;
+
+	char   feature_id[SIM_SCENE_NAME_MAX + 1];
+	double feature_scanner_m[3];
+};
+
+/* Fills s with the defaults, then reads the YAML text.  name is used in
+ * messages.  Returns 0, or -1 with "name:LINE:COL: message" in err. */
+int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_scene *s,
+                    char *err, size_t err_cap);
+/* Reads and parses a file; same contract (missing file: "path: reason"). */
+int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_cap);
+
+/* Scan step in 1/10000° and number of beams for a resolution and sector,
+ * as an LMS511 sends them (0.1667° -> 1667, 190° -> 1141 beams). */
+uint16_t sim_step_1e4deg(double resolution_deg);
+unsigned sim_beam_count(double start_deg, double stop_deg, double resolution_deg);
+/* 1 when the LMS511 offers this scan frequency / resolution pair. */
+int sim_pair_supported(double frequency_hz, double resolution_deg);
+int sim_frequency_supported(double frequency_hz);
+int sim_resolution_known(double resolution_deg);
+
+#endif
