@@ -647,13 +647,22 @@ ssize_t cola_req_set_echo_filter(uint8_t *out, size_t cap, uint8_t mode)
 	return req_end(&w, out, cap);
 }
 
-ssize_t cola_req_scandata_events(uint8_t *out, size_t cap, int on)
+ssize_t cola_req_subscribe(uint8_t *out, size_t cap, const char *name, int on)
 {
+	if (!name_ok(name))
+		return -1;
 	struct cola_writer w;
 	req_begin(&w, out, cap);
-	cola_put_str(&w, "sEN LMDscandata ");
+	cola_put_str(&w, "sEN ");
+	cola_put_str(&w, name);
+	cola_put_u8(&w, ' ');
 	cola_put_u8(&w, on ? 1 : 0);
 	return req_end(&w, out, cap);
+}
+
+ssize_t cola_req_scandata_events(uint8_t *out, size_t cap, int on)
+{
+	return cola_req_subscribe(out, cap, "LMDscandata", on);
 }
 
 /* ---- answer argument parsers ------------------------------------------

@@ -164,6 +164,8 @@ ssize_t cola_req_set_output_range(uint8_t *out, size_t cap, const struct cola_se
 ssize_t cola_req_set_scandatacfg(uint8_t *out, size_t cap, const struct cola_scandatacfg *c);
 ssize_t cola_req_set_echo_filter(uint8_t *out, size_t cap, uint8_t mode); /* 0 first,1 all,2 last */
 ssize_t cola_req_scandata_events(uint8_t *out, size_t cap, int on);         /* sEN LMDscandata */
+/* sEN <name> + uint8 0/1 for any event (LFErec, LIDoutputstate, …). */
+ssize_t cola_req_subscribe(uint8_t *out, size_t cap, const char *name, int on);
 
 /* ---- answer argument parsers ------------------------------------------ */
 
