@@ -25,6 +25,9 @@ struct beep;   /* defined in beep_state.h */
  * for tests).  0, or -1 with a reason in err. */
 int  beep_init(struct beep *b, const char *path, int allow_regular, char *err, size_t errcap);
 void beep_fini(struct beep *b);              /* tone off, close */
+/* Tone off with one write(2) and nothing else: async-signal-safe, for a
+ * fatal-signal handler, where beep_fini cannot run. */
+void beep_silence(const struct beep *b);
 /* Queues a pattern (played after what is queued). */
 void beep_play(struct beep *b, enum beep_pattern p, double now_s);
 /* Advances the pattern; returns the next deadline (CLOCK_MONOTONIC s) or

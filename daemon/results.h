@@ -46,4 +46,10 @@ uint32_t results_max_id(const struct results *r);
 /* RFC 3339 UTC with microseconds, e.g. 2026-12-14T20:07:55.123456Z. */
 void results_format_time(const struct timespec *ts, char *buf, size_t cap);
 
+/* Escapes src as the inside of a JSON string (quotes, backslash, control
+ * bytes; bytes that are not UTF-8 become \ufffd), for members passed to
+ * results_event.  Returns the length written, or -1 when it did not fit
+ * (dst then holds a NUL-terminated prefix that never ends mid-escape). */
+int results_json_escape(char *dst, size_t cap, const char *src);
+
 #endif
