@@ -7,6 +7,7 @@
  * Allocation happens only while loading (libyaml's tree), never later.
  */
 #include "config.h"
+#include "cola.h"
 
 #include <errno.h>
 #include <math.h>
@@ -331,6 +332,10 @@ static void parse_scanner(struct cfg_ctx *x, struct cfg *c, int i, const yaml_no
 	const yaml_node_t *fq_n = seen[fq - scanner_keys];
 	const yaml_node_t *rs_n = seen[rs - scanner_keys];
 	*name_node = seen[nm - scanner_keys];
+	const struct cfg_key *ph = find_key(scanner_keys, "password_hash");
+	if (!seen[ph - scanner_keys])   /* the documented hash of the chosen level */
+		s->password_hash = s->login_level == 2 ? COLA_HASH_MAINTENANCE
+		                 : s->login_level == 4 ? COLA_HASH_SERVICE : COLA_HASH_CLIENT;
 	if (!mode_n && (fq_n || rs_n))
 		s->scan_mode = CFG_SCAN_SET;   /* naming a setting means "set it" */
 	if (mode_n && s->scan_mode == CFG_SCAN_KEEP && (fq_n || rs_n))

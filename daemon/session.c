@@ -1,0 +1,645 @@
+/*
+ * session.c — per-scanner CoLa-B state machine (session.h).
+ *
+ * Failures found while the pipe is delivering telegrams are only noted
+ * (pending_fail) and acted on after pipe_feed returns: a failure restarts
+ * the pipe, which must not happen under its own feet.
+ */
+#include "session.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include "beep.h"
+#include "results.h"
+
+#define TAG "session"
+
+static const char *const state_names[] = {
+	[SESSION_IDLE] = "idle", [SESSION_CONNECTING] = "connecting",
+	[SESSION_LOGIN] = "login", [SESSION_FIRMWARE] = "firmware",
+	[SESSION_SERIAL] = "serial", [SESSION_SETCFG] = "setscancfg",
+	[SESSION_READCFG] = "scancfg", [SESSION_ECHO] = "echofilter",
+	[SESSION_STARTMEAS] = "startmeas", [SESSION_RUN] = "run",
+	[SESSION_SUBSCRIBE] = "subscribe", [SESSION_STREAMING] = "streaming",
+	[SESSION_STOPPING] = "stopping", [SESSION_STOPPED] = "stopped",
+};
+
+const char *session_state_name(enum session_state st)
+{
+	if ((unsigned)st < sizeof state_names / sizeof state_names[0] && state_names[st])
+		return state_names[st];
+	return "?";
+}
+
+void session_json_escape(const char *in, char *out, size_t cap)
+{
+	size_t o = 0;
+	if (cap == 0)
+		return;
+	for (const unsigned char *p = (const unsigned char *)in; *p && o + 7 < cap; p++) {
+		if (*p == '"' || *p == '\\') {
+			out[o++] = '\\';
+			out[o++] = (char)*p;
+		} else if (*p < 0x20 || *p == 0x7f) {
+			o += (size_t)snprintf(out + o, cap - o, "\\u%04x", *p);
+		} else {
+			out[o++] = (char)*p;
+		}
+	}
+	out[o] = '\0';
+}
+
+static uint32_t rng_next(struct session *s)
+{
+	/* xorshift32: jitter only needs to decorrelate scanners. */
+	uint32_t x = s->rng ? s->rng : 0x9e3779b9u;
+	x ^= x << 13;
+	x ^= x >> 17;
+	x ^= x << 5;
+	s->rng = x;
+	return x;
+}
+
+static void event(struct session *s, const struct timespec *rt, const char *name, const char *members)
+{
+	struct results *r = s->pipe->ctx->results;
+	if (r)
+		results_event(r, rt, name, s->cfg.name, members);
+}
+
+static void close_fd(struct session *s)
+{
+	if (s->fd >= 0)
+		close(s->fd);
+	s->fd = -1;
+	s->tx_len = s->tx_off = 0;
+	s->tcp_up = 0;
+}
+
+static void set_state(struct session *s, enum session_state st, double now_s)
+{
+	log_msg(LOG_DEBUG, TAG, "[%s] %s -> %s", s->cfg.name, session_state_name(s->st), session_state_name(st));
+	s->st = st;
+	s->state_since_s = now_s;
+}
+
+static void fail(struct session *s, double now_s, const struct timespec *rt, const char *fmt, ...)
+	__attribute__((format(printf, 4, 5)));
+
+static void fail(struct session *s, double now_s, const struct timespec *rt, const char *fmt, ...)
+{
+	char reason[160], esc[200], host[2 * CFG_HOST_MAX + 2], m[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(reason, sizeof reason, fmt, ap);
+	va_end(ap);
+	s->pending_fail[0] = '\0';
+
+	int was_up = s->tcp_up, had_scans = s->streaming_seen;
+	enum session_state was = s->st;
+	close_fd(s);
+	s->failures++;
+	if (s->outage_since_s < 0)
+		s->outage_since_s = now_s;
+	double down_s = now_s - s->outage_since_s;
+	int booting = down_s < s->cfg.boot_timeout_s && !had_scans;
+
+	unsigned sup = 0;
+	if (log_limit_ok(&s->lim_fail, now_s, 3, 60.0, &sup)) {
+		if (was_up)
+			log_msg(LOG_WARNING, TAG, "[%s] disconnected in %s: %s%s", s->cfg.name,
+			        session_state_name(was), reason, sup ? " (repeats suppressed)" : "");
+		else
+			log_msg(booting ? LOG_NOTICE : LOG_WARNING, TAG, "[%s] %s:%u: %s%s%s", s->cfg.name,
+			        s->cfg.host, s->cfg.port, reason,
+			        booting ? " (device may be booting)" : "", sup ? " (repeats suppressed)" : "");
+	}
+	session_json_escape(reason, esc, sizeof esc);
+	if (was_up) {
+		snprintf(m, sizeof m, "\"reason\":\"%s\",\"state\":\"%s\"", esc, session_state_name(was));
+		event(s, rt, "disconnected", m);
+		if (had_scans && s->pipe->ctx->beep)
+			beep_play(s->pipe->ctx->beep, BEEP_DISCONNECTED, now_s);
+	} else if (s->failures == 1 || down_s == 0.0) {
+		/* once per outage: the log already holds the repeats */
+		session_json_escape(s->cfg.host, host, sizeof host);
+		snprintf(m, sizeof m, "\"reason\":\"%s\",\"host\":\"%s\",\"port\":%u", esc, host, s->cfg.port);
+		event(s, rt, "error", m);
+	}
+	pipe_restart(s->pipe, rt, now_s);
+	s->streaming_seen = 0;
+
+	/* Jitter only shortens the wait, so the bounds stay [0.75·b, b]. */
+	double u = (double)(rng_next(s) >> 8) / (double)(1u << 24);
+	double delay = s->backoff_s * (1.0 - 0.25 * u);
+	s->backoff_s *= 2.0;
+	if (s->backoff_s > SESSION_BACKOFF_MAX_S)
+		s->backoff_s = SESSION_BACKOFF_MAX_S;
+	set_state(s, SESSION_IDLE, now_s);
+	s->deadline_s = now_s + delay;
+}
+
+static void fail_later(struct session *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void fail_later(struct session *s, const char *fmt, ...)
+{
+	if (s->pending_fail[0])
+		return;   /* the first reason is the one that matters */
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(s->pending_fail, sizeof s->pending_fail, fmt, ap);
+	va_end(ap);
+}
+
+/* Sends what is left of tx; 0, or -1 with pending_fail set. */
+static int flush_tx(struct session *s)
+{
+	while (s->tx_off < s->tx_len) {
+		ssize_t w = send(s->fd, s->tx + s->tx_off, s->tx_len - s->tx_off, MSG_NOSIGNAL);
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+			return 0;     /* POLLOUT will bring us back */
+		if (w <= 0) {
+			fail_later(s, "send: %s", w < 0 ? strerror(errno) : "no progress");
+			return -1;
+		}
+		s->tx_off += (size_t)w;
+	}
+	return 0;
+}
+
+static void request(struct session *s, ssize_t len, enum cola_kind kind, const char *name, double now_s)
+{
+	if (len < 0) {
+		fail_later(s, "cannot build request %s", name);
+		return;
+	}
+	s->tx_len = (size_t)len;
+	s->tx_off = 0;
+	s->expect_kind = kind;
+	snprintf(s->expect_name, sizeof s->expect_name, "%s", name);
+	s->deadline_s = now_s + s->cfg.answer_timeout_s;
+	flush_tx(s);
+}
+
+/* Enters st and sends its request. */
+static void enter(struct session *s, enum session_state st, double now_s)
+{
+	set_state(s, st, now_s);
+	uint8_t *b = s->tx;
+	size_t cap = sizeof s->tx;
+	switch (st) {
+	case SESSION_LOGIN:
+		request(s, cola_req_set_access_mode(b, cap, (int8_t)s->cfg.login_level, s->cfg.password_hash),
+		        COLA_SAN, "SetAccessMode", now_s);
+		break;
+	case SESSION_FIRMWARE:
+		request(s, cola_req_read(b, cap, "FirmwareVersion"), COLA_SRA, "FirmwareVersion", now_s);
+		break;
+	case SESSION_SERIAL:
+		request(s, cola_req_read(b, cap, "SerialNumber"), COLA_SRA, "SerialNumber", now_s);
+		break;
+	case SESSION_SETCFG: {
+		struct cola_scancfg c;
+		memset(&c, 0, sizeof c);
+		c.freq_hz100 = (uint32_t)(s->cfg.frequency_hz * 100.0 + 0.5);
+		c.n_sectors = 1;
+		c.sector[0].resolution_1e4deg = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
+		/* The LMS5xx field of view; the sector is cut with LMPoutputRange,
+		 * not here (COLA-B.md §7). */
+		c.sector[0].start_1e4deg = -50000;
+		c.sector[0].stop_1e4deg = 1850000;
+		request(s, cola_req_set_scancfg(b, cap, &c), COLA_SAN, "mLMPsetscancfg", now_s);
+		break;
+	}
+	case SESSION_READCFG:
+		request(s, cola_req_read(b, cap, "LMPscancfg"), COLA_SRA, "LMPscancfg", now_s);
+		break;
+	case SESSION_ECHO:
+		/* all echoes, so that DIST<echo> is in the telegram */
+		request(s, cola_req_set_echo_filter(b, cap, 1), COLA_SWA, "FREchoFilter", now_s);
+		break;
+	case SESSION_STARTMEAS:
+		request(s, cola_req_method(b, cap, "LMCstartmeas"), COLA_SAN, "LMCstartmeas", now_s);
+		break;
+	case SESSION_RUN:
+		request(s, cola_req_method(b, cap, "Run"), COLA_SAN, "Run", now_s);
+		break;
+	case SESSION_SUBSCRIBE:
+		request(s, cola_req_scandata_events(b, cap, 1), COLA_SEA, "LMDscandata", now_s);
+		break;
+	case SESSION_STREAMING:
+		s->expect_name[0] = '\0';
+		s->expect_kind = COLA_UNKNOWN;
+		s->scans_seen = s->pipe->st.scans;
+		/* First scan: the device needs up to a period after sEA (REC:
+		 * 223 ms); allow the answer timeout on top of the watchdog. */
+		s->deadline_s = now_s + s->cfg.answer_timeout_s + s->cfg.watchdog_scans * s->pipe->period_s;
+		break;
+	default:
+		break;
+	}
+}
+
+static enum session_state next_state(const struct session *s, enum session_state st)
+{
+	switch (st) {
+	case SESSION_LOGIN:     return SESSION_FIRMWARE;
+	case SESSION_FIRMWARE:  return SESSION_SERIAL;
+	case SESSION_SERIAL:    return s->cfg.scan_mode == CFG_SCAN_SET ? SESSION_SETCFG : SESSION_READCFG;
+	case SESSION_SETCFG:    return SESSION_READCFG;
+	case SESSION_READCFG:   return s->cfg.echo > 1 ? SESSION_ECHO : SESSION_STARTMEAS;
+	case SESSION_ECHO:      return SESSION_STARTMEAS;
+	case SESSION_STARTMEAS: return SESSION_RUN;
+	case SESSION_RUN:       return SESSION_SUBSCRIBE;
+	case SESSION_SUBSCRIBE: return SESSION_STREAMING;
+	default:                return st;
+	}
+}
+
+static int optional_state(enum session_state st)
+{
+	return st == SESSION_FIRMWARE || st == SESSION_SERIAL || st == SESSION_READCFG || st == SESSION_ECHO;
+}
+
+static void log_scancfg(const struct session *s, const char *what, const struct cola_scancfg *c)
+{
+	if (c->n_sectors == 0) {
+		log_msg(LOG_INFO, TAG, "[%s] %s: %.2f Hz, no sector", s->cfg.name, what, c->freq_hz100 / 100.0);
+		return;
+	}
+	log_msg(LOG_INFO, TAG, "[%s] %s: %.2f Hz, %.4f° from %.4f° to %.4f°%s", s->cfg.name, what,
+	        c->freq_hz100 / 100.0, c->sector[0].resolution_1e4deg / 1e4,
+	        c->sector[0].start_1e4deg / 1e4, c->sector[0].stop_1e4deg / 1e4,
+	        c->n_sectors > 1 ? " (more sectors)" : "");
+}
+
+/* The pipe's callback: one answer telegram. */
+static void on_msg(void *user, const struct cola_msg *m, double now_s)
+{
+	struct session *s = user;
+	if (s->pending_fail[0] || s->fd < 0)
+		return;
+	if (s->st == SESSION_STREAMING || s->st < SESSION_LOGIN || s->st > SESSION_STOPPING) {
+		log_msg(LOG_DEBUG, TAG, "[%s] unsolicited %s %s ignored", s->cfg.name, cola_kind_str(m->kind), m->name);
+		return;
+	}
+	if (m->kind == COLA_SFA) {
+		if (s->st == SESSION_STOPPING) {
+			close_fd(s);
+			set_state(s, SESSION_STOPPED, now_s);
+			s->deadline_s = -1;
+			return;
+		}
+		if (optional_state(s->st)) {
+			log_msg(LOG_INFO, TAG, "[%s] %s not supported: sFA %u %s", s->cfg.name, s->expect_name,
+			        m->error_code, cola_error_name(m->error_code));
+			enter(s, next_state(s, s->st), now_s);
+			return;
+		}
+		fail_later(s, "sFA %u (%s) to %s", m->error_code, cola_error_name(m->error_code), s->expect_name);
+		return;
+	}
+	if (m->kind != s->expect_kind || strcmp(m->name, s->expect_name) != 0) {
+		log_msg(LOG_DEBUG, TAG, "[%s] %s %s while waiting for %s: ignored", s->cfg.name,
+		        cola_kind_str(m->kind), m->name, s->expect_name);
+		return;
+	}
+	uint8_t st8 = m->args_len > 0 ? m->args[0] : 0xff;
+	struct cola_reader r;
+	switch (s->st) {
+	case SESSION_LOGIN:
+		if (st8 != 1) {
+			fail_later(s, "login at level %d refused (status %u)", s->cfg.login_level, st8);
+			return;
+		}
+		break;
+	case SESSION_FIRMWARE:
+		cola_reader_init(&r, m->args, m->args_len);
+		if (cola_get_flexstr(&r, s->firmware, sizeof s->firmware) < 0)
+			s->firmware[0] = '\0';
+		break;
+	case SESSION_SERIAL:
+		cola_reader_init(&r, m->args, m->args_len);
+		if (cola_get_flexstr(&r, s->serial, sizeof s->serial) < 0)
+			s->serial[0] = '\0';
+		break;
+	case SESSION_SETCFG: {
+		struct cola_scancfg c;
+		uint8_t status = 0xff;
+		if (cola_parse_scancfg(m->args, m->args_len, &status, &c) < 0 && m->args_len < 1) {
+			fail_later(s, "short mLMPsetscancfg answer");
+			return;
+		}
+		if (status != 0)
+			log_msg(LOG_WARNING, TAG, "[%s] scan config %.2f Hz / %.4f° refused: %s (%u); keeping the device's",
+			        s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg,
+			        cola_scancfg_status_name(status), status);
+		else
+			log_scancfg(s, "scan config set", &c);
+		break;
+	}
+	case SESSION_READCFG: {
+		struct cola_scancfg c;
+		if (cola_parse_scancfg(m->args, m->args_len, NULL, &c) == 0)
+			log_scancfg(s, "device scan config", &c);
+		break;
+	}
+	case SESSION_STARTMEAS:
+		if (st8 != 0) {
+			fail_later(s, "LMCstartmeas refused (status %u)", st8);
+			return;
+		}
+		break;
+	case SESSION_RUN:
+		if (st8 != 1)   /* COLA-B.md §7: 1 = success; 0 seen in a manual */
+			log_msg(LOG_WARNING, TAG, "[%s] Run answered %u; waiting for scans anyway", s->cfg.name, st8);
+		break;
+	case SESSION_SUBSCRIBE:
+		log_msg(LOG_INFO, TAG, "[%s] scan stream requested", s->cfg.name);
+		break;
+	case SESSION_STOPPING:
+		close_fd(s);
+		set_state(s, SESSION_STOPPED, now_s);
+		s->deadline_s = -1;
+		return;
+	default:
+		return;
+	}
+	enter(s, next_state(s, s->st), now_s);
+}
+
+void session_init(struct session *s, const struct cfg_scanner *c, struct pipe *p, double now_s)
+{
+	memset(s, 0, sizeof *s);
+	s->cfg = *c;
+	s->pipe = p;
+	p->on_msg = on_msg;
+	p->user = s;
+	s->fd = -1;
+	s->st = SESSION_IDLE;
+	s->deadline_s = now_s;
+	s->backoff_s = SESSION_BACKOFF_MIN_S;
+	s->outage_since_s = -1;
+	s->rate_t0_s = now_s;
+	uint32_t h = 2166136261u;
+	for (const char *q = c->name; *q; q++)
+		h = (h ^ (uint8_t)*q) * 16777619u;
+	s->rng = h ^ (uint32_t)getpid();
+	s->rec.fd = -1;
+	if (c->record[0] && rec_open(&s->rec, c->record) < 0)
+		log_msg(LOG_ERR, TAG, "[%s] record %s: %s; not recording", c->name, c->record, strerror(errno));
+}
+
+void session_fini(struct session *s)
+{
+	close_fd(s);
+	rec_close(&s->rec);
+	s->st = SESSION_STOPPED;
+	s->deadline_s = -1;
+}
+
+static void on_connected(struct session *s, double now_s, const struct timespec *rt)
+{
+	char host[2 * CFG_HOST_MAX + 2], m[600];
+	int one = 1;
+	setsockopt(s->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+	setsockopt(s->fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof one);
+	s->tcp_up = 1;
+	s->connects++;
+	s->streaming_seen = 0;
+	s->firmware[0] = s->serial[0] = '\0';
+	log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u", s->cfg.name, s->cfg.host, s->cfg.port);
+	session_json_escape(s->cfg.host, host, sizeof host);
+	snprintf(m, sizeof m, "\"host\":\"%s\",\"port\":%u", host, s->cfg.port);
+	event(s, rt, "connected", m);
+	enter(s, SESSION_LOGIN, now_s);
+}
+
+static void start_connect(struct session *s, double now_s, const struct timespec *rt)
+{
+	struct addrinfo hints, *ai = NULL;
+	char port[8];
+	memset(&hints, 0, sizeof hints);
+	hints.ai_family = AF_UNSPEC;
+	hints.ai_socktype = SOCK_STREAM;
+	hints.ai_flags = AI_NUMERICSERV | AI_NUMERICHOST;
+	snprintf(port, sizeof port, "%u", s->cfg.port);
+	int rc = getaddrinfo(s->cfg.host, port, &hints, &ai);
+	if (rc == EAI_NONAME) {
+		/* a name, not an address: resolve it (blocking, rare) */
+		hints.ai_flags = AI_NUMERICSERV;
+		rc = getaddrinfo(s->cfg.host, port, &hints, &ai);
+	}
+	if (rc != 0 || !ai) {
+		fail(s, now_s, rt, "cannot resolve %s: %s", s->cfg.host, gai_strerror(rc));
+		return;
+	}
+	s->fd = socket(ai->ai_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (s->fd < 0) {
+		freeaddrinfo(ai);
+		fail(s, now_s, rt, "socket: %s", strerror(errno));
+		return;
+	}
+	rc = connect(s->fd, ai->ai_addr, ai->ai_addrlen);
+	int err = errno;
+	freeaddrinfo(ai);
+	set_state(s, SESSION_CONNECTING, now_s);
+	s->deadline_s = now_s + s->cfg.connect_timeout_s;
+	if (rc == 0) {
+		on_connected(s, now_s, rt);
+	} else if (err != EINPROGRESS) {
+		fail(s, now_s, rt, "connect: %s", strerror(err));
+	}
+	if (s->pending_fail[0])
+		fail(s, now_s, rt, "%s", s->pending_fail);
+}
+
+int session_pollfd(const struct session *s, short *events)
+{
+	if (s->fd < 0)
+		return -1;
+	*events = POLLIN;
+	if (s->st == SESSION_CONNECTING || s->tx_off < s->tx_len)
+		*events |= POLLOUT;
+	return s->fd;
+}
+
+static void device_event(struct session *s, const struct timespec *rt)
+{
+	const struct lmd_scan *sc = &s->pipe->scan;
+	const struct lmd_channel *d = sc->n_ch16 > 0 ? &sc->ch16[0] : NULL;
+	char fw[140], sn[140], m[512];
+	session_json_escape(s->firmware, fw, sizeof fw);
+	session_json_escape(s->serial, sn, sizeof sn);
+	snprintf(m, sizeof m,
+	         "\"firmware\":\"%s\",\"serial\":\"%s\",\"scan_serial\":%" PRIu32 ",\"frequency_hz\":%.2f,"
+	         "\"points\":%u,\"start_deg\":%.4f,\"step_deg\":%.4f",
+	         fw, sn, sc->serial_number, sc->scan_freq_hz100 / 100.0, d ? d->count : 0,
+	         d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
+	event(s, rt, "device", m);
+	log_msg(LOG_NOTICE, TAG, "[%s] streaming: firmware '%s', serial %" PRIu32 ", %.2f Hz, %u points from %.4f° by %.4f°",
+	        s->cfg.name, s->firmware, sc->serial_number, sc->scan_freq_hz100 / 100.0,
+	        d ? d->count : 0, d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
+}
+
+void session_io(struct session *s, short revents, double now_s, const struct timespec *now_rt)
+{
+	/* One read takes up to ~18 LMS511 scans; a bounded number of reads
+	 * per call keeps one busy scanner from starving the others. */
+	static uint8_t buf[65536];
+	if (s->fd < 0)
+		return;
+	if (s->st == SESSION_CONNECTING) {
+		if (!(revents & (POLLOUT | POLLERR | POLLHUP)))
+			return;
+		int err = 0;
+		socklen_t len = sizeof err;
+		if (getsockopt(s->fd, SOL_SOCKET, SO_ERROR, &err, &len) < 0)
+			err = errno;
+		if (err) {
+			fail(s, now_s, now_rt, "connect: %s", strerror(err));
+			return;
+		}
+		on_connected(s, now_s, now_rt);
+	} else {
+		if ((revents & POLLOUT) && s->tx_off < s->tx_len)
+			flush_tx(s);
+		if (revents & (POLLIN | POLLERR | POLLHUP)) {
+			for (int i = 0; i < 4 && s->fd >= 0 && !s->pending_fail[0]; i++) {
+				ssize_t r = read(s->fd, buf, sizeof buf);
+				if (r < 0 && errno == EINTR)
+					continue;
+				if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+					break;
+				if (r < 0) {
+					fail_later(s, "read: %s", strerror(errno));
+					break;
+				}
+				if (r == 0) {
+					if (s->st == SESSION_STOPPING) {
+						close_fd(s);
+						set_state(s, SESSION_STOPPED, now_s);
+						s->deadline_s = -1;
+						return;
+					}
+					fail_later(s, "connection closed by the device");
+					break;
+				}
+				rec_write(&s->rec, buf, (size_t)r);
+				pipe_feed(s->pipe, buf, (size_t)r, now_s, now_rt);
+				if ((size_t)r < sizeof buf)
+					break;
+			}
+		}
+	}
+	if (s->pending_fail[0]) {
+		char why[sizeof s->pending_fail];
+		memcpy(why, s->pending_fail, sizeof why);
+		fail(s, now_s, now_rt, "%s", why);
+		return;
+	}
+	if (s->st == SESSION_STREAMING && s->pipe->st.scans != s->scans_seen) {
+		s->scans_seen = s->pipe->st.scans;
+		s->last_scan_s = now_s;
+		s->deadline_s = now_s + s->cfg.watchdog_scans * s->pipe->period_s;
+		if (!s->streaming_seen) {
+			s->streaming_seen = 1;
+			s->backoff_s = SESSION_BACKOFF_MIN_S;
+			s->outage_since_s = -1;
+			device_event(s, now_rt);
+		}
+	}
+}
+
+void session_timer(struct session *s, double now_s, const struct timespec *now_rt)
+{
+	if (s->deadline_s < 0 || now_s < s->deadline_s)
+		return;
+	switch (s->st) {
+	case SESSION_IDLE:
+		start_connect(s, now_s, now_rt);
+		break;
+	case SESSION_CONNECTING:
+		fail(s, now_s, now_rt, "connect timed out after %.1f s", s->cfg.connect_timeout_s);
+		break;
+	case SESSION_STREAMING:
+		if (s->streaming_seen)
+			fail(s, now_s, now_rt, "no scan for %d periods (%.2f s): stream stalled",
+			     s->cfg.watchdog_scans, now_s - s->last_scan_s);
+		else
+			fail(s, now_s, now_rt, "no scan within %.1f s of subscribing", now_s - s->state_since_s);
+		break;
+	case SESSION_STOPPING:
+		close_fd(s);
+		set_state(s, SESSION_STOPPED, now_s);
+		s->deadline_s = -1;
+		break;
+	case SESSION_STOPPED:
+		s->deadline_s = -1;
+		break;
+	default:
+		fail(s, now_s, now_rt, "no answer to %s within %.1f s", s->expect_name, s->cfg.answer_timeout_s);
+		break;
+	}
+}
+
+double session_deadline(const struct session *s)
+{
+	return s->deadline_s;
+}
+
+void session_stop(struct session *s, double now_s, const struct timespec *now_rt)
+{
+	if (s->st == SESSION_STOPPED || s->st == SESSION_STOPPING)
+		return;
+	pipe_restart(s->pipe, now_rt, now_s);
+	if (s->tcp_up) {
+		event(s, now_rt, "disconnected", "\"reason\":\"daemon stopping\"");
+		s->tcp_up = 0;
+	}
+	if (s->fd >= 0 && s->st >= SESSION_LOGIN && s->tx_off >= s->tx_len) {
+		set_state(s, SESSION_STOPPING, now_s);
+		request(s, cola_req_scandata_events(s->tx, sizeof s->tx, 0), COLA_SEA, "LMDscandata", now_s);
+		s->deadline_s = now_s + SESSION_STOP_WAIT_S;
+		if (!s->pending_fail[0])
+			return;
+	}
+	s->pending_fail[0] = '\0';
+	close_fd(s);
+	set_state(s, SESSION_STOPPED, now_s);
+	s->deadline_s = -1;
+}
+
+int session_stopped(const struct session *s)
+{
+	return s->st == SESSION_STOPPED;
+}
+
+void session_status(struct session *s, double now_s, char *buf, size_t cap)
+{
+	double dt = now_s - s->rate_t0_s;
+	if (dt >= 1.0) {
+		s->scans_per_s = (double)(s->pipe->st.scans - s->rate_scans0) / dt;
+		s->rate_scans0 = s->pipe->st.scans;
+		s->rate_t0_s = now_s;
+	}
+	int locked = 0;
+	int n = pipe_tracks(s->pipe, &locked);
+	if (s->st == SESSION_STREAMING)
+		snprintf(buf, cap, "%s: streaming %.1f scans/s, %d spheres (%d locked)", s->cfg.name,
+		         s->scans_per_s, n, locked);
+	else if (s->st == SESSION_IDLE)
+		snprintf(buf, cap, "%s: disconnected, retry in %.1f s", s->cfg.name,
+		         s->deadline_s > now_s ? s->deadline_s - now_s : 0.0);
+	else
+		snprintf(buf, cap, "%s: %s", s->cfg.name, session_state_name(s->st));
+}
