@@ -22,6 +22,7 @@ struct detect_params {
 	int    trim_end_beams;  /* mixed pixels dropped at each end of an arc */
 	double radius_tol_m;    /* accept r' <= R + radius_tol_m */
 	double rms_factor;      /* accept residual RMS <= rms_factor * σ_r */
+	double break_angle_deg; /* λ of the adaptive breakpoint detector */
 };
 /* Fills p with the defaults documented in detect.c. */
 void detect_params_default(struct detect_params *p);
@@ -56,7 +57,23 @@ struct detect_work {
 	int    beam[LMD_MAX_POINTS];
 	int    seg_start[LMD_MAX_POINTS];
 	int    seg_len[LMD_MAX_POINTS];
+	/* Beam directions cached across scans with the same start/step/count
+	 * (detect.c): unit (x, z) of each beam from detect_beam_to_xz.  The key
+	 * carries a magic value, so zeroed or garbage memory is never taken for
+	 * a valid table; detect_work_init is optional. */
+	double   dir_x[LMD_MAX_POINTS];
+	double   dir_z[LMD_MAX_POINTS];
+	double   dir_theta_rad[LMD_MAX_POINTS];
+	double   break_ratio;        /* sinΔφ / sin(λ − Δφ) for this step */
+	double   step_rad;
+	uint32_t cache_magic;
+	int32_t  cache_start_1e4deg;
+	uint16_t cache_step_1e4deg;
+	uint16_t cache_count;
 };
+
+/* Invalidates the cached beam table (optional: detect_scan validates it). */
+void detect_work_init(struct detect_work *w);
 
 /* Beam mapping of METHOD.md §2, the one place it lives:
  * (x, z) = (−r·cos θ, −r·sin θ) for telegram angle θ. */

@@ -1,0 +1,448 @@
+/*
+ * circlefit.c — algebraic and geometric circle fits (METHOD.md §4).
+ *
+ * The algebraic fits solve  M·A = η·N·A  for the circle A·z + B·x + C·y + D = 0
+ * (z = x² + y²), M the moment matrix of (z, x, y, 1) and N the constraint
+ * matrix of the method (Taubin: the gradient norm; Hyper: 2·Taubin − Pratt,
+ * Al-Sharadqah & Chernov 2009), taking the smallest root η of the
+ * characteristic polynomial det(M − η·N) by Newton's method from η = 0.
+ * The data are centred and scaled to unit RMS radius first, which keeps the
+ * moments O(1) for a 0.1 m arc 5 m from the scanner.
+ *
+ * The geometric fit is Levenberg–Marquardt on (xc, yc, r) with the radial
+ * residual d_i = |p_i − c| − r.  Not here: segmentation and gates (detect.c).
+ */
+#include <math.h>
+#include <string.h>
+#include "circlefit.h"
+
+/* Newton on a well-scaled polynomial converges in < 10 steps; the cap only
+ * guards against a pathological input oscillating. */
+#define ALG_MAX_NEWTON 100
+/* LM iterations: a good start converges in 3–6; the cap bounds the time. */
+#define GEO_MAX_ITER   100
+/* Relative step below which the geometric fit has converged (a few ulps of
+ * the coordinates: exact arcs come back to 1e-12). */
+#define GEO_STEP_TOL   1e-13
+/* A "circle" bigger than this many times the spread of its points is a line
+ * for all practical purposes. */
+#define CFIT_MAX_RADIUS_SPREAD 1e6
+
+struct moments {
+	double xm, ym, scale;           /* centroid and RMS distance from it */
+	double mxx, myy, mxy, mxz, myz, mzz;
+};
+
+static void set_why(const char **why, const char *reason)
+{
+	if (why)
+		*why = reason;
+}
+
+/* Centred, scaled moments.  Returns -1 for non-finite or coincident points. */
+static int moments_compute(const double *x, const double *y, int n, struct moments *m,
+                           const char **why)
+{
+	double sx = 0.0, sy = 0.0;
+	for (int i = 0; i < n; i++) {
+		if (!isfinite(x[i]) || !isfinite(y[i])) {
+			set_why(why, "non-finite point");
+			return -1;
+		}
+		sx += x[i];
+		sy += y[i];
+	}
+	m->xm = sx / n;
+	m->ym = sy / n;
+	double s2 = 0.0;
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - m->xm, dy = y[i] - m->ym;
+		s2 += dx * dx + dy * dy;
+	}
+	s2 /= n;
+	if (!(s2 > 0.0) || !isfinite(s2)) {
+		set_why(why, "points coincide");
+		return -1;
+	}
+	m->scale = sqrt(s2);
+	double inv = 1.0 / m->scale;
+	double mxx = 0, myy = 0, mxy = 0, mxz = 0, myz = 0, mzz = 0;
+	for (int i = 0; i < n; i++) {
+		double dx = (x[i] - m->xm) * inv, dy = (y[i] - m->ym) * inv;
+		double z = dx * dx + dy * dy;
+		mxx += dx * dx;
+		myy += dy * dy;
+		mxy += dx * dy;
+		mxz += dx * z;
+		myz += dy * z;
+		mzz += z * z;
+	}
+	m->mxx = mxx / n;
+	m->myy = myy / n;
+	m->mxy = mxy / n;
+	m->mxz = mxz / n;
+	m->myz = myz / n;
+	m->mzz = mzz / n;
+	return 0;
+}
+
+/*
+ * Shared algebraic solver.  With Mz = Mxx + Myy (= 1 after scaling),
+ * Cov = Mxx·Myy − Mxy², Var_z = Mzz − Mz², eliminating D gives
+ *   P(η) = det [[Var_z − 4·Mz·η − h·4η², Mxz, Myz], [Mxz, Mxx − η, Mxy], [Myz, Mxy, Myy − η]]
+ * with h = 0 for Taubin and h = 1 for Hyper (whose N couples A and D).
+ * Q = −P is expanded below; Q(0) ≤ 0 and Newton from 0 climbs to the
+ * smallest root.  The centre follows from rows 2–3 with A = 1, the radius
+ * from D = −(Mz − 2hη).
+ */
+static int algebraic_fit(const double *x, const double *y, int n, int hyper,
+                         struct cfit_circle *c, const char **why)
+{
+	if (n < CFIT_MIN_POINTS) {
+		set_why(why, "too few points");
+		return -1;
+	}
+	struct moments m;
+	if (moments_compute(x, y, n, &m, why) < 0)
+		return -1;
+
+	double mz = m.mxx + m.myy;
+	double cov_xy = m.mxx * m.myy - m.mxy * m.mxy;
+	double var_z = m.mzz - mz * mz;
+	double h = hyper ? 1.0 : 0.0;
+	double a4 = 4.0 * h;
+	double a3 = 4.0 * mz * (1.0 - h);
+	double a2 = -var_z - 4.0 * mz * mz + 4.0 * h * cov_xy;
+	double a1 = var_z * mz + 4.0 * cov_xy * mz - m.mxz * m.mxz - m.myz * m.myz;
+	double a0 = m.mxz * (m.mxz * m.myy - m.myz * m.mxy) +
+	            m.myz * (m.myz * m.mxx - m.mxz * m.mxy) - var_z * cov_xy;
+
+	double eta = 0.0, q = a0;
+	for (int it = 0; it < ALG_MAX_NEWTON; it++) {
+		double dq = a1 + eta * (2.0 * a2 + eta * (3.0 * a3 + eta * 4.0 * a4));
+		if (dq == 0.0 || !isfinite(dq))
+			break;
+		double eta_new = eta - q / dq;
+		if (eta_new == eta || !isfinite(eta_new))
+			break;
+		double q_new = a0 + eta_new * (a1 + eta_new * (a2 + eta_new * (a3 + eta_new * a4)));
+		if (fabs(q_new) >= fabs(q))
+			break;
+		eta = eta_new;
+		q = q_new;
+	}
+
+	double det = eta * eta - eta * mz + cov_xy;
+	/* Collinear points: the 2×2 system for the centre is singular.  The
+	 * threshold is relative to the unit-scaled moments. */
+	if (!(fabs(det) > 1e-14) || !isfinite(det)) {
+		set_why(why, "collinear points");
+		return -1;
+	}
+	double xc = (m.mxz * (m.myy - eta) - m.myz * m.mxy) / (2.0 * det);
+	double yc = (m.myz * (m.mxx - eta) - m.mxz * m.mxy) / (2.0 * det);
+	double r2 = xc * xc + yc * yc + mz - 2.0 * h * eta;
+	if (!(r2 > 0.0) || !isfinite(r2)) {
+		set_why(why, "no real circle");
+		return -1;
+	}
+	double r = sqrt(r2);
+	if (r > CFIT_MAX_RADIUS_SPREAD) {
+		set_why(why, "collinear points");
+		return -1;
+	}
+	c->xc = m.xm + xc * m.scale;
+	c->yc = m.ym + yc * m.scale;
+	c->r = r * m.scale;
+	return 0;
+}
+
+int cfit_taubin(const double *x, const double *y, int n, struct cfit_circle *c,
+                const char **why)
+{
+	return algebraic_fit(x, y, n, 0, c, why);
+}
+
+int cfit_hyper(const double *x, const double *y, int n, struct cfit_circle *c,
+               const char **why)
+{
+	return algebraic_fit(x, y, n, 1, c, why);
+}
+
+/* Solves the symmetric positive definite 3×3 system A·s = b by Cholesky.
+ * Returns -1 when A is not positive definite (a degenerate geometry). */
+static int chol3_solve(const double A[3][3], const double b[3], double s[3])
+{
+	double L[3][3] = {{0}};
+	for (int i = 0; i < 3; i++) {
+		for (int j = 0; j <= i; j++) {
+			double sum = A[i][j];
+			for (int k = 0; k < j; k++)
+				sum -= L[i][k] * L[j][k];
+			if (i == j) {
+				if (!(sum > 0.0) || !isfinite(sum))
+					return -1;
+				L[i][i] = sqrt(sum);
+			} else {
+				L[i][j] = sum / L[j][j];
+			}
+		}
+	}
+	double t[3];
+	for (int i = 0; i < 3; i++) {
+		double sum = b[i];
+		for (int k = 0; k < i; k++)
+			sum -= L[i][k] * t[k];
+		t[i] = sum / L[i][i];
+	}
+	for (int i = 2; i >= 0; i--) {
+		double sum = t[i];
+		for (int k = i + 1; k < 3; k++)
+			sum -= L[k][i] * s[k];
+		s[i] = sum / L[i][i];
+	}
+	return 0;
+}
+
+static int inv3_spd(const double A[3][3], double inv[3][3])
+{
+	for (int j = 0; j < 3; j++) {
+		double e[3] = {0, 0, 0}, col[3];
+		e[j] = 1.0;
+		if (chol3_solve(A, e, col) < 0)
+			return -1;
+		for (int i = 0; i < 3; i++)
+			inv[i][j] = col[i];
+	}
+	return 0;
+}
+
+/* Inverse variance of point i's radial residual, or 1 when unweighted
+ * (sigma_r <= 0).  (u, v) is the unit outward normal of the circle at the
+ * point.  Range noise δ along the unit beam b moves the point's distance
+ * from the centre by δ·(b·n) to first order, so var = σ_r²·cos²ψ.  That
+ * alone would give near-tangent points unbounded weight; but there the
+ * 5 mrad spot straddles a surface at grazing incidence and the return is a
+ * range average over the footprint, an error the first-order model lacks.
+ * The floor (CFIT_FLOOR_FRAC·σ_r)² caps a grazing point's weight at 25×
+ * that of a point at normal incidence. */
+static double point_weight(double px, double py, double u, double v, double sigma_r,
+                           double *cos2_out)
+{
+	if (sigma_r <= 0.0) {
+		*cos2_out = 1.0;
+		return 1.0;
+	}
+	double pr = hypot(px, py);
+	double cpsi = pr > 0.0 ? (px * u + py * v) / pr : 1.0;
+	double c2 = cpsi * cpsi;
+	*cos2_out = c2;
+	return 1.0 / (sigma_r * sigma_r * (c2 + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC));
+}
+
+struct geo_sums {
+	double H[3][3];   /* Jᵀ W J */
+	double g[3];      /* Jᵀ W d */
+	double F;         /* Σ w d² */
+	double ss;        /* Σ d² */
+};
+
+/* Sums at parameters p = (xc, yc, r) with weights evaluated at wp
+ * (IRLS: the weights are held fixed while LM tries a step). */
+static int geo_eval(const double *x, const double *y, int n, double sigma_r,
+                    const double p[3], const double wp[3], struct geo_sums *s)
+{
+	memset(s, 0, sizeof *s);
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - p[0], dy = y[i] - p[1];
+		double rho = hypot(dx, dy);
+		if (!(rho > 0.0))
+			return -1;
+		double u = dx / rho, v = dy / rho;
+		double d = rho - p[2];
+		double w = 1.0, c2;
+		if (sigma_r > 0.0) {
+			double wx = x[i] - wp[0], wy = y[i] - wp[1];
+			double wr = hypot(wx, wy);
+			if (!(wr > 0.0))
+				return -1;
+			w = point_weight(x[i], y[i], wx / wr, wy / wr, sigma_r, &c2);
+		}
+		double J[3] = {-u, -v, -1.0};
+		for (int a = 0; a < 3; a++) {
+			s->g[a] += w * J[a] * d;
+			for (int b = 0; b <= a; b++)
+				s->H[a][b] += w * J[a] * J[b];
+		}
+		s->F += w * d * d;
+		s->ss += d * d;
+	}
+	for (int a = 0; a < 3; a++)
+		for (int b = a + 1; b < 3; b++)
+			s->H[a][b] = s->H[b][a];
+	return isfinite(s->F) ? 0 : -1;
+}
+
+/* Levenberg–Marquardt from init.  On success p holds the solution and
+ * *iters the iterations taken. */
+static int geo_lm(const double *x, const double *y, int n, double sigma_r,
+                  const struct cfit_circle *init, double p[3], int *iters, const char **why)
+{
+	if (n < CFIT_MIN_POINTS) {
+		set_why(why, "too few points");
+		return -1;
+	}
+	double span = 0.0;
+	for (int i = 0; i < n; i++) {
+		if (!isfinite(x[i]) || !isfinite(y[i])) {
+			set_why(why, "non-finite point");
+			return -1;
+		}
+		double dx = x[i] - x[0], dy = y[i] - y[0];
+		span = fmax(span, hypot(dx, dy));
+	}
+	if (!(span > 0.0)) {
+		set_why(why, "points coincide");
+		return -1;
+	}
+	if (!init || !isfinite(init->xc) || !isfinite(init->yc) || !(init->r > 0.0)) {
+		set_why(why, "bad starting circle");
+		return -1;
+	}
+	p[0] = init->xc;
+	p[1] = init->yc;
+	p[2] = init->r;
+	double lambda = 1e-3;
+	struct geo_sums s, t;
+	if (geo_eval(x, y, n, sigma_r, p, p, &s) < 0) {
+		set_why(why, "point at the centre");
+		return -1;
+	}
+	int it;
+	for (it = 0; it < GEO_MAX_ITER; it++) {
+		double A[3][3], b[3], step[3];
+		for (int a = 0; a < 3; a++) {
+			for (int c = 0; c < 3; c++)
+				A[a][c] = s.H[a][c];
+			A[a][a] += lambda * s.H[a][a];
+			b[a] = -s.g[a];
+		}
+		if (chol3_solve(A, b, step) < 0) {
+			set_why(why, "singular normal matrix (collinear points)");
+			return -1;
+		}
+		double q[3] = {p[0] + step[0], p[1] + step[1], p[2] + step[2]};
+		double step_n = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
+		if (q[2] > 0.0 && geo_eval(x, y, n, sigma_r, q, p, &t) == 0 && t.F <= s.F) {
+			p[0] = q[0];
+			p[1] = q[1];
+			p[2] = q[2];
+			lambda = fmax(lambda * 0.1, 1e-12);
+			if (geo_eval(x, y, n, sigma_r, p, p, &s) < 0) {
+				set_why(why, "point at the centre");
+				return -1;
+			}
+			if (step_n <= GEO_STEP_TOL * (span + p[2]))
+				break;
+		} else {
+			lambda *= 10.0;
+			if (lambda > 1e12) /* no descent left: at the minimum to rounding */
+				break;
+		}
+		if (p[2] > CFIT_MAX_RADIUS_SPREAD * span) {
+			set_why(why, "diverged (collinear points)");
+			return -1;
+		}
+	}
+	if (!isfinite(p[0]) || !isfinite(p[1]) || !(p[2] > 0.0) || !isfinite(p[2])) {
+		set_why(why, "diverged");
+		return -1;
+	}
+	*iters = it + 1;
+	return 0;
+}
+
+int cfit_geometric(const double *x, const double *y, int n,
+                   const struct cfit_circle *init, struct cfit_circle *c,
+                   const char **why)
+{
+	double p[3];
+	int iters;
+	if (geo_lm(x, y, n, 0.0, init, p, &iters, why) < 0)
+		return -1;
+	c->xc = p[0];
+	c->yc = p[1];
+	c->r = p[2];
+	return 0;
+}
+
+/*
+ * Bias.  A point displaced by the noise component t tangential to the circle
+ * lies at |p − c| ≈ r + δ_n + t²/(2r): its radial residual is biased by
+ * E[t²]/(2r).  For range noise along the beam E[t²] = σ_r²·sin²ψ_i (with
+ * isotropic noise this is the σ²/(2R) radius bias of the geometric fit,
+ * Al-Sharadqah & Chernov 2009).  Propagating the per-point biases b_i
+ * through the linearised weighted least squares gives the parameter bias
+ * −(JᵀWJ)⁻¹·JᵀW·b, which CFIT_BEAM_CORRECT_BIAS subtracts.
+ */
+int cfit_beam(const double *x, const double *y, int n, double sigma_r,
+              const struct cfit_circle *init, unsigned flags,
+              struct cfit_beam_fit *out, const char **why)
+{
+	if (!(sigma_r > 0.0) || !isfinite(sigma_r)) {
+		set_why(why, "sigma_r must be positive");
+		return -1;
+	}
+	double p[3];
+	int iters;
+	if (geo_lm(x, y, n, sigma_r, init, p, &iters, why) < 0)
+		return -1;
+
+	double H[3][3] = {{0}}, jwb[3] = {0, 0, 0}, F = 0.0, ss = 0.0;
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - p[0], dy = y[i] - p[1];
+		double rho = hypot(dx, dy);
+		if (!(rho > 0.0)) {
+			set_why(why, "point at the centre");
+			return -1;
+		}
+		double u = dx / rho, v = dy / rho, c2;
+		double w = point_weight(x[i], y[i], u, v, sigma_r, &c2);
+		double d = rho - p[2];
+		double J[3] = {-u, -v, -1.0};
+		double bi = sigma_r * sigma_r * (1.0 - c2) / (2.0 * rho);
+		for (int a = 0; a < 3; a++) {
+			jwb[a] += w * J[a] * bi;
+			for (int b = 0; b < 3; b++)
+				H[a][b] += w * J[a] * J[b];
+		}
+		F += w * d * d;
+		ss += d * d;
+	}
+	double cov[3][3], bias[3];
+	if (inv3_spd(H, cov) < 0) {
+		set_why(why, "singular normal matrix (collinear points)");
+		return -1;
+	}
+	for (int a = 0; a < 3; a++) {
+		bias[a] = 0.0;
+		for (int b = 0; b < 3; b++)
+			bias[a] -= cov[a][b] * jwb[b];
+	}
+	if (flags & CFIT_BEAM_CORRECT_BIAS)
+		for (int a = 0; a < 3; a++)
+			p[a] -= bias[a];
+	if (!(p[2] > 0.0)) {
+		set_why(why, "radius not positive after bias correction");
+		return -1;
+	}
+	out->c.xc = p[0];
+	out->c.yc = p[1];
+	out->c.r = p[2];
+	memcpy(out->cov, cov, sizeof cov);
+	memcpy(out->bias, bias, sizeof bias);
+	out->rms = sqrt(ss / n);
+	out->chi2 = F;
+	out->iterations = iters;
+	return 0;
+}

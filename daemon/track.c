@@ -1,0 +1,489 @@
+/*
+ * track.c — per-scan circle fits -> sphere tracks -> fixes (track.h,
+ * METHOD.md §4).
+ *
+ * Association: each scan's fits join the nearest live track within
+ * assoc_dist_m (greedy by distance, one fit per track per scan); the rest
+ * open new tracks.  Fusion: a median-anchored trimmed mean per axis
+ * (x_c, z_c, r') over the track's ring of fits: median and MAD-scale of the
+ * ring, inliers = fits within TRACK_TRIM_SIGMAS scales on all three axes,
+ * the mean and spread of the inliers.  Per-line estimates have heavy tails
+ * (METHOD.md §4: no finite moments), which the window removes; inside it
+ * the mean is efficient.  Fits beyond the ring are judged against the last
+ * window and pooled through running sums.  Sigmas come from the scatter:
+ * sigma = std/sqrt(n).  No allocation; time from the caller.  Not here:
+ * fitting (detect.c), logging and beeping (the daemon).
+ */
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+#include "track.h"
+
+/* Trimming window in robust standard deviations; 3 keeps 99.73 % of a
+ * Gaussian per axis. */
+#define TRACK_TRIM_SIGMAS 3.0
+/* Variance of a normal truncated at ±3σ is 0.97334 σ²: divide it out so the
+ * sigmas from inliers estimate the untruncated spread. */
+#define TRACK_TRIM_VAR_FACTOR 0.97334
+/* MAD -> σ for a normal distribution. */
+#define TRACK_MAD_TO_SIGMA 1.4826
+/* Floor of the robust scale: noiseless (synthetic) fits would otherwise
+ * give a zero window that rejects rounding noise.  1 µm is far below any
+ * real per-scan spread (millimetres). */
+#define TRACK_SCALE_FLOOR_M 1e-6
+/* Unstable: per-scan scatter more than this times what the fit covariance
+ * (σ_r) predicts. */
+#define TRACK_UNSTABLE_RATIO 2.0
+/* An update is worth sending when the position moved by at least half the
+ * log's 0.1 mm print resolution, or a sigma shrank by 10 %. */
+#define TRACK_UPDATE_MIN_MOVE_M 5e-5
+#define TRACK_UPDATE_SIGMA_GAIN 0.9
+/* Before a lock the estimate is re-evaluated every scan while the ring is
+ * short, then every TRACK_EVAL_EVERY scans: bounds the cost of a track that
+ * never locks to a few µs per scan. */
+#define TRACK_EVAL_EVERY 8
+#define TRACK_EVAL_DENSE_FACTOR 4
+
+void track_params_default(struct track_params *p)
+{
+	p->radius_m = 0.075;
+	p->side = 1;
+	p->lock_min_scans = 25;     /* 1 s at 25 Hz */
+	p->lock_sigma_m = 0.001;
+	p->assoc_dist_m = 0.03;     /* > 3× the per-line centre noise at 5 m */
+	p->absent_s = 1.0;
+	p->update_interval_s = 1.0;
+	p->s_min_good_m = 0.015;    /* METHOD.md §4: good fixes, 15 mm <= S <= 55 mm */
+	p->s_max_good_m = 0.055;
+	p->min_points_good = 8;
+}
+
+void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
+{
+	memset(t, 0, sizeof *t);
+	t->p = *p;
+	t->next_id = first_id;
+}
+
+/* k-th smallest of a[0..n-1] (reorders a).  Hoare selection, O(n). */
+static double select_kth(double *a, int n, int k)
+{
+	int lo = 0, hi = n - 1;
+	while (lo < hi) {
+		double pivot = a[lo + (hi - lo) / 2];
+		int i = lo, j = hi;
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				double tmp = a[i];
+				a[i] = a[j];
+				a[j] = tmp;
+				i++;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+static double median_of(double *a, int n)
+{
+	if (n % 2)
+		return select_kth(a, n, n / 2);
+	double hi = select_kth(a, n, n / 2);
+	double lo = a[0];
+	for (int i = 1; i < n / 2; i++) /* after selection a[0..n/2-1] <= hi */
+		lo = fmax(lo, a[i]);
+	return 0.5 * (lo + hi);
+}
+
+static const float *ring_axis(const struct track_slot *s, int k)
+{
+	return k == 0 ? s->dx : k == 1 ? s->dz : s->dr;
+}
+
+static int within_window(const struct track_estimate *e, const double rel[3], const double med_rel[3])
+{
+	for (int k = 0; k < 3; k++)
+		if (fabs(rel[k] - med_rel[k]) > TRACK_TRIM_SIGMAS * e->scale[k])
+			return 0;
+	return 1;
+}
+
+/* Recomputes s->est from the ring and the overflow sums. */
+static void estimate(struct tracker *t, struct track_slot *s)
+{
+	struct track_estimate *e = &s->est;
+	int n = (int)s->n_ring;
+	double med_rel[3];
+	for (int k = 0; k < 3; k++) {
+		const float *v = ring_axis(s, k);
+		for (int i = 0; i < n; i++)
+			t->scratch[i] = v[i];
+		med_rel[k] = median_of(t->scratch, n);
+		for (int i = 0; i < n; i++)
+			t->scratch[i] = fabs((double)v[i] - med_rel[k]);
+		double mad = median_of(t->scratch, n);
+		e->scale[k] = fmax(TRACK_MAD_TO_SIGMA * mad, TRACK_SCALE_FLOOR_M);
+	}
+	double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
+	uint32_t n_in = 0;
+	for (int i = 0; i < n; i++) {
+		double rel[3] = {s->dx[i], s->dz[i], s->dr[i]};
+		if (!within_window(e, rel, med_rel))
+			continue;
+		for (int k = 0; k < 3; k++) {
+			sum[k] += rel[k];
+			sq[k] += rel[k] * rel[k];
+		}
+		n_in++;
+	}
+	for (int k = 0; k < 3; k++) {
+		sum[k] += s->over_sum[k];
+		sq[k] += s->over_sq[k];
+	}
+	n_in += s->n_over;
+	const double anchor[3] = {s->x0_m, s->z0_m, s->r0_m};
+	for (int k = 0; k < 3; k++) {
+		double m = n_in ? sum[k] / n_in : med_rel[k];
+		double var = n_in > 1 ? (sq[k] - n_in * m * m) / (n_in - 1) : 0.0;
+		e->mean[k] = anchor[k] + m;
+		e->std[k] = sqrt(fmax(var, 0.0) / TRACK_TRIM_VAR_FACTOR);
+		e->med[k] = anchor[k] + med_rel[k];
+	}
+	e->n_in = n_in;
+	e->valid = n_in > 0;
+	s->since_eval = 0;
+	s->ref_x_m = e->mean[0];
+	s->ref_z_m = e->mean[1];
+}
+
+static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
+{
+	const struct track_params *p = &t->p;
+	const struct track_estimate *e = &s->est;
+	double n = e->n_in > 0 ? e->n_in : 1;
+	double sqn = sqrt(n);
+	double R = p->radius_m, r = e->mean[2];
+	double S = r < R ? sqrt(R * R - r * r) : 0.0;
+	double sigma_r = e->std[2] / sqn;
+	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
+	 * the spread of S is capped at sqrt(2R·σ_r'). */
+	double cap = sqrt(2.0 * R * (sigma_r + fmax(0.0, r - R)));
+	double sy = S > 0.0 ? fmin(fabs(r) / S * sigma_r, cap) : cap;
+
+	memset(f, 0, sizeof *f);
+	f->id = s->id;
+	f->x_m = e->mean[0];
+	f->y_m = (p->side < 0 ? -1.0 : 1.0) * S;
+	f->z_m = e->mean[1];
+	f->r_m = r;
+	f->s_m = S;
+	f->sigma_x_m = e->std[0] / sqn;
+	f->sigma_y_m = sy;
+	f->sigma_z_m = e->std[1] / sqn;
+	f->scans = e->n_in;
+	f->points_mean = s->n_all ? s->sum_points / s->n_all : 0.0;
+	f->rms_m = s->n_all ? s->sum_rms / s->n_all : 0.0;
+	f->first_scan = s->first_scan;
+	f->last_scan = s->last_scan;
+
+	double pred_x = s->n_all ? sqrt(s->sum_var_x / s->n_all) : 0.0;
+	double pred_z = s->n_all ? sqrt(s->sum_var_z / s->n_all) : 0.0;
+	if (S < p->s_min_good_m)
+		f->quality = TRACK_POOR_NEAR_DIAMETER;
+	else if (S > p->s_max_good_m)
+		f->quality = TRACK_POOR_SHORT_ARC;
+	else if (f->points_mean < p->min_points_good)
+		f->quality = TRACK_POOR_FEW_POINTS;
+	else if (e->std[0] > TRACK_UNSTABLE_RATIO * pred_x || e->std[1] > TRACK_UNSTABLE_RATIO * pred_z)
+		f->quality = TRACK_POOR_UNSTABLE;
+	else
+		f->quality = TRACK_GOOD;
+}
+
+static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, double now_s,
+                     const struct detect_fit *f)
+{
+	double rel[3] = {f->xc_m - s->x0_m, f->zc_m - s->z0_m, f->r_m - s->r0_m};
+	if (s->n_ring < TRACK_MAX_SAMPLES) {
+		s->dx[s->n_ring] = (float)rel[0];
+		s->dz[s->n_ring] = (float)rel[1];
+		s->dr[s->n_ring] = (float)rel[2];
+		s->n_ring++;
+	} else {
+		if (!s->est.valid)
+			estimate(t, s);
+		double med_rel[3] = {s->est.med[0] - s->x0_m, s->est.med[1] - s->z0_m,
+		                     s->est.med[2] - s->r0_m};
+		if (within_window(&s->est, rel, med_rel)) {
+			for (int k = 0; k < 3; k++) {
+				s->over_sum[k] += rel[k];
+				s->over_sq[k] += rel[k] * rel[k];
+			}
+			s->n_over++;
+		}
+	}
+	s->n_all++;
+	s->sum_points += f->n_points;
+	s->sum_rms += f->rms_m;
+	s->sum_var_x += f->cov[0][0];
+	s->sum_var_z += f->cov[1][1];
+	s->last_scan = scan_no;
+	s->last_seen_s = now_s;
+	s->since_eval++;
+}
+
+static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double now_s,
+                                    const struct detect_fit *f)
+{
+	struct track_slot *s = NULL;
+	for (int i = 0; i < TRACK_MAX_TRACKS && !s; i++)
+		if (!t->slot[i].used)
+			s = &t->slot[i];
+	if (!s) {
+		/* Full: give the slot of the longest-unseen unlocked track to the
+		 * newcomer; locked tracks are never dropped. */
+		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
+			struct track_slot *c = &t->slot[i];
+			if (!c->locked && (!s || c->last_seen_s < s->last_seen_s))
+				s = c;
+		}
+		if (!s) {
+			t->n_fits_dropped++;
+			return NULL;
+		}
+	}
+	memset(s, 0, offsetof(struct track_slot, dx));
+	s->n_over = 0;
+	memset(s->over_sum, 0, sizeof s->over_sum);
+	memset(s->over_sq, 0, sizeof s->over_sq);
+	s->n_all = 0;
+	s->sum_points = s->sum_rms = s->sum_var_x = s->sum_var_z = 0.0;
+	s->since_eval = 0;
+	memset(&s->est, 0, sizeof s->est);
+	memset(&s->last_fix, 0, sizeof s->last_fix);
+	s->used = 1;
+	s->id = t->next_id++;
+	s->x0_m = f->xc_m;
+	s->z0_m = f->zc_m;
+	s->r0_m = f->r_m;
+	s->ref_x_m = f->xc_m;
+	s->ref_z_m = f->zc_m;
+	s->first_scan = scan_no;
+	slot_add(t, s, scan_no, now_s, f);
+	return s;
+}
+
+static int lockable(const struct tracker *t, const struct track_slot *s)
+{
+	const struct track_estimate *e = &s->est;
+	if (!e->valid || (int)e->n_in < t->p.lock_min_scans)
+		return 0;
+	double sq = sqrt((double)e->n_in);
+	return e->std[0] / sq <= t->p.lock_sigma_m && e->std[1] / sq <= t->p.lock_sigma_m;
+}
+
+static int changed(const struct track_fix *a, const struct track_fix *b)
+{
+	if (fabs(a->x_m - b->x_m) >= TRACK_UPDATE_MIN_MOVE_M ||
+	    fabs(a->y_m - b->y_m) >= TRACK_UPDATE_MIN_MOVE_M ||
+	    fabs(a->z_m - b->z_m) >= TRACK_UPDATE_MIN_MOVE_M)
+		return 1;
+	return a->sigma_x_m < TRACK_UPDATE_SIGMA_GAIN * b->sigma_x_m ||
+	       a->sigma_y_m < TRACK_UPDATE_SIGMA_GAIN * b->sigma_y_m ||
+	       a->sigma_z_m < TRACK_UPDATE_SIGMA_GAIN * b->sigma_z_m ||
+	       a->quality != b->quality;
+}
+
+static void emit(struct track_event *ev, int *n, enum track_event_kind kind, enum track_end end,
+                 const struct track_fix *f)
+{
+	ev[*n].kind = kind;
+	ev[*n].end = end;
+	ev[*n].fix = *f;
+	(*n)++;
+}
+
+/* Greedy nearest-first association of fits to live tracks. */
+static void associate(const struct tracker *t, const struct detect_result *r, int match[DETECT_MAX_FITS])
+{
+	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
+	int taken[TRACK_MAX_TRACKS] = {0};
+	for (int i = 0; i < nf; i++)
+		match[i] = -1;
+	double lim2 = t->p.assoc_dist_m * t->p.assoc_dist_m;
+	for (;;) {
+		double best = lim2;
+		int bf = -1, bt = -1;
+		for (int i = 0; i < nf; i++) {
+			if (match[i] >= 0)
+				continue;
+			for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+				const struct track_slot *s = &t->slot[j];
+				if (!s->used || taken[j])
+					continue;
+				double dx = r->fit[i].xc_m - s->ref_x_m, dz = r->fit[i].zc_m - s->ref_z_m;
+				double d2 = dx * dx + dz * dz;
+				if (d2 <= best) {
+					best = d2;
+					bf = i;
+					bt = j;
+				}
+			}
+		}
+		if (bf < 0)
+			break;
+		match[bf] = bt;
+		taken[bt] = 1;
+	}
+}
+
+static int fit_usable(const struct detect_fit *f)
+{
+	return isfinite(f->xc_m) && isfinite(f->zc_m) && isfinite(f->r_m) && f->r_m > 0.0;
+}
+
+int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
+               const struct detect_result *r, struct track_event *ev, int ev_cap)
+{
+	int n_ev = 0;
+	int match[DETECT_MAX_FITS];
+	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
+	if (nf < 0)
+		nf = 0;
+	associate(t, r, match);
+	int seen[TRACK_MAX_TRACKS] = {0};
+	for (int i = 0; i < nf; i++) {
+		if (!fit_usable(&r->fit[i]))
+			continue;
+		if (match[i] >= 0) {
+			slot_add(t, &t->slot[match[i]], scan_no, now_s, &r->fit[i]);
+			seen[match[i]] = 1;
+		} else {
+			struct track_slot *s = slot_open(t, scan_no, now_s, &r->fit[i]);
+			if (s)
+				seen[s - t->slot] = 1;
+		}
+	}
+
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *s = &t->slot[j];
+		if (!s->used)
+			continue;
+		if (!seen[j]) {
+			if (now_s - s->last_seen_s <= t->p.absent_s)
+				continue;
+			if (s->locked) {
+				if (n_ev >= ev_cap) {
+					t->n_events_deferred++;
+					continue; /* keep the track; FINAL next scan */
+				}
+				estimate(t, s);
+				struct track_fix f;
+				make_fix(t, s, &f);
+				emit(ev, &n_ev, TRACK_FINAL, TRACK_END_ABSENT, &f);
+			}
+			s->used = 0;
+			continue;
+		}
+		if (!s->locked) {
+			uint32_t dense = (uint32_t)(TRACK_EVAL_DENSE_FACTOR * t->p.lock_min_scans);
+			if (s->n_ring <= dense || s->since_eval >= TRACK_EVAL_EVERY)
+				estimate(t, s);
+			if (!lockable(t, s))
+				continue;
+			if (n_ev >= ev_cap) {
+				t->n_events_deferred++;
+				continue;
+			}
+			make_fix(t, s, &s->last_fix);
+			s->locked = 1;
+			s->last_check_s = now_s;
+			emit(ev, &n_ev, TRACK_LOCKED, TRACK_END_NONE, &s->last_fix);
+			continue;
+		}
+		if (now_s - s->last_check_s < t->p.update_interval_s)
+			continue;
+		if (n_ev >= ev_cap) {
+			t->n_events_deferred++;
+			continue;
+		}
+		s->last_check_s = now_s;
+		estimate(t, s);
+		struct track_fix f;
+		make_fix(t, s, &f);
+		if (changed(&f, &s->last_fix)) {
+			s->last_fix = f;
+			emit(ev, &n_ev, TRACK_UPDATE, TRACK_END_NONE, &f);
+		}
+	}
+	return n_ev;
+}
+
+int track_finish(struct tracker *t, struct track_event *ev, int ev_cap)
+{
+	int n_ev = 0;
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *s = &t->slot[j];
+		if (!s->used)
+			continue;
+		if (s->locked) {
+			if (n_ev >= ev_cap) {
+				t->n_events_deferred++;
+				continue; /* stays alive: a second call ends it */
+			}
+			estimate(t, s);
+			struct track_fix f;
+			make_fix(t, s, &f);
+			emit(ev, &n_ev, TRACK_FINAL, TRACK_END_SHUTDOWN, &f);
+		}
+		s->used = 0;
+	}
+	return n_ev;
+}
+
+int track_count(const struct tracker *t, int *locked)
+{
+	int n = 0, l = 0;
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		if (!t->slot[j].used)
+			continue;
+		n++;
+		l += t->slot[j].locked != 0;
+	}
+	if (locked)
+		*locked = l;
+	return n;
+}
+
+const char *track_quality_str(enum track_quality q)
+{
+	return q == TRACK_GOOD ? "good" : "poor";
+}
+
+const char *track_quality_reason(enum track_quality q)
+{
+	switch (q) {
+	case TRACK_GOOD:
+		return "";
+	case TRACK_POOR_NEAR_DIAMETER:
+		return "scan plane near the sphere's diameter (S too small): move it off centre";
+	case TRACK_POOR_SHORT_ARC:
+		return "arc too short (S too near R): move the sphere towards the scan plane";
+	case TRACK_POOR_FEW_POINTS:
+		return "too few points on the arc: move the sphere nearer";
+	case TRACK_POOR_UNSTABLE:
+		return "unstable: fits scatter more than the range noise explains";
+	}
+	return "unknown";
+}

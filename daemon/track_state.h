@@ -1,0 +1,66 @@
+/*
+ * track_state.h — the definition of struct tracker (included by track.h;
+ * callers embed the struct, only track.c touches its fields).
+ *
+ * Fixed capacity: TRACK_MAX_TRACKS tracks, each with a ring of at most
+ * TRACK_MAX_SAMPLES per-scan fits; fits beyond that are folded into running
+ * sums (track.c).  Samples are floats relative to the track's first fit,
+ * which keeps them exact to ~1e-9 m while the whole tracker stays ~100 KiB
+ * (the daemon embeds one per scanner and zeroes it at start).
+ */
+#ifndef LMSCAL_TRACK_STATE_H
+#define LMSCAL_TRACK_STATE_H
+
+#ifndef LMSCAL_TRACK_H
+#error "include track.h, not track_state.h"
+#endif
+
+/* 20 s at 25 Hz: far more than the ~100 scans a lock needs; a sphere left
+ * longer keeps improving through the running sums. */
+#define TRACK_MAX_SAMPLES 512
+
+/* A robust estimate of one track (track.c: median-anchored trimmed mean). */
+struct track_estimate {
+	int    valid;
+	uint32_t n_in;          /* samples inside the trimming window */
+	double mean[3];         /* x, z, r' (m, absolute) */
+	double std[3];          /* per-scan standard deviation of the inliers */
+	double med[3];          /* median of the ring (absolute) */
+	double scale[3];        /* MAD-based robust spread of the ring */
+};
+
+struct track_slot {
+	int      used;
+	int      locked;
+	uint32_t id;
+	double   x0_m, z0_m, r0_m;        /* anchor: the first fit */
+	double   ref_x_m, ref_z_m;        /* association reference */
+	uint64_t first_scan, last_scan;
+	double   last_seen_s;
+	double   last_check_s;            /* last update-interval check */
+	uint32_t n_ring;
+	float    dx[TRACK_MAX_SAMPLES];   /* fit − anchor, m */
+	float    dz[TRACK_MAX_SAMPLES];
+	float    dr[TRACK_MAX_SAMPLES];
+	/* Fits beyond the ring that fell inside the trimming window. */
+	uint32_t n_over;
+	double   over_sum[3], over_sq[3]; /* relative to the anchor */
+	/* Every associated fit. */
+	uint32_t n_all;
+	double   sum_points, sum_rms;
+	double   sum_var_x, sum_var_z;    /* predicted per-scan variances (fit cov) */
+	uint32_t since_eval;
+	struct track_estimate est;
+	struct track_fix last_fix;        /* as last emitted */
+};
+
+struct tracker {
+	struct track_params p;
+	uint32_t next_id;
+	struct track_slot slot[TRACK_MAX_TRACKS];
+	double   scratch[TRACK_MAX_SAMPLES]; /* median selection */
+	uint64_t n_fits_dropped;          /* no slot for a new track */
+	uint64_t n_events_deferred;       /* ev_cap too small: retried next scan */
+};
+
+#endif
