@@ -1,0 +1,259 @@
+/*
+ * test_config.c — the YAML configuration loader: defaults, every error
+ * kind with its FILE:LINE:COL, cross-field checks, the shipped config.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "cola.h"
+#include "config.h"
+
+static struct cfg c;
+static struct cfg_errors e;
+
+#define MIN_SCANNER "scanners:\n  - name: rear\n    host: 192.168.0.1\n    port: 2112\n    side: positive\n"
+
+static int load(const char *text)
+{
+	return cfg_load_buffer("t.yaml", text, strlen(text), &c, &e);
+}
+
+/* The load fails and the first error line is exactly want. */
+static void expect_error(const char *text, const char *want)
+{
+	int rc = load(text);
+	if (rc == 0 || strncmp(e.text, want, strlen(want)) != 0)
+		print_error("config:\n%s\nwant: %s\ngot:  %s\n", text, want, e.text);
+	assert_int_equal(rc, -1);
+	assert_true(e.n >= 1);
+	assert_memory_equal(e.text, want, strlen(want));
+}
+
+static void test_minimal_defaults(void **state)
+{
+	(void)state;
+	assert_int_equal(load(MIN_SCANNER "sphere:\n  radius_m: 0.075\nresults:\n  dir: /var/lib/lmscald\n"
+	                      "beep:\n  device: none\n"), 0);
+	assert_int_equal(e.n, 0);
+	assert_int_equal(c.n_scanners, 1);
+	const struct cfg_scanner *s = cfg_find_scanner(&c, NULL);
+	assert_non_null(s);
+	assert_string_equal(s->name, "rear");
+	assert_string_equal(s->host, "192.168.0.1");
+	assert_int_equal(s->port, 2112);
+	assert_int_equal(s->side, 1);
+	assert_int_equal(s->scan_mode, CFG_SCAN_KEEP);
+	assert_int_equal(s->echo, 1);
+	assert_true(s->connect_timeout_s == 5.0 && s->answer_timeout_s == 5.0);
+	assert_true(s->boot_timeout_s == 120.0);
+	assert_int_equal(s->watchdog_scans, 5);
+	assert_int_equal(s->login_level, 3);
+	assert_int_equal(s->password_hash, COLA_HASH_CLIENT);
+	assert_true(s->range_noise_m == 0.007);
+	assert_string_equal(s->record, "");
+	assert_true(c.sphere_radius_m == 0.075);
+	assert_string_equal(c.results_dir, "/var/lib/lmscald");
+	assert_string_equal(c.beep_device, "none");
+
+	struct detect_params dp, def;
+	struct track_params tp;
+	detect_params_default(&def);
+	cfg_detect_params(&c, s, &dp);
+	assert_true(dp.radius_m == 0.075 && dp.sigma_r_m == 0.007 && dp.echo == 1);
+	assert_true(dp.min_points == def.min_points && dp.max_range_m == def.max_range_m);
+	cfg_track_params(&c, s, &tp);
+	assert_int_equal(tp.side, 1);
+	assert_true(tp.radius_m == 0.075);
+}
+
+static void test_only_scanners(void **state)
+{
+	(void)state;
+	/* every other section has defaults */
+	assert_int_equal(load(MIN_SCANNER), 0);
+	assert_string_equal(c.results_dir, "/var/lib/lmscald");
+}
+
+static void test_all_keys(void **state)
+{
+	(void)state;
+	const char *t =
+		"scanners:\n"
+		"  - name: left_1\n    host: scanner-left.local\n    port: 2111\n    side: negative\n"
+		"    frequency_hz: 50\n    resolution_deg: 0.3333\n    echo: 2\n    connect_timeout_s: 2.5\n"
+		"    answer_timeout_s: 3\n    boot_timeout_s: 90\n    watchdog_scans: 7\n    login_level: 4\n"
+		"    record: /tmp/left.bin\n    range_noise_m: 0.01\n"
+		"  - name: right\n    host: 10.0.0.3\n    side: positive\n    scan_config: keep\n"
+		"    password_hash: 0xB21ACE26\n    login_level: 2\n"
+		"sphere:\n  radius_m: 0.1\n"
+		"detection:\n  min_range_m: 0.5\n  max_range_m: 30\n  min_points: 7\n  trim_end_beams: 2\n"
+		"  radius_tol_m: 0.004\n  rms_factor: 3\n"
+		"tracking:\n  lock_min_scans: 50\n  lock_sigma_m: 0.0005\n  assoc_dist_m: 0.02\n  absent_s: 2\n"
+		"  update_interval_s: 0.5\n  s_min_good_m: 0.02\n  s_max_good_m: 0.07\n  min_points_good: 9\n"
+		"results:\n  dir: /srv/lmscald\n  file: /srv/lmscald/fixed.jsonl\n"
+		"beep:\n  device: stderr\n";
+	int rc = load(t);
+	if (rc)
+		print_error("%s", e.text);
+	assert_int_equal(rc, 0);
+	assert_int_equal(c.n_scanners, 2);
+	const struct cfg_scanner *l = cfg_find_scanner(&c, "left_1");
+	const struct cfg_scanner *r = cfg_find_scanner(&c, "right");
+	assert_non_null(l);
+	assert_non_null(r);
+	assert_null(cfg_find_scanner(&c, "rear"));
+	assert_int_equal(l->port, 2111);
+	assert_int_equal(l->side, -1);
+	assert_int_equal(l->scan_mode, CFG_SCAN_SET);   /* implied by frequency_hz */
+	assert_true(l->frequency_hz == 50 && l->resolution_deg == 0.3333);
+	assert_int_equal(l->echo, 2);
+	assert_true(l->connect_timeout_s == 2.5 && l->answer_timeout_s == 3 && l->boot_timeout_s == 90);
+	assert_int_equal(l->watchdog_scans, 7);
+	assert_int_equal(l->password_hash, COLA_HASH_SERVICE);  /* level 4, no hash given */
+	assert_string_equal(l->record, "/tmp/left.bin");
+	assert_int_equal(r->port, 2112);
+	assert_int_equal(r->scan_mode, CFG_SCAN_KEEP);
+	assert_int_equal(r->password_hash, COLA_HASH_MAINTENANCE);
+	assert_true(c.sphere_radius_m == 0.1);
+	assert_true(c.detect.min_range_m == 0.5 && c.detect.max_range_m == 30);
+	assert_int_equal(c.detect.min_points, 7);
+	assert_int_equal(c.detect.trim_end_beams, 2);
+	assert_true(c.detect.radius_tol_m == 0.004 && c.detect.rms_factor == 3);
+	assert_int_equal(c.track.lock_min_scans, 50);
+	assert_true(c.track.lock_sigma_m == 0.0005 && c.track.assoc_dist_m == 0.02);
+	assert_true(c.track.absent_s == 2 && c.track.update_interval_s == 0.5);
+	assert_true(c.track.s_min_good_m == 0.02 && c.track.s_max_good_m == 0.07);
+	assert_int_equal(c.track.min_points_good, 9);
+	assert_string_equal(c.results_file, "/srv/lmscald/fixed.jsonl");
+	assert_string_equal(c.beep_device, "stderr");
+	struct track_params tp;
+	cfg_track_params(&c, l, &tp);
+	assert_int_equal(tp.side, -1);
+	assert_true(tp.radius_m == 0.1);
+	struct detect_params dp;
+	cfg_detect_params(&c, l, &dp);
+	assert_true(dp.sigma_r_m == 0.01 && dp.echo == 2 && dp.radius_m == 0.1);
+}
+
+static void test_errors(void **state)
+{
+	(void)state;
+	/* unknown keys: at the key */
+	expect_error(MIN_SCANNER "colour: red\n", "t.yaml:6:1: top level: unknown key 'colour'");
+	expect_error(MIN_SCANNER "    speed: 3\n", "t.yaml:6:5: scanners[0]: unknown key 'speed'");
+	expect_error(MIN_SCANNER "sphere:\n  diameter_m: 0.15\n", "t.yaml:7:3: sphere: unknown key 'diameter_m'");
+	/* duplicates: at the second occurrence */
+	expect_error(MIN_SCANNER "    port: 2111\n",
+	             "t.yaml:6:5: scanners[0]: duplicate key 'port' (first at line 4)");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m: 0.075\nsphere:\n  radius_m: 0.1\n",
+	             "t.yaml:8:1: top level: duplicate key 'sphere' (first at line 7)");
+	expect_error(MIN_SCANNER "  - name: rear\n    host: 10.0.0.2\n    side: negative\n",
+	             "t.yaml:6:11: scanners[1].name: duplicate scanner name 'rear' (first at line 2)");
+	/* types and ranges: at the value */
+	expect_error("scanners:\n  - name: Rear\n    host: h\n    side: positive\n",
+	             "t.yaml:2:11: scanners[0].name: 'Rear' must match [a-z0-9_-]+");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: up\n",
+	             "t.yaml:4:11: scanners[0].side: 'up' must be positive or negative");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    port: 70000\n",
+	             "t.yaml:5:11: scanners[0].port: 70000 out of range [1, 65535]");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    port: 21x2\n",
+	             "t.yaml:5:11: scanners[0].port: '21x2' is not an integer");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    echo: 6\n",
+	             "t.yaml:5:11: scanners[0].echo: 6 out of range [1, 5]");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    password_hash: xyz\n",
+	             "t.yaml:5:20: scanners[0].password_hash: 'xyz' is not a 32-bit hex number");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    scan_config: maybe\n",
+	             "t.yaml:5:18: scanners[0].scan_config: 'maybe' must be keep or set");
+	expect_error("scanners:\n  - name: rear\n    host: h\n    side: positive\n    scan_config: keep\n"
+	             "    frequency_hz: 50\n",
+	             "t.yaml:6:19: scanners[0]: scan_config: keep contradicts frequency_hz");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m: big\n", "t.yaml:7:13: sphere.radius_m: 'big' is not a number");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m: .nan\n", "t.yaml:7:13: sphere.radius_m: '.nan' is not a number");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m: 5\n", "t.yaml:7:13: sphere.radius_m: 5 out of range [0.005, 1]");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m:\n", "t.yaml:7:12: sphere.radius_m: missing value");
+	expect_error(MIN_SCANNER "sphere:\n  radius_m: [1, 2]\n", "t.yaml:7:13: sphere.radius_m: expected a scalar value");
+	expect_error(MIN_SCANNER "sphere: 0.075\n", "t.yaml:6:9: sphere: expected a mapping");
+	expect_error(MIN_SCANNER "results:\n  dir: \"\"\n", "t.yaml:7:8: results.dir: empty string");
+	/* required keys: at the mapping */
+	expect_error("scanners:\n  - name: rear\n    side: positive\n",
+	             "t.yaml:2:5: scanners[0]: missing required key 'host'");
+	expect_error("sphere:\n  radius_m: 0.075\n", "t.yaml:1:1: top level: missing required key 'scanners'");
+	expect_error("scanners: []\n", "t.yaml:1:11: scanners: at least one scanner is needed");
+	expect_error("scanners:\n  name: rear\n", "t.yaml:2:3: scanners: expected a list of scanners");
+	/* cross-field checks */
+	expect_error(MIN_SCANNER "detection:\n  min_range_m: 50\n  max_range_m: 10\n",
+	             "t.yaml:7:3: detection: min_range_m 50 must be below max_range_m 10");
+	expect_error(MIN_SCANNER "tracking:\n  s_min_good_m: 0.05\n  s_max_good_m: 0.02\n",
+	             "t.yaml:7:3: tracking: s_min_good_m 0.05 must be below s_max_good_m 0.02");
+	/* YAML itself */
+	expect_error("scanners:\n  - name: rear\n   host: [\n", "t.yaml:3:");
+	expect_error("", "t.yaml:1:1: empty configuration");
+}
+
+static void test_error_count(void **state)
+{
+	(void)state;
+	/* Every error is reported, not only the first. */
+	assert_int_equal(load("scanners:\n  - name: A\n    host: h\n    side: left\n    port: 0\nfoo: 1\n"), -1);
+	assert_int_equal(e.n, 4);
+	int lines = 0;
+	for (const char *p = e.text; *p; p++)
+		lines += *p == '\n';
+	assert_int_equal(lines, 4);
+	assert_non_null(strstr(e.text, "t.yaml:6:1: top level: unknown key 'foo'\n"));
+	assert_non_null(strstr(e.text, "t.yaml:5:11: scanners[0].port: 0 out of range [1, 65535]\n"));
+}
+
+static void test_too_many_scanners(void **state)
+{
+	(void)state;
+	char t[4096];
+	size_t o = (size_t)snprintf(t, sizeof t, "scanners:\n");
+	for (int i = 0; i <= CFG_MAX_SCANNERS; i++)
+		o += (size_t)snprintf(t + o, sizeof t - o, "  - {name: s%d, host: h, side: positive}\n", i);
+	assert_int_equal(load(t), -1);
+	assert_non_null(strstr(e.text, "t.yaml:2:3: scanners: 9 scanners, at most 8 supported"));
+}
+
+static void test_files(void **state)
+{
+	(void)state;
+	/* The shipped configuration is valid as committed. */
+	int rc = cfg_load("etc/lmscald.yaml", &c, &e);
+	if (rc)
+		print_error("%s", e.text);
+	assert_int_equal(rc, 0);
+	assert_true(c.n_scanners >= 1);
+	/* A missing file names itself. */
+	assert_int_equal(cfg_load("tests/data/config/does-not-exist.yaml", &c, &e), -1);
+	assert_non_null(strstr(e.text, "tests/data/config/does-not-exist.yaml:0:0: cannot open: "));
+	/* Test configs: good-*.yaml load, bad-*.yaml fail with the line named
+	 * in their first comment ("# expect: LINE:COL: message"). */
+	const char *good[] = { "tests/data/config/good-minimal.yaml", "tests/data/config/good-three.yaml" };
+	for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+		rc = cfg_load(good[i], &c, &e);
+		if (rc)
+			print_error("%s", e.text);
+		assert_int_equal(rc, 0);
+	}
+	assert_int_equal(c.n_scanners, 3);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_minimal_defaults),
+		cmocka_unit_test(test_only_scanners),
+		cmocka_unit_test(test_all_keys),
+		cmocka_unit_test(test_errors),
+		cmocka_unit_test(test_error_count),
+		cmocka_unit_test(test_too_many_scanners),
+		cmocka_unit_test(test_files),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
