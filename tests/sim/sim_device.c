@@ -1,0 +1,440 @@
+/*
+ * sim_device.c — request dispatch of the simulated LMS511.  Answer layouts
+ * follow COLA-B.md §2.2 byte for byte (answers always carry the space after
+ * the name, sFA has neither).  Unknown variables get sFA 00 03, unknown
+ * methods sFA 00 02, as the recordings show for the real device.
+ */
+#include "sim_device.h"
+
+#include <stdio.h>
+#include <string.h>
+
+/* SOPAS error codes used here (COLA-B.md §2.4). */
+#define SFA_ACCESS_DENIED      0x0001
+#define SFA_UNKNOWN_METHOD     0x0002
+#define SFA_UNKNOWN_VARIABLE   0x0003
+#define SFA_LOCAL_CONDITION    0x0004
+#define SFA_INVALID_DATA       0x0005
+#define SFA_BUFFER_UNDERFLOW   0x0008
+#define SFA_WRITE_DENIED       0x000A
+#define SFA_UNKNOWN_COMMAND    0x000C
+
+/* The LMS511 field of view in 1/10000 degree (COLA-B.md §4 item 1). */
+#define FOV_START_1E4DEG (-50000)
+#define FOV_STOP_1E4DEG  1850000
+
+static const char FIRMWARE[] = "V1.80    ";    /* padded like REC-0302 */
+static const char DEVICE_NAME[] = "LMS511-10100 PRO";
+static const char DEVICE_VERSION[] = "V1.80";
+
+void sim_dev_init(struct sim_device *d, const struct sim_scene *sc, uint64_t seed,
+                  int refuse_login)
+{
+	memset(d, 0, sizeof *d);
+	d->scene = sc;
+	sim_output_default(sc, &d->out);
+	d->meas_on = 1;
+	d->refuse_login = refuse_login;
+	d->telegram_counter = sc->scanner.first_telegram_counter;
+	d->scan_counter = sc->scanner.first_scan_counter;
+	d->uptime_us = sc->scanner.first_tick_us;
+	sim_rng_seed(&d->noise, seed, 1);
+}
+
+void sim_dev_connect(struct sim_device *d)
+{
+	d->subscribed = 0;
+	d->access_level = 0;
+	d->has_pending = 0;
+}
+
+void sim_dev_disconnect(struct sim_device *d)
+{
+	d->subscribed = 0;
+	d->access_level = 0;
+	d->has_pending = 0;
+}
+
+int sim_dev_streaming(const struct sim_device *d)
+{
+	return d->subscribed && d->access_level == 0 && d->meas_on;
+}
+
+uint32_t sim_dev_period_us(const struct sim_device *d)
+{
+	return sim_output_period_us(&d->out);
+}
+
+/* ---- answer framing ---------------------------------------------------- */
+
+struct ans {
+	struct cola_writer w;
+	uint8_t *out;
+	size_t cap;
+};
+
+static void ans_begin(struct ans *a, struct sim_device *d, uint8_t *out, size_t cap,
+                      const char *head)
+{
+	cola_writer_init(&a->w, d->payload, sizeof d->payload);
+	cola_put_str(&a->w, head);
+	a->out = out;
+	a->cap = cap;
+}
+
+static ssize_t ans_end(struct ans *a)
+{
+	if (a->w.err)
+		return -1;
+	return cola_frame_encode(a->out, a->cap, a->w.p, a->w.pos);
+}
+
+ssize_t sim_dev_sfa(uint8_t *out, size_t cap, uint16_t code)
+{
+	uint8_t p[5] = { 's', 'F', 'A', (uint8_t)(code >> 8), (uint8_t)code };
+	return cola_frame_encode(out, cap, p, sizeof p);
+}
+
+static ssize_t ans_u8(struct sim_device *d, uint8_t *out, size_t cap, const char *head, uint8_t v)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, head);
+	cola_put_u8(&a.w, v);
+	return ans_end(&a);
+}
+
+static ssize_t ans_empty(struct sim_device *d, uint8_t *out, size_t cap, const char *head)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, head);
+	return ans_end(&a);
+}
+
+static ssize_t ans_flex(struct sim_device *d, uint8_t *out, size_t cap, const char *head,
+                        const char *s1, const char *s2)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, head);
+	cola_put_flexstr(&a.w, s1);
+	if (s2)
+		cola_put_flexstr(&a.w, s2);
+	return ans_end(&a);
+}
+
+/* ---- individual requests ----------------------------------------------- */
+
+static void scancfg_of(const struct sim_device *d, uint32_t freq, uint32_t step,
+                       struct cola_scancfg *c)
+{
+	(void)d;
+	memset(c, 0, sizeof *c);
+	c->freq_hz100 = freq;
+	c->n_sectors = 1;
+	c->sector[0].resolution_1e4deg = step;
+	c->sector[0].start_1e4deg = FOV_START_1E4DEG;
+	c->sector[0].stop_1e4deg = FOV_STOP_1E4DEG;
+}
+
+static int freq_ok(uint32_t f)
+{
+	return f == 2500 || f == 3500 || f == 5000 || f == 7500 || f == 10000;
+}
+
+static ssize_t set_access_mode(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                               size_t cap)
+{
+	if (m->args_len < 5)
+		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
+	if (m->args_len > 5)
+		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
+	struct cola_reader r;
+	cola_reader_init(&r, m->args, m->args_len);
+	int level = (int8_t)cola_get_u8(&r);
+	uint32_t hash = cola_get_u32(&r);
+	int ok = (level == COLA_LEVEL_MAINTENANCE && hash == COLA_HASH_MAINTENANCE) ||
+	         (level == COLA_LEVEL_CLIENT && hash == COLA_HASH_CLIENT) ||
+	         (level == COLA_LEVEL_SERVICE && hash == COLA_HASH_SERVICE);
+	if (!ok || d->refuse_login)
+		return ans_u8(d, out, cap, "sAN SetAccessMode ", 0);
+	/* A successful login switches the measurement off until "sMN Run"
+	 * (LMS500-OI §10.2.7). */
+	d->access_level = level;
+	return ans_u8(d, out, cap, "sAN SetAccessMode ", 1);
+}
+
+static ssize_t set_scancfg(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                           size_t cap)
+{
+	struct cola_scancfg req, cur;
+	if (cola_parse_scancfg(m->args, m->args_len, NULL, &req) < 0)
+		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
+	uint8_t status = 0;
+	if (req.n_sectors != 1) {
+		status = 4;
+	} else {
+		double res_deg = req.sector[0].resolution_1e4deg / 10000.0;
+		int fok = freq_ok(req.freq_hz100);
+		int rok = sim_resolution_known(res_deg);
+		if (!fok && !rok)
+			status = 3;
+		else if (!fok)
+			status = 1;
+		else if (!sim_pair_supported(req.freq_hz100 / 100.0, res_deg))
+			status = 2;
+		else if (req.sector[0].start_1e4deg < FOV_START_1E4DEG ||
+		         req.sector[0].stop_1e4deg > FOV_STOP_1E4DEG ||
+		         req.sector[0].start_1e4deg >= req.sector[0].stop_1e4deg)
+			status = 4;
+	}
+	if (status == 0) {
+		d->pending_freq_hz100 = req.freq_hz100;
+		d->pending_step_1e4deg = req.sector[0].resolution_1e4deg;
+		d->has_pending = 1;
+		cur = req;
+	} else if (d->has_pending) {
+		scancfg_of(d, d->pending_freq_hz100, d->pending_step_1e4deg, &cur);
+	} else {
+		scancfg_of(d, d->out.freq_hz100, d->out.step_1e4deg, &cur);
+	}
+	struct ans a;
+	ans_begin(&a, d, out, cap, "sAN mLMPsetscancfg ");
+	cola_put_u8(&a.w, status);
+	cola_put_scancfg(&a.w, &cur);
+	return ans_end(&a);
+}
+
+static ssize_t read_scancfg(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	struct cola_scancfg c;
+	scancfg_of(d, d->out.freq_hz100, d->out.step_1e4deg, &c);
+	struct ans a;
+	ans_begin(&a, d, out, cap, "sRA LMPscancfg ");
+	cola_put_scancfg(&a.w, &c);
+	return ans_end(&a);
+}
+
+static ssize_t read_output_range(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, "sRA LMPoutputRange ");
+	cola_put_u16(&a.w, 1);
+	cola_put_u32(&a.w, d->out.step_1e4deg);
+	cola_put_i32(&a.w, d->out.start_1e4deg);
+	cola_put_i32(&a.w, d->out.stop_1e4deg);
+	return ans_end(&a);
+}
+
+static ssize_t write_output_range(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                                  size_t cap)
+{
+	struct cola_sector s;
+	if (cola_parse_output_range(m->args, m->args_len, &s) < 0)
+		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
+	if (s.start_1e4deg < FOV_START_1E4DEG || s.stop_1e4deg > FOV_STOP_1E4DEG ||
+	    s.start_1e4deg >= s.stop_1e4deg)
+		return sim_dev_sfa(out, cap, SFA_LOCAL_CONDITION);
+	/* The resolution field is informative: the scan core's resolution
+	 * comes from mLMPsetscancfg. */
+	d->out.start_1e4deg = s.start_1e4deg;
+	d->out.stop_1e4deg = s.stop_1e4deg;
+	return ans_empty(d, out, cap, "sWA LMPoutputRange ");
+}
+
+static ssize_t read_scandatacfg(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, "sRA LMDscandatacfg ");
+	cola_put_scandatacfg(&a.w, &d->out.data);
+	return ans_end(&a);
+}
+
+static ssize_t write_scandatacfg(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                                 size_t cap)
+{
+	struct cola_scandatacfg c;
+	if (cola_parse_scandatacfg(m->args, m->args_len, &c) < 0)
+		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
+	if (c.channel_mask == 0 || c.resolution > 1 || c.output_interval == 0)
+		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
+	/* LMS5xx firmware ignores single-echo selection in the mask
+	 * (COLA-B.md §2.2): echoes follow FREchoFilter. */
+	d->out.data = c;
+	d->interval_phase = 0;
+	return ans_empty(d, out, cap, "sWA LMDscandatacfg ");
+}
+
+static ssize_t write_echo_filter(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                                 size_t cap)
+{
+	if (m->args_len != 1)
+		return sim_dev_sfa(out, cap, m->args_len < 1 ? SFA_BUFFER_UNDERFLOW : SFA_INVALID_DATA);
+	if (m->args[0] > 2)
+		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
+	d->out.echo_filter = (enum sim_echo_filter)m->args[0];
+	return ans_empty(d, out, cap, "sWA FREchoFilter ");
+}
+
+static ssize_t poll_scan(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	if (!d->have_scan) {
+		/* Nothing measured yet: measure the current scene without
+		 * advancing the counters. */
+		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, d->uptime_us,
+		                              d->scene->scanner.tx_delay_us };
+		sim_scan_make(d->scene, &d->out, d->scene_t_s, &meta, &d->noise, &d->scan);
+		d->have_scan = 1;
+	}
+	d->scan.is_poll_answer = 1;
+	ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
+	d->scan.is_poll_answer = 0;
+	if (n < 0)
+		return -1;
+	return cola_frame_encode(out, cap, d->payload, (size_t)n);
+}
+
+static int name_is(const struct cola_msg *m, const char *name)
+{
+	return strcmp(m->name, name) == 0;
+}
+
+static ssize_t handle_read(struct sim_device *d, const struct cola_msg *m, uint8_t *out, size_t cap)
+{
+	char buf[32];
+	if (name_is(m, "DeviceIdent"))
+		return ans_flex(d, out, cap, "sRA DeviceIdent ", DEVICE_NAME, DEVICE_VERSION);
+	if (name_is(m, "SerialNumber")) {
+		snprintf(buf, sizeof buf, "%08u", (unsigned)d->scene->scanner.serial_number);
+		return ans_flex(d, out, cap, "sRA SerialNumber ", buf, NULL);
+	}
+	if (name_is(m, "FirmwareVersion"))
+		return ans_flex(d, out, cap, "sRA FirmwareVersion ", FIRMWARE, NULL);
+	if (name_is(m, "LocationName")) {
+		snprintf(buf, sizeof buf, "SN %u", (unsigned)d->scene->scanner.serial_number);
+		return ans_flex(d, out, cap, "sRA LocationName ", buf, NULL);
+	}
+	if (name_is(m, "SCdevicestate"))   /* 0 busy (logged in), 1 ready */
+		return ans_u8(d, out, cap, "sRA SCdevicestate ", d->access_level ? 0 : 1);
+	if (name_is(m, "LMPscancfg"))
+		return read_scancfg(d, out, cap);
+	if (name_is(m, "LMPoutputRange"))
+		return read_output_range(d, out, cap);
+	if (name_is(m, "LMDscandatacfg"))
+		return read_scandatacfg(d, out, cap);
+	if (name_is(m, "LMDscandata"))
+		return poll_scan(d, out, cap);
+	return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
+}
+
+static ssize_t handle_write(struct sim_device *d, const struct cola_msg *m, uint8_t *out, size_t cap)
+{
+	int known = name_is(m, "EIHstCola") || name_is(m, "LMPoutputRange") ||
+	            name_is(m, "LMDscandatacfg") || name_is(m, "FREchoFilter");
+	if (!known)
+		return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
+	if (!d->access_level)
+		return sim_dev_sfa(out, cap, SFA_WRITE_DENIED);
+	if (name_is(m, "EIHstCola")) {
+		/* Accepted like the device does; the simulator keeps speaking
+		 * CoLa-B whatever the value. */
+		if (m->args_len != 1)
+			return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
+		return ans_empty(d, out, cap, "sWA EIHstCola ");
+	}
+	if (name_is(m, "LMPoutputRange"))
+		return write_output_range(d, m, out, cap);
+	if (name_is(m, "LMDscandatacfg"))
+		return write_scandatacfg(d, m, out, cap);
+	return write_echo_filter(d, m, out, cap);
+}
+
+static ssize_t handle_method(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
+                             size_t cap)
+{
+	if (name_is(m, "SetAccessMode"))
+		return set_access_mode(d, m, out, cap);
+	if (name_is(m, "Run")) {
+		/* Log out: measurement resumes, a new scan configuration takes
+		 * effect (XD-COMMON "activated only after log out"). */
+		d->access_level = 0;
+		if (d->has_pending) {
+			d->out.freq_hz100 = d->pending_freq_hz100;
+			d->out.step_1e4deg = d->pending_step_1e4deg;
+			d->has_pending = 0;
+		}
+		return ans_u8(d, out, cap, "sAN Run ", 1);
+	}
+	int known = name_is(m, "mLMPsetscancfg") || name_is(m, "LMCstartmeas") ||
+	            name_is(m, "LMCstopmeas") || name_is(m, "mEEwriteall");
+	if (!known)
+		return sim_dev_sfa(out, cap, SFA_UNKNOWN_METHOD);
+	if (!d->access_level)
+		return sim_dev_sfa(out, cap, SFA_ACCESS_DENIED);
+	if (name_is(m, "mLMPsetscancfg"))
+		return set_scancfg(d, m, out, cap);
+	if (name_is(m, "LMCstartmeas")) {
+		d->meas_on = 1;
+		return ans_u8(d, out, cap, "sAN LMCstartmeas ", 0);
+	}
+	if (name_is(m, "LMCstopmeas")) {
+		d->meas_on = 0;
+		return ans_u8(d, out, cap, "sAN LMCstopmeas ", 0);
+	}
+	return ans_u8(d, out, cap, "sAN mEEwriteall ", 1);
+}
+
+static ssize_t handle_event(struct sim_device *d, const struct cola_msg *m, uint8_t *out, size_t cap)
+{
+	if (!name_is(m, "LMDscandata"))
+		return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
+	if (m->args_len != 1)
+		return sim_dev_sfa(out, cap, m->args_len < 1 ? SFA_BUFFER_UNDERFLOW : SFA_INVALID_DATA);
+	if (m->args[0] > 1)
+		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
+	d->subscribed = m->args[0];
+	return ans_u8(d, out, cap, "sEA LMDscandata ", m->args[0]);
+}
+
+ssize_t sim_dev_request(struct sim_device *d, const uint8_t *payload, size_t len, uint8_t *out,
+                        size_t cap)
+{
+	struct cola_msg m;
+	if (cola_parse(payload, len, &m) < 0)
+		return sim_dev_sfa(out, cap, SFA_UNKNOWN_COMMAND);
+	switch (m.kind) {
+	case COLA_SRN: return handle_read(d, &m, out, cap);
+	case COLA_SWN: return handle_write(d, &m, out, cap);
+	case COLA_SMN: return handle_method(d, &m, out, cap);
+	case COLA_SEN: return handle_event(d, &m, out, cap);
+	default:       return sim_dev_sfa(out, cap, SFA_UNKNOWN_COMMAND);
+	}
+}
+
+ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, size_t cap)
+{
+	uint32_t period_us = sim_dev_period_us(d);
+	ssize_t ret = 0;
+	if (d->access_level == 0 && d->meas_on) {
+		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, d->uptime_us,
+		                              d->scene->scanner.tx_delay_us };
+		sim_scan_make(d->scene, &d->out, d->scene_t_s, &meta, &d->noise, &d->scan);
+		d->have_scan = 1;
+		d->scan_counter++;
+		d->scans_measured++;
+		unsigned interval = d->out.data.output_interval ? d->out.data.output_interval : 1;
+		int due = d->interval_phase == 0;
+		d->interval_phase = (d->interval_phase + 1) % interval;
+		if (d->subscribed && due && may_output) {
+			ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
+			if (n < 0)
+				return -1;
+			ret = cola_frame_encode(out, cap, d->payload, (size_t)n);
+			if (ret < 0)
+				return -1;
+			d->telegram_counter++;
+			d->telegrams_made++;
+		}
+	}
+	d->uptime_us += period_us;
+	d->scene_t_s += period_us * 1e-6;
+	return ret;
+}
