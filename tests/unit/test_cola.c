@@ -79,9 +79,9 @@ static void test_frame_encode(void **state)
 	assert_int_equal(cola_frame_encode(out, 16, run, 7), 16);
 	assert_int_equal(cola_frame_encode(out, 15, run, 7), -1);
 	assert_int_equal(cola_frame_encode(out, sizeof out, run, 0), -1);
-	static uint8_t big[COLA_MAX_FRAME + 1];
-	assert_int_equal(cola_frame_encode(big, sizeof big, big, COLA_MAX_PAYLOAD + 1), -1);
-	assert_int_equal(cola_frame_encode(big, sizeof big, big + 100, COLA_MAX_PAYLOAD),
+	static uint8_t big[COLA_MAX_FRAME + 1], src[COLA_MAX_PAYLOAD + 1];
+	assert_int_equal(cola_frame_encode(big, sizeof big, src, COLA_MAX_PAYLOAD + 1), -1);
+	assert_int_equal(cola_frame_encode(big, sizeof big, src, COLA_MAX_PAYLOAD),
 	                 (ssize_t)COLA_MAX_FRAME);
 }
 
@@ -329,7 +329,7 @@ static void test_req_vs_recording(void **state)
 	ADD(cola_req_set_output_range(mine + m, sizeof mine - m, &sec));
 	ADD(cola_req_read(mine + m, sizeof mine - m, "LMPoutputRange"));
 	for (int i = 0; i < 30; i++) {
-		char name[16];
+		char name[24];
 		snprintf(name, sizeof name, "field%03d", i);
 		ADD(cola_req_read(mine + m, sizeof mine - m, name));
 	}
