@@ -1,0 +1,253 @@
+// export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS forms, and
+// the `export` subcommand.  The conversion to roll-pitch-yaw is explained in
+// export.hpp and docs/store.md.
+#include "export.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "commands.hpp"
+#include "frames.hpp"
+#include "store.hpp"
+
+namespace lmscal {
+
+Eigen::Matrix3d pose_rotation(const Pose &p)
+{
+	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
+}
+
+Eigen::Matrix4d pose_matrix(const Pose &p)
+{
+	Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+	T.topLeftCorner<3, 3>() = pose_rotation(p);
+	T(0, 3) = p.x_m;
+	T(1, 3) = p.y_m;
+	T(2, 3) = p.z_m;
+	return T;
+}
+
+Eigen::Matrix3d rotation_from_rpy(double roll_rad, double pitch_rad, double yaw_rad)
+{
+	return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+		Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
+		Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
+		.toRotationMatrix();
+}
+
+// With R = Rz(y)·Ry(p)·Rx(r):
+//   R(2,0) = −sin p,  R(0,0) = cos y cos p,  R(1,0) = sin y cos p,
+//   R(2,1) = cos p sin r,  R(2,2) = cos p cos r.
+// Pitch comes from atan2 rather than asin, which loses half its digits near
+// ±90°.  When cos p vanishes, R(1,1) = cos r and R(1,2) = −sin r once yaw is
+// set to 0.
+Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d &R)
+{
+	const double cp = std::hypot(R(0, 0), R(1, 0));
+	const double pitch = std::atan2(-R(2, 0), cp);
+	// Below this cos p the first-column terms are rounding noise.
+	const double kGimbal = 1e-12;
+	if (cp < kGimbal)
+		return Eigen::Vector3d(std::atan2(-R(1, 2), R(1, 1)), pitch, 0.0);
+	return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0)));
+}
+
+ExportFormat export_format_parse(const std::string &name)
+{
+	if (name == "yaml")
+		return ExportFormat::Yaml;
+	if (name == "json")
+		return ExportFormat::Json;
+	if (name == "matrix")
+		return ExportFormat::Matrix;
+	if (name == "urdf")
+		return ExportFormat::Urdf;
+	if (name == "ros")
+		return ExportFormat::Ros;
+	throw std::invalid_argument("--format '" + name + "': not yaml, json, matrix, urdf or ros");
+}
+
+namespace {
+
+// The shortest decimal that reads back as the same double, so exports are
+// exact yet 2.4884 stays "2.4884".
+std::string num(double v)
+{
+	char b[64];
+	for (int digits = 15; digits <= 17; digits++) {
+		std::snprintf(b, sizeof b, "%.*g", digits, v);
+		if (std::strtod(b, nullptr) == v)
+			break;
+	}
+	return b;
+}
+
+std::string num_or_null(double v)
+{
+	return std::isfinite(v) ? num(v) : std::string("null");
+}
+
+// Frame names go into XML attributes and YAML scalars: keep them plain.
+void check_frame_name(const std::string &f)
+{
+	if (f.empty())
+		throw std::invalid_argument("empty frame name");
+	for (char c : f)
+		if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-' || c == '/' || c == '.'))
+			throw std::invalid_argument("frame name '" + f + "': only letters, digits, _ - / .");
+}
+
+std::string yaml_text(const SolveResult &r, const std::string &parent, const std::string &child)
+{
+	const Pose &v = r.extrinsics.value, &s = r.extrinsics.sigma;
+	const Eigen::Matrix3d R = pose_rotation(v);
+	const Eigen::Vector3d rpy = rpy_from_rotation(R);
+	std::string y;
+	y += "# lmscal extrinsics, scanner -> vehicle: p_" + parent + " = t + R * p_" + child + "\n";
+	y += "# R = R3(gamma)*R2(beta)*R1(alpha) (METHOD.md section 3) = Rz(yaw)*Ry(pitch)*Rx(roll)\n";
+	y += "scanner: " + r.scanner + "\n";
+	y += "version: " + std::to_string(r.version) + "\n";
+	y += "time: \"" + r.time_utc + "\"\n";
+	y += std::string("flagged: ") + (r.flagged ? "true" : "false") + "\n";
+	y += "parent_frame: " + parent + "\n";
+	y += "child_frame: " + child + "\n";
+	y += "translation_m: {x: " + num(v.x_m) + ", y: " + num(v.y_m) + ", z: " + num(v.z_m) + "}\n";
+	y += "angles_deg: {alpha: " + num(wrap360(v.alpha_deg)) + ", beta: " + num(wrap360(v.beta_deg)) +
+	     ", gamma: " + num(wrap360(v.gamma_deg)) + "}\n";
+	y += "sigma: {x_m: " + num_or_null(s.x_m) + ", y_m: " + num_or_null(s.y_m) +
+	     ", z_m: " + num_or_null(s.z_m) + ", alpha_deg: " + num_or_null(s.alpha_deg) +
+	     ", beta_deg: " + num_or_null(s.beta_deg) + ", gamma_deg: " + num_or_null(s.gamma_deg) + "}\n";
+	y += "rpy_rad: {roll: " + num(rpy[0]) + ", pitch: " + num(rpy[1]) + ", yaw: " + num(rpy[2]) + "}\n";
+	y += "rotation:\n";
+	for (int i = 0; i < 3; i++)
+		y += "  - [" + num(R(i, 0)) + ", " + num(R(i, 1)) + ", " + num(R(i, 2)) + "]\n";
+	return y;
+}
+
+std::string json_text(const SolveResult &r, const std::string &parent, const std::string &child)
+{
+	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
+	const Eigen::Vector3d rpy = rpy_from_rotation(T.topLeftCorner<3, 3>());
+	nlohmann::json j;
+	j["scanner"] = r.scanner;
+	j["version"] = r.version;
+	j["time"] = r.time_utc;
+	j["flagged"] = r.flagged;
+	j["parent_frame"] = parent;
+	j["child_frame"] = child;
+	j["extrinsics"] = pose_json(r.extrinsics);
+	nlohmann::json m = nlohmann::json::array();
+	for (int i = 0; i < 4; i++)
+		m.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
+	j["matrix"] = m;
+	j["rpy"] = {{"roll", rpy[0]}, {"pitch", rpy[1]}, {"yaw", rpy[2]}};
+	return j.dump(1, '\t') + "\n";
+}
+
+std::string matrix_text(const SolveResult &r)
+{
+	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
+	std::string s;
+	char b[96];
+	for (int i = 0; i < 4; i++) {
+		for (int k = 0; k < 4; k++) {
+			std::snprintf(b, sizeof b, "%s%.15f", k ? " " : "", T(i, k) == 0.0 ? 0.0 : T(i, k));
+			s += b;
+		}
+		s += "\n";
+	}
+	return s;
+}
+
+std::string urdf_text(const SolveResult &r, const std::string &parent, const std::string &child)
+{
+	const Pose &v = r.extrinsics.value;
+	const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(v));
+	return "<joint name=\"" + parent + "_to_" + child + "\" type=\"fixed\">\n"
+	       "  <parent link=\"" + parent + "\"/>\n"
+	       "  <child link=\"" + child + "\"/>\n"
+	       "  <origin xyz=\"" + num(v.x_m) + " " + num(v.y_m) + " " + num(v.z_m) + "\" rpy=\"" +
+	       num(rpy[0]) + " " + num(rpy[1]) + " " + num(rpy[2]) + "\"/>\n"
+	       "</joint>\n";
+}
+
+// static_transform_publisher x y z yaw pitch roll frame_id child_frame_id:
+// the child's pose in the parent frame, i.e. the scanner -> vehicle transform.
+std::string ros_text(const SolveResult &r, const std::string &parent, const std::string &child)
+{
+	const Pose &v = r.extrinsics.value;
+	const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(v));
+	return num(v.x_m) + " " + num(v.y_m) + " " + num(v.z_m) + " " + num(rpy[2]) + " " +
+	       num(rpy[1]) + " " + num(rpy[0]) + " " + parent + " " + child + "\n";
+}
+
+}  // namespace
+
+std::string export_text(const SolveResult &r, ExportFormat f, const std::string &parent_frame,
+			const std::string &child_frame)
+{
+	check_frame_name(parent_frame);
+	check_frame_name(child_frame);
+	switch (f) {
+	case ExportFormat::Yaml:
+		return yaml_text(r, parent_frame, child_frame);
+	case ExportFormat::Json:
+		return json_text(r, parent_frame, child_frame);
+	case ExportFormat::Matrix:
+		return matrix_text(r);
+	case ExportFormat::Urdf:
+		return urdf_text(r, parent_frame, child_frame);
+	case ExportFormat::Ros:
+		return ros_text(r, parent_frame, child_frame);
+	}
+	throw std::invalid_argument("unknown export format");
+}
+
+int cmd_export(int argc, char **argv)
+{
+	static const char kUsage[] =
+		"usage: lmscal export --store DIR --scanner NAME [V] [--format yaml|json|matrix|urdf|ros]\n"
+		"                     [--parent FRAME] [--child FRAME]\n";
+	CliArgs a;
+	ExportFormat fmt = ExportFormat::Yaml;
+	std::string dir, scanner;
+	try {
+		a = cli_parse(argc, argv, {"--store", "--scanner", "--format", "--parent", "--child"}, {});
+		dir = a.get("--store");
+		scanner = a.get("--scanner");
+		if (dir.empty() || scanner.empty())
+			throw std::invalid_argument("--store DIR and --scanner NAME are required");
+		if (!store_scanner_name_ok(scanner))
+			throw std::invalid_argument("--scanner '" + scanner + "': not of [a-z0-9_-]+");
+		if (a.positional.size() > 1)
+			throw std::invalid_argument("at most one version");
+		if (!a.positional.empty())
+			store_parse_version(a.positional[0]);
+		if (a.has("--format"))
+			fmt = export_format_parse(a.get("--format"));
+	} catch (const std::invalid_argument &e) {
+		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
+		return kExitUsage;
+	}
+	try {
+		const int v = store_resolve(dir, scanner, a.positional.empty() ? nullptr : &a.positional[0]);
+		const SolveResult r = store_load(dir, scanner, v);
+		const std::string text = export_text(r, fmt, a.get("--parent", "vehicle"), a.get("--child", scanner));
+		if (r.flagged)
+			std::fprintf(stderr, "lmscal export: warning: %s of %s is flagged (failed checks)\n",
+				     store_version_label(v).c_str(), scanner.c_str());
+		std::fwrite(text.data(), 1, text.size(), stdout);
+	} catch (const std::invalid_argument &e) {
+		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
+		return kExitUsage;
+	} catch (const std::runtime_error &e) {
+		std::fprintf(stderr, "lmscal export: %s\n", e.what());
+		return kExitError;
+	}
+	return 0;
+}
+
+}  // namespace lmscal
