@@ -417,9 +417,9 @@ static void note_failure(struct results *r, const char *what, int e)
 	unsigned held;
 	r->failing = 1;
 	if (limit_ok(&r->lim_write, &held))
-		log_msg(LOG_ERR, TAG, "%s: %s: %s; record kept for retry, %d queued "
-		        "(%u more such lines held back)", r->path[0] ? r->path : "(no file)",
-		        what, strerror(e), r->q_n, held);
+		log_msg(LOG_ERR, TAG, "%s: %s: %s; kept for retry (%d records were "
+		        "already queued; %u more such lines held back)",
+		        r->path[0] ? r->path : "(no file)", what, strerror(e), r->q_n, held);
 }
 
 /* Writes one record (with the fence when due) and syncs a sphere record.
@@ -479,8 +479,8 @@ static int emit(struct results *r, struct results_slot *rec)
 	r->n_written++;
 	if (r->failing) {
 		r->failing = 0;
-		log_msg(LOG_NOTICE, TAG, "%s: writing again (%d records still queued)",
-		        r->path, r->q_n > 0 ? r->q_n - 1 : 0);
+		log_msg(LOG_NOTICE, TAG, "%s: writing again (%d records queued)",
+		        r->path, r->q_n);
 	}
 	return 0;
 }
@@ -567,8 +567,10 @@ static void queue_flush(struct results *r)
 static int submit(struct results *r, struct results_slot *rec)
 {
 	int e = EAGAIN;
-	if (r->q_n > 0)
+	if (r->q_n > 0) {
 		queue_flush(r);
+		e = errno;   /* why the queue is still there, when it is */
+	}
 	if (r->q_n == 0) {
 		if (emit(r, rec) == 0)
 			return 0;
