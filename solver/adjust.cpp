@@ -1,0 +1,185 @@
+// adjust.cpp — weighted Gauss-Newton for the scanner -> TS transform,
+// started from the umeyama closed form; residual statistics and data
+// snooping.  Dense matrices: a calibration has a handful of points.
+#include "adjust.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <Eigen/Geometry>
+
+#include "error.hpp"
+#include "frames.hpp"
+
+namespace lmscal {
+
+namespace {
+
+Eigen::Matrix3d dR1(double a)
+{
+	const double c = std::cos(a), s = std::sin(a);
+	Eigen::Matrix3d D;
+	D << 0, 0, 0,
+	     0, -s, c,
+	     0, -c, -s;
+	return D;
+}
+
+Eigen::Matrix3d dR2(double b)
+{
+	const double c = std::cos(b), s = std::sin(b);
+	Eigen::Matrix3d D;
+	D << -s, 0, -c,
+	     0, 0, 0,
+	     c, 0, -s;
+	return D;
+}
+
+Eigen::Matrix3d dR3(double g)
+{
+	const double c = std::cos(g), s = std::sin(g);
+	Eigen::Matrix3d D;
+	D << -s, c, 0,
+	     -c, -s, 0,
+	     0, 0, 0;
+	return D;
+}
+
+// Second singular value of the centred n x 3 coordinate matrix, from the
+// eigenvalues of its 3x3 scatter (zero for collinear points).
+double second_singular(const std::vector<Eigen::Vector3d> &p)
+{
+	Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+	for (const auto &q : p)
+		mean += q;
+	mean /= (double)p.size();
+	Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+	for (const auto &q : p)
+		S += (q - mean) * (q - mean).transpose();
+	Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+	return std::sqrt(std::max(0.0, es.eigenvalues()(1)));   // ascending order
+}
+
+}  // namespace
+
+Eigen::Vector3d adjust_model(const Eigen::Matrix<double, 7, 1> &th, const Eigen::Vector3d &p_S)
+{
+	return th.head<3>() + th(6) * rotation_from_angles(th(3), th(4), th(5)) * p_S;
+}
+
+Eigen::MatrixXd adjust_jacobian(const Eigen::Matrix<double, 7, 1> &th, const Eigen::Vector3d &p_S,
+				int nparams)
+{
+	const double a = th(3), b = th(4), g = th(5), m = th(6);
+	const Eigen::Matrix3d r1 = R1(a), r2 = R2(b), r3 = R3(g);
+	Eigen::MatrixXd J(3, nparams);
+	J.block<3, 3>(0, 0).setIdentity();
+	J.col(3) = m * (r3 * r2 * dR1(a)) * p_S;
+	J.col(4) = m * (r3 * dR2(b) * r1) * p_S;
+	J.col(5) = m * (dR3(g) * r2 * r1) * p_S;
+	if (nparams == 7)
+		J.col(6) = r3 * r2 * r1 * p_S;
+	return J;
+}
+
+AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
+{
+	const size_t n = in.p_S.size();
+	if (n != in.p_T.size() || n != in.cov_S.size() || n != in.cov_T.size())
+		throw std::logic_error("adjust: inconsistent input sizes");
+	if (n < 3)
+		throw InputError("common points: " + std::to_string(n) +
+				 " given, at least 3 needed (the feature point and 2 spheres)");
+	const double sv_S = second_singular(in.p_S), sv_T = second_singular(in.p_T);
+	if (sv_S < in.min_spread_m || sv_T < in.min_spread_m)
+		throw InputError("common points: degenerate geometry, the points are nearly collinear "
+				 "(second singular value " + std::to_string(std::min(sv_S, sv_T)) +
+				 " m < min_spread_m " + std::to_string(in.min_spread_m) +
+				 " m); place the spheres apart, off the line through the others");
+	const int u = in.estimate_scale ? 7 : 6;
+
+	// Closed form start.
+	Eigen::Matrix3Xd src(3, n), dst(3, n);
+	for (size_t i = 0; i < n; ++i) {
+		src.col(i) = in.p_S[i];
+		dst.col(i) = in.p_T[i];
+	}
+	Eigen::Matrix4d T = Eigen::umeyama(src, dst, in.estimate_scale);
+	Eigen::Matrix3d cR = T.block<3, 3>(0, 0);
+	double m0 = in.estimate_scale ? std::cbrt(cR.determinant()) : 1.0;
+	if (!(m0 > 0) || !std::isfinite(m0))
+		throw InputError("common points: closed-form fit failed (scale " + std::to_string(m0) + ")");
+	Eigen::Matrix3d R0 = cR / m0;
+	Eigen::Vector3d ang = angles_from_rotation(R0);
+	if (std::fabs(std::cos(ang(1))) < 1e-6)
+		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
+				 "of METHOD.md §3 is singular");
+	Eigen::Matrix<double, 7, 1> th;
+	th << T(0, 3), T(1, 3), T(2, 3), ang(0), ang(1), ang(2), m0;
+
+	AdjustResult out;
+	Eigen::MatrixXd A(3 * n, u), P = Eigen::MatrixXd::Zero(3 * n, 3 * n),
+		Qll = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+	Eigen::VectorXd v(3 * n);
+	Eigen::MatrixXd N;
+	auto linearise = [&]() {
+		const Eigen::Matrix3d R = rotation_from_angles(th(3), th(4), th(5));
+		for (size_t i = 0; i < n; ++i) {
+			A.block(3 * i, 0, 3, u) = adjust_jacobian(th, in.p_S[i], u);
+			v.segment<3>(3 * i) = in.p_T[i] - adjust_model(th, in.p_S[i]);
+			Eigen::Matrix3d S = in.cov_T[i] + th(6) * th(6) * R * in.cov_S[i] * R.transpose();
+			Qll.block<3, 3>(3 * i, 3 * i) = S;
+			P.block<3, 3>(3 * i, 3 * i) = S.inverse();
+		}
+		N = A.transpose() * P * A;
+	};
+	bool converged = false;
+	for (int it = 0; it < 50; ++it) {
+		linearise();
+		Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
+		if (ldlt.info() != Eigen::Success)
+			throw InputError("scanner -> TS: normal equations singular (degenerate geometry)");
+		Eigen::VectorXd dx = ldlt.solve(A.transpose() * P * v);
+		th.head(u) += dx;
+		out.iterations = it + 1;
+		if (dx.head<3>().norm() < 1e-12 && dx.segment<3>(3).norm() < 1e-13 &&
+		    (u == 6 || std::fabs(dx(6)) < 1e-13)) {
+			converged = true;
+			break;
+		}
+	}
+	if (!converged)
+		throw InputError("scanner -> TS: Gauss-Newton did not converge in 50 iterations");
+	linearise();
+	if (std::fabs(std::cos(th(4))) < 1e-6)
+		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
+				 "of METHOD.md §3 is singular");
+
+	Eigen::MatrixXd Ninv = N.inverse();
+	out.params = th;
+	out.R_TS = rotation_from_angles(th(3), th(4), th(5));
+	out.t_TS = th.head<3>();
+	out.scale = th(6);
+	out.redundancy = (int)(3 * n) - u;
+	out.vtpv = v.dot(P * v);
+	out.sigma0 = out.redundancy > 0 ? std::sqrt(out.vtpv / out.redundancy) : 0.0;
+	out.cov = in.a_posteriori ? Eigen::MatrixXd(out.sigma0 * out.sigma0 * Ninv) : Ninv;
+
+	// Data snooping: w_j = (Pv)_j / sqrt((P Qvv P)_jj), a priori σ0 = 1.
+	const Eigen::MatrixXd Qvv = Qll - A * Ninv * A.transpose();
+	const Eigen::VectorXd Pv = P * v;
+	const Eigen::MatrixXd PQP = P * Qvv * P;
+	for (size_t i = 0; i < n; ++i) {
+		out.v_T.push_back(v.segment<3>(3 * i));
+		Eigen::Vector3d w;
+		for (int k = 0; k < 3; ++k) {
+			const int j = (int)(3 * i) + k;
+			const double d = PQP(j, j);
+			// A coordinate with no redundancy (d ≈ 0) cannot be tested.
+			w(k) = d > 1e-12 * P(j, j) ? Pv(j) / std::sqrt(d) : 0.0;
+		}
+		out.w.push_back(w);
+	}
+	return out;
+}
+
+}  // namespace lmscal

@@ -1,0 +1,12 @@
+// points.cpp — reading the --points CSV (scanner frame) with the survey
+// module's cartesian CSV parser.
+#include "points.hpp"
+
+namespace lmscal {
+
+std::vector<SurveyPoint> points_read(const std::string &path)
+{
+	return xyz_csv_parse(path, read_text_file(path));
+}
+
+}  // namespace lmscal

@@ -1,0 +1,471 @@
+// solve.cpp — the solve pipeline: inputs -> common points -> vehicle frame ->
+// scanner -> TS adjustment -> extrinsics with propagated sigmas -> checks.
+// Sigma propagation is linear: the Jacobian of each output with respect to
+// the roof coordinates and the scanner -> TS parameters, by central
+// differences through the very functions that compute the outputs.
+#include "solve.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <set>
+
+#include "adjust.hpp"
+#include "error.hpp"
+#include "frames.hpp"
+#include "match.hpp"
+#include "points.hpp"
+#include "sha256.hpp"
+#include "spheres.hpp"
+#include "stats.hpp"
+#include "survey.hpp"
+
+#ifndef LMSCAL_VERSION
+#define LMSCAL_VERSION "0.0.0"
+#endif
+
+namespace lmscal {
+
+namespace {
+
+typedef Eigen::Matrix<double, 6, 1> Vec6;
+typedef Eigen::Matrix<double, 18, 1> Vec18;
+
+constexpr double kRoofStep_m = 1e-6;    // finite-difference step on roof coordinates
+constexpr double kParamStep = 1e-7;     // on the scanner -> TS parameters (m, rad)
+constexpr double kSigma0Alpha = 0.01;   // σ0 check: two-sided 99 % interval
+
+Vec6 pose_vector(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
+{
+	Vec6 v;
+	v.head<3>() = t;
+	v.tail<3>() = angles_from_rotation(R);
+	return v;
+}
+
+// Difference of two pose vectors with the angles wrapped to (−π, π].
+Vec6 pose_diff(const Vec6 &a, const Vec6 &b)
+{
+	Vec6 d = a - b;
+	for (int k = 3; k < 6; ++k)
+		d(k) = deg2rad(wrap180(rad2deg(d(k))));
+	return d;
+}
+
+VehicleFrame frame_of(const Vec18 &roof, const VehicleConfig &veh)
+{
+	Eigen::Vector3d r[6];
+	for (int i = 0; i < 6; ++i)
+		r[i] = roof.segment<3>(3 * i);
+	return vehicle_frame_from_roof(r, veh.antenna_height_m, veh.heading);
+}
+
+Vec6 extrinsics_of(const Vec18 &roof, const Vec6 &th, const VehicleConfig &veh)
+{
+	VehicleFrame f = frame_of(roof, veh);
+	const Eigen::Matrix3d R_TS = rotation_from_angles(th(3), th(4), th(5));
+	const Eigen::Vector3d t_TS = th.head<3>();
+	return pose_vector(f.R_TC.transpose() * (t_TS - f.O), f.R_TC.transpose() * R_TS);
+}
+
+Pose to_pose(const Vec6 &v)
+{
+	Pose p;
+	p.x_m = v(0);
+	p.y_m = v(1);
+	p.z_m = v(2);
+	p.alpha_deg = wrap360(rad2deg(v(3)));
+	p.beta_deg = wrap360(rad2deg(v(4)));
+	p.gamma_deg = wrap360(rad2deg(v(5)));
+	return p;
+}
+
+Pose to_sigma(const Eigen::MatrixXd &cov6)
+{
+	Pose p;
+	p.x_m = std::sqrt(cov6(0, 0));
+	p.y_m = std::sqrt(cov6(1, 1));
+	p.z_m = std::sqrt(cov6(2, 2));
+	p.alpha_deg = rad2deg(std::sqrt(cov6(3, 3)));
+	p.beta_deg = rad2deg(std::sqrt(cov6(4, 4)));
+	p.gamma_deg = rad2deg(std::sqrt(cov6(5, 5)));
+	return p;
+}
+
+double pose_get(const Pose &p, int k)
+{
+	switch (k) {
+	case 0: return p.x_m;
+	case 1: return p.y_m;
+	case 2: return p.z_m;
+	case 3: return p.alpha_deg;
+	case 4: return p.beta_deg;
+	default: return p.gamma_deg;
+	}
+}
+
+Check range_check(const ScannerConfig &sc, const Pose &ext)
+{
+	Check c;
+	c.name = "empirical_range";
+	std::string bad;
+	bool any = false;
+	for (int k = 0; k < 6; ++k) {
+		if (!sc.range[k].set)
+			continue;
+		any = true;
+		const double v = pose_get(ext, k);
+		const double d = k < 3 ? v - sc.range[k].centre : wrap180(v - sc.range[k].centre);
+		if (std::fabs(d) <= sc.range[k].tolerance)
+			continue;
+		char buf[200];
+		std::snprintf(buf, sizeof buf, "%s%s %.4f outside %g ± %g", bad.empty() ? "" : "; ",
+			      kPoseParamNames[k], v, sc.range[k].centre, sc.range[k].tolerance);
+		bad += buf;
+	}
+	if (!any) {
+		c.message = "no empirical range configured for scanner " + sc.name;
+	} else if (bad.empty()) {
+		c.message = "all six parameters inside the empirical range of scanner " + sc.name;
+	} else {
+		c.ok = false;
+		c.message = "outside the empirical range of scanner " + sc.name + ": " + bad;
+	}
+	return c;
+}
+
+std::string now_rfc3339()
+{
+	std::time_t t = std::time(nullptr);
+	std::tm tm;
+	gmtime_r(&t, &tm);
+	char buf[32];
+	std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	return buf;
+}
+
+}  // namespace
+
+void sigma0_bounds(int redundancy, double *lo, double *hi)
+{
+	*lo = std::sqrt(chi2_quantile(kSigma0Alpha / 2, redundancy) / redundancy);
+	*hi = std::sqrt(chi2_quantile(1 - kSigma0Alpha / 2, redundancy) / redundancy);
+}
+
+SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
+			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
+			  bool estimate_scale)
+{
+	SolveResult r;
+	r.scanner = sc.name;
+	r.software_version = LMSCAL_VERSION;
+
+	Vec18 roof;
+	for (int i = 0; i < 6; ++i)
+		roof.segment<3>(3 * i) = roof_T[i];
+	const VehicleFrame vf = frame_of(roof, veh);
+	const Vec6 v_pose = pose_vector(vf.O, vf.R_TC);
+
+	AdjustInput in;
+	for (const auto &o : obs) {
+		in.ids.push_back(o.id);
+		in.p_S.push_back(o.p_S);
+		in.p_T.push_back(o.p_T);
+		in.cov_S.push_back(o.cov_S);
+		in.cov_T.push_back(o.cov_T);
+	}
+	in.estimate_scale = estimate_scale;
+	in.a_posteriori = veh.a_posteriori;
+	in.min_spread_m = veh.min_spread_m;
+	const AdjustResult ar = adjust_scanner_to_ts(in);
+	const Vec6 th = ar.params.head<6>();
+	const Vec6 ext = extrinsics_of(roof, th, veh);
+
+	// Jacobians by central differences.
+	Eigen::Matrix<double, 6, 18> Jv, Jr;
+	for (int j = 0; j < 18; ++j) {
+		Vec18 rp = roof, rm = roof;
+		rp(j) += kRoofStep_m;
+		rm(j) -= kRoofStep_m;
+		VehicleFrame fp = frame_of(rp, veh), fm = frame_of(rm, veh);
+		Jv.col(j) = pose_diff(pose_vector(fp.O, fp.R_TC), pose_vector(fm.O, fm.R_TC)) /
+			    (2 * kRoofStep_m);
+		Jr.col(j) = pose_diff(extrinsics_of(rp, th, veh), extrinsics_of(rm, th, veh)) /
+			    (2 * kRoofStep_m);
+	}
+	Eigen::Matrix<double, 6, 6> Js;
+	for (int j = 0; j < 6; ++j) {
+		Vec6 tp = th, tm = th;
+		tp(j) += kParamStep;
+		tm(j) -= kParamStep;
+		Js.col(j) = pose_diff(extrinsics_of(roof, tp, veh), extrinsics_of(roof, tm, veh)) /
+			    (2 * kParamStep);
+	}
+	const double s2 = veh.ts_sigma_m * veh.ts_sigma_m;
+	const Eigen::Matrix<double, 6, 6> cov_S6 = ar.cov.topLeftCorner<6, 6>();
+	const Eigen::Matrix<double, 6, 6> cov_V = s2 * Jv * Jv.transpose();
+	const Eigen::Matrix<double, 6, 6> cov_E = s2 * Jr * Jr.transpose() + Js * cov_S6 * Js.transpose();
+
+	r.vehicle_to_ts.value = to_pose(v_pose);
+	r.vehicle_to_ts.sigma = to_sigma(cov_V);
+	r.scanner_to_ts.value = to_pose(th);
+	r.scanner_to_ts.sigma = to_sigma(cov_S6);
+	r.extrinsics.value = to_pose(ext);
+	r.extrinsics.sigma = to_sigma(cov_E);
+	r.scale = ar.scale;
+	r.scale_estimated = estimate_scale;
+	r.sigma0 = ar.sigma0;
+	r.redundancy = ar.redundancy;
+
+	double ss = 0, wmax = 0;
+	size_t imax = 0;
+	int kmax = 0;
+	for (size_t i = 0; i < obs.size(); ++i) {
+		Residual res;
+		res.id = obs[i].id;
+		res.dx_mm = ar.v_T[i](0) * 1e3;
+		res.dy_mm = ar.v_T[i](1) * 1e3;
+		res.dz_mm = ar.v_T[i](2) * 1e3;
+		res.norm_mm = ar.v_T[i].norm() * 1e3;
+		int k;
+		res.standardised = ar.w[i].cwiseAbs().maxCoeff(&k);
+		if (res.standardised > wmax) {
+			wmax = res.standardised;
+			imax = i;
+			kmax = k;
+		}
+		ss += ar.v_T[i].squaredNorm();
+		r.residuals.push_back(res);
+		CommonPoint cp;
+		cp.id = obs[i].id;
+		for (int a = 0; a < 3; ++a) {
+			cp.scanner[a] = obs[i].p_S(a);
+			cp.ts[a] = obs[i].p_T(a);
+		}
+		r.points.push_back(cp);
+	}
+	r.rms_mm = std::sqrt(ss / (double)obs.size()) * 1e3;
+	const auto ids = veh.roof_ids();
+	for (int i = 0; i < 6; ++i)
+		r.roof_ts[ids[i]] = {roof_T[i](0), roof_T[i](1), roof_T[i](2)};
+
+	r.checks.push_back(range_check(sc, r.extrinsics.value));
+	{
+		Check c;
+		c.name = "sigma0";
+		double lo, hi;
+		sigma0_bounds(ar.redundancy, &lo, &hi);
+		char buf[240];
+		c.ok = ar.sigma0 >= lo && ar.sigma0 <= hi;
+		std::snprintf(buf, sizeof buf, "sigma0 %.3f %s the 99%% interval [%.3f, %.3f] for redundancy %d%s",
+			      ar.sigma0, c.ok ? "inside" : "outside", lo, hi, ar.redundancy,
+			      c.ok ? "" : (ar.sigma0 > hi ? ": residuals larger than the stated precisions"
+					  : ": residuals much smaller than the stated precisions"));
+		c.message = buf;
+		r.checks.push_back(c);
+		r.settings["sigma0_lower"] = lo;
+		r.settings["sigma0_upper"] = hi;
+	}
+	{
+		Check c;
+		c.name = "outlier";
+		char buf[240];
+		static const char axis[3] = {'x', 'y', 'z'};
+		c.ok = wmax <= kBaardaCritical;
+		if (c.ok)
+			std::snprintf(buf, sizeof buf, "largest w statistic %.2f (point %s, %c) <= %.2f", wmax,
+				      obs[imax].id.c_str(), axis[kmax], kBaardaCritical);
+		else
+			std::snprintf(buf, sizeof buf, "point %s is an outlier: w statistic %.2f on %c > %.2f "
+				      "(Baarda, alpha0 = 0.001); remeasure it or leave it out", obs[imax].id.c_str(),
+				      wmax, axis[kmax], kBaardaCritical);
+		c.message = buf;
+		r.checks.push_back(c);
+	}
+	for (const auto &c : r.checks)
+		r.flagged = r.flagged || !c.ok;
+
+	r.settings["ts_sigma_m"] = veh.ts_sigma_m;
+	r.settings["sphere_sigma_floor_m"] = veh.sphere_sigma_floor_m;
+	r.settings["points_sigma_m"] = veh.points_sigma_m;
+	r.settings["feature_sigma_m"] = veh.feature_sigma_m;
+	r.settings["covariance_a_posteriori"] = veh.a_posteriori ? 1 : 0;
+	r.settings["heading_platform"] = veh.heading == Heading::Platform ? 1 : 0;
+	r.settings["antenna_height_m"] = veh.antenna_height_m;
+	r.settings["sphere_radius_m"] = veh.sphere_radius_m;
+	r.settings["baarda_critical"] = kBaardaCritical;
+	if (estimate_scale)
+		r.settings["scale_sigma"] = std::sqrt(ar.cov(6, 6));
+	return r;
+}
+
+SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings)
+{
+	const VehicleConfig veh = vehicle_load(opt.vehicle_path);
+	const ScannerConfig *sc = veh.scanner(opt.scanner);
+	if (!sc) {
+		std::string known;
+		for (const auto &s : veh.scanners)
+			known += (known.empty() ? "" : ", ") + s.name;
+		throw InputError(opt.vehicle_path + ":0: scanners: no scanner '" + opt.scanner +
+				 "' (known: " + known + ")");
+	}
+	if (opt.survey_paths.empty())
+		throw InputError("usage: at least one --survey FILE is needed");
+	if (opt.spheres_path.empty() == opt.points_path.empty())
+		throw InputError("usage: give exactly one of --spheres LOG and --points FILE");
+
+	std::vector<std::vector<SurveyPoint>> files;
+	for (const auto &p : opt.survey_paths)
+		files.push_back(survey_read(p, veh.sphere_radius_m));
+	const std::map<std::string, SurveyPoint> survey = survey_merge(files);
+	std::string survey_names;
+	for (const auto &p : opt.survey_paths)
+		survey_names += (survey_names.empty() ? "" : ", ") + p;
+
+	const auto roof_ids = veh.roof_ids();
+	static const char *const roles[6] = {"edge_a[0]", "edge_a[1]", "edge_b[0]", "edge_b[1]",
+					     "front_antenna", "rear_antenna"};
+	Eigen::Vector3d roof[6];
+	for (int i = 0; i < 6; ++i) {
+		auto it = survey.find(roof_ids[i]);
+		if (it == survey.end())
+			throw InputError(survey_names + ":0: " + roles[i] + ": roof point '" + roof_ids[i] +
+					 "' is not in the survey");
+		roof[i] = it->second.xyz_m;
+	}
+	auto feat = survey.find(sc->feature_id);
+	if (feat == survey.end())
+		throw InputError(survey_names + ":0: feature_id: feature point '" + sc->feature_id +
+				 "' of scanner " + sc->name + " is not in the survey");
+
+	const Eigen::Matrix3d cov_T = veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
+	std::vector<std::pair<std::string, std::string>> explicit_match;
+	if (!opt.match.empty())
+		explicit_match = match_parse_option(opt.match);
+
+	std::vector<CommonObs> obs;
+	CommonObs fo;
+	fo.id = sc->feature_id;
+	fo.source = "feature point (" + opt.vehicle_path + ")";
+	fo.p_S = sc->feature_xyz_m;
+	fo.p_T = feat->second.xyz_m;
+	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
+	fo.cov_T = cov_T;
+
+	SolveResult r;
+	auto ts_point = [&](const std::string &id, const std::string &where) -> const SurveyPoint & {
+		auto it = survey.find(id);
+		if (it == survey.end())
+			throw InputError(where + ": TS point '" + id + "' is not in the survey (" +
+					 survey_names + ")");
+		return it->second;
+	};
+	if (!opt.points_path.empty()) {
+		const auto pts = points_read(opt.points_path);
+		std::map<std::string, std::string> point_to_ts;   // points id -> TS id
+		for (const auto &m : explicit_match)
+			point_to_ts[m.second] = m.first;
+		std::set<std::string> seen;
+		for (const auto &p : pts) {
+			const std::string where = opt.points_path + ":" + std::to_string(p.line);
+			if (p.id == sc->feature_id) {
+				fo.p_S = p.xyz_m;
+				fo.source = where;
+				continue;
+			}
+			std::string ts_id = p.id;
+			if (!explicit_match.empty()) {
+				auto it = point_to_ts.find(p.id);
+				if (it == point_to_ts.end())
+					continue;   // only the listed pairs are used
+				ts_id = it->second;
+			}
+			if (!seen.insert(ts_id).second)
+				throw InputError(where + ": id: TS point '" + ts_id + "' used twice");
+			CommonObs o;
+			o.id = ts_id;
+			o.source = where;
+			o.p_S = p.xyz_m;
+			o.p_T = ts_point(ts_id, where + ": id").xyz_m;
+			o.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
+			o.cov_T = cov_T;
+			obs.push_back(o);
+		}
+		for (const auto &m : explicit_match) {
+			bool found = false;
+			for (const auto &p : pts)
+				found = found || p.id == m.second;
+			if (!found)
+				throw InputError("--match: point '" + m.second + "' is not in " + opt.points_path);
+		}
+	} else {
+		auto fixes = spheres_merge(spheres_read(opt.spheres_path, sc->name, warnings), warnings);
+		if (fixes.empty())
+			throw InputError(opt.spheres_path + ":0: scanner: no usable sphere fixes of scanner '" +
+					 sc->name + "'");
+		auto sphere_obs = [&](const SphereFix &f, const std::string &ts_id) {
+			CommonObs o;
+			o.id = ts_id;
+			o.source = opt.spheres_path + ":" + std::to_string(f.line) + " sphere " + f.id;
+			o.p_S = f.xyz_m;
+			o.cov_S = Eigen::Matrix3d::Zero();
+			for (int a = 0; a < 3; ++a) {
+				const double s = std::max(f.sigma_m(a), veh.sphere_sigma_floor_m);
+				o.cov_S(a, a) = s * s;
+			}
+			o.p_T = ts_point(ts_id, "--spheres").xyz_m;
+			o.cov_T = cov_T;
+			return o;
+		};
+		if (!explicit_match.empty()) {
+			for (const auto &m : explicit_match) {
+				const SphereFix *hit = nullptr;
+				for (const auto &f : fixes)
+					for (const auto &id : f.ids)
+						if (id == m.second)
+							hit = &f;
+				if (!hit)
+					throw InputError("--match: sphere '" + m.second + "' is not among the fixes of scanner '" +
+							 sc->name + "' in " + opt.spheres_path);
+				for (const auto &o : obs)
+					if (o.source.find(" sphere " + hit->id) != std::string::npos)
+						throw InputError("--match: sphere '" + m.second + "' is the same fix as another entry");
+				obs.push_back(sphere_obs(*hit, m.first));
+			}
+		} else {
+			std::set<std::string> excluded(roof_ids.begin(), roof_ids.end());
+			for (const auto &s : veh.scanners)
+				excluded.insert(s.feature_id);
+			std::vector<std::string> cand_ids, sph_ids;
+			std::vector<Eigen::Vector3d> cand_T, sph_S;
+			for (const auto &kv : survey)
+				if (!excluded.count(kv.first)) {
+					cand_ids.push_back(kv.first);
+					cand_T.push_back(kv.second.xyz_m);
+				}
+			for (const auto &f : fixes) {
+				sph_ids.push_back(f.id);
+				sph_S.push_back(f.xyz_m);
+			}
+			MatchResult mr = match_spheres(fo.p_S, fo.p_T, sph_ids, sph_S, cand_ids, cand_T,
+						       veh.match_tolerance_m);
+			for (const auto &pr : mr.pairs)
+				obs.push_back(sphere_obs(fixes[pr.first], cand_ids[pr.second]));
+		}
+	}
+	obs.insert(obs.begin(), fo);
+	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale);
+	r.time_utc = now_rfc3339();
+	r.inputs.push_back({"vehicle", opt.vehicle_path, sha256_file_hex(opt.vehicle_path)});
+	for (const auto &p : opt.survey_paths)
+		r.inputs.push_back({"survey", p, sha256_file_hex(p)});
+	if (!opt.spheres_path.empty())
+		r.inputs.push_back({"spheres", opt.spheres_path, sha256_file_hex(opt.spheres_path)});
+	else
+		r.inputs.push_back({"points", opt.points_path, sha256_file_hex(opt.points_path)});
+	return r;
+}
+
+}  // namespace lmscal

@@ -1,0 +1,52 @@
+// solve.hpp — one `lmscal solve`: inputs read and checked, common points
+// assembled (from --points or from the results log with matching), the
+// vehicle frame (METHOD.md §6), the scanner -> TS adjustment and the
+// extrinsics (METHOD.md §7) with propagated standard deviations, and the
+// checks (empirical range, σ0 plausibility, outliers).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "result.hpp"
+#include "vehicle.hpp"
+
+namespace lmscal {
+
+struct SolveOptions {
+	std::string vehicle_path;
+	std::string scanner;
+	std::vector<std::string> survey_paths;
+	std::string spheres_path;    // exactly one of spheres_path, points_path
+	std::string points_path;
+	std::string match;           // --match value, empty when not given
+	bool estimate_scale = false;
+};
+
+// One common point, known in both frames with its covariances (m²).
+struct CommonObs {
+	std::string id;              // TS id
+	std::string source;          // scanner-side origin (sphere id, points file line)
+	Eigen::Vector3d p_S, p_T;
+	Eigen::Matrix3d cov_S, cov_T;
+};
+
+// The computation alone (no files): roof points in the order of
+// VehicleConfig::roof_ids, each with covariance ts_sigma_m² per axis.
+// Fills every numeric field of the result, its points, roof_ts, settings,
+// checks and flagged; not inputs, time or version.  Throws InputError on
+// refused geometry.
+SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
+			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
+			  bool estimate_scale);
+
+// The whole command from files.  Warnings (skipped log lines, merged fixes)
+// are appended to warnings.  Throws InputError on bad input.
+SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings);
+
+// σ0 bounds used by the check: two-sided 99 % chi-square interval for redundancy r.
+void sigma0_bounds(int redundancy, double *lo, double *hi);
+
+}  // namespace lmscal
