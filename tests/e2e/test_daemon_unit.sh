@@ -1,0 +1,50 @@
+#!/bin/sh
+# test_daemon_unit.sh — etc/lmscald.service passes `systemd-analyze verify`
+# (with ExecStart pointed at the built binary) and its offline security
+# exposure is "OK" or better.  Skipped when systemd-analyze is absent.
+set -u
+BUILDDIR=${BUILDDIR:-build}
+if ! command -v systemd-analyze >/dev/null 2>&1; then
+	echo "SKIP: systemd-analyze not installed"
+	exit 0
+fi
+tmp=$(mktemp -d /tmp/lmscald-unit.XXXXXX) || exit 1
+trap 'rm -rf "$tmp"' EXIT INT TERM
+bin=$(cd "$BUILDDIR" && pwd)/lmscald
+[ -x "$bin" ] || { echo "FAIL: $bin not built"; exit 1; }
+sed "s#/usr/local/sbin/lmscald#$bin#g" etc/lmscald.service > "$tmp/lmscald.service"
+
+out=$(timeout 60 systemd-analyze verify "$tmp/lmscald.service" 2>&1); rc=$?
+if [ $rc -ne 0 ] || [ -n "$out" ]; then
+	echo "FAIL: systemd-analyze verify (rc $rc):"
+	printf '%s\n' "$out"
+	exit 1
+fi
+echo "ok: systemd-analyze verify clean"
+
+if ! timeout 60 systemd-analyze security --offline=yes "$tmp/lmscald.service" > "$tmp/sec" 2>&1; then
+	if grep -q "unrecognized option\|Unknown option" "$tmp/sec"; then
+		echo "SKIP: this systemd-analyze has no --offline"
+		exit 0
+	fi
+fi
+line=$(grep "Overall exposure level" "$tmp/sec")
+echo "$line"
+level=$(printf '%s\n' "$line" | sed -n 's/.*: \([0-9.]*\) \([A-Z]*\).*/\1 \2/p')
+score=${level% *}; word=${level#* }
+case "$word" in
+	OK|SAFE) ;;
+	*) echo "FAIL: exposure '$word' ($score), want OK or SAFE"; exit 1 ;;
+esac
+# OK is exposure < 5.0 (systemd's scale): check the number as well
+awk -v s="$score" 'BEGIN { exit !(s + 0 < 5.0) }' || { echo "FAIL: exposure $score >= 5.0"; exit 1; }
+echo "ok: exposure $score $word"
+# the hardening the contract names is present
+for k in DynamicUser=yes ProtectSystem=strict NoNewPrivileges=yes DevicePolicy=closed Type=notify \
+         WatchdogSec=10 'CapabilityBoundingSet=$' RestrictAddressFamilies= SupplementaryGroups=lmscald-beep; do
+	grep -q "^$k" etc/lmscald.service || { echo "FAIL: etc/lmscald.service lacks $k"; exit 1; }
+done
+grep -q 'ATTRS{name}=="PC Speaker"' etc/70-lmscald-beeper.rules &&
+	grep -q 'GROUP="lmscald-beep"' etc/70-lmscald-beeper.rules ||
+	{ echo "FAIL: udev rule does not restrict the beeper to group lmscald-beep"; exit 1; }
+echo "PASS"
