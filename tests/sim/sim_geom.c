@@ -69,7 +69,7 @@ static double wrap360(double deg)
 	/* fmod of a tiny negative number can round up to exactly 360 */
 	if (w >= 360.0)
 		w -= 360.0;
-	return w;
+	return w + 0.0;   /* -0.0 + 0.0 is +0.0: never print "-0" */
 }
 
 void sim_pose_angles_deg(const struct sim_pose *p, double *alpha_deg, double *beta_deg,
