@@ -371,8 +371,10 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		for (const auto &p : pts) {
 			const std::string where = opt.points_path + ":" + std::to_string(p.line);
 			if (p.id == sc->feature_id) {
+				// The file's own value and precision: its points are one table.
 				fo.p_S = p.xyz_m;
 				fo.source = where;
+				fo.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
 				continue;
 			}
 			std::string ts_id = p.id;
