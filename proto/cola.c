@@ -14,8 +14,20 @@
 
 uint8_t cola_checksum(const uint8_t *payload, size_t len)
 {
-	uint8_t x = 0;
-	for (size_t i = 0; i < len; i++)
+	/* XOR eight bytes at a time, then fold: every frame is checked, and
+	 * a 3.5 kB scan is most of what the daemon reads. */
+	uint64_t w = 0;
+	size_t i = 0;
+	for (; i + 8 <= len; i += 8) {
+		uint64_t v;
+		memcpy(&v, payload + i, sizeof v);
+		w ^= v;
+	}
+	w ^= w >> 32;
+	w ^= w >> 16;
+	w ^= w >> 8;
+	uint8_t x = (uint8_t)w;
+	for (; i < len; i++)
 		x ^= payload[i];
 	return x;
 }

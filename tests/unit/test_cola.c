@@ -66,6 +66,19 @@ static void test_checksum(void **state)
 	assert_int_equal(cola_checksum(p, 0), 0);
 	uint8_t two[2] = { 0xa5, 0xa5 };
 	assert_int_equal(cola_checksum(two, 2), 0);
+
+	/* The word-at-a-time XOR against the byte definition, for every
+	 * length and alignment around the 8-byte steps. */
+	uint8_t r[80];
+	for (size_t i = 0; i < sizeof r; i++)
+		r[i] = (uint8_t)(i * 37u + 11u);
+	for (size_t off = 0; off < 8; off++)
+		for (size_t len = 0; len + off <= sizeof r; len++) {
+			uint8_t x = 0;
+			for (size_t i = 0; i < len; i++)
+				x ^= r[off + i];
+			assert_int_equal(cola_checksum(r + off, len), x);
+		}
 }
 
 static void test_frame_encode(void **state)
