@@ -21,7 +21,8 @@
  *     echoes: 1                     # 1..5 DIST channels (echo k = k-th surface)
  *     rssi: 8                       # none | 8 | 16 (bits)
  *     sigma_r_m: 0.007              # Gaussian range noise, 1 sigma, >= 0
- *     max_range_m: 80               # no surface nearer: DIST 0
+ *     max_range_m: 80               # no surface nearer: DIST 0 (ranges above
+ *                                   # 65.535 m, the uint16 mm limit, are 0 too)
  *     serial_number: 18110550
  *     device_number: 1
  *     first_telegram_counter: 0     # 0..65535, +1 per telegram sent

@@ -1,7 +1,8 @@
 # tests/data/scenes/flat_ground.yaml — the scanner 2 m above an infinite flat
 # ground, scan plane vertical, noiseless: beam θ meets the ground at
-# r = 2 / sin θ; beams at or above the horizon, and those beyond 80 m
-# (θ < 1.43° or > 178.57°), give no echo.  0.5° at 50 Hz, 16-bit RSSI.
+# r = 2 / sin θ; beams at or above the horizon, and those farther than a
+# uint16 in mm can carry (65.535 m: θ < 1.75° or > 178.25°), give DIST 0.
+# 0.5° at 50 Hz, 16-bit RSSI.
 scanner:
   name: rear
   pose: [0, 0, 0, 0, 0, 0]

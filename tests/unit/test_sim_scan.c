@@ -1,0 +1,324 @@
+/*
+ * test_sim_scan.c — the simulator's ray casting and scan telegrams: exact
+ * sphere arcs, ground ranges, second echoes, the pose transform of a roof
+ * scanner, header fields and counter/tick wrap, noise statistics and
+ * determinism.  Telegrams are checked through the real proto decoder.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "cola.h"
+#include "lmd.h"
+#include "sim_device.h"
+#include "sim_raycast.h"
+#include "sim_scan.h"
+#include "sim_scene.h"
+
+static struct sim_scene sc;
+static struct sim_device dev;
+static struct lmd_scan dec;
+static uint8_t frame[COLA_MAX_FRAME];
+
+static void load(const char *path)
+{
+	char err[512];
+	int rc = sim_scene_load(path, &sc, err, sizeof err);
+	if (rc)
+		print_error("%s\n", err);
+	assert_int_equal(rc, 0);
+}
+
+/* Next streamed scan of dev, decoded. */
+static void next_decoded(void)
+{
+	ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
+	assert_true(n > (ssize_t)COLA_OVERHEAD);
+	struct cola_deframer *d = test_malloc(sizeof *d);
+	cola_deframer_init(d);
+	assert_int_equal(cola_deframer_feed(d, frame, (size_t)n), (size_t)n);
+	const uint8_t *p;
+	size_t len;
+	assert_int_equal(cola_deframer_next(d, &p, &len), 1);
+	const char *why = NULL;
+	int rc = lmd_decode(p, len, &dec, &why);
+	if (rc)
+		print_error("lmd_decode: %s\n", why);
+	assert_int_equal(rc, 0);
+	test_free(d);
+}
+
+static void start_streaming(uint64_t seed)
+{
+	sim_dev_init(&dev, &sc, seed, 0);
+	dev.subscribed = 1;
+}
+
+static void test_header_fields(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/one_sphere.yaml");
+	start_streaming(1);
+	next_decoded();
+	assert_int_equal(dec.is_poll_answer, 0);
+	assert_int_equal(dec.version, 0);
+	assert_int_equal(dec.device_number, 1);
+	assert_int_equal(dec.serial_number, 18110550);
+	assert_int_equal(dec.device_status[0], 0);
+	assert_int_equal(dec.device_status[1], 0);
+	assert_int_equal(dec.telegram_counter, 65530);
+	assert_int_equal(dec.scan_counter, 100);
+	assert_int_equal(dec.gen_tick_us, 4294900000u);
+	assert_int_equal((uint32_t)(dec.tx_tick_us - dec.gen_tick_us), 40500);
+	assert_int_equal(dec.scan_freq_hz100, 2500);
+	assert_int_equal(dec.meas_freq_100hz, 540);
+	assert_int_equal(dec.n_encoders, 0);
+	assert_int_equal(dec.n_ch16, 2);   /* DIST1, DIST2 */
+	assert_int_equal(dec.n_ch8, 2);    /* RSSI1, RSSI2 */
+	const struct lmd_channel *c = lmd_channel(&dec, "DIST1");
+	assert_non_null(c);
+	assert_true(c->scale == 1.0f && c->offset == 0.0f);
+	assert_int_equal(c->start_1e4deg, -50000);
+	assert_int_equal(c->step_1e4deg, 1667);
+	assert_int_equal(c->count, 1141);
+	assert_non_null(lmd_channel(&dec, "DIST2"));
+	assert_non_null(lmd_channel(&dec, "RSSI1"));
+	assert_int_equal(dec.has_time, 1);
+	assert_int_equal(dec.time.year, 1970);
+	assert_int_equal(dec.has_position + dec.has_name + dec.has_comment + dec.has_event, 0);
+}
+
+static void test_counter_and_tick_wrap(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/one_sphere.yaml");
+	start_streaming(1);
+	uint16_t tc[10], sc_[10];
+	uint32_t tick[10];
+	for (int i = 0; i < 10; i++) {
+		next_decoded();
+		tc[i] = dec.telegram_counter;
+		sc_[i] = dec.scan_counter;
+		tick[i] = dec.gen_tick_us;
+	}
+	for (int i = 1; i < 10; i++) {
+		assert_int_equal((uint16_t)(tc[i] - tc[i - 1]), 1);
+		assert_int_equal((uint16_t)(sc_[i] - sc_[i - 1]), 1);
+		assert_int_equal((uint32_t)(tick[i] - tick[i - 1]), 40000);
+	}
+	assert_int_equal(tc[6], 0);                      /* 65530 + 6 wraps */
+	assert_true(tick[2] < tick[1]);                  /* 2^32 µs wrap */
+	assert_int_equal(tick[2], (uint32_t)(4294900000ull + 80000ull));
+}
+
+/* Beam i of channel c as a scanner-frame point (METHOD.md §2). */
+static void beam_point(const struct lmd_channel *c, unsigned i, double *x, double *z)
+{
+	double th = lmd_angle_deg(c, i) * M_PI / 180.0;
+	double r = (c->data[i] * c->scale + c->offset) / 1000.0;
+	*x = -r * cos(th);
+	*z = -r * sin(th);
+}
+
+static void test_sphere_arc_on_circle(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/one_sphere.yaml");
+	start_streaming(1);
+	next_decoded();
+	const double R = 0.075, S = 0.030, cx = 0.4, cz = -3.0;
+	const double rc = sqrt(R * R - S * S);
+	const struct lmd_channel *d1 = lmd_channel(&dec, "DIST1");
+	const struct lmd_channel *d2 = lmd_channel(&dec, "DIST2");
+	unsigned on_arc = 0;
+	double worst_mm = 0;
+	for (unsigned i = 0; i < d1->count; i++) {
+		if (d1->data[i] == 0 || d1->data[i] > 4000)
+			continue;            /* the ground is 5 m and more away */
+		double x, z;
+		beam_point(d1, i, &x, &z);
+		double e = fabs(hypot(x - cx, z - cz) - rc) * 1000.0;
+		if (e > worst_mm)
+			worst_mm = e;
+		on_arc++;
+		/* behind the sphere: the ground, z = -5, as the second echo */
+		double th = lmd_angle_deg(d2, i) * M_PI / 180.0;
+		assert_true(fabs(d2->data[i] / 1000.0 - 5.0 / sin(th)) <= 0.0005 + 1e-9);
+	}
+	/* 1 mm range quantisation moves a point by at most 0.5 mm. */
+	assert_true(worst_mm <= 0.5 + 1e-6);
+	/* A cut circle of r' = 68.7 mm at 3.03 m spans 2·asin(r'/D) = 2.60°,
+	 * 15.6 beams of 0.1667° (METHOD.md §4). */
+	assert_true(on_arc >= 15 && on_arc <= 17);
+
+	/* The exact cast, before quantisation: on the circle to < 0.1 µm. */
+	unsigned exact = 0;
+	for (unsigned i = 0; i < d1->count; i++) {
+		double th_deg = lmd_angle_deg(d1, i);
+		struct sim_hit h[2];
+		int n = sim_ray_cast_beam(&sc, 0.0, th_deg, h, 2);
+		if (n < 1 || h[0].kind != SIM_HIT_SPHERE)
+			continue;
+		double th = th_deg * M_PI / 180.0;
+		double x = -h[0].range_m * cos(th), z = -h[0].range_m * sin(th);
+		assert_true(fabs(hypot(x - cx, z - cz) - rc) < 1e-7);
+		exact++;
+	}
+	assert_int_equal(exact, on_arc);
+}
+
+static void test_flat_ground(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/flat_ground.yaml");
+	start_streaming(1);
+	next_decoded();
+	assert_int_equal(dec.scan_freq_hz100, 5000);
+	assert_int_equal(dec.meas_freq_100hz, 360);   /* 50 Hz · 360° / 0.5° */
+	assert_int_equal(dec.n_ch16, 2);              /* DIST1 + 16-bit RSSI1 */
+	assert_int_equal(dec.n_ch8, 0);
+	const struct lmd_channel *d = lmd_channel(&dec, "DIST1");
+	const struct lmd_channel *r = lmd_channel(&dec, "RSSI1");
+	assert_non_null(r);
+	assert_int_equal(d->count, 381);
+	assert_int_equal(d->step_1e4deg, 5000);
+	unsigned valid = 0;
+	for (unsigned i = 0; i < d->count; i++) {
+		double th = lmd_angle_deg(d, i) * M_PI / 180.0;
+		double truth_m = sin(th) > 0 ? 2.0 / sin(th) : INFINITY;
+		/* no echo within 80 m, or beyond what uint16 mm at scale 1.0 can
+		 * carry (65.535 m): DIST 0 */
+		if (truth_m > 65.535) {
+			assert_int_equal(d->data[i], 0);
+			assert_int_equal(r->data[i], 0);
+			continue;
+		}
+		valid++;
+		assert_true(fabs(d->data[i] / 1000.0 - truth_m) <= 0.0005 + 1e-9);
+		assert_true(r->data[i] > 255);      /* 16-bit scale */
+	}
+	/* sin θ ≥ 2/65.535 <=> 1.75° <= θ <= 178.25°: 2.0° … 178.0° at 0.5°. */
+	assert_int_equal(valid, 353);
+}
+
+static void test_roof_scanner_negative_side(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/roof_scanner.yaml");
+	const struct sim_pose *vTs = &sc.scanner.vehicle_T_scanner;
+	/* The scan plane is vertical: its normal (scanner y) is horizontal. */
+	double ny[3];
+	sim_pose_rotate(vTs, (const double[3]){ 0, 1, 0 }, ny);
+	assert_true(fabs(ny[2]) < 1e-12);
+	const double want_y_s[3] = { -0.030, -0.025, -0.040 };
+	const double when_s[3] = { 5, 17, 29 };
+	for (int k = 0; k < 3; k++) {
+		const struct sim_sphere *sp = &sc.spheres[k];
+		/* centre in the scanner frame: R^T (c - t) */
+		double d[3] = { sp->centre_m[0] - vTs->t[0], sp->centre_m[1] - vTs->t[1],
+		                sp->centre_m[2] - vTs->t[2] };
+		double ys = vTs->R[0][1] * d[0] + vTs->R[1][1] * d[1] + vTs->R[2][1] * d[2];
+		assert_true(fabs(ys - want_y_s[k]) < 2e-6);
+		unsigned hits = 0;
+		for (unsigned i = 0; i < 1141; i++) {
+			double th = -5.0 + i * 0.1667;
+			struct sim_hit h[1];
+			if (sim_ray_cast_beam(&sc, when_s[k], th, h, 1) != 1 || h[0].kind != SIM_HIT_SPHERE)
+				continue;
+			assert_int_equal(h[0].index, k);     /* only the sphere in place */
+			double p_s[3], p_v[3];
+			sim_beam_dir_scanner(th, p_s);
+			for (int j = 0; j < 3; j++)
+				p_s[j] *= h[0].range_m;
+			sim_pose_apply(vTs, p_s, p_v);
+			double dist = sqrt((p_v[0] - sp->centre_m[0]) * (p_v[0] - sp->centre_m[0]) +
+			                   (p_v[1] - sp->centre_m[1]) * (p_v[1] - sp->centre_m[1]) +
+			                   (p_v[2] - sp->centre_m[2]) * (p_v[2] - sp->centre_m[2]));
+			assert_true(fabs(dist - sp->radius_m) < 1e-9);
+			hits++;
+		}
+		assert_true(hits >= 8);
+	}
+	/* Between placements no sphere is in view. */
+	for (unsigned i = 0; i < 1141; i++) {
+		struct sim_hit h[1];
+		if (sim_ray_cast_beam(&sc, 11.0, -5.0 + i * 0.1667, h, 1) == 1)
+			assert_int_not_equal(h[0].kind, SIM_HIT_SPHERE);
+	}
+}
+
+static void test_range_noise_statistics(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/flat_ground.yaml");
+	sc.scanner.sigma_r_m = 0.007;
+	start_streaming(7);
+	double sum = 0, sum2 = 0;
+	unsigned n = 0;
+	for (int s = 0; s < 40; s++) {
+		next_decoded();
+		const struct lmd_channel *d = lmd_channel(&dec, "DIST1");
+		for (unsigned i = 0; i < d->count; i++) {
+			double th = lmd_angle_deg(d, i) * M_PI / 180.0;
+			if (d->data[i] == 0 || sin(th) < 0.1)
+				continue;
+			double e = d->data[i] / 1000.0 - 2.0 / sin(th);
+			sum += e;
+			sum2 += e * e;
+			n++;
+		}
+	}
+	double mean = sum / n, sd = sqrt(sum2 / n - mean * mean);
+	/* n ≈ 13 000: the mean is within 4σ/√n = 0.25 mm of 0; the standard
+	 * deviation (with 1 mm quantisation, +0.3 %) within 4·σ/√(2n) = 2.5 %. */
+	assert_true(n > 12000);
+	assert_true(fabs(mean) < 4 * 0.007 / sqrt(n));
+	assert_true(fabs(sd - 0.007) < 4 * 0.007 / sqrt(2.0 * n) + 0.007 * 0.003);
+}
+
+static void test_deterministic_by_seed(void **state)
+{
+	(void)state;
+	static uint8_t a[COLA_MAX_FRAME], b[COLA_MAX_FRAME];
+	load("etc/demo/scene.yaml");
+	start_streaming(5);
+	ssize_t na = sim_dev_next_scan(&dev, 1, a, sizeof a);
+	start_streaming(5);
+	ssize_t nb = sim_dev_next_scan(&dev, 1, b, sizeof b);
+	assert_true(na == 3553 && nb == 3553);   /* the REC-0302 frame size */
+	assert_memory_equal(a, b, (size_t)na);
+	start_streaming(6);
+	nb = sim_dev_next_scan(&dev, 1, b, sizeof b);
+	assert_int_equal(nb, na);
+	assert_memory_not_equal(a, b, (size_t)na);
+}
+
+static void test_rssi_model(void **state)
+{
+	(void)state;
+	/* brighter head-on than grazing, dimmer far away, within 1..254 */
+	assert_true(sim_rssi8(3.0, 1.0) > sim_rssi8(3.0, 0.2));
+	assert_true(sim_rssi8(3.0, 1.0) > sim_rssi8(60.0, 1.0));
+	assert_true(sim_rssi8(0.5, 1.0) == 254);
+	assert_true(sim_rssi8(80.0, 0.0) >= 1);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_header_fields),
+		cmocka_unit_test(test_counter_and_tick_wrap),
+		cmocka_unit_test(test_sphere_arc_on_circle),
+		cmocka_unit_test(test_flat_ground),
+		cmocka_unit_test(test_roof_scanner_negative_side),
+		cmocka_unit_test(test_range_noise_statistics),
+		cmocka_unit_test(test_deterministic_by_seed),
+		cmocka_unit_test(test_rssi_model),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
