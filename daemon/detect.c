@@ -220,6 +220,10 @@ static int fit_arc(const struct detect_params *p, const struct detect_work *w, i
 	f->first_beam = w->beam[a];
 	f->last_beam = w->beam[b];
 	memcpy(f->cov, bf.cov, sizeof f->cov);
+	f->start_1e4deg = w->cache_start_1e4deg;
+	f->step_1e4deg = w->cache_step_1e4deg;
+	for (int i = 0; i < n; i++) /* a segment's beams are consecutive */
+		f->arc_range_m[i] = (float)w->r_m[a + i];
 	return 0;
 }
 
@@ -250,6 +254,8 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 			continue;
 		int a0 = w->seg_start[s], b0 = a0 + len - 1;
 		int a = a0 + trim, b = b0 - trim;
+		if (b - a + 1 > DETECT_MAX_ARC_BEAMS)
+			continue;
 		if (!size_ok(p, w, a, b, len) || !in_front(w, n, a0, b0))
 			continue;
 		out->n_candidates++;

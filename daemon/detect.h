@@ -27,6 +27,10 @@ struct detect_params {
 /* Fills p with the defaults documented in detect.c. */
 void detect_params_default(struct detect_params *p);
 
+/* Beams on one fitted arc: a 0.15 m sphere spans 2·asin(R/D)/Δθ beams,
+ * 103 at 0.5 m at 0.1667°; nearer spheres are not candidates. */
+#define DETECT_MAX_ARC_BEAMS 104
+
 struct detect_fit {
 	double xc_m, zc_m;      /* circle centre, scanner frame */
 	double r_m;             /* fitted circle radius r' */
@@ -35,6 +39,12 @@ struct detect_fit {
 	int    n_points;        /* points used in the fit */
 	int    first_beam, last_beam; /* beam indices of the arc, inclusive */
 	double cov[3][3];       /* covariance of (xc, zc, r), m² */
+	/* The ranges behind the fit, for fusion over scans (track.c averages
+	 * them per beam): beam first_beam + i had range arc_range_m[i], at
+	 * telegram angle (start_1e4deg + beam·step_1e4deg)·1e-4°. */
+	int32_t  start_1e4deg;
+	uint16_t step_1e4deg;
+	float    arc_range_m[DETECT_MAX_ARC_BEAMS];
 };
 
 #define DETECT_MAX_FITS 16   /* spheres in one line: 3 are placed, 16 is ample */

@@ -11,12 +11,23 @@
  * (METHOD.md §4: no finite moments), which the window removes; inside it
  * the mean is efficient.  Fits beyond the ring are judged against the last
  * window and pooled through running sums.  Sigmas come from the scatter:
- * sigma = std/sqrt(n).  No allocation; time from the caller.  Not here:
- * fitting (detect.c), logging and beeping (the daemon).
+ * sigma = std/sqrt(n).
+ *
+ * The fused position itself is a fit to the per-beam mean ranges of the
+ * track's scans.  With σ_r = 7 mm on a 0.07 m circle a single line is far
+ * outside the small-noise regime: every per-line fitter (Hyper included)
+ * comes out 1–3 mm too near with r' too small at 3–5 m (measured with
+ * scangen, see bench_detect), and averaging per-line fits keeps that bias.
+ * The scene is static, so beam k hits the same surface point every scan;
+ * averaging its ranges first brings the noise to σ_r/sqrt(n), where the
+ * fit's bias (∝ σ²) vanishes.  The per-line robust mean is the fallback
+ * when the profile cannot be used (geometry changed, too few beams).
+ * No allocation; time from the caller.  Not here: fitting (detect.c),
+ * logging and beeping (the daemon).
  */
 #include <math.h>
-#include <stddef.h>
 #include <string.h>
+#include "circlefit.h"
 #include "track.h"
 
 /* Trimming window in robust standard deviations; 3 keeps 99.73 % of a
@@ -43,6 +54,13 @@
  * never locks to a few µs per scan. */
 #define TRACK_EVAL_EVERY 8
 #define TRACK_EVAL_DENSE_FACTOR 4
+/* The first few fits are re-estimated every scan so that the association
+ * reference leaves a heavy-tailed first fit quickly. */
+#define TRACK_EVAL_EARLY 8
+/* Profile beams used: those present in at least this fraction of the scans
+ * of the best-covered beam.  Edge beams that come and go with the noise
+ * would bring a selection bias. */
+#define TRACK_PROFILE_MIN_COVER 0.9
 
 void track_params_default(struct track_params *p)
 {
@@ -165,6 +183,79 @@ static void estimate(struct tracker *t, struct track_slot *s)
 	s->since_eval = 0;
 	s->ref_x_m = e->mean[0];
 	s->ref_z_m = e->mean[1];
+	s->ref_r_m = e->mean[2];
+}
+
+/* Fits the per-beam mean ranges.  Returns 0 with (xc, zc, r') in out and
+ * their standard errors in sig (from the per-beam range scatter). */
+static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
+{
+	if (!s->prof_ok)
+		return -1;
+	uint32_t maxc = 0;
+	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++)
+		if (s->prof_cnt[k] > maxc)
+			maxc = s->prof_cnt[k];
+	if (maxc < 2)
+		return -1;
+	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS];
+	double var_sum = 0.0, cnt_sum = 0.0;
+	int n = 0;
+	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
+		uint32_t c = s->prof_cnt[k];
+		if (c < 2 || c < TRACK_PROFILE_MIN_COVER * maxc)
+			continue;
+		double m = s->prof_sum[k] / c;
+		var_sum += fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1);
+		cnt_sum += c;
+		double theta_deg = ((double)s->prof_start_1e4deg +
+		                    (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
+		detect_beam_to_xz(m, theta_deg, &x[n], &z[n]);
+		n++;
+	}
+	if (n < CFIT_MIN_POINTS)
+		return -1;
+	/* Noise of a mean range: the pooled per-beam spread over sqrt(count).
+	 * A floor keeps noiseless (synthetic) data from a zero σ. */
+	double sigma_mean = sqrt(var_sum / n) / sqrt(cnt_sum / n);
+	sigma_mean = fmax(sigma_mean, 1e-6);
+	struct cfit_circle init;
+	struct cfit_beam_fit bf;
+	if (cfit_hyper(x, z, n, &init, NULL) < 0 ||
+	    cfit_beam(x, z, n, sigma_mean, &init, CFIT_BEAM_CORRECT_BIAS, &bf, NULL) < 0)
+		return -1;
+	out[0] = bf.c.xc;
+	out[1] = bf.c.yc;
+	out[2] = bf.c.r;
+	for (int k = 0; k < 3; k++)
+		sig[k] = sqrt(fmax(bf.cov[k][k], 0.0));
+	return 0;
+}
+
+static void profile_add(struct track_slot *s, const struct detect_fit *f)
+{
+	int n = f->last_beam - f->first_beam + 1;
+	if (n <= 0 || n > DETECT_MAX_ARC_BEAMS)
+		return;
+	if (s->n_all == 0) {
+		s->prof_ok = 1;
+		s->prof_start_1e4deg = f->start_1e4deg;
+		s->prof_step_1e4deg = f->step_1e4deg;
+		s->prof_base = f->first_beam - (TRACK_PROFILE_BEAMS - n) / 2;
+	} else if (f->start_1e4deg != s->prof_start_1e4deg || f->step_1e4deg != s->prof_step_1e4deg) {
+		s->prof_ok = 0; /* beams no longer see the same points */
+	}
+	if (!s->prof_ok)
+		return;
+	for (int i = 0; i < n; i++) {
+		int k = f->first_beam + i - s->prof_base;
+		if (k < 0 || k >= TRACK_PROFILE_BEAMS)
+			continue;
+		double r = f->arc_range_m[i];
+		s->prof_sum[k] += r;
+		s->prof_sq[k] += r * r;
+		s->prof_cnt[k]++;
+	}
 }
 
 static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
@@ -173,7 +264,13 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	const struct track_estimate *e = &s->est;
 	double n = e->n_in > 0 ? e->n_in : 1;
 	double sqn = sqrt(n);
-	double R = p->radius_m, r = e->mean[2];
+	double pos[3] = {e->mean[0], e->mean[1], e->mean[2]}, prof[3], psig[3];
+	/* The profile fit must agree with the per-line median to within the
+	 * association distance; otherwise something else is in the profile. */
+	if (profile_fit(s, prof, psig) == 0 && hypot(prof[0] - e->med[0], prof[1] - e->med[1]) <= p->assoc_dist_m &&
+	    fabs(prof[2] - e->med[2]) <= p->assoc_dist_m)
+		memcpy(pos, prof, sizeof pos);
+	double R = p->radius_m, r = pos[2];
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = e->std[2] / sqn;
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
@@ -183,9 +280,9 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 
 	memset(f, 0, sizeof *f);
 	f->id = s->id;
-	f->x_m = e->mean[0];
+	f->x_m = pos[0];
 	f->y_m = (p->side < 0 ? -1.0 : 1.0) * S;
-	f->z_m = e->mean[1];
+	f->z_m = pos[1];
 	f->r_m = r;
 	f->s_m = S;
 	f->sigma_x_m = e->std[0] / sqn;
@@ -215,6 +312,10 @@ static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, 
                      const struct detect_fit *f)
 {
 	double rel[3] = {f->xc_m - s->x0_m, f->zc_m - s->z0_m, f->r_m - s->r0_m};
+	/* Every fit's ranges go into the profile: choosing scans by how their
+	 * own fit came out would select on the noise and bias the mean ranges
+	 * (measured: +0.5 mm in z at 4.5 m with a 3-scale window). */
+	profile_add(s, f);
 	if (s->n_ring < TRACK_MAX_SAMPLES) {
 		s->dx[s->n_ring] = (float)rel[0];
 		s->dz[s->n_ring] = (float)rel[1];
@@ -263,15 +364,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 			return NULL;
 		}
 	}
-	memset(s, 0, offsetof(struct track_slot, dx));
-	s->n_over = 0;
-	memset(s->over_sum, 0, sizeof s->over_sum);
-	memset(s->over_sq, 0, sizeof s->over_sq);
-	s->n_all = 0;
-	s->sum_points = s->sum_rms = s->sum_var_x = s->sum_var_z = 0.0;
-	s->since_eval = 0;
-	memset(&s->est, 0, sizeof s->est);
-	memset(&s->last_fix, 0, sizeof s->last_fix);
+	memset(s, 0, sizeof *s);
 	s->used = 1;
 	s->id = t->next_id++;
 	s->x0_m = f->xc_m;
@@ -279,6 +372,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 	s->r0_m = f->r_m;
 	s->ref_x_m = f->xc_m;
 	s->ref_z_m = f->zc_m;
+	s->ref_r_m = f->r_m;
 	s->first_scan = scan_no;
 	slot_add(t, s, scan_no, now_s, f);
 	return s;
@@ -314,6 +408,27 @@ static void emit(struct track_event *ev, int *n, enum track_event_kind kind, enu
 	(*n)++;
 }
 
+/*
+ * Distance of a fit from a track.  Per line, the centre and r' are strongly
+ * correlated along the beam (a smaller circle a little nearer fits almost
+ * as well), with errors of 1–3 cm at 5 m, while the point of the arc
+ * nearest the scanner (range |c| − r') and the centre's position across the
+ * beam are good to a few mm.  Those two make the metric, so one sphere
+ * does not split into two tracks; a sphere moved by more than assoc_dist_m
+ * still becomes a new one.
+ */
+static double assoc_dist2(const struct track_slot *s, const struct detect_fit *f)
+{
+	double rt = hypot(s->ref_x_m, s->ref_z_m);
+	if (!(rt > 0.0))
+		return INFINITY;
+	double ux = s->ref_x_m / rt, uz = s->ref_z_m / rt;
+	double dx = f->xc_m - s->ref_x_m, dz = f->zc_m - s->ref_z_m;
+	double across = dx * uz - dz * ux;
+	double along = (hypot(f->xc_m, f->zc_m) - f->r_m) - (rt - s->ref_r_m);
+	return across * across + along * along;
+}
+
 /* Greedy nearest-first association of fits to live tracks. */
 static void associate(const struct tracker *t, const struct detect_result *r, int match[DETECT_MAX_FITS])
 {
@@ -332,8 +447,7 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 				const struct track_slot *s = &t->slot[j];
 				if (!s->used || taken[j])
 					continue;
-				double dx = r->fit[i].xc_m - s->ref_x_m, dz = r->fit[i].zc_m - s->ref_z_m;
-				double d2 = dx * dx + dz * dz;
+				double d2 = assoc_dist2(s, &r->fit[i]);
 				if (d2 <= best) {
 					best = d2;
 					bf = i;
@@ -398,7 +512,9 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		}
 		if (!s->locked) {
 			uint32_t dense = (uint32_t)(TRACK_EVAL_DENSE_FACTOR * t->p.lock_min_scans);
-			if (s->n_ring <= dense || s->since_eval >= TRACK_EVAL_EVERY)
+			uint32_t lock_n = (uint32_t)(t->p.lock_min_scans > 0 ? t->p.lock_min_scans : 1);
+			if (s->n_ring <= TRACK_EVAL_EARLY ||
+			    (s->n_ring >= lock_n && s->n_ring <= dense) || s->since_eval >= TRACK_EVAL_EVERY)
 				estimate(t, s);
 			if (!lockable(t, s))
 				continue;

@@ -19,6 +19,10 @@
  * longer keeps improving through the running sums. */
 #define TRACK_MAX_SAMPLES 512
 
+/* Per-beam range profile window: the widest arc (DETECT_MAX_ARC_BEAMS)
+ * plus room for the arc to drift by a few beams. */
+#define TRACK_PROFILE_BEAMS (DETECT_MAX_ARC_BEAMS + 24)
+
 /* A robust estimate of one track (track.c: median-anchored trimmed mean). */
 struct track_estimate {
 	int    valid;
@@ -34,7 +38,7 @@ struct track_slot {
 	int      locked;
 	uint32_t id;
 	double   x0_m, z0_m, r0_m;        /* anchor: the first fit */
-	double   ref_x_m, ref_z_m;        /* association reference */
+	double   ref_x_m, ref_z_m, ref_r_m; /* association reference */
 	uint64_t first_scan, last_scan;
 	double   last_seen_s;
 	double   last_check_s;            /* last update-interval check */
@@ -49,6 +53,15 @@ struct track_slot {
 	uint32_t n_all;
 	double   sum_points, sum_rms;
 	double   sum_var_x, sum_var_z;    /* predicted per-scan variances (fit cov) */
+	/* Ranges summed per beam over the track's scans (the scene is static,
+	 * so beam k sees the same surface point every scan). */
+	int      prof_ok;                 /* 0 once the telegram geometry changed */
+	int32_t  prof_start_1e4deg;
+	uint16_t prof_step_1e4deg;
+	int      prof_base;               /* beam index of prof_*[0] */
+	double   prof_sum[TRACK_PROFILE_BEAMS];
+	double   prof_sq[TRACK_PROFILE_BEAMS];
+	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];
 	uint32_t since_eval;
 	struct track_estimate est;
 	struct track_fix last_fix;        /* as last emitted */
