@@ -1,0 +1,479 @@
+// report_html.cpp — the HTML reports: one page, inline CSS and inline SVG,
+// nothing fetched from elsewhere, so the file can be mailed or archived with
+// the version it describes.  Drawings are in the vehicle frame: the roof
+// points come from the TS via vehicle -> TS, the scanner's axes from the
+// extrinsics, the common points (sphere centres, feature point) from the TS.
+#include "report_html.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "commands.hpp"
+#include "export.hpp"
+#include "frames.hpp"
+#include "store.hpp"
+
+namespace lmscal {
+
+std::string html_escape(const std::string &s)
+{
+	std::string o;
+	o.reserve(s.size());
+	for (char c : s) {
+		switch (c) {
+		case '&': o += "&amp;"; break;
+		case '<': o += "&lt;"; break;
+		case '>': o += "&gt;"; break;
+		case '"': o += "&quot;"; break;
+		case '\'': o += "&#39;"; break;
+		default: o += c;
+		}
+	}
+	return o;
+}
+
+namespace {
+
+std::string fx(double v, int decimals)
+{
+	if (!std::isfinite(v))
+		return "–";
+	char b[64];
+	std::snprintf(b, sizeof b, "%.*f", decimals, v);
+	return b;
+}
+
+const char kStyle[] =
+	"body{font-family:system-ui,sans-serif;margin:2em;color:#222;max-width:60em}"
+	"h1{font-size:1.5em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}"
+	"table{border-collapse:collapse;margin:.5em 0}"
+	"td,th{padding:.2em .6em;border:1px solid #ddd;text-align:right;font-variant-numeric:tabular-nums}"
+	"th{background:#f3f3f3}td.l,th.l{text-align:left}"
+	"tr.sigma td{color:#666;font-size:.9em}"
+	".ok{color:#176f2c;font-weight:bold}.fail{color:#b00020;font-weight:bold}"
+	".banner{padding:.5em 1em;border-radius:4px;display:inline-block}"
+	".banner.ok{background:#e3f4e6}.banner.fail{background:#fde7ea}"
+	"svg{border:1px solid #ccc;background:#fcfcfc;margin:.3em 0}"
+	"svg text{font-size:11px;font-family:system-ui,sans-serif}"
+	"code{font-size:.85em}";
+
+std::string page_head(const std::string &title)
+{
+	return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>" +
+	       html_escape(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+}
+
+// ---- a 2-D view: world coordinates (m) fitted into an SVG box -----------
+
+struct View {
+	double u0 = 0, u1 = 1, v0 = 0, v1 = 1;   // world extent shown
+	double scale = 1;                         // px per m
+	double width = 640, height = 320, margin = 36;
+	std::string body;
+
+	double px(double u) const { return margin + (u - u0) * scale; }
+	double py(double v) const { return margin + (v1 - v) * scale; }   // v up
+};
+
+void grow(double &lo, double &hi, double x)
+{
+	lo = std::min(lo, x);
+	hi = std::max(hi, x);
+}
+
+View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
+{
+	View w;
+	double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+	for (const auto &p : pts) {
+		grow(u0, u1, p[0]);
+		grow(v0, v1, p[1]);
+	}
+	if (pts.empty()) {
+		u0 = v0 = -1;
+		u1 = v1 = 1;
+	}
+	// Keep a sensible minimum so that a cluster of points is not blown up.
+	const double pad = std::max(0.1 * std::max(u1 - u0, v1 - v0), 0.2);
+	w.u0 = u0 - pad;
+	w.u1 = u1 + pad;
+	w.v0 = v0 - pad;
+	w.v1 = v1 + pad;
+	w.width = width;
+	w.scale = (width - 2 * w.margin) / (w.u1 - w.u0);
+	w.height = std::max(180.0, (w.v1 - w.v0) * w.scale + 2 * w.margin);
+	// Centre vertically when the minimum height leaves room.
+	const double extra = (w.height - 2 * w.margin) / w.scale - (w.v1 - w.v0);
+	w.v1 += extra / 2;
+	w.v0 -= extra / 2;
+	return w;
+}
+
+std::string n1(double v) { return fx(v, 1); }
+
+void line(View &w, double ua, double va, double ub, double vb, const char *color, double stroke,
+	  bool arrow = false)
+{
+	w.body += "<line x1=\"" + n1(w.px(ua)) + "\" y1=\"" + n1(w.py(va)) + "\" x2=\"" + n1(w.px(ub)) +
+		  "\" y2=\"" + n1(w.py(vb)) + "\" stroke=\"" + color + "\" stroke-width=\"" + fx(stroke, 1) +
+		  "\"" + (arrow ? " marker-end=\"url(#arrow)\"" : "") + "/>\n";
+}
+
+void label(View &w, double u, double v, const std::string &text, const char *color, double dx = 5,
+	   double dy = -5)
+{
+	w.body += "<text x=\"" + n1(w.px(u) + dx) + "\" y=\"" + n1(w.py(v) + dy) + "\" fill=\"" + color +
+		  "\">" + html_escape(text) + "</text>\n";
+}
+
+void dot(View &w, double u, double v, double r_px, const char *fill, const char *stroke)
+{
+	w.body += "<circle cx=\"" + n1(w.px(u)) + "\" cy=\"" + n1(w.py(v)) + "\" r=\"" + fx(r_px, 1) +
+		  "\" fill=\"" + fill + "\" stroke=\"" + stroke + "\"/>\n";
+}
+
+std::string svg_close(const View &w, const std::string &title)
+{
+	// The arrow marker uses context-free black; colours come from the lines.
+	return "<svg width=\"" + n1(w.width) + "\" height=\"" + n1(w.height) + "\" viewBox=\"0 0 " +
+	       n1(w.width) + " " + n1(w.height) + "\" role=\"img\">\n<title>" + html_escape(title) +
+	       "</title>\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
+	       "markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
+	       "fill=\"#555\"/></marker></defs>\n" +
+	       w.body + "</svg>\n";
+}
+
+// A length near x of the form 1, 2 or 5 × 10^k.
+double nice_length(double x)
+{
+	if (!(x > 0) || !std::isfinite(x))
+		return 1;
+	const double p = std::pow(10.0, std::floor(std::log10(x)));
+	const double m = x / p;
+	return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
+}
+
+struct Scene {
+	std::vector<std::pair<std::string, Eigen::Vector3d>> roof;      // vehicle frame, m
+	std::vector<std::pair<std::string, Eigen::Vector3d>> common;    // vehicle frame, m
+	std::vector<Eigen::Vector3d> residual_m;                        // vehicle frame, per common
+	Eigen::Vector3d scanner_origin;
+	Eigen::Matrix3d scanner_axes;   // columns: scanner x, y, z in the vehicle frame
+	double sphere_radius_m = 0.075;
+};
+
+Scene build_scene(const SolveResult &r)
+{
+	Scene s;
+	const Eigen::Matrix3d R_vt = pose_rotation(r.vehicle_to_ts.value);
+	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m,
+				   r.vehicle_to_ts.value.z_m);
+	// p_vehicle = R_vtᵀ·(p_ts − t_vt), the inverse of vehicle -> TS.
+	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return Eigen::Vector3d(R_vt.transpose() * (p_ts - t_vt)); };
+	for (const auto &kv : r.roof_ts)
+		if (kv.second.size() == 3)
+			s.roof.push_back({kv.first, to_vehicle(Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]))});
+	for (const CommonPoint &c : r.points) {
+		s.common.push_back({c.id, to_vehicle(Eigen::Vector3d(c.ts[0], c.ts[1], c.ts[2]))});
+		Eigen::Vector3d d_ts = Eigen::Vector3d::Zero();
+		for (const Residual &e : r.residuals)
+			if (e.id == c.id)
+				d_ts = Eigen::Vector3d(e.dx_mm, e.dy_mm, e.dz_mm) / 1000.0;
+		s.residual_m.push_back(R_vt.transpose() * d_ts);
+	}
+	s.scanner_origin = Eigen::Vector3d(r.extrinsics.value.x_m, r.extrinsics.value.y_m, r.extrinsics.value.z_m);
+	s.scanner_axes = pose_rotation(r.extrinsics.value);
+	auto it = r.settings.find("sphere_radius_m");
+	if (it != r.settings.end() && std::isfinite(it->second) && it->second > 0)
+		s.sphere_radius_m = it->second;
+	return s;
+}
+
+// One projection of the scene: axes (a, b) of the vehicle frame, e.g. X–Y.
+std::string draw_view(const Scene &s, int a, int b, const char *title)
+{
+	static const char *axis_name[3] = {"X", "Y", "Z"};
+	std::vector<Eigen::Vector2d> pts;
+	auto P = [&](const Eigen::Vector3d &p) { return Eigen::Vector2d(p[a], p[b]); };
+	pts.push_back(Eigen::Vector2d(0, 0));
+	for (const auto &kv : s.roof)
+		pts.push_back(P(kv.second));
+	for (const auto &kv : s.common)
+		pts.push_back(P(kv.second));
+	pts.push_back(P(s.scanner_origin));
+	View w = fit_view(pts, 720);
+	const double span = std::max(w.u1 - w.u0, w.v1 - w.v0);
+	const double axis_len = nice_length(0.12 * span);
+
+	// Vehicle axes at the origin (on the front antenna's axis).
+	line(w, 0, 0, axis_len, 0, "#555", 1.2, true);
+	label(w, axis_len, 0, axis_name[a], "#555", 4, 12);
+	line(w, 0, 0, 0, axis_len, "#555", 1.2, true);
+	label(w, 0, axis_len, axis_name[b], "#555", 4, 0);
+	label(w, 0, 0, "O (vehicle)", "#555", 6, 14);
+
+	// Roof points; the two antennas lie on the vehicle's X–Z plane by the
+	// frame's definition (METHOD.md §6), so |Y| of a few cm marks them.
+	for (const auto &kv : s.roof) {
+		const Eigen::Vector2d q = P(kv.second);
+		const bool antenna = std::fabs(kv.second[1]) < 0.02;
+		if (antenna) {
+			const double x = w.px(q[0]), y = w.py(q[1]);
+			w.body += "<path d=\"M" + n1(x) + "," + n1(y - 7) + " L" + n1(x - 6) + "," + n1(y + 5) + " L" +
+				  n1(x + 6) + "," + n1(y + 5) + " z\" fill=\"#f0a030\" stroke=\"#805010\"/>\n";
+			label(w, q[0], q[1], kv.first + " (antenna)", "#805010", 8, -6);
+		} else {
+			dot(w, q[0], q[1], 3.5, "#888", "#444");
+			label(w, q[0], q[1], kv.first, "#444");
+		}
+	}
+
+	// Scanner frame from the extrinsics.
+	static const char *colour[3] = {"#c62828", "#2e7d32", "#1565c0"};
+	static const char *sname[3] = {"xS", "yS", "zS"};
+	const Eigen::Vector2d o = P(s.scanner_origin);
+	for (int k = 0; k < 3; k++) {
+		const Eigen::Vector2d e = P(s.scanner_origin + axis_len * s.scanner_axes.col(k));
+		line(w, o[0], o[1], e[0], e[1], colour[k], 2.0);
+		label(w, e[0], e[1], sname[k], colour[k], 3, 4);
+	}
+	dot(w, o[0], o[1], 3, "#000", "#000");
+	label(w, o[0], o[1], "scanner", "#000", -50, 16);
+
+	// Common points with their residual vectors, exaggerated.
+	double max_res = 0;
+	for (const auto &d : s.residual_m)
+		max_res = std::max(max_res, Eigen::Vector2d(d[a], d[b]).norm());
+	const double bar_m = nice_length(std::max(max_res, 1e-4));
+	const double exaggeration = 0.08 * span / bar_m;
+	for (size_t i = 0; i < s.common.size(); i++) {
+		const Eigen::Vector2d q = P(s.common[i].second);
+		const double r_px = std::max(2.0, s.sphere_radius_m * w.scale);
+		w.body += "<circle cx=\"" + n1(w.px(q[0])) + "\" cy=\"" + n1(w.py(q[1])) + "\" r=\"" + n1(r_px) +
+			  "\" fill=\"#bbdefb\" fill-opacity=\"0.6\" stroke=\"#1565c0\"/>\n";
+		label(w, q[0], q[1], s.common[i].first, "#0d47a1", r_px * 0.7 + 3, -r_px * 0.7 - 2);
+		const Eigen::Vector2d d(s.residual_m[i][a], s.residual_m[i][b]);
+		if (d.norm() > 0) {
+			const Eigen::Vector2d e = q + exaggeration * d;
+			line(w, q[0], q[1], e[0], e[1], "#d81b60", 1.8, true);
+		}
+	}
+	// Scale bar of the residual vectors, bottom left.
+	const double bu = w.u0 + 0.02 * (w.u1 - w.u0), bv = w.v0 + 0.05 * (w.v1 - w.v0);
+	line(w, bu, bv, bu + exaggeration * bar_m, bv, "#d81b60", 3);
+	label(w, bu + exaggeration * bar_m, bv,
+	      "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (×" + fx(exaggeration, 0) + ")",
+	      "#d81b60", 6, 4);
+	// Scale bar of the drawing, bottom right.
+	const double sb = nice_length(0.2 * (w.u1 - w.u0));
+	const double su = w.u1 - 0.04 * (w.u1 - w.u0) - sb;
+	line(w, su, bv, su + sb, bv, "#333", 2);
+	label(w, su, bv, fx(sb, sb < 1 ? 1 : 0) + " m", "#333", 0, -6);
+	return svg_close(w, title);
+}
+
+std::string pose_rows(const char *name, const PoseEstimate &p)
+{
+	const Pose &v = p.value, &s = p.sigma;
+	std::string h = "<tr><td class=\"l\">" + std::string(name) + "</td><td>" + fx(v.x_m, 4) + "</td><td>" +
+			fx(v.y_m, 4) + "</td><td>" + fx(v.z_m, 4) + "</td><td>" + fx(wrap360(v.alpha_deg), 4) +
+			"</td><td>" + fx(wrap360(v.beta_deg), 4) + "</td><td>" + fx(wrap360(v.gamma_deg), 4) +
+			"</td></tr>\n";
+	h += "<tr class=\"sigma\"><td class=\"l\">σ</td><td>" + fx(s.x_m * 1000, 2) + " mm</td><td>" +
+	     fx(s.y_m * 1000, 2) + " mm</td><td>" + fx(s.z_m * 1000, 2) + " mm</td><td>" + fx(s.alpha_deg, 4) +
+	     "</td><td>" + fx(s.beta_deg, 4) + "</td><td>" + fx(s.gamma_deg, 4) + "</td></tr>\n";
+	return h;
+}
+
+void write_file(const std::string &path, const std::string &text)
+{
+	std::FILE *f = std::fopen(path.c_str(), "wb");
+	if (!f)
+		throw std::runtime_error(path + ": " + std::strerror(errno));
+	const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+	const int err = errno;
+	if (std::fclose(f) != 0 || n != text.size())
+		throw std::runtime_error(path + ": write error: " + std::strerror(err ? err : EIO));
+}
+
+}  // namespace
+
+std::string report_html_solve(const SolveResult &r)
+{
+	const std::string title = "lmscal: scanner " + r.scanner +
+				  (r.version ? ", " + store_version_label(r.version) : std::string());
+	std::string h = page_head(title);
+	h += "<h1>Extrinsic calibration of scanner " + html_escape(r.scanner) + "</h1>\n";
+	h += std::string("<p class=\"banner ") + (r.flagged ? "fail\">FLAGGED: a check failed" : "ok\">accepted") +
+	     "</p>\n";
+	h += "<p>Version " + html_escape(store_version_label(r.version)) + " (supersedes " +
+	     html_escape(store_version_label(r.supersedes)) + "), computed " + html_escape(r.time_utc) +
+	     " by lmscal " + html_escape(r.software_version) + ". Scale " + fx(r.scale, 6) +
+	     (r.scale_estimated ? " (estimated)" : " (fixed)") + ".</p>\n";
+
+	h += "<h2>Result</h2>\n<table>\n<tr><th class=\"l\">transform</th><th>x (m)</th><th>y (m)</th>"
+	     "<th>z (m)</th><th>α (°)</th><th>β (°)</th><th>γ (°)</th></tr>\n";
+	h += pose_rows("vehicle → TS", r.vehicle_to_ts);
+	h += pose_rows("scanner → TS", r.scanner_to_ts);
+	h += pose_rows("scanner → vehicle (extrinsics)", r.extrinsics);
+	h += "</table>\n<p>p<sub>target</sub> = (x, y, z) + R3(γ)·R2(β)·R1(α)·p<sub>source</sub>; "
+	     "angles in [0°, 360°).</p>\n";
+
+	h += "<h2>Checks</h2>\n<table>\n<tr><th class=\"l\">check</th><th class=\"l\">result</th>"
+	     "<th class=\"l\">detail</th></tr>\n";
+	for (const Check &c : r.checks)
+		h += "<tr><td class=\"l\">" + html_escape(c.name) + "</td><td class=\"l " + (c.ok ? "ok\">ok" : "fail\">FAIL") +
+		     "</td><td class=\"l\">" + html_escape(c.message) + "</td></tr>\n";
+	h += "</table>\n";
+
+	h += "<h2>Residuals</h2>\n<table>\n<tr><th class=\"l\">point</th><th>dx (mm)</th><th>dy (mm)</th>"
+	     "<th>dz (mm)</th><th>|d| (mm)</th><th>w</th></tr>\n";
+	for (const Residual &e : r.residuals)
+		h += "<tr><td class=\"l\">" + html_escape(e.id) + "</td><td>" + fx(e.dx_mm, 1) + "</td><td>" +
+		     fx(e.dy_mm, 1) + "</td><td>" + fx(e.dz_mm, 1) + "</td><td>" + fx(e.norm_mm, 1) + "</td><td>" +
+		     fx(e.standardised, 2) + "</td></tr>\n";
+	h += "</table>\n<p>Observed − fitted in the TS frame. RMS " + fx(r.rms_mm, 2) + " mm, σ0 " +
+	     fx(r.sigma0, 3) + ", redundancy " + std::to_string(r.redundancy) + ".</p>\n";
+
+	const Scene s = build_scene(r);
+	h += "<h2>Plan view (vehicle X–Y)</h2>\n";
+	h += draw_view(s, 0, 1, "plan view, vehicle frame X-Y");
+	h += "<h2>Side view (vehicle X–Z)</h2>\n";
+	h += draw_view(s, 0, 2, "side view, vehicle frame X-Z");
+	h += "<p>Grey: roof points; orange: antennas; blue circles: common points (sphere centres and "
+	     "the feature point, as the TS saw them) drawn at the sphere radius; red/green/blue: the "
+	     "scanner's x, y, z axes from the extrinsics; magenta: residual vectors, exaggerated.</p>\n";
+
+	if (!r.points.empty()) {
+		h += "<h2>Common points</h2>\n<table>\n<tr><th class=\"l\">point</th><th>x<sub>S</sub></th>"
+		     "<th>y<sub>S</sub></th><th>z<sub>S</sub></th><th>X<sub>T</sub></th><th>Y<sub>T</sub></th>"
+		     "<th>Z<sub>T</sub></th></tr>\n";
+		for (const CommonPoint &c : r.points)
+			h += "<tr><td class=\"l\">" + html_escape(c.id) + "</td><td>" + fx(c.scanner[0], 4) + "</td><td>" +
+			     fx(c.scanner[1], 4) + "</td><td>" + fx(c.scanner[2], 4) + "</td><td>" + fx(c.ts[0], 4) +
+			     "</td><td>" + fx(c.ts[1], 4) + "</td><td>" + fx(c.ts[2], 4) + "</td></tr>\n";
+		h += "</table>\n";
+	}
+	if (!r.inputs.empty()) {
+		h += "<h2>Inputs</h2>\n<table>\n<tr><th class=\"l\">role</th><th class=\"l\">file</th>"
+		     "<th class=\"l\">SHA-256</th></tr>\n";
+		for (const InputFile &f : r.inputs)
+			h += "<tr><td class=\"l\">" + html_escape(f.role) + "</td><td class=\"l\">" + html_escape(f.path) +
+			     "</td><td class=\"l\"><code>" + html_escape(f.sha256) + "</code></td></tr>\n";
+		h += "</table>\n";
+	}
+	if (!r.settings.empty()) {
+		h += "<h2>Settings</h2>\n<table>\n";
+		for (const auto &kv : r.settings)
+			h += "<tr><td class=\"l\">" + html_escape(kv.first) + "</td><td>" + fx(kv.second, 6) + "</td></tr>\n";
+		h += "</table>\n";
+	}
+	h += "</body>\n</html>\n";
+	return h;
+}
+
+void report_html_write(const std::string &path, const SolveResult &r)
+{
+	write_file(path, report_html_solve(r));
+}
+
+// ---- repeatability ---------------------------------------------------------
+
+namespace {
+
+// One strip chart: each run's deviation from the mean, with the ±1 σ band.
+std::string deviation_chart(const RepeatSummary &s, int k, const char *name, const char *unit)
+{
+	const size_t n = s.runs.size();
+	// Deviations from the mean on the unwrapped branch: difference from the
+	// first run minus the mean difference.
+	double mean_d = 0;
+	for (size_t i = 0; i < n; i++)
+		mean_d += s.differences[i][k];
+	mean_d /= (double)n;
+	std::vector<double> dev(n);
+	double lim = s.std_dev[k];
+	for (size_t i = 0; i < n; i++) {
+		dev[i] = s.differences[i][k] - mean_d;
+		lim = std::max(lim, std::fabs(dev[i]));
+	}
+	if (!(lim > 0))
+		lim = 1;
+	lim *= 1.25;
+	const double W = 340, H = 160, ml = 56, mr = 12, mt = 22, mb = 26;
+	auto X = [&](size_t i) { return ml + (n == 1 ? 0.5 : (double)i / (double)(n - 1)) * (W - ml - mr); };
+	auto Y = [&](double d) { return mt + (lim - d) / (2 * lim) * (H - mt - mb); };
+	std::string g = "<svg width=\"340\" height=\"160\" viewBox=\"0 0 340 160\" role=\"img\">\n<title>" +
+			std::string(name) + " deviation from the mean</title>\n";
+	g += "<rect x=\"" + n1(ml) + "\" y=\"" + n1(Y(s.std_dev[k])) + "\" width=\"" + n1(W - ml - mr) +
+	     "\" height=\"" + n1(Y(-s.std_dev[k]) - Y(s.std_dev[k])) + "\" fill=\"#e3f2fd\"/>\n";
+	g += "<line x1=\"" + n1(ml) + "\" y1=\"" + n1(Y(0)) + "\" x2=\"" + n1(W - mr) + "\" y2=\"" + n1(Y(0)) +
+	     "\" stroke=\"#1565c0\"/>\n";
+	g += "<text x=\"4\" y=\"14\">" + std::string(name) + " − mean (" + unit + "), band ±1σ = ±" +
+	     fx(s.std_dev[k], k < 3 ? 2 : 4) + "</text>\n";
+	g += "<text x=\"4\" y=\"" + n1(Y(lim / 1.25) + 4) + "\">+" + fx(lim / 1.25, k < 3 ? 2 : 4) + "</text>\n";
+	g += "<text x=\"4\" y=\"" + n1(Y(-lim / 1.25) + 4) + "\">−" + fx(lim / 1.25, k < 3 ? 2 : 4) + "</text>\n";
+	for (size_t i = 0; i < n; i++) {
+		g += "<circle cx=\"" + n1(X(i)) + "\" cy=\"" + n1(Y(dev[i])) + "\" r=\"4\" fill=\"#d81b60\"/>\n";
+		g += "<text x=\"" + n1(X(i) - 10) + "\" y=\"" + n1(H - 8) + "\">" + html_escape(s.runs[i].name) +
+		     "</text>\n";
+	}
+	g += "</svg>\n";
+	return g;
+}
+
+}  // namespace
+
+std::string report_html_repeat(const RepeatSummary &s, const std::string &title)
+{
+	std::string h = page_head("lmscal repeatability: " + title);
+	h += "<h1>Repeatability: " + html_escape(title) + "</h1>\n";
+	h += "<p>" + std::to_string(s.runs.size()) +
+	     " runs of the scanner → vehicle transform. Differences from the first run (translations "
+	     "in mm, angles in degrees wrapped to (−180°, 180°]), sample standard deviations (n − 1) "
+	     "and the adopted mean, angles unwrapped onto one branch.</p>\n";
+	static const char *head = "<th>x</th><th>y</th><th>z</th><th>α</th><th>β</th><th>γ</th>";
+	h += "<h2>Runs</h2>\n<table>\n<tr><th class=\"l\">run</th>" + std::string(head) + "</tr>\n";
+	for (const RepeatRun &r : s.runs)
+		h += "<tr><td class=\"l\">" + html_escape(r.name) + "</td><td>" + fx(r.pose.x_m, 4) + "</td><td>" +
+		     fx(r.pose.y_m, 4) + "</td><td>" + fx(r.pose.z_m, 4) + "</td><td>" + fx(wrap360(r.pose.alpha_deg), 4) +
+		     "</td><td>" + fx(wrap360(r.pose.beta_deg), 4) + "</td><td>" + fx(wrap360(r.pose.gamma_deg), 4) +
+		     "</td></tr>\n";
+	h += "<tr><td class=\"l\"><b>mean</b></td><td>" + fx(s.mean.x_m, 4) + "</td><td>" + fx(s.mean.y_m, 4) +
+	     "</td><td>" + fx(s.mean.z_m, 4) + "</td><td>" + fx(s.mean.alpha_deg, 4) + "</td><td>" +
+	     fx(s.mean.beta_deg, 4) + "</td><td>" + fx(s.mean.gamma_deg, 4) + "</td></tr>\n</table>\n"
+	     "<p>m and degrees.</p>\n";
+	h += "<h2>Differences from " + html_escape(s.runs[0].name) +
+	     "</h2>\n<table>\n<tr><th class=\"l\">run</th><th>dx (mm)</th><th>dy (mm)</th><th>dz (mm)</th>"
+	     "<th>dα (°)</th><th>dβ (°)</th><th>dγ (°)</th></tr>\n";
+	for (size_t i = 0; i < s.runs.size(); i++) {
+		h += "<tr><td class=\"l\">" + html_escape(s.runs[i].name) + "</td>";
+		for (int k = 0; k < 6; k++)
+			h += "<td>" + fx(s.differences[i][k], k < 3 ? 2 : 4) + "</td>";
+		h += "</tr>\n";
+	}
+	h += "<tr><td class=\"l\"><b>std (n − 1)</b></td>";
+	for (int k = 0; k < 6; k++)
+		h += "<td>" + fx(s.std_dev[k], k < 3 ? 2 : 4) + "</td>";
+	h += "</tr>\n</table>\n";
+	h += "<h2>Runs against their mean</h2>\n<div>\n";
+	static const char *names[6] = {"x", "y", "z", "α", "β", "γ"};
+	for (int k = 0; k < 6; k++)
+		h += deviation_chart(s, k, names[k], k < 3 ? "mm" : "°");
+	h += "</div>\n</body>\n</html>\n";
+	return h;
+}
+
+void report_html_repeat_write(const std::string &path, const RepeatSummary &s, const std::string &title)
+{
+	write_file(path, report_html_repeat(s, title));
+}
+
+}  // namespace lmscal
