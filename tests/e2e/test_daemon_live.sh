@@ -17,10 +17,11 @@ wait_for 10 has '"event":"device"' "$R" || fail "no device record within 10 s"
 has '"event":"connected".*"port":'"$SIM_PORT" "$R" || fail "no connected record"
 ok "connected and streaming"
 wait_for 10 at_least 2 '"state":"locked"' "$R" || fail "two spheres not locked within 10 s"
-wait_for 5 has 'tone\|beep\|LOCKED\|locked' "$T/daemon.err" || fail "no tone line on stderr"
+wait_for 5 has '^<6>beep: locked-good$' "$T/daemon.err" || fail "no locked-good tone on the stderr beeper"
 ok "two spheres locked"
 # S1 is taken away at 3 s of scene time: its fix becomes final (absent)
 wait_for 10 has '"end":"absent"' "$R" || fail "S1 not final after it left"
+wait_for 5 has '^<6>beep: lost$' "$T/daemon.err" || fail "no lost tone"
 ok "S1 final after it left"
 
 # SIGHUP with an invalid configuration: logged, the daemon keeps running
@@ -54,10 +55,9 @@ final=$(sed -n 's/.*"id":\([0-9]*\),"state":"final".*/\1/p' "$R" | sort -n | tr 
 has '"end":"shutdown"' "$R" || fail "no final record with end shutdown"
 tail -n 1 "$R" | grep -q '"event":"stop"' || fail "last record is not stop"
 has 'SIGTERM: stopping' "$T/daemon.err" || fail "SIGTERM not logged"
-grep -q '^<[0-7]>' "$T/daemon.err" || fail "diagnostics without <N> prefix"
-if grep -v '^<[0-7]>' "$T/daemon.err" | grep -q .; then
-	grep -v '^<[0-7]>' "$T/daemon.err" | head -n 3
-	echo "note: lines without <N> prefix above (beeper on stderr)"
+if grep -v '^<[0-7]>[a-z]*: ' "$T/daemon.err" | grep -q .; then
+	grep -v '^<[0-7]>[a-z]*: ' "$T/daemon.err" | head -n 3
+	fail "diagnostic lines without a <N>tag: prefix"
 fi
 # every line of the log is one JSON object with event and time
 awk '!/^\{"event":"[a-z_]*","time":"[0-9T:.-]*Z".*\}$/ { print "bad line " NR ": " $0; exit 1 }' "$R" ||
