@@ -262,7 +262,7 @@ static void out_num(struct results *r, struct out *o, const char *key, double v,
 static void out_head(struct out *o, const struct timespec *now,
                      const char *event, const char *scanner)
 {
-	char t[40], e[128], s[4 * RESULTS_SCANNER_MAX];
+	char t[40], e[128], s[256];
 	results_format_time(now, t, sizeof t);
 	if (results_json_escape(e, sizeof e, event) < 0)
 		o->overflow = 1;
