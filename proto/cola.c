@@ -51,11 +51,13 @@ ssize_t cola_frame_encode(uint8_t *out, size_t out_cap,
 {
 	if (len == 0 || len > COLA_MAX_PAYLOAD || out_cap < len + COLA_OVERHEAD)
 		return -1;
+	/* Payload first, with memmove: a caller may build it in place at
+	 * out + 8 (the request builders do) or anywhere else inside out. */
+	uint8_t x = cola_checksum(payload, len);
+	memmove(out + COLA_HEADER_LEN, payload, len);
 	memset(out, COLA_STX_BYTE, 4);
 	be32_store(out + 4, (uint32_t)len);
-	/* memmove: a caller may build the payload in place at out + 8. */
-	memmove(out + COLA_HEADER_LEN, payload, len);
-	out[COLA_HEADER_LEN + len] = cola_checksum(payload, len);
+	out[COLA_HEADER_LEN + len] = x;
 	return (ssize_t)(len + COLA_OVERHEAD);
 }
 

@@ -92,6 +92,10 @@ static void test_frame_encode(void **state)
 	assert_int_equal(cola_frame_encode(out, 16, run, 7), 16);
 	assert_int_equal(cola_frame_encode(out, 15, run, 7), -1);
 	assert_int_equal(cola_frame_encode(out, sizeof out, run, 0), -1);
+	/* In place, payload at the very start of the output buffer. */
+	memcpy(out, run, 7);
+	n = cola_frame_encode(out, sizeof out, out, 7);
+	assert_frame(n, out, "02020202 00000007 734d4e2052756e 19");
 	static uint8_t big[COLA_MAX_FRAME + 1], src[COLA_MAX_PAYLOAD + 1];
 	assert_int_equal(cola_frame_encode(big, sizeof big, src, COLA_MAX_PAYLOAD + 1), -1);
 	assert_int_equal(cola_frame_encode(big, sizeof big, src, COLA_MAX_PAYLOAD),
