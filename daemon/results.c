@@ -620,6 +620,10 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 	const char *state, *end = NULL;
 	if (check_ready(r) != 0)
 		return -1;
+	if (!ev) {
+		errno = EINVAL;
+		return -1;
+	}
 	if (!now_realtime) {
 		clock_gettime(CLOCK_REALTIME, &t);
 		now_realtime = &t;
