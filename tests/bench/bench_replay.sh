@@ -1,0 +1,75 @@
+#!/bin/sh
+# bench_replay.sh — lmscald --replay throughput and peak RSS (DESIGN.md
+# targets: >= 50 000 scans/s on one core for 25 Hz 1141-point DIST1+RSSI1
+# scans with 3 spheres; peak RSS <= 4 MiB).  Prints figures; timing is
+# never a pass/fail criterion, only a failed run is.
+set -u
+BUILDDIR=${BUILDDIR:-build}
+LMSCALD=$BUILDDIR/lmscald
+SIM=$BUILDDIR/lms511-sim
+CAPTURES=${LMSCAL_CAPTURES:-/work/shared/data/captures}
+SCANS=${BENCH_SCANS:-10000}
+T=$(mktemp -d /tmp/lmscald-bench.XXXXXX) || exit 1
+trap 'rm -rf "$T"' EXIT INT TERM
+
+cat > "$T/scene.yaml" <<EOS
+scanner:
+  name: rear
+  pose: [0, 0, 0, 0, 0, 0]
+  frequency_hz: 25
+  resolution_deg: 0.1667
+  rssi: 8
+spheres:
+  - {id: S1, centre_m: [-1.5, 0.03, -2.5], radius_m: 0.075}
+  - {id: S2, centre_m: [0.0, 0.04, -3.0], radius_m: 0.075}
+  - {id: S3, centre_m: [1.5, 0.02, -2.0], radius_m: 0.075}
+planes:
+  - {name: ground, point: [0, 0, -4], normal: [0, 0, 1]}
+EOS
+cat > "$T/cfg.yaml" <<EOC
+scanners:
+  - {name: rear, host: 127.0.0.1, port: 2112, side: positive}
+results:
+  dir: $T/results
+EOC
+
+timeout 300 "$SIM" --scene "$T/scene.yaml" --capture "$T/sim.bin" --scans "$SCANS" 2> "$T/sim.err" ||
+	{ echo "bench_replay: capture failed: $(cat "$T/sim.err")"; exit 1; }
+
+now_ns() { date +%s%N; }
+run() { # NAME FILE: prints scans/s and peak RSS
+	name=$1 file=$2
+	rm -f "$T/out.jsonl"
+	t0=$(now_ns)
+	if [ -x /usr/bin/time ]; then
+		/usr/bin/time -v "$LMSCALD" -c "$T/cfg.yaml" -o "$T/out.jsonl" --replay "$file" \
+			> "$T/summary" 2> "$T/err" || { echo "bench_replay: $name failed"; tail -n 5 "$T/err"; return 1; }
+	else
+		"$LMSCALD" -c "$T/cfg.yaml" -o "$T/out.jsonl" --replay "$file" > "$T/summary" 2> "$T/err" ||
+			{ echo "bench_replay: $name failed"; return 1; }
+	fi
+	t1=$(now_ns)
+	scans=$(sed -n 's/.*"scans":\([0-9]*\).*/\1/p' "$T/summary")
+	fixes=$(sed -n 's/.*"fixes":\([0-9]*\).*/\1/p' "$T/summary")
+	rss=$(sed -n 's/.*Maximum resident set size (kbytes): *\([0-9]*\).*/\1/p' "$T/err")
+	user=$(sed -n 's/.*User time (seconds): *\([0-9.]*\).*/\1/p' "$T/err")
+	sys=$(sed -n 's/.*System time (seconds): *\([0-9.]*\).*/\1/p' "$T/err")
+	awk -v n="$name" -v s="$scans" -v f="$fixes" -v ns=$((t1 - t0)) -v rss="${rss:-0}" \
+	    -v u="${user:-0}" -v sy="${sys:-0}" 'BEGIN {
+		wall = ns / 1e9; cpu = u + sy;
+		printf "replay %-22s %6d scans %3d fixes  wall %.3f s  %8.0f scans/s (wall)", n, s, f, wall, s / wall;
+		if (cpu > 0) printf "  %8.0f scans/s (cpu)", s / cpu;
+		printf "  target >= 50000\n";
+		if (rss > 0) printf "replay %-22s peak RSS %.2f MiB  target <= 4 MiB\n", n, rss / 1024;
+	}'
+}
+
+# What the dynamic libraries alone cost (libc, libsystemd and its
+# dependencies, libyaml): the replay's own memory is the difference.
+if [ -x /usr/bin/time ]; then
+	base=$(/usr/bin/time -v "$LMSCALD" --help 2>&1 >/dev/null | sed -n 's/.*Maximum resident set size (kbytes): *\([0-9]*\).*/\1/p')
+	awk -v b="$base" 'BEGIN { printf "lmscald --help peak RSS %.2f MiB (shared libraries, the floor of every run)\n", b / 1024 }'
+fi
+echo "bench_replay: $SCANS simulated scans, 1141 points DIST1+RSSI1, 3 spheres"
+run "simulated-3-spheres" "$T/sim.bin" || exit 1
+run "lms511-20210302" "$CAPTURES/lms511-20210302-device.bin" || exit 1
