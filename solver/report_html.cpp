@@ -119,11 +119,11 @@ View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
 std::string n1(double v) { return fx(v, 1); }
 
 void line(View &w, double ua, double va, double ub, double vb, const char *color, double stroke,
-	  bool arrow = false)
+	  const char *arrow = nullptr)
 {
 	w.body += "<line x1=\"" + n1(w.px(ua)) + "\" y1=\"" + n1(w.py(va)) + "\" x2=\"" + n1(w.px(ub)) +
 		  "\" y2=\"" + n1(w.py(vb)) + "\" stroke=\"" + color + "\" stroke-width=\"" + fx(stroke, 1) +
-		  "\"" + (arrow ? " marker-end=\"url(#arrow)\"" : "") + "/>\n";
+		  "\"" + (arrow ? std::string(" marker-end=\"url(#") + arrow + ")\"" : std::string()) + "/>\n";
 }
 
 void label(View &w, double u, double v, const std::string &text, const char *color, double dx = 5,
@@ -141,12 +141,14 @@ void dot(View &w, double u, double v, double r_px, const char *fill, const char 
 
 std::string svg_close(const View &w, const std::string &title)
 {
-	// The arrow marker uses context-free black; colours come from the lines.
+	// Markers do not inherit the line's colour in SVG 1.1: one per colour.
 	return "<svg width=\"" + n1(w.width) + "\" height=\"" + n1(w.height) + "\" viewBox=\"0 0 " +
 	       n1(w.width) + " " + n1(w.height) + "\" role=\"img\">\n<title>" + html_escape(title) +
 	       "</title>\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
 	       "markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
-	       "fill=\"#555\"/></marker></defs>\n" +
+	       "fill=\"#555\"/></marker><marker id=\"arrowres\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
+	       "markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
+	       "fill=\"#d81b60\"/></marker></defs>\n" +
 	       w.body + "</svg>\n";
 }
 
@@ -213,9 +215,9 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 	const double axis_len = nice_length(0.12 * span);
 
 	// Vehicle axes at the origin (on the front antenna's axis).
-	line(w, 0, 0, axis_len, 0, "#555", 1.2, true);
+	line(w, 0, 0, axis_len, 0, "#555", 1.2, "arrow");
 	label(w, axis_len, 0, axis_name[a], "#555", 4, 12);
-	line(w, 0, 0, 0, axis_len, "#555", 1.2, true);
+	line(w, 0, 0, 0, axis_len, "#555", 1.2, "arrow");
 	label(w, 0, axis_len, axis_name[b], "#555", 4, 0);
 	label(w, 0, 0, "O (vehicle)", "#555", 6, 14);
 
@@ -262,20 +264,24 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		const Eigen::Vector2d d(s.residual_m[i][a], s.residual_m[i][b]);
 		if (d.norm() > 0) {
 			const Eigen::Vector2d e = q + exaggeration * d;
-			line(w, q[0], q[1], e[0], e[1], "#d81b60", 1.8, true);
+			line(w, q[0], q[1], e[0], e[1], "#d81b60", 1.8, "arrowres");
 		}
 	}
-	// Scale bar of the residual vectors, bottom left.
-	const double bu = w.u0 + 0.02 * (w.u1 - w.u0), bv = w.v0 + 0.05 * (w.v1 - w.v0);
-	line(w, bu, bv, bu + exaggeration * bar_m, bv, "#d81b60", 3);
-	label(w, bu + exaggeration * bar_m, bv,
-	      "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (×" + fx(exaggeration, 0) + ")",
-	      "#d81b60", 6, 4);
-	// Scale bar of the drawing, bottom right.
+	// Scale bars in a strip below the drawing, where no point can hide them:
+	// the residual vectors' on the left, the drawing's on the right.
+	const double strip_y = w.height + 14;
+	w.height += 28;
+	auto bar = [&](double x0_px, double len_px, const char *ink, const std::string &text, bool text_left) {
+		w.body += "<line x1=\"" + n1(x0_px) + "\" y1=\"" + n1(strip_y) + "\" x2=\"" + n1(x0_px + len_px) +
+			  "\" y2=\"" + n1(strip_y) + "\" stroke=\"" + ink + "\" stroke-width=\"3\"/>\n";
+		w.body += "<text x=\"" + n1(text_left ? x0_px - 6 : x0_px + len_px + 6) + "\" y=\"" + n1(strip_y + 4) +
+			  "\" fill=\"" + ink + "\"" + (text_left ? " text-anchor=\"end\"" : "") + ">" +
+			  html_escape(text) + "</text>\n";
+	};
+	bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
+	    "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) + ")", false);
 	const double sb = nice_length(0.2 * (w.u1 - w.u0));
-	const double su = w.u1 - 0.04 * (w.u1 - w.u0) - sb;
-	line(w, su, bv, su + sb, bv, "#333", 2);
-	label(w, su, bv, fx(sb, sb < 1 ? 1 : 0) + " m", "#333", 0, -6);
+	bar(w.width - w.margin - sb * w.scale, sb * w.scale, "#333", fx(sb, sb < 1 ? 1 : 0) + " m", true);
 	return svg_close(w, title);
 }
 
