@@ -258,21 +258,39 @@ static void profile_add(struct track_slot *s, const struct detect_fit *f)
 	}
 }
 
+/* The profile fit, when it exists and agrees with the per-line median to
+ * within the association distance (otherwise something other than the
+ * sphere is in the profile and the per-line robust mean is used).
+ * Sigmas: the fit's covariance with the per-beam range scatter as noise.
+ * The per-line scatter std/sqrt(n) would understate the error of the
+ * fused value by 15–40 % here (the per-line fits are biased and trimmed;
+ * measured over 100 seeds at 3 and 4.5 m, bench_detect), while the
+ * covariance matches the observed error to within a few per cent. */
+static int profile_usable(const struct tracker *t, const struct track_slot *s, double pos[3],
+                          double sig[3])
+{
+	const struct track_estimate *e = &s->est;
+	double d = t->p.assoc_dist_m;
+	return profile_fit(s, pos, sig) == 0 && hypot(pos[0] - e->med[0], pos[1] - e->med[1]) <= d &&
+	       fabs(pos[2] - e->med[2]) <= d;
+}
+
 static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
 {
 	const struct track_params *p = &t->p;
 	const struct track_estimate *e = &s->est;
 	double n = e->n_in > 0 ? e->n_in : 1;
 	double sqn = sqrt(n);
-	double pos[3] = {e->mean[0], e->mean[1], e->mean[2]}, prof[3], psig[3];
-	/* The profile fit must agree with the per-line median to within the
-	 * association distance; otherwise something else is in the profile. */
-	if (profile_fit(s, prof, psig) == 0 && hypot(prof[0] - e->med[0], prof[1] - e->med[1]) <= p->assoc_dist_m &&
-	    fabs(prof[2] - e->med[2]) <= p->assoc_dist_m)
+	double pos[3] = {e->mean[0], e->mean[1], e->mean[2]};
+	double sig[3] = {e->std[0] / sqn, e->std[1] / sqn, e->std[2] / sqn};
+	double prof[3], psig[3];
+	if (profile_usable(t, s, prof, psig)) {
 		memcpy(pos, prof, sizeof pos);
+		memcpy(sig, psig, sizeof sig);
+	}
 	double R = p->radius_m, r = pos[2];
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
-	double sigma_r = e->std[2] / sqn;
+	double sigma_r = sig[2];
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
 	 * the spread of S is capped at sqrt(2R·σ_r'). */
 	double cap = sqrt(2.0 * R * (sigma_r + fmax(0.0, r - R)));
@@ -285,9 +303,9 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	f->z_m = pos[1];
 	f->r_m = r;
 	f->s_m = S;
-	f->sigma_x_m = e->std[0] / sqn;
+	f->sigma_x_m = sig[0];
 	f->sigma_y_m = sy;
-	f->sigma_z_m = e->std[1] / sqn;
+	f->sigma_z_m = sig[1];
 	f->scans = e->n_in;
 	f->points_mean = s->n_all ? s->sum_points / s->n_all : 0.0;
 	f->rms_m = s->n_all ? s->sum_rms / s->n_all : 0.0;
@@ -378,13 +396,22 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 	return s;
 }
 
+/* Lock: enough fits and the centre's standard error below lock_sigma_m.
+ * The per-line scatter is a cheap pre-filter (it runs every scan); the
+ * profile fit decides, since its sigmas are the reported ones. */
+#define TRACK_LOCK_PREFILTER 1.5
 static int lockable(const struct tracker *t, const struct track_slot *s)
 {
 	const struct track_estimate *e = &s->est;
 	if (!e->valid || (int)e->n_in < t->p.lock_min_scans)
 		return 0;
-	double sq = sqrt((double)e->n_in);
-	return e->std[0] / sq <= t->p.lock_sigma_m && e->std[1] / sq <= t->p.lock_sigma_m;
+	double sq = sqrt((double)e->n_in), lim = t->p.lock_sigma_m;
+	if (e->std[0] / sq > TRACK_LOCK_PREFILTER * lim || e->std[1] / sq > TRACK_LOCK_PREFILTER * lim)
+		return 0;
+	double pos[3], sig[3];
+	if (profile_usable(t, s, pos, sig))
+		return sig[0] <= lim && sig[1] <= lim;
+	return e->std[0] / sq <= lim && e->std[1] / sq <= lim;
 }
 
 static int changed(const struct track_fix *a, const struct track_fix *b)

@@ -222,40 +222,45 @@ int ground_check(const std::vector<GroundScanner> &sc, const GroundLimits &lim,
 		}
 	}
 	// Minimal samples: every pair that spans a plane.  Consensus: the
-	// scanners within the limits of that pair's plane.
-	std::vector<std::size_t> best_set;
-	double best_cost = 0;
-	std::vector<std::size_t> tie_set;
-	bool tie = false;
+	// scanners within the limits of that pair's plane.  Best: the largest
+	// consensus, then the smallest summed cost.
+	struct Candidate {
+		std::vector<std::size_t> set;
+		double cost;
+	};
+	std::vector<Candidate> cands;
 	for (std::size_t i = 0; i < n; ++i) {
 		for (std::size_t j = i + 1; j < n; ++j) {
 			GroundPlane pl;
 			if (ground_fit_plane({&sc[i].points, &sc[j].points}, lim.min_spread_m, &pl) != 0)
 				continue;
-			std::vector<std::size_t> set;
-			double cost = 0;
+			Candidate c{{}, 0.0};
 			for (std::size_t k = 0; k < n; ++k) {
 				Measure m = measure(sc[k], pl, lim);
 				if (m.cost <= 1.0) {
-					set.push_back(k);
-					cost += m.cost;
+					c.set.push_back(k);
+					c.cost += m.cost;
 				}
 			}
-			if (set.size() < 2)
+			if (c.set.size() < 2)
 				continue;
-			if (set.size() > best_set.size() ||
-			    (set.size() == best_set.size() && cost < best_cost)) {
-				tie = set.size() == best_set.size() && set != best_set;
-				if (tie)
-					tie_set = best_set;
-				best_set = set;
-				best_cost = cost;
-			} else if (set.size() == best_set.size() && set != best_set) {
-				tie = true;
-				tie_set = set;
-			}
+			auto same = std::find_if(cands.begin(), cands.end(),
+			                         [&](const Candidate &o) { return o.set == c.set; });
+			if (same == cands.end())
+				cands.push_back(c);
+			else
+				same->cost = std::min(same->cost, c.cost);
 		}
 	}
+	std::sort(cands.begin(), cands.end(), [](const Candidate &a, const Candidate &b) {
+		return a.set.size() != b.set.size() ? a.set.size() > b.set.size() : a.cost < b.cost;
+	});
+	std::vector<std::size_t> best_set;
+	if (!cands.empty())
+		best_set = cands[0].set;
+	// Two different groups of the same size, neither with everybody: which
+	// scanner is the odd one out depends on which group is right.
+	bool tie = cands.size() > 1 && cands[1].set.size() == best_set.size() && best_set.size() < n;
 	std::vector<const std::vector<Eigen::Vector3d> *> ref;
 	std::vector<bool> in_ref(n, false);
 	if (best_set.size() >= 2) {
@@ -283,9 +288,7 @@ int ground_check(const std::vector<GroundScanner> &sc, const GroundLimits &lim,
 			                   : "no two scanners agree with each other";
 		}
 	}
-	// A tie between two different agreeing groups of equal size only matters
-	// when a scanner is outside one of them.
-	if (tie && tie_set.size() < n && best_set.size() < n) {
+	if (tie) {
 		rep->ambiguous = true;
 		rep->note = "two groups of scanners agree equally well; the flagged scanner is uncertain";
 	}

@@ -18,8 +18,13 @@ def wrap180(d):
 
 
 def main(argv):
-    args = [a for a in argv[1:] if not a.startswith("--")]
-    opts = dict(zip(argv[1::1], argv[2::1]))
+    args, opts, rest = [], {}, list(argv[1:])
+    while rest:
+        a = rest.pop(0)
+        if a.startswith("--") and rest:
+            opts[a] = rest.pop(0)
+        else:
+            args.append(a)
     k = float(opts.get("--k", 4))
     floor_m = float(opts.get("--floor-mm", 0.5)) / 1000.0
     floor_deg = float(opts.get("--floor-deg", 0.005))
