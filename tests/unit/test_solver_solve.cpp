@@ -1,0 +1,311 @@
+// test_solver_solve.cpp — the solve pipeline: the worked example of
+// METHOD.md §9 from the committed files for both headings (tolerances as
+// stated there), exact recovery of random vehicle and scanner poses through
+// the forward model, and the covariance test: with noise on the roof and the
+// common points, the truth lies inside the reported 3σ in ≥ 99 % of 1000
+// runs for every extrinsic parameter.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "error.hpp"
+#include "frames.hpp"
+#include "solve.hpp"
+#include "vehicle.hpp"
+
+// cmocka last: its macros (fail, …) must not meet the C++ headers.
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace lmscal;
+
+static void assert_near_msg(double a, double b, double tol, const char *what)
+{
+	if (!(std::fabs(a - b) <= tol)) {
+		print_error("%s: %.10g != %.10g (tol %g)\n", what, a, b, tol);
+		fail();
+	}
+}
+
+static void assert_angle_near(double a_deg, double b_deg, double tol, const char *what)
+{
+	assert_near_msg(wrap180(a_deg - b_deg), 0, tol, what);
+}
+
+static void assert_pose(const Pose &p, const double e[6], double tol_m, double tol_deg, const char *what)
+{
+	assert_near_msg(p.x_m, e[0], tol_m, what);
+	assert_near_msg(p.y_m, e[1], tol_m, what);
+	assert_near_msg(p.z_m, e[2], tol_m, what);
+	assert_angle_near(p.alpha_deg, e[3], tol_deg, what);
+	assert_angle_near(p.beta_deg, e[4], tol_deg, what);
+	assert_angle_near(p.gamma_deg, e[5], tol_deg, what);
+}
+
+static SolveOptions paper_options(const std::string &vehicle)
+{
+	SolveOptions o;
+	o.vehicle_path = vehicle;
+	o.scanner = "rear";
+	o.survey_paths = {"tests/data/solver/paper_survey.csv"};
+	o.points_path = "tests/data/solver/paper_points.csv";
+	return o;
+}
+
+// etc/vehicle.yaml has heading: horizontal: the paper's printed values.
+static void test_paper_horizontal(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	SolveResult r = solve_from_files(paper_options("etc/vehicle.yaml"), &warn);
+	const double v_paper[6] = {1.6900, 1.3770, 0, -0.4139, 1.5694, 0.3851};
+	const double v_this[6] = {1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.3845};
+	const double s_paper[6] = {4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598};
+	const double s_rigid[6] = {4.2048, 1.3627, -0.6133, 0.0010, 0.8925, 269.2601};
+	const double e_paper[6] = {2.4883, -0.0041, -0.6816, 358.4242, 0.5091, 268.8997};
+	const double e_this[6] = {2.4884, -0.0047, -0.6818, 358.4233, 0.5072, 268.9005};
+	// The paper's vehicle angles to 0.005°; its origin is (C3.x, C3.y, 0), not O.
+	assert_angle_near(r.vehicle_to_ts.value.alpha_deg, v_paper[3], 0.005, "paper vehicle alpha");
+	assert_angle_near(r.vehicle_to_ts.value.beta_deg, v_paper[4], 0.005, "paper vehicle beta");
+	assert_angle_near(r.vehicle_to_ts.value.gamma_deg, v_paper[5], 0.005, "paper vehicle gamma");
+	assert_pose(r.vehicle_to_ts.value, v_this, 0.00006, 0.00006, "vehicle -> TS, this method");
+	assert_pose(r.scanner_to_ts.value, s_paper, 0.0015, 0.002, "scanner -> TS vs paper");
+	assert_pose(r.scanner_to_ts.value, s_rigid, 0.00006, 0.00006, "scanner -> TS rigid");
+	assert_pose(r.extrinsics.value, e_paper, 0.002, 0.005, "extrinsics vs paper");
+	assert_pose(r.extrinsics.value, e_this, 0.00006, 0.00006, "extrinsics, this method");
+	const double res_mm[4] = {5.5, 7.0, 10.3, 11.5};
+	const char *ids[4] = {"201", "202", "203", "204"};
+	assert_int_equal(r.residuals.size(), 4);
+	for (int i = 0; i < 4; ++i) {
+		assert_string_equal(r.residuals[i].id.c_str(), ids[i]);
+		assert_near_msg(r.residuals[i].norm_mm, res_mm[i], 0.05, ids[i]);
+	}
+	assert_near_msg(r.rms_mm, 8.9, 0.05, "rms");
+	assert_int_equal(r.redundancy, 6);
+	assert_false(r.flagged);
+	assert_near_msg(r.scale, 1.0, 0, "scale");
+	assert_int_equal(r.inputs.size(), 3);
+}
+
+static void test_paper_scale(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	SolveOptions o = paper_options("etc/vehicle.yaml");
+	o.estimate_scale = true;
+	SolveResult r = solve_from_files(o, &warn);
+	const double s_paper[6] = {4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598};
+	assert_pose(r.scanner_to_ts.value, s_paper, 0.00015, 0.002, "scanner -> TS free scale vs paper");
+	assert_near_msg(r.scale, 0.99792, 0.000005, "scale");
+	assert_true(r.scale_estimated);
+	assert_int_equal(r.redundancy, 5);
+}
+
+static std::string write_platform_vehicle(void)
+{
+	std::ifstream in("etc/vehicle.yaml");
+	std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+	size_t p = text.find("heading: horizontal");
+	assert_true(p != std::string::npos);
+	text.replace(p, 19, "heading: platform");
+	char path[] = "/tmp/test_solver_solve_XXXXXX";
+	int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	FILE *f = fdopen(fd, "w");
+	std::fputs(text.c_str(), f);
+	std::fclose(f);
+	return path;
+}
+
+static void test_paper_platform(void **state)
+{
+	(void)state;
+	std::string veh = write_platform_vehicle();
+	std::vector<std::string> warn;
+	SolveResult r = solve_from_files(paper_options(veh), &warn);
+	std::remove(veh.c_str());
+	const double v_this[6] = {1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.4917};
+	const double e_this[6] = {2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934};
+	assert_pose(r.vehicle_to_ts.value, v_this, 0.00006, 0.00006, "vehicle -> TS, platform");
+	assert_pose(r.extrinsics.value, e_this, 0.00006, 0.00006, "extrinsics, platform");
+	// METHOD.md §6: the exact heading is 0.107° above the horizontal bearing.
+	assert_near_msg(r.vehicle_to_ts.value.gamma_deg - 0.3845, 0.107, 0.001, "heading difference");
+}
+
+// ---- forward model: truth -> roof points and common points -> solve.
+
+struct Truth {
+	Eigen::Matrix3d R_TC;   // vehicle -> TS
+	Eigen::Vector3d O;
+	Eigen::Matrix3d R_CS;   // scanner -> vehicle
+	Eigen::Vector3d t_CS;
+};
+
+// Roof points in the vehicle frame for which §6 is exact: a rectangle in the
+// platform z = 0 with its long edges along X and short edges along Y, the
+// antennas on the X axis; order a0 a1 b0 b1 front rear.
+static const double kRoofV[6][3] = {{-0.02, -0.49, 0}, {0.96, -0.49, 0}, {-0.02, 0.48, 0},
+				    {0.96, 0.48, 0}, {0, 0, 0.317}, {2.235, 0, -0.198}};
+
+static Truth random_truth(std::mt19937 &rng)
+{
+	std::uniform_real_distribution<double> tilt(-0.05, 0.05), head(-kPi, kPi), pos(-20, 20);
+	std::uniform_real_distribution<double> d(-0.02, 0.02), da(-0.02, 0.02);
+	Truth t;
+	t.R_TC = rotation_from_angles(tilt(rng), tilt(rng), head(rng));
+	t.O = Eigen::Vector3d(pos(rng), pos(rng), tilt(rng));
+	t.R_CS = rotation_from_angles(deg2rad(358.42) + da(rng), deg2rad(0.51) + da(rng),
+				      deg2rad(268.9) + da(rng));
+	t.t_CS = Eigen::Vector3d(2.49 + d(rng), d(rng), -0.68 + d(rng));
+	return t;
+}
+
+struct Problem {
+	Eigen::Vector3d roof[6];
+	std::vector<CommonObs> obs;
+};
+
+static Problem forward(const Truth &t, std::mt19937 &rng, int nspheres, double sigma_T,
+		       double sigma_S, bool noise)
+{
+	std::normal_distribution<double> g(0, 1);
+	std::uniform_real_distribution<double> ux(-3, 3), uz(-1.8, -0.5), us(0.015, 0.055);
+	auto nz = [&](double s) {
+		return noise ? Eigen::Vector3d(s * g(rng), s * g(rng), s * g(rng)) : Eigen::Vector3d::Zero();
+	};
+	Problem p;
+	for (int i = 0; i < 6; ++i)
+		p.roof[i] = t.O + t.R_TC * Eigen::Vector3d(kRoofV[i][0], kRoofV[i][1], kRoofV[i][2]) + nz(sigma_T);
+	std::vector<Eigen::Vector3d> pS{Eigen::Vector3d(0, -0.063, 0)};
+	// Spheres spread across the scan line, left and right of the scanner.
+	for (int i = 1; i <= nspheres; ++i) {
+		double x = (i % 2 ? -1 : 1) * (0.8 + 2.2 * (double)i / nspheres) + 0.2 * ux(rng) / 3;
+		pS.emplace_back(x, us(rng), uz(rng));
+	}
+	for (size_t i = 0; i < pS.size(); ++i) {
+		CommonObs o;
+		o.id = std::to_string(201 + i);
+		const Eigen::Vector3d pT = t.O + t.R_TC * (t.t_CS + t.R_CS * pS[i]);
+		o.p_S = pS[i] + nz(sigma_S);
+		o.p_T = pT + nz(sigma_T);
+		o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
+		o.cov_T = sigma_T * sigma_T * Eigen::Matrix3d::Identity();
+		p.obs.push_back(o);
+	}
+	return p;
+}
+
+static Pose truth_pose(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
+{
+	Eigen::Vector3d a = angles_from_rotation(R);
+	Pose p;
+	p.x_m = t(0);
+	p.y_m = t(1);
+	p.z_m = t(2);
+	p.alpha_deg = wrap360(rad2deg(a(0)));
+	p.beta_deg = wrap360(rad2deg(a(1)));
+	p.gamma_deg = wrap360(rad2deg(a(2)));
+	return p;
+}
+
+static double pose_param(const Pose &p, int k)
+{
+	const double v[6] = {p.x_m, p.y_m, p.z_m, p.alpha_deg, p.beta_deg, p.gamma_deg};
+	return v[k];
+}
+
+static VehicleConfig platform_vehicle(double ts_sigma)
+{
+	VehicleConfig v;
+	v.heading = Heading::Platform;
+	v.ts_sigma_m = ts_sigma;
+	return v;
+}
+
+static void test_exact_forward(void **state)
+{
+	(void)state;
+	std::mt19937 rng(21);
+	VehicleConfig veh = platform_vehicle(0.002);
+	ScannerConfig sc;
+	sc.name = "rear";
+	for (int run = 0; run < 300; ++run) {
+		Truth t = random_truth(rng);
+		Problem p = forward(t, rng, 2 + run % 5, 0.002, 0.002, false);
+		SolveResult r = solve_compute(veh, sc, p.roof, p.obs, run % 2 == 1);
+		Pose ext = truth_pose(t.t_CS, t.R_CS), veh_p = truth_pose(t.O, t.R_TC);
+		Pose s2t = truth_pose(t.O + t.R_TC * t.t_CS, t.R_TC * t.R_CS);
+		for (int k = 0; k < 6; ++k) {
+			const double tol = k < 3 ? 1e-9 : 1e-7;   // m, degrees (1e-9 rad)
+			assert_near_msg(wrap180(pose_param(r.extrinsics.value, k) - pose_param(ext, k)), 0, tol, "extrinsics");
+			assert_near_msg(wrap180(pose_param(r.vehicle_to_ts.value, k) - pose_param(veh_p, k)), 0, tol, "vehicle");
+			assert_near_msg(wrap180(pose_param(r.scanner_to_ts.value, k) - pose_param(s2t, k)), 0, tol, "scanner->TS");
+		}
+		assert_true(r.rms_mm < 1e-6);
+	}
+}
+
+// The covariance test of DESIGN.md's solver target.
+static void test_coverage_3sigma(void **state)
+{
+	(void)state;
+	std::mt19937 rng(22);
+	const double sigma_T = 0.002, sigma_S = 0.003;
+	VehicleConfig veh = platform_vehicle(sigma_T);
+	ScannerConfig sc;
+	sc.name = "rear";
+	const int runs = 1000;
+	int inside_ext[6] = {0}, inside_s2t[6] = {0}, inside_veh[6] = {0};
+	double z2[6] = {0};
+	for (int run = 0; run < runs; ++run) {
+		Truth t = random_truth(rng);
+		Problem p = forward(t, rng, 3 + run % 3, sigma_T, sigma_S, true);
+		SolveResult r = solve_compute(veh, sc, p.roof, p.obs, false);
+		Pose ext = truth_pose(t.t_CS, t.R_CS), veh_p = truth_pose(t.O, t.R_TC);
+		Pose s2t = truth_pose(t.O + t.R_TC * t.t_CS, t.R_TC * t.R_CS);
+		for (int k = 0; k < 6; ++k) {
+			double e = pose_param(r.extrinsics.value, k) - pose_param(ext, k);
+			if (k >= 3)
+				e = wrap180(e);
+			const double s = pose_param(r.extrinsics.sigma, k);
+			inside_ext[k] += std::fabs(e) <= 3 * s;
+			z2[k] += (e / s) * (e / s);
+			double es = pose_param(r.scanner_to_ts.value, k) - pose_param(s2t, k);
+			if (k >= 3)
+				es = wrap180(es);
+			inside_s2t[k] += std::fabs(es) <= 3 * pose_param(r.scanner_to_ts.sigma, k);
+			double ev = pose_param(r.vehicle_to_ts.value, k) - pose_param(veh_p, k);
+			if (k >= 3)
+				ev = wrap180(ev);
+			inside_veh[k] += std::fabs(ev) <= 3 * pose_param(r.vehicle_to_ts.sigma, k);
+		}
+	}
+	for (int k = 0; k < 6; ++k) {
+		print_message("param %d: extrinsics inside 3σ %d/%d, mean z² %.3f; scanner->TS %d; vehicle %d\n",
+			      k, inside_ext[k], runs, z2[k] / runs, inside_s2t[k], inside_veh[k]);
+		assert_true(inside_ext[k] >= 990);
+		assert_true(inside_s2t[k] >= 990);
+		assert_true(inside_veh[k] >= 990);
+		// Not just wide: the sigmas must not be inflated either (mean z² ≈ 1, se ≈ 0.045).
+		assert_near_msg(z2[k] / runs, 1.0, 0.2, "mean squared z");
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_paper_horizontal),
+		cmocka_unit_test(test_paper_scale),
+		cmocka_unit_test(test_paper_platform),
+		cmocka_unit_test(test_exact_forward),
+		cmocka_unit_test(test_coverage_3sigma),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
