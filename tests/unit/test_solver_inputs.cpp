@@ -1,0 +1,513 @@
+// test_solver_inputs.cpp — every reader of the solver against good and bad
+// input: vehicle.yaml (the committed file, unknown/duplicate/missing keys,
+// bad values), survey CSV (column order, delimiters, bad header, bad number,
+// conflicting ids within and across files), polar CSV (METHOD.md §5), the
+// two real Leica GSI lines of SURVEY-FORMATS.md and malformed words, the
+// results log (last record per id, torn last line, bad middle line, states,
+// merging) and sphere matching (found, ambiguous, poor, --match syntax).
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <unistd.h>
+
+#include "error.hpp"
+#include "frames.hpp"
+#include "match.hpp"
+#include "spheres.hpp"
+#include "survey.hpp"
+#include "vehicle.hpp"
+
+// cmocka last: its macros (fail, …) must not meet the C++ headers.
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace lmscal;
+
+static void assert_near(double a, double b, double tol)
+{
+	if (!(std::fabs(a - b) <= tol)) {
+		print_error("%.12g != %.12g (tol %g)\n", a, b, tol);
+		fail();
+	}
+}
+
+static void assert_contains(const std::string &s, const char *frag)
+{
+	if (s.find(frag) == std::string::npos) {
+		print_error("'%s' does not contain '%s'\n", s.c_str(), frag);
+		fail();
+	}
+}
+
+static std::string temp_file(const std::string &text)
+{
+	char path[] = "/tmp/test_solver_inputs_XXXXXX";
+	int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	assert_int_equal(write(fd, text.data(), text.size()), (ssize_t)text.size());
+	close(fd);
+	return path;
+}
+
+template <typename F> static std::string error_of(F f)
+{
+	try {
+		f();
+	} catch (const InputError &e) {
+		return e.what();
+	}
+	print_error("no InputError thrown\n");
+	fail();
+	return "";
+}
+
+// ---- vehicle.yaml
+
+static void test_vehicle_committed(void **state)
+{
+	(void)state;
+	VehicleConfig v = vehicle_load("etc/vehicle.yaml");
+	assert_true(v.heading == Heading::Horizontal);
+	assert_near(v.antenna_height_m, 0.317, 0);
+	assert_near(v.sphere_radius_m, 0.075, 0);
+	auto ids = v.roof_ids();
+	const char *want[6] = {"C2", "C1", "C4", "C5", "C3", "C6"};
+	for (int i = 0; i < 6; ++i)
+		assert_string_equal(ids[i].c_str(), want[i]);
+	assert_int_equal(v.scanners.size(), 3);
+	const ScannerConfig *rear = v.scanner("rear");
+	assert_non_null(rear);
+	assert_string_equal(rear->feature_id.c_str(), "201");
+	assert_near(rear->feature_xyz_m.y(), -0.063, 0);
+	assert_near(rear->range[0].centre, 2.49, 0);
+	assert_near(rear->range[5].centre, 268, 0);
+	assert_near(rear->range[5].tolerance, 1, 0);
+	assert_string_equal(v.scanner("left")->feature_id.c_str(), "101");
+	assert_string_equal(v.scanner("right")->feature_id.c_str(), "301");
+	assert_null(v.scanner("front"));
+}
+
+static const char kMinimalVehicle[] =
+	"scanners:\n"
+	"  - name: rear\n"
+	"    feature_id: \"201\"\n";
+
+static void test_vehicle_minimal_defaults(void **state)
+{
+	(void)state;
+	std::string p = temp_file(kMinimalVehicle);
+	VehicleConfig v = vehicle_load(p);
+	unlink(p.c_str());
+	assert_true(v.heading == Heading::Platform);
+	assert_near(v.ts_sigma_m, 0.002, 0);
+	assert_false(v.a_posteriori);
+	assert_false(v.scanners[0].range[0].set);
+}
+
+static std::string vehicle_error(const std::string &text)
+{
+	std::string p = temp_file(text);
+	std::string e = error_of([&] { vehicle_load(p); });
+	unlink(p.c_str());
+	// Every message starts with the file name and a line.
+	assert_contains(e, (p + ":").c_str());
+	return e;
+}
+
+static void test_vehicle_errors(void **state)
+{
+	(void)state;
+	std::string base = kMinimalVehicle;
+	assert_contains(vehicle_error("heading: platform\nbogus: 1\n" + base), ":2: bogus: unknown key");
+	assert_contains(vehicle_error("heading: sideways\n" + base), ":1: heading: 'sideways'");
+	assert_contains(vehicle_error("antenna_height_m: 0.3x\n" + base), ":1: antenna_height_m: '0.3x' is not");
+	assert_contains(vehicle_error("heading: platform\nheading: horizontal\n" + base), ":2: heading: duplicate key");
+	assert_contains(vehicle_error("heading: platform\n"), "scanners: missing");
+	assert_contains(vehicle_error("scanners:\n  - name: rear\n"), ":2: scanners[0].feature_id: missing");
+	assert_contains(vehicle_error("scanners:\n  - name: Rear\n    feature_id: x\n"), "is not [a-z0-9_-]+");
+	assert_contains(vehicle_error(base + "  - name: rear\n    feature_id: \"301\"\n"),
+			":4: scanners[1].name: duplicate scanner 'rear'");
+	assert_contains(vehicle_error("precision:\n  ts_sigma_m: -1\n" + base), ":2: precision.ts_sigma_m: must be > 0");
+	assert_contains(vehicle_error("precision:\n  covariance: maybe\n" + base), "precision.covariance");
+	assert_contains(vehicle_error("edge_a: [C2]\n" + base), ":1: edge_a: expected [FRONT_ID, REAR_ID]");
+	assert_contains(vehicle_error("edge_a: [C2, C3]\n" + base), "roof point 'C3' has two roles");
+	assert_contains(vehicle_error("scanners:\n  - name: rear\n    feature_id: C1\n"), "also a roof point");
+	assert_contains(vehicle_error(base + "    empirical_range:\n      x_m: [2.49, 0.01]\n"),
+			"empirical_range.y_m: missing");
+	assert_contains(vehicle_error(base + "    empirical_range:\n      x_m: [2.49]\n"),
+			":5: scanners[0].empirical_range.x_m: expected a list of 2 numbers");
+	assert_contains(vehicle_error("scanners: [\n"), "YAML:");
+	assert_contains(error_of([] { vehicle_load("/nonexistent/vehicle.yaml"); }),
+			"/nonexistent/vehicle.yaml:0: cannot open");
+}
+
+// The vehicle frame of a level van pointing north is the identity shifted.
+static void test_vehicle_frame_level(void **state)
+{
+	(void)state;
+	Eigen::Vector3d roof[6] = {{0, -0.5, 0}, {1, -0.5, 0}, {0, 0.5, 0}, {1, 0.5, 0}, {0, 0, 0.317},
+				   {2.2, 0, 0.317}};
+	for (Heading h : {Heading::Platform, Heading::Horizontal}) {
+		VehicleFrame f = vehicle_frame_from_roof(roof, 0.317, h);
+		assert_true((f.R_TC - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+		assert_true(f.O.norm() < 1e-12);
+	}
+	// Coincident antennas in plan: refused.
+	roof[5] = Eigen::Vector3d(0, 0, 1);
+	assert_contains(error_of([&] { vehicle_frame_from_roof(roof, 0.317, Heading::Platform); }),
+			"coincide");
+}
+
+// ---- survey CSV
+
+static void test_csv_orders_and_delimiters(void **state)
+{
+	(void)state;
+	SurveyFormat fmt;
+	auto a = survey_parse("a.csv", "# comment\nz;id;y;x\n1.5;0012;2.5;3.5\n\n", 0.075, &fmt);
+	assert_true(fmt == SurveyFormat::Csv);
+	assert_int_equal(a.size(), 1);
+	assert_string_equal(a[0].id.c_str(), "0012");   // ids are strings
+	assert_near(a[0].xyz_m.x(), 3.5, 0);
+	assert_near(a[0].xyz_m.z(), 1.5, 0);
+	auto b = survey_parse("b.csv", "id\tx_m\ty_m\tz_m\tcode\r\nP1\t1\t2\t3\troof\r\n", 0.075);
+	assert_near(b[0].xyz_m.y(), 2, 0);
+	assert_int_equal(b[0].line, 2);
+	// Identical repeat kept once.
+	auto c = survey_parse("c.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3\n", 0.075);
+	assert_int_equal(c.size(), 1);
+}
+
+static void test_csv_errors(void **state)
+{
+	(void)state;
+	assert_contains(error_of([] { survey_parse("s.csv", "name,east,north,h\nA,1,2,3\n", 0.075); }),
+			"s.csv:1: header: not a survey header");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y\nA,1,2\n", 0.075); }),
+			"s.csv:1: header: expected columns id,x,y,z");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2,3\n# c\nB,1,2.x,3\n", 0.075); }),
+			"s.csv:4: y: '2.x' is not a finite number");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2\n", 0.075); }),
+			"s.csv:2: expected 4 fields, found 3");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3.01\n", 0.075); }),
+			"s.csv:3: id: point 'A' repeated with different coordinates (first at s.csv:2)");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,x,z\n", 0.075); }), "column 'x' twice");
+	assert_contains(error_of([] { survey_parse("s.csv", "# only\n\n", 0.075); }), "no data");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\n", 0.075); }), "no points");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,nan,2,3\n", 0.075); }), "'nan'");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\n,1,2,3\n", 0.075); }), "s.csv:2: id: empty");
+	assert_contains(error_of([] { survey_read("/nonexistent.csv", 0.075); }), "/nonexistent.csv:0: cannot open");
+}
+
+static void test_merge_conflict(void **state)
+{
+	(void)state;
+	auto a = survey_parse("a.csv", "id,x,y,z\nA,1,2,3\nB,0,0,0\n", 0.075);
+	auto b = survey_parse("b.csv", "id,x,y,z\n\nB,0,0,0.0000001\nA,1,2,3.002\n", 0.075);
+	std::string e = error_of([&] { survey_merge({a, b}); });
+	assert_contains(e, "b.csv:4: id: point 'A' conflicts with a.csv:2");
+	auto ok = survey_merge({a, survey_parse("c.csv", "id,x,y,z\nB,0,0,0.0000005\nC,5,5,5\n", 0.075)});
+	assert_int_equal(ok.size(), 3);
+}
+
+// ---- polar CSV (METHOD.md §5)
+
+static void test_polar_csv(void **state)
+{
+	(void)state;
+	SurveyFormat fmt;
+	auto p = survey_parse("p.csv",
+			      "# station 100 200 10 1.5\n"
+			      "id,hz_gon,v_gon,sd_m,sphere\n"
+			      "S1,50,100,10,1\n"
+			      "R1,0,0,2,0\n"
+			      "# station 0 0 0 0\n"
+			      "R2,300,50,4,no\n",
+			      0.075, &fmt);
+	assert_true(fmt == SurveyFormat::PolarCsv);
+	assert_int_equal(p.size(), 3);
+	// 50 gon = 45°, horizontal sight (100 gon): distance 10 + r0.
+	const double d = 10.075 / std::sqrt(2.0);
+	assert_near(p[0].xyz_m.x(), 100 + d, 1e-9);
+	assert_near(p[0].xyz_m.y(), 200 + d, 1e-9);
+	assert_near(p[0].xyz_m.z(), 11.5, 1e-9);
+	// Zenith 0: straight up, plain point r0 = 0.
+	assert_near(p[1].xyz_m.x(), 100, 1e-9);
+	assert_near(p[1].xyz_m.z(), 13.5, 1e-9);
+	// 300 gon = 270°, zenith 45°: x 0, y −4 sin 45°, z 4 cos 45°.
+	assert_near(p[2].xyz_m.x(), 0, 1e-9);
+	assert_near(p[2].xyz_m.y(), -4 / std::sqrt(2.0), 1e-9);
+	assert_near(p[2].xyz_m.z(), 4 / std::sqrt(2.0), 1e-9);
+	// Station per row, degrees, explicit r0.
+	auto q = survey_parse("q.csv", "id;hz_deg;zenith_deg;sd_m;r0_m;stn_x;stn_y;stn_z;hi_m\nS;90;90;5;0.1;1;1;1;0.5\n", 0.075);
+	assert_near(q[0].xyz_m.x(), 1, 1e-9);
+	assert_near(q[0].xyz_m.y(), 6.1, 1e-9);
+	assert_near(q[0].xyz_m.z(), 1.5, 1e-9);
+	assert_contains(error_of([] { survey_parse("q.csv", "id,hz_gon,v_gon,sd_m\nA,1,2,-3\n", 0.075); }),
+			"q.csv:2: sd_m: negative");
+	assert_contains(error_of([] { survey_parse("q.csv", "id,hz_gon,sd_m\nA,1,2\n", 0.075); }),
+			"q.csv:1: header: polar CSV needs");
+	assert_contains(error_of([] { survey_parse("q.csv", "id,hz_gon,v_gon,sd_m,stn_x\nA,1,2,3,4\n", 0.075); }),
+			"station columns");
+	assert_contains(error_of([] { survey_parse("q.csv", "# station 1 2 x 4\nid,hz_gon,v_gon,sd_m\nA,1,2,3\n", 0.075); }),
+			"q.csv:1: station Z");
+	assert_contains(error_of([] { survey_parse("q.csv", "id,hz_gon,v_gon,sd_m,sphere\nA,1,2,3,maybe\n", 0.075); }),
+			"q.csv:2: sphere:");
+}
+
+// ---- Leica GSI (SURVEY-FORMATS.md, the two real lines)
+
+static const char kGsi8[] =
+	"110001+00000001 21.322+03496940 22.322+09364360 31..00+00030485 51..1.+0000+000 87..10+00001500 81..00+00515836 82..00+00525871 83..00+00003079";
+static const char kGsi16[] =
+	"*110002+00000000GDEM5415 21.024+0000000003545100 22.024+0000000009117510 31...0+0000000000013825 51....+000000000017+000 87...0+0000000000001300 88...0+0000000000001324";
+
+static void test_gsi_words(void **state)
+{
+	(void)state;
+	GsiWord w = gsi_split_word("f", 1, "21.322+03496940", false);
+	assert_int_equal(w.wi, 21);
+	assert_near(rad2deg(gsi_angle_rad("f", 1, w)) / 0.9, 34.96940, 1e-9);   // gon
+	w = gsi_split_word("f", 1, "22.322+09364360", false);
+	assert_near(rad2deg(gsi_angle_rad("f", 1, w)) / 0.9, 93.64360, 1e-9);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "31..00+00030485", false)), 30.485, 1e-12);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "87..10+00001500", false)), 1.500, 1e-12);
+	w = gsi_split_word("f", 1, "21.024+0000000003545100", true);
+	assert_near(rad2deg(gsi_angle_rad("f", 1, w)), 35 + 45 / 60.0 + 10.0 / 3600, 1e-9);
+	w = gsi_split_word("f", 1, "22.024+0000000009117510", true);
+	assert_near(rad2deg(gsi_angle_rad("f", 1, w)), 91 + 17 / 60.0 + 51.0 / 3600, 1e-9);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "31...0+0000000000013825", true)), 13.825, 1e-12);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "88...0+0000000000001324", true)), 1.324, 1e-12);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "83..06-00012345", false)), -1.2345, 1e-12);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "83..08+00012345", false)), 0.12345, 1e-12);
+	assert_near(gsi_length_m("f", 1, gsi_split_word("f", 1, "83..01+00010000", false)), 3.048, 1e-12);
+	// A 3-digit word index (digital levels).
+	w = gsi_split_word("f", 1, "573.326+00001000", false);
+	assert_int_equal(w.wi, 573);
+	assert_near(rad2deg(gsi_angle_rad("f", 1, gsi_split_word("f", 1, "21.325+01000000", false))), 360.0 * 100 / 6400, 1e-9);
+}
+
+static void test_gsi_lines(void **state)
+{
+	(void)state;
+	SurveyFormat fmt;
+	auto p = survey_parse("a.gsi", kGsi8, 0.075, &fmt);
+	assert_true(fmt == SurveyFormat::Gsi);
+	assert_int_equal(p.size(), 1);
+	assert_string_equal(p[0].id.c_str(), "1");
+	assert_near(p[0].xyz_m.x(), 525.871, 1e-9);   // northing
+	assert_near(p[0].xyz_m.y(), 515.836, 1e-9);   // easting
+	assert_near(p[0].xyz_m.z(), 3.079, 1e-9);
+	auto q = survey_parse("b.gsi", std::string(kGsi16) + "\n", 0.075, &fmt);
+	assert_true(fmt == SurveyFormat::Gsi);
+	assert_string_equal(q[0].id.c_str(), "GDEM5415");
+	// Reduced from a station at the origin: hi 1.324, reflector 1.300.
+	const double A = deg2rad(35 + 45 / 60.0 + 10.0 / 3600), U = deg2rad(91 + 17 / 60.0 + 51.0 / 3600);
+	assert_near(q[0].xyz_m.x(), 13.825 * std::sin(U) * std::cos(A), 1e-9);
+	assert_near(q[0].xyz_m.y(), 13.825 * std::sin(U) * std::sin(A), 1e-9);
+	assert_near(q[0].xyz_m.z(), 1.324 + 13.825 * std::cos(U) - 1.300, 1e-9);
+	// Both lines in one file, with a station block first that moves the polar point.
+	auto r = survey_parse("c.gsi",
+			      std::string("110099+0000STN1 84..00+00001000 85..00+00002000 86..00+00000500 88..00+00001500\n") +
+			      kGsi8 + "\n" + kGsi16 + "\n", 0.075);
+	assert_int_equal(r.size(), 2);
+	assert_near(r[1].xyz_m.x(), 2.0 + 13.825 * std::sin(U) * std::cos(A), 1e-9);
+	assert_near(r[1].xyz_m.y(), 1.0 + 13.825 * std::sin(U) * std::sin(A), 1e-9);
+	assert_near(r[1].xyz_m.z(), 0.5 + 1.324 + 13.825 * std::cos(U) - 1.300, 1e-9);
+}
+
+static void test_gsi_errors(void **state)
+{
+	(void)state;
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 21.322*03496940\n", 0.075); }),
+			"g.gsi:1: GSI word '21.322*03496940': sign is not + or -");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 81..00+0051583\n", 0.075); }),
+			"g.gsi:1: GSI word '81..00+0051583': wrong length for GSI-8");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 81..00+0051x836 82..00+00525871 83..00+00003079\n", 0.075); }),
+			"g.gsi:1: GSI WI 81: data '0051x836' is not numeric");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 81..09+00515836 82..00+00525871 83..00+00003079\n", 0.075); }),
+			"units code '9' is not a length");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 81..00+00515836\n", 0.075); }),
+			"incomplete target coordinates");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 21.322+03496940\n", 0.075); }),
+			"neither coordinates");
+	assert_contains(error_of([] { survey_parse("g.gsi", std::string(kGsi8) + "\n" + "110001+00000001 81..00+00515836 82..00+00525871 83..00+00003080\n", 0.075); }),
+			"g.gsi:2: id: point '1' repeated with different coordinates");
+	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 21.324+00060000 22.322+09364360 31..00+00030485\n", 0.075); }),
+			"minutes or seconds > 59");
+}
+
+// ---- results log
+
+static std::string fix_line(const char *scanner, int id, double x, double y, double z, const char *state,
+			    const char *quality = "good", double sigma = 0.0005)
+{
+	char buf[600];
+	std::snprintf(buf, sizeof buf,
+		      "{\"event\":\"sphere\",\"time\":\"2026-12-14T10:00:00.000000Z\",\"scanner\":\"%s\",\"id\":%d,"
+		      "\"state\":\"%s\",\"x\":%.6f,\"y\":%.6f,\"z\":%.6f,\"r\":0.0674,\"s\":0.0329,"
+		      "\"sigma_x\":%g,\"sigma_y\":%g,\"sigma_z\":%g,\"scans\":250,\"points\":17.2,"
+		      "\"rms\":0.0068,\"first_scan\":1,\"last_scan\":250,\"quality\":\"%s\"}\n",
+		      scanner, id, state, x, y, z, sigma, sigma, sigma, quality);
+	return buf;
+}
+
+static void test_log_last_record_and_torn_line(void **state)
+{
+	(void)state;
+	std::string log = "{\"event\":\"start\",\"time\":\"t\"}\n" + fix_line("rear", 1, 1, 0.03, -1, "locked") +
+			  fix_line("left", 1, 9, 9, 9, "final") + fix_line("rear", 2, -1, 0.03, -1, "locked") +
+			  fix_line("rear", 1, 1.001, 0.03, -1, "final") + "{\"event\":\"sphere\",\"scanner\":\"re";
+	std::vector<std::string> warn;
+	auto f = spheres_parse("r.jsonl", log, "rear", &warn);
+	assert_int_equal(f.size(), 2);
+	assert_string_equal(f[0].id.c_str(), "1");
+	assert_near(f[0].xyz_m.x(), 1.001, 1e-12);   // last record per id
+	assert_string_equal(f[0].state.c_str(), "final");
+	assert_int_equal(f[0].line, 5);
+	assert_int_equal(warn.size(), 1);
+	assert_contains(warn[0], "r.jsonl:6: torn or unparseable last line skipped");
+}
+
+static void test_log_errors(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	std::string good = fix_line("rear", 1, 1, 0.03, -1, "final");
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", good + "{torn\n" + good, "rear", &warn); }),
+			"r.jsonl:2: not a JSON object");
+	std::string nox = good;
+	nox.replace(nox.find("\"x\":"), 4, "\"q\":");
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", good + nox, "rear", &warn); }),
+			"r.jsonl:2: x: missing in sphere record");
+	std::string strx = good;
+	strx.replace(strx.find("\"x\":1.000000"), 12, "\"x\":\"1.0\"");
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", strx, "rear", &warn); }), "r.jsonl:1: x: not a number");
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", "[1,2]\n" + good, "rear", &warn); }),
+			"r.jsonl:1: not a JSON object");
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", "{\"time\":\"t\"}\n" + good, "rear", &warn); }),
+			"r.jsonl:1: event: missing");
+	// States and quality.
+	warn.clear();
+	auto f = spheres_parse("r.jsonl", fix_line("rear", 1, 1, 0, 0, "lost") + fix_line("rear", 2, 2, 0, 0, "final", "poor"),
+			       "rear", &warn);
+	assert_int_equal(f.size(), 1);
+	assert_string_equal(f[0].id.c_str(), "2");
+	assert_int_equal(warn.size(), 2);
+	assert_contains(warn[0], "state: sphere 1 skipped, state 'lost'");
+	assert_contains(warn[1], "quality: sphere 2 has quality 'poor'; used");
+	// A blank trailing line is not a torn line.
+	warn.clear();
+	f = spheres_parse("r.jsonl", good + "\n\n", "rear", &warn);
+	assert_int_equal(f.size(), 1);
+	assert_true(warn.empty());
+}
+
+static void test_log_merge(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	// Ids 1 and 3 are the same sphere after a reconnection (1.5 mm apart,
+	// sigmas 0.5 mm): merged by inverse-variance weights; id 2 is 3 cm away.
+	std::string log = fix_line("rear", 1, 1.0000, 0.03, -1, "final", "good", 0.0005) +
+			  fix_line("rear", 2, 1.0300, 0.03, -1, "final", "good", 0.0005) +
+			  fix_line("rear", 3, 1.0015, 0.03, -1, "final", "good", 0.001);
+	auto m = spheres_merge(spheres_parse("r.jsonl", log, "rear", &warn), &warn);
+	assert_int_equal(m.size(), 2);
+	assert_int_equal(m[0].ids.size(), 2);
+	assert_string_equal(m[0].ids[1].c_str(), "3");
+	// Weights 4:1.
+	assert_near(m[0].xyz_m.x(), (4 * 1.0 + 1.0015) / 5, 1e-9);
+	assert_near(m[0].sigma_m.x(), 1 / std::sqrt(1 / 0.0005 / 0.0005 + 1 / 0.001 / 0.001), 1e-12);
+	assert_contains(warn.back(), "merged");
+}
+
+// ---- matching
+
+static void paper_points(std::vector<Eigen::Vector3d> *S, std::vector<Eigen::Vector3d> *T)
+{
+	*S = {{0, -0.0630, 0}, {-1.6536, 0.0329, -0.7833}, {1.5443, 0.0289, -0.8418}, {2.2372, 0.0213, -0.8509}};
+	*T = {{4.2684, 1.3639, -0.6078}, {4.1908, -0.2730, -1.4255}, {4.1660, 2.9205, -1.4310}, {4.1458, 3.6051, -1.4314}};
+}
+
+static void test_match_paper(void **state)
+{
+	(void)state;
+	std::vector<Eigen::Vector3d> S, T;
+	paper_points(&S, &T);
+	// Logged in another order under daemon ids, plus a TS point of another scanner.
+	std::vector<std::string> sph = {"7", "5", "6"};
+	std::vector<Eigen::Vector3d> sphS = {S[3], S[1], S[2]};
+	std::vector<std::string> cand = {"202", "203", "204", "102"};
+	std::vector<Eigen::Vector3d> candT = {T[1], T[2], T[3], Eigen::Vector3d(0.5, 0.2, 0.3)};
+	MatchResult r = match_spheres(S[0], T[0], sph, sphS, cand, candT, 0.015);
+	assert_int_equal(r.pairs.size(), 3);
+	// Sphere 7 -> 204, 5 -> 202, 6 -> 203.
+	assert_string_equal(cand[r.pairs[0].second].c_str(), "204");
+	assert_string_equal(cand[r.pairs[1].second].c_str(), "202");
+	assert_string_equal(cand[r.pairs[2].second].c_str(), "203");
+	assert_true(r.best_rms_m < 0.015);
+	assert_true(r.second_rms_m > 0.03);
+	// More logged spheres than candidates: a spurious fix is left out.
+	sph.push_back("9");
+	sphS.push_back(Eigen::Vector3d(-3, 0.02, -1.9));
+	cand.pop_back();
+	candT.pop_back();
+	r = match_spheres(S[0], T[0], sph, sphS, cand, candT, 0.015);
+	assert_int_equal(r.pairs.size(), 3);
+	for (const auto &p : r.pairs)
+		assert_true(sph[p.first] != "9");
+}
+
+static void test_match_ambiguous_and_poor(void **state)
+{
+	(void)state;
+	// Two spheres mirror-symmetric about the feature point: the distances cannot tell them apart.
+	Eigen::Vector3d fS(0, -0.063, 0), fT(5, 5, 0);
+	std::vector<Eigen::Vector3d> sphS = {{-1.5, 0.03, -1}, {1.5, 0.03, -1}};
+	std::vector<Eigen::Vector3d> candT = {{5 - 1, 5 - 1.1180, -1}, {5 + 1, 5 + 1.1180, -1}};
+	std::string e = error_of([&] { match_spheres(fS, fT, {"1", "2"}, sphS, {"A", "B"}, candT, 0.015); });
+	assert_contains(e, "matching: ambiguous");
+	assert_contains(e, "TS candidates: A B; logged spheres: 1 2");
+	assert_contains(e, "--match TSID=SPHEREID");
+	// Nothing fits within 15 mm.
+	std::vector<Eigen::Vector3d> far = {{5, 9, -1}, {5, 12, -1}};
+	e = error_of([&] { match_spheres(fS, fT, {"1", "2"}, sphS, {"A", "B"}, far, 0.015); });
+	assert_contains(e, "mismatches distances by");
+	auto m = match_parse_option("202=5,203=6");
+	assert_int_equal(m.size(), 2);
+	assert_string_equal(m[1].first.c_str(), "203");
+	assert_string_equal(m[1].second.c_str(), "6");
+	assert_contains(error_of([] { match_parse_option("202=5,203"); }), "--match: '203' is not TSID=SPHEREID");
+	assert_contains(error_of([] { match_parse_option("202=5,202=6"); }), "repeats an id");
+	assert_contains(error_of([] { match_parse_option("=5"); }), "not TSID=SPHEREID");
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_vehicle_committed),
+		cmocka_unit_test(test_vehicle_minimal_defaults),
+		cmocka_unit_test(test_vehicle_errors),
+		cmocka_unit_test(test_vehicle_frame_level),
+		cmocka_unit_test(test_csv_orders_and_delimiters),
+		cmocka_unit_test(test_csv_errors),
+		cmocka_unit_test(test_merge_conflict),
+		cmocka_unit_test(test_polar_csv),
+		cmocka_unit_test(test_gsi_words),
+		cmocka_unit_test(test_gsi_lines),
+		cmocka_unit_test(test_gsi_errors),
+		cmocka_unit_test(test_log_last_record_and_torn_line),
+		cmocka_unit_test(test_log_errors),
+		cmocka_unit_test(test_log_merge),
+		cmocka_unit_test(test_match_paper),
+		cmocka_unit_test(test_match_ambiguous_and_poor),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
