@@ -1,0 +1,204 @@
+// test_solver_report.cpp — the HTML reports: well-formed (every tag closed in
+// order), self-contained (nothing fetched), the numbers and point ids of the
+// result present, text escaped, the antennas found where the vehicle frame
+// puts them (which needs roof points taken into the vehicle frame the right
+// way round), and the repeatability page.
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "repeat.hpp"
+#include "report_html.hpp"
+#include "solver_fixture.hpp"
+
+// cmocka last: its fail() macro would clash with std::ios::fail().
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace lmscal;
+
+// Every <tag> closed by its </tag> in order, self-closing <tag/> allowed,
+// <!DOCTYPE> skipped; a '<' not starting a tag is an error (unescaped text).
+static std::string tag_balance_error(const std::string &h)
+{
+	std::vector<std::string> stack;
+	size_t i = 0;
+	while ((i = h.find('<', i)) != std::string::npos) {
+		const size_t end = h.find('>', i);
+		if (end == std::string::npos)
+			return "unterminated tag at " + std::to_string(i);
+		std::string tag = h.substr(i + 1, end - i - 1);
+		i = end + 1;
+		if (tag.compare(0, 8, "!DOCTYPE") == 0)
+			continue;
+		if (tag.empty() || !(std::isalpha((unsigned char)tag[0]) || tag[0] == '/'))
+			return "stray '<' before '" + tag.substr(0, 20) + "'";
+		if (tag.find('<') != std::string::npos)
+			return "'<' inside tag " + tag.substr(0, 20);
+		const bool closing = tag[0] == '/';
+		const bool self = tag.back() == '/';
+		std::string name = tag.substr(closing ? 1 : 0);
+		name = name.substr(0, name.find_first_of(" \t\n/"));
+		if (self)
+			continue;
+		if (!closing) {
+			stack.push_back(name);
+		} else {
+			if (stack.empty() || stack.back() != name)
+				return "</" + name + "> closes <" + (stack.empty() ? "nothing" : stack.back()) + ">";
+			stack.pop_back();
+		}
+	}
+	if (!stack.empty())
+		return "<" + stack.back() + "> never closed";
+	return "";
+}
+
+static void assert_contains(const std::string &h, const std::string &s)
+{
+	if (h.find(s) == std::string::npos) {
+		std::fprintf(stderr, "report lacks '%s'\n", s.c_str());
+		fail();
+	}
+}
+
+static void assert_self_contained(const std::string &h)
+{
+	assert_true(h.find("http") == std::string::npos);
+	assert_true(h.find("src=") == std::string::npos);
+	assert_true(h.find("href") == std::string::npos);
+	assert_true(h.find("<script") == std::string::npos);
+	for (size_t i = 0; (i = h.find("url(", i)) != std::string::npos; i++)
+		assert_true(h.compare(i, 5, "url(#") == 0);   // only the page's own markers
+}
+
+static void test_checker_catches_errors(void **state)
+{
+	(void)state;
+	assert_string_equal(tag_balance_error("<p><b>x</b></p>").c_str(), "");
+	assert_false(tag_balance_error("<p><b>x</p></b>").empty());
+	assert_false(tag_balance_error("<p>x").empty());
+	assert_false(tag_balance_error("<p>a < b</p>").empty());
+	assert_string_equal(tag_balance_error("<!DOCTYPE html><meta a=\"1\"/><p></p>").c_str(), "");
+}
+
+static void test_solve_report(void **state)
+{
+	(void)state;
+	SolveResult r = fixture_result();
+	r.version = 3;
+	r.supersedes = 1;
+	r.checks.push_back({"outlier", false, "point <204> & friends: w > 3.29"});
+	r.flagged = true;
+	const std::string h = report_html_solve(r);
+	const std::string err = tag_balance_error(h);
+	if (!err.empty()) {
+		std::fprintf(stderr, "%s\n", err.c_str());
+		fail();
+	}
+	assert_true(h.compare(0, 15, "<!DOCTYPE html>") == 0);
+	assert_self_contained(h);
+	assert_contains(h, "<style>");
+	assert_contains(h, "<svg");
+	// The three transforms with sigmas (translations' sigmas in mm).
+	for (const char *n : {"1.6987", "1.3792", "359.5842", "4.2048", "269.2601", "2.4884", "-0.6819",
+			      "358.4226", "0.5101", "268.7934", "6.20 mm", "0.2600"})
+		assert_contains(h, n);
+	// Residuals in mm per point id, and the statistics.
+	for (const char *id : {">201<", ">202<", ">203<", ">204<"})
+		assert_contains(h, id);
+	for (const char *n : {"5.5", "7.0", "10.3", "11.5", "3.7", "-3.8", "8.90 mm", "1.120"})
+		assert_contains(h, n);
+	assert_contains(h, "v0003");
+	assert_contains(h, "FLAGGED");
+	assert_contains(h, "empirical_range");
+	// Text is escaped, never markup.
+	assert_contains(h, "point &lt;204&gt; &amp; friends");
+	assert_true(h.find("<204>") == std::string::npos);
+	// Roof points in the vehicle frame: the antennas C3 and C6 lie on its
+	// X–Z plane (|Y| < 2 cm); the platform corners are ~0.49 m off it.
+	assert_contains(h, "C3 (antenna)");
+	assert_contains(h, "C6 (antenna)");
+	for (const char *c : {"C1 (antenna)", "C2 (antenna)", "C4 (antenna)", "C5 (antenna)"})
+		assert_true(h.find(c) == std::string::npos);
+	assert_contains(h, "xS");
+	assert_contains(h, "mm (drawn ×");
+	assert_contains(h, r.inputs[0].sha256);
+
+	char path[] = "/tmp/test_solver_report_XXXXXX";
+	const int fd = mkstemp(path);
+	close(fd);
+	report_html_write(path, r);
+	FILE *f = std::fopen(path, "rb");
+	std::string back;
+	char buf[4096];
+	size_t n;
+	while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+		back.append(buf, n);
+	std::fclose(f);
+	unlink(path);
+	assert_true(back == h);
+	bool named = false;
+	try {
+		report_html_write("/nonexistent/dir/r.html", r);
+	} catch (const std::runtime_error &e) {
+		named = std::strstr(e.what(), "/nonexistent/dir/r.html") != nullptr;
+	}
+	assert_true(named);
+}
+
+// A result with nothing to draw still makes a valid page.
+static void test_empty_result_report(void **state)
+{
+	(void)state;
+	SolveResult r;
+	r.scanner = "left";
+	const std::string h = report_html_solve(r);
+	assert_string_equal(tag_balance_error(h).c_str(), "");
+	assert_self_contained(h);
+}
+
+static void test_repeat_report(void **state)
+{
+	(void)state;
+	RepeatRun a{"run&1", fixture_pose(2.4880, 0.0010, -0.682, 359.55, 0.50, 268.8)};
+	RepeatRun b{"run2", fixture_pose(2.4890, -0.0010, -0.681, 0.51, 0.52, 268.9)};
+	RepeatRun c{"run3", fixture_pose(2.4900, 0.0000, -0.683, 359.97, 0.48, 268.7)};
+	const RepeatSummary s = repeat_compute({a, b, c});
+	const std::string h = report_html_repeat(s, "rear <test>");
+	assert_string_equal(tag_balance_error(h).c_str(), "");
+	assert_self_contained(h);
+	assert_contains(h, "run&amp;1");
+	assert_contains(h, "rear &lt;test&gt;");
+	assert_contains(h, "0.0100");   // mean α
+	assert_contains(h, "0.4812");   // std α = sqrt(0.2316)
+	assert_contains(h, "0.9600");   // run2's α difference
+	assert_contains(h, "1.00");     // std x, mm
+	// One chart per parameter.
+	size_t charts = 0;
+	for (size_t i = 0; (i = h.find("<svg", i)) != std::string::npos; i++)
+		charts++;
+	assert_int_equal(charts, 6);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_checker_catches_errors),
+		cmocka_unit_test(test_solve_report),
+		cmocka_unit_test(test_empty_result_report),
+		cmocka_unit_test(test_repeat_report),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
