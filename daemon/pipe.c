@@ -88,8 +88,12 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 		const struct track_fix *f = &ev.fix;
 		if (ev.kind == TRACK_FINAL)
 			drop_id(p, p->ev[i].fix.id);
-		if (p->ctx->results && results_sphere(p->ctx->results, rt, p->name, &ev) < 0)
-			log_msg(LOG_WARNING, TAG, "[%s] sphere %" PRIu32 " record queued for retry", p->name, f->id);
+		if (p->ctx->results && results_sphere(p->ctx->results, rt, p->name, &ev) < 0) {
+			unsigned sup = 0;   /* results.c reports the cause; this says which fix */
+			if (log_limit_ok(&p->lim_res, mono_s, 3, 60.0, &sup))
+				log_msg(LOG_WARNING, TAG, "[%s] sphere %" PRIu32 " record queued for retry%s",
+				        p->name, f->id, sup ? " (more suppressed)" : "");
+		}
 		switch (ev.kind) {
 		case TRACK_LOCKED:
 			p->st.locks++;

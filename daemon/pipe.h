@@ -90,7 +90,7 @@ struct pipe {
 	int synth_have0;
 
 	struct pipe_stats st;
-	struct log_limit lim_bad, lim_gap, lim_status, lim_ssn;
+	struct log_limit lim_bad, lim_gap, lim_status, lim_ssn, lim_res;
 };
 
 void pipe_init(struct pipe *p, const char *name, const struct detect_params *dp,

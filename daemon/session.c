@@ -417,7 +417,10 @@ static void on_connected(struct session *s, double now_s, const struct timespec 
 	s->connects++;
 	s->streaming_seen = 0;
 	s->firmware[0] = s->serial[0] = '\0';
-	log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u", s->cfg.name, s->cfg.host, s->cfg.port);
+	unsigned sup = 0;
+	if (log_limit_ok(&s->lim_conn, now_s, 3, 60.0, &sup))
+		log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u%s", s->cfg.name, s->cfg.host, s->cfg.port,
+		        sup ? " (repeats suppressed)" : "");
 	session_json_escape(s->cfg.host, host, sizeof host);
 	snprintf(m, sizeof m, "\"host\":\"%s\",\"port\":%u", host, s->cfg.port);
 	event(s, rt, "connected", m);

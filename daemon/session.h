@@ -78,7 +78,7 @@ struct session {
 
 	uint32_t rng;             /* jitter */
 	struct rec rec;
-	struct log_limit lim_fail;
+	struct log_limit lim_fail, lim_conn;
 };
 
 /* Prepares a session (no I/O); the first connect is due at now_s. */

@@ -114,6 +114,7 @@ static void test_replay_tim(void **state)
 	(void)state;
 	params();
 	memset(&ctx, 0, sizeof ctx);
+	ctx.next_id = 1;
 	pipe_init(&pa, "tim", &dp, &tp, &ctx, NULL, NULL);
 	replay_whole(&pa, "tim7xx-device.bin");
 	assert_int_equal(pa.st.frames, 16);
@@ -131,6 +132,7 @@ static void test_chunking(void **state)
 	size_t n = read_file("lms511-20210302-device.bin", &all);
 	params();
 	memset(&ctx, 0, sizeof ctx);
+	ctx.next_id = 1;
 	pipe_init(&pa, "rear", &dp, &tp, &ctx, NULL, NULL);
 	struct timespec rt0 = { 1700000000, 0 };
 	pipe_use_device_time(&pa, 0.0, &rt0);
