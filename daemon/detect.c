@@ -113,7 +113,8 @@ static void ensure_table(const struct detect_params *p, const struct lmd_channel
 
 /* Beams to points and segments in one pass.  Returns the point count. */
 static int points_and_segments(const struct detect_params *p, const struct lmd_channel *c,
-                               unsigned count, struct detect_work *w, int *n_seg)
+                               unsigned count, struct detect_work *w, int *n_seg,
+                               float *range_out)
 {
 	double k = (double)c->scale / 1000.0, off = (double)c->offset / 1000.0;
 	double rmin = fmax(p->min_range_m, DETECT_MIN_VALID_M), rmax = p->max_range_m;
@@ -121,11 +122,13 @@ static int points_and_segments(const struct detect_params *p, const struct lmd_c
 	int n = 0, ns = 0, prev_beam = -2;
 	for (unsigned i = 0; i < count; i++) {
 		uint16_t v = c->data[i];
+		range_out[i] = 0.0f;
 		if (v < DETECT_MIN_VALID_RAW)
 			continue;
 		double r = v * k + off;
 		if (!(r >= rmin && r <= rmax)) /* also drops NaN from a NaN scale */
 			continue;
+		range_out[i] = (float)r;
 		double x = r * w->dir_x[i], z = r * w->dir_z[i];
 		int join = 0;
 		if (prev_beam == (int)i - 1) {
@@ -220,10 +223,6 @@ static int fit_arc(const struct detect_params *p, const struct detect_work *w, i
 	f->first_beam = w->beam[a];
 	f->last_beam = w->beam[b];
 	memcpy(f->cov, bf.cov, sizeof f->cov);
-	f->start_1e4deg = w->cache_start_1e4deg;
-	f->step_1e4deg = w->cache_step_1e4deg;
-	for (int i = 0; i < n; i++) /* a segment's beams are consecutive */
-		f->arc_range_m[i] = (float)w->r_m[a + i];
 	return 0;
 }
 
@@ -235,6 +234,7 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 	out->n_segments = 0;
 	out->n_candidates = 0;
 	out->n_rejected = 0;
+	out->n_beams = 0;
 	const struct lmd_channel *c = find_dist_channel(scan, p->echo);
 	if (!c || c->step_1e4deg == 0 || !(p->sigma_r_m > 0.0) || !(p->radius_m > 0.0))
 		return 0;
@@ -242,7 +242,10 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 	ensure_table(p, c, count, w);
 
 	int ns;
-	int n = points_and_segments(p, c, count, w, &ns);
+	int n = points_and_segments(p, c, count, w, &ns, out->range_m);
+	out->n_beams = (int)count;
+	out->start_1e4deg = c->start_1e4deg;
+	out->step_1e4deg = c->step_1e4deg;
 	out->n_valid_points = n;
 	out->n_segments = ns;
 

@@ -39,12 +39,6 @@ struct detect_fit {
 	int    n_points;        /* points used in the fit */
 	int    first_beam, last_beam; /* beam indices of the arc, inclusive */
 	double cov[3][3];       /* covariance of (xc, zc, r), m² */
-	/* The ranges behind the fit, for fusion over scans (track.c averages
-	 * them per beam): beam first_beam + i had range arc_range_m[i], at
-	 * telegram angle (start_1e4deg + beam·step_1e4deg)·1e-4°. */
-	int32_t  start_1e4deg;
-	uint16_t step_1e4deg;
-	float    arc_range_m[DETECT_MAX_ARC_BEAMS];
 };
 
 #define DETECT_MAX_FITS 16   /* spheres in one line: 3 are placed, 16 is ample */
@@ -56,6 +50,14 @@ struct detect_result {
 	int n_segments;
 	int n_candidates;       /* segments passing the size gates */
 	int n_rejected;         /* candidates whose fit was rejected */
+	/* Every beam's range (0: no valid return) and the telegram geometry:
+	 * beam i is at (start_1e4deg + i·step_1e4deg)·1e-4°.  The tracker
+	 * averages a static sphere's beams over all scans in which it is
+	 * present, fitted or not (track.c). */
+	int      n_beams;
+	int32_t  start_1e4deg;
+	uint16_t step_1e4deg;
+	float    range_m[LMD_MAX_POINTS];
 };
 
 /* Scratch buffers, sized by the largest telegram (LMD_MAX_POINTS). */

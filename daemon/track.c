@@ -57,10 +57,18 @@
 /* The first few fits are re-estimated every scan so that the association
  * reference leaves a heavy-tailed first fit quickly. */
 #define TRACK_EVAL_EARLY 8
-/* Profile beams used: those present in at least this fraction of the scans
- * of the best-covered beam.  Edge beams that come and go with the noise
- * would bring a selection bias. */
-#define TRACK_PROFILE_MIN_COVER 0.9
+/* Profile beams: on the fitted arc in at least half the scans (a beam that
+ * is mostly on the trimmed arc is on the sphere, not a mixed end pixel). */
+#define TRACK_PROFILE_MIN_ARC 0.5
+/* Per-beam clipping: 5σ keeps all but 6e-7 of Gaussian ranges (no bias
+ * worth the name) and drops a hand or a leg passing through the beam; the
+ * constant term covers the 1 mm quantisation of a nearly noiseless beam. */
+#define TRACK_PROFILE_CLIP_AFTER 10u
+#define TRACK_PROFILE_CLIP_SIGMAS 5.0
+#define TRACK_PROFILE_CLIP_M 0.002
+/* Present without a fit: 80 % of the arc beams within 4σ of their means. */
+#define TRACK_PROFILE_PRESENT_SIGMAS 4.0
+#define TRACK_PROFILE_PRESENT_FRAC 0.8
 
 void track_params_default(struct track_params *p)
 {
@@ -187,23 +195,26 @@ static void estimate(struct tracker *t, struct track_slot *s)
 }
 
 /* Fits the per-beam mean ranges.  Returns 0 with (xc, zc, r') in out and
- * their standard errors in sig (from the per-beam range scatter). */
+ * their standard errors in sig (from the per-beam range scatter).
+ * Beams used: those on the fitted arc in at least TRACK_PROFILE_MIN_ARC of
+ * the scans of the most frequent one; their mean is over every scan, on
+ * the arc or not, so it is not selected by the noise. */
 static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
 {
 	if (!s->prof_ok)
 		return -1;
-	uint32_t maxc = 0;
+	uint32_t max_arc = 0;
 	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++)
-		if (s->prof_cnt[k] > maxc)
-			maxc = s->prof_cnt[k];
-	if (maxc < 2)
+		if (s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	if (max_arc < 2)
 		return -1;
 	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS];
 	double var_sum = 0.0, cnt_sum = 0.0;
 	int n = 0;
 	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
 		uint32_t c = s->prof_cnt[k];
-		if (c < 2 || c < TRACK_PROFILE_MIN_COVER * maxc)
+		if (c < 2 || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
 			continue;
 		double m = s->prof_sum[k] / c;
 		var_sum += fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1);
@@ -232,30 +243,80 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
 	return 0;
 }
 
-static void profile_add(struct track_slot *s, const struct detect_fit *f)
+/* Adds the scan's ranges on the track's beams to the profile.  f is the
+ * fit that joined the track this scan (its beams count as "on the arc"),
+ * or NULL when the sphere is present without a fit.  A range more than
+ * TRACK_PROFILE_CLIP_SIGMAS from its beam's mean (once the beam has
+ * TRACK_PROFILE_CLIP_AFTER ranges) is skipped: something passed through. */
+static void profile_add(struct track_slot *s, const struct detect_result *r, const struct detect_fit *f)
 {
-	int n = f->last_beam - f->first_beam + 1;
-	if (n <= 0 || n > DETECT_MAX_ARC_BEAMS)
-		return;
-	if (s->n_all == 0) {
-		s->prof_ok = 1;
-		s->prof_start_1e4deg = f->start_1e4deg;
-		s->prof_step_1e4deg = f->step_1e4deg;
-		s->prof_base = f->first_beam - (TRACK_PROFILE_BEAMS - n) / 2;
-	} else if (f->start_1e4deg != s->prof_start_1e4deg || f->step_1e4deg != s->prof_step_1e4deg) {
+	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
+	    r->step_1e4deg != s->prof_step_1e4deg) {
 		s->prof_ok = 0; /* beams no longer see the same points */
-	}
-	if (!s->prof_ok)
 		return;
-	for (int i = 0; i < n; i++) {
-		int k = f->first_beam + i - s->prof_base;
-		if (k < 0 || k >= TRACK_PROFILE_BEAMS)
+	}
+	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
+		int beam = s->prof_base + k;
+		if (beam < 0 || beam >= r->n_beams)
 			continue;
-		double r = f->arc_range_m[i];
-		s->prof_sum[k] += r;
-		s->prof_sq[k] += r * r;
+		if (f && beam >= f->first_beam && beam <= f->last_beam)
+			s->prof_in_arc[k]++;
+		double rng = r->range_m[beam];
+		if (!(rng > 0.0))
+			continue;
+		uint32_t c = s->prof_cnt[k];
+		if (c >= TRACK_PROFILE_CLIP_AFTER) {
+			double m = s->prof_sum[k] / c;
+			double sd = sqrt(fmax(s->prof_sq[k] / c - m * m, 0.0));
+			if (fabs(rng - m) > TRACK_PROFILE_CLIP_SIGMAS * sd + TRACK_PROFILE_CLIP_M)
+				continue;
+		}
+		s->prof_sum[k] += rng;
+		s->prof_sq[k] += rng * rng;
 		s->prof_cnt[k]++;
 	}
+}
+
+static void profile_start(struct track_slot *s, const struct detect_result *r, const struct detect_fit *f)
+{
+	int n = f->last_beam - f->first_beam + 1;
+	s->prof_ok = 1;
+	s->prof_start_1e4deg = r->start_1e4deg;
+	s->prof_step_1e4deg = r->step_1e4deg;
+	s->prof_base = f->first_beam - (TRACK_PROFILE_BEAMS - n) / 2;
+}
+
+/* A sphere can be in view while its fit fails (the per-line gates reject
+ * a noisy arc now and then).  Leaving those scans out would select the
+ * profile by the noise: measured, the mean ranges of a 6 m sphere came out
+ * ±0.5 mm in the pattern of a tighter circle, 2.6 mm in z.  So a track
+ * without a fit this scan still takes the scan when most of its arc beams
+ * read what they usually read. */
+static int profile_present(const struct track_slot *s, const struct detect_result *r)
+{
+	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
+	    r->step_1e4deg != s->prof_step_1e4deg)
+		return 0;
+	uint32_t max_arc = 0;
+	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++)
+		if (s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	int core = 0, ok = 0;
+	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
+		uint32_t c = s->prof_cnt[k];
+		if (c < TRACK_PROFILE_CLIP_AFTER || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
+			continue;
+		core++;
+		int beam = s->prof_base + k;
+		if (beam < 0 || beam >= r->n_beams)
+			continue;
+		double rng = r->range_m[beam];
+		double m = s->prof_sum[k] / c;
+		double sd = sqrt(fmax(s->prof_sq[k] / c - m * m, 0.0));
+		if (rng > 0.0 && fabs(rng - m) <= TRACK_PROFILE_PRESENT_SIGMAS * sd + TRACK_PROFILE_CLIP_M)
+			ok++;
+	}
+	return core >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * core;
 }
 
 /* The profile fit, when it exists and agrees with the per-line median to
@@ -327,13 +388,13 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 }
 
 static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, double now_s,
-                     const struct detect_fit *f)
+                     const struct detect_result *r, const struct detect_fit *f)
 {
 	double rel[3] = {f->xc_m - s->x0_m, f->zc_m - s->z0_m, f->r_m - s->r0_m};
 	/* Every fit's ranges go into the profile: choosing scans by how their
 	 * own fit came out would select on the noise and bias the mean ranges
 	 * (measured: +0.5 mm in z at 4.5 m with a 3-scale window). */
-	profile_add(s, f);
+	profile_add(s, r, f);
 	if (s->n_ring < TRACK_MAX_SAMPLES) {
 		s->dx[s->n_ring] = (float)rel[0];
 		s->dz[s->n_ring] = (float)rel[1];
@@ -363,7 +424,7 @@ static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, 
 }
 
 static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double now_s,
-                                    const struct detect_fit *f)
+                                    const struct detect_result *r, const struct detect_fit *f)
 {
 	struct track_slot *s = NULL;
 	for (int i = 0; i < TRACK_MAX_TRACKS && !s; i++)
@@ -392,7 +453,8 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 	s->ref_z_m = f->zc_m;
 	s->ref_r_m = f->r_m;
 	s->first_scan = scan_no;
-	slot_add(t, s, scan_no, now_s, f);
+	profile_start(s, r, f);
+	slot_add(t, s, scan_no, now_s, r, f);
 	return s;
 }
 
@@ -508,13 +570,21 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		if (!fit_usable(&r->fit[i]))
 			continue;
 		if (match[i] >= 0) {
-			slot_add(t, &t->slot[match[i]], scan_no, now_s, &r->fit[i]);
+			slot_add(t, &t->slot[match[i]], scan_no, now_s, r, &r->fit[i]);
 			seen[match[i]] = 1;
 		} else {
-			struct track_slot *s = slot_open(t, scan_no, now_s, &r->fit[i]);
+			struct track_slot *s = slot_open(t, scan_no, now_s, r, &r->fit[i]);
 			if (s)
 				seen[s - t->slot] = 1;
 		}
+	}
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *s = &t->slot[j];
+		if (!s->used || seen[j] || !profile_present(s, r))
+			continue;
+		profile_add(s, r, NULL);
+		s->last_seen_s = now_s;
+		s->last_scan = scan_no;
 	}
 
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {

@@ -54,14 +54,16 @@ struct track_slot {
 	double   sum_points, sum_rms;
 	double   sum_var_x, sum_var_z;    /* predicted per-scan variances (fit cov) */
 	/* Ranges summed per beam over the track's scans (the scene is static,
-	 * so beam k sees the same surface point every scan). */
+	 * so beam k sees the same surface point every scan), for every beam in
+	 * the fits' windows, on the arc or not. */
 	int      prof_ok;                 /* 0 once the telegram geometry changed */
 	int32_t  prof_start_1e4deg;
 	uint16_t prof_step_1e4deg;
 	int      prof_base;               /* beam index of prof_*[0] */
 	double   prof_sum[TRACK_PROFILE_BEAMS];
 	double   prof_sq[TRACK_PROFILE_BEAMS];
-	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];
+	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];   /* valid ranges summed */
+	uint32_t prof_in_arc[TRACK_PROFILE_BEAMS]; /* scans with the beam on the fitted arc */
 	uint32_t since_eval;
 	struct track_estimate est;
 	struct track_fix last_fix;        /* as last emitted */
