@@ -258,9 +258,14 @@ int ground_check(const std::vector<GroundScanner> &sc, const GroundLimits &lim,
 	std::vector<std::size_t> best_set;
 	if (!cands.empty())
 		best_set = cands[0].set;
-	// Two different groups of the same size, neither with everybody: which
-	// scanner is the odd one out depends on which group is right.
-	bool tie = cands.size() > 1 && cands[1].set.size() == best_set.size() && best_set.size() < n;
+	// Two different groups of the same size, neither with everybody, that
+	// agree about equally well (summed cost within a quarter of the limits):
+	// which scanner is the odd one out depends on which group is right.
+	// (Two ground lines that cross are always coplanar, so with three
+	// scanners a rotated one can pair up with either of the others.)
+	constexpr double kTieMargin = 0.25;
+	bool tie = cands.size() > 1 && cands[1].set.size() == best_set.size() && best_set.size() < n &&
+	           cands[1].cost < cands[0].cost + kTieMargin;
 	std::vector<const std::vector<Eigen::Vector3d> *> ref;
 	std::vector<bool> in_ref(n, false);
 	if (best_set.size() >= 2) {
@@ -294,7 +299,20 @@ int ground_check(const std::vector<GroundScanner> &sc, const GroundLimits &lim,
 	}
 	rep->plane = plane;
 	for (std::size_t k = 0; k < n; ++k) {
-		Measure m = measure(sc[k], plane, lim);
+		// A reference scanner is measured against the plane of the other
+		// reference scanners when they span one: its own points would pull
+		// the plane towards it and hide part of its offset.
+		GroundPlane against = plane;
+		if (in_ref[k]) {
+			std::vector<const std::vector<Eigen::Vector3d> *> others;
+			for (std::size_t o = 0; o < n; ++o)
+				if (o != k && in_ref[o])
+					others.push_back(&sc[o].points);
+			GroundPlane loo;
+			if (others.size() >= 2 && ground_fit_plane(others, lim.min_spread_m, &loo) == 0)
+				against = loo;
+		}
+		Measure m = measure(sc[k], against, lim);
 		GroundVerdict v;
 		v.name = sc[k].name;
 		v.points = sc[k].points.size();
