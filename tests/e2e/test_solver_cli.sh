@@ -1,0 +1,194 @@
+#!/bin/sh
+# test_solver_cli.sh — `lmscal solve` end to end on the paper's worked
+# example (METHOD.md §9): --points with both headings, the free scale, a
+# Leica GSI-16 survey, the results log with automatic matching (torn last
+# line, a reconnection duplicate, another scanner's fixes) and --match; the
+# exit codes: 0 accepted, 3 flagged (a 6 cm blunder), 1 for bad input with
+# FILE:LINE: field messages.  Needs python3 for the JSON checks.
+set -u
+BUILDDIR=${BUILDDIR:-build}
+LMSCAL=$BUILDDIR/lmscal
+D=tests/data/solver
+T=$(mktemp -d /tmp/test_solver_cli.XXXXXX) || exit 1
+trap 'rm -rf "$T"' EXIT INT TERM
+fails=0
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fails=$((fails + 1)); }
+
+# run EXPECTED_RC NAME ARGS... : stdout to $T/out, stderr to $T/err
+run() {
+	want=$1; name=$2; shift 2
+	timeout 20 "$LMSCAL" "$@" >"$T/out" 2>"$T/err"
+	rc=$?
+	if [ "$rc" -eq "$want" ]; then ok "$name (exit $rc)"; else
+		bad "$name: exit $rc, wanted $want"; sed 's/^/    /' "$T/err"; fi
+}
+expect_err() {
+	if grep -q -- "$1" "$T/err"; then ok "  message has '$1'"; else
+		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
+}
+
+# check_json FILE EXPECTED... : python compares the --json object with METHOD.md §9.
+check_json() {
+	python3 - "$@" <<'PY'
+import json, sys
+path, mode = sys.argv[1], sys.argv[2]
+j = json.load(open(path))
+def ang(a, b):
+    return abs((a - b + 180) % 360 - 180)
+def check(block, want, tol_m, tol_deg, what):
+    bad = []
+    for k, w in zip(("x", "y", "z", "alpha", "beta", "gamma"), want):
+        v = j[block][k]
+        d = abs(v - w) if k in "xyz" else ang(v, w)
+        tol = tol_m if k in "xyz" else tol_deg
+        if not d <= tol:
+            bad.append("%s.%s %.6f vs %.6f (tol %g)" % (block, k, v, w, tol))
+        if k not in "xyz" and not 0 <= v < 360:
+            bad.append("%s.%s %.6f not in [0,360)" % (block, k, v))
+        if not j[block]["sigma"][k] > 0:
+            bad.append("%s.sigma.%s not positive" % (block, k))
+    return bad
+errs = []
+for key in ("vehicle_to_ts", "scanner_to_ts", "extrinsics", "residuals", "rms_mm", "sigma0", "checks"):
+    if key not in j:
+        errs.append("missing key " + key)
+if mode == "horizontal":
+    errs += check("vehicle_to_ts", (1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.3845), 6e-5, 6e-5, "v")
+    errs += check("scanner_to_ts", (4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598), 0.0015, 0.002, "s")
+    errs += check("extrinsics", (2.4883, -0.0041, -0.6816, 358.4242, 0.5091, 268.8997), 0.002, 0.005, "e")
+    errs += check("extrinsics", (2.4884, -0.0047, -0.6818, 358.4233, 0.5072, 268.9005), 6e-5, 6e-5, "e")
+    res = {r["id"] if isinstance(r, dict) else r: r for r in j["residuals"]} if isinstance(j["residuals"], list) else j["residuals"]
+    for pid, mm in (("201", 5.5), ("202", 7.0), ("203", 10.3), ("204", 11.5)):
+        r = res.get(pid)
+        n = r.get("norm_mm", r.get("norm")) if isinstance(r, dict) else r
+        if n is None or abs(n - mm) > 0.05:
+            errs.append("residual %s = %r, wanted %.1f mm" % (pid, n, mm))
+    if abs(j["rms_mm"] - 8.9) > 0.05:
+        errs.append("rms_mm %r" % j["rms_mm"])
+elif mode == "platform":
+    errs += check("vehicle_to_ts", (1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.4917), 6e-5, 6e-5, "v")
+    errs += check("extrinsics", (2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934), 6e-5, 6e-5, "e")
+elif mode == "scale":
+    errs += check("scanner_to_ts", (4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598), 0.00015, 0.002, "s")
+elif mode == "spheres":
+    # Matching must pair the logged spheres with 202-204; the weights differ
+    # from the rigid table (the feature point is known to 1 mm), so the
+    # extrinsics agree with the paper to a few sigma only.
+    ids = sorted(r["id"] for r in j["residuals"]) if isinstance(j["residuals"], list) else sorted(j["residuals"])
+    if ids != ["201", "202", "203", "204"]:
+        errs.append("residual ids %r" % ids)
+    errs += check("extrinsics", (2.4884, -0.0047, -0.6818, 358.4233, 0.5072, 268.9005), 0.006, 0.15, "e")
+for e in errs:
+    print("    " + e)
+sys.exit(1 if errs else 0)
+PY
+}
+
+[ -x "$LMSCAL" ] || { echo "FAIL $LMSCAL not built"; exit 1; }
+command -v python3 >/dev/null || { echo "FAIL python3 needed"; exit 1; }
+
+run 0 "help" --help
+grep -q "3  computed but flagged" "$T/out" && ok "  help documents exit 3" || bad "  help lacks the exit codes"
+
+run 0 "paper, --points, heading horizontal" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
+check_json "$T/out" horizontal && ok "  METHOD.md §9 values" || bad "  METHOD.md §9 values"
+
+sed 's/^heading: horizontal.*/heading: platform/' etc/vehicle.yaml >"$T/platform.yaml"
+run 0 "paper, --points, heading platform" solve --vehicle "$T/platform.yaml" --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
+check_json "$T/out" platform && ok "  METHOD.md §9 platform rows" || bad "  METHOD.md §9 platform rows"
+
+run 0 "paper, --scale" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --scale --json
+check_json "$T/out" scale && ok "  free-scale table" || bad "  free-scale table"
+
+run 0 "paper, GSI-16 survey" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.gsi --points $D/paper_points.csv --json
+check_json "$T/out" horizontal && ok "  GSI gives the same values" || bad "  GSI values"
+
+run 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv
+grep -q "scanner -> vehicle" "$T/out" && grep -q "^204 .* 11\.5 " "$T/out" && grep -q "result: accepted" "$T/out" \
+	&& ok "  text report tables" || { bad "  text report"; cat "$T/out"; }
+
+run 0 "paper, --spheres with automatic matching" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --json
+check_json "$T/out" spheres && ok "  matched 202-204" || bad "  matching"
+expect_err "paper_spheres.jsonl:10: torn or unparseable last line skipped"
+expect_err "fixes 2 and 3 are the same sphere; merged"
+
+run 0 "paper, --spheres with --match" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 204=4,202=1,203=3 --json
+check_json "$T/out" spheres && ok "  explicit match" || bad "  explicit match"
+
+run 1 "--match naming an unknown sphere" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 202=9
+expect_err "sphere '9' is not among the fixes"
+
+# A 6 cm blunder on sphere 204's survey: computed, then flagged.
+sed 's/^204,4.1458,/204,4.2058,/' $D/paper_survey.csv >"$T/blunder.csv"
+run 3 "blunder flagged" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey "$T/blunder.csv" --points $D/paper_points.csv
+expect_err "flagged:"
+
+# Outside the empirical range: the rear range applied to a shifted scanner.
+sed 's/x_m: \[2.49, 0.01\]/x_m: [2.40, 0.01]/' etc/vehicle.yaml >"$T/range.yaml"
+run 3 "outside the empirical range" solve --vehicle "$T/range.yaml" --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv
+expect_err "empirical_range: outside the empirical range of scanner rear: x_m 2.4884 outside 2.4 ± 0.01"
+
+# Bad inputs: exit 1, message naming the file and line.
+sed 's/^203,4.1660,2.9205/203,4.1660,2.92x5/' $D/paper_survey.csv >"$T/badnum.csv"
+run 1 "bad number in the survey" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey "$T/badnum.csv" --points $D/paper_points.csv
+expect_err "badnum.csv:12: y: '2.92x5' is not a finite number"
+
+printf 'id,east,north\n' >"$T/header.csv"
+run 1 "bad survey header" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey "$T/header.csv" --points $D/paper_points.csv
+expect_err "header.csv:1: header:"
+
+printf 'id,x,y,z\n201,4.2684,1.3639,-0.6090\n' >"$T/dup.csv"
+run 1 "the same id with other coordinates in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
+expect_err "dup.csv:2: id: point '201' conflicts with $D/paper_survey.csv:10"
+
+sed 's/^heading: horizontal/heading: horizontal\nheadnig: platform/' etc/vehicle.yaml >"$T/badkey.yaml"
+run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv
+expect_err "badkey.yaml:11: headnig: unknown key"
+
+run 1 "unknown scanner" solve --vehicle etc/vehicle.yaml --scanner front \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv
+expect_err "no scanner 'front' (known: rear, left, right)"
+
+head -n 5 $D/paper_points.csv >"$T/two.csv"
+run 1 "two common points" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points "$T/two.csv"
+expect_err "at least 3 needed"
+
+printf 'id,x,y,z\n201,0,-0.063,0\n202,1,0,0\n203,2,0,0\n204,3,0,0.001\n' >"$T/line.csv"
+printf 'id,x,y,z\n201,0,0,0\n202,1,0,0\n203,2,0,0\n204,3,0,0.001\n' >"$T/linets.csv"
+grep '^C' $D/paper_survey.csv >>"$T/linets.csv"
+run 1 "collinear common points" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey "$T/linets.csv" --points "$T/line.csv"
+expect_err "nearly collinear"
+
+head -n 9 $D/paper_spheres.jsonl >"$T/mid.jsonl"
+printf '{"event":"sphere",\n' >>"$T/mid.jsonl"
+sed -n 9p $D/paper_spheres.jsonl >>"$T/mid.jsonl"
+run 1 "unparseable line inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres "$T/mid.jsonl"
+expect_err "mid.jsonl:10: not a JSON object"
+
+run 1 "--points and --spheres together" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --spheres $D/paper_spheres.jsonl
+expect_err "exactly one of --spheres LOG and --points FILE"
+
+run 1 "unknown option" solve --vehicle etc/vehicle.yaml --scanner rear --bogus
+expect_err "unknown argument '--bogus'"
+
+if [ "$fails" -ne 0 ]; then echo "test_solver_cli: $fails failure(s)"; exit 1; fi
+echo "test_solver_cli: all passed"
