@@ -35,7 +35,11 @@ solve_paper etc/vehicle.yaml || fail "second solve exit $?"
 [ -f "$S/rear/v0001.json" ] && [ -f "$S/rear/v0002.json" ] || fail "version files missing"
 [ "$(cat "$S/rear/current")" = 2 ] || fail "current is not 2"
 sum1=$(sha256sum "$S/rear/v0001.json")
-ok "two versions, current 2"
+for f in etc/vehicle.yaml $DATA/paper_survey.csv $DATA/paper_points.csv; do
+	h=$(sha256sum "$f" | cut -d' ' -f1)
+	grep -q "\"sha256\": \"$h\"" "$S/rear/v0001.json" || fail "v0001 lacks the SHA-256 of $f"
+done
+ok "two versions, current 2, inputs' SHA-256 recorded"
 
 # A flagged solve (the empirical range moved 1 m away): stored, not current.
 sed 's/x_m: \[2.49, 0.01\]/x_m: [3.49, 0.01]/' etc/vehicle.yaml >"$T/vehicle-off.yaml"
@@ -102,7 +106,8 @@ run export --store "$S" --scanner rear --format yaml | grep -q '^version: 11$' |
 ok "export"
 
 # repeat over stored versions: identical runs, zero spread.
-run repeat --store "$S" --scanner rear 1 2 4 --json >"$T/rep" || fail "repeat exit $?"
+run repeat --store "$S" --scanner rear 1 2 4 --json --report "$T/rep.html" >"$T/rep" || fail "repeat exit $?"
+grep -q '</html>' "$T/rep.html" || fail "repeat report incomplete"
 grep -q '"std":{"alpha_deg":0.0' "$T/rep" || fail "repeat std not zero: $(cat "$T/rep")"
 printf 'run,x,y,z,alpha,beta,gamma\na,0,0,0,359.55,0,0\nb,0,0,0,0.51,0,0\n' >"$T/runs.csv"
 run repeat --runs "$T/runs.csv" >"$T/rep2" || fail "repeat --runs exit $?"
