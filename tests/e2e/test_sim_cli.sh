@@ -37,6 +37,8 @@ timeout 10 "$SIM" --scene etc/demo/scene.yaml --faults nosuch=1 >/dev/null 2>"$T
 grep -q "unknown fault 'nosuch'" "$T/err" || fail "bad --faults message"
 timeout 10 "$SIM" --scene etc/demo/scene.yaml --capture "$T/x.bin" >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--capture without --scans not rejected"
+timeout 10 "$SIM" --scene etc/demo/scene.yaml --capture "$T/x.bin" --scans 2 --faults drop=1 >/dev/null 2>&1
+[ $? -eq 2 ] || fail "--capture with a socket fault not rejected"
 timeout 10 "$SIM" --scene etc/demo/scene.yaml --port 70000 >/dev/null 2>&1
 [ $? -eq 2 ] || fail "--port 70000 not rejected"
 

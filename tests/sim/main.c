@@ -239,8 +239,16 @@ int main(int argc, char **argv)
 		return EXIT_USAGE;
 	}
 
-	if (capture)
+	if (capture) {
+		const struct sim_faults *f = &so.faults;
+		if (f->split || f->drop_s > 0 || f->stall_s > 0 || f->slowstart_s > 0 ||
+		    f->refuse_login || f->sfa_p > 0) {
+			fprintf(stderr, "lms511-sim: --capture: only the frame faults garbage, badcrc, "
+			                "truncate, dup and skip apply to a capture\n");
+			return EXIT_USAGE;
+		}
 		return run_capture(capture, scans, so.seed, &so.faults);
+	}
 	if (survey || truth) {
 		int rc = survey ? run_survey(survey, so.seed) : 0;
 		if (rc == 0 && truth && sim_truth_write_json(stdout, &scene) < 0)

@@ -125,6 +125,9 @@ static int emit_garbage(struct sim_rng *rng, sim_sink_fn sink, void *ctx,
 	return sink(ctx, g, n);
 }
 
+/* The corrupted copy of a frame (single-threaded simulator: one is enough). */
+static uint8_t bad_copy[COLA_MAX_FRAME];
+
 int sim_fault_emit_scan(const struct sim_faults *f, struct sim_rng *rng, const uint8_t *frame,
                         size_t n, sim_sink_fn sink, void *ctx, struct sim_fault_counts *cnt)
 {
@@ -140,10 +143,13 @@ int sim_fault_emit_scan(const struct sim_faults *f, struct sim_rng *rng, const u
 		cnt->truncated++;
 		if (sink(ctx, frame, cut) < 0)
 			return -1;
-	} else if (n > COLA_OVERHEAD && sim_rng_chance(rng, f->badcrc_p)) {
-		uint8_t bad = (uint8_t)(frame[n - 1] ^ sim_rng_range(rng, 1, 255));
+	} else if (n > COLA_OVERHEAD && n <= sizeof bad_copy && sim_rng_chance(rng, f->badcrc_p)) {
+		/* one sink call per frame, so a full output queue drops the
+		 * whole frame rather than leaving it cut short */
+		memcpy(bad_copy, frame, n);
+		bad_copy[n - 1] ^= (uint8_t)sim_rng_range(rng, 1, 255);
 		cnt->badcrc++;
-		if (sink(ctx, frame, n - 1) < 0 || sink(ctx, &bad, 1) < 0)
+		if (sink(ctx, bad_copy, n) < 0)
 			return -1;
 	} else if (sink(ctx, frame, n) < 0) {
 		return -1;

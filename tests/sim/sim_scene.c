@@ -597,6 +597,17 @@ static int read_root(struct ctx *c, const yaml_node_t *root, struct sim_scene *s
 		return -1;
 	if (v[6] && read_feature(c, v[6], s) < 0)
 		return -1;
+	/* The survey names every point by id: C1..C6, the feature point and
+	 * the spheres must not share one. */
+	for (unsigned i = 0; i < s->n_spheres; i++) {
+		const char *id = s->spheres[i].id;
+		int roof = id[0] == 'C' && id[1] >= '1' && id[1] <= '6' && id[2] == '\0';
+		if (roof || strcmp(id, s->feature_id) == 0) {
+			fail_at(c, v[1], "spheres: id '%s' is also the id of a %s point", id,
+			        roof ? "roof" : "feature");
+			return -1;
+		}
+	}
 	return 0;
 }
 

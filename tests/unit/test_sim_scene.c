@@ -139,6 +139,10 @@ static void test_errors(void **state)
 	expect_error(MIN "spheres:\n  - {id: a b, centre_m: [0, 0, 0]}\n",
 	             "t.yaml:4:10: spheres[].id: only printable ASCII");
 	expect_error(MIN "spheres: {id: a}\n", "t.yaml:3:10: spheres: expected a list");
+	expect_error(MIN "spheres:\n  - {id: C3, centre_m: [0, 0, 0]}\n",
+	             "t.yaml:4:3: spheres: id 'C3' is also the id of a roof point");
+	expect_error(MIN "spheres:\n  - {id: \"201\", centre_m: [0, 0, 0]}\n",
+	             "t.yaml:4:3: spheres: id '201' is also the id of a feature point");
 	expect_error(MIN "planes:\n  - {name: g, point: [0, 0, 0], normal: [0, 0, 0]}\n",
 	             "t.yaml:4:41: planes[].normal: must not be zero");
 	expect_error(MIN "poles:\n  - {name: p, base: [0, 0, 0], radius_m: 0.1}\n",
