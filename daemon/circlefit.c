@@ -24,9 +24,15 @@
 /* Relative step below which the geometric fit has converged (a few ulps of
  * the coordinates: exact arcs come back to 1e-12). */
 #define GEO_STEP_TOL   1e-13
-/* A "circle" bigger than this many times the spread of its points is a line
- * for all practical purposes. */
+/* An algebraic "circle" bigger than this many times the RMS spread of its
+ * points only arises from (nearly exactly) collinear data. */
 #define CFIT_MAX_RADIUS_SPREAD 1e6
+/* The geometric fit walks off towards infinity on collinear points and
+ * stalls where rounding hides the last improvements (r ≈ 800× the extent
+ * for six exact collinear points).  A radius 500× the extent of the points
+ * is an arc of 0.23°: a line for any purpose of this project. */
+#define GEO_MAX_RADIUS_SPAN 500.0
+#define GEO_POLISH_STEPS 4
 
 struct moments {
 	double xm, ym, scale;           /* centroid and RMS distance from it */
@@ -349,13 +355,39 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 			if (lambda > 1e12) /* no descent left: at the minimum to rounding */
 				break;
 		}
-		if (p[2] > CFIT_MAX_RADIUS_SPREAD * span) {
+		if (p[2] > GEO_MAX_RADIUS_SPAN * span) {
 			set_why(why, "diverged (collinear points)");
 			return -1;
 		}
 	}
+	/* LM stops when F no longer decreases in floating point, which leaves
+	 * the gradient at ~1e-9 of F; a few plain Gauss–Newton steps, kept
+	 * while they shrink, take the solution to rounding. */
+	double last_n = INFINITY;
+	for (int k = 0; k < GEO_POLISH_STEPS; k++) {
+		double b[3], step[3];
+		for (int a = 0; a < 3; a++)
+			b[a] = -s.g[a];
+		if (chol3_solve(s.H, b, step) < 0)
+			break;
+		double step_n = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
+		if (!(step_n < last_n) || !(p[2] + step[2] > 0.0))
+			break;
+		double q[3] = {p[0] + step[0], p[1] + step[1], p[2] + step[2]};
+		if (geo_eval(x, y, n, sigma_r, q, q, &t) < 0)
+			break;
+		p[0] = q[0];
+		p[1] = q[1];
+		p[2] = q[2];
+		s = t;
+		last_n = step_n;
+	}
 	if (!isfinite(p[0]) || !isfinite(p[1]) || !(p[2] > 0.0) || !isfinite(p[2])) {
 		set_why(why, "diverged");
+		return -1;
+	}
+	if (p[2] > GEO_MAX_RADIUS_SPAN * span) {
+		set_why(why, "collinear points (radius beyond any arc)");
 		return -1;
 	}
 	*iters = it + 1;
