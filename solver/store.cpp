@@ -667,7 +667,7 @@ int cmd_diff(int argc, char **argv)
 			const bool lin = i < 3;
 			const std::string unit = lin ? " mm" : " deg";
 			std::printf("%-6s %12s %12s %12s %12s %8s\n", kParamNames[i],
-				    (fmt(lin ? va[i] : wrap360(va[i]), lin ? 4 : 4) + (lin ? " m" : "")).c_str(),
+				    (fmt(lin ? va[i] : wrap360(va[i]), 4) + (lin ? " m" : "")).c_str(),
 				    (fmt(lin ? vb[i] : wrap360(vb[i]), 4) + (lin ? " m" : "")).c_str(),
 				    (fmt_signed(d[i], lin ? 2 : 4) + unit).c_str(),
 				    (fmt(s[i], lin ? 2 : 4) + unit).c_str(),
