@@ -32,26 +32,30 @@ scanners:
       alpha_deg: [358, 1]
       beta_deg: [360, 1]
       gamma_deg: [268, 1]
-  # The paper prints no empirical range for the side scanners.  These are wide
-  # plausible windows (half a metre, 45 degrees) around a roof-side mounting:
-  # they catch a swapped scanner or a mismatched survey, not a millimetre drift.
+  # The paper prints no empirical range for the side scanners.  These windows
+  # are this project's guesses, deliberately wide: a roof-side mounting within
+  # a metre of the platform centre, the scan plane across the van like the
+  # rear scanner's (gamma near 270) and the beam fan tilted by up to 90
+  # degrees about the van's long axis.  They catch a swapped scanner name or
+  # a survey of the wrong scanner, not a millimetre drift; replace them with
+  # the van's measured values once a few calibrations exist.
   - name: left              # scanner 1
     feature_id: "101"
     feature_xyz_m: [0, -0.063, 0]
     empirical_range:
-      x_m: [0.5, 0.5]
-      y_m: [-0.6, 0.5]
+      x_m: [0.5, 1.0]
+      y_m: [-0.7, 0.6]
       z_m: [0.2, 0.5]
-      alpha_deg: [0, 45]
-      beta_deg: [0, 45]
-      gamma_deg: [0, 180]
+      alpha_deg: [0, 90]
+      beta_deg: [0, 30]
+      gamma_deg: [270, 30]
   - name: right             # scanner 3
     feature_id: "301"
     feature_xyz_m: [0, -0.063, 0]
     empirical_range:
-      x_m: [0.5, 0.5]
-      y_m: [0.6, 0.5]
+      x_m: [0.5, 1.0]
+      y_m: [0.7, 0.6]
       z_m: [0.2, 0.5]
-      alpha_deg: [0, 45]
-      beta_deg: [0, 45]
-      gamma_deg: [0, 180]
+      alpha_deg: [0, 90]
+      beta_deg: [0, 30]
+      gamma_deg: [270, 30]

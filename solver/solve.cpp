@@ -422,6 +422,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			return o;
 		};
 		if (!explicit_match.empty()) {
+			std::set<const SphereFix *> used;
 			for (const auto &m : explicit_match) {
 				const SphereFix *hit = nullptr;
 				for (const auto &f : fixes)
@@ -431,9 +432,9 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 				if (!hit)
 					throw InputError("--match: sphere '" + m.second + "' is not among the fixes of scanner '" +
 							 sc->name + "' in " + opt.spheres_path);
-				for (const auto &o : obs)
-					if (o.source.find(" sphere " + hit->id) != std::string::npos)
-						throw InputError("--match: sphere '" + m.second + "' is the same fix as another entry");
+				if (!used.insert(hit).second)
+					throw InputError("--match: sphere '" + m.second +
+							 "' is the same fix as another entry (merged ids)");
 				obs.push_back(sphere_obs(*hit, m.first));
 			}
 		} else {

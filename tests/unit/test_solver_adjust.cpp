@@ -241,6 +241,21 @@ static void test_sigma0_and_w_calibrated(void **state)
 	assert_true(over < 80);
 }
 
+// covariance: a_posteriori scales the a priori N⁻¹ by σ0².
+static void test_a_posteriori(void **state)
+{
+	(void)state;
+	std::mt19937 rng(17);
+	Params truth = random_params(rng, false);
+	AdjustInput in = make_input(layout(rng, 5), truth, 0.004, 0.002, &rng);
+	AdjustResult pri = adjust_scanner_to_ts(in);
+	in.a_posteriori = true;
+	AdjustResult post = adjust_scanner_to_ts(in);
+	assert_true(pri.sigma0 > 0.1);
+	assert_true((post.cov - pri.sigma0 * pri.sigma0 * pri.cov).norm() <= 1e-12 * pri.cov.norm());
+	assert_true((post.params - pri.params).norm() < 1e-12);
+}
+
 static void test_chi2(void **state)
 {
 	(void)state;
@@ -262,6 +277,7 @@ int main(void)
 		cmocka_unit_test(test_degenerate),
 		cmocka_unit_test(test_outlier_found),
 		cmocka_unit_test(test_sigma0_and_w_calibrated),
+		cmocka_unit_test(test_a_posteriori),
 		cmocka_unit_test(test_chi2),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
