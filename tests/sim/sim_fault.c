@@ -161,3 +161,15 @@ int sim_fault_emit_scan(const struct sim_faults *f, struct sim_rng *rng, const u
 	}
 	return 0;
 }
+
+size_t sim_fault_write_size(const struct sim_faults *f, struct sim_rng *rng, size_t pending,
+                            size_t max)
+{
+	size_t n = pending < max ? pending : max;
+	if (f->split && n > 0) {
+		size_t lim = sim_rng_range(rng, 1, SIM_SPLIT_MAX);
+		if (n > lim)
+			n = lim;
+	}
+	return n;
+}

@@ -44,6 +44,13 @@ typedef int (*sim_sink_fn)(void *ctx, const uint8_t *p, size_t n);
 int sim_fault_emit_scan(const struct sim_faults *f, struct sim_rng *rng, const uint8_t *frame,
                         size_t n, sim_sink_fn sink, void *ctx, struct sim_fault_counts *cnt);
 
+/* Largest write under the split fault. */
+#define SIM_SPLIT_MAX 64
+/* Bytes to hand to one send() when pending bytes wait: all of them (up to
+ * max), or 1..SIM_SPLIT_MAX at random under the split fault. */
+size_t sim_fault_write_size(const struct sim_faults *f, struct sim_rng *rng, size_t pending,
+                            size_t max);
+
 /* The usage text describing every fault, for --help. */
 extern const char sim_fault_help[];
 

@@ -188,8 +188,16 @@ static void read_client(struct srv *s, double now)
 		}
 		size_t off = 0;
 		while (off < (size_t)n) {
-			off += cola_deframer_feed(&s->rx, buf + off, (size_t)n - off);
+			size_t took = cola_deframer_feed(&s->rx, buf + off, (size_t)n - off);
+			off += took;
+			uint64_t before = s->requests;
 			handle_requests(s, now);
+			if (took == 0 && s->requests == before) {
+				/* a full deframer that yields nothing cannot make
+				 * progress: end the session instead of spinning */
+				close_client(s, "request buffer full");
+				return;
+			}
 		}
 	}
 }
@@ -198,10 +206,7 @@ static void write_client(struct srv *s)
 {
 	int pieces = s->o->faults.split ? 16 : 4;
 	while (queued(s) > 0 && pieces-- > 0) {
-		size_t n = queued(s);
-		size_t lim = s->o->faults.split ? sim_rng_range(&s->frng, 1, 64) : WRITE_CHUNK;
-		if (n > lim)
-			n = lim;
+		size_t n = sim_fault_write_size(&s->o->faults, &s->frng, queued(s), WRITE_CHUNK);
 		ssize_t w = send(s->cfd, s->out + s->out_off, n, MSG_NOSIGNAL);
 		if (w < 0) {
 			if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)

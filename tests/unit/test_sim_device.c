@@ -531,6 +531,29 @@ static void test_fault_all_frame_faults(void **state)
 	assert_int_equal(ds.scans, ds2.scans);
 }
 
+static void test_fault_split_sizes(void **state)
+{
+	(void)state;
+	struct sim_faults f;
+	char err[64];
+	struct sim_rng rng;
+	sim_rng_seed(&rng, 4, 2);
+	assert_int_equal(sim_fault_parse("", &f, err, sizeof err), 0);
+	assert_int_equal(sim_fault_write_size(&f, &rng, 3553, 65536), 3553);
+	assert_int_equal(sim_fault_write_size(&f, &rng, 100000, 65536), 65536);
+	assert_int_equal(sim_fault_parse("split", &f, err, sizeof err), 0);
+	size_t lo = 1000, hi = 0;
+	for (int i = 0; i < 20000; i++) {
+		size_t n = sim_fault_write_size(&f, &rng, 3553, 65536);
+		lo = n < lo ? n : lo;
+		hi = n > hi ? n : hi;
+	}
+	assert_int_equal(lo, 1);
+	assert_int_equal(hi, SIM_SPLIT_MAX);
+	assert_int_equal(sim_fault_write_size(&f, &rng, 1, 65536), 1);
+	assert_int_equal(sim_fault_write_size(&f, &rng, 0, 65536), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -548,6 +571,7 @@ int main(void)
 		cmocka_unit_test(test_fault_truncate),
 		cmocka_unit_test(test_fault_skip_and_dup),
 		cmocka_unit_test(test_fault_all_frame_faults),
+		cmocka_unit_test(test_fault_split_sizes),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
