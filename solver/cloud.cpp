@@ -813,7 +813,7 @@ int cmd_ground(int argc, char **argv)
 	auto number = [&](const std::string &opt, const char *val, double lo, double *out) -> int {
 		double v;
 		if (!val || parse_double(val, &v) != 0 || !(v > lo)) {
-			fail_msg("ground", opt + ": want a number > " + std::to_string(lo));
+			fail_msg("ground", opt + ": want a number above " + std::string(lo == 0 ? "0" : std::to_string(lo)));
 			return -1;
 		}
 		*out = v;

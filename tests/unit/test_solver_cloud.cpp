@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "cloud.hpp"
+#include "commands.hpp"
 #include "frames.hpp"
 #include "ply.hpp"
+#include "solver_fixture.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>
@@ -573,6 +575,34 @@ static void test_ply_writer(void **)
 	assert_int_equal(w2.open(path, {"a\nb"}, &err), -1);
 }
 
+// --store gives the same points as --pose with the stored extrinsics.
+static void test_cloud_from_store(void **)
+{
+	const std::string store = tmpdir() + "/store";
+	SolveResult r = fixture_result();   // the worked example's rear scanner
+	store_save(store, r);
+	assert_int_equal(r.version, 1);
+	Pose p;
+	std::string err;
+	assert_int_equal(pose_from_store(store, "rear", 0, &p, &err), 0);
+	assert_true(std::fabs(p.x_m - 2.4884) < 1e-9 && std::fabs(p.gamma_deg - 268.7934) < 1e-9);
+	char pose[256];
+	snprintf(pose, sizeof pose, "rear=%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", p.x_m, p.y_m, p.z_m,
+	         p.alpha_deg, p.beta_deg, p.gamma_deg);
+	const std::string rec = captures("tim7xx-device.bin");
+	const std::string a = tmpdir() + "/store.ply", b = tmpdir() + "/pose.ply";
+	assert_int_equal(run_cloud({"--out", a, "--store", store, "rear=" + rec}), 0);
+	assert_int_equal(run_cloud({"--out", b, "--pose", pose, "rear=" + rec}), 0);
+	std::vector<uint8_t> fa = read_file(a), fb = read_file(b);
+	size_t ha = check_ply(fa, 12798), hb = check_ply(fb, 12798);
+	assert_int_equal(fa.size() - ha, fb.size() - hb);
+	assert_int_equal(memcmp(fa.data() + ha, fb.data() + hb, fa.size() - ha), 0);
+	// rear@1 is the same version; rear@2 does not exist.
+	assert_int_equal(run_cloud({"--out", a, "--store", store, "rear@1=" + rec}), 0);
+	assert_int_equal(run_cloud({"--out", a, "--store", store, "rear@2=" + rec}), 1);
+	assert_int_equal(run_cloud({"--out", a, "--store", store, "left=" + rec}), 1);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -589,6 +619,7 @@ int main(void)
 		cmocka_unit_test(test_damaged_recording),
 		cmocka_unit_test(test_cloud_errors),
 		cmocka_unit_test(test_ply_writer),
+		cmocka_unit_test(test_cloud_from_store),
 	};
 	return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

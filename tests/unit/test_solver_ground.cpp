@@ -21,8 +21,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cloud.hpp"
+#include "commands.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
+#include "solver_fixture.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>
@@ -447,6 +449,60 @@ static void test_cmd_ground(void **)
 	                 1);
 }
 
+// Extrinsics from the version store: `current` by default, NAME@V for
+// another version; a flagged store version is never `current`.
+static void test_cmd_ground_store(void **)
+{
+	const std::string rear = record("rear", 6, 81), left = record("left", 6, 82),
+	                  right = record("right", 6, 83);
+	const std::string store = tmpdir() + "/store";
+	for (const char *n : {"rear", "left", "right"}) {
+		SolveResult r = fixture_result();
+		r.scanner = n;
+		r.extrinsics.value = true_pose(n);
+		store_save(store, r);
+		assert_int_equal(r.version, 1);
+	}
+	// Version 2 of left: rolled 0.5° in the vehicle frame, accepted.
+	SolveResult r2 = fixture_result();
+	r2.scanner = "left";
+	r2.extrinsics.value = rolled(true_pose("left"), 0.5);
+	store_save(store, r2);
+	assert_int_equal(r2.version, 2);
+	std::string out;
+	assert_int_equal(run_ground({"--json", "--store", store, "rear=" + rear, "left=" + left,
+	                             "right=" + right},
+	                            &out),
+	                 3);
+	nlohmann::json j = nlohmann::json::parse(out);
+	assert_int_equal(j["flagged"].size(), 1);
+	assert_string_equal(j["flagged"][0].get<std::string>().c_str(), "left");
+	assert_string_equal(j["inputs"][1]["extrinsics"].get<std::string>().c_str(), "store v0002");
+	// left@1 is the truth again.
+	assert_int_equal(run_ground({"--json", "--store", store, "rear=" + rear, "left@1=" + left,
+	                             "right=" + right},
+	                            &out),
+	                 0);
+	j = nlohmann::json::parse(out);
+	assert_string_equal(j["inputs"][1]["extrinsics"].get<std::string>().c_str(), "store v0001");
+	// --pose overrides the store for one scanner.
+	assert_int_equal(run_ground({"--json", "--store", store, "--pose",
+	                             pose_arg("left", true_pose("left")), "rear=" + rear,
+	                             "left=" + left, "right=" + right},
+	                            &out),
+	                 0);
+	// Missing versions and scanners the store does not know: exit 1.
+	assert_int_equal(run_ground({"--store", store, "rear@7=" + rear, "left=" + left}, &out), 1);
+	assert_int_equal(run_ground({"--store", store, "rear=" + rear, "front=" + left}, &out), 1);
+	assert_int_equal(run_ground({"--store", tmpdir() + "/nostore", "rear=" + rear, "left=" + left},
+	                            &out),
+	                 1);
+	assert_int_equal(run_ground({"--pose", pose_arg("rear", true_pose("rear")), "rear@1=" + rear,
+	                             "--store", store, "left=" + left},
+	                            &out),
+	                 1);   // both --pose and @V for one scanner
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -458,6 +514,7 @@ int main(void)
 		cmocka_unit_test(test_two_scanners_ambiguous),
 		cmocka_unit_test(test_check_refuses_bad_input),
 		cmocka_unit_test(test_cmd_ground),
+		cmocka_unit_test(test_cmd_ground_store),
 	};
 	return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
