@@ -94,18 +94,25 @@ double parse_number(const std::string &file, long line, const std::string &field
 	return v;
 }
 
-void add_point(std::vector<SurveyPoint> &pts, SurveyPoint p)
+// The points of one file with an index by id, so that a long file stays linear.
+struct PointList {
+	std::vector<SurveyPoint> pts;
+	std::map<std::string, size_t> index;
+};
+
+void add_point(PointList &list, SurveyPoint p)
 {
-	for (const auto &q : pts) {
-		if (q.id != p.id)
-			continue;
+	auto it = list.index.find(p.id);
+	if (it != list.index.end()) {
+		const SurveyPoint &q = list.pts[it->second];
 		if ((q.xyz_m - p.xyz_m).norm() > kSameTol_m)
 			input_fail(p.file, p.line, "id",
 				   "point '" + p.id + "' repeated with different coordinates (first at " +
 				   q.file + ":" + std::to_string(q.line) + ")");
 		return;
 	}
-	pts.push_back(std::move(p));
+	list.index[p.id] = list.pts.size();
+	list.pts.push_back(std::move(p));
 }
 
 bool is_comment_or_blank(const std::string &l)
@@ -190,7 +197,7 @@ std::vector<SurveyPoint> parse_xyz_rows(const std::string &file, const std::vect
 	    cz = h.col_any({"z", "z_m"}, &wz);
 	if (cid < 0 || cx < 0 || cy < 0 || cz < 0)
 		input_fail(file, h.line, "header", "expected columns id,x,y,z (any order)");
-	std::vector<SurveyPoint> pts;
+	PointList pts;
 	for (size_t i = first; i < lines.size(); ++i) {
 		long ln = (long)i + 1;
 		if (is_comment_or_blank(lines[i]))
@@ -210,7 +217,7 @@ std::vector<SurveyPoint> parse_xyz_rows(const std::string &file, const std::vect
 					  parse_number(file, ln, wz, f[cz]));
 		add_point(pts, std::move(p));
 	}
-	return pts;
+	return pts.pts;
 }
 
 // METHOD.md §5: a polar observation from a station.
@@ -269,7 +276,7 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 	double hi = 0;
 	for (size_t i = 0; i < first; ++i)
 		parse_station_comment(file, (long)i + 1, lines[i], &station, &hi);
-	std::vector<SurveyPoint> pts;
+	PointList pts;
 	for (size_t i = first; i < lines.size(); ++i) {
 		long ln = (long)i + 1;
 		if (parse_station_comment(file, ln, lines[i], &station, &hi))
@@ -314,7 +321,7 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 		p.xyz_m = polar_to_xyz(st, h_i, hz, zen, sd + r0);
 		add_point(pts, std::move(p));
 	}
-	return pts;
+	return pts.pts;
 }
 
 bool all_digits(const std::string &s)
@@ -329,7 +336,7 @@ bool all_digits(const std::string &s)
 
 std::vector<SurveyPoint> parse_gsi(const std::string &file, const std::vector<std::string> &lines)
 {
-	std::vector<SurveyPoint> pts;
+	PointList pts;
 	Eigen::Vector3d station = Eigen::Vector3d::Zero();   // x north, y east, z height
 	double hi = 0;
 	for (size_t i = 0; i < lines.size(); ++i) {
@@ -390,9 +397,9 @@ std::vector<SurveyPoint> parse_gsi(const std::string &file, const std::vector<st
 		}
 		add_point(pts, std::move(p));
 	}
-	if (pts.empty())
+	if (pts.pts.empty())
 		input_fail(file, 0, "", "GSI file holds no points");
-	return pts;
+	return pts.pts;
 }
 
 }  // namespace
