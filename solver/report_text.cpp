@@ -76,6 +76,12 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 	for (const auto &c : r.checks)
 		out << (c.ok ? "  ok    " : "  FAIL  ") << c.name << ": " << c.message << "\n";
 	out << "\nresult: " << (r.flagged ? "FLAGGED (exit 3)" : "accepted") << "\n";
+	if (r.version > 0) {
+		out << "stored as version " << r.version;
+		if (r.supersedes > 0)
+			out << ", superseding version " << r.supersedes;
+		out << (r.flagged ? " (flagged: not made current)" : "") << "\n";
+	}
 }
 
 }  // namespace lmscal

@@ -113,6 +113,15 @@ run 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
 grep -q "scanner -> vehicle" "$T/out" && grep -q "^204 .* 11\.5 " "$T/out" && grep -q "result: accepted" "$T/out" \
 	&& ok "  text report tables" || { bad "  text report"; cat "$T/out"; }
 
+run 0 "paper, --store and --report" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --store "$T/store" --report "$T/report.html"
+grep -q "stored as version 1" "$T/out" && [ -s "$T/report.html" ] && ok "  version 1 stored, report written" \
+	|| { bad "  store/report"; cat "$T/out"; }
+run 3 "flagged result stored" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --store "$T/store" --match 202=203,203=202,204=204
+grep -q "stored as version 2" "$T/out" && grep -q "not made current" "$T/out" && ok "  version 2 stored, flagged" \
+	|| { bad "  flagged store"; cat "$T/out"; }
+
 run 0 "paper, --spheres with automatic matching" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --json
 check_json "$T/out" spheres && ok "  matched 202-204" || bad "  matching"
