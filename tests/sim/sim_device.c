@@ -103,6 +103,15 @@ static ssize_t ans_u8(struct sim_device *d, uint8_t *out, size_t cap, const char
 	return ans_end(&a);
 }
 
+static ssize_t ans_u32(struct sim_device *d, uint8_t *out, size_t cap, const char *head,
+                       uint32_t v)
+{
+	struct ans a;
+	ans_begin(&a, d, out, cap, head);
+	cola_put_u32(&a.w, v);
+	return ans_end(&a);
+}
+
 static ssize_t ans_empty(struct sim_device *d, uint8_t *out, size_t cap, const char *head)
 {
 	struct ans a;
@@ -322,6 +331,11 @@ static ssize_t handle_read(struct sim_device *d, const struct cola_msg *m, uint8
 		return read_scandatacfg(d, out, cap);
 	if (name_is(m, "LMDscandata"))
 		return poll_scan(d, out, cap);
+	/* Operating hours ×10 and power-on count, as REC-0302 asks them. */
+	if (name_is(m, "ODoprh"))
+		return ans_u32(d, out, cap, "sRA ODoprh ", 1195);
+	if (name_is(m, "ODpwrc"))
+		return ans_u32(d, out, cap, "sRA ODpwrc ", 99);
 	return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
 }
 
@@ -384,14 +398,21 @@ static ssize_t handle_method(struct sim_device *d, const struct cola_msg *m, uin
 
 static ssize_t handle_event(struct sim_device *d, const struct cola_msg *m, uint8_t *out, size_t cap)
 {
-	if (!name_is(m, "LMDscandata"))
+	/* The field-evaluation events REC-0302's host subscribes: accepted,
+	 * never pushed (the simulated device has no fields configured). */
+	int field_event = name_is(m, "LFErec") || name_is(m, "LIDoutputstate") ||
+	                  name_is(m, "LIDinputstate");
+	if (!name_is(m, "LMDscandata") && !field_event)
 		return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
 	if (m->args_len != 1)
 		return sim_dev_sfa(out, cap, m->args_len < 1 ? SFA_BUFFER_UNDERFLOW : SFA_INVALID_DATA);
 	if (m->args[0] > 1)
 		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
-	d->subscribed = m->args[0];
-	return ans_u8(d, out, cap, "sEA LMDscandata ", m->args[0]);
+	char head[COLA_NAME_MAX + 8];
+	snprintf(head, sizeof head, "sEA %s ", m->name);
+	if (!field_event)
+		d->subscribed = m->args[0];
+	return ans_u8(d, out, cap, head, m->args[0]);
 }
 
 ssize_t sim_dev_request(struct sim_device *d, const uint8_t *payload, size_t len, uint8_t *out,

@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -148,6 +149,14 @@ static void test_unknown_and_malformed(void **state)
 	expect_sfa(0x0003);
 	request(cola_req_method(reqbuf, sizeof reqbuf, "mSCreboot"));
 	expect_sfa(0x0002);
+	request(cola_req_subscribe(reqbuf, sizeof reqbuf, "LMDfoo", 1));
+	expect_sfa(0x0003);
+	/* the recording's other subscriptions are accepted, nothing is pushed */
+	request(cola_req_subscribe(reqbuf, sizeof reqbuf, "LFErec", 1));
+	expect(COLA_SEA, "LFErec", (const uint8_t *)"\x01", 1);
+	assert_int_equal(dev.subscribed, 0);
+	request(cola_req_read(reqbuf, sizeof reqbuf, "ODpwrc"));
+	expect(COLA_SRA, "ODpwrc", (const uint8_t *)"\x00\x00\x00\x63", 4);
 	/* a device-side telegram sent to the device */
 	uint8_t bogus[] = "sRA LMPscancfg ";
 	ssize_t n = cola_frame_encode(reqbuf, sizeof reqbuf, bogus, sizeof bogus - 1);
@@ -325,6 +334,80 @@ static void test_login_stops_stream(void **state)
 	sim_dev_disconnect(&dev);
 	sim_dev_connect(&dev);
 	assert_int_equal(sim_dev_streaming(&dev), 0);
+}
+
+/* Reads a capture file whole (test helper; files are < 1 MiB). */
+static uint8_t *read_file(const char *path, size_t *len)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		fail_msg("cannot open %s", path);
+	uint8_t *buf = test_malloc(1u << 20);
+	*len = fread(buf, 1, 1u << 20, f);
+	fclose(f);
+	return buf;
+}
+
+/* Splits a clean capture into its frames' payloads (offsets into buf). */
+static unsigned split_frames(const uint8_t *buf, size_t len, size_t *off, size_t *plen,
+                             unsigned max)
+{
+	unsigned n = 0;
+	size_t i = 0;
+	while (i + COLA_OVERHEAD <= len && n < max) {
+		uint32_t l = (uint32_t)buf[i + 4] << 24 | (uint32_t)buf[i + 5] << 16 |
+		             (uint32_t)buf[i + 6] << 8 | buf[i + 7];
+		off[n] = i + COLA_HEADER_LEN;
+		plen[n] = l;
+		n++;
+		i += l + COLA_OVERHEAD;
+	}
+	return n;
+}
+
+/* The 49 requests of the real LMS511 start-up (REC-0302) get the real
+ * device's answers byte for byte, except the field definitions and the
+ * input state, which this device does not have (sFA 00 03, as REC-0301's
+ * LMS511 answers unknown fields). */
+static void test_recorded_startup(void **state)
+{
+	(void)state;
+	const char *dir = getenv("LMSCAL_CAPTURES");
+	char hp[512], dp[512];
+	snprintf(hp, sizeof hp, "%s/lms511-20210302-host.bin", dir ? dir : "/work/shared/data/captures");
+	snprintf(dp, sizeof dp, "%s/lms511-20210302-device.bin", dir ? dir : "/work/shared/data/captures");
+	size_t hl, dl;
+	uint8_t *h = read_file(hp, &hl), *d = read_file(dp, &dl);
+	static size_t ho[64], hn[64], doff[300], dn[300];
+	assert_int_equal(split_frames(h, hl, ho, hn, 64), 49);
+	assert_true(split_frames(d, dl, doff, dn, 300) >= 49);
+	setup_scene("etc/demo/scene.yaml", 0);
+	int exact = 0;
+	for (unsigned i = 0; i < 49; i++) {
+		ssize_t a = sim_dev_request(&dev, h + ho[i], hn[i], ansbuf, sizeof ansbuf);
+		assert_true(a > 0);
+		const uint8_t *got = ansbuf + COLA_HEADER_LEN;
+		size_t got_len = (size_t)a - COLA_OVERHEAD;
+		int no_such = (hn[i] > 9 && memcmp(h + ho[i], "sRN field", 9) == 0) ||
+		              (hn[i] == 17 && memcmp(h + ho[i], "sRN LIDinputstate", 17) == 0);
+		if (no_such) {
+			assert_int_equal(got_len, 5);
+			assert_memory_equal(got, "sFA\x00\x03", 5);
+			continue;
+		}
+		if (got_len != dn[i] || memcmp(got, d + doff[i], got_len) != 0)
+			fail_msg("answer %u differs from the recording (%zu vs %zu bytes)", i, got_len, dn[i]);
+		exact++;
+	}
+	assert_int_equal(exact, 49 - 30 - 1);
+	/* and the stream that follows has the recording's scan layout */
+	ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
+	assert_int_equal(n, 3553);
+	assert_int_equal(lmd_decode(frame + COLA_HEADER_LEN, (size_t)n - COLA_OVERHEAD, &dec, NULL), 0);
+	assert_int_equal(dec.serial_number, 18110550);
+	assert_int_equal(dec.telegram_counter, 54098);
+	test_free(h);
+	test_free(d);
 }
 
 /* ---- faults -------------------------------------------------------------- */
@@ -564,6 +647,7 @@ int main(void)
 		cmocka_unit_test(test_output_range_and_datacfg),
 		cmocka_unit_test(test_echo_filter),
 		cmocka_unit_test(test_login_stops_stream),
+		cmocka_unit_test(test_recorded_startup),
 		cmocka_unit_test(test_fault_parse),
 		cmocka_unit_test(test_fault_none),
 		cmocka_unit_test(test_fault_garbage),
