@@ -36,7 +36,8 @@ count() { grep -c "$1" "$2" 2>/dev/null || true; }
 has() { grep -q "$1" "$2" 2>/dev/null; }
 at_least() { [ "$(count "$2" "$3")" -ge "$1" ]; }
 alive() { kill -0 "$1" 2>/dev/null; }
-dead() { ! kill -0 "$1" 2>/dev/null; }
+# gone, or a zombie not yet reaped
+dead() { ! kill -0 "$1" 2>/dev/null || [ "$(ps -o stat= -p "$1" 2>/dev/null | cut -c1)" = Z ]; }
 
 # The scene: the scanner at the vehicle origin, two spheres on +y, one of
 # them taken away at 3 s.
@@ -53,14 +54,18 @@ spheres:
 EOS
 }
 
-# start_sim [ARGS...]: sets SIM_PID and SIM_PORT.
+# start_sim [ARGS...]: sets SIM_PID and SIM_PORT.  Each simulator gets
+# its own output files, so a late flush of a previous one cannot mix in.
+SIM_N=0
 start_sim() {
+	SIM_N=$((SIM_N + 1))
 	"$SIM" --scene "$T/scene.yaml" --bind 127.0.0.1 --port 0 --duration 120 "$@" \
-		> "$T/sim.out" 2> "$T/sim.err" &
+		> "$T/sim$SIM_N.out" 2> "$T/sim$SIM_N.err" &
 	SIM_PID=$!
 	PIDS="$PIDS $SIM_PID"
-	wait_for 5 grep -q '^port [0-9]' "$T/sim.out" || fail "simulator printed no port"
-	SIM_PORT=$(sed -n 's/^port \([0-9]*\).*/\1/p' "$T/sim.out" | head -n 1)
+	wait_for 5 grep -q '^port [0-9][0-9]*$' "$T/sim$SIM_N.out" || fail "simulator printed no port"
+	SIM_PORT=$(sed -n 's/^port \([0-9][0-9]*\)$/\1/p' "$T/sim$SIM_N.out" | head -n 1)
+	[ -n "$SIM_PORT" ] || fail "simulator port unreadable"
 }
 
 # write_config FILE PORT [EXTRA-SCANNER-LINES]

@@ -12,7 +12,7 @@ R=$T/results.jsonl
 
 reset() { # stop both, clear the logs
 	for p in ${D_PID:-} ${SIM_PID:-}; do kill "$p" 2>/dev/null; done
-	for p in ${D_PID:-} ${SIM_PID:-}; do wait_for 5 dead "$p"; done
+	for p in ${D_PID:-} ${SIM_PID:-}; do wait_for 5 dead "$p"; wait "$p" 2>/dev/null; done
 	rm -f "$R" "$T/daemon.err"
 }
 
@@ -56,7 +56,7 @@ write_config "$T/cfg.yaml" "$port"
 start_daemon "$T/cfg.yaml"
 wait_for 5 has '<5>session: \[rear\] 127.0.0.1:'"$port"': connect: Connection refused (device may be booting)' "$T/daemon.err" ||
 	fail "refused connection not reported as booting"
-"$SIM" --scene "$T/scene.yaml" --bind 127.0.0.1 --port "$port" --duration 60 > "$T/sim.out" 2> "$T/sim.err" &
+"$SIM" --scene "$T/scene.yaml" --bind 127.0.0.1 --port "$port" --duration 60 > "$T/simup.out" 2> "$T/simup.err" &
 SIM_PID=$!; PIDS="$PIDS $SIM_PID"
 wait_for 15 has '"event":"device"' "$R" || fail "no streaming after the scanner came up"
 [ "$(count '"event":"error"' "$R")" -eq 1 ] || fail "want one error record for the whole outage"

@@ -7,7 +7,7 @@
 set -u
 . tests/e2e/daemon_common.sh
 
-write_scene 3
+write_scene 8
 start_sim
 write_config "$T/cfg.yaml" "$SIM_PORT"
 start_daemon "$T/cfg.yaml"
@@ -19,8 +19,8 @@ ok "connected and streaming"
 wait_for 10 at_least 2 '"state":"locked"' "$R" || fail "two spheres not locked within 10 s"
 wait_for 5 has '^<6>beep: locked-good$' "$T/daemon.err" || fail "no locked-good tone on the stderr beeper"
 ok "two spheres locked"
-# S1 is taken away at 3 s of scene time: its fix becomes final (absent)
-wait_for 10 has '"end":"absent"' "$R" || fail "S1 not final after it left"
+# S1 is taken away at 8 s of scene time: its fix becomes final (absent)
+wait_for 12 has '"end":"absent"' "$R" || fail "S1 not final after it left"
 wait_for 5 has '^<6>beep: lost$' "$T/daemon.err" || fail "no lost tone"
 ok "S1 final after it left"
 

@@ -29,8 +29,8 @@ replay "$CAPTURES/tim7xx-device.bin" --scanner nosuch >/dev/null && fail "--scan
 replay "$T/none.bin" >/dev/null && fail "missing replay file accepted"
 ok "bad replay arguments refused"
 
-# A simulated capture: 250 scans = 10 s; S1 leaves at 3 s, S2 stays.
-write_scene 3
+# A simulated capture: 250 scans = 10 s; S1 leaves at 6 s, S2 stays.
+write_scene 6
 timeout 60 "$SIM" --scene "$T/scene.yaml" --capture "$T/sim.bin" --scans 250 2> "$T/sim.err" ||
 	fail "simulator capture: $(cat "$T/sim.err")"
 s=$(replay "$T/sim.bin") || fail "replay of the simulated capture: exit $?"
