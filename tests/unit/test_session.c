@@ -392,6 +392,27 @@ static void test_json_escape(void **state)
 	assert_true(strlen(out) < 8);
 }
 
+static void test_log_limit(void **state)
+{
+	(void)state;
+	/* 3 lines per 60 s; the 4th and 5th are dropped and counted, and the
+	 * first line of the next window reports them */
+	struct log_limit l = { 0 };
+	unsigned sup = 99;
+	assert_int_equal(log_limit_ok(&l, 100.0, 3, 60.0, &sup), 1);
+	assert_int_equal(sup, 0);
+	assert_int_equal(log_limit_ok(&l, 101.0, 3, 60.0, &sup), 1);
+	assert_int_equal(log_limit_ok(&l, 102.0, 3, 60.0, &sup), 1);
+	assert_int_equal(log_limit_ok(&l, 103.0, 3, 60.0, &sup), 0);
+	assert_int_equal(log_limit_ok(&l, 159.9, 3, 60.0, &sup), 0);
+	assert_int_equal(log_limit_ok(&l, 160.0, 3, 60.0, &sup), 1);
+	assert_int_equal(sup, 2);
+	assert_int_equal(log_limit_ok(&l, 161.0, 3, 60.0, &sup), 1);
+	assert_int_equal(sup, 0);
+	/* a clock that went back opens a new window instead of muting forever */
+	assert_int_equal(log_limit_ok(&l, 10.0, 3, 60.0, &sup), 1);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -403,6 +424,7 @@ int main(void)
 		cmocka_unit_test(test_watchdog),
 		cmocka_unit_test(test_backoff_bounds),
 		cmocka_unit_test(test_json_escape),
+		cmocka_unit_test(test_log_limit),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
