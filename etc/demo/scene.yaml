@@ -9,9 +9,10 @@
 # is documented at the top of tests/sim/sim_scene.c; the keys are:
 #   scanner: name, pose [x,y,z,alpha,beta,gamma] (scanner -> vehicle,
 #     p_vehicle = t + R3(γ)R2(β)R1(α) p_scanner), frequency_hz, resolution_deg,
-#     start_deg, stop_deg, echoes 1..5, rssi none|8|16, sigma_r_m, max_range_m,
-#     serial_number, device_number, first_telegram_counter, first_scan_counter,
-#     first_tick_us, tx_delay_us
+#     start_deg, stop_deg, echoes 1..5, rssi none|8|16, sigma_r_m, range_scale,
+#     range_bias_m, dropout_p, max_range_m, serial_number, device_number,
+#     first_telegram_counter, first_scan_counter, first_tick_us, tx_delay_us,
+#     tx_jitter_us
 #   spheres: [{id, centre_m, radius_m, appear_s, leave_s}]   (scene seconds)
 #   planes:  [{name, point, normal}]      poles: [{name, base, radius_m, height_m}]
 #   roof: C1..C6, antenna_height_m        total_station: vehicle_to_ts, sigma_m

@@ -39,6 +39,16 @@ void sim_dev_init(struct sim_device *d, const struct sim_scene *sc, uint64_t see
 	d->scan_counter = sc->scanner.first_scan_counter;
 	d->uptime_us = sc->scanner.first_tick_us;
 	sim_rng_seed(&d->noise, seed, 1);
+	sim_rng_seed(&d->jitter, seed, 4);
+}
+
+/* Transmission - generation tick of the next telegram. */
+static uint32_t tx_delay(struct sim_device *d)
+{
+	const struct sim_scanner *s = &d->scene->scanner;
+	if (s->tx_jitter_us == 0)
+		return s->tx_delay_us;
+	return s->tx_delay_us - s->tx_jitter_us + sim_rng_range(&d->jitter, 0, 2 * s->tx_jitter_us);
 }
 
 void sim_dev_connect(struct sim_device *d)
@@ -289,7 +299,7 @@ static ssize_t poll_scan(struct sim_device *d, uint8_t *out, size_t cap)
 		/* Nothing measured yet: measure the current scene without
 		 * advancing the counters. */
 		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, d->uptime_us,
-		                              d->scene->scanner.tx_delay_us };
+		                              tx_delay(d) };
 		sim_scan_make(d->scene, &d->out, d->scene_t_s, &meta, &d->noise, &d->scan);
 		d->have_scan = 1;
 	}
@@ -436,7 +446,7 @@ ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, si
 	ssize_t ret = 0;
 	if (d->access_level == 0 && d->meas_on) {
 		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, d->uptime_us,
-		                              d->scene->scanner.tx_delay_us };
+		                              tx_delay(d) };
 		sim_scan_make(d->scene, &d->out, d->scene_t_s, &meta, &d->noise, &d->scan);
 		d->have_scan = 1;
 		d->scan_counter++;

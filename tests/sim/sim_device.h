@@ -36,6 +36,7 @@ struct sim_device {
 	unsigned interval_phase;       /* scans since the last output (LMDscandatacfg interval) */
 	uint64_t scans_measured, telegrams_made;
 	struct sim_rng noise;
+	struct sim_rng jitter;         /* transmission delay jitter, its own stream */
 	int      have_scan;
 	struct lmd_scan scan;          /* the last scan measured */
 	uint8_t  payload[COLA_MAX_PAYLOAD];

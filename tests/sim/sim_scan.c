@@ -139,6 +139,8 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 	for (unsigned i = 0; i < n; i++) {
 		double theta_deg = (double)(o->start_1e4deg + (int32_t)(i * o->step_1e4deg)) / 10000.0;
 		int nh = sim_ray_cast_beam(sc, t_s, theta_deg, hits, scn->echoes);
+		if (scn->dropout_p > 0.0 && sim_rng_chance(noise, scn->dropout_p))
+			nh = 0;   /* no echo: a dark or specular spot */
 		if (o->echo_filter == SIM_ECHO_LAST && nh > 1) {
 			hits[0] = hits[nh - 1];
 			nh = 1;
@@ -146,7 +148,7 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 		for (int k = 0; k < n_echo; k++) {
 			unsigned dist_mm = 0, rssi8 = 0;
 			if (k < nh) {
-				double r_m = hits[k].range_m;
+				double r_m = scn->range_scale * hits[k].range_m + scn->range_bias_m;
 				if (scn->sigma_r_m > 0.0)
 					r_m += scn->sigma_r_m * sim_rng_gauss(noise);
 				long mm = lround(r_m * 1000.0);

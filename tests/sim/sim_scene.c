@@ -21,6 +21,9 @@
  *     echoes: 1                     # 1..5 DIST channels (echo k = k-th surface)
  *     rssi: 8                       # none | 8 | 16 (bits)
  *     sigma_r_m: 0.007              # Gaussian range noise, 1 sigma, >= 0
+ *     range_scale: 1.0              # systematic range error: r = scale·r + bias
+ *     range_bias_m: 0.0             #   (0.9..1.1, ±0.5 m)
+ *     dropout_p: 0.0                # probability a beam returns no echo at all
  *     max_range_m: 80               # no surface nearer: DIST 0 (ranges above
  *                                   # 65.535 m, the uint16 mm limit, are 0 too)
  *     serial_number: 18110550
@@ -30,6 +33,7 @@
  *     first_tick_us: 0              # 0..4294967295: device tick of the first
  *                                   # scan; near 2^32 to test the wrap
  *     tx_delay_us: 40500            # transmission tick - generation tick
+ *     tx_jitter_us: 0               # ± uniform jitter on it (REC-0302: ~400)
  *   spheres:                        # optional, up to 64
  *     - id: S1                      # required; the TS point id (a string)
  *       centre_m: [x, y, z]         # required
@@ -253,12 +257,27 @@ static int need(struct ctx *c, const yaml_node_t *map, const yaml_node_t *v, con
 /* ---- sections ----------------------------------------------------------- */
 
 enum { SC_NAME, SC_POSE, SC_FREQ, SC_RES, SC_START, SC_STOP, SC_ECHOES, SC_RSSI, SC_SIGMA,
-       SC_MAXR, SC_SERIAL, SC_DEVNO, SC_TGC, SC_SCC, SC_TICK, SC_TXD };
+       SC_MAXR, SC_SERIAL, SC_DEVNO, SC_TGC, SC_SCC, SC_TICK, SC_TXD, SC_SCALE, SC_BIAS,
+       SC_DROP, SC_JIT };
 static const char *const scanner_keys[] = {
 	"name", "pose", "frequency_hz", "resolution_deg", "start_deg", "stop_deg", "echoes",
 	"rssi", "sigma_r_m", "max_range_m", "serial_number", "device_number",
-	"first_telegram_counter", "first_scan_counter", "first_tick_us", "tx_delay_us", NULL
+	"first_telegram_counter", "first_scan_counter", "first_tick_us", "tx_delay_us",
+	"range_scale", "range_bias_m", "dropout_p", "tx_jitter_us", NULL
 };
+
+/* A number in [lo, hi] or an error naming the key. */
+static int get_ranged(struct ctx *c, const yaml_node_t *n, const char *key, double lo, double hi,
+                      double *out)
+{
+	if (get_double(c, n, key, out) < 0)
+		return -1;
+	if (*out < lo || *out > hi) {
+		fail_at(c, n, "%s: must be in [%g, %g]", key, lo, hi);
+		return -1;
+	}
+	return 0;
+}
 
 static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner *sc)
 {
@@ -368,6 +387,23 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 			return -1;
 		sc->tx_delay_us = (uint32_t)u;
 	}
+	if (v[SC_JIT]) {
+		if (get_uint(c, v[SC_JIT], "scanner.tx_jitter_us", 100000, &u) < 0)
+			return -1;
+		if (u > sc->tx_delay_us) {
+			fail_at(c, v[SC_JIT], "scanner.tx_jitter_us: larger than tx_delay_us");
+			return -1;
+		}
+		sc->tx_jitter_us = (uint32_t)u;
+	}
+	if (v[SC_SCALE] &&
+	    get_ranged(c, v[SC_SCALE], "scanner.range_scale", 0.9, 1.1, &sc->range_scale) < 0)
+		return -1;
+	if (v[SC_BIAS] &&
+	    get_ranged(c, v[SC_BIAS], "scanner.range_bias_m", -0.5, 0.5, &sc->range_bias_m) < 0)
+		return -1;
+	if (v[SC_DROP] && get_ranged(c, v[SC_DROP], "scanner.dropout_p", 0.0, 1.0, &sc->dropout_p) < 0)
+		return -1;
 	return 0;
 }
 
@@ -566,6 +602,7 @@ static void set_defaults(struct sim_scene *s)
 	sc->echoes = 1;
 	sc->rssi = SIM_RSSI_8;
 	sc->sigma_r_m = 0.007;
+	sc->range_scale = 1.0;
 	sc->max_range_m = 80.0;
 	sc->serial_number = 18110550u;
 	sc->device_number = 1;

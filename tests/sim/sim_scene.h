@@ -31,6 +31,9 @@ struct sim_scanner {
 	int      echoes;                /* 1..5 */
 	enum sim_rssi rssi;
 	double   sigma_r_m;             /* Gaussian range noise, 1σ */
+	double   range_scale;           /* systematic error: r = scale·r_true + bias */
+	double   range_bias_m;
+	double   dropout_p;             /* probability that a beam returns no echo */
 	double   max_range_m;           /* beyond: DIST 0 */
 	uint32_t serial_number;
 	uint16_t device_number;
@@ -38,6 +41,7 @@ struct sim_scanner {
 	uint16_t first_scan_counter;
 	uint32_t first_tick_us;         /* device tick of the first scan */
 	uint32_t tx_delay_us;           /* transmission - generation tick */
+	uint32_t tx_jitter_us;          /* ± uniform jitter on that delay */
 };
 
 struct sim_sphere {

@@ -281,6 +281,66 @@ static void test_range_noise_statistics(void **state)
 	assert_true(fabs(sd - 0.007) < 4 * 0.007 / sqrt(2.0 * n) + 0.007 * 0.003);
 }
 
+static void test_systematic_errors(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/flat_ground.yaml");
+	sc.scanner.range_scale = 1.002;     /* 2 mm per metre */
+	sc.scanner.range_bias_m = -0.025;   /* the data sheet's systematic ±25 mm */
+	start_streaming(1);
+	next_decoded();
+	const struct lmd_channel *d = lmd_channel(&dec, "DIST1");
+	unsigned valid = 0;
+	for (unsigned i = 0; i < d->count; i++) {
+		double th = lmd_angle_deg(d, i) * M_PI / 180.0;
+		if (d->data[i] == 0)
+			continue;
+		double want = 1.002 * (2.0 / sin(th)) - 0.025;
+		assert_true(fabs(d->data[i] / 1000.0 - want) <= 0.0005 + 1e-9);
+		valid++;
+	}
+	assert_true(valid > 300);
+}
+
+static void test_dropouts(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/flat_ground.yaml");
+	sc.scanner.dropout_p = 0.3;
+	start_streaming(1);
+	unsigned n = 0, dropped = 0;
+	for (int s = 0; s < 20; s++) {
+		next_decoded();
+		const struct lmd_channel *d = lmd_channel(&dec, "DIST1");
+		for (unsigned i = 0; i < d->count; i++) {
+			double th = lmd_angle_deg(d, i) * M_PI / 180.0;
+			if (sin(th) < 0.1)
+				continue;           /* beams that always reach the ground */
+			n++;
+			dropped += d->data[i] == 0;
+		}
+	}
+	double f = (double)dropped / n, sd = sqrt(0.3 * 0.7 / n);
+	assert_true(fabs(f - 0.3) < 4 * sd);
+}
+
+static void test_tx_jitter(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/one_sphere.yaml");
+	sc.scanner.tx_jitter_us = 400;
+	start_streaming(1);
+	uint32_t lo = UINT32_MAX, hi = 0;
+	for (int s = 0; s < 200; s++) {
+		next_decoded();
+		uint32_t dt = dec.tx_tick_us - dec.gen_tick_us;
+		lo = dt < lo ? dt : lo;
+		hi = dt > hi ? dt : hi;
+	}
+	assert_true(lo >= 40100 && hi <= 40900);
+	assert_true(hi - lo > 600);   /* 200 uniform draws span most of the 800 µs */
+}
+
 static void test_deterministic_by_seed(void **state)
 {
 	(void)state;
@@ -317,6 +377,9 @@ int main(void)
 		cmocka_unit_test(test_flat_ground),
 		cmocka_unit_test(test_roof_scanner_negative_side),
 		cmocka_unit_test(test_range_noise_statistics),
+		cmocka_unit_test(test_systematic_errors),
+		cmocka_unit_test(test_dropouts),
+		cmocka_unit_test(test_tx_jitter),
 		cmocka_unit_test(test_deterministic_by_seed),
 		cmocka_unit_test(test_rssi_model),
 	};

@@ -51,6 +51,8 @@ static void test_defaults(void **state)
 	assert_int_equal(s->serial_number, 18110550);
 	assert_int_equal(s->device_number, 1);
 	assert_int_equal(s->tx_delay_us, 40500);
+	assert_int_equal(s->tx_jitter_us, 0);
+	assert_true(s->range_scale == 1.0 && s->range_bias_m == 0.0 && s->dropout_p == 0.0);
 	assert_int_equal(sc.n_spheres, 0);
 	assert_int_equal(sc.has_roof, 0);
 	assert_int_equal(sc.has_total_station, 0);
@@ -69,7 +71,8 @@ static void test_full_scene(void **state)
 		"  start_deg: 0\n  stop_deg: 180\n  echoes: 3\n  rssi: none\n  sigma_r_m: 0\n"
 		"  max_range_m: 40\n  serial_number: 42\n  device_number: 7\n"
 		"  first_telegram_counter: 65535\n  first_scan_counter: 3\n  first_tick_us: 4294967295\n"
-		"  tx_delay_us: 100\n"
+		"  tx_delay_us: 100\n  tx_jitter_us: 50\n  range_scale: 1.001\n  range_bias_m: -0.02\n"
+		"  dropout_p: 0.01\n"
 		"spheres:\n  - id: \"0012\"\n    centre_m: [1, 2, 3]\n    radius_m: 0.1\n    appear_s: 2\n    leave_s: 5\n"
 		"  - {id: S2, centre_m: [4, 5, 6]}\n"
 		"planes:\n  - {name: g, point: [0, 0, -1], normal: [0, 0, 2]}\n"
@@ -84,6 +87,9 @@ static void test_full_scene(void **state)
 	assert_int_equal(sc.scanner.rssi, SIM_RSSI_NONE);
 	assert_int_equal(sc.scanner.first_telegram_counter, 65535);
 	assert_int_equal(sc.scanner.first_tick_us, 4294967295u);
+	assert_int_equal(sc.scanner.tx_jitter_us, 50);
+	assert_true(sc.scanner.range_scale == 1.001 && sc.scanner.range_bias_m == -0.02 &&
+	            sc.scanner.dropout_p == 0.01);
 	assert_int_equal(sc.n_spheres, 2);
 	assert_string_equal(sc.spheres[0].id, "0012");   /* ids are strings */
 	assert_true(sc.spheres[0].radius_m == 0.1 && sc.spheres[0].appear_s == 2 &&
@@ -129,6 +135,10 @@ static void test_errors(void **state)
 	expect_error(MIN "  first_tick_us: 4294967296\n",
 	             "t.yaml:3:18: scanner.first_tick_us: 4294967296 is above the maximum 4294967295");
 	expect_error(MIN "  sigma_r_m: -0.1\n", "t.yaml:3:14: scanner.sigma_r_m: must be 0..1 m");
+	expect_error(MIN "  range_scale: 1.2\n", "t.yaml:3:16: scanner.range_scale: must be in [0.9, 1.1]");
+	expect_error(MIN "  dropout_p: -0.1\n", "t.yaml:3:14: scanner.dropout_p: must be in [0, 1]");
+	expect_error(MIN "  tx_delay_us: 100\n  tx_jitter_us: 200\n",
+	             "t.yaml:4:17: scanner.tx_jitter_us: larger than tx_delay_us");
 	expect_error(MIN "spheres:\n  - centre_m: [0, 0, 0]\n", "t.yaml:4:5: spheres[]: missing required key 'id'");
 	expect_error(MIN "spheres:\n  - {id: a, centre_m: [0, 0, 0]}\n  - {id: a, centre_m: [0, 0, 1]}\n",
 	             "t.yaml:5:10: spheres[].id: 'a' used twice");
