@@ -39,21 +39,26 @@ has '"event":"disconnected"' "$R" && fail "invalid reload disconnected the scann
 ok "invalid SIGHUP kept the daemon and its session"
 
 # SIGHUP with a valid but changed configuration: the scanner restarts
+# (and the results file is reopened: a rotated log continues in a new file)
 write_config "$T/cfg.yaml" "$SIM_PORT" "    watchdog_scans: 8"
+mv "$R" "$R.1"
 kill -HUP "$D_PID"
 wait_for 5 has 'configuration reloaded' "$T/daemon.err" || fail "valid reload not done"
-wait_for 10 at_least 2 '"event":"device"' "$R" || fail "scanner not back after the reload"
-ok "valid SIGHUP applied"
+wait_for 10 has '"event":"device"' "$R" || fail "scanner not back in a new results file after the reload"
+has '"event":"start".*"mode":"reload"' "$R" || fail "no reload record in the new file"
+ok "valid SIGHUP applied, results file reopened"
 
 # SIGTERM: final records for every locked sphere, exit 0
-wait_for 10 at_least 3 '"state":"locked"' "$R" || fail "S2 not locked again after the reload"
+wait_for 15 has '"state":"locked"' "$R" || fail "S2 not locked again after the reload"
 stop_daemon
+cat "$R.1" "$R" > "$T/all.jsonl"
+tail -n 1 "$R" | grep -q '"event":"stop"' || fail "last record is not stop"
+R=$T/all.jsonl
 [ "$D_RC" -eq 0 ] || fail "exit $D_RC after SIGTERM, want 0"
 locked=$(sed -n 's/.*"id":\([0-9]*\),"state":"locked".*/\1/p' "$R" | sort -n | tr '\n' ' ')
 final=$(sed -n 's/.*"id":\([0-9]*\),"state":"final".*/\1/p' "$R" | sort -n | tr '\n' ' ')
 [ "$locked" = "$final" ] || fail "locked ids '$locked' but final ids '$final'"
 has '"end":"shutdown"' "$R" || fail "no final record with end shutdown"
-tail -n 1 "$R" | grep -q '"event":"stop"' || fail "last record is not stop"
 has 'SIGTERM: stopping' "$T/daemon.err" || fail "SIGTERM not logged"
 if grep -v '^<[0-7]>[a-z]*: ' "$T/daemon.err" | grep -q .; then
 	grep -v '^<[0-7]>[a-z]*: ' "$T/daemon.err" | head -n 3
