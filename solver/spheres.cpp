@@ -30,6 +30,15 @@ double num_field(const std::string &file, long line, const nlohmann::json &j, co
 	return v;
 }
 
+// Counters are integers that a 64-bit long holds exactly.
+long int_field(const std::string &file, long line, const nlohmann::json &j, const char *key)
+{
+	const double v = num_field(file, line, j, key);
+	if (v < 0 || v > 9.0e15 || v != std::floor(v))
+		input_fail(file, line, key, "not a non-negative integer");
+	return (long)v;
+}
+
 std::string str_field(const std::string &file, long line, const nlohmann::json &j, const char *key)
 {
 	auto it = j.find(key);
@@ -108,11 +117,11 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 			input_fail(name, ln, "sigma_x/y/z", "negative standard error");
 		f.r_m = num_field(name, ln, j, "r");
 		f.s_m = num_field(name, ln, j, "s");
-		f.scans = (long)num_field(name, ln, j, "scans");
+		f.scans = int_field(name, ln, j, "scans");
 		f.points = num_field(name, ln, j, "points");
 		f.rms_m = num_field(name, ln, j, "rms");
-		f.first_scan = (long)num_field(name, ln, j, "first_scan");
-		f.last_scan = (long)num_field(name, ln, j, "last_scan");
+		f.first_scan = int_field(name, ln, j, "first_scan");
+		f.last_scan = int_field(name, ln, j, "last_scan");
 		f.quality = str_field(name, ln, j, "quality");
 		f.state = str_field(name, ln, j, "state");
 		f.time = str_field(name, ln, j, "time");

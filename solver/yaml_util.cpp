@@ -15,12 +15,19 @@ namespace lmscal {
 
 namespace {
 
-YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *node, int depth)
+// Aliases share nodes, so a small file can expand exponentially: cap the
+// converted size far above any vehicle file (a few hundred nodes).
+constexpr long kMaxNodes = 100000;
+
+YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *node, int depth,
+		 long *count)
 {
 	YamlNode out;
 	// Deep nesting only comes from a hostile file; the vehicle file has 4 levels.
 	if (depth > 64)
 		input_fail(file, (long)node->start_mark.line + 1, "", "nesting too deep");
+	if (++*count > kMaxNodes)
+		input_fail(file, (long)node->start_mark.line + 1, "", "document too large (aliases?)");
 	out.line = (long)node->start_mark.line + 1;
 	switch (node->type) {
 	case YAML_SCALAR_NODE:
@@ -33,7 +40,7 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 		out.kind = YamlNode::Sequence;
 		for (yaml_node_item_t *it = node->data.sequence.items.start;
 		     it < node->data.sequence.items.top; ++it)
-			out.items.push_back(convert(file, doc, yaml_document_get_node(doc, *it), depth + 1));
+			out.items.push_back(convert(file, doc, yaml_document_get_node(doc, *it), depth + 1, count));
 		break;
 	case YAML_MAPPING_NODE:
 		out.kind = YamlNode::Mapping;
@@ -50,7 +57,7 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 					input_fail(file, kline, key,
 						   "duplicate key (first at line " +
 						   std::to_string(out.key_lines[i]) + ")");
-			out.map.emplace_back(key, convert(file, doc, v, depth + 1));
+			out.map.emplace_back(key, convert(file, doc, v, depth + 1, count));
 			out.key_lines.push_back(kline);
 		}
 		break;
@@ -90,7 +97,8 @@ YamlNode yaml_load_file(const std::string &path)
 	}
 	YamlNode out;
 	try {
-		out = convert(path, &doc, root, 0);
+		long count = 0;
+		out = convert(path, &doc, root, 0, &count);
 	} catch (...) {
 		yaml_document_delete(&doc);
 		yaml_parser_delete(&parser);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <unistd.h>
 
@@ -489,6 +490,88 @@ static void test_match_ambiguous_and_poor(void **state)
 	assert_contains(error_of([] { match_parse_option("=5"); }), "not TSID=SPHEREID");
 }
 
+// ---- hostile input: random mutations of good files either parse or raise
+// InputError, nothing else (and nothing ASan/UBSan would see).
+
+static std::string mutate(std::mt19937 &rng, std::string s)
+{
+	static const char kChars[] = "0123456789+-.,;\t\n\r\"#*{}[]:eE x";
+	std::uniform_int_distribution<int> op(0, 4), ch(0, (int)sizeof kChars - 2), byte(0, 255);
+	const int n = 1 + (int)(rng() % 4);
+	for (int k = 0; k < n && !s.empty(); ++k) {
+		size_t at = rng() % s.size();
+		switch (op(rng)) {
+		case 0: s[at] = kChars[ch(rng)]; break;
+		case 1: s.erase(at, 1 + rng() % 8); break;
+		case 2: s.insert(at, 1, kChars[ch(rng)]); break;
+		case 3: s[at] = (char)byte(rng); break;
+		default: s.resize(at); break;
+		}
+	}
+	return s;
+}
+
+template <typename F> static void survive(F f, long *ok, long *rejected)
+{
+	try {
+		f();
+		++*ok;
+	} catch (const InputError &) {
+		++*rejected;
+	}
+}
+
+static void test_mutations(void **state)
+{
+	(void)state;
+	std::mt19937 rng(31);
+	long ok = 0, rejected = 0;
+	const std::string csv = "# c\nid,x,y,z\nC1,2.642,0.867,0.071\n201,4.2684,1.3639,-0.6078\n";
+	const std::string polar = "# station 1 2 3 1.5\nid;hz_gon;v_gon;sd_m;sphere\nS1;50;100;10;1\nR1;0;0;2;0\n";
+	const std::string gsi = std::string(kGsi8) + "\n" + kGsi16 + "\n";
+	std::string log;
+	for (int i = 1; i <= 3; ++i)
+		log += fix_line("rear", i, i, 0.03, -1, "final");
+	for (int i = 0; i < 3000; ++i) {
+		std::string a = mutate(rng, csv), b = mutate(rng, polar), c = mutate(rng, gsi), d = mutate(rng, log);
+		survive([&] { survey_parse("m.csv", a, 0.075); }, &ok, &rejected);
+		survive([&] { survey_parse("m.csv", b, 0.075); }, &ok, &rejected);
+		survive([&] { survey_parse("m.gsi", c, 0.075); }, &ok, &rejected);
+		survive([&] {
+			std::vector<std::string> w;
+			spheres_merge(spheres_parse("m.jsonl", d, "rear", &w), &w);
+		}, &ok, &rejected);
+	}
+	std::string veh;
+	{
+		FILE *f = std::fopen("etc/vehicle.yaml", "rb");
+		assert_non_null(f);
+		char buf[4096];
+		size_t n;
+		while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+			veh.append(buf, n);
+		std::fclose(f);
+	}
+	for (int i = 0; i < 300; ++i) {
+		std::string p = temp_file(mutate(rng, veh));
+		survive([&] { vehicle_load(p); }, &ok, &rejected);
+		unlink(p.c_str());
+	}
+	// An alias bomb stays bounded.
+	std::string bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+	for (int i = 0; i < 8; ++i)
+		bomb += std::string(1, (char)('b' + i)) + ": &" + (char)('b' + i) + " [*" + (char)('a' + i) + ", *" +
+			(char)('a' + i) + ", *" + (char)('a' + i) + ", *" + (char)('a' + i) + ", *" + (char)('a' + i) +
+			", *" + (char)('a' + i) + ", *" + (char)('a' + i) + ", *" + (char)('a' + i) + ", *" +
+			(char)('a' + i) + ", *" + (char)('a' + i) + "]\n";
+	std::string bp = temp_file(bomb);
+	assert_contains(error_of([&] { vehicle_load(bp); }), "too large");
+	unlink(bp.c_str());
+	print_message("mutations: %ld parsed, %ld rejected with InputError\n", ok, rejected);
+	// Both outcomes must occur, or the mutations test nothing.
+	assert_true(ok > 100 && rejected > 100);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -508,6 +591,7 @@ int main(void)
 		cmocka_unit_test(test_log_merge),
 		cmocka_unit_test(test_match_paper),
 		cmocka_unit_test(test_match_ambiguous_and_poor),
+		cmocka_unit_test(test_mutations),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
