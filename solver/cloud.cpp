@@ -549,15 +549,16 @@ class Progress {
 public:
 	explicit Progress(const char *cmd) : cmd_(cmd), tty_(isatty(STDERR_FILENO) == 1) {}
 	~Progress() { done(); }
+	// force: draw even within 0.2 s of the last line (the final figures).
 	void update(const std::string &name, std::uint64_t scans, std::uint64_t points,
-	            std::uint64_t bytes, std::uint64_t total)
+	            std::uint64_t bytes, std::uint64_t total, bool force = false)
 	{
 		if (!tty_)
 			return;
 		timespec now;
 		clock_gettime(CLOCK_MONOTONIC, &now);
 		double t = double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
-		if (shown_ && t - last_ < 0.2)
+		if (shown_ && !force && t - last_ < 0.2)
 			return;
 		last_ = t;
 		shown_ = true;
@@ -737,6 +738,7 @@ int cmd_cloud(int argc, char **argv)
 			failed = true;
 		if (failed)
 			break;
+		progress.update(s.name, kept, points, rd.stats().bytes, total, true);
 		progress.done();
 		const RecordingStats &st = rd.stats();
 		warn_stats("cloud", s, st);
@@ -870,6 +872,7 @@ int cmd_ground(int argc, char **argv)
 				res.add(p);
 			progress.update(s.name, kept, res.seen(), rd.stats().bytes, total);
 		}
+		progress.update(s.name, kept, res.seen(), rd.stats().bytes, total, true);
 		progress.done();
 		if (r < 0) {
 			fail_msg("ground", err);
