@@ -82,6 +82,11 @@ void track_params_default(struct track_params *p)
 	p->s_min_good_m = 0.015;    /* METHOD.md §4: good fixes, 15 mm <= S <= 55 mm */
 	p->s_max_good_m = 0.055;
 	p->min_points_good = 8;
+	/* S > 0.066 m is r' < 0.035 m: an arc no operator aims for, and the
+	 * size of pipes, posts and legs (a 0.03 m round object stands in the
+	 * LMS511 recording).  Between s_max_good and this, a sphere (or a
+	 * 0.05 m pole, S = 0.056 m) is reported as "poor: arc too short". */
+	p->s_max_lock_m = 0.066;
 }
 
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
@@ -471,9 +476,15 @@ static int lockable(const struct tracker *t, const struct track_slot *s)
 	if (e->std[0] / sq > TRACK_LOCK_PREFILTER * lim || e->std[1] / sq > TRACK_LOCK_PREFILTER * lim)
 		return 0;
 	double pos[3], sig[3];
-	if (profile_usable(t, s, pos, sig))
-		return sig[0] <= lim && sig[1] <= lim;
-	return e->std[0] / sq <= lim && e->std[1] / sq <= lim;
+	if (!profile_usable(t, s, pos, sig)) {
+		pos[2] = e->mean[2];
+		sig[0] = e->std[0] / sq;
+		sig[1] = e->std[1] / sq;
+	}
+	double R = t->p.radius_m, r = pos[2];
+	if (r < R && sqrt(R * R - r * r) > t->p.s_max_lock_m)
+		return 0;
+	return sig[0] <= lim && sig[1] <= lim;
 }
 
 static int changed(const struct track_fix *a, const struct track_fix *b)

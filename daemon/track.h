@@ -19,6 +19,7 @@ struct track_params {
 	double s_min_good_m;      /* good placements: s_min <= S <= s_max */
 	double s_max_good_m;
 	int    min_points_good;   /* mean points per scan for a good fix */
+	double s_max_lock_m;      /* no lock beyond: round clutter, not a placement */
 };
 void track_params_default(struct track_params *p);
 

@@ -470,6 +470,21 @@ static void test_quality(void **state)
 		                    cases[c].want == TRACK_GOOD ? "good" : "poor");
 		assert_true((cases[c].want == TRACK_GOOD) == (track_quality_reason(ev[0].fix.quality)[0] == 0));
 	}
+	/* A 0.03 m round object (S would be 0.069 m > s_max_lock_m): tracked,
+	 * never locked, so never reported. */
+	setup_params(&dp, &tp, 0.007);
+	track_init(&trk, &tp, 1);
+	{
+		struct scangen_scene sc;
+		scangen_scene_lms511(&sc);
+		scangen_add_circle(&sc, 1.5, -1.3, 0.03);
+		scangen_rng_seed(&g, 77);
+		memset(&logbuf, 0, sizeof logbuf);
+		feed(&sc, &g, 0, 500, &dp, &logbuf);
+		assert_int_equal(logbuf.n, 0);
+		assert_int_equal(track_count(&trk, NULL), 1);
+		assert_int_equal(track_finish(&trk, ev, TRACK_MAX_EVENTS), 0);
+	}
 	/* Unstable: fits that scatter 5× more than their covariance says. */
 	track_params_default(&tp);
 	track_init(&trk, &tp, 1);
