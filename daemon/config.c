@@ -510,6 +510,21 @@ int cfg_load_buffer(const char *name, const char *text, size_t len,
 		parse_root(&x, c, root);
 	}
 	yaml_document_delete(&doc);
+	/* A second document would be silently ignored by a one-document
+	 * load: refuse it instead. */
+	if (root) {
+		if (yaml_parser_load(&parser, &doc)) {
+			yaml_node_t *extra = yaml_document_get_root_node(&doc);
+			if (extra)
+				cfg_err(&x, extra, "a second YAML document: the configuration is one document");
+			yaml_document_delete(&doc);
+		} else {
+			yaml_node_t at;
+			memset(&at, 0, sizeof at);
+			at.start_mark = parser.problem_mark;
+			cfg_err(&x, &at, "YAML syntax: %s", parser.problem ? parser.problem : "error");
+		}
+	}
 	yaml_parser_delete(&parser);
 	return e->n ? -1 : 0;
 }

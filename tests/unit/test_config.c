@@ -193,6 +193,8 @@ static void test_errors(void **state)
 	/* YAML itself */
 	expect_error("scanners:\n  - name: rear\n   host: [\n", "t.yaml:3:");
 	expect_error("", "t.yaml:1:1: empty configuration");
+	expect_error(MIN_SCANNER "---\n  - [\n", "t.yaml:8:1: YAML syntax: ");
+	expect_error(MIN_SCANNER "---\nscanners: []\n", "t.yaml:7:1: a second YAML document: the configuration is one document");
 }
 
 static void test_error_count(void **state)
