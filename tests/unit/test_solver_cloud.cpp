@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
+#include <random>
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -506,6 +507,51 @@ static void test_damaged_recording(void **)
 	check_ply(ply, h.vertex_count);
 }
 
+// Random bytes (with many 02 bytes to tempt the deframer) interleaved with
+// real scan frames: every real frame comes out, everything else is skipped
+// and counted, nothing is invented.
+static void test_garbage_between_frames(void **)
+{
+	std::vector<uint8_t> tim = read_file(captures("tim7xx-device.bin"));
+	assert_int_equal(tim.size(), 53984);   // 16 frames of 3374 bytes (README)
+	std::mt19937_64 rng(5);
+	std::vector<uint8_t> f;
+	uint64_t garbage = 0;
+	for (int k = 0; k < 16; ++k) {
+		size_t n = size_t(rng() % 5000);
+		for (size_t i = 0; i < n; ++i) {
+			uint8_t b = uint8_t(rng());
+			f.push_back((b & 3) == 0 ? 0x02 : b);
+		}
+		garbage += n;
+		f.insert(f.end(), tim.begin() + 3374 * k, tim.begin() + 3374 * (k + 1));
+	}
+	std::string path = tmpdir() + "/garbage.bin";
+	write_file(path, f);
+	RecordingReader rd;
+	std::string err;
+	assert_int_equal(rd.open(path, &err), 0);
+	Pose id;
+	BeamTable beams(id);
+	std::vector<uint8_t> rec(LMD_MAX_POINTS * 5 * kPlyRecordBytes);
+	uint64_t points = 0, scans = 0;
+	while (rd.next(&err) == 1) {
+		++scans;
+		points += cloud_scan_records(rd.scan(), beams, kEchoAll, 0, 0, rec.data());
+	}
+	assert_int_equal(scans, 16);
+	assert_int_equal(points, 12798);
+	assert_int_equal(rd.stats().skipped_bytes, garbage);
+	// Garbage alone: no scan, and the command refuses it.
+	std::vector<uint8_t> g(f.begin(), f.begin() + 1000);
+	for (auto &b : g)
+		b = uint8_t(rng()) | 0x02;
+	write_file(path, g);
+	assert_int_equal(run_cloud({"--out", tmpdir() + "/g.ply", "--pose", "rear=0,0,0,0,0,0",
+	                            "rear=" + path}),
+	                 1);
+}
+
 // Bad command lines and inputs: exit 1, and no output left behind when a
 // recording cannot be read.
 static void test_cloud_errors(void **)
@@ -617,6 +663,7 @@ int main(void)
 		cmocka_unit_test(test_cloud_range_and_decimate),
 		cmocka_unit_test(test_counter_extension),
 		cmocka_unit_test(test_damaged_recording),
+		cmocka_unit_test(test_garbage_between_frames),
 		cmocka_unit_test(test_cloud_errors),
 		cmocka_unit_test(test_ply_writer),
 		cmocka_unit_test(test_cloud_from_store),
