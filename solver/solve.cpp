@@ -335,6 +335,12 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 					 "' is not in the survey");
 		roof[i] = it->second.xyz_m;
 	}
+	try {
+		vehicle_frame_from_roof(roof, veh.antenna_height_m, veh.heading);
+	} catch (const InputError &e) {
+		// Name where the roof points and their roles come from.
+		throw InputError(survey_names + ":0: " + e.what() + " (roles from " + opt.vehicle_path + ")");
+	}
 	auto feat = survey.find(sc->feature_id);
 	if (feat == survey.end())
 		throw InputError(survey_names + ":0: feature_id: feature point '" + sc->feature_id +

@@ -248,6 +248,15 @@ VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double ant
 	}
 	VehicleFrame f;
 	f.R_TC = rotation_from_angles(alpha, beta, gamma);
+	// The roles must describe the van as §6 assumes, or the frame is silently
+	// mirrored or reversed: edges front -> rear along the antenna line, b on +Y.
+	const Eigen::Vector3d xv = f.R_TC.col(0), yv = f.R_TC.col(1);
+	if ((a1 - a0).dot(xv) <= 0 || (b1 - b0).dot(xv) <= 0)
+		throw InputError("roof points: edge_a/edge_b do not run front -> rear along the antenna line "
+				 "(front_antenna -> rear_antenna); check the roof point roles");
+	if ((b0 - a0).dot(yv) <= 0 || (b1 - a1).dot(yv) <= 0)
+		throw InputError("roof points: edge_b is not on the +Y side of edge_a; swap edge_a and edge_b "
+				 "(and check front/rear)");
 	f.O = front - antenna_height_m * f.R_TC.col(2);
 	f.angles_rad = Eigen::Vector3d(alpha, beta, gamma);
 	return f;

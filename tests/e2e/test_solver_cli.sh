@@ -169,6 +169,11 @@ run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner r
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "badkey.yaml:11: headnig: unknown key"
 
+sed 's/^edge_a: \[C2, C1\]/edge_a: [C1, C2]/' etc/vehicle.yaml >"$T/reversed.yaml"
+run 1 "roof roles reversed" solve --vehicle "$T/reversed.yaml" --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv
+expect_err "paper_survey.csv:0: roof points: edge_a/edge_b do not run front -> rear"
+
 run 1 "unknown scanner" solve --vehicle etc/vehicle.yaml --scanner front \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "no scanner 'front' (known: rear, left, right)"

@@ -159,6 +159,13 @@ static void test_vehicle_frame_level(void **state)
 		assert_true((f.R_TC - Eigen::Matrix3d::Identity()).norm() < 1e-12);
 		assert_true(f.O.norm() < 1e-12);
 	}
+	// Roles swapped: edges reversed, or b on the −Y side.
+	Eigen::Vector3d rev[6] = {roof[1], roof[0], roof[3], roof[2], roof[4], roof[5]};
+	assert_contains(error_of([&] { vehicle_frame_from_roof(rev, 0.317, Heading::Platform); }),
+			"front -> rear");
+	Eigen::Vector3d swp[6] = {roof[2], roof[3], roof[0], roof[1], roof[4], roof[5]};
+	assert_contains(error_of([&] { vehicle_frame_from_roof(swp, 0.317, Heading::Horizontal); }),
+			"+Y side");
 	// Coincident antennas in plan: refused.
 	roof[5] = Eigen::Vector3d(0, 0, 1);
 	assert_contains(error_of([&] { vehicle_frame_from_roof(roof, 0.317, Heading::Platform); }),
