@@ -1,0 +1,35 @@
+# make install / make uninstall into a staging directory: binaries, the unit
+# with the prefix substituted, the udev rule, the default configuration and
+# vehicle file, the man pages; a second install keeps an edited configuration;
+# uninstall removes what install put there and leaves the configuration.
+BUILDDIR=${BUILDDIR:-build}
+D=$(mktemp -d /tmp/lmscal-install.XXXXXX) || exit 1
+trap 'rm -rf "$D"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+M="make --no-print-directory BUILDDIR=$BUILDDIR DESTDIR=$D PREFIX=/opt/lmscal SYSCONFDIR=/opt/lmscal/etc"
+
+$M install > "$D.log" 2>&1 || { cat "$D.log"; rm -f "$D.log"; fail "make install"; }
+rm -f "$D.log"
+P=$D/opt/lmscal
+for f in sbin/lmscald bin/lmscal bin/lms511-sim; do
+	[ -x "$P/$f" ] || fail "$f not installed"
+done
+for f in lib/systemd/system/lmscald.service lib/udev/rules.d/70-lmscald-beeper.rules \
+	etc/lmscald/lmscald.yaml etc/lmscald/vehicle.yaml share/man/man8/lmscald.8 \
+	share/man/man5/lmscald.yaml.5 share/man/man1/lmscal.1 share/man/man1/lms511-sim.1; do
+	[ -f "$P/$f" ] || fail "$f not installed"
+done
+grep -q "ExecStart=/opt/lmscal/sbin/lmscald -c /opt/lmscal/etc/lmscald/lmscald.yaml" \
+	"$P/lib/systemd/system/lmscald.service" || fail "the unit does not name the installed paths"
+"$P/sbin/lmscald" -n -c "$P/etc/lmscald/lmscald.yaml" || fail "installed default configuration is invalid"
+"$P/bin/lmscal" --version > /dev/null || fail "installed lmscal does not run"
+
+echo "# edited by the operator" >> "$P/etc/lmscald/lmscald.yaml"
+$M install > /dev/null 2>&1 || fail "second make install"
+grep -q "edited by the operator" "$P/etc/lmscald/lmscald.yaml" || fail "install overwrote the configuration"
+
+$M uninstall > /dev/null 2>&1 || fail "make uninstall"
+left=$(cd "$P" && find . -type f | sort | tr '\n' ' ')
+[ "$left" = "./etc/lmscald/lmscald.yaml ./etc/lmscald/vehicle.yaml " ] ||
+	fail "uninstall left: $left"
+echo "ok: install, reinstall keeping the configuration, uninstall"
