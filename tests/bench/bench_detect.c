@@ -1,0 +1,285 @@
+/*
+ * bench_detect.c — figures for the detector and the tracker against the
+ * DESIGN.md targets (printed, never asserted):
+ *   1. detect_scan + track_scan throughput on 1141-point scans with three
+ *      spheres, a wall and the ground (target: the daemon's 50 000 scans/s
+ *      including decode, i.e. ≤ 20 µs per scan);
+ *   2. one line's circle fit at 3–5 m, σ_r = 7 mm: trimmed centre RMSE
+ *      against the KCR bound (target ≤ 1.1×) and radius bias against σ²/R
+ *      (target ≤ 0.2), for each fitter, and at σ_r = 1 mm where the
+ *      small-noise theory holds;
+ *   3. the final estimator (the tracker's fused fix): radius bias and the
+ *      statistical error per axis after 10 s at 25 Hz (target ≤ 1 mm).
+ * Scans come from tests/sim/scangen.c.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "circlefit.h"
+#include "detect.h"
+#include "scangen.h"
+#include "track.h"
+
+#define R_SPHERE 0.075
+#define DT_S 0.04
+
+static struct lmd_scan scans[64];
+static struct lmd_scan one;
+static struct detect_work work;
+static struct detect_result det;
+static struct tracker trk;
+
+static double now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* ---- 1. throughput -------------------------------------------------- */
+
+static void bench_throughput(void)
+{
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	scangen_add_sphere(&sc, -1.2, -2.5, R_SPHERE, 0.03);
+	scangen_add_sphere(&sc, 0.3, -3.5, R_SPHERE, 0.04);
+	scangen_add_sphere(&sc, 1.6, -4.5, R_SPHERE, 0.02);
+	scangen_add_line(&sc, -10, -6.0, 10, -6.0);   /* wall */
+	scangen_add_line(&sc, -10, 0.8, -3.0, -8.0);  /* ground running away */
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 11);
+	for (int i = 0; i < 64; i++)
+		scangen_scan(&sc, &g, (uint16_t)i, &scans[i]);
+	struct detect_params dp;
+	struct track_params tp;
+	detect_params_default(&dp);
+	track_params_default(&tp);
+	track_init(&trk, &tp, 1);
+	struct track_event ev[TRACK_MAX_EVENTS];
+	const int N = 200000;
+	long fits = 0, events = 0;
+	double t0 = now_s();
+	for (int k = 0; k < N; k++) {
+		fits += detect_scan(&dp, &scans[k & 63], &work, &det);
+		events += track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+	}
+	double dt = now_s() - t0;
+	int locked;
+	track_count(&trk, &locked);
+	printf("throughput: detect_scan + track_scan, 1141 beams, 3 spheres + wall + ground\n");
+	printf("  %.0f scans/s, %.2f us/scan (%d scans, %.2f fits/scan, %ld events, %d locked)\n", N / dt,
+	       dt / N * 1e6, N, (double)fits / N, events, locked);
+	printf("  target: 50000 scans/s including decode (20 us/scan; decode: bench_proto)\n");
+}
+
+/* ---- 2. one line's fit ----------------------------------------------- */
+
+/* KCR bound of the centre and radius for the given points' true normals:
+ * Cov ⪰ (Wᵀ Σ⁻¹ W)⁻¹, rows [u, v, 1], Σ the normal variance of each point
+ * (METHOD.md §4 with the effective σ of range noise: σ_r·|cos ψ|). */
+static void kcr(const double *x, const double *z, int n, double xc, double zc, double sigma_r,
+                double cov[3][3])
+{
+	double A[3][3] = {{0}};
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - xc, dz = z[i] - zc, rho = hypot(dx, dz);
+		double u = dx / rho, v = dz / rho;
+		double pr = hypot(x[i], z[i]);
+		double c = (x[i] * u + z[i] * v) / pr;
+		double var = sigma_r * sigma_r * c * c;
+		double w[3] = {u, v, 1.0};
+		for (int a = 0; a < 3; a++)
+			for (int b = 0; b < 3; b++)
+				A[a][b] += w[a] * w[b] / var;
+	}
+	/* 3×3 inverse by cofactors. */
+	double dt = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+	             A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+	             A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+	cov[0][0] = (A[1][1] * A[2][2] - A[1][2] * A[2][1]) / dt;
+	cov[1][1] = (A[0][0] * A[2][2] - A[0][2] * A[2][0]) / dt;
+	cov[2][2] = (A[0][0] * A[1][1] - A[0][1] * A[1][0]) / dt;
+	cov[0][1] = cov[1][0] = -(A[1][0] * A[2][2] - A[1][2] * A[2][0]) / dt;
+}
+
+/* The trimmed RMSE (largest 5 % dropped) of centre errors drawn from the
+ * KCR covariance itself: the reference the fitters' trimmed RMSE is
+ * compared with, so that the trimming does not flatter them. */
+static double kcr_trimmed(const double K[3][3], struct scangen_rng *g)
+{
+	enum { M = 20000 };
+	static double d[M];
+	double l00 = sqrt(K[0][0]), l10 = K[1][0] / l00;
+	double l11 = sqrt(fmax(K[1][1] - l10 * l10, 0.0));
+	for (int i = 0; i < M; i++) {
+		double a = scangen_gauss(g), b = scangen_gauss(g);
+		d[i] = hypot(l00 * a, l10 * a + l11 * b);
+	}
+	qsort(d, M, sizeof(double), cmp_double);
+	double s = 0;
+	int keep = M - M / 20;
+	for (int i = 0; i < keep; i++)
+		s += d[i] * d[i];
+	return sqrt(s / keep);
+}
+
+enum { FITTERS = 4, LINES = 20000 };
+static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted", "beam + bias corr."};
+static double err_c[FITTERS][LINES], err_r[FITTERS][LINES];
+
+static void bench_line_fit(double dist, double sigma_r)
+{
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	double bearing = 80.0 * M_PI / 180.0;
+	double xc = -dist * cos(bearing), zc = -dist * sin(bearing);
+	double rp = sqrt(R_SPHERE * R_SPHERE - 0.03 * 0.03);
+	scangen_add_circle(&sc, xc, zc, rp);
+	int b0 = -1, b1 = -1;
+	for (unsigned i = 0; i < sc.count; i++)
+		if (scangen_true_range(&sc, scangen_theta_deg(&sc, i)) > 0) {
+			if (b0 < 0)
+				b0 = (int)i;
+			b1 = (int)i;
+		}
+	b0++; /* trim_end_beams = 1, as the detector */
+	b1--;
+	int n = b1 - b0 + 1;
+	double tx[128], tz[128];
+	for (int i = 0; i < n; i++) {
+		double th = scangen_theta_deg(&sc, (unsigned)(b0 + i));
+		detect_beam_to_xz(scangen_true_range(&sc, th), th, &tx[i], &tz[i]);
+	}
+	double K[3][3];
+	kcr(tx, tz, n, xc, zc, sigma_r, K);
+	double kcr_c = sqrt(K[0][0] + K[1][1]);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 99);
+	double kcr_t = kcr_trimmed(K, &g);
+	scangen_rng_seed(&g, 1234);
+	int m = 0;
+	for (int k = 0; k < LINES; k++) {
+		double x[128], z[128];
+		for (int i = 0; i < n; i++) {
+			double th = scangen_theta_deg(&sc, (unsigned)(b0 + i));
+			double rg = scangen_true_range(&sc, th) + sigma_r * scangen_gauss(&g);
+			detect_beam_to_xz(rg, th, &x[i], &z[i]);
+		}
+		struct cfit_circle h, geo;
+		struct cfit_beam_fit b, bc;
+		if (cfit_hyper(x, z, n, &h, NULL) || cfit_geometric(x, z, n, &h, &geo, NULL) ||
+		    cfit_beam(x, z, n, sigma_r, &h, 0, &b, NULL) ||
+		    cfit_beam(x, z, n, sigma_r, &h, CFIT_BEAM_CORRECT_BIAS, &bc, NULL))
+			continue;
+		const struct cfit_circle *c[FITTERS] = {&h, &geo, &b.c, &bc.c};
+		for (int f = 0; f < FITTERS; f++) {
+			err_c[f][m] = hypot(c[f]->xc - xc, c[f]->yc - zc);
+			err_r[f][m] = c[f]->r - rp;
+		}
+		m++;
+	}
+	double s2r = sigma_r * sigma_r / R_SPHERE;
+	printf("  D = %.0f m, sigma_r = %.0f mm, %d points, r' = %.4f m: KCR centre %.2f mm (trimmed %.2f); %d/%d fits\n",
+	       dist, sigma_r * 1e3, n, rp, kcr_c * 1e3, kcr_t * 1e3, m, LINES);
+	for (int f = 0; f < FITTERS; f++) {
+		/* Trimmed: the 5 % largest centre errors dropped (no finite moments). */
+		qsort(err_c[f], (size_t)m, sizeof(double), cmp_double);
+		double s = 0;
+		int keep = m - m / 20;
+		for (int i = 0; i < keep; i++)
+			s += err_c[f][i] * err_c[f][i];
+		double trmse = sqrt(s / keep);
+		/* Radius: median and 5 %-trimmed mean. */
+		qsort(err_r[f], (size_t)m, sizeof(double), cmp_double);
+		double med = err_r[f][m / 2], tm = 0;
+		int lo = m / 20, hi = m - m / 20;
+		for (int i = lo; i < hi; i++)
+			tm += err_r[f][i];
+		tm /= hi - lo;
+		printf("    %-18s trimmed centre RMSE %6.2f mm = %.2f x KCR(trimmed)   radius bias median %+6.3f mm "
+		       "(%+.2f s2/R), trimmed mean %+6.3f mm (%+.2f s2/R)\n",
+		       fitter_name[f], trmse * 1e3, trmse / kcr_t, med * 1e3, med / s2r,
+		       tm * 1e3, tm / s2r);
+	}
+}
+
+/* ---- 3. the fused fix -------------------------------------------------- */
+
+static void bench_fused(double dist, int lines, int seeds)
+{
+	double bearing = 100.0 * M_PI / 180.0, s_off = 0.03;
+	double xc = -dist * cos(bearing), zc = -dist * sin(bearing);
+	double rp = sqrt(R_SPHERE * R_SPHERE - s_off * s_off);
+	struct detect_params dp;
+	struct track_params tp;
+	detect_params_default(&dp);
+	track_params_default(&tp);
+	double e2[3] = {0}, sg[3] = {0}, rb = 0, rb2 = 0;
+	int got = 0;
+	for (int seed = 0; seed < seeds; seed++) {
+		struct scangen_scene sc;
+		scangen_scene_lms511(&sc);
+		scangen_add_sphere(&sc, xc, zc, R_SPHERE, s_off);
+		scangen_add_line(&sc, -10, -7.0, 10, -7.0);
+		struct scangen_rng g;
+		scangen_rng_seed(&g, 5000 + seed);
+		track_init(&trk, &tp, 1);
+		struct track_event ev[TRACK_MAX_EVENTS];
+		for (int k = 0; k < lines; k++) {
+			scangen_scan(&sc, &g, (uint16_t)k, &one);
+			detect_scan(&dp, &one, &work, &det);
+			track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+		}
+		int n = track_finish(&trk, ev, TRACK_MAX_EVENTS);
+		if (n != 1)
+			continue;
+		const struct track_fix *f = &ev[0].fix;
+		double e[3] = {f->x_m - xc, f->y_m - s_off, f->z_m - zc};
+		double s[3] = {f->sigma_x_m, f->sigma_y_m, f->sigma_z_m};
+		for (int k = 0; k < 3; k++) {
+			e2[k] += e[k] * e[k];
+			sg[k] += s[k] * s[k];
+		}
+		rb += f->r_m - rp;
+		rb2 += (f->r_m - rp) * (f->r_m - rp);
+		got++;
+	}
+	if (!got) {
+		printf("  D = %.0f m, %.0f s: no seed locked\n", dist, lines * DT_S);
+		return;
+	}
+	double s2r = 0.007 * 0.007 / R_SPHERE;
+	double mean_rb = rb / got, se_rb = sqrt((rb2 / got - mean_rb * mean_rb) / got);
+	printf("  D = %.0f m, S = %.0f mm, %.0f s: locked %d/%d; RMS error x %.2f y %.2f z %.2f mm "
+	       "(reported sigma x %.2f y %.2f z %.2f mm); radius bias %+.3f ± %.3f mm (%+.3f s2/R)\n",
+	       dist, s_off * 1e3, lines * DT_S, got, seeds, sqrt(e2[0] / got) * 1e3, sqrt(e2[1] / got) * 1e3,
+	       sqrt(e2[2] / got) * 1e3, sqrt(sg[0] / got) * 1e3, sqrt(sg[1] / got) * 1e3,
+	       sqrt(sg[2] / got) * 1e3, mean_rb * 1e3, se_rb * 1e3, mean_rb / s2r);
+}
+
+int main(void)
+{
+	bench_throughput();
+	printf("per-line circle fit (trimmed arc of a sphere cut at S = 30 mm, range noise along the beam):\n");
+	printf("  targets: trimmed centre RMSE <= 1.1 x KCR; radius bias <= 0.2 s2/R (s2/R = %.3f mm at 7 mm)\n",
+	       0.007 * 0.007 / R_SPHERE * 1e3);
+	for (double d = 3.0; d <= 5.0; d += 1.0)
+		bench_line_fit(d, 0.007);
+	bench_line_fit(4.0, 0.001);
+	printf("fused fix (track.c: fit to the per-beam mean ranges), 7 mm range noise:\n");
+	printf("  target: statistical error <= 1 mm per axis after 10 s at 25 Hz\n");
+	for (double d = 2.0; d <= 5.0; d += 1.0)
+		bench_fused(d, 250, 40);
+	bench_fused(5.0, 750, 40);
+	return 0;
+}
