@@ -2,6 +2,8 @@
 # Runs the benchmark programs and scripts; each prints its own figures against its target.
 BUILDDIR=$1; shift
 export BUILDDIR
+: "${LMSCAL_CAPTURES:=$(pwd)/tests/data/captures}"
+export LMSCAL_CAPTURES
 rc=0
 for b in "$@"; do
 	echo "=== bench: $(basename "$b")"

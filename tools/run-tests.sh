@@ -4,6 +4,17 @@
 # Exits non-zero when anything failed.
 BUILDDIR=$1; shift
 export BUILDDIR
+# The real device recordings: the repository's unmodified copy (checked
+# against the checksums of their README) unless the caller points elsewhere.
+if [ -z "${LMSCAL_CAPTURES:-}" ]; then
+	LMSCAL_CAPTURES=$(pwd)/tests/data/captures
+fi
+export LMSCAL_CAPTURES
+sums=$(pwd)/tests/data/captures/SHA256SUMS
+if ! (cd "$LMSCAL_CAPTURES" && sha256sum --quiet -c "$sums"); then
+	echo "FAILED: the recordings in $LMSCAL_CAPTURES do not match $sums"
+	exit 1
+fi
 pass=0; fail=0; failed=""
 for t in "$@"; do
 	out=$(timeout 600 "$t" 2>&1); rc=$?
