@@ -126,11 +126,18 @@ static int listen_on(const char *addr, int port)
 	return fd;
 }
 
-static void accept_client(struct srv *s)
+static void read_client(struct srv *s, double now);
+
+static void accept_client(struct srv *s, double now)
 {
 	int fd = accept4(s->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
 	if (fd < 0)
 		return;
+	/* A client that reconnects at once may have closed the old session a
+	 * moment before this poll round: read it first so its end of stream
+	 * is seen before the new connection is judged a second client. */
+	if (s->cfd >= 0)
+		read_client(s, now);
 	if (s->cfd >= 0) {
 		/* One client at a time, like the device's single host port
 		 * session: a second one is closed at once. */
@@ -320,14 +327,12 @@ int sim_server_run(const struct sim_scene *sc, const struct sim_server_opts *o)
 			break;
 		}
 		now = now_s();
+		if (np > 1 && s->cfd >= 0 && (pfd[1].revents & (POLLIN | POLLHUP | POLLERR)))
+			read_client(s, now);
 		if (pfd[0].revents & POLLIN)
-			accept_client(s);
-		if (np > 1 && s->cfd >= 0) {
-			if (pfd[1].revents & (POLLIN | POLLHUP | POLLERR))
-				read_client(s, now);
-			if (s->cfd >= 0 && queued(s))
-				write_client(s);
-		}
+			accept_client(s, now);
+		if (s->cfd >= 0 && queued(s))
+			write_client(s);
 	}
 	close_client(s, "simulator stopping");
 	close(s->lfd);
