@@ -64,6 +64,7 @@ ok "missing recording: exit 1, file named, no output"
 # ---- three simulated scanners, true extrinsics ---------------------------
 poses=""
 recs=""
+origins=""
 for n in rear left right; do
 	timeout 60 "$SIM" --scene "$SCENES/ground_$n.yaml" --capture "$T/$n.bin" --scans 40 --seed 7 \
 		2> "$T/err" || fail "capture $n"
@@ -71,6 +72,7 @@ for n in rear left right; do
 	p=$(printf '%s\n' "$truth" | sed 's/[{}"]//g; s/[a-z]*://g')
 	poses="$poses --pose $n=$p"
 	recs="$recs $n=$T/$n.bin"
+	origins="$origins $(echo "$p" | cut -d, -f1-3)"
 done
 # shellcheck disable=SC2086
 timeout 60 "$LMSCAL" cloud --out "$T/van.ply" $poses $recs > "$T/out" 2> "$T/err" || fail "cloud of the van"
@@ -79,14 +81,19 @@ check_ply "$T/van.ply" "$count"
 [ "$count" -gt 100000 ] || fail "only $count points"
 
 # Ground plane of the scenes: point (0, 0, -2.4), normal (0.004, -0.002, 1).
-# Points within 0.1 m of it are the ground (the wall's are farther, but
-# for its foot); their RMS distance must be below 3 sigma_r = 21 mm, and
-# each scanner must contribute.
+# Points within 0.1 m of it and not within 0.15 m of the wall (y = 8, whose
+# foot would otherwise count) are the ground; their RMS distance must be below 3 sigma_r = 21 mm, and
+# each scanner must contribute.  Sharper: a range error e along the beam
+# direction d moves a point by e*(n.d) off the plane, so the expected RMS is
+# sigma_r * sqrt(mean((n.d)^2)) over the scanner's ground points (d from the
+# scanner's origin, the pose's translation); measured within 10 % of it.
 command -v python3 >/dev/null 2>&1 || fail "python3 is needed to read the PLY back"
 h=$(ply_header_bytes "$T/van.ply")
-timeout 120 python3 - "$T/van.ply" "$h" "$count" > "$T/rms" <<'PY' || fail "PLY read-back: $(cat "$T/rms")"
+# shellcheck disable=SC2086
+timeout 120 python3 - "$T/van.ply" "$h" "$count" $origins > "$T/rms" <<'PY' || fail "PLY read-back: $(cat "$T/rms")"
 import math, struct, sys
 path, h, n = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+origins = [[float(v) for v in a.split(",")] for a in sys.argv[4:7]]
 nx, ny, nz = 0.004, -0.002, 1.0
 k = math.sqrt(nx * nx + ny * ny + nz * nz)
 nx, ny, nz = nx / k, ny / k, nz / k
@@ -94,6 +101,7 @@ d0 = nz * -2.4
 rec = struct.Struct("<ffffBIB")
 assert rec.size == 22
 ss = [0.0, 0.0, 0.0]
+ee = [0.0, 0.0, 0.0]
 cnt = [0, 0, 0]
 with open(path, "rb") as f:
     f.seek(h)
@@ -101,17 +109,24 @@ with open(path, "rb") as f:
 assert len(data) == 22 * n, "size"
 for x, y, z, inten, s, scan, echo in rec.iter_unpack(data):
     d = nx * x + ny * y + nz * z - d0
-    if abs(d) < 0.1:
+    if abs(d) < 0.1 and abs(y - 8.0) > 0.15:
         ss[s] += d * d
+        o = origins[s]
+        bx, by, bz = x - o[0], y - o[1], z - o[2]
+        nd = (nx * bx + ny * by + nz * bz) / math.sqrt(bx * bx + by * by + bz * bz)
+        ee[s] += nd * nd
         cnt[s] += 1
 for s in range(3):
     assert cnt[s] > 10000, "scanner %d has %d ground points" % (s, cnt[s])
-    print("%d %d %.5f" % (s, cnt[s], math.sqrt(ss[s] / cnt[s])))
+    print("%d %d %.5f %.5f" % (s, cnt[s], math.sqrt(ss[s] / cnt[s]),
+                                0.007 * math.sqrt(ee[s] / cnt[s])))
 PY
-while read -r s c rms; do
-	awk -v r="$rms" 'BEGIN { exit !(r < 0.021 && r > 0.0007) }' ||
+while read -r s c rms want; do
+	awk -v r="$rms" 'BEGIN { exit !(r < 0.021) }' ||
 		fail "scanner $s: ground RMS $rms m against the true plane (want < 3 sigma_r = 0.021)"
-	echo "   scanner $s: $c ground points, RMS $rms m to the true plane"
+	awk -v r="$rms" -v w="$want" 'BEGIN { exit !(r > 0.9 * w && r < 1.1 * w) }' ||
+		fail "scanner $s: ground RMS $rms m, expected $want m from sigma_r and the incidence"
+	echo "   scanner $s: $c ground points, RMS $rms m to the true plane (expected $want)"
 done < "$T/rms"
 ok "simulated van: ground points on the true plane within the noise"
 exit 0

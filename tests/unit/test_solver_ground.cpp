@@ -228,6 +228,28 @@ static void test_truth_passes(void **)
 	// The common plane is the true ground: normal within 0.01°, offset 1 mm.
 	assert_true(std::acos(std::min(1.0, rep.plane.normal.dot(g.normal))) < deg2rad(0.01));
 	assert_true(std::fabs(rep.plane.d_m - g.normal.dot(g.point)) < 0.001);
+	// Ground points against the true plane: a range error e along the unit
+	// beam d moves a point e·(n·d) off the plane, so the RMS is
+	// σ_r·sqrt(mean((n·d)²)); within 5 % (>= 5000 points: 1 % statistical).
+	for (const auto &gs : sc) {
+		Pose p = true_pose(gs.name);
+		Eigen::Vector3d o(p.x_m, p.y_m, p.z_m);
+		double ss = 0, ee = 0;
+		size_t n = 0;
+		for (const auto &q : gs.points) {
+			if (std::fabs(q.y() - 8.0) < 0.05)
+				continue;   // the wall's foot
+			double d = g.normal.dot(q - g.point);
+			double nd = g.normal.dot((q - o).normalized());
+			ss += d * d;
+			ee += nd * nd;
+			++n;
+		}
+		double rms = std::sqrt(ss / double(n)), want = kSigmaR * std::sqrt(ee / double(n));
+		assert_true(n > 5000);
+		assert_true(rms > 0.95 * want && rms < 1.05 * want);
+		assert_true(rms < 3 * kSigmaR);
+	}
 	for (const auto &v : rep.scanners) {
 		assert_true(v.ok && v.in_reference);
 		// Statistical error of a mean over >1000 points of σ <= 7 mm: < 1 mm.
