@@ -12,6 +12,7 @@ PREFIX     ?= /usr/local
 SYSCONFDIR ?= /etc
 UNITDIR    ?= $(PREFIX)/lib/systemd/system
 UDEVDIR    ?= $(PREFIX)/lib/udev/rules.d
+SYSUSERSDIR ?= $(PREFIX)/lib/sysusers.d
 MANDIR     ?= $(PREFIX)/share/man
 DESTDIR    ?=
 
@@ -170,6 +171,8 @@ install: all
 		etc/lmscald.service > $(DESTDIR)$(UNITDIR)/lmscald.service
 	chmod 0644 $(DESTDIR)$(UNITDIR)/lmscald.service
 	$(INSTALL) -m 0644 etc/70-lmscald-beeper.rules $(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules
+	$(INSTALL) -d $(DESTDIR)$(SYSUSERSDIR)
+	$(INSTALL) -m 0644 etc/lmscald.sysusers $(DESTDIR)$(SYSUSERSDIR)/lmscald.conf
 	$(INSTALL) -d $(DESTDIR)$(SYSCONFDIR)/lmscald
 	@# never overwrite a configuration the operator has edited
 	[ -e $(DESTDIR)$(SYSCONFDIR)/lmscald/lmscald.yaml ] || \
@@ -185,7 +188,7 @@ install: all
 uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/sbin/lmscald $(DESTDIR)$(PREFIX)/bin/lmscal \
 		$(DESTDIR)$(PREFIX)/bin/lms511-sim $(DESTDIR)$(UNITDIR)/lmscald.service \
-		$(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules
+		$(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules $(DESTDIR)$(SYSUSERSDIR)/lmscald.conf
 	@for m in $(MANPAGES); do sec=$${m##*.}; \
 		rm -f $(DESTDIR)$(MANDIR)/man$$sec/$$(basename $$m); done
 

@@ -15,6 +15,7 @@ for f in sbin/lmscald bin/lmscal bin/lms511-sim; do
 	[ -x "$P/$f" ] || fail "$f not installed"
 done
 for f in lib/systemd/system/lmscald.service lib/udev/rules.d/70-lmscald-beeper.rules \
+	lib/sysusers.d/lmscald.conf \
 	etc/lmscald/lmscald.yaml etc/lmscald/vehicle.yaml share/man/man8/lmscald.8 \
 	share/man/man5/lmscald.yaml.5 share/man/man1/lmscal.1 share/man/man1/lms511-sim.1; do
 	[ -f "$P/$f" ] || fail "$f not installed"
