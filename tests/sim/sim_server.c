@@ -50,7 +50,10 @@ static double now_s(void)
 struct srv {
 	const struct sim_server_opts *o;
 	struct sim_device dev;
-	struct sim_rng frng;             /* fault decisions */
+	/* Fault decisions, one stream each so that the faults of scan k do not
+	 * depend on how the socket writes happened to be timed: frame faults
+	 * (the same stream as --capture uses), split sizes, sFA answers. */
+	struct sim_rng frng, split_rng, sfa_rng;
 	struct sim_fault_counts fc;
 	int lfd, cfd;
 	double t_start, conn_stream_start;
@@ -167,7 +170,7 @@ static void handle_requests(struct srv *s, double now)
 			continue;
 		}
 		ssize_t n;
-		if (sim_rng_chance(&s->frng, s->o->faults.sfa_p)) {
+		if (sim_rng_chance(&s->sfa_rng, s->o->faults.sfa_p)) {
 			s->fc.sfa++;
 			n = sim_dev_sfa(s->frame, sizeof s->frame, 0x0006);
 		} else {
@@ -213,7 +216,7 @@ static void write_client(struct srv *s)
 {
 	int pieces = s->o->faults.split ? 16 : 4;
 	while (queued(s) > 0 && pieces-- > 0) {
-		size_t n = sim_fault_write_size(&s->o->faults, &s->frng, queued(s), WRITE_CHUNK);
+		size_t n = sim_fault_write_size(&s->o->faults, &s->split_rng, queued(s), WRITE_CHUNK);
 		ssize_t w = send(s->cfd, s->out + s->out_off, n, MSG_NOSIGNAL);
 		if (w < 0) {
 			if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
@@ -279,6 +282,8 @@ int sim_server_run(const struct sim_scene *sc, const struct sim_server_opts *o)
 	s->cfd = -1;
 	sim_dev_init(&s->dev, sc, o->seed, o->faults.refuse_login);
 	sim_rng_seed(&s->frng, o->seed, 2);
+	sim_rng_seed(&s->split_rng, o->seed, 5);
+	sim_rng_seed(&s->sfa_rng, o->seed, 6);
 
 	struct sigaction sa;
 	memset(&sa, 0, sizeof sa);

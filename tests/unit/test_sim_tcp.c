@@ -28,6 +28,8 @@
 
 #include "cola.h"
 #include "lmd.h"
+#include "sim_device.h"
+#include "sim_scene.h"
 
 static pid_t sim_pid = -1;
 static int sim_port;
@@ -257,9 +259,18 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* The same scene and seed, measured in this process. */
+static struct sim_scene ref_scene;
+static struct sim_device ref_dev;
+static uint8_t ref_frame[COLA_MAX_FRAME];
+
 static void test_handshake_and_stream(void **state)
 {
 	(void)state;
+	char err[512];
+	assert_int_equal(sim_scene_load("etc/demo/scene.yaml", &ref_scene, err, sizeof err), 0);
+	sim_dev_init(&ref_dev, &ref_scene, 3, 0);
+	ref_dev.subscribed = 1;
 	start_sim("", "4");
 	struct client *c = connect_client();
 	ask(c, req, cola_req_read(req, sizeof req, "FirmwareVersion"), COLA_SRA, "FirmwareVersion",
@@ -282,6 +293,11 @@ static void test_handshake_and_stream(void **state)
 		}
 		tc = scan.telegram_counter;
 		tick = scan.gen_tick_us;
+		/* deterministic from --seed: byte for byte what the device
+		 * model makes for scene time 0, 40 ms, … */
+		ssize_t n = sim_dev_next_scan(&ref_dev, 1, ref_frame, sizeof ref_frame);
+		assert_int_equal((size_t)n, c->len + COLA_OVERHEAD);
+		assert_memory_equal(ref_frame + COLA_HEADER_LEN, c->payload, c->len);
 	}
 	/* a second client while the first is served is turned away */
 	struct client *other = connect_client();
