@@ -17,7 +17,7 @@
 //   precision:
 //     ts_sigma_m: 0.002             # every TS coordinate, 1 sigma per axis
 //     sphere_sigma_floor_m: 0.001   # least sigma of a logged sphere centre axis
-//     points_sigma_m: 0.005         # scanner-frame points given with --points
+//     points_sigma_m: 0.005         # every --points coordinate (its feature row too)
 //     feature_sigma_m: 0.001        # the feature point's scanner-frame coordinates
 //     covariance: a_priori          # or a_posteriori (scaled by sigma0^2)
 //     min_spread_m: 0.05            # refuse near-collinear common points
