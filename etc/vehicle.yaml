@@ -33,29 +33,30 @@ scanners:
       beta_deg: [360, 1]
       gamma_deg: [268, 1]
   # The paper prints no empirical range for the side scanners.  These windows
-  # are this project's guesses, deliberately wide: a roof-side mounting within
-  # a metre of the platform centre, the scan plane across the van like the
-  # rear scanner's (gamma near 270) and the beam fan tilted by up to 90
-  # degrees about the van's long axis.  They catch a swapped scanner name or
-  # a survey of the wrong scanner, not a millimetre drift; replace them with
-  # the van's measured values once a few calibrations exist.
+  # are this project's choice, deliberately wide: centred on the side
+  # mountings of the project's simulated van (tests/data/system: 1 m behind
+  # the front antenna, 0.7 m to each side, the scan plane across the van,
+  # the beam fan tilted 30 degrees outwards) with half a metre and 45 degrees
+  # either way.  They catch a swapped scanner name or a survey of the wrong
+  # scanner, not a millimetre drift; narrow them to the van's measured values
+  # once a few calibrations exist.
   - name: left              # scanner 1
     feature_id: "101"
     feature_xyz_m: [0, -0.063, 0]
     empirical_range:
-      x_m: [0.5, 1.0]
-      y_m: [-0.7, 0.6]
-      z_m: [0.2, 0.5]
-      alpha_deg: [0, 90]
-      beta_deg: [0, 30]
-      gamma_deg: [270, 30]
+      x_m: [1.0, 0.5]
+      y_m: [-0.7, 0.5]
+      z_m: [0.1, 0.5]
+      alpha_deg: [0, 45]
+      beta_deg: [30, 45]
+      gamma_deg: [90, 45]
   - name: right             # scanner 3
     feature_id: "301"
     feature_xyz_m: [0, -0.063, 0]
     empirical_range:
-      x_m: [0.5, 1.0]
-      y_m: [0.7, 0.6]
-      z_m: [0.2, 0.5]
-      alpha_deg: [0, 90]
-      beta_deg: [0, 30]
-      gamma_deg: [270, 30]
+      x_m: [1.0, 0.5]
+      y_m: [0.7, 0.5]
+      z_m: [0.1, 0.5]
+      alpha_deg: [0, 45]
+      beta_deg: [330, 45]
+      gamma_deg: [90, 45]
