@@ -21,9 +21,13 @@
 #define ALG_MAX_NEWTON 100
 /* LM iterations: a good start converges in 3–6; the cap bounds the time. */
 #define GEO_MAX_ITER   100
-/* Relative step below which the geometric fit has converged (a few ulps of
- * the coordinates: exact arcs come back to 1e-12). */
-#define GEO_STEP_TOL   1e-13
+/* Relative step below which LM hands over to the Gauss–Newton polish
+ * (which takes the solution to rounding: exact arcs come back to 1e-12).
+ * Tighter costs iterations (the IRLS weights move a little every step)
+ * and buys nothing: 1e-7 of a 0.1 m arc is 10 nm. */
+#define GEO_STEP_TOL   1e-7
+/* The algebraic start is close: begin nearly Gauss–Newton. */
+#define GEO_LAMBDA0    1e-6
 /* An algebraic "circle" bigger than this many times the RMS spread of its
  * points only arises from (nearly exactly) collinear data. */
 #define CFIT_MAX_RADIUS_SPREAD 1e6
@@ -223,28 +227,23 @@ static int inv3_spd(const double A[3][3], double inv[3][3])
 	return 0;
 }
 
-/* Inverse variance of point i's radial residual, or 1 when unweighted
- * (sigma_r <= 0).  (u, v) is the unit outward normal of the circle at the
- * point.  Range noise δ along the unit beam b moves the point's distance
- * from the centre by δ·(b·n) to first order, so var = σ_r²·cos²ψ.  That
- * alone would give near-tangent points unbounded weight; but there the
- * 5 mrad spot straddles a surface at grazing incidence and the return is a
- * range average over the footprint, an error the first-order model lacks.
- * The floor (CFIT_FLOOR_FRAC·σ_r)² caps a grazing point's weight at 25×
- * that of a point at normal incidence. */
-static double point_weight(double px, double py, double u, double v, double sigma_r,
-                           double *cos2_out)
+/* Inverse variance of a point's radial residual under range noise σ_r
+ * along the beam.  c is cos ψ, ψ the angle between the beam and the circle
+ * normal at the point.  Range noise δ along the unit beam b moves the
+ * point's distance from the centre by δ·(b·n) to first order, so
+ * var = σ_r²·cos²ψ.  That alone would give near-tangent points unbounded
+ * weight; but there the 5 mrad spot straddles a surface at grazing
+ * incidence and the return is a range average over the footprint, an
+ * error the first-order model lacks.  The floor (CFIT_FLOOR_FRAC·σ_r)²
+ * caps a grazing point's weight at 25× that of a point at normal
+ * incidence. */
+static inline double beam_weight(double c, double inv_s2)
 {
-	if (sigma_r <= 0.0) {
-		*cos2_out = 1.0;
-		return 1.0;
-	}
-	double pr = hypot(px, py);
-	double cpsi = pr > 0.0 ? (px * u + py * v) / pr : 1.0;
-	double c2 = cpsi * cpsi;
-	*cos2_out = c2;
-	return 1.0 / (sigma_r * sigma_r * (c2 + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC));
+	return inv_s2 / (c * c + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
 }
+
+/* Most points one geometric fit takes: a whole LMS511 scan line. */
+#define CFIT_MAX_POINTS 1141
 
 struct geo_sums {
 	double H[3][3];   /* Jᵀ W J */
@@ -253,49 +252,88 @@ struct geo_sums {
 	double ss;        /* Σ d² */
 };
 
-/* Sums at parameters p = (xc, yc, r) with weights evaluated at wp
- * (IRLS: the weights are held fixed while LM tries a step). */
-static int geo_eval(const double *x, const double *y, int n, double sigma_r,
-                    const double p[3], const double wp[3], struct geo_sums *s)
+struct geo_pts {
+	const double *x, *y;
+	int n;
+	double inv_s2;                   /* 1/σ_r², 0 when unweighted */
+	double inv_pr[CFIT_MAX_POINTS];  /* 1/|p_i|: the beam direction is p_i/|p_i| */
+};
+
+/* Sums at q = (xc, yc, r) with the weights at q itself, and in *f_wp the
+ * objective at q with the weights held at wp (IRLS: LM compares a step
+ * under fixed weights; the sums for the next step need the new ones).
+ * One pass, so one LM iteration costs one evaluation. */
+static int geo_eval(const struct geo_pts *g, const double q[3], const double *wp,
+                    struct geo_sums *s, double *f_wp)
 {
-	memset(s, 0, sizeof *s);
-	for (int i = 0; i < n; i++) {
-		double dx = x[i] - p[0], dy = y[i] - p[1];
-		double rho = hypot(dx, dy);
+	double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0;
+	double g0 = 0, g1 = 0, g2 = 0, F = 0, ss = 0, Fw = 0;
+	int weighted = g->inv_s2 > 0.0;
+	for (int i = 0; i < g->n; i++) {
+		double dx = g->x[i] - q[0], dy = g->y[i] - q[1];
+		double rho = sqrt(dx * dx + dy * dy); /* no overflow at these scales; hypot is slow */
 		if (!(rho > 0.0))
 			return -1;
-		double u = dx / rho, v = dy / rho;
-		double d = rho - p[2];
-		double w = 1.0, c2;
-		if (sigma_r > 0.0) {
-			double wx = x[i] - wp[0], wy = y[i] - wp[1];
-			double wr = hypot(wx, wy);
-			if (!(wr > 0.0))
-				return -1;
-			w = point_weight(x[i], y[i], wx / wr, wy / wr, sigma_r, &c2);
+		double inv = 1.0 / rho;
+		double u = dx * inv, v = dy * inv;
+		double d = rho - q[2];
+		double w = 1.0, ww = 1.0;
+		if (weighted) {
+			double ip = g->inv_pr[i];
+			w = beam_weight((g->x[i] * u + g->y[i] * v) * ip, g->inv_s2);
+			if (wp) {
+				double wx = g->x[i] - wp[0], wy = g->y[i] - wp[1];
+				double wr = sqrt(wx * wx + wy * wy);
+				if (!(wr > 0.0))
+					return -1;
+				ww = beam_weight((g->x[i] * wx + g->y[i] * wy) * ip / wr, g->inv_s2);
+			} else {
+				ww = w;
+			}
 		}
-		double J[3] = {-u, -v, -1.0};
-		for (int a = 0; a < 3; a++) {
-			s->g[a] += w * J[a] * d;
-			for (int b = 0; b <= a; b++)
-				s->H[a][b] += w * J[a] * J[b];
-		}
-		s->F += w * d * d;
-		s->ss += d * d;
+		/* J = (−u, −v, −1) */
+		h00 += w * u * u;
+		h01 += w * u * v;
+		h02 += w * u;
+		h11 += w * v * v;
+		h12 += w * v;
+		h22 += w;
+		g0 -= w * u * d;
+		g1 -= w * v * d;
+		g2 -= w * d;
+		F += w * d * d;
+		Fw += ww * d * d;
+		ss += d * d;
 	}
-	for (int a = 0; a < 3; a++)
-		for (int b = a + 1; b < 3; b++)
-			s->H[a][b] = s->H[b][a];
-	return isfinite(s->F) ? 0 : -1;
+	s->H[0][0] = h00;
+	s->H[0][1] = s->H[1][0] = h01;
+	s->H[0][2] = s->H[2][0] = h02;
+	s->H[1][1] = h11;
+	s->H[1][2] = s->H[2][1] = h12;
+	s->H[2][2] = h22;
+	s->g[0] = g0;
+	s->g[1] = g1;
+	s->g[2] = g2;
+	s->F = F;
+	s->ss = ss;
+	if (f_wp)
+		*f_wp = Fw;
+	return isfinite(F) && isfinite(Fw) ? 0 : -1;
 }
 
-/* Levenberg–Marquardt from init.  On success p holds the solution and
- * *iters the iterations taken. */
-static int geo_lm(const double *x, const double *y, int n, double sigma_r,
-                  const struct cfit_circle *init, double p[3], int *iters, const char **why)
+/* Levenberg–Marquardt from init.  On success p holds the solution, s the
+ * sums there and *iters the iterations taken. */
+static int geo_lm(struct geo_pts *gp, double sigma_r, const struct cfit_circle *init, double p[3],
+                  struct geo_sums *s, int *iters, const char **why)
 {
+	const double *x = gp->x, *y = gp->y;
+	int n = gp->n;
 	if (n < CFIT_MIN_POINTS) {
 		set_why(why, "too few points");
+		return -1;
+	}
+	if (n > CFIT_MAX_POINTS) {
+		set_why(why, "too many points");
 		return -1;
 	}
 	double span = 0.0;
@@ -305,7 +343,7 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 			return -1;
 		}
 		double dx = x[i] - x[0], dy = y[i] - y[0];
-		span = fmax(span, hypot(dx, dy));
+		span = fmax(span, sqrt(dx * dx + dy * dy));
 	}
 	if (!(span > 0.0)) {
 		set_why(why, "points coincide");
@@ -315,12 +353,24 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 		set_why(why, "bad starting circle");
 		return -1;
 	}
+	gp->inv_s2 = 0.0;
+	if (sigma_r > 0.0) {
+		gp->inv_s2 = 1.0 / (sigma_r * sigma_r);
+		for (int i = 0; i < n; i++) {
+			double pr = sqrt(x[i] * x[i] + y[i] * y[i]);
+			if (!(pr > 0.0)) {
+				set_why(why, "point at the scanner");
+				return -1;
+			}
+			gp->inv_pr[i] = 1.0 / pr;
+		}
+	}
 	p[0] = init->xc;
 	p[1] = init->yc;
 	p[2] = init->r;
-	double lambda = 1e-3;
-	struct geo_sums s, t;
-	if (geo_eval(x, y, n, sigma_r, p, p, &s) < 0) {
+	double lambda = GEO_LAMBDA0;
+	struct geo_sums t;
+	if (geo_eval(gp, p, NULL, s, NULL) < 0) {
 		set_why(why, "point at the centre");
 		return -1;
 	}
@@ -329,9 +379,9 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 		double A[3][3], b[3], step[3];
 		for (int a = 0; a < 3; a++) {
 			for (int c = 0; c < 3; c++)
-				A[a][c] = s.H[a][c];
-			A[a][a] += lambda * s.H[a][a];
-			b[a] = -s.g[a];
+				A[a][c] = s->H[a][c];
+			A[a][a] += lambda * s->H[a][a];
+			b[a] = -s->g[a];
 		}
 		if (chol3_solve(A, b, step) < 0) {
 			set_why(why, "singular normal matrix (collinear points)");
@@ -339,15 +389,13 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 		}
 		double q[3] = {p[0] + step[0], p[1] + step[1], p[2] + step[2]};
 		double step_n = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
-		if (q[2] > 0.0 && geo_eval(x, y, n, sigma_r, q, p, &t) == 0 && t.F <= s.F) {
+		double f_fixed;
+		if (q[2] > 0.0 && geo_eval(gp, q, p, &t, &f_fixed) == 0 && f_fixed <= s->F) {
 			p[0] = q[0];
 			p[1] = q[1];
 			p[2] = q[2];
+			*s = t;
 			lambda = fmax(lambda * 0.1, 1e-12);
-			if (geo_eval(x, y, n, sigma_r, p, p, &s) < 0) {
-				set_why(why, "point at the centre");
-				return -1;
-			}
 			if (step_n <= GEO_STEP_TOL * (span + p[2]))
 				break;
 		} else {
@@ -360,26 +408,28 @@ static int geo_lm(const double *x, const double *y, int n, double sigma_r,
 			return -1;
 		}
 	}
-	/* LM stops when F no longer decreases in floating point, which leaves
-	 * the gradient at ~1e-9 of F; a few plain Gauss–Newton steps, kept
-	 * while they shrink, take the solution to rounding. */
+	/* Unweighted, LM stops when F no longer decreases in floating point,
+	 * which leaves the gradient at ~1e-9 of F; a few plain Gauss–Newton
+	 * steps, kept while they shrink, take the solution to rounding.  (The
+	 * weighted fit stops at GEO_STEP_TOL: its statistical error is
+	 * millimetres.) */
 	double last_n = INFINITY;
-	for (int k = 0; k < GEO_POLISH_STEPS; k++) {
+	for (int k = 0; k < GEO_POLISH_STEPS && gp->inv_s2 == 0.0; k++) {
 		double b[3], step[3];
 		for (int a = 0; a < 3; a++)
-			b[a] = -s.g[a];
-		if (chol3_solve(s.H, b, step) < 0)
+			b[a] = -s->g[a];
+		if (chol3_solve(s->H, b, step) < 0)
 			break;
 		double step_n = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
 		if (!(step_n < last_n) || !(p[2] + step[2] > 0.0))
 			break;
 		double q[3] = {p[0] + step[0], p[1] + step[1], p[2] + step[2]};
-		if (geo_eval(x, y, n, sigma_r, q, q, &t) < 0)
+		if (geo_eval(gp, q, NULL, &t, NULL) < 0)
 			break;
 		p[0] = q[0];
 		p[1] = q[1];
 		p[2] = q[2];
-		s = t;
+		*s = t;
 		last_n = step_n;
 	}
 	if (!isfinite(p[0]) || !isfinite(p[1]) || !(p[2] > 0.0) || !isfinite(p[2])) {
@@ -398,9 +448,14 @@ int cfit_geometric(const double *x, const double *y, int n,
                    const struct cfit_circle *init, struct cfit_circle *c,
                    const char **why)
 {
+	static _Thread_local struct geo_pts gp; /* 9 KiB: off the stack */
+	gp.x = x;
+	gp.y = y;
+	gp.n = n;
 	double p[3];
+	struct geo_sums s;
 	int iters;
-	if (geo_lm(x, y, n, 0.0, init, p, &iters, why) < 0)
+	if (geo_lm(&gp, 0.0, init, p, &s, &iters, why) < 0)
 		return -1;
 	c->xc = p[0];
 	c->yc = p[1];
@@ -425,32 +480,32 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
 		set_why(why, "sigma_r must be positive");
 		return -1;
 	}
+	static _Thread_local struct geo_pts gp;
+	gp.x = x;
+	gp.y = y;
+	gp.n = n;
 	double p[3];
+	struct geo_sums s;
 	int iters;
-	if (geo_lm(x, y, n, sigma_r, init, p, &iters, why) < 0)
+	if (geo_lm(&gp, sigma_r, init, p, &s, &iters, why) < 0)
 		return -1;
 
-	double H[3][3] = {{0}}, jwb[3] = {0, 0, 0}, F = 0.0, ss = 0.0;
+	/* The bias term at the solution (the sums s already hold H = JᵀWJ). */
+	double jwb[3] = {0, 0, 0};
 	for (int i = 0; i < n; i++) {
 		double dx = x[i] - p[0], dy = y[i] - p[1];
-		double rho = hypot(dx, dy);
-		if (!(rho > 0.0)) {
-			set_why(why, "point at the centre");
-			return -1;
-		}
-		double u = dx / rho, v = dy / rho, c2;
-		double w = point_weight(x[i], y[i], u, v, sigma_r, &c2);
-		double d = rho - p[2];
-		double J[3] = {-u, -v, -1.0};
-		double bi = sigma_r * sigma_r * (1.0 - c2) / (2.0 * rho);
-		for (int a = 0; a < 3; a++) {
-			jwb[a] += w * J[a] * bi;
-			for (int b = 0; b < 3; b++)
-				H[a][b] += w * J[a] * J[b];
-		}
-		F += w * d * d;
-		ss += d * d;
+		double rho = sqrt(dx * dx + dy * dy);
+		double u = dx / rho, v = dy / rho;
+		double c = (x[i] * u + y[i] * v) * gp.inv_pr[i];
+		double w = beam_weight(c, gp.inv_s2);
+		double bi = sigma_r * sigma_r * (1.0 - c * c) / (2.0 * rho);
+		jwb[0] -= w * u * bi;
+		jwb[1] -= w * v * bi;
+		jwb[2] -= w * bi;
 	}
+	double F = s.F, ss = s.ss;
+	double H[3][3];
+	memcpy(H, s.H, sizeof H);
 	double cov[3][3], bias[3];
 	if (inv3_spd(H, cov) < 0) {
 		set_why(why, "singular normal matrix (collinear points)");
