@@ -115,7 +115,8 @@ MatchResult match_spheres(const Eigen::Vector3d &feature_S, const Eigen::Vector3
 			      r.best_rms_m * 1e3, tolerance_m * 1e3);
 		throw InputError(buf + hint);
 	}
-	if (r.second_rms_m >= 0 && r.second_rms_m <= 2 * tolerance_m) {
+	// Ambiguous when the runner-up also fits, or is not clearly (2x) worse.
+	if (r.second_rms_m >= 0 && (r.second_rms_m <= tolerance_m || r.second_rms_m <= 2 * r.best_rms_m)) {
 		std::snprintf(buf, sizeof buf, "matching: ambiguous, %s (%.1f mm RMS) and ",
 			      describe(s.best_assign).c_str(), r.best_rms_m * 1e3);
 		std::string msg = buf;

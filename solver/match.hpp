@@ -3,8 +3,8 @@
 // of the smaller set into the larger is scored by the RMS mismatch of all
 // pairwise distances (the feature point, fixed on both sides, included).
 // The best is accepted when its RMS is within tolerance and the second best
-// is clearly worse (above twice the tolerance); otherwise the caller must
-// pass --match.
+// is clearly worse: outside the tolerance and more than twice the best's
+// RMS; otherwise the caller must pass --match.
 #pragma once
 
 #include <string>

@@ -58,6 +58,12 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 	} else {
 		out << "scale: 1 (rigid fit)\n";
 	}
+	{
+		auto it = r.settings.find("covariance_a_posteriori");
+		const bool post = it != r.settings.end() && it->second != 0;
+		out << "sigmas: " << (post ? "a posteriori (sigma0^2 N^-1)" : "a priori (N^-1, the stated precisions)")
+		    << ", propagated to the extrinsics from the roof points and the scanner -> TS fit\n";
+	}
 	out << "\nresiduals, observed - fitted in the TS frame (mm)\n";
 	out << "id              dx       dy       dz      |v|        w\n";
 	for (const auto &res : r.residuals) {

@@ -484,6 +484,19 @@ static void test_match_ambiguous_and_poor(void **state)
 	assert_contains(e, "matching: ambiguous");
 	assert_contains(e, "TS candidates: A B; logged spheres: 1 2");
 	assert_contains(e, "--match TSID=SPHEREID");
+	// Break the symmetry by 40 mm: the runner-up is 27 mm RMS off, accepted.
+	std::vector<Eigen::Vector3d> asym = {{-1.5, 0.03, -1}, {1.54, 0.03, -1}};
+	std::vector<Eigen::Vector3d> asymT = {asym[0] - fS + fT, asym[1] - fS + fT};
+	MatchResult ok = match_spheres(fS, fT, {"1", "2"}, asym, {"A", "B"}, asymT, 0.015);
+	assert_near(ok.best_rms_m, 0, 1e-12);
+	assert_near(ok.second_rms_m, 0.02725, 0.0001);
+	assert_int_equal(ok.pairs[0].second, 0);
+	// 20 mm asymmetry and B 15 mm off: best 11.3 mm, runner-up 21.2 mm is
+	// outside the tolerance but not twice the best: ambiguous.
+	std::vector<Eigen::Vector3d> asym2 = {{-1.5, 0.03, -1}, {1.52, 0.03, -1}};
+	std::vector<Eigen::Vector3d> asym2T = {asym2[0] - fS + fT, asym2[1] - fS + fT + Eigen::Vector3d(0.015, 0, 0)};
+	e = error_of([&] { match_spheres(fS, fT, {"1", "2"}, asym2, {"A", "B"}, asym2T, 0.015); });
+	assert_contains(e, "matching: ambiguous");
 	// Nothing fits within 15 mm.
 	std::vector<Eigen::Vector3d> far = {{5, 9, -1}, {5, 12, -1}};
 	e = error_of([&] { match_spheres(fS, fT, {"1", "2"}, sphS, {"A", "B"}, far, 0.015); });
