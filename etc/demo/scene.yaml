@@ -29,6 +29,7 @@ scanner:
   echoes: 1
   rssi: 8
   sigma_r_m: 0.007                 # LMS511 HR statistical error, 1 sigma
+  spot_mrad: 5                     # beam divergence: mixed pixels at arc ends
   serial_number: 18110550
   device_number: 1
   first_telegram_counter: 54098    # like the REC-0302 recording

@@ -118,13 +118,13 @@ int sim_ray_cast(const struct sim_scene *sc, double t_s, const double o[3], cons
 	for (unsigned i = 0; i < sc->n_spheres; i++)
 		if (sim_sphere_alive(&sc->spheres[i], t_s) && hit_sphere(&sc->spheres[i], o, d, &s, &ci) &&
 		    s <= max_range_m)
-			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_SPHERE, (int)i });
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_SPHERE, (int)i, 1.0 });
 	for (unsigned i = 0; i < sc->n_planes; i++)
 		if (hit_plane(&sc->planes[i], o, d, &s, &ci) && s <= max_range_m)
-			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_PLANE, (int)i });
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_PLANE, (int)i, 1.0 });
 	for (unsigned i = 0; i < sc->n_poles; i++)
 		if (hit_pole(&sc->poles[i], o, d, &s, &ci) && s <= max_range_m)
-			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_POLE, (int)i });
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_POLE, (int)i, 1.0 });
 	return n;
 }
 
@@ -136,4 +136,78 @@ int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
 	sim_beam_dir_scanner(theta_deg, d_s);
 	sim_pose_rotate(vTs, d_s, d_v);
 	return sim_ray_cast(sc, t_s, vTs->t, d_v, sc->scanner.max_range_m, hits, max);
+}
+
+/* Footprint samples of a uniformly lit disc of radius a: the centre, a
+ * ring of 6 and a ring of 12, each sample standing for 1/19 of the area;
+ * a ring sits at the mean radius of the annulus it stands for (the annuli
+ * end at a·sqrt(1/19), a·sqrt(7/19) and a). */
+#define SPOT_RAYS 19
+#define SPOT_RING1_RADIUS 0.4467
+#define SPOT_RING2_RADIUS 0.8195
+
+int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, double spot_rad,
+                      struct sim_hit *hits, int max)
+{
+	if (spot_rad <= 0.0)
+		return sim_ray_cast_beam(sc, t_s, theta_deg, hits, max);
+	if (max <= 0)
+		return 0;
+	const struct sim_pose *vTs = &sc->scanner.vehicle_T_scanner;
+	double th = theta_deg * M_PI / 180.0;
+	/* beam d, its in-plane normal u (= dd/dθ) and the plane normal v */
+	const double d[3] = { -cos(th), 0.0, -sin(th) };
+	const double u[3] = { sin(th), 0.0, -cos(th) };
+	const double v[3] = { 0.0, 1.0, 0.0 };
+	struct sim_hit sub[SPOT_RAYS];
+	int nsub = 0;
+	for (int k = 0; k < SPOT_RAYS; k++) {
+		double a = 0.0, b = 0.0, half = 0.5 * spot_rad;
+		if (k >= 1 && k <= 6) {
+			double phi = (k - 1) * M_PI / 3.0;
+			a = SPOT_RING1_RADIUS * half * cos(phi);
+			b = SPOT_RING1_RADIUS * half * sin(phi);
+		} else if (k > 6) {
+			double phi = (k - 7) * M_PI / 6.0;
+			a = SPOT_RING2_RADIUS * half * cos(phi);
+			b = SPOT_RING2_RADIUS * half * sin(phi);
+		}
+		double ds[3], dv[3];
+		for (int j = 0; j < 3; j++)
+			ds[j] = d[j] + a * u[j] + b * v[j];
+		double len = sim_norm3(ds);
+		for (int j = 0; j < 3; j++)
+			ds[j] /= len;
+		sim_pose_rotate(vTs, ds, dv);
+		struct sim_hit h;
+		/* light stops at the first surface it meets */
+		if (sim_ray_cast(sc, t_s, vTs->t, dv, sc->scanner.max_range_m, &h, 1) == 1) {
+			int i = nsub++;
+			while (i > 0 && sub[i - 1].range_m > h.range_m) {
+				sub[i] = sub[i - 1];
+				i--;
+			}
+			sub[i] = h;
+		}
+	}
+	/* Merge returns along the beam into echoes; each sample carries 1/19
+	 * of the pulse, weighted by its Lambertian brightness. */
+	int n = 0;
+	for (int i = 0; i < nsub && n < max;) {
+		double first = sub[i].range_m, w_sum = 0.0, wr = 0.0, wc = 0.0;
+		int j = i;
+		for (; j < nsub && sub[j].range_m - first <= SIM_ECHO_MERGE_M; j++) {
+			double w = 0.3 + 0.7 * sub[j].cos_incidence;
+			w_sum += w;
+			wr += w * sub[j].range_m;
+			wc += w * sub[j].cos_incidence;
+		}
+		struct sim_hit e = sub[i];   /* the echo is named after its nearest surface */
+		e.range_m = wr / w_sum;
+		e.cos_incidence = wc / w_sum;
+		e.fraction = (double)(j - i) / SPOT_RAYS;
+		hits[n++] = e;
+		i = j;
+	}
+	return n;
 }

@@ -16,6 +16,7 @@ struct sim_hit {
 	double cos_incidence;/* |cos| of the angle between beam and surface normal */
 	int    kind;         /* SIM_HIT_SPHERE, _PLANE, _POLE */
 	int    index;        /* into the scene's array of that kind */
+	double fraction;     /* share of the beam footprint in this echo (1: thin beam) */
 };
 
 enum { SIM_HIT_SPHERE = 1, SIM_HIT_PLANE, SIM_HIT_POLE };
@@ -28,6 +29,18 @@ int sim_ray_cast(const struct sim_scene *sc, double t_s, const double origin_v[3
 
 /* Casts the beam of telegram angle theta_deg of the scene's scanner. */
 int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
+                      struct sim_hit *hits, int max);
+
+/* Returns closer than this along the beam merge into one echo: the pulse
+ * cannot separate them, the device reports their energy-weighted range (a
+ * mixed pixel). */
+#define SIM_ECHO_MERGE_M 0.5
+
+/* The beam as a cone of full divergence spot_rad (0: the thin beam of
+ * sim_ray_cast_beam).  The footprint is sampled by 19 rays, each stopping at
+ * its first surface; returns within SIM_ECHO_MERGE_M merge.  Writes up to
+ * max echoes, nearest first, with the share of the footprint in each. */
+int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, double spot_rad,
                       struct sim_hit *hits, int max);
 
 /* 1 when sphere i is in place at scene time t_s. */

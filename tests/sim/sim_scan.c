@@ -138,7 +138,7 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 	struct sim_hit hits[SIM_MAX_ECHOES];
 	for (unsigned i = 0; i < n; i++) {
 		double theta_deg = (double)(o->start_1e4deg + (int32_t)(i * o->step_1e4deg)) / 10000.0;
-		int nh = sim_ray_cast_beam(sc, t_s, theta_deg, hits, scn->echoes);
+		int nh = sim_ray_cast_spot(sc, t_s, theta_deg, scn->spot_mrad * 1e-3, hits, scn->echoes);
 		if (scn->dropout_p > 0.0 && sim_rng_chance(noise, scn->dropout_p))
 			nh = 0;   /* no echo: a dark or specular spot */
 		if (o->echo_filter == SIM_ECHO_LAST && nh > 1) {
@@ -154,7 +154,11 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 				long mm = lround(r_m * 1000.0);
 				if (mm >= SCAN_MIN_VALID_MM && mm <= 65535) {
 					dist_mm = (unsigned)mm;
+					/* a partial footprint returns less light */
 					rssi8 = sim_rssi8(hits[k].range_m, hits[k].cos_incidence);
+					rssi8 = (unsigned)lround(rssi8 * hits[k].fraction);
+					if (rssi8 < 1)
+						rssi8 = 1;
 				}
 			}
 			dist[k]->data[i] = (uint16_t)dist_mm;

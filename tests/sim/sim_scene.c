@@ -24,6 +24,10 @@
  *     range_scale: 1.0              # systematic range error: r = scale·r + bias
  *     range_bias_m: 0.0             #   (0.9..1.1, ±0.5 m)
  *     dropout_p: 0.0                # probability a beam returns no echo at all
+ *     spot_mrad: 0                  # beam divergence (LMS511 about 5): the footprint
+ *                                   # is sampled, returns < 0.5 m apart blend into
+ *                                   # mixed pixels; 0 = ideal thin beam, where echo k
+ *                                   # is the k-th surface along the ray
  *     max_range_m: 80               # no surface nearer: DIST 0 (ranges above
  *                                   # 65.535 m, the uint16 mm limit, are 0 too)
  *     serial_number: 18110550
@@ -258,12 +262,12 @@ static int need(struct ctx *c, const yaml_node_t *map, const yaml_node_t *v, con
 
 enum { SC_NAME, SC_POSE, SC_FREQ, SC_RES, SC_START, SC_STOP, SC_ECHOES, SC_RSSI, SC_SIGMA,
        SC_MAXR, SC_SERIAL, SC_DEVNO, SC_TGC, SC_SCC, SC_TICK, SC_TXD, SC_SCALE, SC_BIAS,
-       SC_DROP, SC_JIT };
+       SC_DROP, SC_JIT, SC_SPOT };
 static const char *const scanner_keys[] = {
 	"name", "pose", "frequency_hz", "resolution_deg", "start_deg", "stop_deg", "echoes",
 	"rssi", "sigma_r_m", "max_range_m", "serial_number", "device_number",
 	"first_telegram_counter", "first_scan_counter", "first_tick_us", "tx_delay_us",
-	"range_scale", "range_bias_m", "dropout_p", "tx_jitter_us", NULL
+	"range_scale", "range_bias_m", "dropout_p", "tx_jitter_us", "spot_mrad", NULL
 };
 
 /* A number in [lo, hi] or an error naming the key. */
@@ -403,6 +407,8 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 	    get_ranged(c, v[SC_BIAS], "scanner.range_bias_m", -0.5, 0.5, &sc->range_bias_m) < 0)
 		return -1;
 	if (v[SC_DROP] && get_ranged(c, v[SC_DROP], "scanner.dropout_p", 0.0, 1.0, &sc->dropout_p) < 0)
+		return -1;
+	if (v[SC_SPOT] && get_ranged(c, v[SC_SPOT], "scanner.spot_mrad", 0.0, 20.0, &sc->spot_mrad) < 0)
 		return -1;
 	return 0;
 }

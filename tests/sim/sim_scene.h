@@ -34,6 +34,7 @@ struct sim_scanner {
 	double   range_scale;           /* systematic error: r = scale·r_true + bias */
 	double   range_bias_m;
 	double   dropout_p;             /* probability that a beam returns no echo */
+	double   spot_mrad;             /* beam divergence; 0: an ideal thin beam */
 	double   max_range_m;           /* beyond: DIST 0 */
 	uint32_t serial_number;
 	uint16_t device_number;

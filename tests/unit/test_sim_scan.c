@@ -341,6 +341,100 @@ static void test_tx_jitter(void **state)
 	assert_true(hi - lo > 600);   /* 200 uniform draws span most of the 800 µs */
 }
 
+/* Beams of DIST1 nearer than limit_mm: first and last index, count. */
+static unsigned near_beams(const struct lmd_channel *d, unsigned limit_mm, unsigned *first,
+                           unsigned *last)
+{
+	unsigned n = 0;
+	for (unsigned i = 0; i < d->count; i++)
+		if (d->data[i] && d->data[i] < limit_mm) {
+			if (!n)
+				*first = i;
+			*last = i;
+			n++;
+		}
+	return n;
+}
+
+static void test_spot_footprint(void **state)
+{
+	(void)state;
+	load("tests/data/scenes/one_sphere.yaml");   /* noiseless, two echoes */
+	start_streaming(1);
+	next_decoded();
+	unsigned f0 = 0, l0 = 0, f1 = 0, l1 = 0;
+	unsigned thin = near_beams(lmd_channel(&dec, "DIST1"), 4000, &f0, &l0);
+	sc.scanner.spot_mrad = 5.0;                   /* the LMS511's divergence */
+	start_streaming(1);
+	next_decoded();
+	const struct lmd_channel *d1 = lmd_channel(&dec, "DIST1");
+	const struct lmd_channel *d2 = lmd_channel(&dec, "DIST2");
+	const struct lmd_channel *r1 = lmd_channel(&dec, "RSSI1");
+	unsigned wide = near_beams(d1, 4000, &f1, &l1);
+	/* a 5 mrad spot is 15 mm wide at 3 m, 1.7 beam spacings of 8.7 mm:
+	 * the arc grows by about one beam at each end */
+	if (!(wide >= thin + 1 && wide <= thin + 4))
+		print_error("thin %u wide %u\n", thin, wide);
+	assert_true(wide >= thin + 1 && wide <= thin + 4);
+	/* end beams: part of the light passes the sphere to the ground (z = -5,
+	 * 2 m behind: a separate echo) and the sphere echo is dimmer */
+	unsigned mid = (f1 + l1) / 2;
+	assert_true(d2->data[f1] > 4900 && d2->data[l1] > 4900);
+	assert_true(r1->data[f1] < r1->data[mid] && r1->data[l1] < r1->data[mid]);
+	/* inside the arc the light stops at the sphere: no second echo, and
+	 * the points stay on the cut circle (curvature across the footprint
+	 * adds < 0.3 mm to the 0.5 mm quantisation) */
+	const double rc = sqrt(0.075 * 0.075 - 0.030 * 0.030);
+	for (unsigned i = f1 + 2; i + 2 <= l1; i++) {
+		assert_int_equal(d2->data[i], 0);
+		double x, z;
+		beam_point(d1, i, &x, &z);
+		assert_true(fabs(hypot(x - 0.4, z + 3.0) - rc) < 0.0008);
+	}
+}
+
+static void test_spot_mixed_pixels(void **state)
+{
+	(void)state;
+	/* A sphere 0.2 m in front of a wall: the pulse cannot separate the
+	 * two at the arc ends, the device reports a range in between. */
+	const char *text =
+		"scanner: {pose: [0, 0, 0, 0, 0, 0], sigma_r_m: 0, spot_mrad: 5, rssi: none}\n"
+		"spheres: [{id: S, centre_m: [0, 0.03, -3.0]}]\n"
+		"planes: [{name: wall, point: [0, 0, -3.2], normal: [0, 0, 1]}]\n";
+	char err[256];
+	assert_int_equal(sim_scene_parse("mixed.yaml", text, strlen(text), &sc, err, sizeof err), 0);
+	unsigned mixed = 0;
+	for (int pass = 0; pass < 2; pass++) {
+		sc.scanner.spot_mrad = pass ? 5.0 : 0.0;
+		start_streaming(1);
+		next_decoded();
+		const struct lmd_channel *d = lmd_channel(&dec, "DIST1");
+		unsigned between = 0;
+		for (unsigned i = 0; i < d->count; i++) {
+			double th_deg = lmd_angle_deg(d, i), th = th_deg * M_PI / 180.0;
+			if (d->data[i] == 0 || sin(th) < 0.9)
+				continue;
+			double wall_m = 3.2 / sin(th);
+			/* the thin beam's sphere range, if it hits the sphere */
+			struct sim_hit h[1];
+			sc.scanner.spot_mrad = 0.0;
+			int n = sim_ray_cast_beam(&sc, 0.0, th_deg, h, 1);
+			sc.scanner.spot_mrad = pass ? 5.0 : 0.0;
+			double r = d->data[i] / 1000.0;
+			int on_sphere = n == 1 && h[0].kind == SIM_HIT_SPHERE && fabs(r - h[0].range_m) < 0.002;
+			int on_wall = fabs(r - wall_m) < 0.002;
+			if (!on_sphere && !on_wall)
+				between++;
+		}
+		if (pass == 0)
+			assert_int_equal(between, 0);   /* a thin beam sees one or the other */
+		else
+			mixed = between;
+	}
+	assert_true(mixed >= 2 && mixed <= 6);    /* the end beams of the arc */
+}
+
 static void test_deterministic_by_seed(void **state)
 {
 	(void)state;
@@ -380,6 +474,8 @@ int main(void)
 		cmocka_unit_test(test_systematic_errors),
 		cmocka_unit_test(test_dropouts),
 		cmocka_unit_test(test_tx_jitter),
+		cmocka_unit_test(test_spot_footprint),
+		cmocka_unit_test(test_spot_mixed_pixels),
 		cmocka_unit_test(test_deterministic_by_seed),
 		cmocka_unit_test(test_rssi_model),
 	};
