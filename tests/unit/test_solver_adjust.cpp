@@ -241,6 +241,41 @@ static void test_sigma0_and_w_calibrated(void **state)
 	assert_true(over < 80);
 }
 
+// Anisotropic, correlated scanner-side covariances (a sphere centre's y is
+// worse than its x and z, METHOD.md §4): the reported a priori sigmas of
+// all six parameters still cover the truth at 3σ in ≥ 99 % of 1000 runs.
+static void test_coverage_anisotropic(void **state)
+{
+	(void)state;
+	std::mt19937 rng(18);
+	std::normal_distribution<double> g(0, 1);
+	int inside[6] = {0};
+	const int runs = 1000;
+	Eigen::Matrix3d L;
+	L << 0.002, 0, 0, 0.003, 0.006, 0, 0, 0.001, 0.002;   // Cholesky factor of cov_S
+	const Eigen::Matrix3d cov_S = L * L.transpose();
+	for (int run = 0; run < runs; ++run) {
+		Params truth = random_params(rng, false);
+		AdjustInput in = make_input(layout(rng, 5), truth, 0.001, 0.002, nullptr);
+		for (size_t i = 0; i < in.p_S.size(); ++i) {
+			in.cov_S[i] = cov_S;
+			in.p_S[i] += L * Eigen::Vector3d(g(rng), g(rng), g(rng));
+			in.p_T[i] += 0.002 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+		}
+		AdjustResult r = adjust_scanner_to_ts(in);
+		for (int k = 0; k < 6; ++k) {
+			double e = r.params(k) - truth(k);
+			if (k >= 3)
+				e = deg2rad(wrap180(rad2deg(e)));
+			inside[k] += std::fabs(e) <= 3 * std::sqrt(r.cov(k, k));
+		}
+	}
+	for (int k = 0; k < 6; ++k) {
+		print_message("param %d inside 3 sigma: %d/%d\n", k, inside[k], runs);
+		assert_true(inside[k] >= 990);
+	}
+}
+
 // covariance: a_posteriori scales the a priori N⁻¹ by σ0².
 static void test_a_posteriori(void **state)
 {
@@ -277,6 +312,7 @@ int main(void)
 		cmocka_unit_test(test_degenerate),
 		cmocka_unit_test(test_outlier_found),
 		cmocka_unit_test(test_sigma0_and_w_calibrated),
+		cmocka_unit_test(test_coverage_anisotropic),
 		cmocka_unit_test(test_a_posteriori),
 		cmocka_unit_test(test_chi2),
 	};
