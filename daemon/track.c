@@ -69,6 +69,13 @@
 /* Present without a fit: 80 % of the arc beams within 4σ of their means. */
 #define TRACK_PROFILE_PRESENT_SIGMAS 4.0
 #define TRACK_PROFILE_PRESENT_FRAC 0.8
+/* Beams beyond the arc's extent kept in the profile (the mixed end pixels
+ * and the noise in where a segment ends). */
+#define TRACK_PROFILE_MARGIN 4
+/* Median and MAD from at most this many ring samples (evenly strided):
+ * they only place the trimming window, which is then applied to all. */
+#define TRACK_ROBUST_SUBSAMPLE 128
+#define TRACK_ROBUST_PRIME 7919
 
 void track_params_default(struct track_params *p)
 {
@@ -156,14 +163,18 @@ static void estimate(struct tracker *t, struct track_slot *s)
 	struct track_estimate *e = &s->est;
 	int n = (int)s->n_ring;
 	double med_rel[3];
+	/* Subsample j -> (j·P) mod n, P prime > TRACK_MAX_SAMPLES: distinct and
+	 * scattered, so a periodic pattern in the fits cannot alias. */
+	int ns = n < TRACK_ROBUST_SUBSAMPLE ? n : TRACK_ROBUST_SUBSAMPLE;
 	for (int k = 0; k < 3; k++) {
 		const float *v = ring_axis(s, k);
-		for (int i = 0; i < n; i++)
-			t->scratch[i] = v[i];
-		med_rel[k] = median_of(t->scratch, n);
-		for (int i = 0; i < n; i++)
-			t->scratch[i] = fabs((double)v[i] - med_rel[k]);
-		double mad = median_of(t->scratch, n);
+		for (int j = 0; j < ns; j++)
+			t->scratch[j] = v[ns == n ? j : (int)(((long)j * TRACK_ROBUST_PRIME) % n)];
+		med_rel[k] = median_of(t->scratch, ns);
+		for (int j = 0; j < ns; j++)
+			t->scratch[j] = fabs((double)v[ns == n ? j : (int)(((long)j * TRACK_ROBUST_PRIME) % n)] -
+			                     med_rel[k]);
+		double mad = median_of(t->scratch, ns);
 		e->scale[k] = fmax(TRACK_MAD_TO_SIGMA * mad, TRACK_SCALE_FLOOR_M);
 	}
 	double sum[3] = {0, 0, 0}, sq[3] = {0, 0, 0};
@@ -260,7 +271,20 @@ static void profile_add(struct track_slot *s, const struct detect_result *r, con
 		s->prof_ok = 0; /* beams no longer see the same points */
 		return;
 	}
-	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
+	if (f) {
+		int lo = f->first_beam - s->prof_base, hi = f->last_beam - s->prof_base;
+		if (lo < s->prof_lo)
+			s->prof_lo = lo;
+		if (hi > s->prof_hi)
+			s->prof_hi = hi;
+	}
+	/* Only beams near where the arc has been: the others never qualify. */
+	int k0 = s->prof_lo - TRACK_PROFILE_MARGIN, k1 = s->prof_hi + TRACK_PROFILE_MARGIN;
+	if (k0 < 0)
+		k0 = 0;
+	if (k1 > TRACK_PROFILE_BEAMS - 1)
+		k1 = TRACK_PROFILE_BEAMS - 1;
+	for (int k = k0; k <= k1; k++) {
 		int beam = s->prof_base + k;
 		if (beam < 0 || beam >= r->n_beams)
 			continue;
@@ -271,9 +295,11 @@ static void profile_add(struct track_slot *s, const struct detect_result *r, con
 			continue;
 		uint32_t c = s->prof_cnt[k];
 		if (c >= TRACK_PROFILE_CLIP_AFTER) {
+			/* |rng − m| > K·sd + c0, without the square root */
 			double m = s->prof_sum[k] / c;
-			double sd = sqrt(fmax(s->prof_sq[k] / c - m * m, 0.0));
-			if (fabs(rng - m) > TRACK_PROFILE_CLIP_SIGMAS * sd + TRACK_PROFILE_CLIP_M)
+			double var = fmax(s->prof_sq[k] / c - m * m, 0.0);
+			double e = fabs(rng - m) - TRACK_PROFILE_CLIP_M;
+			if (e > 0.0 && e * e > TRACK_PROFILE_CLIP_SIGMAS * TRACK_PROFILE_CLIP_SIGMAS * var)
 				continue;
 		}
 		s->prof_sum[k] += rng;
@@ -289,6 +315,8 @@ static void profile_start(struct track_slot *s, const struct detect_result *r, c
 	s->prof_start_1e4deg = r->start_1e4deg;
 	s->prof_step_1e4deg = r->step_1e4deg;
 	s->prof_base = f->first_beam - (TRACK_PROFILE_BEAMS - n) / 2;
+	s->prof_lo = f->first_beam - s->prof_base;
+	s->prof_hi = f->last_beam - s->prof_base;
 }
 
 /* A sphere can be in view while its fit fails (the per-line gates reject
@@ -303,11 +331,13 @@ static int profile_present(const struct track_slot *s, const struct detect_resul
 	    r->step_1e4deg != s->prof_step_1e4deg)
 		return 0;
 	uint32_t max_arc = 0;
-	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++)
-		if (s->prof_in_arc[k] > max_arc)
+	for (int k = s->prof_lo; k <= s->prof_hi; k++)
+		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
 			max_arc = s->prof_in_arc[k];
 	int core = 0, ok = 0;
-	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
+	int k0 = s->prof_lo > 0 ? s->prof_lo : 0;
+	int k1 = s->prof_hi < TRACK_PROFILE_BEAMS - 1 ? s->prof_hi : TRACK_PROFILE_BEAMS - 1;
+	for (int k = k0; k <= k1; k++) {
 		uint32_t c = s->prof_cnt[k];
 		if (c < TRACK_PROFILE_CLIP_AFTER || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
 			continue;

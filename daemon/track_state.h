@@ -60,6 +60,7 @@ struct track_slot {
 	int32_t  prof_start_1e4deg;
 	uint16_t prof_step_1e4deg;
 	int      prof_base;               /* beam index of prof_*[0] */
+	int      prof_lo, prof_hi;        /* extent of the fitted arcs, profile indices */
 	double   prof_sum[TRACK_PROFILE_BEAMS];
 	double   prof_sq[TRACK_PROFILE_BEAMS];
 	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];   /* valid ranges summed */
