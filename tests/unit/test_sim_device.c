@@ -577,11 +577,12 @@ static void test_fault_truncate(void **state)
 	/* The frame behind a truncated one survives, except when the 8-bit
 	 * XOR of the cut frame plus the start of the next happens to match
 	 * (1 in 256 per cut, COLA-B.md §1.2): that false frame fails to
-	 * decode and takes the next one with it. */
+	 * decode and takes the next one with it (unless nothing follows). */
 	unsigned false_frames = ds.frames - ds.scans;
 	assert_true(false_frames <= 3);
-	assert_int_equal(ds.scans, 200 - fc.truncated - false_frames);
-	assert_int_equal(ds.lost, fc.truncated + false_frames);
+	assert_true(ds.scans <= 200 - fc.truncated);
+	assert_true(ds.scans + false_frames >= 200 - fc.truncated);
+	assert_int_equal(ds.lost, 200 - ds.scans);
 }
 
 static void test_fault_skip_and_dup(void **state)
@@ -604,8 +605,8 @@ static void test_fault_all_frame_faults(void **state)
 	struct sim_fault_counts fc;
 	struct decoded_stream ds;
 	run_faults("garbage=0.3,badcrc=0.1,truncate=0.1,dup=0.1,skip=0.1", 400, &fc, &ds, 1);
-	assert_int_equal(ds.scans, 400 - fc.skipped - fc.badcrc - fc.truncated + fc.duplicated -
-	                           (ds.frames - ds.scans));
+	unsigned want = 400 - fc.skipped - fc.badcrc - fc.truncated + fc.duplicated;
+	assert_true(ds.scans <= want && ds.scans + (ds.frames - ds.scans) >= want);
 	/* deterministic: the same seed gives the same faults */
 	struct sim_fault_counts fc2;
 	struct decoded_stream ds2;
