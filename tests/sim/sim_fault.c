@@ -29,7 +29,9 @@ const char sim_fault_help[] =
 	"  stall=T        stop sending scans after T s of streaming, keep the socket\n"
 	"  slowstart=T    no answers at all for the first T s after start (booting)\n"
 	"  refuse-login   SetAccessMode always answers 00\n"
-	"P is a probability 0..1, T seconds of wall time (> 0).\n";
+	"P is a probability 0..1, T seconds of wall time (> 0).  drop and stall count\n"
+	"from the start of streaming in each connection, so they recur after every\n"
+	"reconnection.  --capture takes only garbage, badcrc, truncate, dup and skip.\n";
 
 struct fault_def {
 	const char *name;
