@@ -471,6 +471,13 @@ int cfit_geometric(const double *x, const double *y, int n,
  * Al-Sharadqah & Chernov 2009).  Propagating the per-point biases b_i
  * through the linearised weighted least squares gives the parameter bias
  * −(JᵀWJ)⁻¹·JᵀW·b, which CFIT_BEAM_CORRECT_BIAS subtracts.
+ *
+ * Measured (bench_detect, trimmed arc of r' = 0.0687 m at 3–5 m): this
+ * term is not the one that dominates.  The per-line radius comes out low,
+ * median −6 σ²/R at σ_r = 1 mm and −5…−7 σ²/R at 7 mm, for every fitter
+ * (Hyper included), and the correction moves it further down by ~1 σ²/R.
+ * So the daemon does not apply it; it removes the bias by averaging the
+ * ranges over scans before fitting (track.c), where σ is ~σ_r/16.
  */
 int cfit_beam(const double *x, const double *y, int n, double sigma_r,
               const struct cfit_circle *init, unsigned flags,

@@ -199,7 +199,9 @@ static int fit_arc(const struct detect_params *p, const struct detect_work *w, i
 	if (init.r > DETECT_MAX_INIT_RADIUS_FACTOR * p->radius_m)
 		return -1;
 	struct cfit_beam_fit bf;
-	if (cfit_beam(x, z, n, p->sigma_r_m, &init, CFIT_BEAM_CORRECT_BIAS, &bf, NULL) < 0)
+	/* No bias correction: measured to make the per-line radius worse
+	 * (circlefit.c); the fused fix is unbiased by other means (track.c). */
+	if (cfit_beam(x, z, n, p->sigma_r_m, &init, 0, &bf, NULL) < 0)
 		return -1;
 	double sr = sqrt(fmax(bf.cov[2][2], 0.0));
 	if (!(bf.c.r <= p->radius_m + p->radius_tol_m + DETECT_RADIUS_SIGMAS * sr))

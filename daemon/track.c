@@ -249,7 +249,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
 	struct cfit_circle init;
 	struct cfit_beam_fit bf;
 	if (cfit_hyper(x, z, n, &init, NULL) < 0 ||
-	    cfit_beam(x, z, n, sigma_mean, &init, CFIT_BEAM_CORRECT_BIAS, &bf, NULL) < 0)
+	    cfit_beam(x, z, n, sigma_mean, &init, 0, &bf, NULL) < 0)
 		return -1;
 	out[0] = bf.c.xc;
 	out[1] = bf.c.yc;
