@@ -39,7 +39,9 @@ std::string html_escape(const std::string &s)
 	return o;
 }
 
-namespace {
+// ---- shared page and SVG helpers (declared in report_html.hpp) -----------
+
+namespace html {
 
 std::string fx(double v, int decimals)
 {
@@ -72,17 +74,7 @@ std::string page_head(const std::string &title)
 
 // ---- a 2-D view: world coordinates (m) fitted into an SVG box -----------
 
-struct View {
-	double u0 = 0, u1 = 1, v0 = 0, v1 = 1;   // world extent shown
-	double scale = 1;                         // px per m
-	double width = 640, height = 320, margin = 36;
-	std::string body;
-
-	double px(double u) const { return margin + (u - u0) * scale; }
-	double py(double v) const { return margin + (v1 - v) * scale; }   // v up
-};
-
-void grow(double &lo, double &hi, double x)
+static void grow(double &lo, double &hi, double x)
 {
 	lo = std::min(lo, x);
 	hi = std::max(hi, x);
@@ -116,18 +108,16 @@ View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
 	return w;
 }
 
-std::string n1(double v) { return fx(v, 1); }
-
 void line(View &w, double ua, double va, double ub, double vb, const char *color, double stroke,
-	  const char *arrow = nullptr)
+	  const char *arrow)
 {
 	w.body += "<line x1=\"" + n1(w.px(ua)) + "\" y1=\"" + n1(w.py(va)) + "\" x2=\"" + n1(w.px(ub)) +
 		  "\" y2=\"" + n1(w.py(vb)) + "\" stroke=\"" + color + "\" stroke-width=\"" + fx(stroke, 1) +
 		  "\"" + (arrow ? std::string(" marker-end=\"url(#") + arrow + ")\"" : std::string()) + "/>\n";
 }
 
-void label(View &w, double u, double v, const std::string &text, const char *color, double dx = 5,
-	   double dy = -5)
+void label(View &w, double u, double v, const std::string &text, const char *color, double dx,
+	   double dy)
 {
 	w.body += "<text x=\"" + n1(w.px(u) + dx) + "\" y=\"" + n1(w.py(v) + dy) + "\" fill=\"" + color +
 		  "\">" + html_escape(text) + "</text>\n";
@@ -161,6 +151,23 @@ double nice_length(double x)
 	const double m = x / p;
 	return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
 }
+
+void write_file(const std::string &path, const std::string &text)
+{
+	std::FILE *f = std::fopen(path.c_str(), "wb");
+	if (!f)
+		throw std::runtime_error(path + ": " + std::strerror(errno));
+	const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+	const int err = errno;
+	if (std::fclose(f) != 0 || n != text.size())
+		throw std::runtime_error(path + ": write error: " + std::strerror(err ? err : EIO));
+}
+
+}  // namespace html
+
+using namespace html;
+
+namespace {
 
 struct Scene {
 	std::vector<std::pair<std::string, Eigen::Vector3d>> roof;      // vehicle frame, m
@@ -298,20 +305,9 @@ std::string pose_rows(const char *name, const PoseEstimate &p)
 	return h;
 }
 
-void write_file(const std::string &path, const std::string &text)
-{
-	std::FILE *f = std::fopen(path.c_str(), "wb");
-	if (!f)
-		throw std::runtime_error(path + ": " + std::strerror(errno));
-	const size_t n = std::fwrite(text.data(), 1, text.size(), f);
-	const int err = errno;
-	if (std::fclose(f) != 0 || n != text.size())
-		throw std::runtime_error(path + ": write error: " + std::strerror(err ? err : EIO));
-}
-
 }  // namespace
 
-std::string report_html_solve(const SolveResult &r)
+std::string report_html_solve(const SolveResult &r, const std::string &extra_html)
 {
 	const std::string title = "lmscal: scanner " + r.scanner +
 				  (r.version ? ", " + store_version_label(r.version) : std::string());
@@ -356,6 +352,7 @@ std::string report_html_solve(const SolveResult &r)
 	h += "<p>Grey: roof points; orange: antennas; blue circles: common points (sphere centres and "
 	     "the feature point, as the TS saw them) drawn at the sphere radius; red/green/blue: the "
 	     "scanner's x, y, z axes from the extrinsics; magenta: residual vectors, exaggerated.</p>\n";
+	h += extra_html;
 
 	if (!r.points.empty()) {
 		h += "<h2>Common points</h2>\n<table>\n<tr><th class=\"l\">point</th><th>x<sub>S</sub></th>"
@@ -388,6 +385,11 @@ std::string report_html_solve(const SolveResult &r)
 void report_html_write(const std::string &path, const SolveResult &r)
 {
 	write_file(path, report_html_solve(r));
+}
+
+void report_html_solve_write(const std::string &path, const SolveResult &r, const std::string &extra_html)
+{
+	write_file(path, report_html_solve(r, extra_html));
 }
 
 // ---- repeatability ---------------------------------------------------------
