@@ -10,8 +10,9 @@
  * the mean and spread of the inliers.  Per-line estimates have heavy tails
  * (METHOD.md §4: no finite moments), which the window removes; inside it
  * the mean is efficient.  Fits beyond the ring are judged against the last
- * window and pooled through running sums.  Sigmas come from the scatter:
- * sigma = std/sqrt(n).
+ * window and pooled through running sums.  The per-line robust mean is
+ * used for association, the lock pre-filter, the "unstable" grade and as
+ * the fallback fix.
  *
  * The fused position itself is a fit to the per-beam mean ranges of the
  * track's scans.  With σ_r = 7 mm on a 0.07 m circle a single line is far
@@ -20,8 +21,12 @@
  * scangen, see bench_detect), and averaging per-line fits keeps that bias.
  * The scene is static, so beam k hits the same surface point every scan;
  * averaging its ranges first brings the noise to σ_r/sqrt(n), where the
- * fit's bias (∝ σ²) vanishes.  The per-line robust mean is the fallback
- * when the profile cannot be used (geometry changed, too few beams).
+ * fit's bias (∝ σ²) vanishes; its covariance, with the observed per-beam
+ * range scatter as the noise, gives the reported sigmas (measured within
+ * a few per cent of the actual error over seeds, bench_detect and
+ * test_track).  The per-line robust mean is the fallback when the profile
+ * cannot be used (geometry changed, too few beams); then sigma =
+ * std/sqrt(n) of the per-line fits.
  * No allocation; time from the caller.  Not here: fitting (detect.c),
  * logging and beeping (the daemon).
  */

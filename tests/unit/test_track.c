@@ -429,6 +429,48 @@ static void test_accuracy_over_seeds(void **state)
 	}
 }
 
+/* The full clutter scene: wall behind, ground running away, a 0.05 m
+ * pole, two spheres side by side: two good fixes at the spheres and the
+ * pole as a poor one ("arc too short"), nothing else. */
+static void test_clutter_scene(void **state)
+{
+	(void)state;
+	struct detect_params dp;
+	struct track_params tp;
+	setup_params(&dp, &tp, 0.007);
+	track_init(&trk, &tp, 1);
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	scangen_add_line(&sc, -8, -5.0, 8, -5.0);
+	scangen_add_line(&sc, -8, 1.0, -2.5, -8.0);
+	scangen_add_pole(&sc, 1.4, -2.8);
+	scangen_add_sphere(&sc, -0.1, -2.5, R_SPHERE, 0.03);
+	scangen_add_sphere(&sc, 0.2, -2.5, R_SPHERE, 0.04);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 31);
+	memset(&logbuf, 0, sizeof logbuf);
+	feed(&sc, &g, 0, 750, &dp, &logbuf);
+	struct track_event ev[TRACK_MAX_EVENTS];
+	int n = track_finish(&trk, ev, TRACK_MAX_EVENTS);
+	assert_int_equal(n, 3);
+	int good = 0, pole = 0;
+	for (int i = 0; i < n; i++) {
+		const struct track_fix *f = &ev[i].fix;
+		if (hypot(f->x_m - 1.4, f->z_m + 2.8) < 0.02) {
+			pole++;
+			assert_int_equal(f->quality, TRACK_POOR_SHORT_ARC);
+			assert_true(fabs(f->r_m - SCANGEN_POLE_RADIUS_M) < 4 * f->sigma_z_m + 1e-3);
+			continue;
+		}
+		double x = f->x_m < 0.05 ? -0.1 : 0.2, s_off = f->x_m < 0.05 ? 0.03 : 0.04;
+		assert_fix_near(f, x, s_off, -2.5);
+		assert_int_equal(f->quality, TRACK_GOOD);
+		good++;
+	}
+	assert_int_equal(good, 2);
+	assert_int_equal(pole, 1);
+}
+
 /* Quality grades: near the diameter, near the edge, few points, the pole
  * (see detect.c: reported, graded "arc too short"), unstable. */
 static void test_quality(void **state)
@@ -578,6 +620,7 @@ int main(void)
 		cmocka_unit_test(test_moved_sphere),
 		cmocka_unit_test(test_two_spheres_and_a_newcomer),
 		cmocka_unit_test(test_accuracy_over_seeds),
+		cmocka_unit_test(test_clutter_scene),
 		cmocka_unit_test(test_quality),
 		cmocka_unit_test(test_event_capacity),
 		cmocka_unit_test(test_capacity_and_garbage),
