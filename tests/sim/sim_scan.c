@@ -68,7 +68,10 @@ unsigned sim_rssi8(double range_m, double cos_incidence)
 static void init_channel(struct lmd_channel *c, const char *kind, int echo,
                          const struct sim_output *o, unsigned n)
 {
-	snprintf(c->content, sizeof c->content, "%s%d", kind, echo);
+	/* "DIST1".."DIST5", "RSSI1".."RSSI5": echo is 1..SIM_MAX_ECHOES */
+	memcpy(c->content, kind, 4);
+	c->content[4] = (char)('0' + echo);
+	c->content[5] = '\0';
 	c->scale = 1.0f;
 	c->offset = 0.0f;
 	c->start_1e4deg = o->start_1e4deg;

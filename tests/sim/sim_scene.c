@@ -541,7 +541,7 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 		return -1;
 	for (int i = 0; i < SIM_ROOF_POINTS; i++) {
 		char key[16];
-		snprintf(key, sizeof key, "roof.C%d", i + 1);
+		snprintf(key, sizeof key, "roof.%s", roof_keys[i]);
 		if (need(c, n, v[i], "roof", roof_keys[i]) < 0 || get_vec(c, v[i], key, s->roof_m[i], 3) < 0)
 			return -1;
 	}

@@ -32,8 +32,7 @@ int sim_survey_points(const struct sim_scene *sc, uint64_t seed, struct sim_surv
 	double sigma = sc->ts_sigma_m, p[3];
 	int n = 0;
 	for (int i = 0; i < SIM_ROOF_POINTS; i++) {
-		char id[8];
-		snprintf(id, sizeof id, "C%d", i + 1);
+		char id[3] = { 'C', (char)('1' + i), '\0' };   /* C1..C6 */
 		sim_pose_apply(tTv, sc->roof_m[i], p);
 		add_point(&pts[n++], id, p, sigma, &rng);
 	}
