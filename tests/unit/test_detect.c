@@ -394,6 +394,51 @@ static void test_noisy_lines(void **state)
 	assert_true(inside >= 0.9 * found);
 }
 
+/* Garbage telegrams (random values, scales, offsets, geometry, counts
+ * beyond capacity): no crash, every fit finite and inside the gates. */
+static void test_garbage(void **state)
+{
+	(void)state;
+	struct detect_params p;
+	detect_params_default(&p);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 2024);
+	const float scales[] = {1.0f, 0.1f, 2.0f, -1.0f, 0.0f, 1e30f, NAN, INFINITY};
+	for (int k = 0; k < 400; k++) {
+		memset(&scan, 0, sizeof scan);
+		scan.n_ch16 = (uint16_t)(k % 7 == 0 ? 60000 : 1 + k % 3); /* absurd counts too */
+		for (int c = 0; c < LMD_MAX_CH16; c++) {
+			struct lmd_channel *ch = &scan.ch16[c];
+			memcpy(ch->content, c == 0 ? "DIST1" : "RSSI1", 6);
+			ch->scale = scales[(k + c) % 8];
+			ch->offset = (float)((scangen_uniform(&g) - 0.5) * 2000.0);
+			ch->start_1e4deg = (int32_t)((scangen_uniform(&g) - 0.5) * 7.2e6);
+			ch->step_1e4deg = (uint16_t)(scangen_uniform(&g) * 65535.0);
+			ch->count = (uint16_t)(scangen_uniform(&g) * 65535.0);
+			int mode = k % 4;
+			for (int i = 0; i < LMD_MAX_POINTS; i++) {
+				double u = scangen_uniform(&g);
+				ch->data[i] = mode == 0 ? (uint16_t)(u * 65535.0)
+				              : mode == 1 ? (uint16_t)(3000 + 20.0 * scangen_gauss(&g))
+				              : mode == 2 ? (uint16_t)(i % 2 ? 3000 : 3200)
+				                          : (uint16_t)(2000 + 30.0 * sin(i * 0.3) + u * 10.0);
+			}
+		}
+		int n = detect_scan(&p, &scan, &work, &res);
+		assert_true(n >= 0 && n <= DETECT_MAX_FITS);
+		assert_int_equal(n, res.n_fits);
+		assert_true(res.n_beams >= 0 && res.n_beams <= LMD_MAX_POINTS);
+		for (int i = 0; i < n; i++) {
+			const struct detect_fit *f = &res.fit[i];
+			assert_true(isfinite(f->xc_m) && isfinite(f->zc_m) && isfinite(f->r_m));
+			assert_true(f->r_m > 0.0 && f->r_m < 0.2);
+			assert_true(f->n_points >= p.min_points);
+			assert_true(f->first_beam >= 0 && f->last_beam < res.n_beams);
+			assert_true(isfinite(f->cov[0][0]) && f->cov[0][0] >= 0.0);
+		}
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -409,6 +454,7 @@ int main(void)
 		cmocka_unit_test(test_hole_not_object),
 		cmocka_unit_test(test_table_cache),
 		cmocka_unit_test(test_noisy_lines),
+		cmocka_unit_test(test_garbage),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
