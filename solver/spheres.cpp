@@ -65,7 +65,11 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 		lines.push_back(text.substr(pos, nl - pos));
 		pos = nl + 1;
 	}
-	// The last line that holds anything: a torn write can only be there.
+	// A torn write (a crash mid-record) leaves a line that is a prefix of a
+	// record.  It is the last line, or, once the daemon has restarted and
+	// fenced it off with a newline, any line; either way it does not end
+	// with '}'.  A line that does end with '}' and still does not parse is
+	// damage, not a torn write, and is an error.
 	long last = (long)lines.size() - 1;
 	while (last >= 0 && lines[last].find_first_not_of(" \t\r") == std::string::npos)
 		--last;
@@ -78,11 +82,14 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 			continue;
 		nlohmann::json j = nlohmann::json::parse(l, nullptr, false);
 		if (j.is_discarded() || !j.is_object()) {
-			if (i == last) {
+			const size_t end = l.find_last_not_of(" \t\r");
+			const bool torn = j.is_discarded() && l[end] != '}';
+			if (i == last || torn) {
 				if (warnings)
 					warnings->push_back(input_where(name, ln, "",
-						"torn or unparseable last line skipped"));
-				break;
+						i == last ? "torn or unparseable last line skipped"
+							  : "torn line (an interrupted write) skipped"));
+				continue;
 			}
 			input_fail(name, ln, "", "not a JSON object");
 		}

@@ -388,8 +388,17 @@ static void test_log_errors(void **state)
 	(void)state;
 	std::vector<std::string> warn;
 	std::string good = fix_line("rear", 1, 1, 0.03, -1, "final");
-	assert_contains(error_of([&] { spheres_parse("r.jsonl", good + "{torn\n" + good, "rear", &warn); }),
+	// A damaged line that still ends like a record is an error ...
+	assert_contains(error_of([&] { spheres_parse("r.jsonl", good + "{\"event\":\"sphere\",}\n" + good, "rear", &warn); }),
 			"r.jsonl:2: not a JSON object");
+	// ... a torn write fenced off by a restarted daemon is skipped with a warning.
+	warn.clear();
+	auto torn = spheres_parse("r.jsonl", good + "{\"event\":\"sphere\",\"scanner\":\"rear\",\"id\":7,\"st\n" +
+					     fix_line("rear", 8, 2, 0.03, -1, "final"), "rear", &warn);
+	assert_int_equal(torn.size(), 2);
+	assert_int_equal(warn.size(), 1);
+	assert_contains(warn[0], "r.jsonl:2: torn line (an interrupted write) skipped");
+	warn.clear();
 	std::string nox = good;
 	nox.replace(nox.find("\"x\":"), 4, "\"q\":");
 	assert_contains(error_of([&] { spheres_parse("r.jsonl", good + nox, "rear", &warn); }),
