@@ -394,6 +394,46 @@ static void test_noisy_lines(void **state)
 	assert_true(inside >= 0.9 * found);
 }
 
+/* Mixed pixels: the end beams of an arc read between the sphere and what
+ * is behind it.  Trimmed (default), the fit is unaffected; fitted, they
+ * pull it off by millimetres — the test would see an untrimmed arc. */
+static void test_mixed_end_pixels(void **state)
+{
+	(void)state;
+	struct detect_params p;
+	params_quant(&p);
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	scangen_add_sphere(&sc, 0.3, -2.5, R_SPHERE, 0.03);
+	scangen_add_line(&sc, -6, -2.9, 6, -2.9);
+	double rp = sqrt(R_SPHERE * R_SPHERE - 0.03 * 0.03);
+	scangen_scan(&sc, NULL, 1, &scan);
+	/* The sphere's beams: nearer than the wall. */
+	int b0 = -1, b1 = -1;
+	for (int i = 0; i < scan.ch16[0].count; i++) {
+		double th = scangen_theta_deg(&sc, (unsigned)i);
+		double x, z;
+		scangen_beam_point(scan.ch16[0].data[i] / 1000.0, th, &x, &z);
+		if (scan.ch16[0].data[i] > 0 && z > -2.85) {
+			if (b0 < 0)
+				b0 = i;
+			b1 = i;
+		}
+	}
+	assert_true(b0 > 0 && b1 - b0 > 8);
+	scan.ch16[0].data[b0] += 20; /* 20 mm behind: stays in the segment */
+	scan.ch16[0].data[b1] += 20;
+	assert_int_equal(detect_scan(&p, &scan, &work, &res), 1);
+	assert_fit_near(&res.fit[0], 0.3, -2.5, rp);
+	assert_true(res.fit[0].first_beam > b0 && res.fit[0].last_beam < b1);
+	p.trim_end_beams = 0;
+	p.rms_factor = 1e3; /* let the distorted fit through, to see it */
+	assert_int_equal(detect_scan(&p, &scan, &work, &res), 1);
+	assert_int_equal(res.fit[0].first_beam, b0);
+	assert_int_equal(res.fit[0].last_beam, b1);
+	assert_true(fabs(res.fit[0].r_m - rp) > 0.002 || fabs(res.fit[0].zc_m + 2.5) > 0.002);
+}
+
 /* Garbage telegrams (random values, scales, offsets, geometry, counts
  * beyond capacity): no crash, every fit finite and inside the gates. */
 static void test_garbage(void **state)
@@ -454,6 +494,7 @@ int main(void)
 		cmocka_unit_test(test_hole_not_object),
 		cmocka_unit_test(test_table_cache),
 		cmocka_unit_test(test_noisy_lines),
+		cmocka_unit_test(test_mixed_end_pixels),
 		cmocka_unit_test(test_garbage),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
