@@ -97,7 +97,6 @@ static void ensure_table(const struct detect_params *p, const struct lmd_channel
 	for (unsigned i = 0; i < count; i++) {
 		double theta_deg = ((double)c->start_1e4deg + (double)i * c->step_1e4deg) * 1e-4;
 		detect_beam_to_xz(1.0, theta_deg, &w->dir_x[i], &w->dir_z[i]);
-		w->dir_theta_rad[i] = theta_deg * (M_PI / 180.0);
 	}
 	double dphi = c->step_1e4deg * 1e-4 * (M_PI / 180.0);
 	double lambda = p->break_angle_deg * (M_PI / 180.0);
@@ -105,6 +104,7 @@ static void ensure_table(const struct detect_params *p, const struct lmd_channel
 	 * distance" rather than a negative threshold. */
 	w->break_ratio = lambda > dphi ? sin(dphi) / sin(lambda - dphi) : 1e9;
 	w->step_rad = dphi;
+	w->start_rad = c->start_1e4deg * 1e-4 * (M_PI / 180.0);
 	w->cache_start_1e4deg = c->start_1e4deg;
 	w->cache_step_1e4deg = c->step_1e4deg;
 	w->cache_count = (uint16_t)count;
@@ -146,7 +146,7 @@ static int points_and_segments(const struct detect_params *p, const struct lmd_c
 		w->x_m[n] = x;
 		w->z_m[n] = z;
 		w->r_m[n] = r;
-		w->theta_rad[n] = w->dir_theta_rad[i];
+		w->theta_rad[n] = w->start_rad + i * w->step_rad;
 		w->beam[n] = (int)i;
 		prev_beam = (int)i;
 		n++;

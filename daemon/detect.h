@@ -75,9 +75,8 @@ struct detect_work {
 	 * a valid table; detect_work_init is optional. */
 	double   dir_x[LMD_MAX_POINTS];
 	double   dir_z[LMD_MAX_POINTS];
-	double   dir_theta_rad[LMD_MAX_POINTS];
 	double   break_ratio;        /* sinΔφ / sin(λ − Δφ) for this step */
-	double   step_rad;
+	double   step_rad, start_rad;
 	uint32_t cache_magic;
 	int32_t  cache_start_1e4deg;
 	uint16_t cache_step_1e4deg;

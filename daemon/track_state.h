@@ -15,9 +15,9 @@
 #error "include track.h, not track_state.h"
 #endif
 
-/* 20 s at 25 Hz: far more than the ~100 scans a lock needs; a sphere left
+/* 10 s at 25 Hz: more than the ~100 scans a lock needs; a sphere left
  * longer keeps improving through the running sums. */
-#define TRACK_MAX_SAMPLES 512
+#define TRACK_MAX_SAMPLES 256
 
 /* Per-beam range profile window: the widest arc (DETECT_MAX_ARC_BEAMS)
  * plus room for the arc to drift by a few beams. */
