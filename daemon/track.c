@@ -3,8 +3,9 @@
  * METHOD.md §4).
  *
  * Association: each scan's fits join the nearest live track within
- * assoc_dist_m (greedy by distance, one fit per track per scan); the rest
- * open new tracks.  Fusion: a median-anchored trimmed mean per axis
+ * assoc_dist_m (greedy by distance, one fit per track per scan; distance
+ * measured on the arc's apex range and the centre across the beam, see
+ * assoc_dist2); the rest open new tracks.  Fusion: a median-anchored trimmed mean per axis
  * (x_c, z_c, r') over the track's ring of fits: median and MAD-scale of the
  * ring, inliers = fits within TRACK_TRIM_SIGMAS scales on all three axes,
  * the mean and spread of the inliers.  Per-line estimates have heavy tails
@@ -77,7 +78,7 @@
 /* Beams beyond the arc's extent kept in the profile (the mixed end pixels
  * and the noise in where a segment ends). */
 #define TRACK_PROFILE_MARGIN 4
-/* Median and MAD from at most this many ring samples (evenly strided):
+/* Median and MAD from at most this many ring samples (scattered, below):
  * they only place the trimming window, which is then applied to all. */
 #define TRACK_ROBUST_SUBSAMPLE 128
 #define TRACK_ROBUST_PRIME 7919
