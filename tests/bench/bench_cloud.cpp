@@ -35,10 +35,7 @@ static double now_s()
 static std::string captures(const char *file)
 {
 	const char *d = getenv("LMSCAL_CAPTURES");
-	std::string dir = d && *d ? d : "../shared/data/captures";
-	struct stat st;
-	if (stat(dir.c_str(), &st) != 0)
-		dir = "/work/shared/data/captures";
+	std::string dir = d && *d ? d : "tests/data/captures";
 	return dir + "/" + file;
 }
 

@@ -33,7 +33,7 @@ int main(void)
 	const char *dir = getenv("LMSCAL_CAPTURES");
 	char path[1024];
 	snprintf(path, sizeof path, "%s/lms511-20210302-device.bin",
-	         dir && *dir ? dir : "../shared/data/captures");
+	         dir && *dir ? dir : "tests/data/captures");
 	FILE *fp = fopen(path, "rb");
 	if (!fp) {
 		fprintf(stderr, "bench_proto: cannot open %s\n", path);

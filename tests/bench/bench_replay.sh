@@ -7,7 +7,7 @@ set -u
 BUILDDIR=${BUILDDIR:-build}
 LMSCALD=$BUILDDIR/lmscald
 SIM=$BUILDDIR/lms511-sim
-CAPTURES=${LMSCAL_CAPTURES:-/work/shared/data/captures}
+CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
 SCANS=${BENCH_SCANS:-10000}
 T=$(mktemp -d /tmp/lmscald-bench.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT INT TERM

@@ -5,7 +5,7 @@
 BUILDDIR=${BUILDDIR:-build}
 LMSCALD=$BUILDDIR/lmscald
 SIM=$BUILDDIR/lms511-sim
-CAPTURES=${LMSCAL_CAPTURES:-/work/shared/data/captures}
+CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
 T=$(mktemp -d /tmp/lmscald-e2e.XXXXXX) || exit 1
 PIDS=""
 

@@ -9,8 +9,7 @@
 BUILDDIR=${BUILDDIR:-build}
 LMSCAL=$BUILDDIR/lmscal
 SIM=$BUILDDIR/lms511-sim
-CAPTURES=${LMSCAL_CAPTURES:-../shared/data/captures}
-[ -d "$CAPTURES" ] || CAPTURES=/work/shared/data/captures
+CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
 SCENES=tests/data/scenes
 T=$(mktemp -d /tmp/lmscal-cloud.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT

@@ -49,7 +49,7 @@ static struct lmd_scan scan;
 static const char *captures_dir(void)
 {
 	const char *d = getenv("LMSCAL_CAPTURES");
-	return d && *d ? d : "../shared/data/captures";
+	return d && *d ? d : "tests/data/captures";
 }
 
 static void load(struct capture *c, size_t cap)

@@ -307,7 +307,7 @@ static void test_req_errors(void **state)
 static const char *captures_dir(void)
 {
 	const char *d = getenv("LMSCAL_CAPTURES");
-	return d && *d ? d : "../shared/data/captures";
+	return d && *d ? d : "tests/data/captures";
 }
 
 static size_t load(const char *name, uint8_t *buf, size_t cap)

@@ -25,7 +25,7 @@
 #include "sim_device.h"
 #include "sim_scene.h"
 
-#define CAPTURES "/work/shared/data/captures/"
+#define CAPTURES "tests/data/captures"
 
 static struct pipe pa, pb;
 static struct pipe_ctx ctx;
@@ -50,7 +50,7 @@ static const char *captures_dir(void)
 static size_t read_file(const char *name, uint8_t **out)
 {
 	char path[512];
-	snprintf(path, sizeof path, "%s%s", captures_dir(), name);
+	snprintf(path, sizeof path, "%s/%s", captures_dir(), name);
 	FILE *f = fopen(path, "rb");
 	if (!f) {
 		print_error("cannot open %s\n", path);
@@ -69,7 +69,7 @@ static size_t read_file(const char *name, uint8_t **out)
 static void replay_whole(struct pipe *p, const char *name)
 {
 	char path[512];
-	snprintf(path, sizeof path, "%s%s", captures_dir(), name);
+	snprintf(path, sizeof path, "%s/%s", captures_dir(), name);
 	int fd = open(path, O_RDONLY);
 	assert_true(fd >= 0);
 	struct timespec rt0 = { 1700000000, 0 };
@@ -300,7 +300,9 @@ static struct sim_device dev;
 
 /* Scanner at the vehicle origin (identity pose: scanner frame = vehicle
  * frame, scan plane x–z, beams towards −z).  Three spheres on the +y side,
- * S = 30 mm (a good placement), put in and taken away at known times. */
+ * S = 30 mm (a good placement), put in and taken away at known times.  At
+ * 2–2.5 m a sphere locks within about 2.6 s (the centre's standard error
+ * along the beam reaches 1 mm); the spans below leave room for that. */
 static const char scene_yaml[] =
 	"scanner:\n"
 	"  name: rear\n"
@@ -313,7 +315,7 @@ static const char scene_yaml[] =
 	"  first_tick_us: 4294000000\n"
 	"spheres:\n"
 	"  - {id: S1, centre_m: [-1.5, 0.03, -2.5], radius_m: 0.075, appear_s: 0, leave_s: 4}\n"
-	"  - {id: S2, centre_m: [0.0, 0.03, -3.0], radius_m: 0.075, appear_s: 1, leave_s: 6}\n"
+	"  - {id: S2, centre_m: [0.0, 0.03, -2.0], radius_m: 0.075, appear_s: 1, leave_s: 6}\n"
 	"  - {id: S3, centre_m: [1.5, 0.03, -2.0], radius_m: 0.075, appear_s: 0}\n";
 
 static void device_streaming(void)
@@ -423,7 +425,7 @@ static void test_sim_spheres(void **state)
 	read_finals(path, &fx);
 	unlink(path);
 	assert_int_equal(fx.n, 3);
-	static const double truth[3][3] = { { -1.5, 0.03, -2.5 }, { 0.0, 0.03, -3.0 }, { 1.5, 0.03, -2.0 } };
+	static const double truth[3][3] = { { -1.5, 0.03, -2.5 }, { 0.0, 0.03, -2.0 }, { 1.5, 0.03, -2.0 } };
 	/* scans (scan counter from 100): S1 0…4 s, S2 1…6 s, S3 0…8 s */
 	static const double span_s[3][2] = { { 0, 4 }, { 1, 6 }, { 0, 8 } };
 	int seen[3] = { 0 };

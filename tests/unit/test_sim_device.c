@@ -374,8 +374,8 @@ static void test_recorded_startup(void **state)
 	(void)state;
 	const char *dir = getenv("LMSCAL_CAPTURES");
 	char hp[512], dp[512];
-	snprintf(hp, sizeof hp, "%s/lms511-20210302-host.bin", dir ? dir : "/work/shared/data/captures");
-	snprintf(dp, sizeof dp, "%s/lms511-20210302-device.bin", dir ? dir : "/work/shared/data/captures");
+	snprintf(hp, sizeof hp, "%s/lms511-20210302-host.bin", dir ? dir : "tests/data/captures");
+	snprintf(dp, sizeof dp, "%s/lms511-20210302-device.bin", dir ? dir : "tests/data/captures");
 	size_t hl, dl;
 	uint8_t *h = read_file(hp, &hl), *d = read_file(dp, &dl);
 	static size_t ho[64], hn[64], doff[300], dn[300];

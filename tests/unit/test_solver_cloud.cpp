@@ -37,7 +37,7 @@ using namespace lmscal;
 static std::string captures(const char *file)
 {
 	const char *d = getenv("LMSCAL_CAPTURES");
-	return std::string(d && *d ? d : "../shared/data/captures") + "/" + file;
+	return std::string(d && *d ? d : "tests/data/captures") + "/" + file;
 }
 
 static std::string tmpdir()
