@@ -190,12 +190,20 @@ run 1 "collinear common points" solve --vehicle etc/vehicle.yaml --scanner rear 
 	--survey "$T/linets.csv" --points "$T/line.csv"
 expect_err "nearly collinear"
 
+# A damaged line that still ends like a record is an error ...
 head -n 9 $D/paper_spheres.jsonl >"$T/mid.jsonl"
-printf '{"event":"sphere",\n' >>"$T/mid.jsonl"
+printf '{"event":"sphere",}\n' >>"$T/mid.jsonl"
 sed -n 9p $D/paper_spheres.jsonl >>"$T/mid.jsonl"
 run 1 "unparseable line inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres "$T/mid.jsonl"
 expect_err "mid.jsonl:10: not a JSON object"
+# ... a torn write that a restarted daemon fenced off is skipped with a warning.
+head -n 9 $D/paper_spheres.jsonl >"$T/fenced.jsonl"
+printf '{"event":"sphere",\n' >>"$T/fenced.jsonl"
+sed -n '10,$p' $D/paper_spheres.jsonl >>"$T/fenced.jsonl"
+run 0 "torn line fenced off inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres "$T/fenced.jsonl"
+expect_err "fenced.jsonl:10: torn line (an interrupted write) skipped"
 
 run 1 "--points and --spheres together" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --spheres $D/paper_spheres.jsonl
