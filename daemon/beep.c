@@ -45,13 +45,8 @@
 /* Silence between two patterns, so that two locks sound as two beeps. */
 #define BEEP_PATTERN_GAP_MS 250
 
-struct beep_step {
-	int hz;      /* 0: silence */
-	int ms;
-};
-
-#define BEEP_MAX_STEPS 5
-
+/* The built-in patterns: what beep_init starts with, and the defaults of
+ * the configuration keys beep.patterns.*. */
 static const struct {
 	const char *name;
 	int n;
@@ -73,6 +68,31 @@ const char *beep_pattern_name(enum beep_pattern p)
 	if ((int)p < 0 || p >= BEEP_N_PATTERNS)
 		return "unknown";
 	return patterns[p].name;
+}
+
+int beep_default_pattern(enum beep_pattern p, struct beep_step *steps)
+{
+	if ((int)p < 0 || p >= BEEP_N_PATTERNS)
+		return 0;
+	memcpy(steps, patterns[p].step, sizeof patterns[p].step);
+	return patterns[p].n;
+}
+
+int beep_set_pattern(struct beep *b, enum beep_pattern p, const struct beep_step *steps, int n)
+{
+	if ((int)p < 0 || p >= BEEP_N_PATTERNS || n < 1 || n > BEEP_MAX_STEPS || !steps)
+		return -1;
+	for (int i = 0; i < n; i++) {
+		const struct beep_step *s = &steps[i];
+		if ((s->hz != 0 && (s->hz < BEEP_HZ_MIN || s->hz > BEEP_HZ_MAX)) ||
+		    s->ms < BEEP_STEP_MS_MIN || s->ms > BEEP_STEP_MS_MAX)
+			return -1;
+	}
+	struct beep_steps *d = &b->pattern[p];
+	memset(d, 0, sizeof *d);
+	memcpy(d->step, steps, (size_t)n * sizeof *steps);
+	d->n = n;
+	return 0;
 }
 
 static void set_err(char *err, size_t errcap, const char *fmt, const char *path, const char *why)
@@ -115,7 +135,7 @@ static void tone(struct beep *b, int hz)
 
 static void start_step(struct beep *b, double now_s)
 {
-	const struct beep_step *s = &patterns[b->playing].step[b->step];
+	const struct beep_step *s = &b->pattern[b->playing].step[b->step];
 	b->step_end_s = now_s + s->ms * 1e-3;
 	if (s->hz > 0)
 		tone(b, s->hz);
@@ -127,6 +147,8 @@ int beep_init(struct beep *b, const char *path, int allow_regular, char *err, si
 	b->fd = -1;
 	b->playing = -1;
 	b->mode = BEEP_MODE_NONE;
+	for (int p = 0; p < BEEP_N_PATTERNS; p++)
+		b->pattern[p].n = beep_default_pattern((enum beep_pattern)p, b->pattern[p].step);
 	if (err && errcap > 0)
 		err[0] = '\0';
 	if (!path || !*path || strcmp(path, "none") == 0)
@@ -241,7 +263,7 @@ double beep_tick(struct beep *b, double now_s)
 				return -1.0;
 			/* Steps start when the tick comes, not when they were due: a
 			 * late loop stretches a pattern, it never swallows a tone. */
-			if (++b->step < patterns[b->playing].n) {
+			if (++b->step < b->pattern[b->playing].n) {
 				start_step(b, now_s);
 				continue;
 			}

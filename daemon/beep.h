@@ -16,6 +16,21 @@ enum beep_pattern {
 	BEEP_N_PATTERNS
 };
 
+/* One step of a pattern: a tone, or a silence when hz is 0. */
+struct beep_step {
+	int hz;      /* 0: silence, else BEEP_HZ_MIN..BEEP_HZ_MAX */
+	int ms;      /* BEEP_STEP_MS_MIN..BEEP_STEP_MS_MAX */
+};
+
+/* Limits of a pattern (the configuration keys beep.patterns.* are checked
+ * against them).  Eight steps hold every pattern worth telling apart by
+ * ear; a step under 10 ms is a click, one over 5 s hides the next cue. */
+#define BEEP_MAX_STEPS     8
+#define BEEP_HZ_MIN        20
+#define BEEP_HZ_MAX        20000
+#define BEEP_STEP_MS_MIN   10
+#define BEEP_STEP_MS_MAX   5000
+
 struct beep;   /* defined in beep_state.h */
 #include "beep_state.h"
 
@@ -34,5 +49,15 @@ void beep_play(struct beep *b, enum beep_pattern p, double now_s);
  * a negative value when idle. */
 double beep_tick(struct beep *b, double now_s);
 const char *beep_pattern_name(enum beep_pattern p);
+/* The built-in steps of pattern p copied into steps[BEEP_MAX_STEPS];
+ * returns their number (0 for an unknown pattern). */
+int beep_default_pattern(enum beep_pattern p, struct beep_step *steps);
+/* Replaces the steps of pattern p (a fixed-size copy: nothing is
+ * allocated).  beep_init restores the built-in patterns, so a caller with
+ * configured ones sets them after each init.  A pattern changed while it
+ * plays goes on with the new steps after the current one.  0, or -1 (and
+ * nothing changed) when p is unknown, n is outside 1..BEEP_MAX_STEPS or a
+ * step is outside the limits above. */
+int beep_set_pattern(struct beep *b, enum beep_pattern p, const struct beep_step *steps, int n);
 
 #endif

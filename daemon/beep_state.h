@@ -3,6 +3,7 @@
  *
  * Public only so that callers can embed the struct; the fields are private
  * to beep.c.  An all-zero struct is a disabled beeper, safe to beep_fini.
+ * Included from beep.h after struct beep_step and BEEP_MAX_STEPS.
  */
 #ifndef LMSCAL_BEEP_STATE_H
 #define LMSCAL_BEEP_STATE_H
@@ -22,6 +23,12 @@ enum beep_mode {
 	BEEP_MODE_DEVICE,        /* an evdev EV_SND device */
 };
 
+/* The steps of one pattern, a fixed-size copy (beep_set_pattern). */
+struct beep_steps {
+	int n;
+	struct beep_step step[BEEP_MAX_STEPS];
+};
+
 struct beep {
 	enum beep_mode mode;
 	int      fd;                      /* the device, BEEP_MODE_DEVICE only */
@@ -34,6 +41,7 @@ struct beep {
 	double   step_end_s;              /* CLOCK_MONOTONIC s the step ends */
 	double   next_start_s;            /* no pattern starts before this */
 	unsigned long n_played, n_dropped, n_write_errors;
+	struct beep_steps pattern[BEEP_N_PATTERNS];
 };
 
 #endif

@@ -25,6 +25,7 @@ enum cfg_type {
 	CT_SIDE,      /* positive | negative -> +1 / -1 */
 	CT_SCANMODE,  /* keep | set */
 	CT_HEX32,     /* 8 hex digits (SOPAS password hash) */
+	CT_PATTERNS,  /* mapping of tone pattern name -> [[hz, s], ...] */
 };
 
 struct cfg_key {
@@ -94,7 +95,8 @@ static const struct cfg_key results_keys[] = {
 };
 
 static const struct cfg_key beep_keys[] = {
-	{ "device", CT_STR, F(struct cfg, beep_device), 0, 0, 0 },
+	{ "device",   CT_STR,      F(struct cfg, beep_device), 0, 0, 0 },
+	{ "patterns", CT_PATTERNS, F(struct cfg, beep_pattern), 0, 0, 0 },
 	{ NULL, 0, 0, 0, 0, 0, 0 }
 };
 
@@ -152,10 +154,177 @@ static int is_null_scalar(const yaml_node_t *n)
 	return s[0] == '\0' || !strcmp(s, "~") || !strcmp(s, "null");
 }
 
+/* ---- beep.patterns -------------------------------------------------- */
+
+/* Configuration names of the patterns, by enum beep_pattern. */
+static const char *const pattern_keys[BEEP_N_PATTERNS] = {
+	[BEEP_LOCKED_GOOD] = "locked_good",
+	[BEEP_LOCKED_POOR] = "locked_poor",
+	[BEEP_LOST] = "lost",
+	[BEEP_DISCONNECTED] = "disconnected",
+};
+
+const char *cfg_beep_pattern_key(enum beep_pattern p)
+{
+	if ((int)p < 0 || p >= BEEP_N_PATTERNS)
+		return NULL;
+	return pattern_keys[p];
+}
+
+/* A scalar that is a plain number: not null, no NUL bytes. */
+static const char *number_text(const yaml_node_t *n)
+{
+	if (n->type != YAML_SCALAR_NODE || is_null_scalar(n))
+		return NULL;
+	const char *s = scalar(n);
+	if (strlen(s) != n->data.scalar.length)
+		return NULL;
+	return s;
+}
+
+/* One step [hz, seconds] of pattern name, the i-th of its list. */
+static int parse_step(struct cfg_ctx *x, const char *name, int i, const yaml_node_t *n,
+                      struct beep_step *out)
+{
+	int pair = n->type == YAML_SEQUENCE_NODE &&
+	           n->data.sequence.items.top - n->data.sequence.items.start == 2;
+	if (!pair) {
+		cfg_err(x, n, "beep.patterns.%s[%d]: expected a pair [hz, seconds]", name, i);
+		return -1;
+	}
+	yaml_node_t *hn = yaml_document_get_node(x->doc, n->data.sequence.items.start[0]);
+	yaml_node_t *dn = yaml_document_get_node(x->doc, n->data.sequence.items.start[1]);
+	if (!hn || !dn)
+		return -1;
+	int rc = 0;
+	const char *hs = number_text(hn), *ds = number_text(dn);
+	char *end;
+	long hz = 0;
+	if (!hs) {
+		cfg_err(x, hn, "beep.patterns.%s[%d]: hz: expected an integer", name, i);
+		rc = -1;
+	} else {
+		errno = 0;
+		hz = strtol(hs, &end, 10);
+		if (end == hs || *end != '\0' || errno == ERANGE) {
+			cfg_err(x, hn, "beep.patterns.%s[%d]: hz '%s' is not an integer", name, i, hs);
+			rc = -1;
+		} else if (hz != 0 && (hz < BEEP_HZ_MIN || hz > BEEP_HZ_MAX)) {
+			cfg_err(x, hn, "beep.patterns.%s[%d]: hz %ld must be 0 (silence) or %d..%d",
+			        name, i, hz, BEEP_HZ_MIN, BEEP_HZ_MAX);
+			rc = -1;
+		}
+	}
+	double d_s = 0;
+	if (!ds) {
+		cfg_err(x, dn, "beep.patterns.%s[%d]: seconds: expected a number", name, i);
+		rc = -1;
+	} else {
+		errno = 0;
+		d_s = strtod(ds, &end);
+		if (end == ds || *end != '\0' || errno == ERANGE || !isfinite(d_s)) {
+			cfg_err(x, dn, "beep.patterns.%s[%d]: seconds '%s' is not a number", name, i, ds);
+			rc = -1;
+		} else if (d_s < BEEP_STEP_MS_MIN * 1e-3 || d_s > BEEP_STEP_MS_MAX * 1e-3) {
+			cfg_err(x, dn, "beep.patterns.%s[%d]: %g s out of range [%g, %g]", name, i, d_s,
+			        BEEP_STEP_MS_MIN * 1e-3, BEEP_STEP_MS_MAX * 1e-3);
+			rc = -1;
+		}
+	}
+	if (rc == 0) {
+		out->hz = (int)hz;
+		out->ms = (int)lround(d_s * 1e3);   /* the beeper counts whole ms */
+	}
+	return rc;
+}
+
+/* beep.patterns: a mapping of pattern names, each to a list of steps.
+ * Patterns not named keep their built-in steps. */
+static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep_steps *pat)
+{
+	if (map->type != YAML_MAPPING_NODE) {
+		cfg_err(x, map, "beep.patterns: expected a mapping of pattern names");
+		return -1;
+	}
+	const yaml_node_t *seen[BEEP_N_PATTERNS] = { 0 };
+	int rc = 0;
+	for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
+		yaml_node_t *kn = yaml_document_get_node(x->doc, p->key);
+		yaml_node_t *vn = yaml_document_get_node(x->doc, p->value);
+		if (!kn || !vn)
+			continue;
+		if (kn->type != YAML_SCALAR_NODE) {
+			cfg_err(x, kn, "beep.patterns: keys must be scalars");
+			rc = -1;
+			continue;
+		}
+		const char *name = scalar(kn);
+		int k;
+		for (k = 0; k < BEEP_N_PATTERNS; k++)
+			if (!strcmp(name, pattern_keys[k]))
+				break;
+		if (k == BEEP_N_PATTERNS) {
+			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected)",
+			        name);
+			rc = -1;
+			continue;
+		}
+		if (seen[k]) {
+			cfg_err(x, kn, "beep.patterns: duplicate pattern '%s' (first at line %u)", name,
+			        (unsigned)seen[k]->start_mark.line + 1);
+			rc = -1;
+			continue;
+		}
+		seen[k] = kn;
+		if (vn->type != YAML_SEQUENCE_NODE) {
+			cfg_err(x, vn, "beep.patterns.%s: expected a list of [hz, seconds] steps", name);
+			rc = -1;
+			continue;
+		}
+		int n = (int)(vn->data.sequence.items.top - vn->data.sequence.items.start);
+		if (n == 0) {
+			cfg_err(x, vn, "beep.patterns.%s: empty list: a pattern needs at least one step", name);
+			rc = -1;
+			continue;
+		}
+		if (n > BEEP_MAX_STEPS) {
+			cfg_err(x, vn, "beep.patterns.%s: %d steps, at most %d", name, n, BEEP_MAX_STEPS);
+			rc = -1;
+			continue;
+		}
+		struct beep_steps got;
+		memset(&got, 0, sizeof got);
+		int ok = 1;
+		for (int i = 0; i < n; i++) {
+			yaml_node_t *sn = yaml_document_get_node(x->doc, vn->data.sequence.items.start[i]);
+			if (!sn || parse_step(x, name, i, sn, &got.step[i]) < 0)
+				ok = 0;
+		}
+		if (!ok) {
+			rc = -1;
+			continue;
+		}
+		got.n = n;
+		pat[k] = got;
+	}
+	return rc;
+}
+
+void cfg_apply_beep_patterns(const struct cfg *c, struct beep *b)
+{
+	for (int p = 0; p < BEEP_N_PATTERNS; p++)
+		/* Cannot fail: the loader checked the same limits. */
+		(void)beep_set_pattern(b, (enum beep_pattern)p, c->beep_pattern[p].step, c->beep_pattern[p].n);
+}
+
+/* ---- key values ---------------------------------------------------- */
+
 static int set_value(struct cfg_ctx *x, const char *where, const struct cfg_key *k,
                      const yaml_node_t *v, void *base)
 {
 	char *dst = (char *)base + k->off;
+	if (k->type == CT_PATTERNS)
+		return parse_patterns(x, v, (struct beep_steps *)(void *)dst);
 	if (v->type != YAML_SCALAR_NODE) {
 		cfg_err(x, v, "%s.%s: expected a scalar value", where, k->key);
 		return -1;
@@ -264,6 +433,8 @@ static int set_value(struct cfg_ctx *x, const char *where, const struct cfg_key 
 		*(uint32_t *)dst = (uint32_t)u;
 		return 0;
 	}
+	case CT_PATTERNS:   /* handled before the scalar checks */
+		break;
 	}
 	return -1;
 }
@@ -369,6 +540,8 @@ void cfg_defaults(struct cfg *c)
 	track_params_default(&c->track);
 	snprintf(c->results_dir, sizeof c->results_dir, "%s", "/var/lib/lmscald");
 	snprintf(c->beep_device, sizeof c->beep_device, "%s", "none");
+	for (int p = 0; p < BEEP_N_PATTERNS; p++)
+		c->beep_pattern[p].n = beep_default_pattern((enum beep_pattern)p, c->beep_pattern[p].step);
 	for (int i = 0; i < CFG_MAX_SCANNERS; i++)
 		cfg_scanner_defaults(&c->scanner[i]);
 }

@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "beep.h"
 #include "detect.h"
 #include "track.h"
 
@@ -54,6 +55,8 @@ struct cfg {
 	char   results_dir[CFG_PATH_MAX + 1];
 	char   results_file[CFG_PATH_MAX + 1];  /* "" = per-day files in results_dir */
 	char   beep_device[CFG_PATH_MAX + 1];   /* "none", "stderr" or an evdev path */
+	/* beep.patterns: every pattern, the built-in steps unless configured */
+	struct beep_steps beep_pattern[BEEP_N_PATTERNS];
 };
 
 /* Error lines collected by a load, "FILE:LINE:COL: message\n" each. */
@@ -74,5 +77,9 @@ const struct cfg_scanner *cfg_find_scanner(const struct cfg *c, const char *name
 /* Detection and tracking parameters for one scanner. */
 void cfg_detect_params(const struct cfg *c, const struct cfg_scanner *s, struct detect_params *p);
 void cfg_track_params(const struct cfg *c, const struct cfg_scanner *s, struct track_params *p);
+/* Gives the beeper the configured tone patterns (after each beep_init). */
+void cfg_apply_beep_patterns(const struct cfg *c, struct beep *b);
+/* The configuration key of a pattern: "locked_good", ...; NULL if unknown. */
+const char *cfg_beep_pattern_key(enum beep_pattern p);
 
 #endif

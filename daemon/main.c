@@ -224,6 +224,7 @@ static void start_beeper(const struct cfg *c)
 		log_msg(LOG_ERR, TAG, "beeper %s: %s; running without tones", c->beep_device, err);
 		return;
 	}
+	cfg_apply_beep_patterns(c, &beeper);
 	beep_ok = 1;
 	ctx.beep = &beeper;
 }
@@ -320,6 +321,9 @@ static void reload(const struct opts *o, double now_s)
 	if (strcmp(cfg_new.beep_device, cfg_live.beep_device)) {
 		stop_beeper();
 		start_beeper(&cfg_new);
+	} else if (beep_ok) {
+		/* Same device: new tone patterns take effect from the next step. */
+		cfg_apply_beep_patterns(&cfg_new, &beeper);
 	}
 	/* Sessions point into their own copies of the scanner settings, so
 	 * the old config can be overwritten now. */

@@ -50,3 +50,10 @@ results:
 beep:
   device: none                  # contract: none, stderr (tones as lines), or an evdev path
                                 # such as /dev/input/pcspkr (etc/70-lmscald-beeper.rules)
+  # patterns:                   # optional; each a list of 1..8 [hz, seconds] steps,
+  #                             # hz 0 (silence) or 20..20000, seconds 0.01..5;
+  #                             # patterns not named keep these built-in steps
+  #   locked_good:  [[2000, 0.15]]
+  #   locked_poor:  [[1000, 0.1], [0, 0.1], [1000, 0.1], [0, 0.1], [1000, 0.1]]
+  #   lost:         [[400, 0.5]]
+  #   disconnected: [[400, 0.4], [800, 0.4], [400, 0.4], [800, 0.4]]

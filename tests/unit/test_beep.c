@@ -3,7 +3,9 @@
  * records written for each pattern, with the clock stepped through
  * beep_tick's deadlines; tone-off after every tone, at init and at fini;
  * queueing, dropping, late ticks that stretch but never swallow a tone;
- * device checks; "none" and "stderr"; a device that fails mid-pattern.
+ * device checks; "none" and "stderr"; a device that fails mid-pattern;
+ * configured patterns (beep_set_pattern, beep.patterns through config.c)
+ * writing exactly their records.
  * A regular file stands in for the evdev device (allow_regular).
  */
 #include <setjmp.h>
@@ -23,6 +25,7 @@
 #include <unistd.h>
 
 #include "beep.h"
+#include "config.h"
 
 /* A tone switch as seen in the device file, with the clock of the tick
  * (or play) that wrote it. */
@@ -327,6 +330,133 @@ static void test_device_fails_mid_pattern(void **state)
 	assert_int_equal(B.n_write_errors, 1);
 }
 
+/* ---- configured patterns ---- */
+
+static void test_set_pattern_plays_exactly(void **state)
+{
+	(void)state;
+	/* A tone, a silence (no record: the previous tone-off ends it), two
+	 * tones back to back (off, then on, at the same instant). */
+	static const struct beep_step steps[] = { { 3000, 50 }, { 0, 20 }, { 1500, 30 }, { 20000, 10 } };
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOST, steps, 4), 0);
+	play_one(BEEP_LOST, 10.0);
+	static const struct seen want[] = {
+		{ 10.0, 3000 }, { 10.05, 0 }, { 10.07, 1500 }, { 10.1, 0 }, { 10.1, 20000 }, { 10.11, 0 },
+	};
+	expect(want, 6);
+	/* The other patterns are untouched. */
+	n_seen = 0;
+	play_one(BEEP_LOCKED_GOOD, 20.0);
+	static const struct seen good[] = { { 20.0, 2000 }, { 20.15, 0 } };
+	expect(good, 2);
+}
+
+static void test_set_pattern_rejects(void **state)
+{
+	(void)state;
+	struct beep_step st[BEEP_MAX_STEPS + 1];
+	for (int i = 0; i <= BEEP_MAX_STEPS; i++)
+		st[i] = (struct beep_step){ 600, 100 };
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOST, st, 0), -1);
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOST, st, BEEP_MAX_STEPS + 1), -1);
+	assert_int_equal(beep_set_pattern(&B, (enum beep_pattern)BEEP_N_PATTERNS, st, 1), -1);
+	assert_int_equal(beep_set_pattern(&B, (enum beep_pattern)-1, st, 1), -1);
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOST, NULL, 1), -1);
+	static const struct beep_step bad[][1] = {
+		{ { 19, 100 } }, { { 20001, 100 } }, { { -5, 100 } }, { { 400, 9 } }, { { 400, 5001 } }, { { 0, 0 } },
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+		assert_int_equal(beep_set_pattern(&B, BEEP_LOST, bad[i], 1), -1);
+	/* A rejected call changed nothing: the built-in lost tone plays. */
+	play_one(BEEP_LOST, 1.0);
+	static const struct seen want[] = { { 1.0, 400 }, { 1.5, 0 } };
+	expect(want, 2);
+	/* The full eight steps are accepted. */
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOST, st, BEEP_MAX_STEPS), 0);
+	n_seen = 0;
+	play_one(BEEP_LOST, 2.0);
+	assert_int_equal(n_seen, 2 * BEEP_MAX_STEPS);
+	assert_true(fabs(seen[n_seen - 1].t_s - (2.0 + 0.1 * BEEP_MAX_STEPS)) < 1e-9);
+}
+
+static void test_init_restores_builtin(void **state)
+{
+	(void)state;
+	static const struct beep_step one[] = { { 5000, 10 } };
+	assert_int_equal(beep_set_pattern(&B, BEEP_LOCKED_GOOD, one, 1), 0);
+	beep_fini(&B);
+	/* the new descriptor writes from offset 0: start the file afresh */
+	assert_int_equal(truncate(devpath, 0), 0);
+	dev_off = 0;
+	char err[256];
+	assert_int_equal(beep_init(&B, devpath, 1, err, sizeof err), 0);
+	collect(0.0);
+	n_seen = 0;
+	play_one(BEEP_LOCKED_GOOD, 3.0);
+	static const struct seen want[] = { { 3.0, 2000 }, { 3.15, 0 } };
+	expect(want, 2);
+}
+
+static void test_change_while_playing(void **state)
+{
+	(void)state;
+	/* The disconnected alarm is replaced during its first step: that step
+	 * finishes as started, then the new steps go on from step 1. */
+	beep_play(&B, BEEP_DISCONNECTED, 0.0);
+	collect(0.0);
+	static const struct beep_step two[] = { { 1200, 100 }, { 900, 200 } };
+	assert_int_equal(beep_set_pattern(&B, BEEP_DISCONNECTED, two, 2), 0);
+	run_until_idle(0.0);
+	static const struct seen want[] = { { 0.0, 400 }, { 0.4, 0 }, { 0.4, 900 }, { 0.6, 0 } };
+	expect(want, 4);
+	/* Shortened under a later step: the pattern just ends. */
+	n_seen = 0;
+	static const struct beep_step four[] = { { 400, 100 }, { 500, 100 }, { 600, 100 }, { 700, 100 } };
+	assert_int_equal(beep_set_pattern(&B, BEEP_DISCONNECTED, four, 4), 0);
+	beep_play(&B, BEEP_DISCONNECTED, 10.0);
+	collect(10.0);
+	assert_true(fabs(beep_tick(&B, 10.1) - 10.2) < 1e-9);   /* step 1 (500 Hz) runs */
+	collect(10.1);
+	assert_int_equal(beep_set_pattern(&B, BEEP_DISCONNECTED, two, 2), 0);
+	run_until_idle(10.1);
+	static const struct seen want2[] = { { 10.0, 400 }, { 10.1, 0 }, { 10.1, 500 }, { 10.2, 0 } };
+	expect(want2, 4);
+}
+
+static void test_patterns_from_config(void **state)
+{
+	(void)state;
+	/* beep.patterns as the daemon applies them (cfg_apply_beep_patterns
+	 * after beep_init): each pattern writes exactly its steps. */
+	static const char yaml[] =
+		"scanners:\n  - {name: rear, host: 127.0.0.1, side: positive}\n"
+		"beep:\n  patterns:\n"
+		"    locked_good: [[2500, 0.08]]\n"
+		"    locked_poor: [[700, 0.05], [0, 0.05], [700, 0.05]]\n"
+		"    disconnected: [[300, 0.25], [600, 0.25]]\n";
+	static struct cfg c;
+	static struct cfg_errors e;
+	int rc = cfg_load_buffer("t.yaml", yaml, strlen(yaml), &c, &e);
+	if (rc)
+		print_error("%s", e.text);
+	assert_int_equal(rc, 0);
+	cfg_apply_beep_patterns(&c, &B);
+	beep_play(&B, BEEP_LOCKED_GOOD, 0.0);
+	beep_play(&B, BEEP_LOCKED_POOR, 0.0);
+	beep_play(&B, BEEP_LOST, 0.0);
+	beep_play(&B, BEEP_DISCONNECTED, 0.0);
+	collect(0.0);
+	run_until_idle(0.0);
+	/* 250 ms gap between patterns; lost keeps its built-in 400 Hz, 0.5 s */
+	static const struct seen want[] = {
+		{ 0.0, 2500 }, { 0.08, 0 },
+		{ 0.33, 700 }, { 0.38, 0 }, { 0.43, 700 }, { 0.48, 0 },
+		{ 0.73, 400 }, { 1.23, 0 },
+		{ 1.48, 300 }, { 1.73, 0 }, { 1.73, 600 }, { 1.98, 0 },
+	};
+	expect(want, 12);
+}
+
 /* ---- init without the fixture ---- */
 
 static void test_device_checks(void **state)
@@ -456,6 +586,11 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_silence_signal_safe, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_unknown_pattern_ignored, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_device_fails_mid_pattern, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_set_pattern_plays_exactly, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_set_pattern_rejects, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_init_restores_builtin, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_change_while_playing, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_patterns_from_config, setup, teardown),
 		cmocka_unit_test(test_device_checks),
 		cmocka_unit_test(test_none_writes_nothing),
 		cmocka_unit_test(test_stderr_mode),

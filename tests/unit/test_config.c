@@ -1,6 +1,7 @@
 /*
  * test_config.c — the YAML configuration loader: defaults, every error
- * kind with its FILE:LINE:COL, cross-field checks, the shipped config.
+ * kind with its FILE:LINE:COL, cross-field checks, the shipped config,
+ * beep.patterns (good forms, defaults, every bad form at its position).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -197,6 +198,142 @@ static void test_errors(void **state)
 	expect_error(MIN_SCANNER "---\nscanners: []\n", "t.yaml:7:1: a second YAML document: the configuration is one document");
 }
 
+/* The steps of pattern p are exactly want (hz, ms). */
+static void expect_steps(enum beep_pattern p, const struct beep_step *want, int n)
+{
+	assert_int_equal(c.beep_pattern[p].n, n);
+	for (int i = 0; i < n; i++) {
+		assert_int_equal(c.beep_pattern[p].step[i].hz, want[i].hz);
+		assert_int_equal(c.beep_pattern[p].step[i].ms, want[i].ms);
+	}
+}
+
+static void test_beep_patterns_default(void **state)
+{
+	(void)state;
+	/* No patterns key: the built-in steps, equal to the beeper's own. */
+	assert_int_equal(load(MIN_SCANNER "beep:\n  device: stderr\n"), 0);
+	static const struct beep_step good[] = { { 2000, 150 } };
+	static const struct beep_step poor[] = { { 1000, 100 }, { 0, 100 }, { 1000, 100 }, { 0, 100 }, { 1000, 100 } };
+	static const struct beep_step lost[] = { { 400, 500 } };
+	static const struct beep_step disc[] = { { 400, 400 }, { 800, 400 }, { 400, 400 }, { 800, 400 } };
+	expect_steps(BEEP_LOCKED_GOOD, good, 1);
+	expect_steps(BEEP_LOCKED_POOR, poor, 5);
+	expect_steps(BEEP_LOST, lost, 1);
+	expect_steps(BEEP_DISCONNECTED, disc, 4);
+	for (int p = 0; p < BEEP_N_PATTERNS; p++) {
+		struct beep_step d[BEEP_MAX_STEPS];
+		int n = beep_default_pattern((enum beep_pattern)p, d);
+		expect_steps((enum beep_pattern)p, d, n);
+	}
+	assert_string_equal(cfg_beep_pattern_key(BEEP_LOCKED_POOR), "locked_poor");
+	assert_null(cfg_beep_pattern_key((enum beep_pattern)BEEP_N_PATTERNS));
+}
+
+static void test_beep_patterns_good(void **state)
+{
+	(void)state;
+	/* The documented example (docs/lmscald.yaml.5) and the shipped file's
+	 * commented block, verbatim: the built-in values. */
+	assert_int_equal(load(MIN_SCANNER "beep:\n  device: /dev/input/pcspkr\n  patterns:\n"
+	                      "    locked_good:  [[2000, 0.15]]\n"
+	                      "    locked_poor:  [[1000, 0.1], [0, 0.1], [1000, 0.1], [0, 0.1], [1000, 0.1]]\n"
+	                      "    lost:         [[400, 0.5]]\n"
+	                      "    disconnected: [[400, 0.4], [800, 0.4], [400, 0.4], [800, 0.4]]\n"), 0);
+	static const struct beep_step poor[] = { { 1000, 100 }, { 0, 100 }, { 1000, 100 }, { 0, 100 }, { 1000, 100 } };
+	expect_steps(BEEP_LOCKED_POOR, poor, 5);
+	/* Some patterns, block style, limits inclusive, seconds to whole ms;
+	 * the ones not named keep their defaults. */
+	assert_int_equal(load(MIN_SCANNER "beep:\n  patterns:\n    lost:\n      - [20, 0.01]\n      - [0, 0.0155]\n"
+	                      "      - [20000, 5]\n      - [440, 1.2345]\n"
+	                      "    locked_good: [[3000, 0.05], [0, 0.02], [1500, 0.03], [0, 0.01], [1500, 0.03],"
+	                      " [0, 0.01], [1500, 0.03], [2500, 0.2]]\n"), 0);
+	static const struct beep_step lost[] = { { 20, 10 }, { 0, 16 }, { 20000, 5000 }, { 440, 1235 } };
+	expect_steps(BEEP_LOST, lost, 4);
+	assert_int_equal(c.beep_pattern[BEEP_LOCKED_GOOD].n, BEEP_MAX_STEPS);
+	assert_int_equal(c.beep_pattern[BEEP_LOCKED_GOOD].step[7].hz, 2500);
+	assert_int_equal(c.beep_pattern[BEEP_LOCKED_GOOD].step[7].ms, 200);
+	static const struct beep_step disc[] = { { 400, 400 }, { 800, 400 }, { 400, 400 }, { 800, 400 } };
+	expect_steps(BEEP_DISCONNECTED, disc, 4);
+	assert_int_equal(c.beep_pattern[BEEP_LOCKED_POOR].n, 5);
+	/* An empty mapping changes nothing. */
+	assert_int_equal(load(MIN_SCANNER "beep:\n  patterns: {}\n"), 0);
+	assert_int_equal(c.beep_pattern[BEEP_LOST].n, 1);
+}
+
+#define BEEP_HEAD MIN_SCANNER "beep:\n  patterns:\n"   /* pattern lines start at line 8 */
+
+static void test_beep_patterns_errors(void **state)
+{
+	(void)state;
+	/* the section and the names: at the key */
+	expect_error(MIN_SCANNER "beep:\n  patterns: [[400, 0.5]]\n",
+	             "t.yaml:7:13: beep.patterns: expected a mapping of pattern names");
+	expect_error(BEEP_HEAD "    beeep: [[400, 0.5]]\n",
+	             "t.yaml:8:5: beep.patterns: unknown pattern 'beeep' (locked_good, locked_poor, lost, disconnected)");
+	expect_error(BEEP_HEAD "    locked-good: [[400, 0.5]]\n",
+	             "t.yaml:8:5: beep.patterns: unknown pattern 'locked-good' (locked_good, locked_poor, lost, disconnected)");
+	expect_error(BEEP_HEAD "    lost: [[400, 0.5]]\n    lost: [[300, 0.5]]\n",
+	             "t.yaml:9:5: beep.patterns: duplicate pattern 'lost' (first at line 8)");
+	expect_error(MIN_SCANNER "beep:\n  patterns: {lost: [[400, 0.5]]}\n  patterns: {}\n",
+	             "t.yaml:8:3: beep: duplicate key 'patterns' (first at line 7)");
+	/* the list: at the list */
+	expect_error(BEEP_HEAD "    lost: 400\n",
+	             "t.yaml:8:11: beep.patterns.lost: expected a list of [hz, seconds] steps");
+	expect_error(BEEP_HEAD "    lost: {hz: 400}\n",
+	             "t.yaml:8:11: beep.patterns.lost: expected a list of [hz, seconds] steps");
+	expect_error(BEEP_HEAD "    lost: []\n",
+	             "t.yaml:8:11: beep.patterns.lost: empty list: a pattern needs at least one step");
+	expect_error(BEEP_HEAD "    lost:\n",
+	             "t.yaml:8:10: beep.patterns.lost: expected a list of [hz, seconds] steps");
+	expect_error(BEEP_HEAD "    lost: [[400, 0.1], [0, 0.1], [400, 0.1], [0, 0.1], [400, 0.1], [0, 0.1],"
+	             " [400, 0.1], [0, 0.1], [400, 0.1]]\n",
+	             "t.yaml:8:11: beep.patterns.lost: 9 steps, at most 8");
+	/* a step that is not a pair: at the step */
+	expect_error(BEEP_HEAD "    lost: [400, 0.5]\n",
+	             "t.yaml:8:12: beep.patterns.lost[0]: expected a pair [hz, seconds]");
+	expect_error(BEEP_HEAD "    lost: [[400]]\n",
+	             "t.yaml:8:12: beep.patterns.lost[0]: expected a pair [hz, seconds]");
+	expect_error(BEEP_HEAD "    lost: [[400, 0.5, 1]]\n",
+	             "t.yaml:8:12: beep.patterns.lost[0]: expected a pair [hz, seconds]");
+	expect_error(BEEP_HEAD "    lost:\n      - [400, 0.5]\n      - {hz: 400, s: 0.5}\n",
+	             "t.yaml:10:9: beep.patterns.lost[1]: expected a pair [hz, seconds]");
+	/* hz: at the number */
+	expect_error(BEEP_HEAD "    lost: [[19, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz 19 must be 0 (silence) or 20..20000");
+	expect_error(BEEP_HEAD "    lost: [[20001, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz 20001 must be 0 (silence) or 20..20000");
+	expect_error(BEEP_HEAD "    lost: [[-400, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz -400 must be 0 (silence) or 20..20000");
+	expect_error(BEEP_HEAD "    lost: [[400.5, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz '400.5' is not an integer");
+	expect_error(BEEP_HEAD "    lost: [[high, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz 'high' is not an integer");
+	expect_error(BEEP_HEAD "    lost: [[~, 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz: expected an integer");
+	expect_error(BEEP_HEAD "    lost: [[[400], 0.5]]\n",
+	             "t.yaml:8:13: beep.patterns.lost[0]: hz: expected an integer");
+	/* seconds: at the number; the second step counts from 0 */
+	expect_error(BEEP_HEAD "    lost: [[400, 0.005]]\n",
+	             "t.yaml:8:18: beep.patterns.lost[0]: 0.005 s out of range [0.01, 5]");
+	expect_error(BEEP_HEAD "    lost: [[400, 0.5], [0, 9]]\n",
+	             "t.yaml:8:28: beep.patterns.lost[1]: 9 s out of range [0.01, 5]");
+	expect_error(BEEP_HEAD "    lost: [[400, 0]]\n",
+	             "t.yaml:8:18: beep.patterns.lost[0]: 0 s out of range [0.01, 5]");
+	expect_error(BEEP_HEAD "    lost: [[400, long]]\n",
+	             "t.yaml:8:18: beep.patterns.lost[0]: seconds 'long' is not a number");
+	expect_error(BEEP_HEAD "    lost: [[400, .inf]]\n",
+	             "t.yaml:8:18: beep.patterns.lost[0]: seconds '.inf' is not a number");
+	expect_error(BEEP_HEAD "    lost: [[400, ]]\n",
+	             "t.yaml:8:12: beep.patterns.lost[0]: expected a pair [hz, seconds]");
+	/* Both halves of a step wrong, and two patterns wrong: every error. */
+	assert_int_equal(load(BEEP_HEAD "    lost: [[5, 50]]\n    locked_good: []\n"), -1);
+	assert_int_equal(e.n, 3);
+	assert_non_null(strstr(e.text, "t.yaml:8:13: beep.patterns.lost[0]: hz 5 must be 0 (silence) or 20..20000\n"));
+	assert_non_null(strstr(e.text, "t.yaml:8:16: beep.patterns.lost[0]: 50 s out of range [0.01, 5]\n"));
+	assert_non_null(strstr(e.text, "t.yaml:9:18: beep.patterns.locked_good: empty list: a pattern needs at least one step\n"));
+}
+
 static void test_error_count(void **state)
 {
 	(void)state;
@@ -253,6 +390,9 @@ int main(void)
 		cmocka_unit_test(test_only_scanners),
 		cmocka_unit_test(test_all_keys),
 		cmocka_unit_test(test_errors),
+		cmocka_unit_test(test_beep_patterns_default),
+		cmocka_unit_test(test_beep_patterns_good),
+		cmocka_unit_test(test_beep_patterns_errors),
 		cmocka_unit_test(test_error_count),
 		cmocka_unit_test(test_too_many_scanners),
 		cmocka_unit_test(test_files),
