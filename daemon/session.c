@@ -28,6 +28,7 @@ static const char *const state_names[] = {
 	[SESSION_SERIAL] = "serial", [SESSION_SETCFG] = "setscancfg",
 	[SESSION_READCFG] = "scancfg", [SESSION_ECHO] = "echofilter",
 	[SESSION_STARTMEAS] = "startmeas", [SESSION_RUN] = "run",
+	[SESSION_READBACK] = "scancfg-readback",
 	[SESSION_SUBSCRIBE] = "subscribe", [SESSION_STREAMING] = "streaming",
 	[SESSION_STOPPING] = "stopping", [SESSION_STOPPED] = "stopped",
 };
@@ -221,6 +222,7 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		break;
 	}
 	case SESSION_READCFG:
+	case SESSION_READBACK:
 		request(s, cola_req_read(b, cap, "LMPscancfg"), COLA_SRA, "LMPscancfg", now_s);
 		break;
 	case SESSION_ECHO:
@@ -255,11 +257,15 @@ static enum session_state next_state(const struct session *s, enum session_state
 	case SESSION_LOGIN:     return SESSION_FIRMWARE;
 	case SESSION_FIRMWARE:  return SESSION_SERIAL;
 	case SESSION_SERIAL:    return s->cfg.scan_mode == CFG_SCAN_SET ? SESSION_SETCFG : SESSION_READCFG;
-	case SESSION_SETCFG:    return SESSION_READCFG;
+	/* After sMA the device has not applied the config yet: reading it now
+	 * would report the old one as the device's; it is read after Run. */
+	case SESSION_SETCFG:    return s->setcfg_async ? (s->cfg.echo > 1 ? SESSION_ECHO : SESSION_STARTMEAS)
+	                                               : SESSION_READCFG;
 	case SESSION_READCFG:   return s->cfg.echo > 1 ? SESSION_ECHO : SESSION_STARTMEAS;
 	case SESSION_ECHO:      return SESSION_STARTMEAS;
 	case SESSION_STARTMEAS: return SESSION_RUN;
-	case SESSION_RUN:       return SESSION_SUBSCRIBE;
+	case SESSION_RUN:       return s->setcfg_async ? SESSION_READBACK : SESSION_SUBSCRIBE;
+	case SESSION_READBACK:  return SESSION_SUBSCRIBE;
 	case SESSION_SUBSCRIBE: return SESSION_STREAMING;
 	default:                return st;
 	}
@@ -267,7 +273,8 @@ static enum session_state next_state(const struct session *s, enum session_state
 
 static int optional_state(enum session_state st)
 {
-	return st == SESSION_FIRMWARE || st == SESSION_SERIAL || st == SESSION_READCFG || st == SESSION_ECHO;
+	return st == SESSION_FIRMWARE || st == SESSION_SERIAL || st == SESSION_READCFG ||
+	       st == SESSION_READBACK || st == SESSION_ECHO;
 }
 
 static void log_scancfg(const struct session *s, const char *what, const struct cola_scancfg *c)
@@ -280,6 +287,38 @@ static void log_scancfg(const struct session *s, const char *what, const struct 
 	        c->freq_hz100 / 100.0, c->sector[0].resolution_1e4deg / 1e4,
 	        c->sector[0].start_1e4deg / 1e4, c->sector[0].stop_1e4deg / 1e4,
 	        c->n_sectors > 1 ? " (more sectors)" : "");
+}
+
+/* The status byte of an sAN mLMPsetscancfg (its config echo follows). */
+static int log_setcfg_answer(struct session *s, const struct cola_msg *m)
+{
+	struct cola_scancfg c;
+	uint8_t status = 0xff;
+	if (cola_parse_scancfg(m->args, m->args_len, &status, &c) < 0 && m->args_len < 1)
+		return -1;
+	if (status != 0)
+		log_msg(LOG_WARNING, TAG, "[%s] scan config %.2f Hz / %.4f° refused: %s (%u); keeping the device's",
+		        s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg,
+		        cola_scancfg_status_name(status), status);
+	else
+		log_scancfg(s, "scan config set", &c);
+	return 0;
+}
+
+/* After an asynchronous set: what the device applied against what was
+ * asked.  A device that kept other values streams those; the pipe takes
+ * period and geometry from the telegrams, so only the operator needs to
+ * know. */
+static void check_applied(struct session *s, const struct cola_scancfg *c)
+{
+	log_scancfg(s, "scan config applied", c);
+	uint32_t want_f = (uint32_t)(s->cfg.frequency_hz * 100.0 + 0.5);
+	uint32_t want_r = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
+	if (c->freq_hz100 != want_f || c->n_sectors < 1 || c->sector[0].resolution_1e4deg != want_r)
+		log_msg(LOG_WARNING, TAG, "[%s] the device applied %.2f Hz / %.4f°, not the requested %.2f Hz / %.4f°",
+		        s->cfg.name, c->freq_hz100 / 100.0,
+		        c->n_sectors > 0 ? c->sector[0].resolution_1e4deg / 1e4 : 0.0,
+		        s->cfg.frequency_hz, s->cfg.resolution_deg);
 }
 
 /* The pipe's callback: one answer telegram. */
@@ -308,7 +347,14 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 		fail_later(s, "sFA %u (%s) to %s", m->error_code, cola_error_name(m->error_code), s->expect_name);
 		return;
 	}
-	if (m->kind != s->expect_kind || strcmp(m->name, s->expect_name) != 0) {
+	/* The completion of an asynchronous mLMPsetscancfg, whenever it comes. */
+	if (s->setcfg_async && m->kind == COLA_SAN && !strcmp(m->name, "mLMPsetscancfg")) {
+		if (log_setcfg_answer(s, m) < 0)
+			log_msg(LOG_WARNING, TAG, "[%s] short late mLMPsetscancfg answer ignored", s->cfg.name);
+		return;
+	}
+	int sma = s->st == SESSION_SETCFG && m->kind == COLA_SMA && !strcmp(m->name, s->expect_name);
+	if (!sma && (m->kind != s->expect_kind || strcmp(m->name, s->expect_name) != 0)) {
 		log_msg(LOG_DEBUG, TAG, "[%s] %s %s while waiting for %s: ignored", s->cfg.name,
 		        cola_kind_str(m->kind), m->name, s->expect_name);
 		return;
@@ -332,25 +378,32 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 		if (cola_get_flexstr(&r, s->serial, sizeof s->serial) < 0)
 			s->serial[0] = '\0';
 		break;
-	case SESSION_SETCFG: {
-		struct cola_scancfg c;
-		uint8_t status = 0xff;
-		if (cola_parse_scancfg(m->args, m->args_len, &status, &c) < 0 && m->args_len < 1) {
+	case SESSION_SETCFG:
+		if (sma) {
+			s->setcfg_async = 1;
+			log_msg(LOG_INFO, TAG, "[%s] scan config %.2f Hz / %.4f° accepted (sMA): applied later, "
+			        "read back after Run", s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg);
+			break;
+		}
+		if (log_setcfg_answer(s, m) < 0) {
 			fail_later(s, "short mLMPsetscancfg answer");
 			return;
 		}
-		if (status != 0)
-			log_msg(LOG_WARNING, TAG, "[%s] scan config %.2f Hz / %.4f° refused: %s (%u); keeping the device's",
-			        s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg,
-			        cola_scancfg_status_name(status), status);
-		else
-			log_scancfg(s, "scan config set", &c);
 		break;
-	}
-	case SESSION_READCFG: {
+	case SESSION_READCFG:
+	case SESSION_READBACK: {
 		struct cola_scancfg c;
-		if (cola_parse_scancfg(m->args, m->args_len, NULL, &c) == 0)
-			log_scancfg(s, "device scan config", &c);
+		if (cola_parse_scancfg(m->args, m->args_len, NULL, &c) == 0) {
+			s->device_cfg = c;
+			s->device_cfg_known = 1;
+			if (s->st == SESSION_READBACK)
+				check_applied(s, &c);
+			else
+				log_scancfg(s, "device scan config", &c);
+		} else {
+			log_msg(LOG_WARNING, TAG, "[%s] LMPscancfg answer of %zu bytes not understood", s->cfg.name,
+			        m->args_len);
+		}
 		break;
 	}
 	case SESSION_STARTMEAS:
@@ -417,6 +470,8 @@ static void on_connected(struct session *s, double now_s, const struct timespec 
 	s->connects++;
 	s->streaming_seen = 0;
 	s->firmware[0] = s->serial[0] = '\0';
+	s->setcfg_async = 0;
+	s->device_cfg_known = 0;
 	unsigned sup = 0;
 	if (log_limit_ok(&s->lim_conn, now_s, 3, 60.0, &sup))
 		log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u%s", s->cfg.name, s->cfg.host, s->cfg.port,

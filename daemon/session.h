@@ -6,6 +6,13 @@
  *   -> [mLMPsetscancfg] -> LMPscancfg -> [FREchoFilter] -> LMCstartmeas
  *   -> Run -> sEN LMDscandata 1 -> streaming
  *
+ * mLMPsetscancfg may be answered sAN (done, with a status byte) or sMA
+ * (accepted, applied later: COLA-B.md §2.1).  After sMA the LMPscancfg
+ * read moves behind Run, when the device has applied it:
+ *
+ *   ... -> mLMPsetscancfg (sMA) -> [FREchoFilter] -> LMCstartmeas -> Run
+ *   -> LMPscancfg (what was applied) -> sEN LMDscandata 1 -> streaming
+ *
  * One request is outstanding at a time, so an sFA is its answer.  Every
  * state has a deadline (connect, answer, scan watchdog, backoff); every
  * failure closes the socket, ends the scanner's tracks and reconnects
@@ -34,6 +41,7 @@ enum session_state {
 	SESSION_ECHO,         /* sWN FREchoFilter 1 when echo > 1 */
 	SESSION_STARTMEAS,    /* sMN LMCstartmeas */
 	SESSION_RUN,          /* sMN Run */
+	SESSION_READBACK,     /* sRN LMPscancfg after an sMA mLMPsetscancfg (sFA tolerated) */
 	SESSION_SUBSCRIBE,    /* sEN LMDscandata 1 */
 	SESSION_STREAMING,
 	SESSION_STOPPING,     /* sEN LMDscandata 0 sent */
@@ -66,6 +74,9 @@ struct session {
 
 	char firmware[64];
 	char serial[64];
+	int setcfg_async;         /* mLMPsetscancfg answered sMA in this connection */
+	int device_cfg_known;     /* device_cfg holds an LMPscancfg answer */
+	struct cola_scancfg device_cfg;  /* the device's scan config, as last read */
 	uint64_t scans_at_connect;
 	uint64_t scans_seen;      /* pipe scan count at the last check */
 	double last_scan_s;

@@ -3,7 +3,7 @@
  * device on loopback inside the test (answers from the simulator's device
  * model, sim_device.h, or scripted): the request sequence, status bytes,
  * sFA handling, answer timeout, scan watchdog, backoff bounds, orderly
- * stop.  Time is passed explicitly, so timeouts need no waiting.
+ * stop, mLMPsetscancfg answered asynchronously (sMA).  Time is passed explicitly, so timeouts need no waiting.
  */
 #include <errno.h>
 #include <netinet/in.h>
@@ -37,6 +37,12 @@ struct fake {
 	const char *silent_for;   /* never answer this request name */
 	int refuse_login;
 	int accepted;
+	/* 1: answer mLMPsetscancfg with sMA (the device model still takes the
+	 * config, to apply at Run); 2: also send its sAN after the Run answer,
+	 * as a device completing the method late would. */
+	int sma_setcfg;
+	uint8_t held[512];        /* that late sAN */
+	size_t held_len;
 };
 
 static struct fake fk;
@@ -131,7 +137,19 @@ static void fake_step(struct fake *f)
 		else
 			n = sim_dev_request(&dev, pl, len, out, sizeof out);
 		assert_true(n > 0);
+		if (f->sma_setcfg && !strcmp(m.name, "mLMPsetscancfg")) {
+			assert_true((size_t)n <= sizeof f->held);
+			memcpy(f->held, out, (size_t)n);
+			f->held_len = f->sma_setcfg == 2 ? (size_t)n : 0;
+			static const char sma[] = "sMA mLMPsetscancfg ";
+			n = cola_frame_encode(out, sizeof out, (const uint8_t *)sma, sizeof sma - 1);
+			assert_true(n > 0);
+		}
 		fake_send(f, out, (size_t)n);
+		if (f->held_len && !strcmp(m.name, "Run")) {
+			fake_send(f, f->held, f->held_len);
+			f->held_len = 0;
+		}
 	}
 }
 
@@ -253,6 +271,91 @@ static void test_handshake_set_and_stop(void **state)
 	assert_string_equal(fk.req[fk.n_req - 1], "sEN LMDscandata");
 	assert_int_equal(sim_dev_streaming(&dev), 0);   /* unsubscribed */
 	assert_int_equal(session_pollfd(&ses, &(short){ 0 }), -1);
+	teardown();
+}
+
+static void test_setcfg_async(void **state)
+{
+	(void)state;
+	/* sMA: the config is applied later (at Run in the device model), so
+	 * LMPscancfg is read after Run, and that is what the session logs and
+	 * keeps; no LMPscancfg before it, which would show the old config. */
+	for (int late = 1; late <= 2; late++) {
+		fake_listen(&fk);
+		fk.sma_setcfg = late;
+		setup_session(CFG_SCAN_SET);
+		ses.cfg.frequency_hz = 50.0;
+		ses.cfg.resolution_deg = 0.3333;
+		pump(200, SESSION_STREAMING);
+		assert_int_equal(ses.st, SESSION_STREAMING);
+		static const char *const want[] = {
+			"sMN SetAccessMode", "sRN FirmwareVersion", "sRN SerialNumber", "sMN mLMPsetscancfg",
+			"sMN LMCstartmeas", "sMN Run", "sRN LMPscancfg", "sEN LMDscandata",
+		};
+		expect_requests(want, 8);
+		assert_int_equal(fk.n_req, 8);
+		assert_int_equal(ses.setcfg_async, 1);
+		assert_int_equal(ses.device_cfg_known, 1);
+		assert_int_equal(ses.device_cfg.freq_hz100, 5000);
+		assert_int_equal(ses.device_cfg.n_sectors, 1);
+		assert_int_equal(ses.device_cfg.sector[0].resolution_1e4deg, 3333);
+		/* a late sAN is taken as the method's completion, not as an
+		 * answer: the stream goes on */
+		stream_scans(3);
+		assert_int_equal(pipe_.st.scans, 3);
+		assert_int_equal(ses.st, SESSION_STREAMING);
+		teardown();
+	}
+	/* sAN as before: LMPscancfg straight after the set, none after Run. */
+	fake_listen(&fk);
+	setup_session(CFG_SCAN_SET);
+	pump(200, SESSION_STREAMING);
+	assert_int_equal(ses.setcfg_async, 0);
+	assert_int_equal(ses.device_cfg_known, 1);
+	assert_string_equal(fk.req[4], "sRN LMPscancfg");
+	assert_string_equal(fk.req[7], "sEN LMDscandata");
+	assert_int_equal(fk.n_req, 8);
+	teardown();
+	/* sMA to a config the device then refuses (60 Hz is no LMS5xx rate):
+	 * the read-back shows the device's own 25 Hz, and streaming goes on
+	 * at what the device applied. */
+	fake_listen(&fk);
+	fk.sma_setcfg = 2;
+	setup_session(CFG_SCAN_SET);
+	ses.cfg.frequency_hz = 60.0;
+	pump(200, SESSION_STREAMING);
+	assert_int_equal(ses.st, SESSION_STREAMING);
+	assert_int_equal(ses.device_cfg_known, 1);
+	assert_int_equal(ses.device_cfg.freq_hz100, 2500);
+	assert_int_equal(ses.device_cfg.sector[0].resolution_1e4deg, 1667);
+	stream_scans(2);
+	assert_int_equal(pipe_.st.scans, 2);
+	teardown();
+	/* sMA, then sFA to the read-back: optional, streaming anyway. */
+	fake_listen(&fk);
+	fk.sma_setcfg = 1;
+	fk.sfa_for = "LMPscancfg";
+	setup_session(CFG_SCAN_SET);
+	pump(200, SESSION_STREAMING);
+	assert_int_equal(ses.st, SESSION_STREAMING);
+	assert_int_equal(ses.device_cfg_known, 0);
+	assert_string_equal(fk.req[6], "sRN LMPscancfg");
+	teardown();
+	/* sMA where no set was asked for (scan_config keep): not an answer. */
+	fake_listen(&fk);
+	fk.sma_setcfg = 1;
+	fk.silent_for = "SerialNumber";
+	setup_session(CFG_SCAN_KEEP);
+	pump(200, SESSION_SERIAL);
+	assert_int_equal(ses.st, SESSION_SERIAL);
+	static const uint8_t sma[] = "sMA SerialNumber ";
+	uint8_t fr[64];
+	ssize_t n = cola_frame_encode(fr, sizeof fr, sma, sizeof sma - 1);
+	assert_true(n > 0);
+	fake_send(&fk, fr, (size_t)n);
+	pump(20, SESSION_READCFG);
+	assert_int_equal(ses.st, SESSION_SERIAL);
+	assert_int_equal(ses.setcfg_async, 0);
 	teardown();
 }
 
@@ -418,6 +521,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_handshake_keep),
 		cmocka_unit_test(test_handshake_set_and_stop),
+		cmocka_unit_test(test_setcfg_async),
 		cmocka_unit_test(test_sfa_optional_and_fatal),
 		cmocka_unit_test(test_login_refused),
 		cmocka_unit_test(test_answer_timeout),
