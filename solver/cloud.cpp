@@ -24,6 +24,7 @@
 
 #include "frames.hpp"
 #include "ground.hpp"
+#include "ground_report.hpp"
 #include "ply.hpp"
 #include "store.hpp"
 
@@ -324,7 +325,7 @@ const char *kCloudUsage =
 const char *kGroundUsage =
     "usage: lmscal ground (--store DIR | --pose NAME=x,y,z,a,b,g ...) NAME[@V]=RECORDING ...\n"
     "                     [--max-height-mm 10] [--max-tilt-deg 0.2] [--range-noise-mm 7]\n"
-    "                     [--scans FIRST:LAST] [--echo K|all] [--json]\n";
+    "                     [--scans FIRST:LAST] [--echo K|all] [--json] [--report FILE.html]\n";
 
 struct Source {
 	std::string name;
@@ -800,16 +801,43 @@ private:
 	std::vector<Eigen::Vector3d> pts_;
 };
 
-// Points kept per scanner for the ground fit: 2·10^5 (4.8 MB) is 175 full
-// LMS511 scans, far more than the line fit needs for sub-millimetre height.
-constexpr std::size_t kGroundMaxPoints = 200000;
-
 }  // namespace
+
+int cloud_sample_recording(const std::string &path, const Pose &vehicle_T_scanner,
+                           std::size_t max_points, std::vector<Eigen::Vector3d> *points,
+                           RecordingStats *stats, std::string *err)
+{
+	points->clear();
+	RecordingReader rd;
+	if (rd.open(path, err) != 0)
+		return -1;
+	BeamTable beams(vehicle_T_scanner);
+	Reservoir res(max_points);
+	std::vector<Eigen::Vector3d> scan_pts;
+	scan_pts.reserve(LMD_MAX_POINTS * 5);
+	int r;
+	while ((r = rd.next(err)) == 1) {
+		scan_pts.clear();
+		cloud_scan_points(rd.scan(), beams, kEchoAll, &scan_pts);
+		for (const auto &p : scan_pts)
+			res.add(p);
+	}
+	*stats = rd.stats();
+	if (r < 0)
+		return -1;
+	if (stats->scans == 0) {
+		*err = path + ": no LMDscandata telegram in the recording";
+		return -1;
+	}
+	*points = std::move(res.points());
+	return 0;
+}
 
 int cmd_ground(int argc, char **argv)
 {
 	Common c;
 	bool json = false;
+	std::string report_path;
 	GroundLimits lim;
 	double noise_mm = 7.0;
 	auto number = [&](const std::string &opt, const char *val, double lo, double *out) -> int {
@@ -829,6 +857,14 @@ int cmd_ground(int argc, char **argv)
 		if (opt == "--json") {
 			json = true;
 			return 2;
+		}
+		if (opt == "--report") {
+			if (!val || !*val) {
+				fail_msg("ground", "--report: missing value (FILE.html)");
+				return -1;
+			}
+			report_path = val;
+			return 1;
 		}
 		if (opt == "--max-height-mm")
 			return number(opt, val, 0, &lim.max_height_mm);
@@ -900,6 +936,26 @@ int cmd_ground(int argc, char **argv)
 	if (ground_check(scanners, lim, &rep, &err) != 0) {
 		fail_msg("ground", err);
 		return 1;
+	}
+	if (!report_path.empty()) {
+		std::vector<GroundProfile> profiles;
+		std::vector<GroundReportInput> report_inputs;
+		for (std::size_t i = 0; i < scanners.size(); ++i) {
+			GroundProfile p = ground_profile_make(scanners[i], rep.scanners[i].ok);
+			const Pose &pose = c.sources[i].pose;
+			p.have_origin = true;
+			p.origin_vehicle = Eigen::Vector3d(pose.x_m, pose.y_m, pose.z_m);
+			profiles.push_back(std::move(p));
+			report_inputs.push_back({c.sources[i].name, c.sources[i].path, c.sources[i].pose_from,
+			                         inputs[i]["scans_used"].get<std::uint64_t>(),
+			                         inputs[i]["points"].get<std::uint64_t>()});
+		}
+		try {
+			report_html_ground_write(report_path, rep, lim, profiles, report_inputs);
+		} catch (const std::exception &e) {
+			fail_msg("ground", e.what());
+			return 1;
+		}
 	}
 	if (json) {
 		nlohmann::json js = nlohmann::json::array();

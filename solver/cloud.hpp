@@ -152,4 +152,16 @@ std::size_t cloud_max_records(const lmd_scan &s);
 void cloud_scan_points(const lmd_scan &s, BeamTable &beams, unsigned echo_mask,
                        std::vector<Eigen::Vector3d> *out);
 
+// Points kept per scanner for the ground fit: 2·10^5 (4.8 MB) is 175 full
+// LMS511 scans, far more than the line fit needs for sub-millimetre height.
+constexpr std::size_t kGroundMaxPoints = 200000;
+
+// Vehicle-frame points of every scan of a recording (all echoes): a uniform
+// sample of at most max_points, the same reservoir `lmscal ground` keeps.
+// Memory is bounded by max_points.  0, or -1 with *err (unreadable file, no
+// scan telegram); *stats gets the reader's counters either way.
+int cloud_sample_recording(const std::string &path, const Pose &vehicle_T_scanner,
+                           std::size_t max_points, std::vector<Eigen::Vector3d> *points,
+                           RecordingStats *stats, std::string *err);
+
 }  // namespace lmscal

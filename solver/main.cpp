@@ -11,6 +11,8 @@
 #include "cloud.hpp"
 #include "commands.hpp"
 #include "error.hpp"
+#include "ground_report.hpp"
+#include "report_html.hpp"
 #include "report_text.hpp"
 #include "result.hpp"
 #include "solve.hpp"
@@ -20,12 +22,14 @@ namespace {
 constexpr int kExitAccepted = 0;
 constexpr int kExitInput = 1;
 constexpr int kExitFlagged = 3;
+// LMS511 range noise (1 σ) for the ground line's inlier band, as `lmscal ground`.
+constexpr double kRangeNoiseMm = 7.0;
 
 const char kHelp[] =
 	"usage:\n"
 	"  lmscal solve --vehicle FILE --scanner NAME --survey FILE [--survey FILE...]\n"
 	"               (--spheres LOG | --points FILE) [--match TSID=SPHEREID,...] [--scale]\n"
-	"               [--store DIR] [--report FILE.html] [--json]\n"
+	"               [--store DIR] [--report FILE.html [--recording FILE]] [--json]\n"
 	"  lmscal history|show|diff|export --store DIR --scanner NAME ...\n"
 	"  lmscal repeat (--store DIR --scanner NAME V1 V2 ... | --runs FILE.csv) [--json]\n"
 	"  lmscal cloud ...   lmscal ground ...   (see their --help)\n"
@@ -38,7 +42,9 @@ const char kHelp[] =
 	"(--points, CSV id,x,y,z, paired with the survey by id).  --scale also\n"
 	"estimates a scale (7-parameter similarity).  --json prints one JSON object,\n"
 	"otherwise a text report.  --store saves the result as a new version,\n"
-	"--report writes an HTML report.\n"
+	"--report writes an HTML report; with --recording (the scanner's raw\n"
+	"device->host CoLa-B recording of a parked van) the report also draws the\n"
+	"ground that recording shows, mapped with the extrinsics just computed.\n"
 	"\n"
 	"exit codes:\n"
 	"  0  accepted\n"
@@ -62,13 +68,14 @@ bool take_value(int argc, char **argv, int *i, std::string *out)
 int cmd_solve(int argc, char **argv)
 {
 	lmscal::SolveOptions opt;
-	std::string store_dir, report_path;
+	std::string store_dir, report_path, recording_path;
 	bool json = false;
 	for (int i = 0; i < argc; ++i) {
 		const std::string a = argv[i];
 		std::string v;
 		if (a == "--vehicle" || a == "--scanner" || a == "--survey" || a == "--spheres" ||
-		    a == "--points" || a == "--match" || a == "--store" || a == "--report") {
+		    a == "--points" || a == "--match" || a == "--store" || a == "--report" ||
+		    a == "--recording") {
 			if (!take_value(argc, argv, &i, &v))
 				return kExitInput;
 			std::string *dst = nullptr;
@@ -79,6 +86,7 @@ int cmd_solve(int argc, char **argv)
 			else if (a == "--match") dst = &opt.match;
 			else if (a == "--store") dst = &store_dir;
 			else if (a == "--report") dst = &report_path;
+			else if (a == "--recording") dst = &recording_path;
 			if (a == "--survey") {
 				opt.survey_paths.push_back(v);
 			} else {
@@ -100,6 +108,10 @@ int cmd_solve(int argc, char **argv)
 			return kExitInput;
 		}
 	}
+	if (!recording_path.empty() && report_path.empty()) {
+		std::fprintf(stderr, "lmscal solve: --recording draws into the HTML report: give --report FILE.html too\n");
+		return kExitInput;
+	}
 	if (opt.vehicle_path.empty() || opt.scanner.empty()) {
 		std::fprintf(stderr, "lmscal solve: --vehicle and --scanner are required (see lmscal --help)\n");
 		return kExitInput;
@@ -116,11 +128,22 @@ int cmd_solve(int argc, char **argv)
 	}
 	for (const auto &w : warnings)
 		std::fprintf(stderr, "lmscal: warning: %s\n", w.c_str());
+	// The ground section is drawn with the extrinsics just computed; an
+	// unusable recording fails the command before anything is stored.
+	std::string ground_html;
+	if (!recording_path.empty()) {
+		std::string err;
+		if (lmscal::ground_profile_section_from_recording(recording_path, r.scanner, r.extrinsics.value,
+		                                                  kRangeNoiseMm, &ground_html, &err) != 0) {
+			std::fprintf(stderr, "lmscal solve: --recording %s\n", err.c_str());
+			return kExitInput;
+		}
+	}
 	try {
 		if (!store_dir.empty())
 			lmscal::store_save(store_dir, r);
 		if (!report_path.empty())
-			lmscal::report_html_write(report_path, r);
+			lmscal::report_html_solve_write(report_path, r, ground_html);
 	} catch (const std::exception &e) {
 		std::fprintf(stderr, "lmscal: %s\n", e.what());
 		return kExitInput;
