@@ -21,6 +21,7 @@ namespace {
 constexpr double kPiR = 3.14159265358979323846;
 // Fraction of a scanner's points left off at each end of its ground line.
 constexpr double kDrawnQuantile = 0.01;
+constexpr double kPlanMaxHeightPx = 560;
 
 // One colour per scanner; no red (the flag colour) and no grey (the planes).
 const char *const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",
@@ -141,7 +142,7 @@ std::string profile_drawing(const std::vector<GroundProfile> &profiles, const Gr
 	const double range_mm = nice_ceil(std::max({height_extent_mm(strips), limit_mm * 1.5, 1.0}));
 	View w;
 	w.width = 720;
-	const double ml = 64, mr = 24, strip_h = 150, gap = 28, top = 16;
+	const double ml = 72, mr = 24, strip_h = 150, gap = 28, top = 16;
 	const double sx = (w.width - ml - mr) / (t_hi - t_lo);   // px per m
 	const double sy = (strip_h / 2 - 4) / range_mm;         // px per mm
 	auto X = [&](double t) { return ml + (t - t_lo) * sx; };
@@ -161,7 +162,7 @@ std::string profile_drawing(const std::vector<GroundProfile> &profiles, const Gr
 		                  p.ok ? ink : "#b00020");
 		// The reference plane as the zero line, the limits as dotted lines.
 		w.body += attr_line(ml, y0, w.width - mr, y0, "#555", 1.2, " stroke-dasharray=\"6,3\"");
-		w.body += text_at(w.width - mr - 2, y0 - 3, plane_label + " (0 mm)", "#555", "end");
+		w.body += text_at(w.width - mr - 4, y_top + 12, "0 mm: " + plane_label, "#555", "end");
 		if (limit_mm > 0 && limit_mm < range_mm)
 			for (double h : {limit_mm, -limit_mm})
 				w.body += attr_line(ml, Y(h), w.width - mr, Y(h), "#e57373", 1.0,
@@ -218,7 +219,13 @@ std::string plan_drawing(const std::vector<GroundProfile> &profiles, const Groun
 		if (p.have_origin)
 			pts.push_back(p.origin_vehicle.head<2>());
 	}
+	// A ground line runs tens of metres; along vehicle Y the view would be
+	// taller than a page: narrow it until it fits kPlanMaxHeightPx.
 	View w = fit_view(pts, 720);
+	for (int k = 0; k < 3 && w.height > kPlanMaxHeightPx; ++k)
+		w = fit_view(pts, std::max(160.0, 2 * w.margin + (w.width - 2 * w.margin) *
+		                                                      (kPlanMaxHeightPx - 2 * w.margin) /
+		                                                      (w.height - 2 * w.margin)));
 	const double span = std::max(w.u1 - w.u0, w.v1 - w.v0);
 	const double axis_len = nice_length(0.12 * span);
 	line(w, 0, 0, axis_len, 0, "#555", 1.2, "arrow");
@@ -391,9 +398,19 @@ int ground_profile_section_from_recording(const std::string &recording, const st
 	GroundProfile p = ground_profile_make(g, true);
 	p.have_origin = true;
 	p.origin_vehicle = Eigen::Vector3d(vehicle_T_scanner.x_m, vehicle_T_scanner.y_m, vehicle_T_scanner.z_m);
+	// The plane through the ground line that is level across it (its normal
+	// the part of vehicle Z perpendicular to the line): the zero line is the
+	// fitted line itself and the drawing shows the scatter about it, not the
+	// slope of the van, which the table gives.
+	const Eigen::Vector3d &u = g.line.direction;
 	GroundPlane level;
-	level.normal = Eigen::Vector3d::UnitZ();
-	level.d_m = g.line.centroid.z();
+	level.normal = Eigen::Vector3d::UnitZ() - u.z() * u;
+	if (level.normal.norm() < 1e-6) {
+		*err = recording + ": the ground line found is vertical";
+		return -1;
+	}
+	level.normal.normalize();
+	level.d_m = level.normal.dot(g.line.centroid);
 	const double tilt_deg = std::asin(std::min(1.0, std::fabs(g.line.direction.z()))) * 180.0 / kPiR;
 	std::string h = "<h2>Ground profile (recording)</h2>\n";
 	h += "<p>The ground seen in <code>" + html_escape(recording) + "</code> (" + std::to_string(st.scans) +
@@ -406,7 +423,7 @@ int ground_profile_section_from_recording(const std::string &recording, const st
 	     std::to_string(g.points.size()) + "</td><td>" + fx(g.line.centroid.z(), 4) + "</td><td>" +
 	     fx(tilt_deg, 3) + "</td><td>" + fx(g.line.rms_m * 1000.0, 2) + "</td><td>" +
 	     fx(g.line.length_m, 2) + "</td></tr>\n</table>\n";
-	h += ground_profile_svg({p}, level, "level plane through the ground", 0.0);
+	h += ground_profile_svg({p}, level, "plane through its ground line", 0.0);
 	*html_out = std::move(h);
 	return 0;
 }

@@ -71,8 +71,9 @@ void report_html_ground_write(const std::string &path, const GroundReport &rep,
 
 // For the solve report: the ground of one recording mapped with
 // vehicle_T_scanner, as an HTML section (<h2> and all).  One line fixes no
-// plane, so the zero line is the level plane (vehicle Z) through the ground
-// line's centroid and the figures are against the vehicle's XY plane.
+// plane: the zero line is the plane through the ground line that is level
+// across it (the fitted line itself), the drawing shows the scatter about
+// it, and the table gives the line's height and tilt in the vehicle frame.
 // 0, or -1 with *err naming the recording (unreadable, no scans, no ground).
 int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
                                           const Pose &vehicle_T_scanner, double range_noise_mm,
