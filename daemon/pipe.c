@@ -11,6 +11,7 @@
 
 #include <errno.h>
 #include <inttypes.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -25,7 +26,15 @@ void pipe_init(struct pipe *p, const char *name, const struct detect_params *dp,
                const struct track_params *tp, struct pipe_ctx *ctx,
                pipe_msg_fn on_msg, void *user)
 {
-	memset(p, 0, sizeof *p);
+	/* Only control state is cleared here.  The deframer's buffer, the
+	 * decoded scan and the detection scratch are written before they are
+	 * read (cola_deframer_init, lmd_decode, detect_scan), and the tracker
+	 * clears what it reads (track_init).  Zeroing them all would touch
+	 * ~350 KiB of BSS pages per scanner at start, the bulk of the
+	 * daemon's own share of its 4 MiB peak RSS target. */
+	memset(p, 0, offsetof(struct pipe, def));
+	memset(&p->det, 0, offsetof(struct pipe, trk) - offsetof(struct pipe, det));
+	memset(p->ev, 0, sizeof *p - offsetof(struct pipe, ev));
 	snprintf(p->name, sizeof p->name, "%s", name);
 	p->dp = *dp;
 	p->tp = *tp;
@@ -33,6 +42,7 @@ void pipe_init(struct pipe *p, const char *name, const struct detect_params *dp,
 	p->on_msg = on_msg;
 	p->user = user;
 	cola_deframer_init(&p->def);
+	detect_work_init(&p->work);
 	track_init(&p->trk, &p->tp, 1);
 	p->period_s = 0.04;
 }

@@ -875,7 +875,13 @@ static int make_dir(const char *dir)
 
 int results_init(struct results *r, const char *dir, const char *file)
 {
-	memset(r, 0, sizeof *r);
+	/* Everything but the queue slots is cleared.  A slot is filled whole
+	 * by queue_push before anything reads it, and leaving the ~260 KiB of
+	 * slots alone keeps their pages untouched (zero BSS costs no memory
+	 * until written): the daemon's peak RSS target is 4 MiB. */
+	memset(r, 0, offsetof(struct results, slot));
+	memset((char *)r + offsetof(struct results, slot) + sizeof r->slot, 0,
+	       sizeof *r - offsetof(struct results, slot) - sizeof r->slot);
 	r->fd = -1;
 	r->fd_day = INT64_MIN;
 	r->n_free = RESULTS_QUEUE_LEN;

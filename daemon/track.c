@@ -104,9 +104,15 @@ void track_params_default(struct track_params *p)
 
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
 {
-	memset(t, 0, sizeof *t);
+	/* Slots are cleared whole when they open (slot_open) and nothing
+	 * reads an unused slot past its used flag, so only the flags are
+	 * cleared: the ~100 KiB of rings stay untouched until needed. */
 	t->p = *p;
 	t->next_id = first_id;
+	for (int i = 0; i < TRACK_MAX_TRACKS; i++)
+		t->slot[i].used = 0;
+	t->n_fits_dropped = 0;
+	t->n_events_deferred = 0;
 }
 
 /* k-th smallest of a[0..n-1] (reorders a).  Hoare selection, O(n). */

@@ -6,7 +6,8 @@
  * TRACK_MAX_SAMPLES per-scan fits; fits beyond that are folded into running
  * sums (track.c).  Samples are floats relative to the track's first fit,
  * which keeps them exact to ~1e-9 m while the whole tracker stays ~100 KiB
- * (the daemon embeds one per scanner and zeroes it at start).
+ * (the daemon embeds one per scanner; track_init clears only the used
+ * flags, so a slot's pages are touched when a track first opens in it).
  */
 #ifndef LMSCAL_TRACK_STATE_H
 #define LMSCAL_TRACK_STATE_H
