@@ -2,8 +2,8 @@
 // frame of METHOD.md §6 from the roof points.
 #include "vehicle.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <regex>
 
 #include "error.hpp"
 #include "frames.hpp"
@@ -65,8 +65,12 @@ ScannerConfig read_scanner(const std::string &file, const YamlNode &n, const std
 	if (!v)
 		input_fail(file, n.line, field + ".name", "missing");
 	s.name = yaml_string(file, *v, field + ".name");
-	static const std::regex name_re("[a-z0-9_-]+");
-	if (!std::regex_match(s.name, name_re))
+	// [a-z0-9_-]+, the daemon's scanner names (DESIGN.md contract).
+	const bool name_ok = !s.name.empty() &&
+		std::all_of(s.name.begin(), s.name.end(), [](char c) {
+			return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+		});
+	if (!name_ok)
 		input_fail(file, v->line, field + ".name", "'" + s.name + "' is not [a-z0-9_-]+");
 	v = yaml_get(n, "feature_id");
 	if (!v)
