@@ -1,0 +1,451 @@
+// test_solver_ground_report.cpp — the fused ground profile drawing and the
+// ground check's HTML page.  Ray-cast scans of the parked van of
+// tests/data/scenes/ground_*.yaml (ground 2.4 m down, tilted 0.26°, a wall
+// at y = 8 m, σ_r = 7 mm): the page's tags balance, each scanner has its
+// name, its verdict figures as `--json` rounds them and one point group of
+// at most kGroundProfileMaxPoints; a scanner 10 mm high and rolled 0.5° is
+// marked flagged.  The drawing's scale bars are checked against points at
+// known heights, and the solve report's section is read from a recording
+// written with the project's encoder.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <regex>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "cloud.hpp"
+#include "frames.hpp"
+#include "ground.hpp"
+#include "ground_report.hpp"
+#include "report_html.hpp"
+#include "solver_fixture.hpp"
+
+// cmocka last: its fail() macro would clash with std::ios::fail().
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace lmscal;
+
+// ---- the scene -------------------------------------------------------------
+
+static const double kSigmaR = 0.007;
+static const int kBeams = 1141;   // −5° … 185° in 0.1667° steps
+
+static double beam_deg(int i) { return (-50000 + 1667.0 * i) * 1e-4; }
+
+static Pose make_pose(double x, double y, double z, double a, double b, double g)
+{
+	return fixture_pose(x, y, z, a, b, g);
+}
+
+// The poses of tests/data/scenes/ground_{rear,left,right}.yaml.
+static Pose scene_pose(const std::string &name)
+{
+	if (name == "rear")
+		return make_pose(2.6, 0.0, -0.3, 30, 0, 270);
+	if (name == "left")
+		return make_pose(1.0, 0.9, 0.2, 20, 0, 225);
+	return make_pose(1.0, -0.9, 0.2, 20, 0, 315);
+}
+
+static Eigen::Matrix3d rot(const Pose &p)
+{
+	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
+}
+
+// Ranges (m) of one scan of the ground and the wall; 0 = no echo.
+static std::vector<double> cast(const Pose &truth, std::mt19937_64 &rng)
+{
+	const Eigen::Vector3d g_pt(0, 0, -2.4), g_n = Eigen::Vector3d(0.004, -0.002, 1).normalized();
+	const Eigen::Vector3d w_pt(0, 8, 0), w_n(0, 1, 0);
+	const Eigen::Matrix3d R = rot(truth);
+	const Eigen::Vector3d t(truth.x_m, truth.y_m, truth.z_m);
+	std::normal_distribution<double> noise(0.0, kSigmaR);
+	std::vector<double> r(kBeams, 0.0);
+	for (int i = 0; i < kBeams; ++i) {
+		const Eigen::Vector3d d = R * scanner_point_from_polar(1.0, beam_deg(i));
+		double best = 1e30;
+		for (int k = 0; k < 2; ++k) {
+			const Eigen::Vector3d &pt = k ? w_pt : g_pt, &n = k ? w_n : g_n;
+			const double nd = n.dot(d);
+			if (std::fabs(nd) < 1e-9)
+				continue;
+			const double rr = n.dot(pt - t) / nd;
+			if (rr > 0 && rr < best)
+				best = rr;
+		}
+		if (best < 40.0)
+			r[i] = best + noise(rng);
+	}
+	return r;
+}
+
+// Scanner `name` scanning with its true pose, its points mapped with `used`,
+// its ground line fitted.
+static GroundScanner scanner(const std::string &name, const Pose &used, int scans, uint64_t seed)
+{
+	std::mt19937_64 rng(seed);
+	const Eigen::Matrix3d R = rot(used);
+	const Eigen::Vector3d t(used.x_m, used.y_m, used.z_m);
+	std::vector<Eigen::Vector3d> pts;
+	for (int s = 0; s < scans; ++s) {
+		const std::vector<double> r = cast(scene_pose(name), rng);
+		for (int i = 0; i < kBeams; ++i)
+			if (r[i] > 0)
+				pts.push_back(t + R * scanner_point_from_polar(r[i], beam_deg(i)));
+	}
+	GroundScanner g;
+	g.name = name;
+	std::string err;
+	assert_int_equal(ground_fit_line(pts, GroundFitOptions{}, &g.line, &g.points, &err), 0);
+	return g;
+}
+
+// ---- HTML checks -----------------------------------------------------------
+
+// Every non-void element closed in order; returns the first problem or "".
+static std::string tag_balance(const std::string &h)
+{
+	static const char *kVoid[] = {"meta", "br", "hr", "img", "input", "link"};
+	std::vector<std::string> stack;
+	std::size_t i = 0;
+	while ((i = h.find('<', i)) != std::string::npos) {
+		std::size_t e = h.find('>', i);
+		if (e == std::string::npos)
+			return "unterminated tag at " + std::to_string(i);
+		std::string tag = h.substr(i + 1, e - i - 1);
+		i = e + 1;
+		if (tag.empty() || tag[0] == '!')
+			continue;
+		const bool closing = tag[0] == '/';
+		const bool self = tag.back() == '/';
+		std::string name = tag.substr(closing ? 1 : 0);
+		name = name.substr(0, name.find_first_of(" \t\n/"));
+		bool is_void = false;
+		for (const char *v : kVoid)
+			is_void = is_void || name == v;
+		if (self || is_void)
+			continue;
+		if (!closing) {
+			stack.push_back(name);
+		} else {
+			if (stack.empty() || stack.back() != name)
+				return "</" + name + "> closes <" + (stack.empty() ? "" : stack.back()) + ">";
+			stack.pop_back();
+		}
+	}
+	return stack.empty() ? "" : "<" + stack.back() + "> never closed";
+}
+
+static std::size_t count(const std::string &h, const std::string &what)
+{
+	std::size_t n = 0;
+	for (std::size_t i = h.find(what); i != std::string::npos; i = h.find(what, i + 1))
+		++n;
+	return n;
+}
+
+// The table row of one scanner (from <tr data-scanner="NAME" to </tr>).
+static std::string row(const std::string &h, const std::string &name)
+{
+	const std::size_t a = h.find("<tr data-scanner=\"" + name + "\"");
+	if (a == std::string::npos)
+		return "";
+	return h.substr(a, h.find("</tr>", a) - a);
+}
+
+static std::string fmt(double v, int decimals)
+{
+	char b[64];
+	snprintf(b, sizeof b, "%.*f", decimals, v);
+	return b;
+}
+
+// The d attribute of the point path of one scanner as (x, y) pairs.
+static std::vector<std::pair<double, double>> drawn_points(const std::string &h, const std::string &name)
+{
+	std::vector<std::pair<double, double>> out;
+	const std::size_t g = h.find("<g class=\"ground-scanner\" data-scanner=\"" + name + "\">");
+	if (g == std::string::npos)
+		return out;
+	const std::size_t d = h.find("d=\"", h.find("class=\"ground-points\"", g));
+	const std::string path = h.substr(d + 3, h.find('"', d + 3) - d - 3);
+	const std::regex m("M(-?[0-9.]+),(-?[0-9.]+)h0\\.1");
+	for (auto it = std::sregex_iterator(path.begin(), path.end(), m); it != std::sregex_iterator(); ++it)
+		out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+	return out;
+}
+
+// ---- tests -----------------------------------------------------------------
+
+static void test_decimation_bounded_and_even(void **)
+{
+	GroundScanner g;
+	g.name = "s";
+	for (int i = 0; i < 10001; ++i)
+		g.points.push_back(Eigen::Vector3d(0.001 * i, 0, 0));
+	GroundProfile p = ground_profile_make(g, true);
+	assert_true(p.points_vehicle.size() <= kGroundProfileMaxPoints);
+	// Stride ceil(10001 / 2000) = 6: points 0, 6, 12, … (1667 of them).
+	assert_int_equal(p.points_vehicle.size(), 1667);
+	for (std::size_t k = 0; k < p.points_vehicle.size(); ++k)
+		assert_true(std::fabs(p.points_vehicle[k].x() - 0.006 * double(k)) < 1e-12);
+	g.points.resize(700);
+	p = ground_profile_make(g, false);
+	assert_int_equal(p.points_vehicle.size(), 700);
+	assert_false(p.ok);
+	p = ground_profile_make(g, true, 100);
+	assert_int_equal(p.points_vehicle.size(), 100);
+}
+
+static void test_axis_horizontal_and_signed(void **)
+{
+	GroundPlane pl;
+	pl.normal = Eigen::Vector3d(0.004, -0.002, 1).normalized();
+	GroundLine l;
+	l.direction = Eigen::Vector3d(0.3, -1.0, 0.05).normalized();
+	Eigen::Vector3d a = ground_profile_axis(l, pl);
+	assert_true(std::fabs(a.norm() - 1) < 1e-12);
+	assert_true(std::fabs(a.dot(pl.normal)) < 1e-12);   // in the plane
+	assert_true(a.y() > 0);                              // larger component (Y) positive
+	// Same line, opposite direction: the same axis.
+	l.direction = -l.direction;
+	assert_true((ground_profile_axis(l, pl) - a).norm() < 1e-12);
+	// Along X: X positive.
+	l.direction = Eigen::Vector3d(-1, 0.2, 0).normalized();
+	assert_true(ground_profile_axis(l, pl).x() > 0);
+}
+
+// Points 4 mm above the plane, 0.1 m apart along X: on the drawing they lie
+// on the fitted line, 4 mm × (px per mm of the vertical scale bar) above the
+// zero line, 0.1 m × (px per m of the horizontal bar) apart, and the printed
+// exaggeration is the ratio of the two scales.
+static void test_drawing_scales(void **)
+{
+	GroundPlane pl;   // z = 0
+	GroundScanner g;
+	g.name = "solo";
+	for (int i = 0; i <= 100; ++i)
+		g.points.push_back(Eigen::Vector3d(0.1 * i - 5.0, 1.0, 0.004));
+	g.line.centroid = Eigen::Vector3d(0, 1.0, 0.004);
+	g.line.direction = Eigen::Vector3d::UnitX();
+	std::vector<GroundProfile> ps{ground_profile_make(g, true)};
+	const std::string h = ground_profile_svg(ps, pl, "test plane", 0.0);
+	assert_string_equal(tag_balance(h).c_str(), "");
+
+	std::smatch m;
+	// The zero line (dashed 6,3) and the scale bars (stroke-width 3.0).
+	const std::regex zero("<line x1=\"[0-9.]+\" y1=\"([0-9.]+)\" x2=\"[0-9.]+\" y2=\"[0-9.]+\" stroke=\"#555\""
+	                      " stroke-width=\"1.2\" stroke-dasharray=\"6,3\"/>");
+	assert_true(std::regex_search(h, m, zero));
+	const double y0 = std::stod(m[1]);
+	const std::regex hbar("<line x1=\"([0-9.]+)\" y1=\"([0-9.]+)\" x2=\"([0-9.]+)\" y2=\"\\2\" stroke=\"#333\" "
+	                      "stroke-width=\"3.0\"/>\n<text[^>]*>([0-9.]+) m</text>");
+	assert_true(std::regex_search(h, m, hbar));
+	const double px_per_m = (std::stod(m[3]) - std::stod(m[1])) / std::stod(m[4]);
+	const std::regex vbar("<line x1=\"([0-9.]+)\" y1=\"([0-9.]+)\" x2=\"\\1\" y2=\"([0-9.]+)\" stroke=\"#333\" "
+	                      "stroke-width=\"3.0\"/>\n<text[^>]*>([0-9.]+) mm \\(heights drawn ×([0-9]+)\\)</text>");
+	assert_true(std::regex_search(h, m, vbar));
+	const double px_per_mm = (std::stod(m[3]) - std::stod(m[2])) / std::stod(m[4]);
+	const double exaggeration = std::stod(m[5]);
+	assert_true(px_per_m > 0 && px_per_mm > 0);
+	assert_true(std::fabs(exaggeration - px_per_mm * 1000 / px_per_m) <= 0.5 + 0.01 * exaggeration);
+
+	auto pts = drawn_points(h, "solo");
+	// 1 % of 101 points at each end is not drawn: the central 99.
+	assert_true(pts.size() >= 97 && pts.size() <= 101);
+	for (std::size_t k = 0; k < pts.size(); ++k) {
+		// Coordinates are printed to 0.1 px: 0.05 px rounding each, bars included.
+		assert_true(std::fabs((y0 - pts[k].second) - 4.0 * px_per_mm) < 0.3);
+		if (k)
+			assert_true(std::fabs((pts[k].first - pts[k - 1].first) - 0.1 * px_per_m) < 0.15);
+	}
+	// The fitted line lies on the points.
+	const std::regex gl("<line x1=\"[0-9.]+\" y1=\"([0-9.]+)\" x2=\"[0-9.]+\" y2=\"([0-9.]+)\" stroke=\"#000\" "
+	                    "stroke-width=\"2.2\" class=\"ground-line\"/>");
+	assert_true(std::regex_search(h, m, gl));
+	assert_true(std::fabs(std::stod(m[1]) - pts[0].second) < 0.11);
+	assert_true(std::fabs(std::stod(m[2]) - pts[0].second) < 0.11);
+}
+
+static std::string page(const Pose &left_used, GroundReport *rep_out)
+{
+	std::vector<GroundScanner> sc;
+	sc.push_back(scanner("rear", scene_pose("rear"), 8, 1));
+	sc.push_back(scanner("left", left_used, 8, 2));
+	sc.push_back(scanner("right", scene_pose("right"), 8, 3));
+	GroundLimits lim;
+	GroundReport rep;
+	std::string err;
+	assert_int_equal(ground_check(sc, lim, &rep, &err), 0);
+	std::vector<GroundProfile> ps;
+	std::vector<GroundReportInput> in;
+	for (std::size_t i = 0; i < sc.size(); ++i) {
+		ps.push_back(ground_profile_make(sc[i], rep.scanners[i].ok));
+		in.push_back({sc[i].name, "/rec/" + sc[i].name + ".bin", "pose", 8, 9000});
+	}
+	*rep_out = rep;
+	return report_html_ground(rep, lim, ps, in);
+}
+
+static void check_page(const std::string &h, const GroundReport &rep)
+{
+	assert_string_equal(tag_balance(h).c_str(), "");
+	assert_int_equal(count(h, "class=\"ground-points\""), 3);
+	assert_int_equal(count(h, "class=\"ground-line\""), 3);
+	for (const GroundVerdict &v : rep.scanners) {
+		const std::string r = row(h, v.name);
+		assert_false(r.empty());
+		// The figures as printed: height 2 decimals, tilt 3 (as the text report).
+		assert_non_null(strstr(r.c_str(), ("<td>" + fmt(v.height_offset_mm, 2) + "</td>").c_str()));
+		assert_non_null(strstr(r.c_str(), ("<td>" + fmt(v.tilt_deg, 3) + "</td>").c_str()));
+		assert_non_null(strstr(r.c_str(), v.ok ? "data-verdict=\"ok\"" : "data-verdict=\"flagged\""));
+		const auto pts = drawn_points(h, v.name);
+		assert_true(pts.size() > 500);
+		assert_true(pts.size() <= kGroundProfileMaxPoints);
+		assert_non_null(strstr(h.c_str(), ("/rec/" + v.name + ".bin").c_str()));
+	}
+}
+
+static void test_page_truth(void **)
+{
+	GroundReport rep;
+	const std::string h = page(scene_pose("left"), &rep);
+	assert_true(rep.ok());
+	check_page(h, rep);
+	assert_non_null(strstr(h.c_str(), "class=\"banner ok\""));
+	assert_null(strstr(h.c_str(), "FLAGGED"));
+	// With the true poses every drawn point is within 4 σ_r of the zero line:
+	// the scale makes ±20 mm the strip, so no point sits on its edge.
+	for (const GroundVerdict &v : rep.scanners)
+		assert_true(std::fabs(v.height_offset_mm) < 2.0);
+}
+
+static void test_page_flagged(void **)
+{
+	Pose bad = scene_pose("left");
+	bad.z_m += 0.010;
+	bad.beta_deg += 0.5;
+	GroundReport rep;
+	const std::string h = page(bad, &rep);
+	assert_int_equal(rep.flagged.size(), 1);
+	assert_string_equal(rep.flagged[0].c_str(), "left");
+	check_page(h, rep);
+	assert_non_null(strstr(h.c_str(), "<p class=\"banner fail\">FLAGGED: left</p>"));
+	assert_non_null(strstr(row(h, "left").c_str(), "FLAGGED"));
+	assert_null(strstr(row(h, "rear").c_str(), "FLAGGED"));
+	assert_null(strstr(row(h, "right").c_str(), "FLAGGED"));
+	// Its strip and its plan-view label say so too.
+	assert_non_null(strstr(h.c_str(), "left — FLAGGED"));
+	assert_non_null(strstr(h.c_str(), "left (FLAGGED)"));
+	// 10 mm up and 0.5° of roll: reported height and tilt of that order.
+	const GroundVerdict &v = rep.scanners[1];
+	assert_true(v.tilt_deg > 0.3 && v.tilt_deg < 0.7);
+}
+
+// ---- the solve report's section from a recording --------------------------
+
+static std::string tmp_path(const char *leaf)
+{
+	static std::string dir;
+	if (dir.empty()) {
+		char tmpl[] = "/tmp/test_ground_report.XXXXXX";
+		assert_non_null(mkdtemp(tmpl));
+		dir = tmpl;
+	}
+	return dir + "/" + leaf;
+}
+
+static std::string write_recording(const std::string &name, int n)
+{
+	std::mt19937_64 rng(7);
+	static lmd_scan s;
+	static uint8_t payload[COLA_MAX_PAYLOAD], frame[COLA_MAX_FRAME];
+	const std::string path = tmp_path((name + ".bin").c_str());
+	FILE *f = fopen(path.c_str(), "wb");
+	assert_non_null(f);
+	for (int k = 0; k < n; ++k) {
+		memset(&s, 0, sizeof s);
+		s.device_number = 1;
+		s.scan_counter = uint16_t(100 + k);
+		s.scan_freq_hz100 = 2500;
+		s.n_ch16 = 1;
+		struct lmd_channel &c = s.ch16[0];
+		memcpy(c.content, "DIST1", 6);
+		c.scale = 1.0f;
+		c.start_1e4deg = -50000;
+		c.step_1e4deg = 1667;
+		c.count = kBeams;
+		const std::vector<double> r = cast(scene_pose(name), rng);
+		for (int i = 0; i < kBeams; ++i)
+			c.data[i] = uint16_t(std::lround(r[i] * 1000.0));
+		const ssize_t len = lmd_encode(&s, payload, sizeof payload);
+		assert_true(len > 0);
+		const ssize_t fl = cola_frame_encode(frame, sizeof frame, payload, size_t(len));
+		assert_true(fl > 0);
+		assert_int_equal(fwrite(frame, 1, size_t(fl), f), size_t(fl));
+	}
+	fclose(f);
+	return path;
+}
+
+static void test_solve_section(void **)
+{
+	const std::string rec = write_recording("rear", 6);
+	std::string html, err;
+	assert_int_equal(ground_profile_section_from_recording(rec, "rear", scene_pose("rear"), 7.0, &html, &err), 0);
+	assert_string_equal(tag_balance(html).c_str(), "");
+	assert_int_equal(count(html, "class=\"ground-points\""), 1);
+	// The ground is 2.4 m below the origin, tilted 0.26°: the line's height
+	// at its centroid within 5 mm of that plane (0.26° over the centroid's
+	// few metres of X and Y), its tilt to the vehicle XY plane under 0.3°.
+	const std::string r = row(html, "rear");
+	std::smatch m;
+	const std::regex cells("<td>([0-9]+)</td><td>(-?[0-9.]+)</td><td>([0-9.]+)</td>");
+	assert_true(std::regex_search(r, m, cells));
+	assert_true(std::stoi(m[1]) > 1000);
+	assert_true(std::fabs(std::stod(m[2]) + 2.4) < 0.05);
+	assert_true(std::stod(m[3]) < 0.3);
+	// On the solve page, after the drawings, tags still balanced.
+	const std::string page = report_html_solve(fixture_result(), html);
+	assert_string_equal(tag_balance(page).c_str(), "");
+	assert_true(page.find("Ground profile (recording)") > page.find("Side view"));
+
+	// Errors name the recording.
+	assert_int_equal(ground_profile_section_from_recording(tmp_path("none.bin"), "rear", scene_pose("rear"),
+	                                                       7.0, &html, &err), -1);
+	assert_non_null(strstr(err.c_str(), "none.bin"));
+	const std::string junk = tmp_path("junk.bin");
+	FILE *f = fopen(junk.c_str(), "wb");
+	assert_non_null(f);
+	for (int i = 0; i < 5000; ++i)
+		fputc((i * 37) & 0xff, f);
+	fclose(f);
+	assert_int_equal(ground_profile_section_from_recording(junk, "rear", scene_pose("rear"), 7.0, &html, &err), -1);
+	assert_non_null(strstr(err.c_str(), "junk.bin"));
+	unlink(rec.c_str());
+	unlink(junk.c_str());
+	rmdir(tmp_path("").c_str());
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_decimation_bounded_and_even),
+		cmocka_unit_test(test_axis_horizontal_and_signed),
+		cmocka_unit_test(test_drawing_scales),
+		cmocka_unit_test(test_page_truth),
+		cmocka_unit_test(test_page_flagged),
+		cmocka_unit_test(test_solve_section),
+	};
+	return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
