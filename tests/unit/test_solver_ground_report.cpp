@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
-#include <regex>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -179,9 +178,63 @@ static std::vector<std::pair<double, double>> drawn_points(const std::string &h,
 		return out;
 	const std::size_t d = h.find("d=\"", h.find("class=\"ground-points\"", g));
 	const std::string path = h.substr(d + 3, h.find('"', d + 3) - d - 3);
-	const std::regex m("M(-?[0-9.]+),(-?[0-9.]+)h0\\.1");
-	for (auto it = std::sregex_iterator(path.begin(), path.end(), m); it != std::sregex_iterator(); ++it)
-		out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+	const char *c = path.c_str();
+	while (*c == 'M') {
+		char *end;
+		const double x = strtod(c + 1, &end);
+		if (*end != ',')
+			break;
+		const double y = strtod(end + 1, &end);
+		if (strncmp(end, "h0.1", 4) != 0)
+			break;
+		out.push_back({x, y});
+		c = end + 4;
+	}
+	assert_true(*c == '\0');   // the whole path parsed
+	return out;
+}
+
+// One element: its start tag, and the text of the element right after it.
+struct Elem {
+	std::string tag, next_text;
+};
+
+static std::vector<Elem> elements(const std::string &h, const std::string &name)
+{
+	std::vector<Elem> out;
+	for (std::size_t i = h.find("<" + name + " "); i != std::string::npos; i = h.find("<" + name + " ", i + 1)) {
+		Elem e;
+		e.tag = h.substr(i, h.find('>', i) - i + 1);
+		const std::size_t t = h.find('<', i + e.tag.size());
+		if (t != std::string::npos && h.compare(t, 5, "<text") == 0) {
+			const std::size_t a = h.find('>', t) + 1;
+			e.next_text = h.substr(a, h.find("</text>", a) - a);
+		}
+		out.push_back(e);
+	}
+	return out;
+}
+
+static bool has(const std::string &tag, const std::string &attr_value)
+{
+	return tag.find(attr_value) != std::string::npos;
+}
+
+static double num_attr(const std::string &tag, const std::string &name)
+{
+	const std::size_t a = tag.find(" " + name + "=\"");
+	assert_true(a != std::string::npos);
+	return strtod(tag.c_str() + a + name.size() + 3, nullptr);
+}
+
+// The <td> contents of a table row.
+static std::vector<std::string> cells(const std::string &r)
+{
+	std::vector<std::string> out;
+	for (std::size_t i = r.find("<td"); i != std::string::npos; i = r.find("<td", i + 1)) {
+		const std::size_t a = r.find('>', i) + 1;
+		out.push_back(r.substr(a, r.find("</td>", a) - a));
+	}
 	return out;
 }
 
@@ -242,22 +295,32 @@ static void test_drawing_scales(void **)
 	const std::string h = ground_profile_svg(ps, pl, "test plane", 0.0);
 	assert_string_equal(tag_balance(h).c_str(), "");
 
-	std::smatch m;
 	// The zero line (dashed 6,3) and the scale bars (stroke-width 3.0).
-	const std::regex zero("<line x1=\"[0-9.]+\" y1=\"([0-9.]+)\" x2=\"[0-9.]+\" y2=\"[0-9.]+\" stroke=\"#555\""
-	                      " stroke-width=\"1.2\" stroke-dasharray=\"6,3\"/>");
-	assert_true(std::regex_search(h, m, zero));
-	const double y0 = std::stod(m[1]);
-	const std::regex hbar("<line x1=\"([0-9.]+)\" y1=\"([0-9.]+)\" x2=\"([0-9.]+)\" y2=\"\\2\" stroke=\"#333\" "
-	                      "stroke-width=\"3.0\"/>\n<text[^>]*>([0-9.]+) m</text>");
-	assert_true(std::regex_search(h, m, hbar));
-	const double px_per_m = (std::stod(m[3]) - std::stod(m[1])) / std::stod(m[4]);
-	const std::regex vbar("<line x1=\"([0-9.]+)\" y1=\"([0-9.]+)\" x2=\"\\1\" y2=\"([0-9.]+)\" stroke=\"#333\" "
-	                      "stroke-width=\"3.0\"/>\n<text[^>]*>([0-9.]+) mm \\(heights drawn ×([0-9]+)\\)</text>");
-	assert_true(std::regex_search(h, m, vbar));
-	const double px_per_mm = (std::stod(m[3]) - std::stod(m[2])) / std::stod(m[4]);
-	const double exaggeration = std::stod(m[5]);
-	assert_true(px_per_m > 0 && px_per_mm > 0);
+	double y0 = -1, px_per_m = -1, px_per_mm = -1, exaggeration = -1, gl_y1 = -1, gl_y2 = -1;
+	const std::string profile_svg = h.substr(0, h.find("</svg>"));   // not the plan view's bar
+	for (const Elem &e : elements(profile_svg, "line")) {
+		if (has(e.tag, "stroke-dasharray=\"6,3\""))
+			y0 = num_attr(e.tag, "y1");
+		if (has(e.tag, "class=\"ground-line\"")) {
+			gl_y1 = num_attr(e.tag, "y1");
+			gl_y2 = num_attr(e.tag, "y2");
+		}
+		if (!has(e.tag, "stroke=\"#333\" stroke-width=\"3.0\""))
+			continue;
+		const double x1 = num_attr(e.tag, "x1"), x2 = num_attr(e.tag, "x2");
+		const double y1 = num_attr(e.tag, "y1"), y2 = num_attr(e.tag, "y2");
+		double len;
+		char unit[8] = "", rest[64] = "";
+		int ex = 0;
+		if (y1 == y2 && sscanf(e.next_text.c_str(), "%lf %7s", &len, unit) == 2 && !strcmp(unit, "m")) {
+			px_per_m = (x2 - x1) / len;
+		} else if (x1 == x2 &&
+		           sscanf(e.next_text.c_str(), "%lf mm (heights drawn %63[^0-9]%d)", &len, rest, &ex) == 3) {
+			px_per_mm = (y2 - y1) / len;
+			exaggeration = ex;
+		}
+	}
+	assert_true(y0 > 0 && px_per_m > 0 && px_per_mm > 0 && exaggeration > 0);
 	assert_true(std::fabs(exaggeration - px_per_mm * 1000 / px_per_m) <= 0.5 + 0.01 * exaggeration);
 
 	auto pts = drawn_points(h, "solo");
@@ -270,11 +333,8 @@ static void test_drawing_scales(void **)
 			assert_true(std::fabs((pts[k].first - pts[k - 1].first) - 0.1 * px_per_m) < 0.15);
 	}
 	// The fitted line lies on the points.
-	const std::regex gl("<line x1=\"[0-9.]+\" y1=\"([0-9.]+)\" x2=\"[0-9.]+\" y2=\"([0-9.]+)\" stroke=\"#000\" "
-	                    "stroke-width=\"2.2\" class=\"ground-line\"/>");
-	assert_true(std::regex_search(h, m, gl));
-	assert_true(std::fabs(std::stod(m[1]) - pts[0].second) < 0.11);
-	assert_true(std::fabs(std::stod(m[2]) - pts[0].second) < 0.11);
+	assert_true(std::fabs(gl_y1 - pts[0].second) < 0.11);
+	assert_true(std::fabs(gl_y2 - pts[0].second) < 0.11);
 }
 
 static std::string page(const Pose &left_used, GroundReport *rep_out)
@@ -408,13 +468,14 @@ static void test_solve_section(void **)
 	// The ground is 2.4 m below the origin, tilted 0.26°: the line's height
 	// at its centroid within 5 mm of that plane (0.26° over the centroid's
 	// few metres of X and Y), its tilt to the vehicle XY plane under 0.3°.
-	const std::string r = row(html, "rear");
-	std::smatch m;
-	const std::regex cells("<td>([0-9]+)</td><td>(-?[0-9.]+)</td><td>([0-9.]+)</td>");
-	assert_true(std::regex_search(r, m, cells));
-	assert_true(std::stoi(m[1]) > 1000);
-	assert_true(std::fabs(std::stod(m[2]) + 2.4) < 0.05);
-	assert_true(std::stod(m[3]) < 0.3);
+	const std::vector<std::string> c = cells(row(html, "rear"));
+	assert_int_equal(c.size(), 6);   // name, points, z, tilt, RMS, length
+	assert_true(atoi(c[1].c_str()) > 1000);
+	assert_true(std::fabs(atof(c[2].c_str()) + 2.4) < 0.05);
+	assert_true(atof(c[3].c_str()) < 0.3);
+	// RMS about its own line: below σ_r, above σ_r / 2 (the 3 σ band keeps
+	// most of the scatter; the points lie at grazing angles).
+	assert_true(atof(c[4].c_str()) > 3.5 && atof(c[4].c_str()) < 7.0);
 	// On the solve page, after the drawings, tags still balanced.
 	const std::string page = report_html_solve(fixture_result(), html);
 	assert_string_equal(tag_balance(page).c_str(), "");
