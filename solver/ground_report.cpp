@@ -30,13 +30,14 @@ constexpr std::size_t kPaletteSize = sizeof kPalette / sizeof kPalette[0];
 
 const char *colour(std::size_t i) { return kPalette[i % kPaletteSize]; }
 
-// Smallest of 1, 2, 5 × 10^k that is >= x.
+// Smallest of 1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 × 10^k that is >= x: the strip's
+// height range, fine steps so that the points fill most of it.
 double nice_ceil(double x)
 {
 	if (!(x > 0) || !std::isfinite(x))
 		return 1;
 	const double p = std::pow(10.0, std::floor(std::log10(x)));
-	for (double m : {1.0, 2.0, 5.0})
+	for (double m : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0})
 		if (m * p >= x * (1 - 1e-12))
 			return m * p;
 	return 10 * p;
@@ -92,21 +93,23 @@ Strip make_strip(const GroundProfile &p, const GroundPlane &plane)
 	return s;
 }
 
-// |h| below which 99.5 % of the drawn points lie (a few strays clipped).
+// The height range to show: every fitted line whole (a clipped end would
+// draw a wrong slope), and the points up to the |h| below which 99.5 % of
+// them lie (a few strays are drawn on the strip's edge).
 double height_extent_mm(const std::vector<Strip> &strips)
 {
 	std::vector<double> a;
+	double lines = 0;
 	for (const Strip &s : strips) {
 		for (double h : s.h_mm)
 			a.push_back(std::fabs(h));
-		a.push_back(std::fabs(s.line_h0));
-		a.push_back(std::fabs(s.line_h1));
+		lines = std::max({lines, std::fabs(s.line_h0), std::fabs(s.line_h1)});
 	}
 	if (a.empty())
-		return 1;
+		return lines;
 	std::size_t q = std::size_t(0.995 * double(a.size() - 1));
 	std::nth_element(a.begin(), a.begin() + long(q), a.end());
-	return a[q];
+	return std::max(lines, a[q]);
 }
 
 std::string attr_line(double x1, double y1, double x2, double y2, const char *stroke, double width,
@@ -163,13 +166,14 @@ std::string profile_drawing(const std::vector<GroundProfile> &profiles, const Gr
 		// The reference plane as the zero line, the limits as dotted lines.
 		w.body += attr_line(ml, y0, w.width - mr, y0, "#555", 1.2, " stroke-dasharray=\"6,3\"");
 		w.body += text_at(w.width - mr - 4, y_top + 12, "0 mm: " + plane_label, "#555", "end");
-		if (limit_mm > 0 && limit_mm < range_mm)
+		if (limit_mm > 0 && limit_mm < range_mm && limit_mm * sy >= 4)   // distinct from the zero line
 			for (double h : {limit_mm, -limit_mm})
 				w.body += attr_line(ml, Y(h), w.width - mr, Y(h), "#e57373", 1.0,
 				                    " stroke-dasharray=\"2,3\"");
-		w.body += text_at(ml - 4, y_top + 8, "+" + fx(range_mm, 0) + " mm", "#555", "end");
+		const int dec = range_mm < 10 && range_mm != std::floor(range_mm) ? 1 : 0;
+		w.body += text_at(ml - 4, y_top + 8, "+" + fx(range_mm, dec) + " mm", "#555", "end");
 		w.body += text_at(ml - 4, y0 + 4, "0", "#555", "end");
-		w.body += text_at(ml - 4, y_top + strip_h, "−" + fx(range_mm, 0) + " mm", "#555", "end");
+		w.body += text_at(ml - 4, y_top + strip_h, "−" + fx(range_mm, dec) + " mm", "#555", "end");
 		// The points as dots (a zero-length round-capped stroke each).
 		w.body += "<g class=\"ground-scanner\" data-scanner=\"" + html_escape(p.name) + "\">\n";
 		std::string d;

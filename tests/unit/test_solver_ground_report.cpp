@@ -278,20 +278,22 @@ static void test_axis_horizontal_and_signed(void **)
 	assert_true(ground_profile_axis(l, pl).x() > 0);
 }
 
-// Points 4 mm above the plane, 0.1 m apart along X: on the drawing they lie
-// on the fitted line, 4 mm × (px per mm of the vertical scale bar) above the
-// zero line, 0.1 m × (px per m of the horizontal bar) apart, and the printed
-// exaggeration is the ratio of the two scales.
-static void test_drawing_scales(void **)
+// Points on a line along X at xs (ascending, m), h0 mm above the plane at
+// x = 0 and rising slope mm per m: on the drawing they lie on the fitted
+// line, h × (px per mm of the vertical scale bar) above the zero line, their
+// spacing × (px per m of the horizontal bar) apart, and the printed
+// exaggeration is the ratio of the two scales.  The fitted line must not
+// have its ends clipped to the strip (that would draw a wrong slope).
+static void check_drawing_scales(double h0_mm, double slope_mm_per_m, const std::vector<double> &xs)
 {
 	GroundPlane pl;   // z = 0
 	GroundScanner g;
 	g.name = "solo";
-	for (int i = 0; i <= 100; ++i)
-		g.points.push_back(Eigen::Vector3d(0.1 * i - 5.0, 1.0, 0.004));
-	g.line.centroid = Eigen::Vector3d(0, 1.0, 0.004);
-	g.line.direction = Eigen::Vector3d::UnitX();
-	std::vector<GroundProfile> ps{ground_profile_make(g, true)};
+	for (double x : xs)
+		g.points.push_back(Eigen::Vector3d(x, 1.0, 1e-3 * (h0_mm + slope_mm_per_m * x)));
+	g.line.centroid = Eigen::Vector3d(0, 1.0, 1e-3 * h0_mm);
+	g.line.direction = Eigen::Vector3d(1.0, 0, 1e-3 * slope_mm_per_m).normalized();
+	std::vector<GroundProfile> ps{ground_profile_make(g, true, xs.size())};
 	const std::string h = ground_profile_svg(ps, pl, "test plane", 0.0);
 	assert_string_equal(tag_balance(h).c_str(), "");
 
@@ -324,17 +326,42 @@ static void test_drawing_scales(void **)
 	assert_true(std::fabs(exaggeration - px_per_mm * 1000 / px_per_m) <= 0.5 + 0.01 * exaggeration);
 
 	auto pts = drawn_points(h, "solo");
-	// 1 % of 101 points at each end is not drawn: the central 99.
-	assert_true(pts.size() >= 97 && pts.size() <= 101);
+	// The outermost 1 % at each end is not drawn: xs[q0 … q1] are.
+	const std::size_t n = xs.size();
+	const std::size_t q0 = std::size_t(0.01 * double(n - 1)), q1 = std::size_t(0.99 * double(n - 1));
+	assert_int_equal(pts.size(), q1 - q0 + 1);
 	for (std::size_t k = 0; k < pts.size(); ++k) {
-		// Coordinates are printed to 0.1 px: 0.05 px rounding each, bars included.
-		assert_true(std::fabs((y0 - pts[k].second) - 4.0 * px_per_mm) < 0.3);
-		if (k)
-			assert_true(std::fabs((pts[k].first - pts[k - 1].first) - 0.1 * px_per_m) < 0.15);
+		const double x = xs[q0 + k], h_mm = h0_mm + slope_mm_per_m * x;
+		// Coordinates are printed to 0.1 px: 0.05 px rounding each, the
+		// scale bars' error growing with the distance.
+		assert_true(std::fabs((y0 - pts[k].second) - h_mm * px_per_mm) < 0.3 + 0.002 * std::fabs(h_mm * px_per_mm));
+		const double dx_px = (x - xs[q0]) * px_per_m;
+		assert_true(std::fabs((pts[k].first - pts[0].first) - dx_px) < 0.15 + 0.002 * dx_px);
 	}
-	// The fitted line lies on the points.
-	assert_true(std::fabs(gl_y1 - pts[0].second) < 0.11);
-	assert_true(std::fabs(gl_y2 - pts[0].second) < 0.11);
+	// The fitted line lies on the points at both ends.
+	assert_true(std::fabs(gl_y1 - pts.front().second) < 0.15);
+	assert_true(std::fabs(gl_y2 - pts.back().second) < 0.15);
+}
+
+static std::vector<double> spaced(double from, double to, double step)
+{
+	std::vector<double> v;
+	for (int i = 0; from + step * i <= to + 1e-9; ++i)
+		v.push_back(from + step * i);
+	return v;
+}
+
+static void test_drawing_scales(void **)
+{
+	check_drawing_scales(4.0, 0.0, spaced(-5, 5, 0.1));      // level, 4 mm high, ±5 m
+	check_drawing_scales(-3.0, 8.73, spaced(-20, 20, 0.1));  // 0.5° of tilt over ±20 m: ±175 mm
+	// As the ground is seen: dense near the van, sparse far out on one side.
+	// The few far points set the line's end height, far above where most
+	// points are: the strip must still hold the whole line.
+	std::vector<double> xs = spaced(-2, 2, 0.0004);
+	for (double x : spaced(2.12, 20, 0.12))
+		xs.push_back(x);
+	check_drawing_scales(0.0, 8.73, xs);
 }
 
 static std::string page(const Pose &left_used, GroundReport *rep_out)
