@@ -526,7 +526,7 @@ static void cfg_scanner_defaults(struct cfg_scanner *s)
 	s->connect_timeout_s = 5.0;
 	s->answer_timeout_s = 5.0;
 	s->boot_timeout_s = 120.0;
-	s->watchdog_scans = 5;
+	s->watchdog_scans = 25;   /* 1 s at 25 Hz: a host or network hiccup of a few periods must not cost a reconnection */
 	s->login_level = 3;
 	s->password_hash = 0xF4724744u;
 	s->range_noise_m = 0.007;

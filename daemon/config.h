@@ -38,7 +38,7 @@ struct cfg_scanner {
 	double   connect_timeout_s;     /* 5 */
 	double   answer_timeout_s;      /* 5 */
 	double   boot_timeout_s;        /* 120: failures within it are "booting" */
-	int      watchdog_scans;        /* 5 scan periods without a scan: reconnect */
+	int      watchdog_scans;        /* scan periods without a scan before a reconnect (25) */
 	int      login_level;           /* 3 = authorised client */
 	uint32_t password_hash;         /* F4724744 for level 3 */
 	char     record[CFG_PATH_MAX + 1]; /* raw device->host recording, "" = off */

@@ -16,7 +16,7 @@ scanners:                       # contract: one entry per LMS511, 1..8
     # connect_timeout_s: 5
     # answer_timeout_s: 5       # per request
     # boot_timeout_s: 120       # failures within this are reported as "booting"
-    # watchdog_scans: 5         # no scan for this many periods: reconnect
+    # watchdog_scans: 25        # no scan for this many periods (1 s at 25 Hz): reconnect
     # login_level: 3            # 2 maintenance, 3 authorised client, 4 service
     # password_hash: F4724744   # default: the documented hash of the level
     # record: /var/lib/lmscald/rear.bin   # append the raw device->host stream (for --replay)

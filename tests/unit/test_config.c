@@ -52,7 +52,7 @@ static void test_minimal_defaults(void **state)
 	assert_int_equal(s->echo, 1);
 	assert_true(s->connect_timeout_s == 5.0 && s->answer_timeout_s == 5.0);
 	assert_true(s->boot_timeout_s == 120.0);
-	assert_int_equal(s->watchdog_scans, 5);
+	assert_int_equal(s->watchdog_scans, 25);
 	assert_int_equal(s->login_level, 3);
 	assert_int_equal(s->password_hash, COLA_HASH_CLIENT);
 	assert_true(s->range_noise_m == 0.007);

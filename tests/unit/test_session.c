@@ -244,8 +244,10 @@ static void test_handshake_keep(void **state)
 	stream_scans(10);
 	assert_int_equal(pipe_.st.scans, 10);
 	assert_int_equal(ses.streaming_seen, 1);
-	/* the scan watchdog follows the scans: 5 periods of 40 ms after the last */
-	assert_true(ses.deadline_s > ses.last_scan_s + 0.19 && ses.deadline_s < ses.last_scan_s + 0.21);
+	/* the scan watchdog follows the scans: watchdog_scans periods of 40 ms
+	 * after the last (default 25: 1 s) */
+	assert_int_equal(ses.cfg.watchdog_scans, 25);
+	assert_true(ses.deadline_s > ses.last_scan_s + 0.99 && ses.deadline_s < ses.last_scan_s + 1.01);
 	assert_true(ses.firmware[0] != '\0');
 	teardown();
 }
@@ -431,10 +433,11 @@ static void test_watchdog(void **state)
 	pump(200, SESSION_STREAMING);
 	stream_scans(5);
 	assert_int_equal(ses.st, SESSION_STREAMING);
-	/* 4.9 periods without a scan: still streaming; 5 periods: reconnect */
-	session_timer(&ses, ses.last_scan_s + 4.9 * 0.04, &rt);
+	/* 24.9 periods without a scan: still streaming; 25 (the default
+	 * watchdog_scans): reconnect */
+	session_timer(&ses, ses.last_scan_s + 24.9 * 0.04, &rt);
 	assert_int_equal(ses.st, SESSION_STREAMING);
-	now_s = ses.last_scan_s + 5.0 * 0.04 + 1e-6;
+	now_s = ses.last_scan_s + 25.0 * 0.04 + 1e-6;
 	session_timer(&ses, now_s, &rt);
 	assert_int_equal(ses.st, SESSION_IDLE);
 	/* after a stream that had scans the backoff starts at its minimum */
