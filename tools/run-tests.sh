@@ -29,10 +29,12 @@ e2e_pass=0; e2e_fail=0
 for s in tests/e2e/test_*.sh; do
 	[ -e "$s" ] || continue
 	echo "=== e2e: $s"
+	t0=$(date +%s)
 	if timeout 300 sh "$s"; then
-		e2e_pass=$((e2e_pass + 1)); echo "=== e2e PASS: $s"
+		e2e_pass=$((e2e_pass + 1)); echo "=== e2e PASS: $s ($(( $(date +%s) - t0 )) s)"
 	else
-		e2e_fail=$((e2e_fail + 1)); failed="$failed $(basename "$s")"; echo "=== e2e FAIL: $s"
+		e2e_fail=$((e2e_fail + 1)); failed="$failed $(basename "$s")"
+		echo "=== e2e FAIL: $s ($(( $(date +%s) - t0 )) s)"
 	fi
 done
 echo "unit tests: $pass passed, $fail failed; e2e scripts: $e2e_pass passed, $e2e_fail failed"
