@@ -22,11 +22,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "export.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
 #include "ground_report.hpp"
 #include "ply.hpp"
 #include "store.hpp"
+#include "surfaces.hpp"
 
 #ifndef LMSCAL_VERSION
 #define LMSCAL_VERSION "0"
@@ -324,7 +326,8 @@ const char *kCloudUsage =
     "                    NAME[@V]=RECORDING ... [--scans FIRST:LAST] [--echo K|all] [--decimate N]\n";
 const char *kGroundUsage =
     "usage: lmscal ground (--store DIR | --pose NAME=x,y,z,a,b,g ...) NAME[@V]=RECORDING ...\n"
-    "                     [--max-height-mm 10] [--max-tilt-deg 0.2] [--range-noise-mm 7]\n"
+    "                     [--max-height-mm 10] [--max-tilt-deg 0.2] [--max-surface-mm 10]\n"
+    "                     [--range-noise-mm 7]\n"
     "                     [--scans FIRST:LAST] [--echo K|all] [--json] [--report FILE.html]\n";
 
 struct Source {
@@ -839,6 +842,7 @@ int cmd_ground(int argc, char **argv)
 	bool json = false;
 	std::string report_path;
 	GroundLimits lim;
+	SurfaceOptions surf;
 	double noise_mm = 7.0;
 	auto number = [&](const std::string &opt, const char *val, double lo, double *out) -> int {
 		double v;
@@ -872,6 +876,8 @@ int cmd_ground(int argc, char **argv)
 			return number(opt, val, 0, &lim.max_tilt_deg);
 		if (opt == "--range-noise-mm")
 			return number(opt, val, 0, &noise_mm);
+		if (opt == "--max-surface-mm")
+			return number(opt, val, 0, &surf.max_surface_mm);
 		return 0;
 	};
 	if (parse_common(argc, argv, "ground", &c, extra) != 0) {
@@ -880,7 +886,11 @@ int cmd_ground(int argc, char **argv)
 	}
 	GroundFitOptions fit;
 	fit.inlier_m = 3.0 * noise_mm * 1e-3;
+	surf.inlier_m = fit.inlier_m;
 	std::vector<GroundScanner> scanners;
+	// Every scanner's reservoir is kept for the shared surfaces (at most
+	// kGroundMaxPoints each, so bounded whatever the recordings' length).
+	std::vector<std::vector<Eigen::Vector3d>> all_points;
 	nlohmann::json inputs = nlohmann::json::array();
 	std::string err;
 	Progress progress("ground");
@@ -931,12 +941,26 @@ int cmd_ground(int argc, char **argv)
 		j["points"] = res.seen();
 		inputs.push_back(j);
 		scanners.push_back(std::move(g));
+		all_points.push_back(std::move(res.points()));
 	}
 	GroundReport rep;
 	if (ground_check(scanners, lim, &rep, &err) != 0) {
 		fail_msg("ground", err);
 		return 1;
 	}
+	std::vector<SurfaceScanner> surf_in;
+	for (std::size_t i = 0; i < scanners.size(); ++i) {
+		const Pose &pose = c.sources[i].pose;
+		SurfaceScanner s;
+		s.name = scanners[i].name;
+		s.points_vehicle = &all_points[i];
+		s.origin_vehicle = Eigen::Vector3d(pose.x_m, pose.y_m, pose.z_m);
+		s.scan_normal = pose_rotation(pose) * Eigen::Vector3d::UnitY();   // the beams lie in scanner y = 0
+		surf_in.push_back(s);
+	}
+	SurfaceReport srep;
+	surfaces_check(surf_in, rep.plane, surf, &srep);
+	const bool all_ok = rep.ok() && srep.ok();
 	if (!report_path.empty()) {
 		std::vector<GroundProfile> profiles;
 		std::vector<GroundReportInput> report_inputs;
@@ -951,7 +975,8 @@ int cmd_ground(int argc, char **argv)
 			                         inputs[i]["points"].get<std::uint64_t>()});
 		}
 		try {
-			report_html_ground_write(report_path, rep, lim, profiles, report_inputs);
+			report_html_ground_write(report_path, rep, lim, profiles, report_inputs, &srep,
+			                         surf.max_surface_mm);
 		} catch (const std::exception &e) {
 			fail_msg("ground", e.what());
 			return 1;
@@ -972,15 +997,32 @@ int cmd_ground(int argc, char **argv)
 			              {"in_reference", v.in_reference},
 			              {"ok", v.ok}});
 		}
+		nlohmann::json jsurf = nlohmann::json::array();
+		for (const SharedSurface &s : srep.surfaces)
+			jsurf.push_back({{"scanners", {s.name_a, s.name_b}},
+			                 {"points", {s.seg_a.points, s.seg_b.points}},
+			                 {"offset_mm", s.offset_mm},
+			                 {"angle_deg", s.angle_deg},
+			                 {"noise_mm", s.noise_mm},
+			                 {"normal", {s.pair.normal.x(), s.pair.normal.y(), s.pair.normal.z()}},
+			                 {"point", {s.pair.point.x(), s.pair.point.y(), s.pair.point.z()}},
+			                 {"ok", s.ok}});
+		nlohmann::json jseg = nlohmann::json::object();
+		for (std::size_t i = 0; i < scanners.size(); ++i)
+			jseg[scanners[i].name] = srep.segments[i];
 		const GroundPlane &p = rep.plane;
-		nlohmann::json j{{"ok", rep.ok()},
+		nlohmann::json j{{"ok", all_ok},
 		                 {"flagged", rep.flagged},
+		                 {"surfaces_flagged", srep.flagged},
 		                 {"ambiguous", rep.ambiguous},
 		                 {"limits", {{"max_height_mm", lim.max_height_mm},
-		                             {"max_tilt_deg", lim.max_tilt_deg}}},
+		                             {"max_tilt_deg", lim.max_tilt_deg},
+		                             {"max_surface_mm", surf.max_surface_mm}}},
 		                 {"plane", {{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
 		                            {"d_m", p.d_m}}},
 		                 {"scanners", js},
+		                 {"surfaces", jsurf},
+		                 {"segments", jseg},
 		                 {"inputs", inputs}};
 		if (!rep.note.empty())
 			j["note"] = rep.note;
@@ -1001,14 +1043,35 @@ int cmd_ground(int argc, char **argv)
 		            lim.max_tilt_deg);
 		if (!rep.note.empty())
 			std::printf("note: %s\n", rep.note.c_str());
+		if (srep.surfaces.empty()) {
+			std::string segs;
+			for (std::size_t i = 0; i < scanners.size(); ++i)
+				segs += (i ? ", " : "") + scanners[i].name + " " + std::to_string(srep.segments[i]);
+			std::printf("shared surfaces: none found (segments off the ground: %s)\n", segs.c_str());
+		} else {
+			std::printf("%-24s %9s %9s %10s %9s %8s  %s\n", "shared surface", "points_a", "points_b",
+			            "offset_mm", "angle_deg", "noise_mm", "verdict");
+			for (const SharedSurface &s : srep.surfaces)
+				std::printf("%-24s %9zu %9zu %+10.2f %9.1f %8.2f  %s\n", (s.name_a + "+" + s.name_b).c_str(),
+				            s.seg_a.points, s.seg_b.points, s.offset_mm, s.angle_deg, s.noise_mm,
+				            s.ok ? "ok" : "FLAGGED");
+		}
+		std::printf("limit: |surface offset| <= %.2f mm\n", surf.max_surface_mm);
 	}
 	if (!rep.ok()) {
 		std::string names;
 		for (const auto &f : rep.flagged)
 			names += (names.empty() ? "" : ", ") + f;
 		fail_msg("ground", "flagged: " + names);
-		return 3;
 	}
+	if (!srep.ok()) {
+		std::string names;
+		for (const auto &f : srep.flagged)
+			names += (names.empty() ? "" : ", ") + f;
+		fail_msg("ground", "flagged surface: " + names);
+	}
+	if (!all_ok)
+		return 3;
 	return 0;
 }
 

@@ -319,18 +319,68 @@ std::string ground_profile_svg(const std::vector<GroundProfile> &profiles, const
 	return h;
 }
 
+namespace {
+
+// The shared-surface section: one row per surface seen by two scanners.
+std::string surfaces_section(const SurfaceReport &sr, double max_surface_mm)
+{
+	std::string h = "<h2>Surfaces seen by two scanners</h2>\n";
+	if (sr.surfaces.empty()) {
+		h += "<p>No surface off the ground was seen by two scanners (straight segments found per "
+		     "scanner:";
+		for (std::size_t i = 0; i < sr.segments.size(); ++i)
+			h += std::string(i ? "," : "") + " " + std::to_string(sr.segments[i]);
+		h += ").</p>\n";
+		return h;
+	}
+	h += "<table>\n<tr><th class=\"l\">scanners</th><th>points</th><th>offset (mm)</th>"
+	     "<th>angle between lines (°)</th><th>noise 1σ (mm)</th><th>limit (mm)</th>"
+	     "<th class=\"l\">where (vehicle frame, m)</th><th class=\"l\">verdict</th></tr>\n";
+	for (const SharedSurface &s : sr.surfaces) {
+		const std::string pair = s.name_a + "+" + s.name_b;
+		const Eigen::Vector3d &q = s.pair.point;
+		h += "<tr data-scanners=\"" + html_escape(pair) + "\" data-verdict=\"" + (s.ok ? "ok" : "flagged") +
+		     "\"><td class=\"l\">" + html_escape(s.name_a) + " + " + html_escape(s.name_b) + "</td><td>" +
+		     std::to_string(s.seg_a.points) + " + " + std::to_string(s.seg_b.points) + "</td><td>" +
+		     fx(s.offset_mm, 2) + "</td><td>" + fx(s.angle_deg, 1) + "</td><td>" + fx(s.noise_mm, 2) +
+		     "</td><td>" + fx(max_surface_mm, 2) + "</td><td class=\"l\">(" + fx(q.x(), 2) + ", " +
+		     fx(q.y(), 2) + ", " + fx(q.z(), 2) + ")</td><td class=\"l " +
+		     (s.ok ? "ok\">ok" : "fail\">FLAGGED") + "</td></tr>\n";
+	}
+	h += "</table>\n<p>Each scanner sees a plane as a straight line in its scan plane; two "
+	     "scanners' lines on one surface must meet. Offset: the distance between the two lines "
+	     "where they pass closest (along their common normal, + when the second scanner's line "
+	     "is on the first scanner's side), at the point given. Noise: its 1σ from the scatter "
+	     "of the two line fits. It does not see errors that slide a line within the surface.</p>\n";
+	return h;
+}
+
+}  // namespace
+
 std::string report_html_ground(const GroundReport &rep, const GroundLimits &lim,
                                const std::vector<GroundProfile> &profiles,
-                               const std::vector<GroundReportInput> &inputs)
+                               const std::vector<GroundReportInput> &inputs,
+                               const SurfaceReport *surfaces, double max_surface_mm)
 {
 	std::string h = page_head("lmscal: ground check");
 	h += "<h1>Ground consistency check</h1>\n";
-	if (rep.ok()) {
+	const bool surfaces_ok = !surfaces || surfaces->ok();
+	if (rep.ok() && surfaces_ok) {
 		h += "<p class=\"banner ok\">all scanners agree with the common ground plane</p>\n";
+	} else if (rep.ok()) {
+		std::string names;
+		for (const auto &f : surfaces->flagged)
+			names += (names.empty() ? "" : ", ") + f;
+		h += "<p class=\"banner fail\">FLAGGED surfaces: " + html_escape(names) + "</p>\n";
 	} else {
 		std::string names;
 		for (const auto &f : rep.flagged)
 			names += (names.empty() ? "" : ", ") + f;
+		if (!surfaces_ok) {
+			names += "; surfaces";
+			for (const auto &f : surfaces->flagged)
+				names += " " + f;
+		}
 		h += "<p class=\"banner fail\">FLAGGED: " + html_escape(names) + "</p>\n";
 	}
 	if (!rep.note.empty())
@@ -357,6 +407,8 @@ std::string report_html_ground(const GroundReport &rep, const GroundLimits &lim,
 	     "scanner of the reference group is measured against the plane of the other reference "
 	     "scanners (when they span one), so its figures can differ a little from the drawing, "
 	     "which is against the common plane.</p>\n";
+	if (surfaces)
+		h += surfaces_section(*surfaces, max_surface_mm);
 	h += "<h2>Fused ground profile</h2>\n";
 	h += ground_profile_svg(profiles, rep.plane, "common ground plane", lim.max_height_mm);
 	if (!inputs.empty()) {
@@ -375,9 +427,10 @@ std::string report_html_ground(const GroundReport &rep, const GroundLimits &lim,
 
 void report_html_ground_write(const std::string &path, const GroundReport &rep, const GroundLimits &lim,
                               const std::vector<GroundProfile> &profiles,
-                              const std::vector<GroundReportInput> &inputs)
+                              const std::vector<GroundReportInput> &inputs, const SurfaceReport *surfaces,
+                              double max_surface_mm)
 {
-	write_file(path, report_html_ground(rep, lim, profiles, inputs));
+	write_file(path, report_html_ground(rep, lim, profiles, inputs, surfaces, max_surface_mm));
 }
 
 int ground_profile_section_from_recording(const std::string &recording, const std::string &name,

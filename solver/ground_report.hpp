@@ -18,6 +18,7 @@
 #include <Eigen/Dense>
 
 #include "ground.hpp"
+#include "surfaces.hpp"
 #include "result.hpp"
 
 namespace lmscal {
@@ -60,14 +61,18 @@ struct GroundReportInput {
 };
 
 // The `lmscal ground --report` page: verdict, common plane, verdict table,
-// the drawings, the inputs.  profiles and inputs in rep.scanners' order.
+// the shared surfaces (when surfaces is given: one table row per surface,
+// data-scanners="A+B", data-verdict), the drawings, the inputs.  profiles
+// and inputs in rep.scanners' order.
 std::string report_html_ground(const GroundReport &rep, const GroundLimits &lim,
                                const std::vector<GroundProfile> &profiles,
-                               const std::vector<GroundReportInput> &inputs);
+                               const std::vector<GroundReportInput> &inputs,
+                               const SurfaceReport *surfaces = nullptr, double max_surface_mm = 10.0);
 // Writes it; throws std::runtime_error naming the path on I/O error.
 void report_html_ground_write(const std::string &path, const GroundReport &rep,
                               const GroundLimits &lim, const std::vector<GroundProfile> &profiles,
-                              const std::vector<GroundReportInput> &inputs);
+                              const std::vector<GroundReportInput> &inputs,
+                              const SurfaceReport *surfaces = nullptr, double max_surface_mm = 10.0);
 
 // For the solve report: the ground of one recording mapped with
 // vehicle_T_scanner, as an HTML section (<h2> and all).  One line fixes no
