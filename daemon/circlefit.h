@@ -57,4 +57,22 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
 /* The variance floor of cfit_beam as a fraction of σ_r (see circlefit.c). */
 #define CFIT_FLOOR_FRAC 0.2
 
+/* Maximum-likelihood fit for range noise along the beams: the scanner at
+ * the origin, the beam directions p_i/|p_i| exact and the ranges |p_i|
+ * noisy with σ_r, so the residual of point i is its range minus the range
+ * ρ_i(xc, yc, r) at which beam i meets the circle (near side).  A plain
+ * nonlinear regression with exact regressors, unlike the geometric fits.
+ * flags: CFIT_RANGE_CORRECT_BIAS subtracts the second-order bias of this
+ * estimator (Box 1971).  out->rms is the RMS range residual, out->chi2
+ * Σ e_i²/σ_r², out->cov σ_r²·(JᵀJ)⁻¹. */
+#define CFIT_RANGE_CORRECT_BIAS 1u
+#define CFIT_RANGE_MEDIAN 2u
+int cfit_range(const double *x, const double *y, int n, double sigma_r,
+               const struct cfit_circle *init, unsigned flags,
+               struct cfit_beam_fit *out, const char **why);
+
+/* Beams at |cos ψ| below this (nearly tangent) take the range model's
+ * continuation ρ = b·c − CFIT_RANGE_COS_MIN·r (see circlefit.c). */
+#define CFIT_RANGE_COS_MIN 0.2
+
 #endif

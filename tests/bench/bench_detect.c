@@ -133,8 +133,9 @@ static double kcr_trimmed(const double K[3][3], struct scangen_rng *g)
 	return sqrt(s / keep);
 }
 
-enum { FITTERS = 4, LINES = 20000 };
-static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted", "beam + bias corr."};
+enum { FITTERS = 7, LINES = 20000 };
+static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted (old)",
+                                           "beam + bias corr.", "range ML", "range ML + Box corr.", "range ML + median c."};
 static double err_c[FITTERS][LINES], err_r[FITTERS][LINES];
 
 static void bench_line_fit(double dist, double sigma_r)
@@ -167,7 +168,7 @@ static void bench_line_fit(double dist, double sigma_r)
 	scangen_rng_seed(&g, 99);
 	double kcr_t = kcr_trimmed(K, &g);
 	scangen_rng_seed(&g, 1234);
-	int m = 0;
+	int m[FITTERS] = {0}, lines = 0;
 	for (int k = 0; k < LINES; k++) {
 		double x[128], z[128];
 		for (int i = 0; i < n; i++) {
@@ -175,40 +176,61 @@ static void bench_line_fit(double dist, double sigma_r)
 			double rg = scangen_true_range(&sc, th) + sigma_r * scangen_gauss(&g);
 			detect_beam_to_xz(rg, th, &x[i], &z[i]);
 		}
+		/* Every fitter starts from the Hyper fit but the range ML, which
+		 * starts from the beam-weighted fit as in the detector; a line
+		 * the start fails on counts as failed for the fitters after it. */
 		struct cfit_circle h, geo;
-		struct cfit_beam_fit b, bc;
-		if (cfit_hyper(x, z, n, &h, NULL) || cfit_geometric(x, z, n, &h, &geo, NULL) ||
-		    cfit_beam(x, z, n, sigma_r, &h, 0, &b, NULL) ||
-		    cfit_beam(x, z, n, sigma_r, &h, CFIT_BEAM_CORRECT_BIAS, &bc, NULL))
+		struct cfit_beam_fit b, bc, rm, rc, rq;
+		lines++;
+		if (cfit_hyper(x, z, n, &h, NULL))
 			continue;
-		const struct cfit_circle *c[FITTERS] = {&h, &geo, &b.c, &bc.c};
+		int ok[FITTERS];
+		ok[0] = 1;
+		ok[1] = cfit_geometric(x, z, n, &h, &geo, NULL) == 0;
+		ok[2] = cfit_beam(x, z, n, sigma_r, &h, 0, &b, NULL) == 0;
+		ok[3] = cfit_beam(x, z, n, sigma_r, &h, CFIT_BEAM_CORRECT_BIAS, &bc, NULL) == 0;
+		ok[4] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, 0, &rm, NULL) == 0;
+		ok[5] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, CFIT_RANGE_CORRECT_BIAS, &rc, NULL) == 0;
+		ok[6] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, CFIT_RANGE_MEDIAN, &rq, NULL) == 0;
+		const struct cfit_circle *c[FITTERS] = {&h, &geo, &b.c, &bc.c, &rm.c, &rc.c, &rq.c};
 		for (int f = 0; f < FITTERS; f++) {
-			err_c[f][m] = hypot(c[f]->xc - xc, c[f]->yc - zc);
-			err_r[f][m] = c[f]->r - rp;
+			if (!ok[f])
+				continue;
+			err_c[f][m[f]] = hypot(c[f]->xc - xc, c[f]->yc - zc);
+			err_r[f][m[f]] = c[f]->r - rp;
+			m[f]++;
 		}
-		m++;
 	}
 	double s2r = sigma_r * sigma_r / R_SPHERE;
-	printf("  D = %.0f m, sigma_r = %.0f mm, %d points, r' = %.4f m: KCR centre %.2f mm (trimmed %.2f); %d/%d fits\n",
-	       dist, sigma_r * 1e3, n, rp, kcr_c * 1e3, kcr_t * 1e3, m, LINES);
+	printf("  D = %.0f m, sigma_r = %.1f mm, %d points, r' = %.4f m: KCR centre %.2f mm (trimmed %.2f); %d lines\n",
+	       dist, sigma_r * 1e3, n, rp, kcr_c * 1e3, kcr_t * 1e3, lines);
 	for (int f = 0; f < FITTERS; f++) {
+		int mf = m[f];
+		if (mf < 20) {
+			printf("    %-22s %d fits\n", fitter_name[f], mf);
+			continue;
+		}
 		/* Trimmed: the 5 % largest centre errors dropped (no finite moments). */
-		qsort(err_c[f], (size_t)m, sizeof(double), cmp_double);
+		qsort(err_c[f], (size_t)mf, sizeof(double), cmp_double);
 		double s = 0;
-		int keep = m - m / 20;
+		int keep = mf - mf / 20;
 		for (int i = 0; i < keep; i++)
 			s += err_c[f][i] * err_c[f][i];
 		double trmse = sqrt(s / keep);
-		/* Radius: median and 5 %-trimmed mean. */
-		qsort(err_r[f], (size_t)m, sizeof(double), cmp_double);
-		double med = err_r[f][m / 2], tm = 0;
-		int lo = m / 20, hi = m - m / 20;
+		/* Radius: median (the bias the target is judged by) with its
+		 * standard error sqrt(π/2)·σ/sqrt(m), σ from the interquartile
+		 * range; and the 5 %-trimmed mean (5 % off each end). */
+		qsort(err_r[f], (size_t)mf, sizeof(double), cmp_double);
+		double med = err_r[f][mf / 2], tm = 0;
+		double sig = (err_r[f][3 * mf / 4] - err_r[f][mf / 4]) / 1.349;
+		double se = 1.2533 * sig / sqrt((double)mf);
+		int lo = mf / 20, hi = mf - mf / 20;
 		for (int i = lo; i < hi; i++)
 			tm += err_r[f][i];
 		tm /= hi - lo;
-		printf("    %-18s trimmed centre RMSE %6.2f mm = %.2f x KCR(trimmed)   radius bias median %+6.3f mm "
-		       "(%+.2f s2/R), trimmed mean %+6.3f mm (%+.2f s2/R)\n",
-		       fitter_name[f], trmse * 1e3, trmse / kcr_t, med * 1e3, med / s2r,
+		printf("    %-22s %5d fits  trimmed centre RMSE %6.2f mm = %.2f x KCR(tr.)  radius bias: median %+6.3f mm "
+		       "(%+.2f ± %.2f s2/R), trimmed mean %+6.3f mm (%+.2f s2/R)\n",
+		       fitter_name[f], mf, trmse * 1e3, trmse / kcr_t, med * 1e3, med / s2r, se / s2r,
 		       tm * 1e3, tm / s2r);
 	}
 }
@@ -276,6 +298,7 @@ int main(void)
 	for (double d = 3.0; d <= 5.0; d += 1.0)
 		bench_line_fit(d, 0.007);
 	bench_line_fit(4.0, 0.001);
+	bench_line_fit(3.0, 0.001);
 	printf("fused fix (track.c: fit to the per-beam mean ranges), 7 mm range noise:\n");
 	printf("  target: statistical error <= 1 mm per axis after 10 s at 25 Hz\n");
 	for (double d = 2.0; d <= 5.0; d += 1.0)

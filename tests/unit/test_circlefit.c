@@ -1,7 +1,9 @@
 /*
  * test_circlefit.c — the circle fitters (daemon/circlefit.c): published
  * reference values, exact arcs of every length, degenerate input, and the
- * beam-weighted fit's covariance against a Monte Carlo spread.
+ * beam-weighted fit's covariance against a Monte Carlo spread; the
+ * range-space ML fit: exact arcs, stationarity, its second-order bias
+ * against a simulation.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -242,6 +244,220 @@ static void test_beam_cov_matches_spread(void **state)
 	}
 }
 
+/* The near-side arc of the circle (xc, zc, r) as an LMS511 sees it: the
+ * beams at 1/6° that cross the circle, the end beam trimmed on each side as
+ * the detector does, and their exact ranges.  Returns the beam count. */
+static int range_arc(double xc, double zc, double r, double *th_rad, double *t_m, int cap)
+{
+	double step = (1.0 / 6.0) * M_PI / 180.0;
+	double a0 = atan2(zc, xc), d = hypot(xc, zc), half = asin(r / d);
+	int n = 0;
+	for (int k = -400; k <= 400 && n < cap; k++) {
+		double a = a0 + (k + 0.37) * step; /* not symmetric about the centre */
+		if (fabs(a - a0) < half)
+			th_rad[n++] = a;
+	}
+	n -= 2;
+	for (int i = 0; i < n; i++) {
+		th_rad[i] = th_rad[i + 1];
+		double bx = cos(th_rad[i]), by = sin(th_rad[i]), D = bx * xc + by * zc;
+		t_m[i] = D - sqrt(r * r - (xc * xc + zc * zc) + D * D);
+	}
+	return n;
+}
+
+/* Exact ranges: the range-space fit returns the circle to 1e-9 from a
+ * start 10 % of the radius off (it needs a close start such as the
+ * beam-weighted fit: from a third of the radius off a 0.03 m circle it
+ * can settle on the clamped branch of the end beams), the residuals vanish, and its bias estimate is the
+ * (noise-only) second-order term, proportional to σ_r²: a hundredth at a
+ * tenth of the noise, and 0 in the limit. */
+static void test_range_exact_and_bias_scaling(void **state)
+{
+	(void)state;
+	const double cases[][3] = {{0.4, -3.1, 0.0687}, {-1.2, -2.5, 0.075}, {2.0, -4.4, 0.05},
+	                           {0.1, -1.3, 0.03}, {3.0, 1.0, 0.5}};
+	for (unsigned c = 0; c < sizeof cases / sizeof *cases; c++) {
+		double th[256], t[256], x[256], z[256];
+		int n = range_arc(cases[c][0], cases[c][1], cases[c][2], th, t, 256);
+		assert_true(n >= 5);
+		for (int i = 0; i < n; i++) {
+			x[i] = t[i] * cos(th[i]);
+			z[i] = t[i] * sin(th[i]);
+		}
+		double off = 0.1 * cases[c][2];
+		struct cfit_circle init = {cases[c][0] + off, cases[c][1] - off, cases[c][2] * 1.1};
+		struct cfit_beam_fit f, f10, fc;
+		assert_int_equal(cfit_range(x, z, n, 0.007, &init, 0, &f, NULL), 0);
+		if (fabs(f.c.xc - cases[c][0]) > 1e-9 || fabs(f.c.yc - cases[c][1]) > 1e-9 ||
+		    fabs(f.c.r - cases[c][2]) > 1e-9)
+			fail_msg("case %u: (%.12g, %.12g, %.12g)", c, f.c.xc, f.c.yc, f.c.r);
+		assert_true(f.rms < 1e-9 && f.chi2 < 1e-12);
+		assert_true(f.cov[0][0] > 0 && f.cov[1][1] > 0 && f.cov[2][2] > 0);
+		/* The covariance is σ_r²·(JᵀJ)⁻¹ and the bias σ_r²-proportional. */
+		assert_int_equal(cfit_range(x, z, n, 0.0007, &init, 0, &f10, NULL), 0);
+		for (int a = 0; a < 3; a++) {
+			assert_true(fabs(f10.cov[a][a] * 100.0 - f.cov[a][a]) <= 1e-6 * f.cov[a][a]);
+			assert_true(fabs(f10.bias[a] * 100.0 - f.bias[a]) <= 1e-6 * fabs(f.bias[a]) + 1e-15);
+		}
+		/* A curved model has a nonzero radius bias at finite noise... */
+		assert_true(fabs(f.bias[2]) > 1e-7);
+		/* ...and the corrected fit differs from the ML fit by exactly it,
+		 * which vanishes as σ_r → 0. */
+		assert_int_equal(cfit_range(x, z, n, 1e-9, &init, CFIT_RANGE_CORRECT_BIAS, &fc, NULL), 0);
+		assert_true(fabs(fc.c.r - cases[c][2]) < 1e-9 && fabs(fc.bias[2]) < 1e-15);
+		assert_int_equal(cfit_range(x, z, n, 1e-9, &init, CFIT_RANGE_MEDIAN, &fc, NULL), 0);
+		assert_true(fabs(fc.c.r - cases[c][2]) < 1e-9 && fabs(fc.bias[2]) < 1e-15);
+		assert_int_equal(cfit_range(x, z, n, 0.007, &init, CFIT_RANGE_CORRECT_BIAS, &fc, NULL), 0);
+		for (int a = 0; a < 3; a++)
+			assert_true(fabs((f.c.r - fc.c.r) - f.bias[2]) < 1e-12);
+	}
+}
+
+/* The fitted value is a stationary point of Σ (t_i − ρ_i)² on noisy data:
+ * a numerical gradient (central differences) of the objective vanishes. */
+static double range_objective(const double *th, const double *t, int n, const double q[3])
+{
+	double F = 0.0;
+	for (int i = 0; i < n; i++) {
+		double bx = cos(th[i]), by = sin(th[i]), D = bx * q[0] + by * q[1];
+		double rho = D - sqrt(q[2] * q[2] - (q[0] * q[0] + q[1] * q[1]) + D * D);
+		F += (t[i] - rho) * (t[i] - rho);
+	}
+	return F;
+}
+
+static void test_range_stationary(void **state)
+{
+	(void)state;
+	double th[64], t[64], x[64], z[64];
+	int n = range_arc(0.5, -3.0, 0.0687, th, t, 64);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 7);
+	for (int i = 0; i < n; i++) {
+		t[i] += 0.003 * scangen_gauss(&g);
+		x[i] = t[i] * cos(th[i]);
+		z[i] = t[i] * sin(th[i]);
+	}
+	struct cfit_circle init;
+	struct cfit_beam_fit f;
+	assert_int_equal(cfit_hyper(x, z, n, &init, NULL), 0);
+	assert_int_equal(cfit_range(x, z, n, 0.003, &init, 0, &f, NULL), 0);
+	double q[3] = {f.c.xc, f.c.yc, f.c.r}, F0 = range_objective(th, t, n, q);
+	assert_true(fabs(f.chi2 * 0.003 * 0.003 - F0) < 1e-12);
+	for (int a = 0; a < 3; a++) {
+		const double h = 1e-6;
+		double qp[3] = {q[0], q[1], q[2]}, qm[3] = {q[0], q[1], q[2]};
+		qp[a] += h;
+		qm[a] -= h;
+		double grad = (range_objective(th, t, n, qp) - range_objective(th, t, n, qm)) / (2 * h);
+		/* |∂F/∂q| ~ 2·Σ|e|·|J| ≈ 0.1 away from the minimum; rounding
+		 * in F (1e-16·F0/h) is far below 1e-7. */
+		if (fabs(grad) > 1e-7)
+			fail_msg("parameter %d: gradient %.3g", a, grad);
+	}
+}
+
+/* Box's second-order bias against a simulation in the small-noise regime
+ * (σ_r = 1 mm, the bench's 4 m arc of r' = 0.0687 m, 10 beams): the ML
+ * radius is biased by the predicted amount (+0.087 mm, ~6.5 σ²/R; the
+ * mean over 50000 draws measured +0.077 ± 0.007 mm) and the corrected
+ * radius is not (−0.010 ± 0.007 mm).  The standard error of each mean is
+ * ~0.0075 mm; the checks allow 4 of them plus 10 % of the prediction for
+ * the O(σ⁴) terms, and the bias itself is ~12 standard errors, so a
+ * wrong sign or a factor of 2 fails (halving the correction fails). */
+static void test_range_bias_simulated(void **state)
+{
+	(void)state;
+	const double bear = 80.0 * M_PI / 180.0, d = 4.0;
+	const double xc = d * cos(bear), zc = d * sin(bear), r = sqrt(0.075 * 0.075 - 0.03 * 0.03);
+	const double sigma = 0.001;
+	double th[64], t0[64];
+	int n = range_arc(xc, zc, r, th, t0, 64);
+	assert_true(n >= 8 && n <= 11);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 2024);
+	enum { DRAWS = 50000 };
+	double s_ml = 0, q_ml = 0, s_c = 0, q_c = 0, pred = 0;
+	int m = 0;
+	for (int k = 0; k < DRAWS; k++) {
+		double x[64], z[64];
+		for (int i = 0; i < n; i++) {
+			double tt = t0[i] + sigma * scangen_gauss(&g);
+			x[i] = tt * cos(th[i]);
+			z[i] = tt * sin(th[i]);
+		}
+		struct cfit_circle init;
+		struct cfit_beam_fit a, b;
+		if (cfit_hyper(x, z, n, &init, NULL) < 0 ||
+		    cfit_range(x, z, n, sigma, &init, 0, &a, NULL) < 0 ||
+		    cfit_range(x, z, n, sigma, &init, CFIT_RANGE_CORRECT_BIAS, &b, NULL) < 0)
+			continue;
+		double e0 = a.c.r - r, e1 = b.c.r - r;
+		s_ml += e0;
+		q_ml += e0 * e0;
+		s_c += e1;
+		q_c += e1 * e1;
+		pred += a.bias[2];
+		m++;
+	}
+	assert_true(m >= DRAWS - 10);
+	double mean_ml = s_ml / m, mean_c = s_c / m;
+	double se_ml = sqrt((q_ml / m - mean_ml * mean_ml) / m), se_c = sqrt((q_c / m - mean_c * mean_c) / m);
+	pred /= m;
+	if (!(pred > 6.0 * se_ml))
+		fail_msg("predicted bias %.4g m not resolvable (se %.3g m)", pred, se_ml);
+	if (fabs(mean_ml - pred) > 4.0 * se_ml + 0.1 * pred)
+		fail_msg("ML radius bias %.4g m, predicted %.4g m (se %.3g m)", mean_ml, pred, se_ml);
+	if (fabs(mean_c) > 4.0 * se_c + 0.1 * pred)
+		fail_msg("corrected radius bias %.4g m (se %.3g m)", mean_c, se_c);
+}
+
+static void test_range_degenerate(void **state)
+{
+	(void)state;
+	struct cfit_beam_fit f;
+	const char *why;
+	struct cfit_circle init = {0.4, -3.1, 0.07};
+	double th[64], t[64], x[64], z[64];
+	int n = range_arc(0.4, -3.1, 0.0687, th, t, 64);
+	for (int i = 0; i < n; i++) {
+		x[i] = t[i] * cos(th[i]);
+		z[i] = t[i] * sin(th[i]);
+	}
+	why = NULL;
+	assert_int_equal(cfit_range(x, z, 3, 0.007, &init, 0, &f, &why), -1);
+	assert_non_null(why);
+	assert_int_equal(cfit_range(x, z, n, 0.0, &init, 0, &f, &why), -1);
+	assert_int_equal(cfit_range(x, z, n, NAN, &init, 0, &f, &why), -1);
+	assert_int_equal(cfit_range(x, z, n, 0.007, NULL, 0, &f, &why), -1);
+	struct cfit_circle bad = {NAN, 0, 1};
+	assert_int_equal(cfit_range(x, z, n, 0.007, &bad, 0, &f, &why), -1);
+	bad = (struct cfit_circle){0.4, -3.1, -0.07};
+	assert_int_equal(cfit_range(x, z, n, 0.007, &bad, 0, &f, &why), -1);
+	double x0 = x[2];
+	x[2] = INFINITY;
+	assert_int_equal(cfit_range(x, z, n, 0.007, &init, 0, &f, &why), -1);
+	x[2] = 0.0;
+	double z0 = z[2];
+	z[2] = 0.0; /* a point at the scanner */
+	assert_int_equal(cfit_range(x, z, n, 0.007, &init, 0, &f, &why), -1);
+	x[2] = x0;
+	z[2] = z0;
+	/* Collinear points along a wall: no circle, no crash. */
+	double lx[8], lz[8];
+	for (int i = 0; i < 8; i++) {
+		lx[i] = -0.05 + 0.0125 * i;
+		lz[i] = -3.0;
+	}
+	struct cfit_circle far = {0.0, -3.1, 0.1};
+	if (cfit_range(lx, lz, 8, 0.007, &far, 0, &f, &why) == 0)
+		assert_true(f.c.r > 0.0 && isfinite(f.c.xc) && isfinite(f.c.yc) && isfinite(f.c.r));
+	/* And the good case passes. */
+	assert_int_equal(cfit_range(x, z, n, 0.007, &init, 0, &f, NULL), 0);
+	assert_true(fabs(f.c.r - 0.0687) < 1e-9);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -252,6 +468,10 @@ int main(void)
 		cmocka_unit_test(test_exact_arc_beam),
 		cmocka_unit_test(test_degenerate),
 		cmocka_unit_test(test_beam_cov_matches_spread),
+		cmocka_unit_test(test_range_exact_and_bias_scaling),
+		cmocka_unit_test(test_range_stationary),
+		cmocka_unit_test(test_range_bias_simulated),
+		cmocka_unit_test(test_range_degenerate),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
