@@ -478,6 +478,15 @@ int cfit_geometric(const double *x, const double *y, int n,
  * (Hyper included), and the correction moves it further down by ~1 σ²/R.
  * So the daemon does not apply it; it removes the bias by averaging the
  * ranges over scans before fitting (track.c), where σ is ~σ_r/16.
+ *
+ * The low radius is a property of the normal-distance residual under
+ * range noise, not of the weights: the range-space ML fit (cfit_range) on
+ * the same lines has a median radius bias of +0.4, +0.2, +0.1 σ²/R
+ * (± 0.16…0.35) at 3, 4, 5 m.  It is not the detector's fit because at
+ * σ_r = 7 mm its trimmed centre RMSE is 1.17–1.18× KCR at 3–4 m and
+ * 1.41× at 5 m (this fit: 0.98–0.99× and 1.30×), and on short arcs
+ * (a 0.03 m circle at 2 m) its radius has a heavy upper tail whose wild
+ * centres open spurious tracks (bench_detect, test_track's test_quality).
  */
 int cfit_beam(const double *x, const double *y, int n, double sigma_r,
               const struct cfit_circle *init, unsigned flags,
@@ -547,16 +556,36 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
  *   ρ_i = D − s,   D = b·c,   s = sqrt(q),   q = r² − |c|² + D²
  * (s = r·|cos ψ|).  With J_i = ∂ρ_i/∂(c, r) = (b + (c − D·b)/s, −r/s) the
  * fit is Gauss–Newton/LM on Σ (t_i − ρ_i)².  The beam angles are exact, so
- * this is ordinary nonlinear regression, and its O(σ²) bias is Box's
+ * this is ordinary nonlinear regression (no errors in the variables), and
+ * its O(σ²) bias is Box's (1971)
  *   E[β̂ − β] = −(σ²/2)·(JᵀJ)⁻¹·Σ_i J_iᵀ·tr((JᵀJ)⁻¹·∇²ρ_i),
  *   ∇²ρ_i = −∇²q/(2s) + ∇q·∇qᵀ/(4s³),
  *   ∇q = (2(D·b − c), 2r),  ∇²q = [[2(b·bᵀ − I), 0], [0, 2]].
+ * That is the bias of the mean.  Most of it lies along the estimator's own
+ * linear direction (the radius error is a skewed function of one Gaussian
+ * combination of the ranges), which moves the mean but not the median: to
+ * O(σ²), with β̂_k − β_k ≈ Lε + ½εᵀQε, the median is shifted by
+ * ½σ²·(tr Q − lᵀQl), l = L/|L| (Cornish–Fisher: mean − κ₃/(6·var)).
+ * Along l = row k of (JᵀJ)⁻¹Jᵀ, normalised, the first-order residual is 0,
+ * so ½σ²·lᵀQl = −½σ²·[(JᵀJ)⁻¹ Σ_i J_iᵀ vᵀ∇²ρ_i v]_k with v the column k of
+ * (JᵀJ)⁻¹ over sqrt((JᵀJ)⁻¹_kk); CFIT_RANGE_MEDIAN subtracts that
+ * median shift instead of the mean's.  Measured (bench_detect): at
+ * σ_r = 1 mm the Box-corrected mean and the ML median are both within
+ * their standard errors of 0, while the ML mean is +0.09 mm (6.5 σ²/R);
+ * at 7 mm the series no longer holds (the Box correction overshoots to
+ * −5…−23 σ²/R, the median correction to −0.1…−1.1 σ²/R).
  * Near a tangent (s → 0) ρ_i is not differentiable and a trial circle may
  * miss the beam (q < 0); there s is held at CFIT_RANGE_COS_MIN·r, a
  * continuation that is linear in (c, r), continuous in q and only matters
  * for beams within ~3° of grazing, which the detector trims anyway.
  */
 #define RANGE_MAX_ITER 50
+/* With millimetre residuals Gauss–Newton converges only linearly (×0.07
+ * a step on a 10-beam arc); 1e-8 of a 0.1 m arc is 1 nm.  Exact data
+ * converge quadratically and end at rounding anyway.  A rejected step
+ * below RANGE_STALL_TOL means the objective no longer resolves it. */
+#define RANGE_STEP_TOL 1e-8
+#define RANGE_STALL_TOL 1e-6
 
 struct range_pts {
 	double bx[CFIT_MAX_POINTS], by[CFIT_MAX_POINTS], t[CFIT_MAX_POINTS];
@@ -681,13 +710,11 @@ int cfit_range(const double *x, const double *y, int n, double sigma_r,
 			memcpy(g, gq, sizeof g);
 			F = Fq;
 			lambda = fmax(lambda * 0.1, 1e-12);
-			/* Relative 1e-12: plain least squares (no reweighting), so
-			 * the iteration reaches rounding in a few more steps. */
-			if (step_n <= 1e-12 * (span + p[2]))
+			if (step_n <= RANGE_STEP_TOL * (span + p[2]))
 				break;
 		} else {
 			lambda *= 10.0;
-			if (lambda > 1e12)
+			if (lambda > 1e12 || step_n <= RANGE_STALL_TOL * (span + p[2]))
 				break;
 		}
 		if (p[2] > GEO_MAX_RADIUS_SPAN * span) {

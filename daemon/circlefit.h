@@ -62,8 +62,10 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
  * noisy with σ_r, so the residual of point i is its range minus the range
  * ρ_i(xc, yc, r) at which beam i meets the circle (near side).  A plain
  * nonlinear regression with exact regressors, unlike the geometric fits.
- * flags: CFIT_RANGE_CORRECT_BIAS subtracts the second-order bias of this
- * estimator (Box 1971).  out->rms is the RMS range residual, out->chi2
+ * Needs a close start (e.g. the cfit_beam fit).  flags:
+ * CFIT_RANGE_CORRECT_BIAS subtracts the second-order bias of its mean
+ * (Box 1971), CFIT_RANGE_MEDIAN that of its median instead; out->bias
+ * holds the one chosen (the mean's when neither).  out->rms is the RMS range residual, out->chi2
  * Σ e_i²/σ_r², out->cov σ_r²·(JᵀJ)⁻¹. */
 #define CFIT_RANGE_CORRECT_BIAS 1u
 #define CFIT_RANGE_MEDIAN 2u

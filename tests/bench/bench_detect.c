@@ -7,7 +7,13 @@
  *   2. one line's circle fit at 3–5 m, σ_r = 7 mm: trimmed centre RMSE
  *      against the KCR bound (target ≤ 1.1×) and radius bias against σ²/R
  *      (target ≤ 0.2), for each fitter, and at σ_r = 1 mm where the
- *      small-noise theory holds;
+ *      small-noise theory holds.  The radius bias judged against the
+ *      target is the median (per-line estimates have no finite moments,
+ *      METHOD.md §4), printed with its standard error; the 5 %-trimmed
+ *      mean (5 % off each end) is printed beside it.  "det." marks the
+ *      detector's fitter (detect.c: Hyper start, cfit_beam); "range ML"
+ *      is cfit_range started from it, plain and with either correction;
+ *      each fitter's statistics are over its own successful fits;
  *   3. the final estimator (the tracker's fused fix): radius bias and the
  *      statistical error per axis after 10 s at 25 Hz (target ≤ 1 mm).
  * Scans come from tests/sim/scangen.c.
@@ -134,7 +140,7 @@ static double kcr_trimmed(const double K[3][3], struct scangen_rng *g)
 }
 
 enum { FITTERS = 7, LINES = 20000 };
-static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted (old)",
+static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted (det.)",
                                            "beam + bias corr.", "range ML", "range ML + Box corr.", "range ML + median c."};
 static double err_c[FITTERS][LINES], err_r[FITTERS][LINES];
 
@@ -235,6 +241,50 @@ static void bench_line_fit(double dist, double sigma_r)
 	}
 }
 
+/* Time per fit on one noisy 10-point arc (4 m, 7 mm): what the range ML
+ * would add to the detector's budget per candidate arc. */
+static void bench_fit_cost(void)
+{
+	double bear = 80.0 * M_PI / 180.0, d = 4.0, xc = -d * cos(bear), zc = -d * sin(bear);
+	double rp = sqrt(R_SPHERE * R_SPHERE - 0.03 * 0.03);
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	scangen_add_circle(&sc, xc, zc, rp);
+	double x[128], z[128];
+	int n = 0;
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 3);
+	for (unsigned i = 0; i < sc.count && n < 128; i++) {
+		double th = scangen_theta_deg(&sc, i), t = scangen_true_range(&sc, th);
+		if (t > 0) {
+			detect_beam_to_xz(t + 0.007 * scangen_gauss(&g), th, &x[n], &z[n]);
+			n++;
+		}
+	}
+	struct cfit_circle h;
+	struct cfit_beam_fit b, r;
+	if (n < 7 || cfit_hyper(x + 1, z + 1, n - 2, &h, NULL) ||
+	    cfit_beam(x + 1, z + 1, n - 2, 0.007, &h, 0, &b, NULL)) {
+		printf("  fit cost: no fit\n");
+		return;
+	}
+	const int N = 200000;
+	double sink = 0.0, t0 = now_s();
+	for (int k = 0; k < N; k++) {
+		cfit_beam(x + 1, z + 1, n - 2, 0.007, &h, 0, &b, NULL);
+		sink += b.c.r;
+	}
+	double t_beam = (now_s() - t0) / N;
+	t0 = now_s();
+	for (int k = 0; k < N; k++) {
+		cfit_range(x + 1, z + 1, n - 2, 0.007, &b.c, 0, &r, NULL);
+		sink += r.c.r;
+	}
+	double t_range = (now_s() - t0) / N;
+	printf("  fit cost, %d points: cfit_beam %.2f us, cfit_range from it %.2f us (%d iterations) [%.0f]\n",
+	       n - 2, t_beam * 1e6, t_range * 1e6, r.iterations, sink * 0.0);
+}
+
 /* ---- 3. the fused fix -------------------------------------------------- */
 
 static void bench_fused(double dist, int lines, int seeds)
@@ -293,12 +343,14 @@ int main(void)
 {
 	bench_throughput();
 	printf("per-line circle fit (trimmed arc of a sphere cut at S = 30 mm, range noise along the beam):\n");
-	printf("  targets: trimmed centre RMSE <= 1.1 x KCR; radius bias <= 0.2 s2/R (s2/R = %.3f mm at 7 mm)\n",
+	printf("  targets: trimmed centre RMSE <= 1.1 x KCR; radius bias (median over lines) <= 0.2 s2/R "
+	       "(s2/R = %.3f mm at 7 mm)\n",
 	       0.007 * 0.007 / R_SPHERE * 1e3);
 	for (double d = 3.0; d <= 5.0; d += 1.0)
 		bench_line_fit(d, 0.007);
 	bench_line_fit(4.0, 0.001);
 	bench_line_fit(3.0, 0.001);
+	bench_fit_cost();
 	printf("fused fix (track.c: fit to the per-beam mean ranges), 7 mm range noise:\n");
 	printf("  target: statistical error <= 1 mm per axis after 10 s at 25 Hz\n");
 	for (double d = 2.0; d <= 5.0; d += 1.0)

@@ -309,8 +309,9 @@ static void test_range_exact_and_bias_scaling(void **state)
 		assert_int_equal(cfit_range(x, z, n, 1e-9, &init, CFIT_RANGE_MEDIAN, &fc, NULL), 0);
 		assert_true(fabs(fc.c.r - cases[c][2]) < 1e-9 && fabs(fc.bias[2]) < 1e-15);
 		assert_int_equal(cfit_range(x, z, n, 0.007, &init, CFIT_RANGE_CORRECT_BIAS, &fc, NULL), 0);
-		for (int a = 0; a < 3; a++)
-			assert_true(fabs((f.c.r - fc.c.r) - f.bias[2]) < 1e-12);
+		assert_true(fabs((f.c.xc - fc.c.xc) - f.bias[0]) < 1e-12);
+		assert_true(fabs((f.c.yc - fc.c.yc) - f.bias[1]) < 1e-12);
+		assert_true(fabs((f.c.r - fc.c.r) - f.bias[2]) < 1e-12);
 	}
 }
 
