@@ -11,6 +11,9 @@ SYS=tests/data/system
 # PORT_<NAME> and records "NAME PORT SIDE" in $T/scanners for sys_config.
 sys_sim() {
 	name=$1 scene=$2; shift 2
+	# A fresh output file: the port of an earlier simulator of that name must
+	# not be read before the new one has truncated the file.
+	rm -f "$T/sim-$name.out"
 	"$SIM" --scene "$scene" --bind 127.0.0.1 --port 0 --duration 120 "$@" \
 		> "$T/sim-$name.out" 2> "$T/sim-$name.err" &
 	PIDS="$PIDS $!"
