@@ -487,6 +487,11 @@ int cfit_geometric(const double *x, const double *y, int n,
  * 1.41× at 5 m (this fit: 0.98–0.99× and 1.30×), and on short arcs
  * (a 0.03 m circle at 2 m) its radius has a heavy upper tail whose wild
  * centres open spurious tracks (bench_detect, test_track's test_quality).
+ * With the centre corrected by Box's mean bias (CFIT_RANGE_CORRECT_CENTRE)
+ * the per-line figures meet both targets at 3–4 m (centre 0.94×, 0.90×
+ * KCR, radius median +0.4, +0.2 σ²/R) but not at 5 m (1.59×), and in the
+ * detector the corrected wild fits open spurious tracks in four of
+ * test_track's scenes: measured, not adopted.
  */
 int cfit_beam(const double *x, const double *y, int n, double sigma_r,
               const struct cfit_circle *init, unsigned flags,
@@ -776,9 +781,13 @@ int cfit_range(const double *x, const double *y, int n, double sigma_r,
 		if (flags & CFIT_RANGE_MEDIAN)
 			bias[a] -= along;
 	}
-	if (flags & (CFIT_RANGE_CORRECT_BIAS | CFIT_RANGE_MEDIAN))
-		for (int a = 0; a < 3; a++)
+	for (int a = 0; a < 3; a++) {
+		unsigned want = CFIT_RANGE_CORRECT_BIAS | CFIT_RANGE_MEDIAN;
+		if (a < 2)
+			want |= CFIT_RANGE_CORRECT_CENTRE;
+		if (flags & want)
 			p[a] -= bias[a];
+	}
 	if (!(p[2] > 0.0)) {
 		set_why(why, "radius not positive after bias correction");
 		return -1;

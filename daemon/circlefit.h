@@ -69,6 +69,9 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
  * Σ e_i²/σ_r², out->cov σ_r²·(JᵀJ)⁻¹. */
 #define CFIT_RANGE_CORRECT_BIAS 1u
 #define CFIT_RANGE_MEDIAN 2u
+/* The centre only, by the mean's (or with CFIT_RANGE_MEDIAN the median's)
+ * bias; the radius stays the ML value unless a flag above is set too. */
+#define CFIT_RANGE_CORRECT_CENTRE 4u
 int cfit_range(const double *x, const double *y, int n, double sigma_r,
                const struct cfit_circle *init, unsigned flags,
                struct cfit_beam_fit *out, const char **why);

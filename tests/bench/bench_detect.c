@@ -139,9 +139,9 @@ static double kcr_trimmed(const double K[3][3], struct scangen_rng *g)
 	return sqrt(s / keep);
 }
 
-enum { FITTERS = 7, LINES = 20000 };
+enum { FITTERS = 8, LINES = 20000 };
 static const char *fitter_name[FITTERS] = {"Hyper", "geometric", "beam-weighted (det.)",
-                                           "beam + bias corr.", "range ML", "range ML + Box corr.", "range ML + median c."};
+                                           "beam + bias corr.", "range ML", "range ML + Box corr.", "range ML + median c.", "range ML, centre corr."};
 static double err_c[FITTERS][LINES], err_r[FITTERS][LINES];
 
 static void bench_line_fit(double dist, double sigma_r)
@@ -198,7 +198,10 @@ static void bench_line_fit(double dist, double sigma_r)
 		ok[4] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, 0, &rm, NULL) == 0;
 		ok[5] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, CFIT_RANGE_CORRECT_BIAS, &rc, NULL) == 0;
 		ok[6] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, CFIT_RANGE_MEDIAN, &rq, NULL) == 0;
-		const struct cfit_circle *c[FITTERS] = {&h, &geo, &b.c, &bc.c, &rm.c, &rc.c, &rq.c};
+		struct cfit_beam_fit hf;
+		ok[7] = ok[2] && cfit_range(x, z, n, sigma_r, &b.c, CFIT_RANGE_CORRECT_CENTRE, &hf, NULL) == 0;
+		const struct cfit_circle hy = hf.c;
+		const struct cfit_circle *c[FITTERS] = {&h, &geo, &b.c, &bc.c, &rm.c, &rc.c, &rq.c, &hy};
 		for (int f = 0; f < FITTERS; f++) {
 			if (!ok[f])
 				continue;

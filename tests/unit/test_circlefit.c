@@ -312,6 +312,11 @@ static void test_range_exact_and_bias_scaling(void **state)
 		assert_true(fabs((f.c.xc - fc.c.xc) - f.bias[0]) < 1e-12);
 		assert_true(fabs((f.c.yc - fc.c.yc) - f.bias[1]) < 1e-12);
 		assert_true(fabs((f.c.r - fc.c.r) - f.bias[2]) < 1e-12);
+		/* The centre-only correction leaves the ML radius. */
+		assert_int_equal(cfit_range(x, z, n, 0.007, &init, CFIT_RANGE_CORRECT_CENTRE, &fc, NULL), 0);
+		assert_true(fabs((f.c.xc - fc.c.xc) - f.bias[0]) < 1e-12);
+		assert_true(fabs((f.c.yc - fc.c.yc) - f.bias[1]) < 1e-12);
+		assert_true(fc.c.r == f.c.r);
 	}
 }
 
