@@ -150,8 +150,10 @@ fuzz-run: $(FUZZ_BINS)
 	@set -e; for f in $(FUZZ_BINS); do \
 		n=$$(basename $$f); mkdir -p $(BUILDDIR)/fuzz/corpus-$$n; \
 		echo "fuzz: $$n for $(FUZZ_SECONDS) s"; \
-		$$f -max_total_time=$(FUZZ_SECONDS) -max_len=70000 -print_final_stats=1 \
-			$(BUILDDIR)/fuzz/corpus-$$n tests/fuzz/seeds 2>&1 | tail -n 12; \
+		rc=0; $$f -max_total_time=$(FUZZ_SECONDS) -max_len=70000 -print_final_stats=1 \
+			$(BUILDDIR)/fuzz/corpus-$$n tests/fuzz/seeds > $(BUILDDIR)/fuzz/$$n.log 2>&1 || rc=$$?; \
+		tail -n 12 $(BUILDDIR)/fuzz/$$n.log; \
+		if [ $$rc -ne 0 ]; then echo "fuzz: $$n FAILED (exit $$rc), see $(BUILDDIR)/fuzz/$$n.log"; exit 1; fi; \
 	done
 
 demo: deps
