@@ -321,6 +321,67 @@ std::string ground_profile_svg(const std::vector<GroundProfile> &profiles, const
 
 namespace {
 
+// Plan view (vehicle X–Y) of the shared surfaces: each surface's two
+// segments in their scanners' colours, the point where the lines pass
+// closest ringed (red when flagged), the scanners' origins.
+std::string surfaces_plan(const SurfaceReport &sr)
+{
+	std::vector<Eigen::Vector2d> pts;
+	pts.push_back(Eigen::Vector2d(0, 0));
+	for (const Eigen::Vector3d &o : sr.origins_vehicle)
+		pts.push_back(o.head<2>());
+	for (const SharedSurface &s : sr.surfaces) {
+		for (const SurfaceSegment *g : {&s.seg_a, &s.seg_b}) {
+			pts.push_back(g->end0().head<2>());
+			pts.push_back(g->end1().head<2>());
+		}
+	}
+	// Walls on both sides make the view tall: narrow it until it fits, as the ground plan does.
+	View w = fit_view(pts, 640);
+	for (int k = 0; k < 3 && w.height > kPlanMaxHeightPx; ++k)
+		w = fit_view(pts, std::max(160.0, 2 * w.margin + (w.width - 2 * w.margin) *
+		                                                      (kPlanMaxHeightPx - 2 * w.margin) /
+		                                                      (w.height - 2 * w.margin)));
+	w.width += 150;   // room on the right for the offset labels
+	const double span = std::max(w.u1 - w.u0, w.v1 - w.v0);
+	const double axis_len = nice_length(0.12 * span);
+	line(w, 0, 0, axis_len, 0, "#555", 1.2, "arrow");
+	label(w, axis_len, 0, "X (to the rear)", "#555", 4, 12);
+	line(w, 0, 0, 0, axis_len, "#555", 1.2, "arrow");
+	label(w, 0, axis_len, "Y", "#555", 4, 0);
+	for (std::size_t i = 0; i < sr.origins_vehicle.size(); ++i) {
+		const Eigen::Vector3d &o = sr.origins_vehicle[i];
+		dot(w, o.x(), o.y(), 3.5, colour(i), "#000");
+		if (i < sr.names.size())
+			label(w, o.x(), o.y(), sr.names[i], colour(i), 6, -6);
+	}
+	for (const SharedSurface &s : sr.surfaces) {
+		w.body += "<g class=\"surface\" data-scanners=\"" + html_escape(s.name_a + "+" + s.name_b) + "\">\n";
+		const std::size_t idx[2] = {s.a, s.b};
+		const SurfaceSegment *seg[2] = {&s.seg_a, &s.seg_b};
+		for (int k = 0; k < 2; ++k) {
+			const Eigen::Vector3d e0 = seg[k]->end0(), e1 = seg[k]->end1();
+			w.body += attr_line(w.px(e0.x()), w.py(e0.y()), w.px(e1.x()), w.py(e1.y()), colour(idx[k]), 3,
+			                    " class=\"surface-line\"");
+		}
+		const Eigen::Vector3d &q = s.pair.point;
+		w.body += "<circle cx=\"" + n1(w.px(q.x())) + "\" cy=\"" + n1(w.py(q.y())) +
+		          "\" r=\"7\" fill=\"none\" stroke=\"" + (s.ok ? "#333" : "#b00020") +
+		          "\" stroke-width=\"1.5\"/>\n";
+		w.body += "<text x=\"" + n1(w.px(q.x()) + 10) + "\" y=\"" + n1(w.py(q.y()) + 4) + "\" fill=\"" +
+		          (s.ok ? "#333" : "#b00020") + "\" stroke=\"#fff\" stroke-width=\"3\" paint-order=\"stroke\">" +
+		          html_escape(fx(s.offset_mm, 2) + " mm" + (s.ok ? "" : " FLAGGED")) + "</text>\n";
+		w.body += "</g>\n";
+	}
+	const double strip_y = w.height + 14;
+	w.height += 28;
+	const double sb = nice_length(0.2 * (w.u1 - w.u0));
+	w.body += attr_line(w.width - w.margin - sb * w.scale, strip_y, w.width - w.margin, strip_y, "#333", 3);
+	w.body += text_at(w.width - w.margin - sb * w.scale - 6, strip_y + 4, fx(sb, sb < 1 ? 1 : 0) + " m",
+	                  "#333", "end");
+	return svg_close(w, "plan view of the surfaces seen by two scanners, vehicle frame X-Y");
+}
+
 // The shared-surface section: one row per surface seen by two scanners.
 std::string surfaces_section(const SurfaceReport &sr, double max_surface_mm)
 {
@@ -347,11 +408,15 @@ std::string surfaces_section(const SurfaceReport &sr, double max_surface_mm)
 		     fx(q.y(), 2) + ", " + fx(q.z(), 2) + ")</td><td class=\"l " +
 		     (s.ok ? "ok\">ok" : "fail\">FLAGGED") + "</td></tr>\n";
 	}
-	h += "</table>\n<p>Each scanner sees a plane as a straight line in its scan plane; two "
+	h += "</table>\n";
+	h += surfaces_plan(sr);
+	h += "<p>Each scanner sees a plane as a straight line in its scan plane; two "
 	     "scanners' lines on one surface must meet. Offset: the distance between the two lines "
 	     "where they pass closest (along their common normal, + when the second scanner's line "
 	     "is on the first scanner's side), at the point given. Noise: its 1σ from the scatter "
-	     "of the two line fits. It does not see errors that slide a line within the surface.</p>\n";
+	     "of the two line fits. It does not see errors that slide a line within the surface. "
+	     "Plan view: each surface's two segments in their scanners' colours, ringed where the "
+	     "lines pass closest (red when flagged), the scanners' origins as dots.</p>\n";
 	return h;
 }
 

@@ -283,6 +283,8 @@ void surfaces_check(const std::vector<SurfaceScanner> &sc, const GroundPlane &gr
 			if (!segment_is_ground(s, ground, opt))
 				segs[i].push_back(s);
 		rep->segments.push_back(segs[i].size());
+		rep->names.push_back(sc[i].name);
+		rep->origins_vehicle.push_back(sc[i].origin_vehicle);
 	}
 	for (std::size_t i = 0; i < sc.size(); ++i) {
 		for (std::size_t j = i + 1; j < sc.size(); ++j) {

@@ -105,6 +105,8 @@ struct SharedSurface {
 };
 
 struct SurfaceReport {
+	std::vector<std::string> names;           // per scanner, input order
+	std::vector<Eigen::Vector3d> origins_vehicle;   // per scanner (for drawings)
 	std::vector<std::size_t> segments;        // per scanner: segments found off the ground
 	std::vector<SharedSurface> surfaces;      // by scanner pair, then |offset|
 	std::vector<std::string> flagged;         // "a+b" per flagged surface

@@ -93,6 +93,10 @@ assert "<h2>Surfaces seen by two scanners</h2>" in h
 rows = re.findall(r'<tr data-scanners="([^"]*)" data-verdict="([^"]*)">', h)
 assert rows == [("a+b", "flagged"), ("a+b", "flagged")], rows
 assert "FLAGGED surfaces: a+b" in h
+# The plan view: one group per surface, two segments each.
+groups = re.findall(r'<g class="surface" data-scanners="a\+b">(.*?)</g>', h, re.S)
+assert len(groups) == 2, len(groups)
+assert all(g.count('class="surface-line"') == 2 for g in groups)
 PY
 ok "b turned 0.5 deg in heading: pair a+b flagged (exit 3, stderr, JSON, report page)"
 
