@@ -491,7 +491,13 @@ int cfit_geometric(const double *x, const double *y, int n,
  * the per-line figures meet both targets at 3–4 m (centre 0.94×, 0.90×
  * KCR, radius median +0.4, +0.2 σ²/R) but not at 5 m (1.59×), and in the
  * detector the corrected wild fits open spurious tracks in four of
- * test_track's scenes: measured, not adopted.
+ * test_track's scenes.  Dropping lines whose radius standard error
+ * exceeds R (no curvature information) removes those, and the end-to-end
+ * tests and the fused fixes come out as before, but detect + track then
+ * ran at 41 000 scans/s (24 µs; 98 000 with cfit_beam alone) and the
+ * range fit is less distorted by untrimmed mixed pixels than test_detect's
+ * test_mixed_end_pixels expects (r' −1.7, z −1.3 mm against > 2 mm):
+ * measured, not adopted.
  */
 int cfit_beam(const double *x, const double *y, int n, double sigma_r,
               const struct cfit_circle *init, unsigned flags,
