@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cloud.hpp"
+#include "run_command.hpp"
 #include "commands.hpp"
 #include "frames.hpp"
 #include "ply.hpp"
@@ -104,19 +105,7 @@ static Vertex vertex_at(const std::vector<uint8_t> &f, size_t header, size_t i)
 // /dev/null so the summary line does not clutter the test output.
 static int run_cloud(std::vector<std::string> words)
 {
-	std::vector<char *> argv;
-	for (auto &w : words)
-		argv.push_back(&w[0]);
-	fflush(stdout);
-	int saved = dup(STDOUT_FILENO);
-	int null = open("/dev/null", O_WRONLY);
-	dup2(null, STDOUT_FILENO);
-	close(null);
-	int rc = cmd_cloud(int(argv.size()), argv.data());
-	fflush(stdout);
-	dup2(saved, STDOUT_FILENO);
-	close(saved);
-	return rc;
+	return run_command(cmd_cloud, std::move(words), nullptr);
 }
 
 // Parses a PLY of ours and checks the layout; returns the header size.

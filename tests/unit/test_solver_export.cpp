@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "export.hpp"
 #include "frames.hpp"
+#include "run_command.hpp"
 #include "solver_fixture.hpp"
 #include "store.hpp"
 
@@ -230,27 +231,7 @@ static void test_formats_read_back(void **state)
 
 static int run_export(std::vector<std::string> args, std::string *out)
 {
-	std::vector<char *> argv;
-	for (std::string &a : args)
-		argv.push_back(&a[0]);
-	std::fflush(stdout);
-	char path[] = "/tmp/test_solver_export_XXXXXX";
-	const int fd = mkstemp(path);
-	const int saved = dup(STDOUT_FILENO);
-	dup2(fd, STDOUT_FILENO);
-	const int rc = cmd_export((int)args.size(), argv.data());
-	std::fflush(stdout);
-	dup2(saved, STDOUT_FILENO);
-	close(saved);
-	out->clear();
-	lseek(fd, 0, SEEK_SET);
-	char buf[4096];
-	ssize_t n;
-	while ((n = read(fd, buf, sizeof buf)) > 0)
-		out->append(buf, (size_t)n);
-	close(fd);
-	unlink(path);
-	return rc;
+	return run_command(cmd_export, std::move(args), out);
 }
 
 static void test_cmd_export(void **state)

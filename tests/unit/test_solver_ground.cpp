@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cloud.hpp"
+#include "run_command.hpp"
 #include "commands.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
@@ -402,24 +403,7 @@ static std::string pose_arg(const std::string &name, const Pose &p)
 // Runs cmd_ground, stdout captured into *out.
 static int run_ground(std::vector<std::string> words, std::string *out)
 {
-	std::vector<char *> argv;
-	for (auto &w : words)
-		argv.push_back(&w[0]);
-	std::string path = tmpdir() + "/stdout.txt";
-	fflush(stdout);
-	int saved = dup(STDOUT_FILENO);
-	int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-	dup2(fd, STDOUT_FILENO);
-	close(fd);
-	int rc = cmd_ground(int(argv.size()), argv.data());
-	fflush(stdout);
-	dup2(saved, STDOUT_FILENO);
-	close(saved);
-	std::ifstream in(path);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	*out = ss.str();
-	return rc;
+	return run_command(cmd_ground, std::move(words), out);
 }
 
 static void test_cmd_ground(void **)

@@ -16,6 +16,7 @@
 #include "error.hpp"
 #include "repeat.hpp"
 #include "solver_fixture.hpp"
+#include "run_command.hpp"
 #include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
@@ -201,27 +202,7 @@ static void test_csv_reader(void **state)
 
 static int run_repeat(std::vector<std::string> args, std::string *out)
 {
-	std::vector<char *> argv;
-	for (std::string &a : args)
-		argv.push_back(&a[0]);
-	std::fflush(stdout);
-	char path[] = "/tmp/test_solver_repeat_out_XXXXXX";
-	const int fd = mkstemp(path);
-	const int saved = dup(STDOUT_FILENO);
-	dup2(fd, STDOUT_FILENO);
-	const int rc = cmd_repeat((int)args.size(), argv.data());
-	std::fflush(stdout);
-	dup2(saved, STDOUT_FILENO);
-	close(saved);
-	out->clear();
-	lseek(fd, 0, SEEK_SET);
-	char buf[4096];
-	ssize_t n;
-	while ((n = read(fd, buf, sizeof buf)) > 0)
-		out->append(buf, (size_t)n);
-	close(fd);
-	unlink(path);
-	return rc;
+	return run_command(cmd_repeat, std::move(args), out);
 }
 
 static void test_cmd_repeat(void **state)

@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "frames.hpp"
 #include "solver_fixture.hpp"
+#include "run_command.hpp"
 #include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
@@ -71,24 +72,7 @@ static void spit(const std::string &path, const std::string &text)
 // Runs a subcommand with its stdout captured into *out; returns its exit code.
 static int run_cmd(int (*fn)(int, char **), std::vector<std::string> args, std::string *out)
 {
-	std::vector<char *> argv;
-	for (std::string &a : args)
-		argv.push_back(&a[0]);
-	argv.push_back(nullptr);
-	std::fflush(stdout);
-	char path[] = "/tmp/test_solver_store_out_XXXXXX";
-	const int fd = mkstemp(path);
-	assert_true(fd >= 0);
-	const int saved = dup(STDOUT_FILENO);
-	dup2(fd, STDOUT_FILENO);
-	const int rc = fn((int)args.size(), argv.data());
-	std::fflush(stdout);
-	dup2(saved, STDOUT_FILENO);
-	close(saved);
-	close(fd);
-	*out = slurp(path);
-	unlink(path);
-	return rc;
+	return run_command(fn, std::move(args), out);
 }
 
 static void assert_near(double a, double b, double tol)
