@@ -36,7 +36,9 @@ done
 [ -n "$port" ] || { echo "demo: the simulator did not start:"; cat "$OUT/sim.err"; exit 1; }
 echo "simulator listening on 127.0.0.1:$port"
 
-sed "s/port: 2112/port: $port/; s|dir: build/demo/results|dir: $OUT/results|" \
+# The daemon also keeps the raw stream, so that the report can draw the
+# scanner's ground profile with the new extrinsics.
+sed "s|port: 2112|port: $port\n    record: $OUT/rear.bin|; s|dir: build/demo/results|dir: $OUT/results|" \
 	etc/demo/lmscald.yaml >"$OUT/lmscald.yaml"
 "$BUILDDIR/lmscald" -n -c "$OUT/lmscald.yaml" || exit 1
 
@@ -66,7 +68,7 @@ cat "$OUT/survey.csv"
 say "lmscal solve"
 "$BUILDDIR/lmscal" solve --vehicle etc/demo/vehicle.yaml --scanner rear \
 	--survey "$OUT/survey.csv" --spheres "$OUT/results.jsonl" \
-	--store "$OUT/store" --report "$OUT/report.html"
+	--store "$OUT/store" --report "$OUT/report.html" --recording "$OUT/rear.bin"
 rc=$?
 "$BUILDDIR/lmscal" solve --vehicle etc/demo/vehicle.yaml --scanner rear \
 	--survey "$OUT/survey.csv" --spheres "$OUT/results.jsonl" --json >"$OUT/solve.json"

@@ -1,6 +1,7 @@
 # etc/demo/lmscald.yaml — the daemon of the demo, against lms511-sim on
 # loopback.  tools/demo.sh replaces the port with the one the simulator
-# bound; tones are printed as lines because a demo machine has no speaker.
+# bound and adds a raw recording of the stream (for the report's ground
+# profile); tones are printed as lines because a demo machine has no speaker.
 scanners:
   - name: rear
     host: 127.0.0.1
