@@ -170,6 +170,24 @@ Header read_header(const std::string &file, const std::string &line, long lineno
 	return h;
 }
 
+// One data row of a CSV with a named header: its fields, exactly as many
+// as the header names, and *p started with the row's place and its id,
+// which must not be empty.
+std::vector<std::string> data_row(const std::string &file, long ln, const std::string &line,
+				  const Header &h, size_t cid, SurveyPoint *p)
+{
+	auto f = split_fields(line, h.delim);
+	if (f.size() != h.names.size())
+		input_fail(file, ln, "", "expected " + std::to_string(h.names.size()) +
+			   " fields, found " + std::to_string(f.size()));
+	p->file = file;
+	p->line = ln;
+	p->id = f[cid];
+	if (p->id.empty())
+		input_fail(file, ln, "id", "empty");
+	return f;
+}
+
 bool looks_gsi(const std::string &first)
 {
 	std::string t = trim(first);
@@ -202,16 +220,8 @@ std::vector<SurveyPoint> parse_xyz_rows(const std::string &file, const std::vect
 		long ln = (long)i + 1;
 		if (is_comment_or_blank(lines[i]))
 			continue;
-		auto f = split_fields(lines[i], h.delim);
-		if (f.size() != h.names.size())
-			input_fail(file, ln, "", "expected " + std::to_string(h.names.size()) +
-				   " fields, found " + std::to_string(f.size()));
 		SurveyPoint p;
-		p.file = file;
-		p.line = ln;
-		p.id = f[cid];
-		if (p.id.empty())
-			input_fail(file, ln, "id", "empty");
+		auto f = data_row(file, ln, lines[i], h, cid, &p);
 		p.xyz_m = Eigen::Vector3d(parse_number(file, ln, wx, f[cx]),
 					  parse_number(file, ln, wy, f[cy]),
 					  parse_number(file, ln, wz, f[cz]));
@@ -283,16 +293,8 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 			continue;
 		if (is_comment_or_blank(lines[i]))
 			continue;
-		auto f = split_fields(lines[i], h.delim);
-		if (f.size() != h.names.size())
-			input_fail(file, ln, "", "expected " + std::to_string(h.names.size()) +
-				   " fields, found " + std::to_string(f.size()));
 		SurveyPoint p;
-		p.file = file;
-		p.line = ln;
-		p.id = f[cid];
-		if (p.id.empty())
-			input_fail(file, ln, "id", "empty");
+		auto f = data_row(file, ln, lines[i], h, cid, &p);
 		double hz = parse_number(file, ln, whz, f[chz]) * hz_scale;
 		double zen = parse_number(file, ln, wv, f[cv]) * v_scale;
 		double sd = parse_number(file, ln, "sd_m", f[csd]);
