@@ -42,6 +42,12 @@
 #define BEEP_TRIPLE_GAP_MS 100
 #define BEEP_LONG_MS    500
 #define BEEP_ALT_MS     400
+/* "Not saved" falls twice from the middle pitch to the low one: the only
+ * falling figure, never heard as a lock (high or middle, short) nor as the
+ * disconnected siren (rising).  It tells the operator to leave the sphere
+ * where it is: the fix exists but is not on the disk yet. */
+#define BEEP_FALL_MS     300
+#define BEEP_FALL_GAP_MS 200
 /* Silence between two patterns, so that two locks sound as two beeps. */
 #define BEEP_PATTERN_GAP_MS 250
 
@@ -61,6 +67,9 @@ static const struct {
 	[BEEP_DISCONNECTED] = { "disconnected", 4, {
 		{ BEEP_LOW_HZ, BEEP_ALT_MS }, { BEEP_ALT_HZ, BEEP_ALT_MS },
 		{ BEEP_LOW_HZ, BEEP_ALT_MS }, { BEEP_ALT_HZ, BEEP_ALT_MS } } },
+	[BEEP_NOT_SAVED] = { "not-saved", 5, {
+		{ BEEP_MID_HZ, BEEP_FALL_MS }, { BEEP_LOW_HZ, BEEP_FALL_MS }, { 0, BEEP_FALL_GAP_MS },
+		{ BEEP_MID_HZ, BEEP_FALL_MS }, { BEEP_LOW_HZ, BEEP_FALL_MS } } },
 };
 
 const char *beep_pattern_name(enum beep_pattern p)

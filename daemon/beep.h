@@ -13,6 +13,7 @@ enum beep_pattern {
 	BEEP_LOCKED_POOR,      /* locked but poorly placed: move it */
 	BEEP_LOST,             /* a locked sphere left */
 	BEEP_DISCONNECTED,     /* a scanner went away */
+	BEEP_NOT_SAVED,        /* a locked fix could not be saved (yet) */
 	BEEP_N_PATTERNS
 };
 

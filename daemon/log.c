@@ -1,6 +1,12 @@
 /*
  * log.c — "<N>tag: text" diagnostic lines on stderr, and a rate limiter.
  * Not the results log; nothing here allocates.
+ *
+ * Messages carry strings from outside (a scanner's firmware and serial
+ * strings, host names, file names): a newline in one would start a
+ * journal line of its own, with a "<N>" priority of the peer's choosing.
+ * So every control byte of the text is written as an escape, and a line
+ * is always exactly one line.
  */
 #include "log.h"
 
@@ -15,25 +21,61 @@ static int log_level = LOG_INFO;
 void log_set_level(int max_prio) { log_level = max_prio; }
 int  log_get_level(void) { return log_level; }
 
+size_t log_sanitize(char *dst, size_t cap, const char *src)
+{
+	static const char hex[] = "0123456789abcdef";
+	size_t n = 0;
+	if (cap == 0)
+		return 0;
+	for (const unsigned char *s = (const unsigned char *)src; *s; s++) {
+		char tmp[4];
+		size_t k = 1;
+		unsigned c = *s;
+		if (c == '\n' || c == '\r' || c == '\t') {
+			tmp[0] = '\\';
+			tmp[1] = c == '\n' ? 'n' : c == '\r' ? 'r' : 't';
+			k = 2;
+		} else if (c < 0x20 || c == 0x7f) {
+			tmp[0] = '\\';
+			tmp[1] = 'x';
+			tmp[2] = hex[c >> 4];
+			tmp[3] = hex[c & 15];
+			k = 4;
+		} else
+			tmp[0] = (char)c;
+		if (n + k >= cap)
+			break;
+		memcpy(dst + n, tmp, k);
+		n += k;
+	}
+	dst[n] = '\0';
+	return n;
+}
+
 void log_msg(int prio, const char *tag, const char *fmt, ...)
 {
 	/* A diagnostic line longer than this is cut: enough for a config error
 	 * with a path and a message, and bounded so nothing allocates. */
-	char line[1024];
+	char line[1024], text[1024];
 	int saved_errno = errno;
 	if (prio > log_level)
 		return;
-	int n = snprintf(line, sizeof line, "<%d>%s: ", prio, tag);
+	va_list ap;
+	va_start(ap, fmt);
+	int m = vsnprintf(text, sizeof text, fmt, ap);
+	va_end(ap);
+	if (m < 0)
+		text[0] = '\0';
+	int n = snprintf(line, sizeof line, "<%d>", prio);
 	if (n < 0)
 		n = 0;
-	if ((size_t)n < sizeof line) {
-		va_list ap;
-		va_start(ap, fmt);
-		int m = vsnprintf(line + n, sizeof line - (size_t)n, fmt, ap);
-		va_end(ap);
-		if (m > 0)
-			n += m;
+	/* The tag is ours, but sanitised all the same: one rule, no trust. */
+	n += (int)log_sanitize(line + n, sizeof line - (size_t)n, tag);
+	if ((size_t)n + 2 < sizeof line) {
+		line[n++] = ':';
+		line[n++] = ' ';
 	}
+	n += (int)log_sanitize(line + n, sizeof line - (size_t)n, text);
 	if ((size_t)n >= sizeof line - 1)
 		n = (int)sizeof line - 2;
 	line[n++] = '\n';

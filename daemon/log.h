@@ -9,6 +9,7 @@
 #ifndef LMSCAL_LOG_H
 #define LMSCAL_LOG_H
 
+#include <stddef.h>
 #include <syslog.h>
 
 /* Messages below this priority (numerically greater) are dropped;
@@ -16,7 +17,14 @@
 void log_set_level(int max_prio);
 int  log_get_level(void);
 
-/* Writes one diagnostic line with a single write(2). */
+/* Copies src into dst with every control byte escaped (\n, \r, \t,
+ * other bytes as \xNN), cut to fit cap, NUL-terminated.  Returns the
+ * length written. */
+size_t log_sanitize(char *dst, size_t cap, const char *src);
+
+/* Writes one diagnostic line with a single write(2).  Control bytes in the
+ * text (strings from a scanner, say) are escaped: no message can make a
+ * second journal line or choose its priority. */
 void log_msg(int prio, const char *tag, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
 

@@ -152,13 +152,22 @@ static int open_results(const struct cfg *c, const char *out)
 
 static void start_event(const char *mode, const struct cfg *c)
 {
-	char path[2 * CFG_PATH_MAX + 2], m[700];
 	struct timespec rt;
 	rt_now(&rt);
-	session_json_escape(c->path, path, sizeof path);
-	snprintf(m, sizeof m, "\"version\":\"%s\",\"mode\":\"%s\",\"config\":\"%s\",\"scanners\":%d",
-	         LMSCAL_VERSION, mode, path, c->n_scanners);
-	results_event(&results, &rt, "start", NULL, m);
+	results_start(&results, &rt, LMSCAL_VERSION, mode, c->path, c->n_scanners);
+}
+
+/* lmscald -n: what the start would refuse, without starting.  The
+ * beeper is not checked: the daemon runs without tones when it fails. */
+static int check_start(const struct cfg *c, const char *out)
+{
+	char err[2 * CFG_PATH_MAX + 128];
+	const char *file = out ? out : c->results_file[0] ? c->results_file : NULL;
+	if (results_check(file ? NULL : c->results_dir, file, err, sizeof err) != 0) {
+		fprintf(stderr, "lmscald: results log: %s\n", err);
+		return 1;
+	}
+	return 0;
 }
 
 /* ---- replay ---------------------------------------------------------- */
@@ -182,6 +191,7 @@ static int run_replay(const struct opts *o)
 	start_event("replay", &cfg_live);
 	ctx.results = &results;
 	ctx.beep = NULL;    /* a replay runs at full speed: no tones */
+	results_set_beep(&results, NULL);
 	ctx.next_id = results_max_id(&results) + 1;
 
 	struct detect_params dp;
@@ -227,6 +237,7 @@ static void start_beeper(const struct cfg *c)
 	cfg_apply_beep_patterns(c, &beeper);
 	beep_ok = 1;
 	ctx.beep = &beeper;
+	results_set_beep(&results, &beeper);
 }
 
 static void stop_beeper(void)
@@ -235,6 +246,7 @@ static void stop_beeper(void)
 		beep_fini(&beeper);
 	beep_ok = 0;
 	ctx.beep = NULL;
+	results_set_beep(&results, NULL);
 }
 
 static int start_slot(const struct cfg *c, const struct cfg_scanner *sc, double now_s)
@@ -287,7 +299,7 @@ static void reload(const struct opts *o, double now_s)
 		struct timespec rt;
 		rt_now(&rt);
 		results_reopen(&results);
-		results_event(&results, &rt, "error", NULL, "\"reason\":\"reload refused: invalid configuration\"");
+		results_error(&results, &rt, NULL, "reload refused: invalid configuration", NULL, 0);
 		return;
 	}
 	notify_reloading();
@@ -315,6 +327,7 @@ static void reload(const struct opts *o, double now_s)
 			log_msg(LOG_ERR, TAG, "new results place unusable: back to the old one");
 			open_results(&cfg_live, o->out);
 		}
+		results_set_beep(&results, beep_ok ? &beeper : NULL);
 	} else {
 		results_reopen(&results);
 	}
@@ -390,7 +403,7 @@ static int run_live(const struct opts *o)
 	char status[1024], last_status[1024] = "";
 	status_line(now, status, sizeof status);
 	notify_ready(status);
-	log_msg(LOG_NOTICE, TAG, "lmscald %s started: %d scanner%s, results id from %" PRIu32, LMSCAL_VERSION,
+	log_msg(LOG_NOTICE, TAG, "lmscald %s started: %d scanner%s, results id from %" PRIu64, LMSCAL_VERSION,
 	        cfg_live.n_scanners, cfg_live.n_scanners == 1 ? "" : "s", ctx.next_id);
 
 	int stopping = 0;
@@ -492,7 +505,7 @@ static int run_live(const struct opts *o)
 	stop_beeper();
 	struct timespec rt;
 	rt_now(&rt);
-	results_event(&results, &rt, "stop", NULL, NULL);
+	results_stop(&results, &rt);
 	results_retry(&results);
 	results_fini(&results);
 	close(sfd);
@@ -515,7 +528,7 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	if (o.check)
-		return 0;
+		return check_start(&cfg_live, o.out);
 	if (o.replay)
 		return run_replay(&o);
 	return run_live(&o);

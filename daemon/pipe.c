@@ -67,12 +67,12 @@ static struct timespec ts_add(struct timespec t, double dt_s)
 	return t;
 }
 
-static uint32_t global_id(struct pipe *p, uint32_t local, int create)
+static uint64_t global_id(struct pipe *p, uint32_t local, int create)
 {
 	for (int i = 0; i < p->n_idmap; i++)
 		if (p->idmap[i].local == local)
 			return p->idmap[i].global;
-	uint32_t g = p->ctx->next_id++;
+	uint64_t g = p->ctx->next_id++;
 	if (create && p->n_idmap < TRACK_MAX_TRACKS) {
 		p->idmap[p->n_idmap].local = local;
 		p->idmap[p->n_idmap].global = g;
@@ -93,38 +93,43 @@ static void drop_id(struct pipe *p, uint32_t local)
 static void handle_events(struct pipe *p, int n, const struct timespec *rt, double mono_s)
 {
 	for (int i = 0; i < n; i++) {
-		struct track_event ev = p->ev[i];
-		ev.fix.id = global_id(p, p->ev[i].fix.id, ev.kind != TRACK_FINAL);
-		const struct track_fix *f = &ev.fix;
-		if (ev.kind == TRACK_FINAL)
-			drop_id(p, p->ev[i].fix.id);
-		if (p->ctx->results && results_sphere(p->ctx->results, rt, p->name, &ev) < 0) {
-			unsigned sup = 0;   /* results.c reports the cause; this says which fix */
-			if (log_limit_ok(&p->lim_res, mono_s, 3, 60.0, &sup))
-				log_msg(LOG_WARNING, TAG, "[%s] sphere %" PRIu32 " record queued for retry%s",
-				        p->name, f->id, sup ? " (more suppressed)" : "");
-		}
-		switch (ev.kind) {
+		const struct track_event *ev = &p->ev[i];
+		uint64_t id = global_id(p, ev->fix.id, ev->kind != TRACK_FINAL);
+		const struct track_fix *f = &ev->fix;
+		if (ev->kind == TRACK_FINAL)
+			drop_id(p, ev->fix.id);
+		/* The journal line first: it says what was measured, whatever
+		 * the disk does next (results.c says whether it was saved). */
+		switch (ev->kind) {
 		case TRACK_LOCKED:
 			p->st.locks++;
-			log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu32 " locked, %s%s%s: x %.4f y %.4f z %.4f m, %u scans",
-			        p->name, f->id, track_quality_str(f->quality),
+			log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu64 " locked, %s%s%s: x %.4f y %.4f z %.4f m, %u scans",
+			        p->name, id, track_quality_str(f->quality),
 			        f->quality == TRACK_GOOD ? "" : " — ", track_quality_reason(f->quality),
 			        f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
-			if (p->ctx->beep)
+			/* Without a log nothing can be saved: the tone is the only
+			 * output (tests).  With one, it plays once the record is
+			 * durable (results_set_beep). */
+			if (!p->ctx->results && p->ctx->beep)
 				beep_play(p->ctx->beep, f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR, mono_s);
 			break;
 		case TRACK_UPDATE:
-			log_msg(LOG_DEBUG, TAG, "[%s] sphere %" PRIu32 " update, %u scans", p->name, f->id, (unsigned)f->scans);
+			log_msg(LOG_DEBUG, TAG, "[%s] sphere %" PRIu64 " update, %u scans", p->name, id, (unsigned)f->scans);
 			break;
 		case TRACK_FINAL:
 			p->st.fixes++;
-			log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu32 " final (%s), %s: x %.4f y %.4f z %.4f m, %u scans",
-			        p->name, f->id, ev.end == TRACK_END_ABSENT ? "left" : "stopped",
+			log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu64 " final (%s), %s: x %.4f y %.4f z %.4f m, %u scans",
+			        p->name, id, ev->end == TRACK_END_ABSENT ? "left" : "stopped",
 			        track_quality_str(f->quality), f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
-			if (ev.end == TRACK_END_ABSENT && p->ctx->beep)
+			if (ev->end == TRACK_END_ABSENT && p->ctx->beep)
 				beep_play(p->ctx->beep, BEEP_LOST, mono_s);
 			break;
+		}
+		if (p->ctx->results && results_sphere(p->ctx->results, rt, p->name, id, ev) < 0) {
+			unsigned sup = 0;   /* results.c reports the cause; this says which fix */
+			if (log_limit_ok(&p->lim_res, mono_s, 3, 60.0, &sup))
+				log_msg(LOG_WARNING, TAG, "[%s] sphere %" PRIu64 " record queued for retry%s",
+				        p->name, id, sup ? " (more suppressed)" : "");
 		}
 	}
 }
@@ -146,11 +151,8 @@ static void event_gap(struct pipe *p, const struct timespec *rt, double now_s,
 	if (log_limit_ok(&p->lim_gap, now_s, 5, 60.0, &sup))
 		log_msg(LOG_WARNING, TAG, "[%s] telegram counter %u -> %u: %u scan(s) lost%s", p->name,
 		        from, to, lost, sup ? " (earlier gap messages suppressed)" : "");
-	if (p->ctx->results) {
-		char m[128];
-		snprintf(m, sizeof m, "\"lost\":%u,\"telegram_from\":%u,\"telegram_to\":%u", lost, from, to);
-		results_event(p->ctx->results, rt, "gap", p->name, m);
-	}
+	if (p->ctx->results)
+		results_gap(p->ctx->results, rt, p->name, lost, from, to);
 }
 
 static void handle_scan(struct pipe *p, const uint8_t *payload, size_t len,

@@ -2,7 +2,8 @@
  * pipe.h — the per-scanner processing chain of lmscald, shared by live
  * sessions and --replay: bytes -> deframer -> LMDscandata decode ->
  * counters (gaps, duplicates, 64-bit extension) -> detect -> track ->
- * results log and beeper.  Non-scan telegrams go to a callback (the
+ * results log and beeper (a lock's tone comes from the results log once
+ * its record is durable; only without a log does the pipe play it).  Non-scan telegrams go to a callback (the
  * session's answer handler).  No I/O of its own besides the results and
  * beeper modules; nothing here allocates.
  */
@@ -24,7 +25,7 @@
 struct pipe_ctx {
 	struct results *results;  /* NULL: no results log (tests) */
 	struct beep    *beep;     /* NULL: no beeper */
-	uint32_t next_id;         /* next sphere id, unique across scanners */
+	uint64_t next_id;         /* next sphere id, unique across scanners */
 };
 
 struct pipe_stats {
@@ -71,7 +72,7 @@ struct pipe {
 	struct tracker trk;
 	struct track_event ev[TRACK_MAX_EVENTS];
 	/* tracker id -> daemon id of the locked tracks */
-	struct { uint32_t local, global; } idmap[TRACK_MAX_TRACKS];
+	struct { uint32_t local; uint64_t global; } idmap[TRACK_MAX_TRACKS];
 	int n_idmap;
 
 	/* counter continuity */

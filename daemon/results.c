@@ -12,6 +12,7 @@
  * (the opendir of the max-id scan runs inside it).
  */
 #include "results.h"
+#include "beep.h"
 #include "log.h"
 
 #include <dirent.h>
@@ -40,6 +41,10 @@
 #define RESULTS_ABS_MAX   1e9
 /* Read size of the max-id scan, and the longest line it considers: every
  * line this daemon writes is under RESULTS_RECORD_MAX. */
+/* How often the loop's results_retry tries the disk again while records
+ * wait: often enough that a freed disk is used within a scan or two of
+ * the operator's next move, rare enough that a dead disk costs nothing. */
+#define RESULTS_RETRY_S 0.25
 #define RESULTS_SCAN_CHUNK    16384
 #define RESULTS_SCAN_LINE_MAX (4 * RESULTS_RECORD_MAX)
 
@@ -217,6 +222,19 @@ int results_json_escape(char *dst, size_t cap, const char *src)
 	return (int)n;
 }
 
+void results_json_escape_cut(char *dst, size_t cap, const char *src)
+{
+	if (cap < 4) {
+		if (cap)
+			dst[0] = '\0';
+		return;
+	}
+	/* An overflowing escape leaves whole escapes and whole UTF-8
+	 * sequences, so the cut lands on a character boundary. */
+	if (results_json_escape(dst, cap - 3, src) < 0)
+		strcat(dst, "...");
+}
+
 /* ---- record formatting ------------------------------------------------- */
 
 struct out {
@@ -243,7 +261,7 @@ static void out_add(struct out *o, const char *fmt, ...)
 }
 
 static void out_num(struct results *r, struct out *o, const char *key, double v,
-                    int decimals, const char *scanner, uint32_t id)
+                    int decimals, const char *scanner, uint64_t id)
 {
 	unsigned held;
 	if (isfinite(v) && fabs(v) < RESULTS_ABS_MAX) {
@@ -252,10 +270,19 @@ static void out_num(struct results *r, struct out *o, const char *key, double v,
 	}
 	r->n_nonfinite++;
 	if (limit_ok(&r->lim_value, &held))
-		log_msg(LOG_ERR, TAG, "sphere %" PRIu32 " of %s: %s = %g is not a "
+		log_msg(LOG_ERR, TAG, "sphere %" PRIu64 " of %s: %s = %g is not a "
 		        "measurement (a bug upstream), written as null (%u more held back)",
 		        id, scanner ? scanner : "-", key, v, held);
 	out_add(o, ",\"%s\":null", key);
+}
+
+/* ,"key":"value" with value escaped; a string from outside that is too
+ * long is cut (marked "...") rather than the record refused. */
+static void out_str(struct out *o, const char *key, const char *value)
+{
+	char e[256];
+	results_json_escape_cut(e, sizeof e, value ? value : "");
+	out_add(o, ",\"%s\":\"%s\"", key, e);
 }
 
 /* Starts a record: {"event":"E","time":"T"[,"scanner":"S"] */
@@ -289,9 +316,8 @@ static int copy_path(char *dst, const char *src)
 
 /* Makes the record's new directory entry durable: fsync of the directory
  * that holds path. */
-static void sync_parent_dir(const char *path)
+static void parent_of(const char *path, char *dir)
 {
-	char dir[RESULTS_PATH_MAX];
 	const char *slash = strrchr(path, '/');
 	if (!slash)
 		strcpy(dir, ".");
@@ -302,6 +328,12 @@ static void sync_parent_dir(const char *path)
 		memcpy(dir, path, n);
 		dir[n] = '\0';
 	}
+}
+
+static void sync_parent_dir(const char *path)
+{
+	char dir[RESULTS_PATH_MAX];
+	parent_of(path, dir);
 	int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
 	if (fd < 0 || fsync(fd) != 0)
 		log_msg(LOG_WARNING, TAG, "%s: fsync of the directory: %s "
@@ -323,17 +355,37 @@ static void close_fd(struct results *r, int sync)
 	r->fence = 0;
 }
 
+static int make_dir(const char *dir, int *made);
+
 /* Opens path for appending; creates it (and syncs its directory) when
- * missing; notes whether its last byte is a torn line's. */
+ * missing, and its directory too when that was removed; notes whether its
+ * last byte is a torn line's. */
 static int open_file(struct results *r, const char *path)
 {
-	int fd = -1, created = 0;
-	/* Two rounds: the file may vanish between the EEXIST and the open. */
-	for (int round = 0; round < 2 && fd < 0; round++) {
+	int fd = -1, created = 0, made_dir = 0;
+	/* Rounds: the file may vanish between the EEXIST and the open, and
+	 * the directory may have to be made again first. */
+	for (int round = 0; round < 3 && fd < 0; round++) {
 		fd = open(path, O_RDWR | O_APPEND | O_CREAT | O_EXCL | O_CLOEXEC, RESULTS_FILE_MODE);
 		if (fd >= 0) {
 			created = 1;
 			break;
+		}
+		if (errno == ENOENT && !made_dir) {
+			/* The directory went away under the running daemon (an
+			 * operator's rm -r, a cleanup job): make it again rather
+			 * than lose every later record. */
+			char dir[RESULTS_PATH_MAX];
+			int made = 0;
+			parent_of(path, dir);
+			made_dir = 1;
+			if (make_dir(dir, &made) != 0)
+				return -1;
+			if (made) {
+				r->n_dir_made++;
+				log_msg(LOG_WARNING, TAG, "%s: the directory was gone: made it again", dir);
+			}
+			continue;
 		}
 		if (errno != EEXIST)
 			return -1;
@@ -356,6 +408,8 @@ static int open_file(struct results *r, const char *path)
 	}
 	r->fd = fd;
 	r->fd_regular = S_ISREG(st.st_mode);
+	r->fd_dev = st.st_dev;
+	r->fd_ino = st.st_ino;
 	r->fence = 0;
 	if (r->fd_regular && st.st_size > 0) {
 		char c;
@@ -369,6 +423,28 @@ static int open_file(struct results *r, const char *path)
 	if (created)
 		sync_parent_dir(path);
 	return 0;
+}
+
+/* 1 when the path still names the open file.  A file removed (or
+ * replaced by a rename) under the daemon would take every later record
+ * into an inode no directory holds. */
+static int path_is_fd(const struct results *r)
+{
+	struct stat st;
+	if (!r->fd_regular)
+		return 1;   /* a device or pipe given with -o: nothing to compare */
+	if (stat(r->path, &st) != 0)
+		return 0;
+	return st.st_dev == r->fd_dev && st.st_ino == r->fd_ino;
+}
+
+static void note_gone(struct results *r)
+{
+	unsigned held;
+	r->n_file_gone++;
+	if (limit_ok(&r->lim_gone, &held))
+		log_msg(LOG_WARNING, TAG, "%s: removed or replaced while open: writing "
+		        "to a new file of that name (%u more such lines held back)", r->path, held);
 }
 
 static int day_path(const struct results *r, int64_t day, char *buf, size_t cap)
@@ -426,7 +502,13 @@ static void note_failure(struct results *r, const char *what, int e)
  * 0, or -1 with errno; on -1 the caller keeps the record. */
 static int emit(struct results *r, struct results_slot *rec)
 {
-	if (file_for(r, rec->day) != 0) {
+	int ok = file_for(r, rec->day) == 0;
+	if (ok && !path_is_fd(r)) {
+		note_gone(r);
+		close_fd(r, 0);
+		ok = file_for(r, rec->day) == 0;
+	}
+	if (!ok) {
 		int e = errno;
 		r->n_write_errors++;
 		note_failure(r, "open", e);
@@ -476,6 +558,16 @@ static int emit(struct results *r, struct results_slot *rec)
 		errno = e;
 		return -1;
 	}
+	if (rec->is_sphere && !path_is_fd(r)) {
+		/* Synced, but into a file that was removed meanwhile: not in
+		 * the log.  Written again into the new file. */
+		note_gone(r);
+		close_fd(r, 0);
+		r->n_write_errors++;
+		note_failure(r, "file removed during the write", ENOENT);
+		errno = ENOENT;
+		return -1;
+	}
 	r->n_written++;
 	if (r->failing) {
 		r->failing = 0;
@@ -483,6 +575,38 @@ static int emit(struct results *r, struct results_slot *rec)
 		        r->path, r->q_n);
 	}
 	return 0;
+}
+
+/* The record is durable: a locked one now gets its tone.  late: it
+ * waited in the queue (the operator heard "not saved" before). */
+static void cue_durable(struct results *r, const struct results_slot *s, int late)
+{
+	if (s->cue < 0)
+		return;
+	if (late) {
+		r->n_late_saved++;
+		log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu64 " locked: saved %.1f s late in %s",
+		        s->scanner, s->sphere_id, mono_s() - s->made_s, r->path);
+	} else
+		log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu64 " locked: saved in %s",
+		        s->scanner, s->sphere_id, r->path);
+	if (r->beep)
+		beep_play(r->beep, (enum beep_pattern)s->cue, mono_s());
+}
+
+/* A locked record went to the queue: the operator must know at once that
+ * the fix is not yet saved (and keep the sphere in place). */
+static void cue_not_saved(struct results *r, struct results_slot *s, int e)
+{
+	if (s->cue < 0 || s->announced)
+		return;
+	s->announced = 1;
+	r->n_not_saved++;
+	log_msg(LOG_CRIT, TAG, "[%s] sphere %" PRIu64 " locked but NOT SAVED (%s: %s): kept in "
+	        "memory and retried; the locked tone plays once it is on the disk",
+	        s->scanner, s->sphere_id, r->path[0] ? r->path : "(no file)", strerror(e));
+	if (r->beep)
+		beep_play(r->beep, BEEP_NOT_SAVED, mono_s());
 }
 
 static void queue_remove(struct results *r, int k)
@@ -518,6 +642,9 @@ static void queue_evict(struct results *r)
 			const struct results_slot *t = &r->slot[r->order[j]];
 			if (t->sphere_id == s->sphere_id && strcmp(t->scanner, s->scanner) == 0) {
 				victim = k;
+				/* The later record carries the locked tone on. */
+				if (s->cue >= 0 && r->slot[r->order[j]].cue < 0)
+					r->slot[r->order[j]].cue = s->cue;
 				break;
 			}
 		}
@@ -538,7 +665,7 @@ static void queue_evict(struct results *r)
 	queue_remove(r, 0);
 }
 
-static void queue_push(struct results *r, const struct results_slot *rec)
+static struct results_slot *queue_push(struct results *r, const struct results_slot *rec)
 {
 	if (r->n_free == 0)
 		queue_evict(r);
@@ -547,18 +674,24 @@ static void queue_push(struct results *r, const struct results_slot *rec)
 	s->len = rec->len;
 	s->day = rec->day;
 	s->is_sphere = rec->is_sphere;
+	s->announced = rec->announced;
+	s->cue = rec->cue;
 	s->sphere_id = rec->sphere_id;
+	s->made_s = rec->made_s;
 	memcpy(s->scanner, rec->scanner, sizeof s->scanner);
 	memcpy(s->buf + 1, rec->buf + 1, rec->len);
 	r->order[r->q_n++] = i;
 	r->n_queued++;
+	return s;
 }
 
 static void queue_flush(struct results *r)
 {
 	while (r->q_n > 0) {
-		if (emit(r, &r->slot[r->order[0]]) != 0)
+		struct results_slot *s = &r->slot[r->order[0]];
+		if (emit(r, s) != 0)
 			return;
+		cue_durable(r, s, 1);
 		queue_remove(r, 0);
 	}
 }
@@ -572,11 +705,13 @@ static int submit(struct results *r, struct results_slot *rec)
 		e = errno;   /* why the queue is still there, when it is */
 	}
 	if (r->q_n == 0) {
-		if (emit(r, rec) == 0)
+		if (emit(r, rec) == 0) {
+			cue_durable(r, rec, 0);
 			return 0;
+		}
 		e = errno;
 	}
-	queue_push(r, rec);
+	cue_not_saved(r, queue_push(r, rec), e);
 	errno = e;
 	return -1;
 }
@@ -614,7 +749,7 @@ static int check_ready(const struct results *r)
 }
 
 int results_sphere(struct results *r, const struct timespec *now_realtime,
-                   const char *scanner, const struct track_event *ev)
+                   const char *scanner, uint64_t id, const struct track_event *ev)
 {
 	struct timespec t;
 	const char *state, *end = NULL;
@@ -634,8 +769,8 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 	case TRACK_FINAL:  state = "final"; break;
 	default:
 		r->n_refused++;
-		log_msg(LOG_ERR, TAG, "sphere %" PRIu32 ": unknown event kind %d, not written "
-		        "(a bug upstream)", ev->fix.id, (int)ev->kind);
+		log_msg(LOG_ERR, TAG, "sphere %" PRIu64 ": unknown event kind %d, not written "
+		        "(a bug upstream)", id, (int)ev->kind);
 		errno = EINVAL;
 		return -1;
 	}
@@ -645,49 +780,82 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 		case TRACK_END_SHUTDOWN: end = "shutdown"; break;
 		case TRACK_END_NONE:     break;
 		default:
-			log_msg(LOG_ERR, TAG, "sphere %" PRIu32 ": unknown end %d, \"end\" left out",
-			        ev->fix.id, (int)ev->end);
+			log_msg(LOG_ERR, TAG, "sphere %" PRIu64 ": unknown end %d, \"end\" left out",
+			        id, (int)ev->end);
 			break;
 		}
 	}
 	const struct track_fix *f = &ev->fix;
 	struct out o = { r->scratch.buf + 1, RESULTS_RECORD_MAX, 0, 0 };
 	out_head(&o, now_realtime, "sphere", scanner);
-	out_add(&o, ",\"id\":%" PRIu32 ",\"state\":\"%s\"", f->id, state);
-	out_num(r, &o, "x", f->x_m, 7, scanner, f->id);
-	out_num(r, &o, "y", f->y_m, 7, scanner, f->id);
-	out_num(r, &o, "z", f->z_m, 7, scanner, f->id);
-	out_num(r, &o, "r", f->r_m, 7, scanner, f->id);
-	out_num(r, &o, "s", f->s_m, 7, scanner, f->id);
-	out_num(r, &o, "sigma_x", f->sigma_x_m, 7, scanner, f->id);
-	out_num(r, &o, "sigma_y", f->sigma_y_m, 7, scanner, f->id);
-	out_num(r, &o, "sigma_z", f->sigma_z_m, 7, scanner, f->id);
+	out_add(&o, ",\"id\":%" PRIu64 ",\"state\":\"%s\"", id, state);
+	out_num(r, &o, "x", f->x_m, 7, scanner, id);
+	out_num(r, &o, "y", f->y_m, 7, scanner, id);
+	out_num(r, &o, "z", f->z_m, 7, scanner, id);
+	out_num(r, &o, "r", f->r_m, 7, scanner, id);
+	out_num(r, &o, "s", f->s_m, 7, scanner, id);
+	out_num(r, &o, "sigma_x", f->sigma_x_m, 7, scanner, id);
+	out_num(r, &o, "sigma_y", f->sigma_y_m, 7, scanner, id);
+	out_num(r, &o, "sigma_z", f->sigma_z_m, 7, scanner, id);
 	out_add(&o, ",\"scans\":%" PRIu32, f->scans);
-	out_num(r, &o, "points", f->points_mean, 1, scanner, f->id);
-	out_num(r, &o, "rms", f->rms_m, 7, scanner, f->id);
+	out_num(r, &o, "points", f->points_mean, 1, scanner, id);
+	out_num(r, &o, "rms", f->rms_m, 7, scanner, id);
 	out_add(&o, ",\"first_scan\":%" PRIu64 ",\"last_scan\":%" PRIu64,
 	        f->first_scan, f->last_scan);
 	const char *q = track_quality_str(f->quality);
-	char qe[64], re[512];
 	if (!q)
 		q = "poor";
-	results_json_escape(qe, sizeof qe, q);
-	out_add(&o, ",\"quality\":\"%s\"", qe);
+	out_str(&o, "quality", q);
 	if (f->quality != TRACK_GOOD) {
 		const char *why = track_quality_reason(f->quality);
-		/* An overlong reason is cut, not the record refused. */
-		results_json_escape(re, sizeof re, why && *why ? why : "unknown");
-		out_add(&o, ",\"reason\":\"%s\"", re);
+		out_str(&o, "reason", why && *why ? why : "unknown");
 	}
 	if (end)
 		out_add(&o, ",\"end\":\"%s\"", end);
 	if (finish_record(r, &o, now_realtime, "sphere") != 0)
 		return -1;
 	r->scratch.is_sphere = 1;
-	r->scratch.sphere_id = f->id;
+	r->scratch.announced = 0;
+	r->scratch.cue = -1;
+	if (ev->kind == TRACK_LOCKED)
+		r->scratch.cue = (int8_t)(f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR);
+	r->scratch.sphere_id = id;
+	r->scratch.made_s = mono_s();
 	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
 	if (scanner)
 		snprintf(r->scratch.scanner, sizeof r->scratch.scanner, "%s", scanner);
+	return submit(r, &r->scratch);
+}
+
+/* Opens a non-sphere record in r->scratch. */
+static int other_begin(struct results *r, struct out *o, const struct timespec **now,
+                       struct timespec *tmp, const char *event, const char *scanner)
+{
+	if (check_ready(r) != 0)
+		return -1;
+	if (!*now) {
+		clock_gettime(CLOCK_REALTIME, tmp);
+		*now = tmp;
+	}
+	o->p = r->scratch.buf + 1;
+	o->cap = RESULTS_RECORD_MAX;
+	o->n = 0;
+	o->overflow = 0;
+	out_head(o, *now, event, scanner);
+	return 0;
+}
+
+static int other_end(struct results *r, struct out *o, const struct timespec *now,
+                     const char *event)
+{
+	if (finish_record(r, o, now, event) != 0)
+		return -1;
+	r->scratch.is_sphere = 0;
+	r->scratch.announced = 0;
+	r->scratch.cue = -1;
+	r->scratch.sphere_id = 0;
+	r->scratch.made_s = mono_s();
+	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
 	return submit(r, &r->scratch);
 }
 
@@ -695,12 +863,9 @@ int results_event(struct results *r, const struct timespec *now_realtime,
                   const char *event, const char *scanner, const char *members)
 {
 	struct timespec t;
+	struct out o;
 	if (check_ready(r) != 0)
 		return -1;
-	if (!now_realtime) {
-		clock_gettime(CLOCK_REALTIME, &t);
-		now_realtime = &t;
-	}
 	if (members) {
 		/* A raw control byte would be invalid JSON, a raw newline would
 		 * split the record in two. */
@@ -713,25 +878,126 @@ int results_event(struct results *r, const struct timespec *now_realtime,
 				return -1;
 			}
 	}
-	struct out o = { r->scratch.buf + 1, RESULTS_RECORD_MAX, 0, 0 };
-	out_head(&o, now_realtime, event, scanner);
+	if (other_begin(r, &o, &now_realtime, &t, event, scanner) != 0)
+		return -1;
 	if (members && *members)
 		out_add(&o, ",%s", members);
-	if (finish_record(r, &o, now_realtime, event) != 0)
+	return other_end(r, &o, now_realtime, event);
+}
+
+int results_start(struct results *r, const struct timespec *now_realtime,
+                  const char *version, const char *mode, const char *config, int scanners)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "start", NULL) != 0)
 		return -1;
-	r->scratch.is_sphere = 0;
-	r->scratch.sphere_id = 0;
-	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
-	return submit(r, &r->scratch);
+	out_str(&o, "version", version);
+	out_str(&o, "mode", mode);
+	out_str(&o, "config", config);
+	out_add(&o, ",\"scanners\":%d", scanners);
+	return other_end(r, &o, now_realtime, "start");
+}
+
+int results_stop(struct results *r, const struct timespec *now_realtime)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "stop", NULL) != 0)
+		return -1;
+	return other_end(r, &o, now_realtime, "stop");
+}
+
+int results_connected(struct results *r, const struct timespec *now_realtime,
+                      const char *scanner, const char *host, unsigned port)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "connected", scanner) != 0)
+		return -1;
+	out_str(&o, "host", host);
+	out_add(&o, ",\"port\":%u", port);
+	return other_end(r, &o, now_realtime, "connected");
+}
+
+int results_disconnected(struct results *r, const struct timespec *now_realtime,
+                         const char *scanner, const char *reason, const char *state)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "disconnected", scanner) != 0)
+		return -1;
+	out_str(&o, "reason", reason);
+	if (state)
+		out_str(&o, "state", state);
+	return other_end(r, &o, now_realtime, "disconnected");
+}
+
+int results_error(struct results *r, const struct timespec *now_realtime,
+                  const char *scanner, const char *reason, const char *host, unsigned port)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "error", scanner) != 0)
+		return -1;
+	out_str(&o, "reason", reason);
+	if (host) {
+		out_str(&o, "host", host);
+		out_add(&o, ",\"port\":%u", port);
+	}
+	return other_end(r, &o, now_realtime, "error");
+}
+
+int results_gap(struct results *r, const struct timespec *now_realtime,
+                const char *scanner, unsigned lost, unsigned telegram_from, unsigned telegram_to)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "gap", scanner) != 0)
+		return -1;
+	out_add(&o, ",\"lost\":%u,\"telegram_from\":%u,\"telegram_to\":%u",
+	        lost, telegram_from, telegram_to);
+	return other_end(r, &o, now_realtime, "gap");
+}
+
+int results_device(struct results *r, const struct timespec *now_realtime,
+                   const char *scanner, const struct results_device *d)
+{
+	struct timespec t;
+	struct out o;
+	if (other_begin(r, &o, &now_realtime, &t, "device", scanner) != 0)
+		return -1;
+	out_str(&o, "firmware", d->firmware);
+	out_str(&o, "serial", d->serial);
+	out_add(&o, ",\"scan_serial\":%" PRIu32, d->scan_serial);
+	out_num(r, &o, "frequency_hz", d->frequency_hz, 2, scanner, 0);
+	out_add(&o, ",\"points\":%u", d->points);
+	out_num(r, &o, "start_deg", d->start_deg, 4, scanner, 0);
+	out_num(r, &o, "step_deg", d->step_deg, 4, scanner, 0);
+	return other_end(r, &o, now_realtime, "device");
 }
 
 int results_retry(struct results *r)
 {
-	if (!r->initialised)
+	if (!r->initialised || r->q_n == 0)
 		return 0;
+	double now = mono_s();
+	if (now < r->next_retry_s)
+		return r->q_n;
+	queue_flush(r);
 	if (r->q_n > 0)
-		queue_flush(r);
+		r->next_retry_s = now + r->retry_interval_s;
 	return r->q_n;
+}
+
+int results_queued(const struct results *r)
+{
+	return r->q_n;
+}
+
+void results_set_beep(struct results *r, struct beep *b)
+{
+	r->beep = b;
 }
 
 /* ---- the max-id scan ---------------------------------------------------- */
@@ -752,16 +1018,25 @@ static void scan_line(struct results *r, const char *line, size_t n)
 	while (p < e && (*p == ' ' || *p == '\t'))
 		p++;
 	uint64_t v = 0;
-	int digits = 0;
-	while (p < e && *p >= '0' && *p <= '9' && digits <= 10) {
-		v = v * 10 + (uint64_t)(*p - '0');
+	int digits = 0, big = 0;
+	while (p < e && *p >= '0' && *p <= '9') {
+		if (v > RESULTS_ID_MAX)
+			big = 1;   /* stop growing: no overflow, the verdict is known */
+		else
+			v = v * 10 + (uint64_t)(*p - '0');
 		p++;
 		digits++;
 	}
-	if (digits == 0 || digits > 10 || v > UINT32_MAX)
+	if (digits == 0)
 		return;
+	if (big || v >= RESULTS_ID_MAX) {
+		/* Garbage or another writer's: taking it would leave no ids, and
+		 * ids this daemon hands out can never reach it. */
+		r->scan_bad_ids++;
+		return;
+	}
 	if (v > r->max_id)
-		r->max_id = (uint32_t)v;
+		r->max_id = v;
 }
 
 static void scan_file(struct results *r, const char *path)
@@ -845,22 +1120,29 @@ static void scan_dir(struct results *r)
 
 /* ---- lifetime ------------------------------------------------------------ */
 
-/* mkdir -p: each missing component, then checks that it is a writable
- * directory. */
-static int make_dir(const char *dir)
+/* mkdir -p: each missing component, its parent synced so that the new
+ * name survives a power loss, then checks that it is a writable
+ * directory.  *made: a component was created. */
+static int make_dir(const char *dir, int *made)
 {
 	char buf[RESULTS_PATH_MAX];
-	strcpy(buf, dir);
-	for (char *p = buf + 1; *p; p++) {
-		if (*p != '/')
-			continue;
-		*p = '\0';
-		if (mkdir(buf, RESULTS_DIR_MODE) != 0 && errno != EEXIST)
-			return -1;
-		*p = '/';
-	}
-	if (mkdir(buf, RESULTS_DIR_MODE) != 0 && errno != EEXIST)
+	*made = 0;
+	if (copy_path(buf, dir) != 0)
 		return -1;
+	for (char *p = buf + 1;; p++) {
+		if (*p != '/' && *p != '\0')
+			continue;
+		char c = *p;
+		*p = '\0';
+		if (mkdir(buf, RESULTS_DIR_MODE) == 0) {
+			*made = 1;
+			sync_parent_dir(buf);
+		} else if (errno != EEXIST)
+			return -1;
+		*p = c;
+		if (!c)
+			break;
+	}
 	struct stat st;
 	if (stat(buf, &st) != 0)
 		return -1;
@@ -870,6 +1152,74 @@ static int make_dir(const char *dir)
 	}
 	if (access(buf, W_OK | X_OK) != 0)
 		return -1;
+	return 0;
+}
+
+/* The nearest existing ancestor of path (path itself included) in buf. */
+static int existing_ancestor(const char *path, char *buf, struct stat *st)
+{
+	if (copy_path(buf, path) != 0)
+		return -1;
+	for (;;) {
+		if (stat(buf, st) == 0)
+			return 0;
+		if (errno != ENOENT)
+			return -1;
+		char *slash = strrchr(buf, '/');
+		if (!slash)
+			strcpy(buf, ".");
+		else if (slash == buf)
+			strcpy(buf, "/");
+		else
+			*slash = '\0';
+	}
+}
+
+int results_check(const char *dir, const char *file, char *err, size_t errcap)
+{
+	char buf[RESULTS_PATH_MAX];
+	struct stat st;
+	const char *what = file && *file ? file : dir;
+	if (!what || !*what) {
+		snprintf(err, errcap, "no results directory or file configured");
+		return -1;
+	}
+	if (file && *file) {
+		if (stat(file, &st) == 0) {
+			if (S_ISDIR(st.st_mode)) {
+				snprintf(err, errcap, "%s: is a directory", file);
+				return -1;
+			}
+			if (access(file, W_OK) != 0) {
+				snprintf(err, errcap, "%s: not writable: %s", file, strerror(errno));
+				return -1;
+			}
+			return 0;
+		}
+		if (errno != ENOENT) {
+			snprintf(err, errcap, "%s: %s", file, strerror(errno));
+			return -1;
+		}
+		char parent[RESULTS_PATH_MAX];
+		parent_of(file, parent);
+		dir = parent;
+		if (existing_ancestor(dir, buf, &st) != 0) {
+			snprintf(err, errcap, "%s: %s", dir, strerror(errno));
+			return -1;
+		}
+	} else if (existing_ancestor(dir, buf, &st) != 0) {
+		snprintf(err, errcap, "%s: %s", dir, strerror(errno));
+		return -1;
+	}
+	if (!S_ISDIR(st.st_mode)) {
+		snprintf(err, errcap, "%s: %s is not a directory", what, buf);
+		return -1;
+	}
+	if (access(buf, W_OK | X_OK) != 0) {
+		snprintf(err, errcap, "%s: %s%s is not writable: %s", what,
+		         strcmp(buf, what) ? "cannot be made: " : "", buf, strerror(errno));
+		return -1;
+	}
 	return 0;
 }
 
@@ -885,6 +1235,7 @@ int results_init(struct results *r, const char *dir, const char *file)
 	r->fd = -1;
 	r->fd_day = INT64_MIN;
 	r->n_free = RESULTS_QUEUE_LEN;
+	r->retry_interval_s = RESULTS_RETRY_S;
 	for (int k = 0; k < RESULTS_QUEUE_LEN; k++)
 		r->free_list[k] = (uint16_t)(RESULTS_QUEUE_LEN - 1 - k);
 	if (file && *file) {
@@ -902,7 +1253,8 @@ int results_init(struct results *r, const char *dir, const char *file)
 		size_t n = strlen(r->dir);
 		while (n > 1 && r->dir[n - 1] == '/')
 			r->dir[--n] = '\0';
-		if (make_dir(r->dir) != 0)
+		int made;
+		if (make_dir(r->dir, &made) != 0)
 			return -1;
 		scan_dir(r);
 	} else {
@@ -939,9 +1291,10 @@ void results_fini(struct results *r)
 void results_reopen(struct results *r)
 {
 	close_fd(r, 1);
+	r->next_retry_s = 0;   /* an operator's SIGHUP: try the queue now */
 }
 
-uint32_t results_max_id(const struct results *r)
+uint64_t results_max_id(const struct results *r)
 {
 	return r->max_id;
 }

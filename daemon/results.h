@@ -27,21 +27,71 @@ void results_fini(struct results *r);
 /* Closes the file so that the next record reopens it (SIGHUP, rotation). */
 void results_reopen(struct results *r);
 
-/* A sphere record: event "sphere", state from ev->kind, side ±1 chosen
- * by the scanner's configuration.  Returns 0 when written and synced,
- * -1 when queued for retry. */
+/* Sphere ids are below 2^53 so that every JSON reader (doubles included)
+ * reads them exactly; a larger id in a log cannot be this daemon's. */
+#define RESULTS_ID_MAX (UINT64_C(1) << 53)
+
+/* Beeper for the durability cues (NULL: none).  A "locked" record plays
+ * its locked tone only once it is durable; one that is not gets the
+ * "not saved" tone and a crit line at once, and its locked tone when a
+ * later retry writes it. */
+struct beep;
+void results_set_beep(struct results *r, struct beep *b);
+
+/* A sphere record: event "sphere", the daemon-wide id, state from
+ * ev->kind, every measured member from ev->fix (the one place that turns
+ * a fix into a record).  Returns 0 when written, synced and still named
+ * by its path (durable), -1 when queued for retry or refused. */
 int results_sphere(struct results *r, const struct timespec *now_realtime,
-                   const char *scanner, const struct track_event *ev);
+                   const char *scanner, uint64_t id, const struct track_event *ev);
+
+/* The other records.  Strings from outside (host names, device strings,
+ * reasons) are escaped here; callers pass them raw.  scanner may be NULL
+ * where a record does not concern one.  Each returns 0 when written, -1
+ * when queued or refused. */
+int results_start(struct results *r, const struct timespec *now_realtime,
+                  const char *version, const char *mode, const char *config, int scanners);
+int results_stop(struct results *r, const struct timespec *now_realtime);
+int results_connected(struct results *r, const struct timespec *now_realtime,
+                      const char *scanner, const char *host, unsigned port);
+int results_disconnected(struct results *r, const struct timespec *now_realtime,
+                         const char *scanner, const char *reason, const char *state);
+/* host may be NULL (then neither host nor port is written). */
+int results_error(struct results *r, const struct timespec *now_realtime,
+                  const char *scanner, const char *reason, const char *host, unsigned port);
+int results_gap(struct results *r, const struct timespec *now_realtime,
+                const char *scanner, unsigned lost, unsigned telegram_from, unsigned telegram_to);
+struct results_device {
+	const char *firmware, *serial;   /* strings from the device, raw */
+	uint32_t scan_serial;
+	double   frequency_hz;
+	unsigned points;
+	double   start_deg, step_deg;
+};
+int results_device(struct results *r, const struct timespec *now_realtime,
+                   const char *scanner, const struct results_device *d);
+
 /* Any other record: event name plus pre-formatted JSON members without the
- * braces (e.g. "\"host\":\"10.0.0.1\",\"port\":2112"), or NULL.
- * scanner may be NULL.  Returns 0 / -1 as above. */
+ * braces, or NULL; for records not listed above.  Members with raw
+ * control bytes are refused.  Returns 0 / -1 as above. */
 int results_event(struct results *r, const struct timespec *now_realtime,
                   const char *event, const char *scanner, const char *members);
-/* Retries queued records; call from the loop.  Returns records still queued. */
+/* Retries queued records, at most every retry_interval_s; call from the
+ * loop.  Returns records still queued. */
 int results_retry(struct results *r);
-/* The highest sphere id found in the current log files at init, so that a
- * restarted daemon does not reuse ids. */
-uint32_t results_max_id(const struct results *r);
+/* Records waiting in the queue. */
+int results_queued(const struct results *r);
+/* The highest sphere id found in the current log files at init (ids
+ * above RESULTS_ID_MAX ignored), so that a restarted daemon does not
+ * reuse ids. */
+uint64_t results_max_id(const struct results *r);
+
+/* What results_init would refuse, without creating or opening anything
+ * (lmscald -n): the directory, or the nearest existing ancestor it would
+ * be created in, must be a writable, searchable directory; a fixed file
+ * must be writable, or creatable in its directory.  0, or -1 with a
+ * reason in err. */
+int results_check(const char *dir, const char *file, char *err, size_t errcap);
 
 /* RFC 3339 UTC with microseconds, e.g. 2026-12-14T20:07:55.123456Z. */
 void results_format_time(const struct timespec *ts, char *buf, size_t cap);
@@ -51,5 +101,8 @@ void results_format_time(const struct timespec *ts, char *buf, size_t cap);
  * results_event.  Returns the length written, or -1 when it did not fit
  * (dst then holds a NUL-terminated prefix that never ends mid-escape). */
 int results_json_escape(char *dst, size_t cap, const char *src);
+/* The same into a fixed buffer that always ends whole: an overlong string
+ * is cut at a character boundary and ends in "..." (never refused). */
+void results_json_escape_cut(char *dst, size_t cap, const char *src);
 
 #endif

@@ -12,6 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <limits.h>
+#include <sys/types.h>
 
 /* Longest record, newline included.  A sphere record with a 31-character
  * scanner name, every number at its widest and a poor-quality reason is
@@ -31,7 +32,10 @@ struct results_slot {
 	uint32_t len;            /* record bytes, trailing '\n' included */
 	int64_t  day;            /* UTC day number (days since 1970-01-01) */
 	uint8_t  is_sphere;
-	uint32_t sphere_id;
+	uint8_t  announced;      /* the "not saved" cue was given for it */
+	int8_t   cue;            /* tone once durable (enum beep_pattern), -1: none */
+	uint64_t sphere_id;
+	double   made_s;         /* CLOCK_MONOTONIC s when it was made */
 	char     scanner[RESULTS_SCANNER_MAX];
 	/* buf[0] is room for a fencing '\n' so that fence and record go out
 	 * in one write(2); the record itself starts at buf[1]. */
@@ -51,11 +55,16 @@ struct results {
 	int      fd;                      /* -1: closed, reopened on demand */
 	int      fd_regular;              /* fdatasync only regular files */
 	int64_t  fd_day;                  /* day of the open per-day file */
+	dev_t    fd_dev;                  /* what path named when fd was opened: */
+	ino_t    fd_ino;                  /* a mismatch means removed or replaced */
 	int      fence;                   /* the file does not end in '\n' */
 	int      failing;                 /* the last attempt failed */
 	int      initialised;
 
-	uint32_t max_id;                  /* highest sphere id seen at init */
+	uint64_t max_id;                  /* highest sphere id seen at init */
+	struct beep *beep;                /* cues for durability, or NULL */
+	double   retry_interval_s;        /* results_retry tries at most this often */
+	double   next_retry_s;            /* CLOCK_MONOTONIC s */
 
 	struct results_slot scratch;      /* the record being formatted */
 	struct results_slot slot[RESULTS_QUEUE_LEN];
@@ -78,8 +87,13 @@ struct results {
 	uint64_t n_fenced;                /* torn lines fenced off */
 	uint64_t scan_lines;              /* lines read by the max-id scan */
 	uint64_t scan_bad_lines;          /* overlong lines skipped by it */
+	uint64_t scan_bad_ids;            /* ids beyond RESULTS_ID_MAX ignored by it */
+	uint64_t n_not_saved;             /* locked records not durable at once */
+	uint64_t n_late_saved;            /* ... and written from the queue later */
+	uint64_t n_file_gone;             /* the open file was removed or replaced */
+	uint64_t n_dir_made;              /* the directory was (re)created */
 
-	struct results_limit lim_write, lim_evict, lim_value;
+	struct results_limit lim_write, lim_evict, lim_value, lim_gone;
 };
 
 #endif

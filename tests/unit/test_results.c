@@ -500,7 +500,7 @@ static void test_sphere_golden(void **state)
 	assert_int_equal(results_max_id(&R), 0);
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 
 	/* locked, poor: the reason follows quality; no "end" */
 	ev.kind = TRACK_LOCKED;
@@ -509,14 +509,14 @@ static void test_sphere_golden(void **state)
 	ev.fix.quality = TRACK_POOR_SHORT_ARC;
 	ev.fix.first_scan = UINT64_MAX;
 	ev.fix.last_scan = UINT64_MAX;
-	assert_int_equal(results_sphere(&R, &t, "left", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "left", ev.fix.id, &ev), 0);
 	/* update, shutdown final */
 	ev.kind = TRACK_UPDATE;
 	ev.fix.quality = TRACK_GOOD;
-	assert_int_equal(results_sphere(&R, &t, "left", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "left", ev.fix.id, &ev), 0);
 	ev.kind = TRACK_FINAL;
 	ev.end = TRACK_END_SHUTDOWN;
-	assert_int_equal(results_sphere(&R, &t, "left", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "left", ev.fix.id, &ev), 0);
 	results_fini(&R);
 
 	char reason[256], want[4096];
@@ -606,7 +606,7 @@ static void test_nonfinite_written_as_null(void **state)
 	ev.fix.points_mean = -INFINITY;
 	ev.fix.z_m = 3e300;   /* finite, but no scanner measures that */
 	struct timespec t = ts(T0_SEC, 123456000);
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	assert_int_equal(R.n_nonfinite, 4);
 	results_fini(&R);
 	slurp(f);
@@ -626,12 +626,12 @@ static void test_unknown_kind_refused(void **state)
 	struct track_event ev = paper_event();
 	ev.kind = (enum track_event_kind)7;
 	struct timespec t = ts(T0_SEC, 0);
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(errno, EINVAL);
 	/* An unknown end keeps the fix, without "end". */
 	ev.kind = TRACK_FINAL;
 	ev.end = (enum track_end)9;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	results_fini(&R);
 	size_t n = slurp(f);
 	assert_true(n > 0);
@@ -654,8 +654,8 @@ static void test_torn_line_fenced(void **state)
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	hook.n_calls = 0;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	assert_int_equal(R.n_fenced, 1);
 	/* Fence and record went out in one write, the next record alone. */
 	assert_int_equal(hook.n_calls, 2);
@@ -675,7 +675,7 @@ static void test_torn_line_fenced(void **state)
 	/* A file that ends in '\n' gets no fence. */
 	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
 	assert_int_equal(results_max_id(&R), 7);  /* the new records have id 3 */
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	assert_int_equal(R.n_fenced, 0);
 	results_fini(&R);
 	size_t n = slurp(f);
@@ -693,7 +693,7 @@ static void test_one_write_per_record(void **state)
 	for (int i = 0; i < n_rec; i++) {
 		ev.fix.id = (uint32_t)i;
 		if (i % 2)
-			assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+			assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 		else
 			assert_int_equal(results_event(&R, &t, "gap", "rear", "\"missing\":3"), 0);
 	}
@@ -723,7 +723,7 @@ static void test_short_write_completed(void **state)
 	struct timespec t = ts(T0_SEC, 123456000);
 	hook.n_calls = 0;
 	hook.short_next = 100;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	assert_int_equal(R.n_short_writes, 1);
 	assert_int_equal(hook.n_calls, 2);
 	assert_int_equal(hook.len[1], strlen(golden_final) - 100);
@@ -745,7 +745,7 @@ static void test_short_write_then_error(void **state)
 	hook.short_next = 100;
 	hook.fail_after_short = EIO;
 	errno = 0;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(errno, EIO);
 	assert_int_equal(R.q_n, 1);
 	assert_int_equal(R.fd, -1);                 /* EIO: reopened next time */
@@ -835,7 +835,7 @@ static void test_dev_full_queues_in_order(void **state)
 	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), 0);
 	make_disk_full();
 	errno = 0;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(errno, ENOSPC);
 	assert_int_equal(R.q_n, 1);
 	assert_true(R.fd >= 0);                       /* a full disk keeps the file */
@@ -852,7 +852,7 @@ static void test_dev_full_queues_in_order(void **state)
 	results_reopen(&R);
 	assert_int_equal(results_retry(&R), 0);
 	ev.fix.id = 9;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	results_fini(&R);
 	assert_int_equal(R.n_queued, 6);
 	assert_int_equal(R.n_evicted + R.n_evicted_sphere + R.n_evicted_superseded, 0);
@@ -896,15 +896,14 @@ static void test_vanished_descriptor_reopens(void **state)
 	assert_int_equal(json_lines(f, &bad), 3);
 	assert_int_equal(bad, 0);
 
-	/* The directory itself is gone: open fails, records wait. */
+	/* The directory itself is gone: it is made again, nothing waits. */
 	char d[600];
 	snprintf(d, sizeof d, "%s/gone", tmpdir);
 	assert_int_equal(results_init(&R, d, NULL), 0);
 	assert_int_equal(rmdir(d), 0);
-	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), -1);
-	assert_int_equal(errno, ENOENT);
-	assert_int_equal(mkdir(d, 0755), 0);
-	assert_int_equal(results_retry(&R), 0);
+	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), 0);
+	assert_int_equal(R.n_dir_made, 1);
+	assert_int_equal(R.q_n, 0);
 	results_fini(&R);
 	assert_int_equal(json_lines(path_in("gone/lmscald-2026-12-14.jsonl"), &bad), 1);
 	assert_int_equal(bad, 0);
@@ -919,7 +918,7 @@ static void test_failed_sync_rewrites(void **state)
 	struct timespec t = ts(T0_SEC, 123456000);
 	hook.sync_fail = EIO;
 	errno = 0;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(errno, EIO);
 	assert_int_equal(R.n_sync_errors, 1);
 	assert_int_equal(R.q_n, 1);
@@ -941,14 +940,14 @@ static void test_eviction_spares_spheres(void **state)
 	struct timespec t = ts(T0_SEC, 123456000);
 	make_disk_full();
 	ev.fix.id = 1;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	for (int i = 0; i < 300; i++) {
 		char m[32];
 		snprintf(m, sizeof m, "\"seq\":%d", i);
 		assert_int_equal(results_event(&R, &t, "gap", "rear", m), -1);
 	}
 	ev.fix.id = 2;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	/* 302 records, 256 places: the 46 oldest gaps went. */
 	assert_int_equal(R.q_n, RESULTS_QUEUE_LEN);
 	assert_int_equal(R.n_evicted, 302 - RESULTS_QUEUE_LEN);
@@ -977,22 +976,22 @@ static void test_eviction_superseded_then_oldest(void **state)
 	/* id 1 locked and updated, then 254 other spheres: full. */
 	ev.kind = TRACK_LOCKED;
 	ev.fix.id = 1;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	ev.kind = TRACK_UPDATE;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	ev.kind = TRACK_FINAL;
 	for (uint32_t id = 100; id < 100 + RESULTS_QUEUE_LEN - 2; id++) {
 		ev.fix.id = id;
 		/* Same id, other scanner: not a supersession. */
-		assert_int_equal(results_sphere(&R, &t, id == 100 ? "left" : "rear", &ev), -1);
+		assert_int_equal(results_sphere(&R, &t, id == 100 ? "left" : "rear", ev.fix.id, &ev), -1);
 	}
 	assert_int_equal(R.q_n, RESULTS_QUEUE_LEN);
 	ev.fix.id = 1000;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(R.n_evicted_superseded, 1);      /* the "locked" of id 1 */
 	assert_int_equal(R.n_evicted_sphere, 0);
 	ev.fix.id = 1001;
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(R.n_evicted_sphere, 1);          /* the oldest: update of id 1 */
 	results_reopen(&R);
 	assert_int_equal(results_retry(&R), 0);
@@ -1013,7 +1012,7 @@ static void test_fini_reports_unwritten(void **state)
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	make_disk_full();
-	assert_int_equal(results_sphere(&R, &t, "rear", &ev), -1);
+	assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), -1);
 	assert_int_equal(results_event(&R, &t, "gap", NULL, NULL), -1);
 	int saved = dup(STDERR_FILENO);
 	int e = open(errf, O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -1047,8 +1046,10 @@ static void test_max_id_scan(void **state)
 	n += (size_t)sprintf(big + n, "not json at all\n\x01\x02\xff\xfe\n");
 	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":3,\"state\":\"final\"}\n");
 	n += (size_t)sprintf(big + n, "{\"event\":\"gap\",\"id\":500}\n");            /* not a sphere */
-	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":99999999999}\n"); /* > 32 bits */
-	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":4294967296}\n");  /* 2^32 */
+	/* Ids from 2^53 up cannot be this daemon's: ignored, counted. */
+	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":9007199254740992}\n");
+	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":18446744073709551615}\n");
+	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":184467440737095516160000}\n");
 	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\":-5}\n");
 	n += (size_t)sprintf(big + n, "{\"event\":\"sphere\",\"id\": 41}\n");
 	/* An overlong line is skipped even though it names a high id. */
@@ -1076,6 +1077,7 @@ static void test_max_id_scan(void **state)
 	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
 	assert_int_equal(results_max_id(&R), 60);
 	assert_int_equal(R.scan_bad_lines, 1);
+	assert_int_equal(R.scan_bad_ids, 3);
 	results_fini(&R);
 
 	/* The same content as the -o file. */
@@ -1099,7 +1101,7 @@ static void test_max_id_of_written_log(void **state)
 	struct timespec t = ts(T0_SEC, 123456000);
 	for (uint32_t id = 1; id <= 20; id++) {
 		ev.fix.id = id * 7 % 23;      /* not in order */
-		assert_int_equal(results_sphere(&R, &t, "rear", &ev), 0);
+		assert_int_equal(results_sphere(&R, &t, "rear", ev.fix.id, &ev), 0);
 	}
 	results_fini(&R);
 	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
@@ -1118,8 +1120,8 @@ static void test_init_errors(void **state)
 	assert_int_equal(results_init(&R, path_in("plain"), NULL), -1);
 	assert_int_equal(errno, ENOTDIR);
 	assert_int_equal(results_init(&R, path_in("plain/sub"), NULL), -1);
-	assert_int_equal(results_init(&R, NULL, path_in("nodir/file.jsonl")), -1);
-	assert_int_equal(errno, ENOENT);
+	assert_int_equal(results_init(&R, NULL, path_in("plain/file.jsonl")), -1);
+	assert_int_equal(errno, ENOTDIR);
 	static char longp[RESULTS_PATH_MAX + 10];
 	memset(longp, 'a', sizeof longp - 1);
 	assert_int_equal(results_init(&R, longp, NULL), -1);
