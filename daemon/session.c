@@ -18,6 +18,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 #include "beep.h"
+#include "resolve.h"
 #include "results.h"
 
 #define TAG "session"
@@ -484,32 +485,28 @@ static void on_connected(struct session *s, double now_s, const struct timespec 
 
 static void start_connect(struct session *s, double now_s, const struct timespec *rt)
 {
-	struct addrinfo hints, *ai = NULL;
-	char port[8];
-	memset(&hints, 0, sizeof hints);
-	hints.ai_family = AF_UNSPEC;
-	hints.ai_socktype = SOCK_STREAM;
-	hints.ai_flags = AI_NUMERICSERV | AI_NUMERICHOST;
-	snprintf(port, sizeof port, "%u", s->cfg.port);
-	int rc = getaddrinfo(s->cfg.host, port, &hints, &ai);
-	if (rc == EAI_NONAME) {
-		/* a name, not an address: resolve it (blocking, rare) */
-		hints.ai_flags = AI_NUMERICSERV;
-		rc = getaddrinfo(s->cfg.host, port, &hints, &ai);
-	}
-	if (rc != 0 || !ai) {
-		fail(s, now_s, rt, "cannot resolve %s: %s", s->cfg.host, gai_strerror(rc));
+	/* A name is looked up off the loop (resolve.h): until the answer is
+	 * there, stay idle and ask again shortly. */
+	struct sockaddr_storage sa;
+	socklen_t salen = 0;
+	char why[128];
+	int rc = resolve_get(s->cfg.host, s->cfg.port, s->cfg.connect_timeout_s, now_s,
+	                     &sa, &salen, why, sizeof why);
+	if (rc == 0) {
+		s->deadline_s = now_s + RESOLVE_POLL_S;
 		return;
 	}
-	s->fd = socket(ai->ai_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (rc < 0) {
+		fail(s, now_s, rt, "cannot resolve %s: %s", s->cfg.host, why);
+		return;
+	}
+	s->fd = socket(sa.ss_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
 	if (s->fd < 0) {
-		freeaddrinfo(ai);
 		fail(s, now_s, rt, "socket: %s", strerror(errno));
 		return;
 	}
-	rc = connect(s->fd, ai->ai_addr, ai->ai_addrlen);
+	rc = connect(s->fd, (const struct sockaddr *)&sa, salen);
 	int err = errno;
-	freeaddrinfo(ai);
 	set_state(s, SESSION_CONNECTING, now_s);
 	s->deadline_s = now_s + s->cfg.connect_timeout_s;
 	if (rc == 0) {
