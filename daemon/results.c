@@ -880,8 +880,22 @@ int results_event(struct results *r, const struct timespec *now_realtime,
 	}
 	if (other_begin(r, &o, &now_realtime, &t, event, scanner) != 0)
 		return -1;
-	if (members && *members)
-		out_add(&o, ",%s", members);
+	if (members && *members) {
+		/* Bytes that are not UTF-8 (a device string escaped elsewhere
+		 * for control bytes only) would make the line invalid JSON:
+		 * they become U+FFFD, as in every string written here. */
+		out_add(&o, ",");
+		for (const unsigned char *m = (const unsigned char *)members; *m && !o.overflow;) {
+			int len = *m < 0x80 ? 1 : utf8_seq_len(m);
+			if (len > 0) {
+				out_add(&o, "%.*s", len, (const char *)m);
+				m += len;
+			} else {
+				out_add(&o, "\\ufffd");
+				m++;
+			}
+		}
+	}
 	return other_end(r, &o, now_realtime, event);
 }
 

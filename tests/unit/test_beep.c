@@ -165,6 +165,19 @@ static void test_disconnected(void **state)
 	expect(want, 8);
 }
 
+/* Falls twice, middle to low: the one figure that goes down. */
+static void test_not_saved(void **state)
+{
+	(void)state;
+	play_one(BEEP_NOT_SAVED, 100.0);
+	static const struct seen want[] = {
+		{ 100.0, 1000 }, { 100.3, 0 }, { 100.3, 400 }, { 100.6, 0 },
+		{ 100.8, 1000 }, { 101.1, 0 }, { 101.1, 400 }, { 101.4, 0 },
+	};
+	expect(want, 8);
+	assert_string_equal(beep_pattern_name(BEEP_NOT_SAVED), "not-saved");
+}
+
 static void test_intermediate_ticks_do_nothing(void **state)
 {
 	(void)state;
@@ -578,6 +591,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_locked_poor, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_lost, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_disconnected, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_not_saved, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_intermediate_ticks_do_nothing, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_queue_plays_in_order_with_gap, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_full_queue_drops_oldest, setup, teardown),

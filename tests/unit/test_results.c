@@ -1132,6 +1132,295 @@ static void test_init_errors(void **state)
 	results_fini(&R);
 }
 
+/* ---- typed records, removal, durability cues, -n ----------------------- */
+
+static void test_typed_records_golden(void **state)
+{
+	(void)state;
+	char *f = path_in("typed.jsonl");
+	assert_int_equal(results_init(&R, NULL, f), 0);
+	struct timespec t = ts(T0_SEC, 5000);
+	assert_int_equal(results_start(&R, &t, "0.1.0", "live", "/etc/a \"b\".yaml", 3), 0);
+	assert_int_equal(results_connected(&R, &t, "rear", "lms-rear.van", 2112), 0);
+	/* Device strings as a hostile peer sends them: a newline with a
+	 * journal priority, a quote, a byte that is not UTF-8. */
+	struct results_device d = { "V1.80\n<2>evil \"x\"", "\xff\x31", 18110550, 25.0, 1141, -5.0, 0.1667 };
+	assert_int_equal(results_device(&R, &t, "rear", &d), 0);
+	assert_int_equal(results_gap(&R, &t, "rear", 3, 65535, 3), 0);
+	assert_int_equal(results_disconnected(&R, &t, "rear", "recv: Connection reset", "streaming"), 0);
+	assert_int_equal(results_error(&R, &t, "rear", "connect: refused", "10.0.0.1", 2111), 0);
+	assert_int_equal(results_error(&R, &t, NULL, "reload refused", NULL, 0), 0);
+	/* An overlong device string is cut, not the record refused. */
+	char big[2000];
+	memset(big, 'f', sizeof big - 1);
+	big[sizeof big - 1] = '\0';
+	d.firmware = big;
+	assert_int_equal(results_device(&R, &t, "rear", &d), 0);
+	assert_int_equal(results_stop(&R, &t), 0);
+	results_fini(&R);
+	slurp(f);
+	const char *T = "{\"event\":\"%s\",\"time\":\"2026-12-14T20:07:55.000005Z\"";
+	char want[8192], h[128];
+	size_t n = 0;
+#define HEAD(ev) (snprintf(h, sizeof h, T, ev), h)
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"version\":\"0.1.0\",\"mode\":\"live\","
+	                      "\"config\":\"/etc/a \\\"b\\\".yaml\",\"scanners\":3}\n", HEAD("start"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"host\":\"lms-rear.van\","
+	                      "\"port\":2112}\n", HEAD("connected"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"firmware\":\"V1.80\\n<2>evil "
+	                      "\\\"x\\\"\",\"serial\":\"\\ufffd1\",\"scan_serial\":18110550,\"frequency_hz\":25.00,"
+	                      "\"points\":1141,\"start_deg\":-5.0000,\"step_deg\":0.1667}\n", HEAD("device"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"lost\":3,"
+	                      "\"telegram_from\":65535,\"telegram_to\":3}\n", HEAD("gap"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"reason\":\"recv: Connection "
+	                      "reset\",\"state\":\"streaming\"}\n", HEAD("disconnected"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"reason\":\"connect: refused\","
+	                      "\"host\":\"10.0.0.1\",\"port\":2111}\n", HEAD("error"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"reason\":\"reload refused\"}\n", HEAD("error"));
+#undef HEAD
+	assert_int_equal(strncmp(filebuf, want, n), 0);
+	const char *cut = filebuf + n;
+	assert_non_null(strstr(cut, "\"firmware\":\"ffff"));
+	assert_non_null(strstr(cut, "fff...\",\"serial\""));
+	assert_true(strchr(cut, '\n') - cut < RESULTS_RECORD_MAX);
+	int bad;
+	assert_int_equal(json_lines(f, &bad), 9);
+	assert_int_equal(bad, 0);
+}
+
+static void test_event_members_not_utf8(void **state)
+{
+	(void)state;
+	char *f = path_in("members.jsonl");
+	assert_int_equal(results_init(&R, NULL, f), 0);
+	struct timespec t = ts(T0_SEC, 0);
+	/* Escaped for control bytes only, as an older caller does. */
+	assert_int_equal(results_event(&R, &t, "device", "rear", "\"firmware\":\"a\xc3\x28\xe2\x82\xac\""), 0);
+	results_fini(&R);
+	slurp(f);
+	assert_non_null(strstr(filebuf, "\"firmware\":\"a\\ufffd(\xe2\x82\xac\"}"));
+	int bad;
+	assert_int_equal(json_lines(f, &bad), 1);
+	assert_int_equal(bad, 0);
+}
+
+static void test_escape_cut(void **state)
+{
+	(void)state;
+	char d[12];
+	results_json_escape_cut(d, sizeof d, "short");
+	assert_string_equal(d, "short");
+	results_json_escape_cut(d, sizeof d, "abcdefghijklmnop");
+	assert_string_equal(d, "abcdefgh...");
+	/* Never inside an escape or a UTF-8 sequence. */
+	results_json_escape_cut(d, sizeof d, "abcdef\n\n");
+	assert_string_equal(d, "abcdef\\n...");
+	results_json_escape_cut(d, sizeof d, "abcdefg\x01");
+	assert_string_equal(d, "abcdefg...");
+	results_json_escape_cut(d, sizeof d, "abcdefg\xe2\x82\xac");
+	assert_string_equal(d, "abcdefg...");
+}
+
+static void test_removed_file_reopened(void **state)
+{
+	(void)state;
+	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
+	char *day = path_in("lmscald-2026-12-14.jsonl");
+	assert_int_equal(unlink(day), 0);
+	/* The next record notices and goes to a new file of that name. */
+	assert_int_equal(results_sphere(&R, &t, "rear", 2, &ev), 0);
+	assert_int_equal(R.n_file_gone, 1);
+	slurp(day);
+	assert_null(strstr(filebuf, "\"id\":1,"));
+	assert_non_null(strstr(filebuf, "\"id\":2,"));
+	/* Replaced by a rename: the same. */
+	put_file(path_in("other"), "{\"event\":\"x\"}\n", 14);
+	assert_int_equal(rename(path_in("other"), day), 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", 3, &ev), 0);
+	assert_int_equal(R.n_file_gone, 2);
+	results_fini(&R);
+	int bad;
+	assert_int_equal(json_lines(day, &bad), 2);
+	assert_int_equal(bad, 0);
+	slurp(day);
+	assert_non_null(strstr(filebuf, "\"id\":3,"));
+}
+
+static void test_removed_dir_made_again(void **state)
+{
+	(void)state;
+	char d[600];
+	snprintf(d, sizeof d, "%s/a/b", tmpdir);
+	assert_int_equal(results_init(&R, d, NULL), 0);
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
+	remove_tree(path_in("a"));
+	assert_int_equal(results_sphere(&R, &t, "rear", 2, &ev), 0);
+	assert_int_equal(R.n_dir_made, 1);
+	assert_int_equal(R.n_file_gone, 1);
+	results_fini(&R);
+	int bad;
+	assert_int_equal(json_lines(path_in("a/b/lmscald-2026-12-14.jsonl"), &bad), 1);
+	assert_int_equal(bad, 0);
+}
+
+static struct beep B;
+
+/* The k-th pattern asked of B: the first starts at once (nothing ticks
+ * the beeper here, so it is still playing), the others wait. */
+static int beep_queued(int k)
+{
+	return k == 0 ? B.playing : B.queue[(B.q_head + k - 1) % BEEP_QUEUE_LEN];
+}
+
+static int beep_asked(void)
+{
+	return (int)B.n_played + B.q_n;
+}
+
+static void test_lock_tone_only_when_durable(void **state)
+{
+	(void)state;
+	char err[128];
+	/* stderr mode: patterns queue, and print only when beep_tick runs */
+	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
+	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
+	results_set_beep(&R, &B);
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	ev.kind = TRACK_LOCKED;
+	ev.end = TRACK_END_NONE;
+	/* Written: its lock tone. */
+	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
+	assert_int_equal(beep_asked(), 1);
+	assert_int_equal(beep_queued(0), BEEP_LOCKED_GOOD);
+	/* Updates and finals are silent here. */
+	ev.kind = TRACK_UPDATE;
+	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
+	assert_int_equal(beep_asked(), 1);
+	/* Not written: the not-saved tone at once, no lock tone. */
+	ev.kind = TRACK_LOCKED;
+	ev.fix.quality = TRACK_POOR_FEW_POINTS;
+	hook.fail_next = ENOSPC;
+	assert_int_equal(results_sphere(&R, &t, "rear", 2, &ev), -1);
+	assert_int_equal(beep_asked(), 2);
+	assert_int_equal(beep_queued(1), BEEP_NOT_SAVED);
+	assert_int_equal(R.n_not_saved, 1);
+	/* Synced but the sync failed: not durable either. */
+	hook.sync_fail = EIO;
+	R.next_retry_s = 0;
+	ev.fix.quality = TRACK_GOOD;
+	assert_int_equal(results_sphere(&R, &t, "rear", 3, &ev), -1);
+	assert_int_equal(beep_asked(), 3);
+	assert_int_equal(beep_queued(2), BEEP_NOT_SAVED);
+	/* The retry writes both, in order: their lock tones now. */
+	R.next_retry_s = 0;
+	assert_int_equal(results_retry(&R), 0);
+	assert_int_equal(R.n_late_saved, 2);
+	assert_int_equal(beep_asked(), 5);
+	assert_int_equal(beep_queued(3), BEEP_LOCKED_POOR);
+	assert_int_equal(beep_queued(4), BEEP_LOCKED_GOOD);
+	results_fini(&R);
+	slurp(path_in("lmscald-2026-12-14.jsonl"));
+	const char *a = strstr(filebuf, "\"id\":2,\"state\":\"locked\"");
+	const char *b = strstr(filebuf, "\"id\":3,\"state\":\"locked\"");
+	assert_non_null(a);
+	assert_non_null(b);
+	assert_true(a < b);
+	beep_fini(&B);
+}
+
+static void test_superseded_lock_passes_its_tone_on(void **state)
+{
+	(void)state;
+	char err[128];
+	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
+	assert_int_equal(results_init(&R, NULL, "/dev/full"), 0);
+	results_set_beep(&R, &B);
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	ev.kind = TRACK_LOCKED;
+	ev.end = TRACK_END_NONE;
+	assert_int_equal(results_sphere(&R, &t, "rear", 7, &ev), -1);
+	ev.kind = TRACK_UPDATE;
+	for (int i = 0; i < RESULTS_QUEUE_LEN; i++)
+		assert_int_equal(results_sphere(&R, &t, "rear", 7, &ev), -1);
+	/* The locked record was evicted for a later one of the same id,
+	 * which now carries the tone. */
+	assert_int_equal(R.n_evicted_superseded, 1);
+	int carried = 0;
+	for (int k = 0; k < R.q_n; k++)
+		carried += R.slot[R.order[k]].cue == BEEP_LOCKED_GOOD;
+	assert_int_equal(carried, 1);
+	R.q_n = 0;   /* nothing of this can be written: leave quietly */
+	results_fini(&R);
+	beep_fini(&B);
+}
+
+static void test_retry_bounded_rate(void **state)
+{
+	(void)state;
+	assert_int_equal(results_init(&R, NULL, "/dev/full"), 0);
+	struct timespec t = ts(T0_SEC, 0);
+	assert_int_equal(results_gap(&R, &t, "rear", 1, 1, 3), -1);
+	int calls = hook.n_calls;
+	assert_int_equal(results_retry(&R), 1);
+	int after_first = hook.n_calls;
+	assert_true(after_first > calls);
+	/* Straight again: too soon, the disk is not touched. */
+	for (int i = 0; i < 100; i++)
+		assert_int_equal(results_retry(&R), 1);
+	assert_int_equal(hook.n_calls, after_first);
+	R.q_n = 0;
+	results_fini(&R);
+}
+
+static void test_check_without_side_effects(void **state)
+{
+	(void)state;
+	char err[256];
+	/* A directory that would be created under a writable one. */
+	assert_int_equal(results_check(path_in("new/sub"), NULL, err, sizeof err), 0);
+	struct stat st;
+	assert_int_equal(stat(path_in("new"), &st), -1);   /* nothing made */
+	assert_int_equal(results_check(tmpdir, NULL, err, sizeof err), 0);
+	put_file(path_in("plain"), "x", 1);
+	assert_int_equal(results_check(path_in("plain"), NULL, err, sizeof err), -1);
+	assert_non_null(strstr(err, "is not a directory"));
+	assert_int_equal(results_check(path_in("plain/sub"), NULL, err, sizeof err), -1);
+	assert_int_equal(results_check(NULL, path_in("plain"), err, sizeof err), 0);
+	assert_int_equal(results_check(NULL, path_in("nodir/f.jsonl"), err, sizeof err), 0);
+	assert_int_equal(results_check(NULL, tmpdir, err, sizeof err), -1);
+	assert_non_null(strstr(err, "is a directory"));
+	assert_int_equal(results_check(NULL, NULL, err, sizeof err), -1);
+	/* What results_check accepts, results_init accepts. */
+	assert_int_equal(results_init(&R, path_in("new/sub"), NULL), 0);
+	results_fini(&R);
+}
+
+static void test_ids_above_32_bits(void **state)
+{
+	(void)state;
+	const char torn[] = "{\"event\":\"sphere\",\"id\":1}\n{\"event\":\"sphere\",\"id\":4294967295";
+	put_file(path_in("lmscald-2026-12-14.jsonl"), torn, sizeof torn - 1);
+	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
+	assert_true(results_max_id(&R) == UINT64_C(4294967295));
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	assert_int_equal(results_sphere(&R, &t, "rear", results_max_id(&R) + 1, &ev), 0);
+	results_fini(&R);
+	slurp(path_in("lmscald-2026-12-14.jsonl"));
+	assert_non_null(strstr(filebuf, "\n{\"event\":\"sphere\",\"time\":\"2026-12-14T20:07:55.000000Z\","
+	                                "\"scanner\":\"rear\",\"id\":4294967296,"));
+	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
+	assert_true(results_max_id(&R) == UINT64_C(4294967296));
+	results_fini(&R);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -1157,6 +1446,16 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_max_id_scan, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_max_id_of_written_log, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_init_errors, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_typed_records_golden, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_event_members_not_utf8, setup, teardown),
+		cmocka_unit_test(test_escape_cut),
+		cmocka_unit_test_setup_teardown(test_removed_file_reopened, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_removed_dir_made_again, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_lock_tone_only_when_durable, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_superseded_lock_passes_its_tone_on, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_retry_bounded_rate, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_check_without_side_effects, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_ids_above_32_bits, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
