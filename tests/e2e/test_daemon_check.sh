@@ -4,8 +4,9 @@
 set -u
 . tests/e2e/daemon_common.sh
 
+# -o: the configurations name /var/lib/lmscald, which -n checks too
 for f in etc/lmscald.yaml tests/data/config/good-minimal.yaml tests/data/config/good-three.yaml; do
-	timeout 10 "$LMSCALD" -n -c "$f" 2> "$T/err"; rc=$?
+	timeout 10 "$LMSCALD" -n -c "$f" -o "$T/ok.jsonl" 2> "$T/err"; rc=$?
 	[ $rc -eq 0 ] || { cat "$T/err"; fail "-n on $f: exit $rc, want 0"; }
 	[ -s "$T/err" ] && fail "-n on valid $f printed: $(cat "$T/err")"
 done
@@ -40,4 +41,39 @@ grep -q '^<3>config: tests/data/config/bad-range.yaml:4:11: ' "$T/err" || fail "
 timeout 10 "$LMSCALD" --bogus 2>/dev/null; [ $? -eq 2 ] || fail "unknown option: want exit 2"
 timeout 10 "$LMSCALD" -c etc/lmscald.yaml --scanner rear 2>/dev/null; [ $? -eq 2 ] || fail "--scanner without --replay"
 ok "start-up refusals"
+
+# The results place: where the start refuses, -n refuses, with the reason;
+# where -n accepts, nothing is created by it.
+: > "$T/plain"
+results_cfg() { # FILE DIR
+	sed "s|^  dir: .*|  dir: $2|" tests/data/config/good-minimal.yaml > "$1"
+}
+refused_both() { # CONFIG WHY
+	timeout 10 "$LMSCALD" -n -c "$1" 2> "$T/err"; rc=$?
+	[ $rc -eq 1 ] || fail "-n with $2: exit $rc, want 1"
+	grep -q '^lmscald: results log: ' "$T/err" || { cat "$T/err"; fail "-n with $2: no reason given"; }
+	timeout 10 "$LMSCALD" -c "$1" 2> "$T/err2"; rc=$?
+	[ $rc -eq 1 ] || fail "start with $2: exit $rc, want 1 (so -n must refuse it too)"
+}
+results_cfg "$T/c1.yaml" "$T/plain/sub"
+refused_both "$T/c1.yaml" "a results dir under a regular file"
+grep -qi 'not a directory' "$T/err" || { cat "$T/err"; fail "-n: 'not a directory' expected"; }
+results_cfg "$T/c2.yaml" "$T/new/results"
+timeout 10 "$LMSCALD" -n -c "$T/c2.yaml" 2> "$T/err" || { cat "$T/err"; fail "-n refused a creatable results dir"; }
+[ -e "$T/new" ] && fail "-n created the results dir"
+timeout 10 "$LMSCALD" -n -c "$T/c2.yaml" -o "$T/plain/x.jsonl" 2> "$T/err" && fail "-n accepted -o under a regular file"
+ok "-n checks the results place as the start does"
+# A read-only results dir (root only: a read-only bind mount in a private
+# mount namespace; root passes every permission check but that one).
+if [ "$(id -u)" -eq 0 ] && unshare -m true 2>/dev/null; then
+	mkdir -p "$T/ro"
+	results_cfg "$T/c3.yaml" "$T/ro"
+	unshare -m sh -c "mount --bind '$T/ro' '$T/ro' && mount -o remount,bind,ro '$T/ro' &&
+		'$LMSCALD' -n -c '$T/c3.yaml' 2> '$T/err'; echo \$? > '$T/rc'; '$LMSCALD' -c '$T/c3.yaml' 2> '$T/err2'; echo \$? >> '$T/rc'"
+	[ "$(cat "$T/rc" | tr '\n' ' ')" = "1 1 " ] || { cat "$T/err" "$T/err2"; fail "read-only results dir: exits $(cat "$T/rc" | tr '\n' ' '), want 1 1"; }
+	grep -q 'Read-only file system' "$T/err" || { cat "$T/err"; fail "-n: EROFS not named"; }
+	ok "-n refuses a read-only results dir, as the start does"
+else
+	echo "SKIP: read-only results dir (needs root and unshare -m)"
+fi
 echo PASS

@@ -22,6 +22,13 @@ if [ $rc -ne 0 ] || [ -n "$out" ]; then
 fi
 echo "ok: systemd-analyze verify clean"
 
+# It keeps restarting, spaced: no start limit, RestartSec of at least 1 s.
+grep -qx 'StartLimitIntervalSec=0' etc/lmscald.service || { echo "FAIL: no StartLimitIntervalSec=0: systemd would stop restarting"; exit 1; }
+grep -qx 'Restart=always' etc/lmscald.service || { echo "FAIL: not Restart=always"; exit 1; }
+rs=$(sed -n 's/^RestartSec=\([0-9]*\)$/\1/p' etc/lmscald.service)
+[ -n "$rs" ] && [ "$rs" -ge 1 ] || { echo "FAIL: RestartSec='$rs', want whole seconds >= 1"; exit 1; }
+echo "ok: restarted without a start limit, every ${rs} s at most"
+
 if ! timeout 60 systemd-analyze security --offline=yes "$tmp/lmscald.service" > "$tmp/sec" 2>&1; then
 	if grep -q "unrecognized option\|Unknown option" "$tmp/sec"; then
 		echo "SKIP: this systemd-analyze has no --offline"
