@@ -1,128 +1,148 @@
 /*
  * resolve.c — host names resolved off the poll loop (resolve.h).
  *
- * getaddrinfo has no timeout of its own: with a DNS server that does not
+ * getaddrinfo has no timeout of its own: with a name server that does not
  * answer it takes the resolver's timeout times its attempts times the
  * servers, tens of seconds, and inside the loop that would stall every
- * scanner and the watchdog.  So a name is looked up in a detached thread
- * per lookup, at most one per slot, and the loop only ever takes a mutex
- * for a few copies.  A thread that overruns is abandoned: its generation
- * no longer matches and its answer is dropped when it returns.  The
- * caller polls (RESOLVE_POLL_S) instead of being woken: lookups are rare,
- * and a short poll keeps this out of the loop's descriptor set.
+ * scanner and the watchdog.  So a name is looked up in a child process,
+ * one per slot: the child calls getaddrinfo, writes the first address to
+ * a pipe in one write(2) and exits.  The loop only reads the pipe (non-
+ * blocking) when the session asks.  A lookup past its timeout is ended
+ * with SIGKILL, which a thread could not be; and what getaddrinfo loads
+ * and allocates (NSS modules, the resolver's buffers, a stack) stays in
+ * the child, off the daemon's memory.  The caller polls (RESOLVE_POLL_S)
+ * instead of being woken: lookups are rare, and a short poll keeps this
+ * out of the loop's descriptor set.
  */
 #include "resolve.h"
 #include "log.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <netdb.h>
-#include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #define TAG "resolve"
-/* Room for getaddrinfo and the NSS modules it loads; only touched pages
- * count towards the daemon's memory. */
-#define RESOLVE_STACK_BYTES (256 * 1024)
 #define RESOLVE_HOST_MAX 256
 
-enum slot_state { SLOT_FREE = 0, SLOT_RUNNING, SLOT_OK, SLOT_FAILED };
+/* What the child writes: one record, well under PIPE_BUF, so a single
+ * write(2) is atomic and the reader sees all of it or nothing. */
+struct answer {
+	int rc;                          /* getaddrinfo's, or EAI_SYSTEM */
+	int err;                         /* errno for EAI_SYSTEM */
+	socklen_t len;
+	struct sockaddr_storage addr;
+};
+
+enum slot_state { SLOT_FREE = 0, SLOT_RUNNING, SLOT_OK };
 
 struct slot {
-	char host[RESOLVE_HOST_MAX];     /* the name this slot is about */
+	char host[RESOLVE_HOST_MAX];
 	char port[8];
 	enum slot_state st;
-	unsigned gen;                    /* of the lookup the answer belongs to */
-	int busy;                        /* a thread (maybe abandoned) runs */
+	pid_t pid;                       /* the running child, or 0 */
+	int fd;                          /* its pipe, read end, or -1 */
+	pid_t zombie;                    /* a child ended but not reaped yet */
 	double started_s, deadline_s, answered_s;
 	struct sockaddr_storage addr;
 	socklen_t len;
-	char why[128];
-	/* Read by the thread: written only while !busy. */
-	char q_host[RESOLVE_HOST_MAX];
-	char q_port[8];
-	unsigned q_gen;
 };
 
-static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static struct slot slots[RESOLVE_SLOTS];
+static int slots_ready;
 
-static void *lookup_thread(void *arg)
+static void reap(struct slot *s)
 {
-	struct slot *s = arg;
+	if (s->zombie > 0 && waitpid(s->zombie, NULL, WNOHANG) != 0)
+		s->zombie = 0;
+}
+
+static void end_child(struct slot *s, int kill_it)
+{
+	if (s->fd >= 0)
+		close(s->fd);
+	s->fd = -1;
+	if (s->pid > 0) {
+		if (kill_it)
+			kill(s->pid, SIGKILL);
+		s->zombie = s->pid;
+		s->pid = 0;
+		reap(s);
+	}
+}
+
+static void child(int fd, const char *host, const char *port)
+{
 	struct addrinfo hints, *ai = NULL;
+	struct answer a;
 	memset(&hints, 0, sizeof hints);
+	memset(&a, 0, sizeof a);
 	hints.ai_family = AF_UNSPEC;
 	hints.ai_socktype = SOCK_STREAM;
 	hints.ai_flags = AI_NUMERICSERV;
-	int rc = getaddrinfo(s->q_host, s->q_port, &hints, &ai);
-
-	pthread_mutex_lock(&lock);
-	if (s->q_gen == s->gen && s->st == SLOT_RUNNING) {
-		if (rc == 0 && ai && ai->ai_addrlen <= sizeof s->addr) {
-			memcpy(&s->addr, ai->ai_addr, ai->ai_addrlen);
-			s->len = ai->ai_addrlen;
-			s->st = SLOT_OK;
-		} else {
-			snprintf(s->why, sizeof s->why, "%s",
-			         rc == EAI_SYSTEM ? strerror(errno) : rc ? gai_strerror(rc) : "no address");
-			s->st = SLOT_FAILED;
-		}
-		s->answered_s = -1;   /* stamped by the next resolve_get */
-	}
-	s->busy = 0;
-	pthread_mutex_unlock(&lock);
-	if (ai)
-		freeaddrinfo(ai);
-	return NULL;
+	a.rc = getaddrinfo(host, port, &hints, &ai);
+	a.err = errno;
+	if (a.rc == 0 && ai && ai->ai_addrlen <= sizeof a.addr) {
+		memcpy(&a.addr, ai->ai_addr, ai->ai_addrlen);
+		a.len = ai->ai_addrlen;
+	} else if (a.rc == 0)
+		a.rc = EAI_FAIL;
+	ssize_t w = write(fd, &a, sizeof a);
+	_exit(w == (ssize_t)sizeof a ? 0 : 1);
 }
 
-/* Starts a lookup in s (lock held, s not busy).  0, or -1 with why set. */
-static int start(struct slot *s, double timeout_s, double now_s)
+/* Starts a lookup in s.  0, or -1 with a reason in err. */
+static int start(struct slot *s, double timeout_s, double now_s, char *err, size_t errcap)
 {
-	pthread_attr_t attr;
-	pthread_t th;
-	memcpy(s->q_host, s->host, sizeof s->q_host);
-	memcpy(s->q_port, s->port, sizeof s->q_port);
-	s->gen++;
-	s->q_gen = s->gen;
-	s->st = SLOT_RUNNING;
-	s->busy = 1;
-	s->started_s = now_s;
-	s->deadline_s = now_s + timeout_s;
-	int rc = pthread_attr_init(&attr);
-	if (rc == 0) {
-		pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
-		pthread_attr_setstacksize(&attr, RESOLVE_STACK_BYTES);
-		rc = pthread_create(&th, &attr, lookup_thread, s);
-		pthread_attr_destroy(&attr);
-	}
-	if (rc != 0) {
-		s->busy = 0;
-		s->st = SLOT_FAILED;
-		snprintf(s->why, sizeof s->why, "cannot start a lookup: %s", strerror(rc));
+	int p[2];
+	if (pipe2(p, O_CLOEXEC | O_NONBLOCK) != 0) {
+		snprintf(err, errcap, "cannot start a lookup: pipe: %s", strerror(errno));
 		return -1;
 	}
+	pid_t pid = fork();
+	if (pid < 0) {
+		snprintf(err, errcap, "cannot start a lookup: fork: %s", strerror(errno));
+		close(p[0]);
+		close(p[1]);
+		return -1;
+	}
+	if (pid == 0) {
+		close(p[0]);
+		child(p[1], s->host, s->port);
+	}
+	close(p[1]);
+	s->pid = pid;
+	s->fd = p[0];
+	s->st = SLOT_RUNNING;
+	s->started_s = now_s;
+	s->deadline_s = now_s + timeout_s;
 	return 0;
 }
 
-/* The slot for host:port, or a free one (lock held).  NULL when every
- * slot holds a running lookup. */
+/* The slot for host:port, or a free one.  NULL when every slot holds a
+ * running lookup. */
 static struct slot *find(const char *host, const char *port)
 {
 	struct slot *idle = NULL;
+	if (!slots_ready) {
+		for (int i = 0; i < RESOLVE_SLOTS; i++)
+			slots[i].fd = -1;
+		slots_ready = 1;
+	}
 	for (int i = 0; i < RESOLVE_SLOTS; i++) {
 		struct slot *s = &slots[i];
-		/* A busy slot stays its host's, so that a hung lookup is not
-		 * joined by a second one for the same name. */
-		if ((s->st != SLOT_FREE || s->busy) && !strcmp(s->host, host) && !strcmp(s->port, port))
+		reap(s);
+		if (s->st != SLOT_FREE && !strcmp(s->host, host) && !strcmp(s->port, port))
 			return s;
-		/* Any slot without a thread can be taken over, the free first. */
-		if (!s->busy && (!idle || s->st == SLOT_FREE))
+		if (s->st != SLOT_RUNNING && (!idle || s->st == SLOT_FREE))
 			idle = s;
 	}
 	if (idle) {
-		memset(idle->host, 0, sizeof idle->host);
 		snprintf(idle->host, sizeof idle->host, "%s", host);
 		snprintf(idle->port, sizeof idle->port, "%s", port);
 		idle->st = SLOT_FREE;
@@ -149,78 +169,85 @@ static int literal(const char *host, const char *port, struct sockaddr_storage *
 	return ok;
 }
 
+/* Collects the child's answer when it is there: 1 answered (slot OK or
+ * FREE with err set), 0 still running. */
+static int collect(struct slot *s, double now_s, char *err, size_t errcap, int *failed)
+{
+	struct answer a;
+	ssize_t n = read(s->fd, &a, sizeof a);
+	if (n < 0 && (errno == EAGAIN || errno == EINTR))
+		return 0;
+	*failed = 1;
+	if (n == (ssize_t)sizeof a) {
+		if (a.rc == 0) {
+			s->addr = a.addr;
+			s->len = a.len;
+			s->answered_s = now_s;
+			s->st = SLOT_OK;
+			*failed = 0;
+		} else
+			snprintf(err, errcap, "%s", a.rc == EAI_SYSTEM ? strerror(a.err) : gai_strerror(a.rc));
+	} else
+		snprintf(err, errcap, "the lookup process ended without an answer");
+	end_child(s, 0);
+	if (*failed)
+		s->st = SLOT_FREE;
+	return 1;
+}
+
 int resolve_get(const char *host, unsigned port, double timeout_s, double now_s,
                 struct sockaddr_storage *addr, socklen_t *len, char *err, size_t errcap)
 {
 	char p[8];
-	int rc;
+	int failed = 0;
 	snprintf(p, sizeof p, "%u", port);
 	if (strlen(host) >= RESOLVE_HOST_MAX) {
 		snprintf(err, errcap, "host name too long");
 		return -1;
 	}
-	/* An address needs no lookup, and no thread. */
+	/* An address needs no lookup, and no child. */
 	if (literal(host, p, addr, len))
 		return 1;
 
-	pthread_mutex_lock(&lock);
 	struct slot *s = find(host, p);
 	if (!s) {
-		snprintf(err, errcap, "%d host name lookups still hung", RESOLVE_SLOTS);
-		rc = -1;
-		goto out;
+		snprintf(err, errcap, "%d host name lookups already running", RESOLVE_SLOTS);
+		return -1;
 	}
-	if (s->st == SLOT_OK && s->answered_s < 0)
-		s->answered_s = now_s;
+	if (s->st == SLOT_RUNNING) {
+		if (!collect(s, now_s, err, errcap, &failed)) {
+			if (now_s < s->deadline_s)
+				return 0;
+			/* Over its time: ended, and reported as the failure. */
+			end_child(s, 1);
+			s->st = SLOT_FREE;
+			snprintf(err, errcap, "no answer within %.1f s", now_s - s->started_s);
+			log_msg(LOG_WARNING, TAG, "%s: lookup ended after %.1f s (the name server does "
+			        "not answer)", host, now_s - s->started_s);
+			return -1;
+		}
+		if (failed)
+			return -1;
+	}
 	if (s->st == SLOT_OK && now_s - s->answered_s < RESOLVE_TTL_S) {
 		*addr = s->addr;
 		*len = s->len;
-		rc = 1;
-		goto out;
+		return 1;
 	}
-	if (s->st == SLOT_RUNNING) {
-		if (now_s < s->deadline_s) {
-			rc = 0;
-			goto out;
-		}
-		/* Abandoned: the thread's answer will not match the generation. */
-		s->gen++;
-		s->st = SLOT_FAILED;
-		snprintf(s->why, sizeof s->why, "no answer within %.1f s", now_s - s->started_s);
-		log_msg(LOG_WARNING, TAG, "%s: lookup abandoned after %.1f s (the name server does "
-		        "not answer)", host, now_s - s->started_s);
-	}
-	if (s->st == SLOT_FAILED) {
-		/* Reported once; the next call tries again. */
-		snprintf(err, errcap, "%s", s->why);
+	/* Free, or an answer past its time: look it up (again). */
+	if (start(s, timeout_s, now_s, err, errcap) != 0) {
 		s->st = SLOT_FREE;
-		rc = -1;
-		goto out;
+		return -1;
 	}
-	/* Free, or an answer past its time. */
-	if (s->busy) {
-		snprintf(err, errcap, "an earlier lookup is still hung");
-		rc = -1;
-		goto out;
-	}
-	if (start(s, timeout_s, now_s) != 0) {
-		snprintf(err, errcap, "%s", s->why);
-		s->st = SLOT_FREE;
-		rc = -1;
-		goto out;
-	}
-	rc = 0;
-out:
-	pthread_mutex_unlock(&lock);
-	return rc;
+	return 0;
 }
 
 int resolve_busy(void)
 {
 	int n = 0;
-	pthread_mutex_lock(&lock);
-	for (int i = 0; i < RESOLVE_SLOTS; i++)
-		n += slots[i].busy;
-	pthread_mutex_unlock(&lock);
+	for (int i = 0; i < RESOLVE_SLOTS; i++) {
+		reap(&slots[i]);
+		n += slots[i].pid > 0 || slots[i].zombie > 0;
+	}
 	return n;
 }

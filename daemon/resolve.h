@@ -3,11 +3,10 @@
  * loop.
  *
  * An address literal is parsed on the spot.  A name is looked up by
- * getaddrinfo in a helper thread; the caller asks again (every
+ * getaddrinfo in a child process; the caller asks again (every
  * RESOLVE_POLL_S) until the answer is there or its timeout has passed.  A
- * lookup that overruns is abandoned, not waited for: its thread finishes
- * on its own and its answer is thrown away, while every other scanner
- * goes on.  Answers are kept RESOLVE_TTL_S.
+ * lookup that overruns is ended (SIGKILL) and reported as the failure,
+ * while every other scanner goes on.  Answers are kept RESOLVE_TTL_S.
  */
 #ifndef LMSCAL_RESOLVE_H
 #define LMSCAL_RESOLVE_H
@@ -20,8 +19,7 @@
 /* How long an answer is used before the name is looked up again (s):
  * a reconnection within this time does not wait for the DNS. */
 #define RESOLVE_TTL_S  60.0
-/* Lookups tracked at once: one per configured scanner is enough, and a
- * hung lookup holds its slot until its thread returns. */
+/* Lookups tracked at once: one per configured scanner is enough. */
 #define RESOLVE_SLOTS  8
 
 /* host:port to an address.  now_s is CLOCK_MONOTONIC s; timeout_s bounds
@@ -31,7 +29,7 @@
 int resolve_get(const char *host, unsigned port, double timeout_s, double now_s,
                 struct sockaddr_storage *addr, socklen_t *len, char *err, size_t errcap);
 
-/* Lookups still running (an abandoned one included), for tests. */
+/* Lookup processes running or not yet reaped, for tests. */
 int resolve_busy(void);
 
 #endif

@@ -81,11 +81,11 @@ wait_for 10 at_least 2 '"state":"locked"' "$T/results.jsonl" ||
 	fail "the healthy scanner locked $(count '"state":"locked"' "$T/results.jsonl") of 2 spheres in 10 s"
 ok "rear locked both spheres while left's name does not resolve"
 # The lookup really hung: queries reached the silent server, and the
-# daemon gave up on it after the scanner's connect_timeout_s.
+# daemon ended it after the scanner's connect_timeout_s.
 wait_for 10 has 'cannot resolve scanner-left.lmscal.test: no answer within' "$T/daemon.err" ||
-	fail "no abandoned lookup reported (was the name server asked?)"
+	fail "no ended lookup reported (was the name server asked?)"
 [ -s "$T/dns.count" ] || fail "the silent name server saw no query"
-ok "left: lookup abandoned after its timeout ($(cat "$T/dns.count") queries unanswered)"
+ok "left: lookup ended at its timeout ($(cat "$T/dns.count") queries unanswered)"
 sleep 4
 stop_daemon
 [ "$D_RC" -eq 0 ] || fail "exit $D_RC"
