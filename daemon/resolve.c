@@ -23,6 +23,7 @@
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -76,10 +77,19 @@ static void end_child(struct slot *s, int kill_it)
 	}
 }
 
-static void child(int fd, const char *host, const char *port)
+static void child(int fd, const char *host, const char *port, pid_t parent)
 {
 	struct addrinfo hints, *ai = NULL;
 	struct answer a;
+	sigset_t none;
+	/* The daemon's blocked signals (taken by its signalfd) would make a
+	 * stop wait for this child; and it must not outlive the daemon, even
+	 * one killed with SIGKILL. */
+	sigemptyset(&none);
+	sigprocmask(SIG_SETMASK, &none, NULL);
+	prctl(PR_SET_PDEATHSIG, SIGKILL);
+	if (getppid() != parent)
+		_exit(1);
 	memset(&hints, 0, sizeof hints);
 	memset(&a, 0, sizeof a);
 	hints.ai_family = AF_UNSPEC;
@@ -104,6 +114,7 @@ static int start(struct slot *s, double timeout_s, double now_s, char *err, size
 		snprintf(err, errcap, "cannot start a lookup: pipe: %s", strerror(errno));
 		return -1;
 	}
+	pid_t parent = getpid();
 	pid_t pid = fork();
 	if (pid < 0) {
 		snprintf(err, errcap, "cannot start a lookup: fork: %s", strerror(errno));
@@ -113,7 +124,7 @@ static int start(struct slot *s, double timeout_s, double now_s, char *err, size
 	}
 	if (pid == 0) {
 		close(p[0]);
-		child(p[1], s->host, s->port);
+		child(p[1], s->host, s->port, parent);
 	}
 	close(p[1]);
 	s->pid = pid;

@@ -87,8 +87,13 @@ wait_for 10 has 'cannot resolve scanner-left.lmscal.test: no answer within' "$T/
 [ -s "$T/dns.count" ] || fail "the silent name server saw no query"
 ok "left: lookup ended at its timeout ($(cat "$T/dns.count") queries unanswered)"
 sleep 4
+# A lookup process is a fork of the daemon (same command line): stop the
+# daemon while one runs; none may outlive it.
+wait_for 10 sh -c "pgrep -f -- '[-]c $T/cfg.yaml' | grep -qvx '$D_PID'" || fail "no lookup process while the name hangs"
 stop_daemon
 [ "$D_RC" -eq 0 ] || fail "exit $D_RC"
+wait_for 3 sh -c "! pgrep -f -- '[-]c $T/cfg.yaml'" || fail "a lookup process outlived the daemon"
+ok "lookups run in a child process, which ends with the daemon"
 
 # WATCHDOG=1 at half of WATCHDOG_USEC; the gap between pings never
 # reaches WATCHDOG_USEC (systemd would kill the daemon).
