@@ -68,11 +68,19 @@ ok "-n checks the results place as the start does"
 if [ "$(id -u)" -eq 0 ] && unshare -m true 2>/dev/null; then
 	mkdir -p "$T/ro"
 	results_cfg "$T/c3.yaml" "$T/ro"
-	unshare -m sh -c "mount --bind '$T/ro' '$T/ro' && mount -o remount,bind,ro '$T/ro' &&
-		'$LMSCALD' -n -c '$T/c3.yaml' 2> '$T/err'; echo \$? > '$T/rc'; '$LMSCALD' -c '$T/c3.yaml' 2> '$T/err2'; echo \$? >> '$T/rc'"
-	[ "$(cat "$T/rc" | tr '\n' ' ')" = "1 1 " ] || { cat "$T/err" "$T/err2"; fail "read-only results dir: exits $(cat "$T/rc" | tr '\n' ' '), want 1 1"; }
-	grep -q 'Read-only file system' "$T/err" || { cat "$T/err"; fail "-n: EROFS not named"; }
-	ok "-n refuses a read-only results dir, as the start does"
+	unshare -m sh -c "
+		if ! mount --bind '$T/ro' '$T/ro' || ! mount -o remount,bind,ro '$T/ro'; then
+			echo skip > '$T/rc'; exit 0
+		fi
+		timeout 10 '$LMSCALD' -n -c '$T/c3.yaml' 2> '$T/err'; echo \$? > '$T/rc'
+		timeout 10 '$LMSCALD' -c '$T/c3.yaml' 2> '$T/err2'; echo \$? >> '$T/rc'"
+	if [ "$(cat "$T/rc")" = skip ]; then
+		echo "SKIP: read-only results dir (no read-only bind mount here)"
+	else
+		[ "$(tr '\n' ' ' < "$T/rc")" = "1 1 " ] || { cat "$T/err" "$T/err2"; fail "read-only results dir: exits $(tr '\n' ' ' < "$T/rc"), want 1 1"; }
+		grep -q 'Read-only file system' "$T/err" || { cat "$T/err"; fail "-n: EROFS not named"; }
+		ok "-n refuses a read-only results dir, as the start does"
+	fi
 else
 	echo "SKIP: read-only results dir (needs root and unshare -m)"
 fi
