@@ -365,6 +365,12 @@ static void status_line(double now_s, char *buf, size_t cap)
 		session_status(&sessions[k], now_s, buf + o, cap - o);
 		o += strlen(buf + o);
 	}
+	/* Records the disk refuses are the one thing the operator must act
+	 * on besides the scanners: say so where systemctl status shows it. */
+	int q = results_queued(&results);
+	if (q > 0 && o + 2 < cap)
+		snprintf(buf + o, cap - o, "%sresults: %d record%s not saved yet", o ? "; " : "", q,
+		         q == 1 ? "" : "s");
 }
 
 static int setup_signals(void)

@@ -7,10 +7,29 @@
 # SIGKILL: every lock that was heard is in the log afterwards.
 DUR_TMPFS_SIZE=512k
 . tests/e2e/durable_lib.sh
+command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 0; }
+# STATUS= lines, to see the held records named there.
+cat > "$T/notify.py" <<'EOP'
+import socket, sys, time
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(sys.argv[1])
+s.settimeout(0.2)
+end = time.time() + 120
+with open(sys.argv[2], "w") as f:
+    while time.time() < end:
+        try:
+            f.write(s.recv(4096).decode("utf-8", "replace") + "\n")
+            f.flush()
+        except socket.timeout:
+            pass
+EOP
+python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" &
+PIDS="$PIDS $!"
+wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
 write_cycle_scene 30 4
 start_sim
 dur_config "$T/cfg.yaml" "$SIM_PORT"
-dur_start "$T/cfg.yaml"
+NOTIFY_SOCKET=$T/notify.sock dur_start "$T/cfg.yaml"
 wait_for 15 at_least 1 'locked: saved in' "$T/daemon.err" || fail "no lock saved on a free disk"
 ok "first lock saved and heard"
 
@@ -21,7 +40,9 @@ has '<2>results: \[rear\] sphere [0-9]* locked but NOT SAVED (.*No space left on
 wait_for 5 has '^<6>beep: not-saved' "$T/daemon.err" || fail "no not-saved tone"
 held=$(sed -n 's/.*sphere \([0-9]*\) locked but NOT SAVED.*/\1/p' "$T/daemon.err" | head -n 1)
 cat "$RDIR"/*.jsonl | grep -q "\"id\":$held,\"state\":\"locked\"" && fail "sphere $held is in the log yet was reported not saved"
-ok "disk full: sphere $held not saved, crit line and tone"
+wait_for 5 has 'STATUS=.*; results: [0-9]* records\{0,1\} not saved yet' "$T/notify.log" ||
+	fail "STATUS= does not say that records wait"
+ok "disk full: sphere $held not saved, crit line, tone, STATUS= says so"
 
 rm -f "$MNT/fill"
 wait_for 10 has "sphere $held locked: saved [0-9.]* s late" "$T/daemon.err" ||
