@@ -7,9 +7,14 @@
  * directory, or one fixed file.  Sphere records are fdatasync'ed before
  * results_sphere returns; a torn last line left by a crash is fenced off
  * with a '\n' carried in the same write.  Records the disk refuses wait in
- * a bounded queue and are retried in order.  Not a JSON library: the
- * record layouts are fixed here, and nothing allocates after results_init
- * (the opendir of the max-id scan runs inside it).
+ * a bounded queue and are retried in order.  Before each write the path is
+ * checked to still name the open file (a removed or replaced file is
+ * reopened, a removed directory made again), and after a sphere record's
+ * sync once more: only then is the record durable, and only then does a
+ * locked record's tone play (a not-saved tone when it went to the queue).
+ * Not a JSON library: the record layouts are fixed here, callers hand in
+ * typed values, and nothing allocates after results_init (the opendir of
+ * the max-id scan runs inside it).
  */
 #include "results.h"
 #include "beep.h"
@@ -39,12 +44,12 @@
  * non-finite value it is a bug upstream, written as null.  It also
  * bounds the width of every number, hence the record length. */
 #define RESULTS_ABS_MAX   1e9
-/* Read size of the max-id scan, and the longest line it considers: every
- * line this daemon writes is under RESULTS_RECORD_MAX. */
 /* How often the loop's results_retry tries the disk again while records
  * wait: often enough that a freed disk is used within a scan or two of
  * the operator's next move, rare enough that a dead disk costs nothing. */
 #define RESULTS_RETRY_S 0.25
+/* Read size of the max-id scan, and the longest line it considers: every
+ * line this daemon writes is under RESULTS_RECORD_MAX. */
 #define RESULTS_SCAN_CHUNK    16384
 #define RESULTS_SCAN_LINE_MAX (4 * RESULTS_RECORD_MAX)
 
