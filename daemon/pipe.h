@@ -3,9 +3,10 @@
  * sessions and --replay: bytes -> deframer -> LMDscandata decode ->
  * counters (gaps, duplicates, 64-bit extension) -> detect -> track ->
  * results log and beeper (a lock's tone comes from the results log once
- * its record is durable; only without a log does the pipe play it).  Non-scan telegrams go to a callback (the
- * session's answer handler).  No I/O of its own besides the results and
- * beeper modules; nothing here allocates.
+ * its record is durable; only without a log does the pipe play it).
+ * Non-scan telegrams go to a callback (the session's answer handler).
+ * No I/O of its own besides the results and beeper modules; nothing here
+ * allocates.
  */
 #ifndef LMSCAL_PIPE_H
 #define LMSCAL_PIPE_H
