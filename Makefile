@@ -5,7 +5,8 @@
 #   make fuzz       libFuzzer, bounded      make demo     simulator -> daemon -> solver
 #   make install    PREFIX, DESTDIR         make deps     Debian build dependencies
 #
-# Users own CFLAGS/CXXFLAGS; our flags live in the ALL_* variables.
+# Users own CPPFLAGS/CFLAGS/CXXFLAGS/LDFLAGS; our flags live in the ALL_*
+# and INC_* variables and come first, so the user's can override them.
 
 BUILDDIR   ?= build
 PREFIX     ?= /usr/local
@@ -40,7 +41,22 @@ PKGS_CXX  := yaml-0.1 eigen3 nlohmann_json
 pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
 pc_libs   = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
 
-ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"' -Iproto -Idaemon -Itests/sim -Isolver
+ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
+
+# Include paths per directory: each module sees only what it may use, so an
+# include against the direction of use does not compile (make check-layers).
+#   proto/      the protocol, nothing of ours beyond itself
+#   daemon/     the protocol and itself
+#   tests/sim/  the protocol and itself (it plays the device, not the daemon)
+#   solver/     itself and the protocol (it reads recorded scan telegrams)
+#   tests/      what they test: C tests the daemon with the simulator as its
+#               counterpart, C++ tests the solver
+INC_PROTO  := -Iproto
+INC_DAEMON := -Iproto -Idaemon
+INC_SIM    := -Iproto -Itests/sim
+INC_SOLVER := -Isolver -Iproto
+INC_TEST_C := -Iproto -Idaemon -Itests/sim
+INC_TEST_CXX := -Isolver -Iproto
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
 C_LIBS       := $(call pc_libs,$(PKGS_C)) -lm
@@ -73,16 +89,25 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run unit e2e check bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run unit e2e check check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
+# INC is set per object below; an object outside every listed directory
+# gets none and can include only its own directory's headers.
+$(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
+$(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
+$(BUILDDIR)/obj/tests/sim/%.o: INC = $(INC_SIM)
+$(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
+$(call obj,$(UNIT_C) $(BENCH_C)):     INC = $(INC_TEST_C)
+$(call obj,$(UNIT_CXX) $(BENCH_CXX)): INC = $(INC_TEST_CXX)
+
 $(BUILDDIR)/obj/%.o: %.c
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
 $(BUILDDIR)/obj/%.o: %.cpp
 	@mkdir -p $(@D)
-	$(CXX) $(ALL_CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
+	$(CXX) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
 
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
 $(LIBDAEMON): $(call obj,$(DAEMON_SRC))
@@ -119,7 +144,7 @@ $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX)): $(BUILDDIR)/benc
 # Fuzzers are built with clang and libFuzzer from the protocol sources alone.
 $(BUILDDIR)/fuzz/%: tests/fuzz/%.c $(PROTO_SRC)
 	@mkdir -p $(@D)
-	$(CLANG) -g -O1 -Iproto -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined $^ -o $@
+	$(CLANG) -g -O1 $(INC_PROTO) -D_GNU_SOURCE $(CPPFLAGS) -fsanitize=fuzzer,address,undefined $^ -o $@
 
 # ---- top-level jobs: install what is missing first, then re-enter make so that
 # ---- pkg-config sees the freshly installed packages.
@@ -128,8 +153,20 @@ deps:
 
 test: deps
 	@$(MAKE) --no-print-directory test-run
-test-run: all $(UNIT_BINS)
+test-run: all $(UNIT_BINS) check-layers
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
+
+# Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
+LAYER_C   := $(CC) -D_GNU_SOURCE -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))
+LAYER_CXX := $(CXX) -std=c++17 $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST))
+check-layers:
+	@tools/check-layers.sh \
+		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
+		'daemon|proto daemon|$(LAYER_C) $(INC_DAEMON)' \
+		'tests/sim|proto tests/sim|$(LAYER_C) $(INC_SIM)' \
+		'solver|solver proto|$(LAYER_CXX) $(INC_SOLVER)' \
+		'C tests|proto daemon tests/sim|$(LAYER_C) $(INC_TEST_C)' \
+		'C++ tests|solver proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug
 # information makes the sanitized Eigen code several times slower to build.
