@@ -1,9 +1,60 @@
 #!/bin/sh
-# Runs every test tier and prints the totals CI reads:
-#   unit tests (cmocka binaries), then end-to-end scripts in tests/e2e/.
-# Exits non-zero when anything failed.
+# run-tests.sh BUILDDIR UNIT-BINARY... — runs every test tier and prints the
+# totals CI reads: the unit binaries (cmocka) and the end-to-end scripts of
+# tests/e2e/, side by side.  Exits non-zero when anything failed.
+#
+# Parallel and bounded: at most TEST_JOBS tests at once, by default twice the
+# processors it is given (make's -jN, else nproc): most tests spend their time
+# waiting on simulators that stream in real time (a whole run used about a
+# quarter of a processor per running test), so two per processor keep the
+# processors busy without crowding them.  Each test runs under
+# timeout(1) with its output in a file of its own, printed in one piece when
+# it ends, so the outputs of tests running together never mix.  The longest
+# tests of the previous run (BUILDDIR/test-times) start first; on a first run
+# the e2e scripts, which mostly wait on real-time simulators, go first.
+#
+# Test scripts may run together: each uses a temporary directory of its own
+# and port 0 for every listening socket.
+UNIT_TIMEOUT_S=600
+E2E_TIMEOUT_S=300
+
+# One test: run-tests.sh --one RESULTDIR KIND PATH (called through xargs,
+# BUILDDIR and LMSCAL_CAPTURES in the environment).
+if [ "${1:-}" = --one ]; then
+	R=$2 kind=$3 t=$4
+	name=$(basename "$t")
+	log=$R/$name.log
+	t0=$(date +%s)
+	if [ "$kind" = unit ]; then
+		timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
+	else
+		timeout -k 10 "$E2E_TIMEOUT_S" sh "$t" > "$log" 2>&1; rc=$?
+	fi
+	s=$(( $(date +%s) - t0 ))
+	[ $rc -eq 124 ] && echo "killed after the time limit of this kind of test" >> "$log"
+	if [ "$kind" = unit ]; then
+		p=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END {print s+0}')
+		f=$(sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END {print s+0}')
+		# a crash or a time-out counts as one failed test when cmocka said nothing
+		if [ $rc -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
+	else
+		p=0; f=0
+		if [ $rc -eq 0 ]; then p=1; else f=1; fi
+	fi
+	echo "$kind $name $rc $p $f $s" > "$R/$name.res"
+	[ $rc -eq 0 ] && verdict=PASS || verdict="FAIL (exit $rc)"
+	{
+		flock 9
+		echo "=== $kind: $t"
+		cat "$log"
+		echo "=== $kind $verdict: $t ($s s)"
+	} 9>> "$R/.lock"
+	exit 0
+fi
+
 BUILDDIR=$1; shift
 export BUILDDIR
+
 # The real device recordings: the repository's unmodified copy (checked
 # against the checksums of their README) unless the caller points elsewhere.
 if [ -z "${LMSCAL_CAPTURES:-}" ]; then
@@ -15,28 +66,60 @@ if ! (cd "$LMSCAL_CAPTURES" && sha256sum --quiet -c "$sums"); then
 	echo "FAILED: the recordings in $LMSCAL_CAPTURES do not match $sums"
 	exit 1
 fi
-pass=0; fail=0; failed=""
-for t in "$@"; do
-	out=$(timeout 600 "$t" 2>&1); rc=$?
-	printf '%s\n' "$out"
-	p=$(printf '%s\n' "$out" | sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' | awk '{s+=$1} END {print s+0}')
-	f=$(printf '%s\n' "$out" | sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' | awk '{s+=$1} END {print s+0}')
-	pass=$((pass + p)); fail=$((fail + f))
-	if [ $rc -ne 0 ] && [ "$f" -eq 0 ]; then fail=$((fail + 1)); fi
-	[ $rc -eq 0 ] || failed="$failed $(basename "$t")"
+
+cores=""
+for w in ${MAKEFLAGS:-}; do
+	case $w in
+	-j[0-9]*) cores=${w#-j} ;;
+	--jobs=[0-9]*) cores=${w#--jobs=} ;;
+	esac
 done
-e2e_pass=0; e2e_fail=0
-for s in tests/e2e/test_*.sh; do
-	[ -e "$s" ] || continue
-	echo "=== e2e: $s"
-	t0=$(date +%s)
-	if timeout 300 sh "$s"; then
-		e2e_pass=$((e2e_pass + 1)); echo "=== e2e PASS: $s ($(( $(date +%s) - t0 )) s)"
-	else
-		e2e_fail=$((e2e_fail + 1)); failed="$failed $(basename "$s")"
-		echo "=== e2e FAIL: $s ($(( $(date +%s) - t0 )) s)"
+case $cores in ''|*[!0-9]*|0) cores=$(nproc 2>/dev/null || echo 2) ;; esac
+jobs=${TEST_JOBS:-$((2 * cores))}
+case $jobs in ''|*[!0-9]*|0) jobs=$((2 * cores)) ;; esac
+
+R=$(mktemp -d /tmp/lmscal-tests.XXXXXX) || exit 1
+trap 'rm -rf "$R"' EXIT
+trap 'exit 1' INT TERM
+times=$BUILDDIR/test-times
+
+# "SECONDS KIND PATH", longest first; a test without a recorded time is
+# taken as long, the e2e scripts first.
+for t in "$@"; do echo "unit $t"; done > "$R/list"
+for s in tests/e2e/test_*.sh; do [ -e "$s" ] && echo "e2e $s"; done >> "$R/list"
+while read -r kind t; do
+	s=$(awk -v n="$(basename "$t")" '$1 == n { print $2 }' "$times" 2>/dev/null | tail -n 1)
+	if [ -z "$s" ]; then [ "$kind" = e2e ] && s=1000 || s=500; fi
+	echo "$s $kind $t"
+done < "$R/list" | sort -k1,1nr -k3 > "$R/order"
+
+n=$(wc -l < "$R/order")
+echo "run-tests: $n tests, $jobs at a time"
+t0=$(date +%s)
+cut -d' ' -f2- "$R/order" | xargs -P "$jobs" -L 1 sh "$0" --one "$R"
+wall=$(( $(date +%s) - t0 ))
+
+pass=0; fail=0; e2e_pass=0; e2e_fail=0; failed=""
+: > "$R/times"
+while read -r s kind t; do
+	name=$(basename "$t")
+	if [ ! -f "$R/$name.res" ]; then
+		failed="$failed $name"
+		[ "$kind" = unit ] && fail=$((fail + 1)) || e2e_fail=$((e2e_fail + 1))
+		continue
 	fi
-done
+	read -r kind name rc p f secs < "$R/$name.res"
+	echo "$name $secs" >> "$R/times"
+	if [ "$kind" = unit ]; then
+		pass=$((pass + p)); fail=$((fail + f))
+	else
+		e2e_pass=$((e2e_pass + p)); e2e_fail=$((e2e_fail + f))
+	fi
+	[ "$rc" -eq 0 ] || failed="$failed $name"
+done < "$R/order"
+cp "$R/times" "$times" 2>/dev/null
+
+echo "run-tests: $wall s wall for $n tests, $jobs at a time"
 echo "unit tests: $pass passed, $fail failed; e2e scripts: $e2e_pass passed, $e2e_fail failed"
 if [ -n "$failed" ]; then
 	echo "FAILED:$failed"

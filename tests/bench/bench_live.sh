@@ -3,39 +3,26 @@
 # 25 Hz on loopback (DESIGN.md target: <= 1 % of one core).  Prints the
 # figure; never fails on it.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-LMSCALD=$BUILDDIR/lmscald
-SIM=$BUILDDIR/lms511-sim
+. tests/e2e/lib.sh
 SECONDS_RUN=${BENCH_LIVE_S:-10}
-T=$(mktemp -d /tmp/lmscald-bench.XXXXXX) || exit 1
-PIDS=""
-trap 'for p in $PIDS; do kill "$p" 2>/dev/null; done; sleep 0.3; rm -rf "$T"' EXIT INT TERM
+need_built "$LMSCALD" "$SIM"
 
-cat > "$T/scene.yaml" <<EOS
-scanner:
-  name: rear
-  pose: [0, 0, 0, 0, 0, 0]
-  frequency_hz: 25
-  resolution_deg: 0.1667
-spheres:
-  - {id: S1, centre_m: [-1.5, 0.03, -2.5], radius_m: 0.075}
-  - {id: S2, centre_m: [0.0, 0.04, -3.0], radius_m: 0.075}
-  - {id: S3, centre_m: [1.5, 0.02, -2.0], radius_m: 0.075}
-EOS
+# the shared scene without the ground: three spheres to track, nothing else
+scene "$T/scene.yaml" -planes
 echo "scanners:" > "$T/cfg.yaml"
 for i in 1 2 3; do
-	"$SIM" --scene "$T/scene.yaml" --port 0 --duration $((SECONDS_RUN + 30)) > "$T/sim$i.out" 2>/dev/null &
-	PIDS="$PIDS $!"
-	n=50
-	while [ $n -gt 0 ] && ! grep -q '^port [0-9]' "$T/sim$i.out" 2>/dev/null; do sleep 0.1; n=$((n - 1)); done
+	spawn "$SIM" --scene "$T/scene.yaml" --bind 127.0.0.1 --port 0 --duration $((SECONDS_RUN + 30)) \
+		> "$T/sim$i.out" 2>/dev/null
+	wait_line 5 '^port [0-9]' "$T/sim$i.out" || fail "bench_live: simulator $i printed no port"
 	port=$(sed -n 's/^port \([0-9]*\)$/\1/p' "$T/sim$i.out")
-	[ -n "$port" ] || { echo "bench_live: simulator $i printed no port"; exit 1; }
 	echo "  - {name: s$i, host: 127.0.0.1, port: $port, side: positive}" >> "$T/cfg.yaml"
 done
 printf 'results:\n  dir: %s/results\n' "$T" >> "$T/cfg.yaml"
-"$LMSCALD" -c "$T/cfg.yaml" -o "$T/r.jsonl" 2> "$T/err" &
-D=$!; PIDS="$PIDS $D"
-sleep 3   # connect and settle
+spawn "$LMSCALD" -c "$T/cfg.yaml" -o "$T/r.jsonl" 2> "$T/err"
+D=$BG_PID
+# measure from when all three stream and their spheres are locked
+wait_lines 20 3 '"event":"device"' "$T/r.jsonl" || fail "bench_live: not all three scanners streaming"
+wait_lines 20 9 '"state":"locked"' "$T/r.jsonl" || echo "bench_live: not all nine spheres locked, measuring anyway"
 ticks() { awk '{ print $14 + $15 }' "/proc/$D/stat"; }
 hz=$(getconf CLK_TCK)
 c0=$(ticks); t0=$(date +%s%N)

@@ -4,28 +4,12 @@
 # scans with 3 spheres; peak RSS <= 4 MiB).  Prints figures; timing is
 # never a pass/fail criterion, only a failed run is.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-LMSCALD=$BUILDDIR/lmscald
-SIM=$BUILDDIR/lms511-sim
-CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
+. tests/e2e/lib.sh
 SCANS=${BENCH_SCANS:-10000}
-T=$(mktemp -d /tmp/lmscald-bench.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT INT TERM
+need_built "$LMSCALD" "$SIM"
 
-cat > "$T/scene.yaml" <<EOS
-scanner:
-  name: rear
-  pose: [0, 0, 0, 0, 0, 0]
-  frequency_hz: 25
-  resolution_deg: 0.1667
-  rssi: 8
-spheres:
-  - {id: S1, centre_m: [-1.5, 0.03, -2.5], radius_m: 0.075}
-  - {id: S2, centre_m: [0.0, 0.04, -3.0], radius_m: 0.075}
-  - {id: S3, centre_m: [1.5, 0.02, -2.0], radius_m: 0.075}
-planes:
-  - {name: ground, point: [0, 0, -4], normal: [0, 0, 1]}
-EOS
+# the shared scene with 8-bit RSSI, the device's telegram layout
+scene "$T/scene.yaml" scanner.rssi=8
 cat > "$T/cfg.yaml" <<EOC
 scanners:
   - {name: rear, host: 127.0.0.1, port: 2112, side: positive}

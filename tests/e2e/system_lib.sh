@@ -3,9 +3,8 @@
 # solve -> extrinsics against each scene's truth.  Builds on daemon_common.sh
 # (temp dir, process cleanup, bounded waits).
 . tests/e2e/daemon_common.sh
-LMSCAL=$BUILDDIR/lmscal
 SYS=tests/data/system
-[ -x "$LMSCAL" ] || fail "$LMSCAL not built"
+need_built "$LMSCAL"
 
 # sys_sim NAME SCENE [SIM-ARGS...]: starts one simulated scanner; sets
 # PORT_<NAME> and records "NAME PORT SIDE" in $T/scanners for sys_config.

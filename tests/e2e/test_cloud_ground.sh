@@ -6,17 +6,9 @@
 # rear scanner) and 10 mm of height — is flagged by name (exit 3), whichever
 # scanner it is.  Bad input exits 1.  No network; commands bounded by
 # timeout; the temp dir goes in the EXIT trap.
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
-SIM=$BUILDDIR/lms511-sim
-SCENES=tests/data/scenes
-T=$(mktemp -d /tmp/lmscal-ground.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-trap 'exit 1' INT TERM
-
-fail() { echo "FAIL: $*"; [ -f "$T/err" ] && tail -n 20 "$T/err"; [ -f "$T/out" ] && cat "$T/out"; exit 1; }
-ok() { echo "ok: $*"; }
-for b in "$LMSCAL" "$SIM"; do [ -x "$b" ] || fail "$b not built"; done
+. tests/e2e/lib.sh
+SHOW_ON_FAIL="$T/err $T/out"
+need_built "$LMSCAL" "$SIM"
 
 for n in rear left right; do
 	timeout 60 "$SIM" --scene "$SCENES/ground_$n.yaml" --capture "$T/$n.bin" --scans 30 --seed 11 \

@@ -6,18 +6,8 @@
 # their true extrinsics give one cloud whose ground points lie on the true
 # ground plane within the simulated noise (RMS < 3 σ_r).  No network; every
 # command is bounded by timeout; the temp dir goes in the EXIT trap.
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
-SIM=$BUILDDIR/lms511-sim
-CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
-SCENES=tests/data/scenes
-T=$(mktemp -d /tmp/lmscal-cloud.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-trap 'exit 1' INT TERM
-
-fail() { echo "FAIL: $*"; [ -f "$T/err" ] && tail -n 20 "$T/err"; exit 1; }
-ok() { echo "ok: $*"; }
-for b in "$LMSCAL" "$SIM"; do [ -x "$b" ] || fail "$b not built"; done
+. tests/e2e/lib.sh
+need_built "$LMSCAL" "$SIM"
 
 # ply_count FILE: the vertex count from the header.
 ply_count() { sed -n '/^element vertex /{s/^element vertex 0*\([0-9]\)/\1/p;q}' "$1"; }

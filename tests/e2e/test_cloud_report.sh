@@ -9,17 +9,8 @@
 # scanner, and mark the perturbed scanner flagged.  Bad input exits 1 and
 # leaves no page.  No network; commands bounded by timeout; the temp dir
 # goes in the EXIT trap.  Needs python3 for the HTML checks.
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
-SIM=$BUILDDIR/lms511-sim
-SCENES=tests/data/scenes
-T=$(mktemp -d /tmp/lmscal-cloud-report.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-trap 'exit 1' INT TERM
-
-fail() { echo "FAIL: $*"; [ -f "$T/err" ] && tail -n 20 "$T/err"; exit 1; }
-ok() { echo "ok: $*"; }
-for b in "$LMSCAL" "$SIM"; do [ -x "$b" ] || fail "$b not built"; done
+. tests/e2e/lib.sh
+need_built "$LMSCAL" "$SIM"
 command -v python3 > /dev/null || fail "python3 not found"
 
 for n in rear left right; do

@@ -10,17 +10,9 @@
 # are nearly parallel, find no shared surface.  Bad option exits 1.  Needs
 # python3 for the JSON and HTML checks.  No network; commands bounded by
 # timeout; the temp dir goes in the EXIT trap.
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
-SIM=$BUILDDIR/lms511-sim
-SCENES=tests/data/scenes
-T=$(mktemp -d /tmp/lmscal-surfaces.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT
-trap 'exit 1' INT TERM
-
-fail() { echo "FAIL: $*"; [ -f "$T/err" ] && tail -n 20 "$T/err"; [ -f "$T/out" ] && head -c 3000 "$T/out"; exit 1; }
-ok() { echo "ok: $*"; }
-for b in "$LMSCAL" "$SIM"; do [ -x "$b" ] || fail "$b not built"; done
+. tests/e2e/lib.sh
+SHOW_ON_FAIL="$T/err $T/out"
+need_built "$LMSCAL" "$SIM"
 command -v python3 > /dev/null || fail "python3 not found"
 
 # check_json FILE PYTHON-EXPRESSIONS...: each expression (j = the JSON) must hold.

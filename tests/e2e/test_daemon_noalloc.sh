@@ -5,22 +5,11 @@
 # three spheres, and memcheck finds no error.  Skipped without valgrind.
 set -u
 . tests/e2e/daemon_common.sh
-command -v valgrind >/dev/null 2>&1 || { echo "SKIP: valgrind not installed"; exit 0; }
-case "$BUILDDIR" in *san*) echo "SKIP: sanitizer build (valgrind cannot run it)"; exit 0 ;; esac
+need_cmd valgrind
+case "$BUILDDIR" in *san*) skip "sanitizer build (valgrind cannot run it)" ;; esac
 
-cat > "$T/scene.yaml" <<EOS
-scanner:
-  name: rear
-  pose: [0, 0, 0, 0, 0, 0]
-  frequency_hz: 25
-  resolution_deg: 0.1667
-spheres:
-  - {id: S1, centre_m: [-1.5, 0.03, -2.5], radius_m: 0.075}
-  - {id: S2, centre_m: [0.0, 0.04, -3.0], radius_m: 0.075}
-  - {id: S3, centre_m: [1.5, 0.02, -2.0], radius_m: 0.075, leave_s: 2}
-planes:
-  - {name: ground, point: [0, 0, -4], normal: [0, 0, 1]}
-EOS
+# the shared scene; S3 leaves at 2 s, so a track also ends during the run
+scene "$T/scene.yaml" S3.leave_s=2
 write_config "$T/cfg.yaml" 2112
 allocs() { # SCANS: prints "allocs frees" of a replay under memcheck
 	timeout 60 "$SIM" --scene "$T/scene.yaml" --capture "$T/c$1.bin" --scans "$1" 2>/dev/null ||

@@ -3,15 +3,11 @@
 # (with ExecStart pointed at the built binary) and its offline security
 # exposure is "OK" or better.  Skipped when systemd-analyze is absent.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-if ! command -v systemd-analyze >/dev/null 2>&1; then
-	echo "SKIP: systemd-analyze not installed"
-	exit 0
-fi
-tmp=$(mktemp -d /tmp/lmscald-unit.XXXXXX) || exit 1
-trap 'rm -rf "$tmp"' EXIT INT TERM
+. tests/e2e/lib.sh
+need_cmd systemd-analyze
+tmp=$T
 bin=$(cd "$BUILDDIR" && pwd)/lmscald
-[ -x "$bin" ] || { echo "FAIL: $bin not built"; exit 1; }
+need_built "$bin"
 sed "s#/usr/local/sbin/lmscald#$bin#g" etc/lmscald.service > "$tmp/lmscald.service"
 
 out=$(timeout 60 systemd-analyze verify "$tmp/lmscald.service" 2>&1); rc=$?

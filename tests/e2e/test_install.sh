@@ -1,15 +1,14 @@
+#!/bin/sh
 # make install / make uninstall into a staging directory: binaries, the unit
 # with the prefix substituted, the udev rule, the default configuration and
 # vehicle file, the man pages; a second install keeps an edited configuration;
 # uninstall removes what install put there and leaves the configuration.
-BUILDDIR=${BUILDDIR:-build}
-D=$(mktemp -d /tmp/lmscal-install.XXXXXX) || exit 1
-trap 'rm -rf "$D"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. tests/e2e/lib.sh
+D=$T/stage
+mkdir "$D" || fail "no staging directory"
 M="make --no-print-directory BUILDDIR=$BUILDDIR DESTDIR=$D PREFIX=/opt/lmscal SYSCONFDIR=/opt/lmscal/etc"
 
-$M install > "$D.log" 2>&1 || { cat "$D.log"; rm -f "$D.log"; fail "make install"; }
-rm -f "$D.log"
+$M install > "$T/err" 2>&1 || fail "make install"
 P=$D/opt/lmscal
 for f in sbin/lmscald bin/lmscal bin/lms511-sim; do
 	[ -x "$P/$f" ] || fail "$f not installed"

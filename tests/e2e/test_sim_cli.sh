@@ -4,18 +4,8 @@
 # count, --survey/--truth output, the "port N" line.  POSIX sh, bounded by
 # timeout, loopback only, cleans up after itself.
 set -u
-B=${BUILDDIR:-build}
-SIM=$B/lms511-sim
-T=$(mktemp -d)
-PID=
-cleanup() {
-	[ -n "$PID" ] && kill "$PID" 2>/dev/null
-	rm -rf "$T"
-}
-trap cleanup EXIT INT TERM
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-[ -x "$SIM" ] || fail "$SIM not built"
+. tests/e2e/lib.sh
+need_built "$SIM"
 
 # --help lists every fault
 timeout 10 "$SIM" --help >"$T/help" || fail "--help exit code"
@@ -68,9 +58,8 @@ timeout 10 "$SIM" --scene tests/data/scenes/flat_ground.yaml --survey "$T/n.csv"
 [ $? -eq 2 ] || fail "survey of a scene without roof not rejected"
 
 # --port 0: exactly one line "port N" on stdout, then it runs --duration
-timeout 20 "$SIM" --scene etc/demo/scene.yaml --port 0 --duration 1 >"$T/out" 2>/dev/null &
-PID=$!
-wait "$PID"; rc=$?; PID=
+spawn timeout 20 "$SIM" --scene etc/demo/scene.yaml --port 0 --duration 1 >"$T/out" 2>/dev/null
+wait "$BG_PID"; rc=$?
 [ $rc -eq 0 ] || fail "--duration run exit $rc"
 [ "$(wc -l <"$T/out" | tr -d ' ')" -eq 1 ] || fail "stdout: $(cat "$T/out")"
 grep -Eq '^port [0-9]+$' "$T/out" || fail "port line: $(cat "$T/out")"

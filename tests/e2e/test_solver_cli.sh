@@ -6,14 +6,13 @@
 # exit codes: 0 accepted, 3 flagged (a 6 cm blunder), 1 for bad input with
 # FILE:LINE: field messages.  Needs python3 for the JSON checks.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+. tests/e2e/lib.sh
+need_built "$LMSCAL"
 D=tests/data/solver
-T=$(mktemp -d /tmp/test_solver_cli.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT INT TERM
+# This script goes on after a failed check (bad) to report them all; fail()
+# is for what leaves nothing to check.
 fails=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fails=$((fails + 1)); }
+bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # run EXPECTED_RC NAME ARGS... : stdout to $T/out, stderr to $T/err
 run() {

@@ -5,20 +5,9 @@
 # concurrent solvers getting distinct numbers, history/show/diff/export/repeat
 # on what was stored, the HTML report, and a damaged store reported by name.
 # No network; every command bounded by timeout; the temp dir always removed.
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+. tests/e2e/lib.sh
+need_built "$LMSCAL"
 DATA=tests/data/solver
-T=$(mktemp -d /tmp/lmscal-store-e2e.XXXXXX) || exit 1
-PIDS=""
-cleanup() {
-	for p in $PIDS; do kill "$p" 2>/dev/null; done
-	rm -rf "$T"
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM
-fail() { echo "FAIL: $*"; exit 1; }
-ok() { echo "ok: $*"; }
-[ -x "$LMSCAL" ] || fail "$LMSCAL not built"
 
 S=$T/store
 run() { timeout 30 "$LMSCAL" "$@"; }
