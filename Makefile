@@ -4,6 +4,7 @@
 #   make check      tests under ASan/UBSan  make bench    performance figures
 #   make fuzz       libFuzzer, bounded      make demo     simulator -> daemon -> solver
 #   make install    PREFIX, DESTDIR         make deps     Debian build dependencies
+#   make check-layers  the include paths enforce the direction of use
 #
 # Users own CPPFLAGS/CFLAGS/CXXFLAGS/LDFLAGS; our flags live in the ALL_*
 # and INC_* variables and come first, so the user's can override them.
@@ -15,6 +16,7 @@ UNITDIR    ?= $(PREFIX)/lib/systemd/system
 UDEVDIR    ?= $(PREFIX)/lib/udev/rules.d
 SYSUSERSDIR ?= $(PREFIX)/lib/sysusers.d
 MANDIR     ?= $(PREFIX)/share/man
+DOCDIR     ?= $(PREFIX)/share/doc/lmscal
 DESTDIR    ?=
 
 CC        ?= cc
@@ -200,6 +202,9 @@ demo-run: all
 
 # ---- installation ----------------------------------------------------------
 MANPAGES := $(wildcard docs/*.1 docs/*.5 docs/*.8)
+# The man pages name the documents by their default installed path; the
+# installed copies name where they really went.
+DOCS     := $(wildcard docs/*.md) LICENSE
 INSTALL  ?= install
 
 install: all
@@ -222,8 +227,11 @@ install: all
 		$(INSTALL) -m 0644 etc/vehicle.yaml $(DESTDIR)$(SYSCONFDIR)/lmscald/vehicle.yaml
 	@set -e; for m in $(MANPAGES); do \
 		sec=$${m##*.}; $(INSTALL) -d $(DESTDIR)$(MANDIR)/man$$sec; \
-		$(INSTALL) -m 0644 $$m $(DESTDIR)$(MANDIR)/man$$sec/; \
+		sed 's|/usr/local/share/doc/lmscal|$(DOCDIR)|g' $$m > $(DESTDIR)$(MANDIR)/man$$sec/$${m##*/}; \
+		chmod 0644 $(DESTDIR)$(MANDIR)/man$$sec/$${m##*/}; \
 	done
+	$(INSTALL) -d $(DESTDIR)$(DOCDIR)
+	$(INSTALL) -m 0644 $(DOCS) $(DESTDIR)$(DOCDIR)/
 
 # Configuration files under SYSCONFDIR are left in place: they are the operator's.
 uninstall:
@@ -232,6 +240,8 @@ uninstall:
 		$(DESTDIR)$(UDEVDIR)/70-lmscald-beeper.rules $(DESTDIR)$(SYSUSERSDIR)/lmscald.conf
 	@for m in $(MANPAGES); do sec=$${m##*.}; \
 		rm -f $(DESTDIR)$(MANDIR)/man$$sec/$$(basename $$m); done
+	@for d in $(DOCS); do rm -f $(DESTDIR)$(DOCDIR)/$$(basename $$d); done
+	-rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:
 	rm -rf $(BUILDDIR)
