@@ -22,6 +22,12 @@ fi
 need_bin clang clang
 need_bin python3 python3
 need_bin systemd-analyze systemd
+# the test runner (tools/run-tests.sh) and the e2e scripts
+need_bin flock util-linux
+need_bin xargs findutils
+need_bin timeout coreutils
+need_bin ps procps
+need_bin valgrind valgrind
 
 [ -n "$missing" ] || exit 0
 echo "deps: installing$missing" >&2
