@@ -40,12 +40,20 @@ start_sim --faults refuse-login
 write_config "$T/cfg.yaml" "$SIM_PORT"
 start_daemon "$T/cfg.yaml"
 wait_for 5 has 'login at level 3 refused' "$T/daemon.err" || fail "refused login not reported"
-sleep 4.5
-n=$(count '"event":"connected"' "$R")
-[ "$n" -ge 3 ] && [ "$n" -le 5 ] || fail "$n connection attempts in ~4.5 s of refused logins, want 3..5 (backoff)"
+# Four attempts come within seconds; the backoff shows in the time they take:
+# the waits before attempts 2, 3, 4 are at least 0.375, 0.75 and 1.5 s (the
+# nominal 0.5, 1, 2 s less 25 % jitter), 2.6 s in all.  A slow machine can
+# only stretch that.
+wait_lines 15 4 '"event":"connected"' "$R" || fail "fewer than 4 connection attempts in 15 s of refused logins"
+span=$(grep '"event":"connected"' "$R" | head -n 4 |
+	sed 's/.*"time":"[0-9-]*T\([0-9]*\):\([0-9]*\):\([0-9.]*\)Z".*/\1 \2 \3/' |
+	awk 'NR == 1 { t0 = $1 * 3600 + $2 * 60 + $3 } { t = $1 * 3600 + $2 * 60 + $3 }
+	     END { if (t < t0) t += 86400; printf "%.3f", t - t0 }')
+awk -v s="$span" 'BEGIN { exit !(s >= 2.6) }' ||
+	fail "4 connection attempts within $span s of refused logins, want >= 2.6 s (backoff 0.5, 1, 2 s)"
 has '"event":"device"' "$R" && fail "streaming despite the refused login"
 alive "$D_PID" || fail "daemon died"
-ok "refused login: $n attempts, backing off"
+ok "refused login: 4 attempts over $span s, backing off"
 reset
 
 # 4. scanner off, then on: connection refused is retried until it boots

@@ -7,7 +7,7 @@
 # the live run counted.  Skipped without python3 (the socket end).
 set -u
 . tests/e2e/daemon_common.sh
-command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 0; }
+need_cmd python3
 
 cat > "$T/notify.py" <<'EOP'
 import os, socket, sys, time
@@ -26,9 +26,8 @@ with open(out, "w") as f:
             f.write("%.3f %s\n" % (time.time(), line))
         f.flush()
 EOP
-python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 30 &
-PIDS="$PIDS $!"
-wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
+spawn python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 30
+wait_socket 5 "$T/notify.sock" || fail "notify socket not created"
 
 write_scene 1000
 start_sim
@@ -40,9 +39,11 @@ wait_for 10 has 'STATUS=rear: streaming [0-9.]* scans/s, [0-9]* spheres ([0-9]* 
 wait_for 10 has 'STATUS=rear: streaming 2[0-9].[0-9] scans/s, 2 spheres (2 locked)' "$T/notify.log" ||
 	{ grep STATUS "$T/notify.log" | tail -n 3; fail "STATUS does not show ~25 scans/s and the locked sphere"; }
 ok "READY=1 and STATUS=: $(grep STATUS= "$T/notify.log" | tail -n 1 | cut -d' ' -f2-)"
-sleep 3.5
+wait_line 5 'WATCHDOG=1' "$T/notify.log" || fail "no WATCHDOG=1"
 t0=$(grep -m 1 'WATCHDOG=1' "$T/notify.log" | cut -d' ' -f1)
-[ -n "$t0" ] || fail "no WATCHDOG=1"
+# the 3 s window is complete once a ping after it has come
+wait_for 10 awk -v t0="$t0" '/WATCHDOG=1/ && $1 > t0 + 3.0 { f = 1 } END { exit !f }' "$T/notify.log" ||
+	fail "WATCHDOG=1 pings stopped within 3 s of the first"
 # pings every 0.5 s: 6 or 7 within the 3 s after the first one
 n=$(awk -v t0="$t0" '/WATCHDOG=1/ && $1 <= t0 + 3.0 { n++ } END { print n + 0 }' "$T/notify.log")
 [ "$n" -ge 6 ] && [ "$n" -le 8 ] || fail "$n WATCHDOG=1 pings in the 3 s after the first, want 6..7 (every 0.5 s)"
