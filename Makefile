@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # lmscal — top-level build. Plain GNU make, out of tree into $(BUILDDIR).
 #
 #   make            all binaries            make test     every test tier

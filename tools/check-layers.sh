@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # check-layers.sh — proves that the per-directory include paths of the
 # Makefile enforce the direction of use.  For every module context it
 # compiles a one-line file that includes one header of each module: a header

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # Installs the Debian build dependencies that pkg-config (or PATH) cannot find.
 # Uses sudo when not root.  Does nothing when everything is present.
 set -eu

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # Runs the benchmark programs and scripts; each prints its own figures against its target.
 BUILDDIR=$1; shift
 export BUILDDIR

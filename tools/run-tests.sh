@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # run-tests.sh BUILDDIR UNIT-BINARY... — runs every test tier and prints the
 # totals CI reads: the unit binaries (cmocka) and the end-to-end scripts of
 # tests/e2e/, side by side.  Exits non-zero when anything failed.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # bench_replay.sh — lmscald --replay throughput and peak RSS (DESIGN.md
 # targets: >= 50 000 scans/s on one core for 25 Hz 1141-point DIST1+RSSI1
 # scans with 3 spheres; peak RSS <= 4 MiB).  Prints figures; timing is

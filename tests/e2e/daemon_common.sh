@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # daemon_common.sh — helpers of the daemon scripts (tests/e2e/test_daemon_*.sh)
 # on top of lib.sh: the simulator and the daemon as background processes on
 # loopback, with the simulator's port read from its "port N" line.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # lib.sh — the shared library of the end-to-end scripts (tests/e2e/test_*.sh),
 # sourced first by every one of them, from the top of the repository:
 #

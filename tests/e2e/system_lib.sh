@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # system_lib.sh — helpers for the whole-system tests (tests/e2e/test_system_*.sh):
 # simulated scanners -> lmscald over loopback TCP -> results log -> lmscal
 # solve -> extrinsics against each scene's truth.  Builds on daemon_common.sh

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_cloud_ply.sh — `lmscal cloud` end to end with the real binaries:
 # the two real recordings convert with point counts equal to their valid
 # returns (README of the captures) and exactly sized binary PLY files; three

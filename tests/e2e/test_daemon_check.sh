@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_check.sh — `lmscald -n`: exit 0 on valid configurations,
 # 1 with FILE:LINE:COL lines on stderr for invalid ones.
 set -u

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_faults.sh — lmscald's recovery from the device faults of
 # DESIGN.md "Behaviour under faults", each against lms511-sim on loopback:
 # a stalled stream (scan watchdog), a dropped connection, a refused login

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_live.sh — lmscald against lms511-sim over loopback: the
 # start-up sequence reaches streaming, spheres lock (with a tone line on
 # the "stderr" beeper), SIGHUP with an invalid file keeps the daemon and

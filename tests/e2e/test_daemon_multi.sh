@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_multi.sh — one lmscald, two simulated scanners on one poll
 # loop: both stream, sphere ids are unique across the scanners, one
 # scanner's loss does not disturb the other, and a restart of the daemon

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_noalloc.sh — "no heap allocation per scan" (DESIGN.md
 # targets), counted rather than timed: valgrind's heap summary of
 # `lmscald --replay` is the same for 100 and for 1000 simulated scans with

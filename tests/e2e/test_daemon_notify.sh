@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_notify.sh — the systemd side of lmscald without systemd: a
 # datagram socket stands in for $NOTIFY_SOCKET and collects READY=1, the
 # STATUS= lines (per scanner: state, scans/s, spheres) and WATCHDOG=1 at

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_replay.sh — `lmscald --replay`: the real recordings give
 # their documented figures (captures/README.md), a simulated capture with
 # spheres gives its fixes, and a capture with faults its gaps.

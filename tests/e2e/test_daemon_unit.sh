@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_unit.sh — etc/lmscald.service passes `systemd-analyze verify`
 # (with ExecStart pointed at the built binary) and its offline security
 # exposure is "OK" or better.  Skipped when systemd-analyze is absent.

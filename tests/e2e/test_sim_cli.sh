@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # tests/e2e/test_sim_cli.sh — lms511-sim's command line: usage text, exit
 # codes and FILE:LINE:COL errors, --capture size and decodability by frame
 # count, --survey/--truth output, the "port N" line.  POSIX sh, bounded by

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # Whole system under faults: the simulated scanner sends garbage, false
 # starts, bad checksums, truncated, duplicated and skipped scans in small
 # pieces, then drops the connection; a second run stalls its stream.  The
