@@ -174,7 +174,7 @@ check-layers:
 # Line tables (-g1) are all a sanitizer report needs, and full debug
 # information makes the sanitized Eigen code several times slower to build.
 check: deps
-	@$(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined \
+	@TEST_JOBS_PER_CORE=1 $(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined \
 		CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi

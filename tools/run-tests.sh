@@ -4,11 +4,13 @@
 # totals CI reads: the unit binaries (cmocka) and the end-to-end scripts of
 # tests/e2e/, side by side.  Exits non-zero when anything failed.
 #
-# Parallel and bounded: at most TEST_JOBS tests at once, by default twice the
-# processors it is given (make's -jN, else nproc): most tests spend their time
-# waiting on simulators that stream in real time (a whole run used about a
-# quarter of a processor per running test), so two per processor keep the
-# processors busy without crowding them.  Each test runs under
+# Parallel and bounded: at most TEST_JOBS tests at once, by default
+# TEST_JOBS_PER_CORE (2) per processor it is given (make's -jN, else nproc):
+# most tests spend their time waiting on simulators that stream in real time
+# (a whole run used about a quarter of a processor per running test), so two
+# per processor keep the processors busy without crowding them.  make check
+# asks for one per processor: sanitized code needs several times the CPU.
+# Each test runs under
 # timeout(1) with its output in a file of its own, printed in one piece when
 # it ends, so the outputs of tests running together never mix.  The longest
 # tests of the previous run (BUILDDIR/test-times) start first; on a first run
@@ -76,8 +78,10 @@ for w in ${MAKEFLAGS:-}; do
 	esac
 done
 case $cores in ''|*[!0-9]*|0) cores=$(nproc 2>/dev/null || echo 2) ;; esac
-jobs=${TEST_JOBS:-$((2 * cores))}
-case $jobs in ''|*[!0-9]*|0) jobs=$((2 * cores)) ;; esac
+per_core=${TEST_JOBS_PER_CORE:-2}
+case $per_core in ''|*[!0-9]*|0) per_core=2 ;; esac
+jobs=${TEST_JOBS:-$((per_core * cores))}
+case $jobs in ''|*[!0-9]*|0) jobs=$((per_core * cores)) ;; esac
 
 R=$(mktemp -d /tmp/lmscal-tests.XXXXXX) || exit 1
 trap 'rm -rf "$R"' EXIT
