@@ -160,8 +160,8 @@ test-run: all $(UNIT_BINS) check-layers
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
-LAYER_C   := $(CC) -D_GNU_SOURCE -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))
-LAYER_CXX := $(CXX) -std=c++17 $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST))
+LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))
+LAYER_CXX := $(CXX) $(CPPFLAGS) -std=c++17 $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST))
 check-layers:
 	@tools/check-layers.sh \
 		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
