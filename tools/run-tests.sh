@@ -88,15 +88,17 @@ trap 'rm -rf "$R"' EXIT
 trap 'exit 1' INT TERM
 times=$BUILDDIR/test-times
 
-# "SECONDS KIND PATH", longest first; a test without a recorded time is
-# taken as long, the e2e scripts first.
+# "SECONDS KIND NAME PATH", longest first.  A test without a recorded time
+# is taken as long; among those the order is by name, backwards, which mixes
+# unit binaries and scripts (the slow ones, test_system_*, test_sim_* and
+# test_track, then come early rather than last).
 for t in "$@"; do echo "unit $t"; done > "$R/list"
 for s in tests/e2e/test_*.sh; do [ -e "$s" ] && echo "e2e $s"; done >> "$R/list"
 while read -r kind t; do
-	s=$(awk -v n="$(basename "$t")" '$1 == n { print $2 }' "$times" 2>/dev/null | tail -n 1)
-	if [ -z "$s" ]; then [ "$kind" = e2e ] && s=1000 || s=500; fi
-	echo "$s $kind $t"
-done < "$R/list" | sort -k1,1nr -k3 > "$R/order"
+	name=$(basename "$t")
+	s=$(awk -v n="$name" '$1 == n { print $2 }' "$times" 2>/dev/null | tail -n 1)
+	echo "${s:-100000} $kind $name $t"
+done < "$R/list" | sort -k1,1nr -k3,3r | cut -d' ' -f1,2,4 > "$R/order"
 
 n=$(wc -l < "$R/order")
 echo "run-tests: $n tests, $jobs at a time"
