@@ -242,7 +242,7 @@ uninstall:
 	@for m in $(MANPAGES); do sec=$${m##*.}; \
 		rm -f $(DESTDIR)$(MANDIR)/man$$sec/$$(basename $$m); done
 	@for d in $(DOCS); do rm -f $(DESTDIR)$(DOCDIR)/$$(basename $$d); done
-	-rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null
+	@rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null || true
 
 clean:
 	rm -rf $(BUILDDIR)
