@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # Installs the Debian build dependencies that pkg-config (or PATH) cannot find.
 # Uses sudo when not root.  Does nothing when everything is present.
 set -eu
@@ -22,6 +23,12 @@ fi
 need_bin clang clang
 need_bin python3 python3
 need_bin systemd-analyze systemd
+# the test runner (tools/run-tests.sh) and the e2e scripts
+need_bin flock util-linux
+need_bin xargs findutils
+need_bin timeout coreutils
+need_bin ps procps
+need_bin valgrind valgrind
 
 [ -n "$missing" ] || exit 0
 echo "deps: installing$missing" >&2

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_solver_cli.sh — `lmscal solve` end to end on the paper's worked
 # example (METHOD.md §9): --points with both headings, the free scale, a
 # Leica GSI-16 survey, the results log with automatic matching (torn last
@@ -6,14 +7,13 @@
 # exit codes: 0 accepted, 3 flagged (a 6 cm blunder), 1 for bad input with
 # FILE:LINE: field messages.  Needs python3 for the JSON checks.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+. tests/e2e/lib.sh
+need_built "$LMSCAL"
 D=tests/data/solver
-T=$(mktemp -d /tmp/test_solver_cli.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT INT TERM
+# This script goes on after a failed check (bad) to report them all; fail()
+# is for what leaves nothing to check.
 fails=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fails=$((fails + 1)); }
+bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # run EXPECTED_RC NAME ARGS... : stdout to $T/out, stderr to $T/err
 run() {
