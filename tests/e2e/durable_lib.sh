@@ -37,7 +37,7 @@ else
 fi
 # Unmounted before the temp dir is removed (the EXIT trap of
 # daemon_common.sh removes it; the namespace ends with this shell anyway).
-dur_cleanup() { cleanup; }
+dur_cleanup() { e2e_cleanup; }
 trap 'for p in $PIDS; do kill -9 "$p" 2>/dev/null; done; sleep 0.2; umount -l "$MNT" 2>/dev/null; dur_cleanup' EXIT
 
 # write_cycle_scene N PERIOD_S: sphere k appears at k·PERIOD and stays
