@@ -97,11 +97,37 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 				 " m); place the spheres apart, off the line through the others");
 	const int u = in.estimate_scale ? 7 : 6;
 
+	// Conditioning: a TS frame may sit on a national grid (E 500 000 m,
+	// N 5 400 000 m), where a step of 1e-12 m is below the spacing of doubles
+	// and absolute tolerances never trigger.  The fit is therefore iterated on
+	// both point sets centred on their centroids and divided by one common
+	// length L (the RMS radius of the centred sets), which leaves the
+	// rotation and the scale unchanged and every coordinate of order one.
+	Eigen::Vector3d c_S = Eigen::Vector3d::Zero(), c_T = Eigen::Vector3d::Zero();
+	for (size_t i = 0; i < n; ++i) {
+		c_S += in.p_S[i];
+		c_T += in.p_T[i];
+	}
+	c_S /= (double)n;
+	c_T /= (double)n;
+	double ss = 0;
+	for (size_t i = 0; i < n; ++i)
+		ss += (in.p_S[i] - c_S).squaredNorm() + (in.p_T[i] - c_T).squaredNorm();
+	const double L = std::sqrt(ss / (2.0 * (double)n));   // > 0: the spread check passed
+	std::vector<Eigen::Vector3d> q_S(n), q_T(n);
+	std::vector<Eigen::Matrix3d> qcov_S(n), qcov_T(n);
+	for (size_t i = 0; i < n; ++i) {
+		q_S[i] = (in.p_S[i] - c_S) / L;
+		q_T[i] = (in.p_T[i] - c_T) / L;
+		qcov_S[i] = in.cov_S[i] / (L * L);
+		qcov_T[i] = in.cov_T[i] / (L * L);
+	}
+
 	// Closed form start.
 	Eigen::Matrix3Xd src(3, n), dst(3, n);
 	for (size_t i = 0; i < n; ++i) {
-		src.col(i) = in.p_S[i];
-		dst.col(i) = in.p_T[i];
+		src.col(i) = q_S[i];
+		dst.col(i) = q_T[i];
 	}
 	Eigen::Matrix4d T = Eigen::umeyama(src, dst, in.estimate_scale);
 	Eigen::Matrix3d cR = T.block<3, 3>(0, 0);
@@ -121,17 +147,23 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 		Qll = Eigen::MatrixXd::Zero(3 * n, 3 * n);
 	Eigen::VectorXd v(3 * n);
 	Eigen::MatrixXd N;
+	const std::vector<Eigen::Vector3d> *lS = &q_S, *lT = &q_T;
+	const std::vector<Eigen::Matrix3d> *lcS = &qcov_S, *lcT = &qcov_T;
 	auto linearise = [&]() {
 		const Eigen::Matrix3d R = rotation_from_angles(th(3), th(4), th(5));
 		for (size_t i = 0; i < n; ++i) {
-			A.block(3 * i, 0, 3, u) = adjust_jacobian(th, in.p_S[i], u);
-			v.segment<3>(3 * i) = in.p_T[i] - adjust_model(th, in.p_S[i]);
-			Eigen::Matrix3d S = in.cov_T[i] + th(6) * th(6) * R * in.cov_S[i] * R.transpose();
+			A.block(3 * i, 0, 3, u) = adjust_jacobian(th, (*lS)[i], u);
+			v.segment<3>(3 * i) = (*lT)[i] - adjust_model(th, (*lS)[i]);
+			Eigen::Matrix3d S = (*lcT)[i] + th(6) * th(6) * R * (*lcS)[i] * R.transpose();
 			Qll.block<3, 3>(3 * i, 3 * i) = S;
 			P.block<3, 3>(3 * i, 3 * i) = S.inverse();
 		}
 		N = A.transpose() * P * A;
 	};
+	// Relative criterion: every coordinate is of order one here, so a step
+	// below kStepRel (in units of L for the translation, radians for the
+	// angles, parts for the scale) is at the rounding level of the data.
+	constexpr double kStepRel = 1e-12;
 	bool converged = false;
 	for (int it = 0; it < 50; ++it) {
 		linearise();
@@ -139,17 +171,33 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 		if (ldlt.info() != Eigen::Success)
 			throw InputError("scanner -> TS: normal equations singular (degenerate geometry)");
 		Eigen::VectorXd dx = ldlt.solve(A.transpose() * P * v);
+		if (!dx.allFinite())
+			throw InputError("scanner -> TS: normal equations singular (degenerate geometry)");
 		th.head(u) += dx;
 		out.iterations = it + 1;
-		if (dx.head<3>().norm() < 1e-12 && dx.segment<3>(3).norm() < 1e-13 &&
-		    (u == 6 || std::fabs(dx(6)) < 1e-13)) {
+		if (dx.cwiseAbs().maxCoeff() < kStepRel) {
 			converged = true;
 			break;
 		}
 	}
 	if (!converged)
 		throw InputError("scanner -> TS: Gauss-Newton did not converge in 50 iterations");
+	// Back to metres with the TS side centred only: p_T − c_T = t' + m·R·p_S
+	// with t' = c_T-relative translation; the statistics are computed there
+	// (the same minimum, reparameterised), and c_T is added back at the end.
+	{
+		const Eigen::Matrix3d R = rotation_from_angles(th(3), th(4), th(5));
+		th.head<3>() = L * th.head<3>() - th(6) * R * c_S;
+	}
+	std::vector<Eigen::Vector3d> r_T(n);
+	for (size_t i = 0; i < n; ++i)
+		r_T[i] = in.p_T[i] - c_T;
+	lS = &in.p_S;
+	lT = &r_T;
+	lcS = &in.cov_S;
+	lcT = &in.cov_T;
 	linearise();
+	th.head<3>() += c_T;
 	if (std::fabs(std::cos(th(4))) < 1e-6)
 		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
 				 "of METHOD.md §3 is singular");

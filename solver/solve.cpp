@@ -161,17 +161,24 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	r.scanner = sc.name;
 	r.software_version = LMSCAL_VERSION;
 
+	// The extrinsics do not depend on where the TS frame's origin is, but
+	// the finite differences below do: on a national grid (N 5 400 000 m) a
+	// 1e-6 m step is a few spacings of doubles.  Everything is computed
+	// relative to the roof points' centroid and the TS poses shifted back.
+	Eigen::Vector3d origin_T = Eigen::Vector3d::Zero();
+	for (int i = 0; i < 6; ++i)
+		origin_T += roof_T[i] / 6.0;
 	Vec18 roof;
 	for (int i = 0; i < 6; ++i)
-		roof.segment<3>(3 * i) = roof_T[i];
+		roof.segment<3>(3 * i) = roof_T[i] - origin_T;
 	const VehicleFrame vf = frame_of(roof, veh);
-	const Vec6 v_pose = pose_vector(vf.O, vf.R_TC);
+	Vec6 v_pose = pose_vector(vf.O, vf.R_TC);
 
 	AdjustInput in;
 	for (const auto &o : obs) {
 		in.ids.push_back(o.id);
 		in.p_S.push_back(o.p_S);
-		in.p_T.push_back(o.p_T);
+		in.p_T.push_back(o.p_T - origin_T);
 		in.cov_S.push_back(o.cov_S);
 		in.cov_T.push_back(o.cov_T);
 	}
@@ -207,9 +214,12 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	const Eigen::Matrix<double, 6, 6> cov_V = s2 * Jv * Jv.transpose();
 	const Eigen::Matrix<double, 6, 6> cov_E = s2 * Jr * Jr.transpose() + Js * cov_S6 * Js.transpose();
 
+	v_pose.head<3>() += origin_T;
+	Vec6 th_T = th;
+	th_T.head<3>() += origin_T;
 	r.vehicle_to_ts.value = to_pose(v_pose);
 	r.vehicle_to_ts.sigma = to_sigma(cov_V);
-	r.scanner_to_ts.value = to_pose(th);
+	r.scanner_to_ts.value = to_pose(th_T);
 	r.scanner_to_ts.sigma = to_sigma(cov_S6);
 	r.extrinsics.value = to_pose(ext);
 	r.extrinsics.sigma = to_sigma(cov_E);

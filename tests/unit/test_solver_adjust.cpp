@@ -157,6 +157,39 @@ static void test_wrap_poses(void **state)
 	}
 }
 
+// A TS frame far from its origin (a national grid) or a scanner frame of
+// kilometre-sized coordinates: the same rotation, the translation moved by
+// the offset, the same statistics as the fit near the origin.
+static void test_far_from_origin(void **state)
+{
+	(void)state;
+	std::mt19937 rng(17);
+	std::uniform_real_distribution<double> far(-1e7, 1e7);
+	std::normal_distribution<double> g(0, 1);
+	for (int trial = 0; trial < 200; ++trial) {
+		const bool scale = trial % 2 == 1;
+		Params truth = random_params(rng, scale);
+		std::mt19937 noise(100 + trial);
+		AdjustInput in = make_input(layout(rng, 3 + trial % 6), truth, 0.002, 0.002, &noise);
+		in.estimate_scale = scale;
+		const AdjustResult r0 = adjust_scanner_to_ts(in);
+		const Eigen::Vector3d d(far(rng), far(rng), far(rng) / 100);
+		AdjustInput moved = in;
+		for (auto &p : moved.p_T)
+			p += d;
+		const AdjustResult r1 = adjust_scanner_to_ts(moved);
+		// Adding d rounds each coordinate by up to 1e7·2^-53 ≈ 1e-9 m, over
+		// a spread of metres: 1e-8 relative bounds what can be compared.
+		assert_true((r1.R_TS - r0.R_TS).norm() < 1e-8);
+		assert_true((r1.t_TS - d - r0.t_TS).norm() < 1e-6);
+		assert_near(r1.scale, r0.scale, 1e-8);
+		assert_near(r1.sigma0, r0.sigma0, 1e-6 * r0.sigma0);
+		assert_true((r1.cov - r0.cov).norm() <= 1e-6 * r0.cov.norm());
+		for (size_t i = 0; i < r0.v_T.size(); ++i)
+			assert_true((r1.v_T[i] - r0.v_T[i]).norm() < 1e-7);
+	}
+}
+
 static void expect_input_error(const AdjustInput &in, const char *fragment)
 {
 	bool thrown = false;
@@ -309,6 +342,7 @@ int main(void)
 		cmocka_unit_test(test_jacobian_vs_numeric),
 		cmocka_unit_test(test_exact_recovery),
 		cmocka_unit_test(test_wrap_poses),
+		cmocka_unit_test(test_far_from_origin),
 		cmocka_unit_test(test_degenerate),
 		cmocka_unit_test(test_outlier_found),
 		cmocka_unit_test(test_sigma0_and_w_calibrated),

@@ -3,7 +3,9 @@
 // stated there), exact recovery of random vehicle and scanner poses through
 // the forward model, and the covariance test: with noise on the roof and the
 // common points, the truth lies inside the reported 3σ in ≥ 99 % of 1000
-// runs for every extrinsic parameter.
+// runs for every extrinsic parameter; and the invariance property: the TS
+// frame translated by up to 1e7 m and rotated about the vertical leaves the
+// extrinsics and their sigmas where they were.
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +15,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "solve.hpp"
+#include "survey.hpp"
 #include "vehicle.hpp"
 
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
@@ -298,6 +301,92 @@ static void test_coverage_3sigma(void **state)
 	}
 }
 
+// ---- the TS frame's origin and heading are arbitrary (a national grid,
+// a site grid, a station-centred frame): the extrinsics must not move.
+
+static Eigen::Vector3d move_T(const Eigen::Matrix3d &Rz, const Eigen::Vector3d &d, const Eigen::Vector3d &p)
+{
+	return Rz * p + d;
+}
+
+static void assert_same_extrinsics(const SolveResult &a, const SolveResult &b, const char *what)
+{
+	// 1e-6 m and 1e-6°: far below any survey, far above the rounding of
+	// coordinates of 1e7 m (2e-9 m).
+	for (int k = 0; k < 6; ++k) {
+		const double tol = k < 3 ? 1e-6 : 1e-6;
+		assert_near_msg(wrap180(pose_param(a.extrinsics.value, k) - pose_param(b.extrinsics.value, k)), 0,
+				tol, what);
+		const double sa = pose_param(a.extrinsics.sigma, k), sb = pose_param(b.extrinsics.sigma, k);
+		assert_near_msg(sa, sb, 1e-6 * sb + 1e-12, what);
+	}
+	assert_near_msg(a.sigma0, b.sigma0, 1e-6 * b.sigma0 + 1e-12, what);
+	assert_near_msg(a.rms_mm, b.rms_mm, 1e-6, what);
+}
+
+static void test_invariant_to_ts_frame(void **state)
+{
+	(void)state;
+	std::mt19937 rng(23);
+	std::uniform_real_distribution<double> turn(-kPi, kPi), far(-1e7, 1e7), unit(0, 1);
+	VehicleConfig veh = platform_vehicle(0.002);
+	ScannerConfig sc;
+	sc.name = "rear";
+	for (int run = 0; run < 200; ++run) {
+		Truth t = random_truth(rng);
+		Problem p = forward(t, rng, 2 + run % 5, 0.002, 0.003, true);
+		const bool scale = run % 3 == 2;
+		const SolveResult r0 = solve_compute(veh, sc, p.roof, p.obs, scale);
+		// Half the runs on the largest offsets, the others anywhere below.
+		const double mag = run % 2 ? 1e7 : 1e7 * unit(rng);
+		Eigen::Vector3d d(far(rng), far(rng), far(rng));
+		d *= mag / d.norm();
+		const Eigen::Matrix3d Rz = R3(turn(rng));
+		Problem q = p;
+		for (int i = 0; i < 6; ++i)
+			q.roof[i] = move_T(Rz, d, p.roof[i]);
+		for (auto &o : q.obs)
+			o.p_T = move_T(Rz, d, o.p_T);
+		const SolveResult r1 = solve_compute(veh, sc, q.roof, q.obs, scale);
+		assert_same_extrinsics(r1, r0, "moved TS frame");
+		// The TS-side poses move with the frame.
+		const Eigen::Vector3d o0(r0.vehicle_to_ts.value.x_m, r0.vehicle_to_ts.value.y_m, r0.vehicle_to_ts.value.z_m);
+		const Eigen::Vector3d o1(r1.vehicle_to_ts.value.x_m, r1.vehicle_to_ts.value.y_m, r1.vehicle_to_ts.value.z_m);
+		assert_near_msg((move_T(Rz, d, o0) - o1).norm(), 0, 1e-6, "vehicle origin moved with the frame");
+	}
+}
+
+// The same through the files: the paper's survey written on a national
+// grid (E 500 000, N 5 400 000) and on it turned about the vertical.
+static void test_paper_on_grid(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	const SolveResult r0 = solve_from_files(paper_options("etc/vehicle.yaml"), &warn);
+	const auto pts = survey_read("tests/data/solver/paper_survey.csv", 0.075);
+	std::mt19937 rng(24);
+	std::uniform_real_distribution<double> turn(-kPi, kPi);
+	for (int run = 0; run < 20; ++run) {
+		const Eigen::Matrix3d Rz = run == 0 ? Eigen::Matrix3d::Identity() : R3(turn(rng));
+		const Eigen::Vector3d d(5400000.0 + run * 12345.678, 500000.0 - run * 2345.6, 100.0 * run);
+		char path[] = "/tmp/test_solver_solve_grid_XXXXXX";
+		int fd = mkstemp(path);
+		assert_true(fd >= 0);
+		FILE *f = fdopen(fd, "w");
+		std::fputs("id,x,y,z\n", f);
+		for (const auto &p : pts) {
+			const Eigen::Vector3d q = move_T(Rz, d, p.xyz_m);
+			std::fprintf(f, "%s,%.17g,%.17g,%.17g\n", p.id.c_str(), q.x(), q.y(), q.z());
+		}
+		std::fclose(f);
+		SolveOptions o = paper_options("etc/vehicle.yaml");
+		o.survey_paths = {path};
+		const SolveResult r1 = solve_from_files(o, &warn);
+		std::remove(path);
+		assert_same_extrinsics(r1, r0, "paper survey on a grid");
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -306,6 +395,8 @@ int main(void)
 		cmocka_unit_test(test_paper_platform),
 		cmocka_unit_test(test_exact_forward),
 		cmocka_unit_test(test_coverage_3sigma),
+		cmocka_unit_test(test_invariant_to_ts_frame),
+		cmocka_unit_test(test_paper_on_grid),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
