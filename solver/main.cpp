@@ -30,21 +30,26 @@ const char kHelp[] =
 	"  lmscal solve --vehicle FILE --scanner NAME --survey FILE [--survey FILE...]\n"
 	"               (--spheres LOG | --points FILE) [--match TSID=SPHEREID,...] [--scale]\n"
 	"               [--store DIR] [--report FILE.html [--recording FILE]] [--json]\n"
+	"               [--csv-delimiter comma|semicolon|tab] [--csv-decimal point|comma]\n"
 	"  lmscal history|show|diff|export --store DIR --scanner NAME ...\n"
 	"  lmscal repeat (--store DIR --scanner NAME V1 V2 ... | --runs FILE.csv) [--json]\n"
 	"  lmscal cloud ...   lmscal ground ...   (see their --help)\n"
 	"  lmscal --help | --version\n"
 	"\n"
 	"solve computes the extrinsics (scanner -> vehicle) of one scanner from the\n"
-	"total-station survey (CSV id,x,y,z; polar CSV; Leica GSI-8/16) and either the\n"
-	"daemon's results log (--spheres, spheres matched to TS points automatically\n"
-	"by pairwise distances unless --match is given) or scanner-frame points\n"
+	"total-station survey (CSV with a header naming the columns, id,x,y,z or\n"
+	"Name,Easting,Northing,Elevation; polar CSV; Leica GSI-8/16; LandXML CgPoint;\n"
+	"docs/survey-formats.md) and either the daemon's results log (--spheres,\n"
+	"spheres matched to TS points automatically by pairwise distances unless\n"
+	"--match is given) or scanner-frame points\n"
 	"(--points, CSV id,x,y,z, paired with the survey by id).  --scale also\n"
 	"estimates a scale (7-parameter similarity).  --json prints one JSON object,\n"
 	"otherwise a text report.  --store saves the result as a new version,\n"
 	"--report writes an HTML report; with --recording (the scanner's raw\n"
 	"device->host CoLa-B recording of a parked van) the report also draws the\n"
 	"ground that recording shows, mapped with the extrinsics just computed.\n"
+	"--csv-delimiter and --csv-decimal force the CSV dialect, otherwise taken from\n"
+	"each file's header line (a decimal comma when the delimiter is not ',').\n"
 	"\n"
 	"exit codes:\n"
 	"  0  accepted\n"
@@ -95,6 +100,25 @@ int cmd_solve(int argc, char **argv)
 					return kExitInput;
 				}
 				*dst = v;
+			}
+		} else if (a == "--csv-delimiter" || a == "--csv-decimal") {
+			if (!take_value(argc, argv, &i, &v))
+				return kExitInput;
+			if (a == "--csv-delimiter") {
+				if (v == "," || v == "comma") opt.csv.delimiter = ',';
+				else if (v == ";" || v == "semicolon") opt.csv.delimiter = ';';
+				else if (v == "tab" || v == "\t") opt.csv.delimiter = '\t';
+				else {
+					std::fprintf(stderr, "lmscal solve: --csv-delimiter takes comma, semicolon or tab\n");
+					return kExitInput;
+				}
+			} else {
+				if (v == "point") opt.csv.decimal = lmscal::CsvDialect::Decimal::Point;
+				else if (v == "comma") opt.csv.decimal = lmscal::CsvDialect::Decimal::Comma;
+				else {
+					std::fprintf(stderr, "lmscal solve: --csv-decimal takes point or comma\n");
+					return kExitInput;
+				}
 			}
 		} else if (a == "--scale") {
 			opt.estimate_scale = true;

@@ -2,11 +2,13 @@
 // module's cartesian CSV parser.
 #include "points.hpp"
 
+#include "textio.hpp"
+
 namespace lmscal {
 
-std::vector<SurveyPoint> points_read(const std::string &path)
+std::vector<SurveyPoint> points_read(const std::string &path, const CsvDialect &dialect)
 {
-	return xyz_csv_parse(path, read_text_file(path));
+	return xyz_csv_parse(path, read_text_file(path, kMaxInputBytes), dialect);
 }
 
 }  // namespace lmscal

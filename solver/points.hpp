@@ -12,6 +12,6 @@
 namespace lmscal {
 
 // Throws InputError naming file, line and field.
-std::vector<SurveyPoint> points_read(const std::string &path);
+std::vector<SurveyPoint> points_read(const std::string &path, const CsvDialect &dialect = CsvDialect());
 
 }  // namespace lmscal

@@ -328,11 +328,22 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 
 	std::vector<std::vector<SurveyPoint>> files;
 	for (const auto &p : opt.survey_paths)
-		files.push_back(survey_read(p, veh.sphere_radius_m));
-	const std::map<std::string, SurveyPoint> survey = survey_merge(files);
+		files.push_back(survey_read(p, veh.sphere_radius_m, nullptr, opt.csv));
+	const std::map<std::string, SurveyPoint> survey =
+		survey_merge(files, survey_repeat_tolerance_m(veh.ts_sigma_m), warnings);
 	std::string survey_names;
 	for (const auto &p : opt.survey_paths)
 		survey_names += (survey_names.empty() ? "" : ", ") + p;
+	// A point the files hold but cannot give (a value not measured, repeats
+	// that disagree) is an error only where the calibration needs it.
+	std::set<std::string> used_ids;
+	auto usable = [&](std::map<std::string, SurveyPoint>::const_iterator it,
+			  const std::string &role) -> const SurveyPoint & {
+		if (!it->second.unusable.empty())
+			throw InputError(it->second.unusable + " (needed as " + role + ")");
+		used_ids.insert(it->first);
+		return it->second;
+	};
 
 	const auto roof_ids = veh.roof_ids();
 	static const char *const roles[6] = {"edge_a[0]", "edge_a[1]", "edge_b[0]", "edge_b[1]",
@@ -343,7 +354,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		if (it == survey.end())
 			throw InputError(survey_names + ":0: " + roles[i] + ": roof point '" + roof_ids[i] +
 					 "' is not in the survey");
-		roof[i] = it->second.xyz_m;
+		roof[i] = usable(it, std::string("the roof point ") + roles[i]).xyz_m;
 	}
 	try {
 		vehicle_frame_from_roof(roof, veh.antenna_height_m, veh.heading);
@@ -355,6 +366,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 	if (feat == survey.end())
 		throw InputError(survey_names + ":0: feature_id: feature point '" + sc->feature_id +
 				 "' of scanner " + sc->name + " is not in the survey");
+	usable(feat, "the feature point of scanner " + sc->name);
 
 	const Eigen::Matrix3d cov_T = veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
 	std::vector<std::pair<std::string, std::string>> explicit_match;
@@ -376,10 +388,10 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		if (it == survey.end())
 			throw InputError(where + ": TS point '" + id + "' is not in the survey (" +
 					 survey_names + ")");
-		return it->second;
+		return usable(it, "a common point (" + where + ")");
 	};
 	if (!opt.points_path.empty()) {
-		const auto pts = points_read(opt.points_path);
+		const auto pts = points_read(opt.points_path, opt.csv);
 		std::map<std::string, std::string> point_to_ts;   // points id -> TS id
 		for (const auto &m : explicit_match)
 			point_to_ts[m.second] = m.first;
@@ -460,7 +472,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			std::vector<std::string> cand_ids, sph_ids;
 			std::vector<Eigen::Vector3d> cand_T, sph_S;
 			for (const auto &kv : survey)
-				if (!excluded.count(kv.first)) {
+				if (!excluded.count(kv.first) && kv.second.unusable.empty()) {
 					cand_ids.push_back(kv.first);
 					cand_T.push_back(kv.second.xyz_m);
 				}
@@ -475,6 +487,9 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		}
 	}
 	obs.insert(obs.begin(), fo);
+	for (const auto &kv : survey)
+		if (!kv.second.unusable.empty() && !used_ids.count(kv.first) && warnings)
+			warnings->push_back(kv.second.unusable + " (point not used)");
 	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale);
 	r.time_utc = now_rfc3339();
 	r.inputs.push_back({"vehicle", opt.vehicle_path, sha256_file_hex(opt.vehicle_path)});

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "result.hpp"
+#include "survey.hpp"
 #include "vehicle.hpp"
 
 namespace lmscal {
@@ -23,6 +24,7 @@ struct SolveOptions {
 	std::string points_path;
 	std::string match;           // --match value, empty when not given
 	bool estimate_scale = false;
+	CsvDialect csv;              // --csv-delimiter / --csv-decimal, for every CSV input
 };
 
 // One common point, known in both frames with its covariances (m²).

@@ -1,25 +1,15 @@
-// survey.hpp — total-station files (docs: SURVEY-FORMATS.md, METHOD.md §5),
-// recognised by content, into points of the TS frame (x north, y east, z up).
+// survey.hpp — total-station files (docs/survey-formats.md, METHOD.md §5),
+// recognised by content, into points of the TS frame (x north, y east, z up):
+// CSV with a named header (cartesian or polar, several dialects, csv.hpp),
+// Leica GSI-8/GSI-16 (coordinates or polar blocks, gsi.hpp) and LandXML
+// <CgPoint> (landxml.hpp).
 //
-// Cartesian CSV: a header naming `id`, `x`, `y`, `z` (or `x_m`, `y_m`, `z_m`)
-// in any order, other columns ignored; delimiter comma, semicolon or tab
-// (taken from the header); `#` comment lines; ids are strings.
-//
-// Polar CSV: a header naming `id`, a horizontal direction `hz_gon` or
-// `hz_deg` (clockwise from x), a zenith angle `v_gon`/`v_deg` (also
-// `zenith_gon`/`zenith_deg`) and the slope distance `sd_m`; optionally
-// `r0_m` (added to the distance, METHOD.md §5) or `sphere` (1/0, yes/no:
-// r0 = the vehicle's sphere radius when set) and the station per row as
-// `stn_x`, `stn_y`, `stn_z`, `hi_m` (all four).  Without station columns the
-// station is the last comment line `# station X Y Z HI` above the row, or the
-// origin with HI 0 (a station-centred file).
-//
-// Leica GSI-8 / GSI-16: one block per line.  A block with WI 11 and
-// 81/82/83 is a point (x = northing 82, y = easting 81, z = height 83); one
-// with 11, 21, 22, 31 and no coordinates is reduced from the last station
-// (84/85/86 and 88 of an earlier or the same block; the origin when none),
-// with the reflector height 87 subtracted and r0 = 0.  Unknown word indices
-// are skipped.
+// A reader returns every record as the file has it, repeats included, and a
+// point it cannot use (a value written as dashes, a polar block without its
+// distance) as a record with `unusable` saying why: that is an error only
+// if the calibration needs the point.  survey_merge() then joins repeated ids
+// of all files: within the TS precision they become their mean (with a
+// note), further apart the point is unusable, naming both places.
 #pragma once
 
 #include <map>
@@ -35,39 +25,48 @@ struct SurveyPoint {
 	Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();
 	std::string file;
 	long line = 0;
+	std::string unusable;   // empty: usable; else FILE:LINE: field: why not
 };
 
-enum class SurveyFormat { Csv, PolarCsv, Gsi };
+enum class SurveyFormat { Csv, PolarCsv, Gsi, LandXml };
 
-// Reads one file of any of the three formats; throws InputError naming file,
-// line and field.  Repeating an id inside the file with coordinates that differ
-// by more than 1e-6 m is an error; an identical repeat is kept once.
+// How CSV fields are separated and which decimal mark numbers use.  0 /
+// Detect: the delimiter from the header line (tab, else ';', else ','); a
+// number may use ',' or '.' as its decimal mark when the delimiter is not ','.
+struct CsvDialect {
+	char delimiter = 0;
+	enum class Decimal { Detect, Point, Comma } decimal = Decimal::Detect;
+};
+
+// Reads one file of any format; throws InputError naming file, line and field.
 std::vector<SurveyPoint> survey_read(const std::string &path, double sphere_radius_m,
-				     SurveyFormat *format_out = nullptr);
+				     SurveyFormat *format_out = nullptr,
+				     const CsvDialect &dialect = CsvDialect());
 // The same from a string (tests); name is used in messages.
 std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string &text,
-				      double sphere_radius_m, SurveyFormat *format_out = nullptr);
+				      double sphere_radius_m, SurveyFormat *format_out = nullptr,
+				      const CsvDialect &dialect = CsvDialect());
 
-// Cartesian CSV only (the --points file); same rules.
-std::vector<SurveyPoint> xyz_csv_parse(const std::string &name, const std::string &text);
+// Cartesian CSV only (the --points file), same header rules; an id repeated
+// with coordinates more than 1e-6 m apart is an error, an identical repeat
+// is kept once.
+std::vector<SurveyPoint> xyz_csv_parse(const std::string &name, const std::string &text,
+				       const CsvDialect &dialect = CsvDialect());
 
-// Merges several files' points by id; the same id with coordinates differing
-// by more than 1e-6 m is an InputError naming both places.
-std::map<std::string, SurveyPoint> survey_merge(const std::vector<std::vector<SurveyPoint>> &files);
+// The tolerance for two measurements of one point with σ per axis each:
+// 99 % of their distances are below it (√2·σ·√χ²₃(0.99) ≈ 4.76·σ).
+double survey_repeat_tolerance_m(double ts_sigma_m);
 
-// Parses one Leica GSI word's value (exposed for tests): length words in
-// metres, angle words in radians.  Throws InputError on a malformed word.
-struct GsiWord {
-	int wi = 0;
-	char units = '.';
-	std::string data;      // without sign
-	bool negative = false;
-};
-GsiWord gsi_split_word(const std::string &file, long line, const std::string &word, bool gsi16);
-double gsi_length_m(const std::string &file, long line, const GsiWord &w);
-double gsi_angle_rad(const std::string &file, long line, const GsiWord &w);
+// Joins the files' records by id.  Usable records of one id within
+// same_tol_m of each other become their mean (a note in *notes when they were
+// not identical); further apart, the point is kept with `unusable` naming
+// both places and their distance.  Unusable records are dropped when the id
+// has a usable one.
+std::map<std::string, SurveyPoint> survey_merge(const std::vector<std::vector<SurveyPoint>> &files,
+						double same_tol_m, std::vector<std::string> *notes);
 
-// Reads a whole file into a string; throws InputError naming it.
-std::string read_text_file(const std::string &path);
+// Reads a whole file into a string, refusing files over max_bytes (0: no
+// limit); throws InputError naming it.
+std::string read_text_file(const std::string &path, size_t max_bytes = 0);
 
 }  // namespace lmscal

@@ -152,17 +152,29 @@ expect_err "empirical_range: outside the empirical range of scanner rear: x_m 2.
 sed 's/^203,4.1660,2.9205/203,4.1660,2.92x5/' $D/paper_survey.csv >"$T/badnum.csv"
 run 1 "bad number in the survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/badnum.csv" --points $D/paper_points.csv
-expect_err "badnum.csv:12: y: '2.92x5' is not a finite number"
+expect_err "badnum.csv:12: y: '2.92x5' is not a decimal number"
 
 printf 'id,east,north\n' >"$T/header.csv"
 run 1 "bad survey header" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/header.csv" --points $D/paper_points.csv
 expect_err "header.csv:1: header:"
 
+# A point measured twice: within the TS precision (2 mm: 9.5 mm) one mean
+# point with a note; further apart an error where the point is needed (201
+# is the feature point), a warning where it is not.
 printf 'id,x,y,z\n201,4.2684,1.3639,-0.6090\n' >"$T/dup.csv"
-run 1 "the same id with other coordinates in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+run 0 "the same id 1.2 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
-expect_err "dup.csv:2: id: point '201' conflicts with $D/paper_survey.csv:10"
+expect_err "point '201' measured 2 times ($D/paper_survey.csv:10, $T/dup.csv:2), at most 1.2 mm apart; their mean is used"
+printf 'id,x,y,z\n201,4.2684,1.3639,-0.6278\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
+run 1 "the same id 20 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
+expect_err "dup.csv:2: id: point '201' measured at $D/paper_survey.csv:10 and $T/dup.csv:2, 20.0 mm apart"
+expect_err "(needed as the feature point of scanner rear)"
+printf 'id,x,y,z\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
+run 0 "an unused id twice, 500 mm apart" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
+expect_err "warning: $T/dup.csv:3: id: point 'X9' measured at $T/dup.csv:2 and $T/dup.csv:3, 500.0 mm apart"
 
 sed 's/^heading: horizontal/heading: horizontal\nheadnig: platform/' etc/vehicle.yaml >"$T/badkey.yaml"
 run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \

@@ -1,8 +1,10 @@
 // test_solver_inputs.cpp — every reader of the solver against good and bad
 // input: vehicle.yaml (the committed file, unknown/duplicate/missing keys,
-// bad values), survey CSV (column order, delimiters, bad header, bad number,
-// conflicting ids within and across files), polar CSV (METHOD.md §5), the
-// two real Leica GSI lines of SURVEY-FORMATS.md and malformed words, the
+// bad values), survey CSV (column order, dialects, synonyms, quotes, bad
+// header, bad number), the byte limits of every text input, repeated ids
+// merged or refused, polar CSV (METHOD.md §5), the real Leica GSI lines of
+// docs/survey-formats.md, polar and dashed GSI blocks and malformed words,
+// LandXML CgPoint (axis order, units, references, bad XML), the
 // results log (last record per id, torn last line, bad middle line, states,
 // merging) and sphere matching (found, ambiguous, poor, --match syntax).
 #include <cmath>
@@ -13,10 +15,14 @@
 #include <unistd.h>
 
 #include "error.hpp"
+#include "csv.hpp"
 #include "frames.hpp"
+#include "gsi.hpp"
+#include "landxml.hpp"
 #include "match.hpp"
 #include "spheres.hpp"
 #include "survey.hpp"
+#include "textio.hpp"
 #include "vehicle.hpp"
 
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
@@ -187,41 +193,150 @@ static void test_csv_orders_and_delimiters(void **state)
 	auto b = survey_parse("b.csv", "id\tx_m\ty_m\tz_m\tcode\r\nP1\t1\t2\t3\troof\r\n", 0.075);
 	assert_near(b[0].xyz_m.y(), 2, 0);
 	assert_int_equal(b[0].line, 2);
-	// Identical repeat kept once.
+	// A repeat is returned as written; the merge keeps one.
 	auto c = survey_parse("c.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3\n", 0.075);
-	assert_int_equal(c.size(), 1);
+	assert_int_equal(c.size(), 2);
+	std::vector<std::string> notes;
+	assert_int_equal(survey_merge({c}, 0.01, &notes).size(), 1);
+	assert_int_equal(notes.size(), 0);
 }
 
 static void test_csv_errors(void **state)
 {
 	(void)state;
-	assert_contains(error_of([] { survey_parse("s.csv", "name,east,north,h\nA,1,2,3\n", 0.075); }),
+	assert_contains(error_of([] { survey_parse("s.csv", "code,east,north,h\nA,1,2,3\n", 0.075); }),
+			"s.csv:1: header: expected columns naming the id");
+	assert_contains(error_of([] { survey_parse("s.csv", "point x y z\nA 1 2 3\n", 0.075); }),
 			"s.csv:1: header: not a survey header");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y\nA,1,2\n", 0.075); }),
-			"s.csv:1: header: expected columns id,x,y,z");
+			"s.csv:1: header: expected columns naming the id, north (x), east (y) and height (z)");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2,3\n# c\nB,1,2.x,3\n", 0.075); }),
-			"s.csv:4: y: '2.x' is not a finite number");
+			"s.csv:4: y: '2.x' is not a decimal number");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2\n", 0.075); }),
 			"s.csv:2: expected 4 fields, found 3");
-	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3.01\n", 0.075); }),
-			"s.csv:3: id: point 'A' repeated with different coordinates (first at s.csv:2)");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,x,z\n", 0.075); }), "column 'x' twice");
 	assert_contains(error_of([] { survey_parse("s.csv", "# only\n\n", 0.075); }), "no data");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\n", 0.075); }), "no points");
-	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,nan,2,3\n", 0.075); }), "'nan'");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,nan,2,3\n", 0.075); }),
+			"s.csv:2: x: 'nan' is not a finite number");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1,-inf,3\n", 0.075); }),
+			"s.csv:2: y: '-inf' is not a finite number");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,0x1p3,2,3\n", 0.075); }),
+			"s.csv:2: x: '0x1p3' is a hexadecimal number");
+	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\nA,1e999,2,3\n", 0.075); }),
+			"s.csv:2: x: '1e999' is out of range");
 	assert_contains(error_of([] { survey_parse("s.csv", "id,x,y,z\n,1,2,3\n", 0.075); }), "s.csv:2: id: empty");
 	assert_contains(error_of([] { survey_read("/nonexistent.csv", 0.075); }), "/nonexistent.csv:0: cannot open");
+	// The --points file keeps refusing a disagreeing repeat: one table, one value.
+	assert_contains(error_of([] { xyz_csv_parse("p.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3.01\n"); }),
+			"p.csv:3: id: point 'A' repeated with different coordinates (first at p.csv:2)");
+	assert_int_equal(xyz_csv_parse("p.csv", "id,x,y,z\nA,1,2,3\nA,1,2,3\n").size(), 1);
 }
 
-static void test_merge_conflict(void **state)
+// CSV as depots write it: ';' or tab with decimal commas, quotes, header
+// words of office packages, units in the header; forced dialects.
+static void test_csv_dialects(void **state)
 {
 	(void)state;
-	auto a = survey_parse("a.csv", "id,x,y,z\nA,1,2,3\nB,0,0,0\n", 0.075);
-	auto b = survey_parse("b.csv", "id,x,y,z\n\nB,0,0,0.0000001\nA,1,2,3.002\n", 0.075);
-	std::string e = error_of([&] { survey_merge({a, b}); });
-	assert_contains(e, "b.csv:4: id: point 'A' conflicts with a.csv:2");
-	auto ok = survey_merge({a, survey_parse("c.csv", "id,x,y,z\nB,0,0,0.0000005\nC,5,5,5\n", 0.075)});
-	assert_int_equal(ok.size(), 3);
+	auto a = survey_parse("a.csv", "Name;Easting;Northing;Elevation\nC1;0,867;2,642;-0,071\n", 0.075);
+	assert_string_equal(a[0].id.c_str(), "C1");
+	assert_near(a[0].xyz_m.x(), 2.642, 1e-15);   // north
+	assert_near(a[0].xyz_m.y(), 0.867, 1e-15);
+	assert_near(a[0].xyz_m.z(), -0.071, 1e-15);
+	auto b = survey_parse("b.csv", "Point\tN\tE\tH\nP 7\t5400002,5\t500000,25\t1,5e1\n", 0.075);
+	assert_string_equal(b[0].id.c_str(), "P 7");
+	assert_near(b[0].xyz_m.x(), 5400002.5, 0);
+	assert_near(b[0].xyz_m.z(), 15, 0);
+	// Under ';' either mark, one per number; forced, only the one given.
+	assert_near(survey_parse("c.csv", "id;x;y;z\nA;1.5;2,5;3\n", 0.075)[0].xyz_m.y(), 2.5, 0);
+	assert_contains(error_of([] { survey_parse("c.csv", "id;x;y;z\nA;1.005,5;2;3\n", 0.075); }),
+			"c.csv:2: x: '1.005,5' has both '.' and ','");
+	assert_contains(error_of([] { survey_parse("c.csv", "id;x;y;z\nA;1.5;2;3\n", 0.075, nullptr,
+						   CsvDialect{0, CsvDialect::Decimal::Comma}); }),
+			"c.csv:2: x: '1.5' has a '.' where this file's decimal mark is ','");
+	assert_contains(error_of([] { survey_parse("d.csv", "id;x;y;z\nA;1,5;2;3\n", 0.075, nullptr,
+						   CsvDialect{0, CsvDialect::Decimal::Point}); }),
+			"d.csv:2: x: '1,5' has a ','");
+	assert_contains(error_of([] { survey_parse("e.csv", "id,x,y,z\nA,\"1,5\",2,3\n", 0.075); }),
+			"e.csv:2: x: '1,5' has a ','");
+	// Quotes: a delimiter and a doubled quote inside a field.
+	auto f = survey_parse("f.csv", "\"Point ID\",\"Northing (m)\",\"Easting [m]\",\"Elevation\"\n"
+			      "\"A,\"\"1\"\"\", \"1.25\" ,2,3\n", 0.075);
+	assert_string_equal(f[0].id.c_str(), "A,\"1\"");
+	assert_near(f[0].xyz_m.x(), 1.25, 0);
+	// A forced delimiter overrides the header's look.
+	auto g = survey_parse("g.csv", "id,x,y,z,note;remark\nA,1,2,3,roof;left\n", 0.075, nullptr,
+			      CsvDialect{',', CsvDialect::Decimal::Detect});
+	assert_string_equal(g[0].id.c_str(), "A");
+	assert_near(g[0].xyz_m.z(), 3, 0);
+	assert_contains(error_of([] { survey_parse("h.csv", "id,x,y,z\nA,1,2,3\n", 0.075, nullptr,
+						   CsvDialect{0, CsvDialect::Decimal::Comma}); }),
+			"h.csv:1: header: a decimal comma needs another delimiter");
+	assert_contains(error_of([] { survey_parse("i.csv", "id,x,northing,y,z\n", 0.075); }),
+			"i.csv:1: header: columns 'x' and 'northing' both give the north coordinate");
+	assert_contains(error_of([] { survey_parse("j.csv", "id,N (ft),E,H\n", 0.075); }),
+			"j.csv:1: header: column 'N (ft)' is not in metres");
+	assert_contains(error_of([] { survey_parse("k.csv", "id,x,y,z\n\"A,1,2,3\n", 0.075); }),
+			"k.csv:2: column 1: quote not closed");
+	// Every line end, and a BOM before the header.
+	for (const char *eol : {"\n", "\r\n", "\r"}) {
+		const std::string t = std::string("\xEF\xBB\xBFid,x,y,z") + eol + "A,1,2,3" + eol + "# c" + eol + "B,4,5,6";
+		auto p = survey_parse("l.csv", t, 0.075);
+		assert_int_equal(p.size(), 2);
+		assert_int_equal(p[1].line, 4);
+		assert_near(p[1].xyz_m.z(), 6, 0);
+	}
+}
+
+// Bytes that are no survey: control bytes with their place, files too large.
+static void test_text_limits(void **state)
+{
+	(void)state;
+	assert_contains(error_of([] { survey_parse("a.csv", "id,x,y,z\nA,\x01,2,3\n", 0.075); }),
+			"a.csv:2: column 3: control byte 0x01");
+	assert_contains(error_of([] { survey_parse("a.csv", "id,x,y,z\r\nA,1,2,3\r\nB\x1b", 0.075); }),
+			"a.csv:3: column 2: control byte 0x1b");
+	assert_contains(error_of([] { survey_parse("a.gsi", std::string("110001+00000001\0", 16), 0.075); }),
+			"a.gsi:1: column 16: control byte 0x00");
+	// Bytes of other encodings pass, and are escaped where a message quotes them.
+	assert_contains(error_of([] { survey_parse("a.csv", "id,x,y,z\nA,1\xb0,2,3\n", 0.075); }),
+			"a.csv:2: x: '1\\xb0' is not a decimal number");
+	assert_contains(error_of([] { survey_parse("big.csv", std::string(kMaxInputBytes + 1, ' '), 0.075); }),
+			"big.csv:0: file of 67108865 bytes is larger than the 64 MiB");
+	// A file is refused by its size before it is read (a sparse file here).
+	char path[] = "/tmp/test_solver_inputs_big_XXXXXX";
+	int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	assert_int_equal(ftruncate(fd, (off_t)kMaxInputBytes + 1), 0);
+	close(fd);
+	const std::string p = path;
+	assert_contains(error_of([&] { survey_read(p, 0.075); }), "is larger than the 64 MiB");
+	unlink(path);
+}
+
+static void test_merge_repeats(void **state)
+{
+	(void)state;
+	// 2 mm per axis: two measurements of one point differ by < 9.5 mm in 99 %.
+	const double tol = survey_repeat_tolerance_m(0.002);
+	assert_near(tol, 0.002 * std::sqrt(2 * 11.3449), 1e-6);
+	auto a = survey_parse("a.csv", "id,x,y,z\nA,1,2,3\nB,0,0,0\nD,0,0,0\n", 0.075);
+	auto b = survey_parse("b.csv", "id,x,y,z\n\nB,0,0,0.0000001\nA,1,2,3.004\nD,0,0,0.05\n", 0.075);
+	std::vector<std::string> notes;
+	auto m = survey_merge({a, b}, tol, &notes);
+	assert_int_equal(m.size(), 3);
+	assert_near(m["A"].xyz_m.z(), 3.002, 1e-12);   // the mean
+	assert_true(m["A"].unusable.empty());
+	assert_int_equal(notes.size(), 1);   // B is identical: no note
+	assert_contains(notes[0], "point 'A' measured 2 times (a.csv:2, b.csv:4), at most 4.0 mm apart; their mean is used");
+	assert_contains(m["D"].unusable, "b.csv:5: id: point 'D' measured at a.csv:4 and b.csv:5, 50.0 mm apart");
+	// An unusable record gives way to a usable one of the same id.
+	SurveyPoint u = a[0];
+	u.unusable = "x.gsi:9: height (WI 83): not measured (dashes)";
+	u.xyz_m.z() = 0;
+	auto n = survey_merge({{u}, a}, tol, &notes);
+	assert_true(n["A"].unusable.empty());
+	assert_near(n["A"].xyz_m.z(), 3, 0);
 }
 
 // ---- polar CSV (METHOD.md §5)
@@ -343,12 +458,130 @@ static void test_gsi_errors(void **state)
 			"units code '9' is not a length");
 	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 81..00+00515836\n", 0.075); }),
 			"incomplete target coordinates");
-	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 21.322+03496940\n", 0.075); }),
-			"neither coordinates");
-	assert_contains(error_of([] { survey_parse("g.gsi", std::string(kGsi8) + "\n" + "110001+00000001 81..00+00515836 82..00+00525871 83..00+00003080\n", 0.075); }),
-			"g.gsi:2: id: point '1' repeated with different coordinates");
+	// A direction alone (a backsight) has no position: kept, unusable.
+	auto d = survey_parse("g.gsi", "110001+00000001 21.322+03496940\n", 0.075);
+	assert_int_equal(d.size(), 1);
+	assert_contains(d[0].unusable, "g.gsi:1: point '1' has neither coordinates");
 	assert_contains(error_of([] { survey_parse("g.gsi", "110001+00000001 21.324+00060000 22.322+09364360 31..00+00030485\n", 0.075); }),
 			"minutes or seconds > 59");
+}
+
+// Blocks as instruments write them: dashes, unknown and 3-digit words,
+// station blocks with carried heights, coordinates next to polar words.
+static void test_gsi_real_exports(void **state)
+{
+	(void)state;
+	// The dashed height of docs/survey-formats.md, among other blocks.
+	const std::string f =
+		"*110003+0000000000000P17 81..10+0000000000515836 82..10+0000000000525871 83..10+00000000000----- \r\n"
+		"*410004+000000000000ROOF 42....+0000000000000001 71....+LEFT\r\n"
+		"110005+000000w1 573.326+00001000 81..06+00012345 82..06+00054321 83..08+00000500\r\n";
+	auto p = survey_parse("d.gsi", f, 0.075);
+	assert_int_equal(p.size(), 2);
+	assert_string_equal(p[0].id.c_str(), "P17");
+	assert_contains(p[0].unusable, "d.gsi:1: height (WI 83): not measured (dashes)");
+	assert_string_equal(p[1].id.c_str(), "w1");
+	assert_true(p[1].unusable.empty());
+	assert_near(p[1].xyz_m.x(), 5.4321, 1e-12);
+	assert_near(p[1].xyz_m.y(), 1.2345, 1e-12);
+	assert_near(p[1].xyz_m.z(), 0.005, 1e-12);
+
+	// Station block (E 100, N 200, H 10, hi 1.6, reflector 1.5), then a polar
+	// block in gon without 87 (the reflector height carries over), then one
+	// with its own 87 and one with both coordinates and polar words.
+	const std::string g =
+		"110001+0000STN1 84..10+00100000 85..10+00200000 86..10+00010000 87..10+00001500 88..10+00001600\r"
+		"110002+000000P1 21.102+10000000 22.102+09000000 31..00+00010000\r"
+		"110003+000000P2 22.102+10000000 31..00+00005000 21.102+30000000 87..10+00002000\r"
+		"110004+000000P3 21.102+00000000 22.102+10000000 31..00+00001000 81..00+00001000 82..00+00002000 83..00+00003000\r"
+		"110005+000000P4 21.102+00000000 22.102+10000000 31..00+00001000 81..00+00001000 82..00+00002000 83..00+--------\r";
+	auto q = survey_parse("p.gsi", g, 0.075);
+	assert_int_equal(q.size(), 4);
+	// P1: Hz 100 gon (east), V 90 gon: 10 m horizontal, 10·cos(90 gon) up.
+	const double v1 = deg2rad(81.0);
+	assert_near(q[0].xyz_m.x(), 200 + 10 * std::sin(v1) * std::cos(kPi / 2), 1e-9);
+	assert_near(q[0].xyz_m.y(), 100 + 10 * std::sin(v1), 1e-9);
+	assert_near(q[0].xyz_m.z(), 10 + 1.6 + 10 * std::cos(v1) - 1.5, 1e-9);
+	// P2: Hz 300 gon (west), level, reflector 2.0.
+	assert_near(q[1].xyz_m.x(), 200, 1e-9);
+	assert_near(q[1].xyz_m.y(), 100 - 5, 1e-9);
+	assert_near(q[1].xyz_m.z(), 10 + 1.6 - 2.0, 1e-9);
+	// P3: the instrument's coordinates win.
+	assert_near(q[2].xyz_m.x(), 2, 1e-12);
+	assert_near(q[2].xyz_m.z(), 3, 1e-12);
+	// P4: its height was not computed, the polar words give it (reflector 2.0 carried).
+	assert_true(q[3].unusable.empty());
+	assert_near(q[3].xyz_m.x(), 201, 1e-9);
+	assert_near(q[3].xyz_m.z(), 10 + 1.6 - 2.0, 1e-9);
+
+	// A station whose height is dashed: its polar points cannot be used.
+	auto r = survey_parse("s.gsi",
+			      "110001+0000STN1 84..10+00100000 85..10+00200000 86..10+0000---- 88..10+00001600\n"
+			      "110002+000000P1 21.102+10000000 22.102+09000000 31..00+00010000\n", 0.075);
+	assert_int_equal(r.size(), 1);
+	assert_contains(r[0].unusable, "s.gsi:1: station height (WI 86): not measured");
+	// A dashed distance.
+	auto s = survey_parse("t.gsi", "110002+000000P1 21.102+10000000 22.102+09000000 31..00+-------- \n", 0.075);
+	assert_contains(s[0].unusable, "t.gsi:1: slope distance (WI 31): not measured");
+	// A used word of the wrong length is still an error; an unused one is skipped.
+	assert_contains(error_of([] { survey_parse("u.gsi", "110002+000000P1 81..00+0000010000 82..00+00000000 83..00+00000000\n", 0.075); }),
+			"u.gsi:1: GSI word '81..00+0000010000': wrong length for GSI-8");
+	assert_contains(error_of([] { survey_parse("u.gsi", "110002+000000P1 hello\n", 0.075); }),
+			"u.gsi:1: GSI word 'hello': not a GSI word");
+}
+
+static const char kLandXml[] =
+	"<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+	"<!-- written by hand -->\n"
+	"<LandXML xmlns=\"http://www.landxml.org/schema/LandXML-1.2\" version=\"1.2\">\n"
+	"  <Units><Metric linearUnit=\"meter\" areaUnit=\"squareMeter\" volumeUnit=\"cubicMeter\"/></Units>\n"
+	"  <CgPoints name=\"job &amp; co\">\n"
+	"    <CgPoint name=\"C1\" code=\"roof\">5400002.642 500000.867 0.071</CgPoint>\n"
+	"    <CgPoint name=\"A&#38;B\"><![CDATA[1 2 3]]></CgPoint>\n"
+	"    <CgPoint name=\"C1b\" pntRef=\"C1\"/>\n"
+	"    <CgPoint name=\"flat\">10 20</CgPoint>\n"
+	"  </CgPoints>\n"
+	"</LandXML>\n";
+
+static void test_landxml(void **state)
+{
+	(void)state;
+	SurveyFormat fmt;
+	auto p = survey_parse("a.xml", kLandXml, 0.075, &fmt);
+	assert_true(fmt == SurveyFormat::LandXml);
+	assert_int_equal(p.size(), 4);
+	assert_string_equal(p[0].id.c_str(), "C1");
+	assert_int_equal(p[0].line, 6);
+	assert_near(p[0].xyz_m.x(), 5400002.642, 0);   // northing first (LandXML 1.2)
+	assert_near(p[0].xyz_m.y(), 500000.867, 0);
+	assert_string_equal(p[1].id.c_str(), "A&B");
+	assert_near(p[1].xyz_m.z(), 3, 0);
+	assert_near(p[2].xyz_m.y(), 500000.867, 0);
+	assert_contains(p[3].unusable, "a.xml:9: CgPoint 'flat': no elevation");
+	// Axes east before north in the coordinate system's WKT (the base
+	// geographic system's axes, deeper, do not count); feet.
+	const std::string en =
+		"<LandXML><Units><Imperial linearUnit=\"USSurveyFoot\"/></Units>"
+		"<CoordinateSystem ogcWktCode='PROJCS[\"x\",GEOGCS[\"g\",AXIS[\"Lat\",NORTH],AXIS[\"Lon\",EAST]],"
+		"AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH]]'/>"
+		"<CgPoints><CgPoint name=\"P\">3937 7874 39.37</CgPoint></CgPoints></LandXML>";
+	auto q = survey_parse("b.xml", en, 0.075);
+	assert_near(q[0].xyz_m.x(), 2400, 1e-9);   // north, from the second number
+	assert_near(q[0].xyz_m.y(), 1200, 1e-9);
+	assert_near(q[0].xyz_m.z(), 12, 1e-9);
+	auto bad = [](const std::string &body) {
+		return error_of([&] { survey_parse("c.xml", "<LandXML>\n<CgPoints>\n" + body + "\n</CgPoints>\n</LandXML>\n", 0.075); });
+	};
+	assert_contains(bad("<CgPoint name=\"A\">1 2 3</CgPoints>"), "c.xml:3: XML: </CgPoints> does not close <CgPoint>");
+	assert_contains(bad("<CgPoint>1 2 3</CgPoint>"), "c.xml:3: CgPoint name: missing");
+	assert_contains(bad("<CgPoint name=\"A\">1 2 3 4</CgPoint>"), "c.xml:3: CgPoint 'A': expected 2 or 3 coordinates, found 4");
+	assert_contains(bad("<CgPoint name=\"A\">1 nan 3</CgPoint>"), "c.xml:3: CgPoint 'A': 'nan' is not a finite number");
+	assert_contains(bad("<CgPoint name=\"A&foo;\">1 2 3</CgPoint>"), "c.xml:3: XML: unknown entity");
+	assert_contains(bad("<CgPoint name=\"B\" pntRef=\"Z\"/>"), "c.xml:3: CgPoint pntRef: point 'Z' is not defined");
+	assert_contains(error_of([] { survey_parse("d.xml", "<!DOCTYPE x [<!ENTITY a \"b\">]>\n<LandXML/>", 0.075); }),
+			"d.xml:1: XML: a DOCTYPE with declarations is not read");
+	assert_contains(error_of([] { survey_parse("e.xml", "<LandXML>\n<CgPoints>\n", 0.075); }), "not closed at the end");
+	assert_contains(error_of([] { survey_parse("f.xml", "<LandXML>\n</LandXML>\n", 0.075); }), "holds no <CgPoint>");
 }
 
 // ---- results log
@@ -566,6 +799,8 @@ static void test_mutations(void **state)
 		survive([&] { survey_parse("m.csv", a, 0.075); }, &ok, &rejected);
 		survive([&] { survey_parse("m.csv", b, 0.075); }, &ok, &rejected);
 		survive([&] { survey_parse("m.gsi", c, 0.075); }, &ok, &rejected);
+		const std::string x = mutate(rng, kLandXml);
+		survive([&] { survey_parse("m.xml", x, 0.075); }, &ok, &rejected);
 		survive([&] {
 			std::vector<std::string> w;
 			spheres_merge(spheres_parse("m.jsonl", d, "rear", &w), &w);
@@ -610,11 +845,15 @@ int main(void)
 		cmocka_unit_test(test_vehicle_frame_level),
 		cmocka_unit_test(test_csv_orders_and_delimiters),
 		cmocka_unit_test(test_csv_errors),
-		cmocka_unit_test(test_merge_conflict),
+		cmocka_unit_test(test_csv_dialects),
+		cmocka_unit_test(test_text_limits),
+		cmocka_unit_test(test_merge_repeats),
 		cmocka_unit_test(test_polar_csv),
 		cmocka_unit_test(test_gsi_words),
 		cmocka_unit_test(test_gsi_lines),
 		cmocka_unit_test(test_gsi_errors),
+		cmocka_unit_test(test_gsi_real_exports),
+		cmocka_unit_test(test_landxml),
 		cmocka_unit_test(test_log_last_record_and_torn_line),
 		cmocka_unit_test(test_log_errors),
 		cmocka_unit_test(test_log_merge),
