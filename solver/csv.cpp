@@ -163,9 +163,11 @@ std::vector<SurveyPoint> parse_xyz_rows(const std::string &file, const std::vect
 			continue;
 		SurveyPoint p;
 		auto f = data_row(file, ln, lines[i], h, cid, &p);
-		p.xyz_m = Eigen::Vector3d(text_number(file, ln, h.name(cx), f[(size_t)cx], h.comma),
-					  text_number(file, ln, h.name(cy), f[(size_t)cy], h.comma),
-					  text_number(file, ln, h.name(cz), f[(size_t)cz], h.comma));
+		// One after the other: a message names the first bad column.
+		const double x = text_number(file, ln, h.name(cx), f[(size_t)cx], h.comma);
+		const double y = text_number(file, ln, h.name(cy), f[(size_t)cy], h.comma);
+		const double z = text_number(file, ln, h.name(cz), f[(size_t)cz], h.comma);
+		p.xyz_m = Eigen::Vector3d(x, y, z);
 		pts.push_back(std::move(p));
 	}
 	return pts;
@@ -196,9 +198,10 @@ bool parse_station_comment(const std::string &file, long ln, const std::string &
 		v.push_back(word);
 	if (v.size() != 4)
 		input_fail(file, ln, "station", "expected '# station X Y Z HI'");
-	*st = Eigen::Vector3d(text_number(file, ln, "station X", v[0], comma),
-			      text_number(file, ln, "station Y", v[1], comma),
-			      text_number(file, ln, "station Z", v[2], comma));
+	const double sx = text_number(file, ln, "station X", v[0], comma);
+	const double sy = text_number(file, ln, "station Y", v[1], comma);
+	const double sz = text_number(file, ln, "station Z", v[2], comma);
+	*st = Eigen::Vector3d(sx, sy, sz);
 	*hi = text_number(file, ln, "station HI", v[3], comma);
 	return true;
 }
@@ -255,7 +258,8 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 		Eigen::Vector3d st = station;
 		double h_i = hi;
 		if (nst == 4) {
-			st = Eigen::Vector3d(num(csx), num(csy), num(csz));
+			const double sx = num(csx), sy = num(csy), sz = num(csz);
+			st = Eigen::Vector3d(sx, sy, sz);
 			h_i = num(chi);
 		}
 		p.xyz_m = polar_to_xyz(st, h_i, hz, zen, sd + r0);

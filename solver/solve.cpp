@@ -391,7 +391,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		return usable(it, "a common point (" + where + ")");
 	};
 	if (!opt.points_path.empty()) {
-		const auto pts = points_read(opt.points_path, opt.csv);
+		const auto pts = points_read(opt.points_path);
 		std::map<std::string, std::string> point_to_ts;   // points id -> TS id
 		for (const auto &m : explicit_match)
 			point_to_ts[m.second] = m.first;

@@ -24,7 +24,7 @@ struct SolveOptions {
 	std::string points_path;
 	std::string match;           // --match value, empty when not given
 	bool estimate_scale = false;
-	CsvDialect csv;              // --csv-delimiter / --csv-decimal, for every CSV input
+	CsvDialect csv;              // --csv-delimiter / --csv-decimal, for the survey CSV files
 };
 
 // One common point, known in both frames with its covariances (m²).

@@ -145,8 +145,8 @@ double text_number(const std::string &file, long line, const std::string &field,
 		else if (s.find(other) != std::string::npos)
 			why = decimal_comma ? "has a '.' where this file's decimal mark is ','"
 			      : dm == DecimalMark::Either ? "has both '.' and ',' (a thousands separator?)"
-							  : "has a ',': a thousands separator or a decimal comma, "
-							    "which this file's delimiter does not allow";
+							  : "has a ',' (a thousands separator or a decimal comma) "
+							    "where the decimal mark is '.'";
 		input_fail(file, line, field, text_quote(s) + " " + why);
 	}
 	errno = 0;

@@ -71,6 +71,13 @@ elif mode == "platform":
     errs += check("extrinsics", (2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934), 6e-5, 6e-5, "e")
 elif mode == "scale":
     errs += check("scanner_to_ts", (4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598), 0.00015, 0.002, "s")
+elif mode == "extrinsics":
+    # Another survey file of the same points, maybe on a grid or from rounded
+    # polar observations (a few µm, up to 3e-4° on 1 m baselines): the
+    # extrinsics and the residuals, not the TS-side poses.
+    errs += check("extrinsics", (2.4884, -0.0047, -0.6818, 358.4233, 0.5072, 268.9005), 1e-4, 5e-4, "e")
+    if abs(j["rms_mm"] - 8.9) > 0.05:
+        errs.append("rms_mm %r" % j["rms_mm"])
 elif mode == "spheres":
     # Matching must pair the logged spheres with 202-204; the weights differ
     # from the rigid table (the feature point is known to 1 mm), so the
@@ -107,6 +114,26 @@ check_json "$T/out" scale && ok "  free-scale table" || bad "  free-scale table"
 run 0 "paper, GSI-16 survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.gsi --points $D/paper_points.csv --json
 check_json "$T/out" horizontal && ok "  GSI gives the same values" || bad "  GSI values"
+
+# Depot dialects (docs/survey-formats.md): the same values from each, on a
+# national grid too; the CSV dialect detected or forced.
+for f in paper_survey_gsi8.gsi paper_survey_gsi16.gsi paper_survey_polar16.gsi paper_survey_polar8.gsi \
+	paper_survey_semicolon.csv paper_survey.xml paper_survey_grid_gsi16.gsi paper_survey_grid_polar16.gsi \
+	paper_survey_grid_semicolon.csv paper_survey_grid.xml; do
+	run 0 "paper, $f" solve --vehicle etc/vehicle.yaml --scanner rear \
+		--survey $D/$f --points $D/paper_points.csv --json
+	check_json "$T/out" extrinsics && ok "  $f gives the same values" || bad "  $f values"
+done
+run 0 "paper, forced ';' and decimal comma" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --json \
+	--csv-delimiter semicolon --csv-decimal comma
+check_json "$T/out" horizontal && ok "  forced dialect gives the same values" || bad "  forced dialect values"
+run 1 "forced decimal point on a decimal-comma file" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --csv-decimal point
+expect_err "paper_survey_semicolon.csv:2: Northing: '2,6420' has a ','"
+run 1 "bad --csv-delimiter" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --csv-delimiter pipe
+expect_err "csv-delimiter takes comma, semicolon or tab"
 
 run 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv

@@ -387,6 +387,103 @@ static void test_paper_on_grid(void **state)
 	}
 }
 
+// The paper's survey written in the dialects instruments and office
+// packages export (tests/data/solver, docs/survey-formats.md) solves to the
+// extrinsics of the plain CSV of the coordinates each one encodes: the
+// paper's own for the cartesian ones, the reduction of the rounded
+// observations for the polar ones, on a national grid for the *_grid_* files.
+static void test_dialects_solve_alike(void **state)
+{
+	(void)state;
+	const std::string D = "tests/data/solver/";
+	const struct {
+		const char *file, *reference;
+	} cases[] = {
+		{"paper_survey_gsi8.gsi", "paper_survey.csv"},            // GSI-8, CR
+		{"paper_survey_gsi16.gsi", "paper_survey.csv"},           // GSI-16, CRLF, BOM, units 6 and 8
+		{"paper_survey.gsi", "paper_survey.csv"},
+		{"paper_survey_polar16.gsi", "paper_survey_polar16.csv"}, // polar, DDDMMSSs
+		{"paper_survey_polar8.gsi", "paper_survey_polar8.csv"},   // polar, gon, station block
+		{"paper_survey_semicolon.csv", "paper_survey.csv"},       // ';', decimal comma, quotes
+		{"paper_survey.xml", "paper_survey.csv"},                 // LandXML CgPoint
+		{"paper_survey_grid.csv", "paper_survey.csv"},
+		{"paper_survey_grid_gsi16.gsi", "paper_survey_grid.csv"},
+		{"paper_survey_grid_polar16.gsi", "paper_survey_grid_polar16.csv"},
+		{"paper_survey_grid_semicolon.csv", "paper_survey_grid.csv"},
+		{"paper_survey_grid.xml", "paper_survey_grid.csv"},
+	};
+	std::vector<std::string> warn;
+	const SolveResult paper = solve_from_files(paper_options("etc/vehicle.yaml"), &warn);
+	for (const auto &c : cases) {
+		SolveOptions o = paper_options("etc/vehicle.yaml");
+		o.survey_paths = {D + c.file};
+		std::vector<std::string> w;
+		const SolveResult r = solve_from_files(o, &w);
+		o.survey_paths = {D + c.reference};
+		const SolveResult ref = solve_from_files(o, &warn);
+		for (int k = 0; k < 6; ++k) {
+			const double tol = k < 3 ? 1e-5 : 1e-4;   // m, degrees
+			assert_near_msg(wrap180(pose_param(r.extrinsics.value, k) - pose_param(ref.extrinsics.value, k)), 0,
+					tol, c.file);
+			// Each encodes the paper's survey: the polar files to their
+			// rounding (0.1", 1e-5 gon, 1e-5 m: a few µm on 5 m).
+			assert_near_msg(wrap180(pose_param(r.extrinsics.value, k) - pose_param(paper.extrinsics.value, k)), 0,
+					k < 3 ? 5e-5 : 5e-4, c.file);
+		}
+		print_message("%-32s %zu warning(s)\n", c.file, w.size());
+		if (std::string(c.file).find("gsi16") != std::string::npos) {
+			// The unused point without height and the unused id measured at
+			// two places 350 mm apart are reported, not fatal.
+			assert_int_equal(w.size(), 2);
+			bool mh1 = false, bm7 = false;
+			for (const auto &m : w) {
+				mh1 = mh1 || (m.find("height (WI 83): not measured (dashes) (point not used)") != std::string::npos);
+				bm7 = bm7 || (m.find("point 'BM7' measured at") != std::string::npos &&
+					      m.find("350.0 mm apart") != std::string::npos);
+			}
+			assert_true(mh1 && bm7);
+		}
+	}
+}
+
+// A point the calibration needs and the file cannot give is an error naming
+// where it is; the same on an unused point a warning.
+static void test_unusable_points(void **state)
+{
+	(void)state;
+	const std::string gsi = read_text_file("tests/data/solver/paper_survey_gsi16.gsi");
+	auto write_tmp = [](const std::string &text) {
+		char path[] = "/tmp/test_solver_solve_gsi_XXXXXX";
+		int fd = mkstemp(path);
+		assert_true(fd >= 0);
+		FILE *f = fdopen(fd, "w");
+		std::fwrite(text.data(), 1, text.size(), f);
+		std::fclose(f);
+		return std::string(path);
+	};
+	// C3's height dashed (line 4 of the file).
+	std::string t = gsi;
+	const size_t at = t.find("83..16+0000000000003170");
+	assert_true(at != std::string::npos);
+	t.replace(at, 23, "83..16+000000000000----");
+	const std::string p = write_tmp(t);
+	SolveOptions o = paper_options("etc/vehicle.yaml");
+	o.survey_paths = {p};
+	std::vector<std::string> w;
+	std::string err;
+	try {
+		solve_from_files(o, &w);
+	} catch (const InputError &e) {
+		err = e.what();
+	}
+	std::remove(p.c_str());
+	if (err.find(p + ":4: height (WI 83): not measured (dashes) (needed as the roof point front_antenna)") ==
+	    std::string::npos) {
+		print_error("message: %s\n", err.c_str());
+		fail();
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -397,6 +494,8 @@ int main(void)
 		cmocka_unit_test(test_coverage_3sigma),
 		cmocka_unit_test(test_invariant_to_ts_frame),
 		cmocka_unit_test(test_paper_on_grid),
+		cmocka_unit_test(test_dialects_solve_alike),
+		cmocka_unit_test(test_unusable_points),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
