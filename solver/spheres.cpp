@@ -17,11 +17,19 @@ namespace {
 
 constexpr double kMergeSlack_m = 0.002;   // placement repeatability on top of the sigmas
 
+// A field the daemon wrote as null (a value it could not compute): that
+// fix cannot be used, the rest of the log can.
+struct NullField {
+	const char *key;
+};
+
 double num_field(const std::string &file, long line, const nlohmann::json &j, const char *key)
 {
 	auto it = j.find(key);
 	if (it == j.end())
 		input_fail(file, line, key, "missing in sphere record");
+	if (it->is_null())
+		throw NullField{key};
 	if (!it->is_number())
 		input_fail(file, line, key, "not a number");
 	double v = it->get<double>();
@@ -44,6 +52,8 @@ std::string str_field(const std::string &file, long line, const nlohmann::json &
 	auto it = j.find(key);
 	if (it == j.end())
 		input_fail(file, line, key, "missing in sphere record");
+	if (it->is_null())
+		throw NullField{key};
 	if (!it->is_string())
 		input_fail(file, line, key, "not a string");
 	return it->get<std::string>();
@@ -108,6 +118,11 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 		auto idit = j.find("id");
 		if (idit == j.end())
 			input_fail(name, ln, "id", "missing in sphere record");
+		if (idit->is_null()) {
+			if (warnings)
+				warnings->push_back(input_where(name, ln, "id", "null; sphere record skipped"));
+			continue;
+		}
 		if (idit->is_number_integer())
 			f.id = std::to_string(idit->get<long long>());
 		else if (idit->is_string() && !idit->get<std::string>().empty())
@@ -115,23 +130,29 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 		else
 			input_fail(name, ln, "id", "not an integer or string");
 		f.ids = {f.id};
-		f.xyz_m = Eigen::Vector3d(num_field(name, ln, j, "x"), num_field(name, ln, j, "y"),
-					  num_field(name, ln, j, "z"));
-		f.sigma_m = Eigen::Vector3d(num_field(name, ln, j, "sigma_x"),
-					    num_field(name, ln, j, "sigma_y"),
-					    num_field(name, ln, j, "sigma_z"));
-		if (f.sigma_m.minCoeff() < 0)
-			input_fail(name, ln, "sigma_x/y/z", "negative standard error");
-		f.r_m = num_field(name, ln, j, "r");
-		f.s_m = num_field(name, ln, j, "s");
-		f.scans = int_field(name, ln, j, "scans");
-		f.points = num_field(name, ln, j, "points");
-		f.rms_m = num_field(name, ln, j, "rms");
-		f.first_scan = int_field(name, ln, j, "first_scan");
-		f.last_scan = int_field(name, ln, j, "last_scan");
-		f.quality = str_field(name, ln, j, "quality");
-		f.state = str_field(name, ln, j, "state");
-		f.time = str_field(name, ln, j, "time");
+		try {
+			// In order, so that a message names the first bad field.
+			const double x = num_field(name, ln, j, "x"), y = num_field(name, ln, j, "y"),
+				     z = num_field(name, ln, j, "z");
+			f.xyz_m = Eigen::Vector3d(x, y, z);
+			const double sx = num_field(name, ln, j, "sigma_x"), sy = num_field(name, ln, j, "sigma_y"),
+				     sz = num_field(name, ln, j, "sigma_z");
+			f.sigma_m = Eigen::Vector3d(sx, sy, sz);
+			if (f.sigma_m.minCoeff() < 0)
+				input_fail(name, ln, "sigma_x/y/z", "negative standard error");
+			f.r_m = num_field(name, ln, j, "r");
+			f.s_m = num_field(name, ln, j, "s");
+			f.scans = int_field(name, ln, j, "scans");
+			f.points = num_field(name, ln, j, "points");
+			f.rms_m = num_field(name, ln, j, "rms");
+			f.first_scan = int_field(name, ln, j, "first_scan");
+			f.last_scan = int_field(name, ln, j, "last_scan");
+			f.quality = str_field(name, ln, j, "quality");
+			f.state = str_field(name, ln, j, "state");
+			f.time = str_field(name, ln, j, "time");
+		} catch (const NullField &nf) {
+			f.null_field = nf.key;
+		}
 		if (!by_id.count(f.id))
 			order.push_back(f.id);
 		by_id[f.id] = f;   // the last record per id is the answer
@@ -139,6 +160,12 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 	std::vector<SphereFix> out;
 	for (const auto &id : order) {
 		const SphereFix &f = by_id[id];
+		if (!f.null_field.empty()) {
+			if (warnings)
+				warnings->push_back(input_where(name, f.line, f.null_field,
+					"null; sphere " + id + " not usable, skipped"));
+			continue;
+		}
 		if (f.state != "locked" && f.state != "update" && f.state != "final") {
 			if (warnings)
 				warnings->push_back(input_where(name, f.line, "state",

@@ -5,7 +5,8 @@
 // Rules: a torn or unparseable LAST line is skipped with a warning (the
 // daemon may have been killed mid-write); an unparseable line elsewhere is an
 // InputError naming the line.  A sphere record missing a field or with a
-// wrong type is an error naming line and field.  A fix whose last state is
+// wrong type is an error naming line and field; a field written as null
+// makes that fix unusable (skipped with a warning), not the log.  A fix whose last state is
 // not locked/update/final is skipped with a warning; quality "poor" is used
 // with a warning.
 #pragma once
@@ -26,6 +27,7 @@ struct SphereFix {
 	long scans = 0, first_scan = 0, last_scan = 0;
 	std::string quality, state, time;
 	long line = 0;
+	std::string null_field;             // a field written as null: the fix is not usable
 };
 
 // Reads the fixes of scanner from path (not yet merged).  Warnings are

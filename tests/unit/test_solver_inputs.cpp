@@ -659,6 +659,35 @@ static void test_log_errors(void **state)
 	assert_true(warn.empty());
 }
 
+// A value the daemon could not compute, written as null: that fix only.
+static void test_log_null_field(void **state)
+{
+	(void)state;
+	std::string nul = fix_line("rear", 2, 2, 0.03, -1, "final");
+	nul.replace(nul.find("\"sigma_y\":"), 17, "\"sigma_y\":null,");
+	std::string nid = fix_line("rear", 5, 5, 0.03, -1, "final");
+	nid.replace(nid.find("\"id\":5"), 6, "\"id\":null");
+	std::vector<std::string> warn;
+	auto f = spheres_parse("r.jsonl", fix_line("rear", 1, 1, 0.03, -1, "final") + nul +
+					  fix_line("rear", 3, 3, 0.03, -1, "final") + nid +
+					  // A later good record of 3, a later null one of 1.
+					  fix_line("rear", 3, 3.001, 0.03, -1, "final"), "rear", &warn);
+	assert_int_equal(f.size(), 2);
+	assert_string_equal(f[0].id.c_str(), "1");
+	assert_string_equal(f[1].id.c_str(), "3");
+	assert_near(f[1].xyz_m.x(), 3.001, 1e-12);
+	assert_int_equal(warn.size(), 2);
+	assert_contains(warn[0], "r.jsonl:4: id: null; sphere record skipped");
+	assert_contains(warn[1], "r.jsonl:2: sigma_y: null; sphere 2 not usable, skipped");
+	// The last record per id is the answer, even when it is the null one.
+	warn.clear();
+	std::string n1 = fix_line("rear", 1, 1, 0.03, -1, "final");
+	n1.replace(n1.find("\"quality\":\"good\""), 16, "\"quality\":null");
+	auto g = spheres_parse("r.jsonl", fix_line("rear", 1, 1, 0.03, -1, "final") + n1, "rear", &warn);
+	assert_int_equal(g.size(), 0);
+	assert_contains(warn[0], "r.jsonl:2: quality: null; sphere 1 not usable");
+}
+
 static void test_log_merge(void **state)
 {
 	(void)state;
@@ -856,6 +885,7 @@ int main(void)
 		cmocka_unit_test(test_landxml),
 		cmocka_unit_test(test_log_last_record_and_torn_line),
 		cmocka_unit_test(test_log_errors),
+		cmocka_unit_test(test_log_null_field),
 		cmocka_unit_test(test_log_merge),
 		cmocka_unit_test(test_match_paper),
 		cmocka_unit_test(test_match_ambiguous_and_poor),
