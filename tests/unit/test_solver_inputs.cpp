@@ -384,7 +384,7 @@ static void test_polar_csv(void **state)
 			"q.csv:2: sphere:");
 }
 
-// ---- Leica GSI (SURVEY-FORMATS.md, the two real lines)
+// ---- Leica GSI (docs/survey-formats.md, its sample lines)
 
 static const char kGsi8[] =
 	"110001+00000001 21.322+03496940 22.322+09364360 31..00+00030485 51..1.+0000+000 87..10+00001500 81..00+00515836 82..00+00525871 83..00+00003079";
