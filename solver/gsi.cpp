@@ -174,8 +174,8 @@ std::vector<SurveyPoint> gsi_parse(const std::string &file, const std::vector<st
 	for (size_t i = 0; i < lines.size(); ++i) {
 		const long ln = (long)i + 1;
 		std::string t = text_trim(lines[i]);
-		if (t.empty())
-			continue;
+		if (t.empty() || t[0] == '#')
+			continue;   // '#' lines: notes some tools put above the blocks
 		bool gsi16 = false;
 		if (t[0] == '*') {
 			gsi16 = true;

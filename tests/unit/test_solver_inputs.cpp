@@ -523,6 +523,8 @@ static void test_gsi_real_exports(void **state)
 	// A dashed distance.
 	auto s = survey_parse("t.gsi", "110002+000000P1 21.102+10000000 22.102+09000000 31..00+-------- \n", 0.075);
 	assert_contains(s[0].unusable, "t.gsi:1: slope distance (WI 31): not measured");
+	// A note line some tools put above the blocks.
+	assert_int_equal(survey_parse("n.gsi", std::string("# job 12\n") + kGsi8 + "\n", 0.075).size(), 1);
 	// A used word of the wrong length is still an error; an unused one is skipped.
 	assert_contains(error_of([] { survey_parse("u.gsi", "110002+000000P1 81..00+0000010000 82..00+00000000 83..00+00000000\n", 0.075); }),
 			"u.gsi:1: GSI word '81..00+0000010000': wrong length for GSI-8");
