@@ -6,6 +6,7 @@
 // runs for every extrinsic parameter; and the invariance property: the TS
 // frame translated by up to 1e7 m and rotated about the vertical leaves the
 // extrinsics and their sigmas where they were.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -309,12 +310,19 @@ static Eigen::Vector3d move_T(const Eigen::Matrix3d &Rz, const Eigen::Vector3d &
 	return Rz * p + d;
 }
 
+static double g_max_dev_m = 0, g_max_dev_deg = 0;   // printed by the invariance tests
+
 static void assert_same_extrinsics(const SolveResult &a, const SolveResult &b, const char *what)
 {
+	for (int k = 0; k < 6; ++k) {
+		const double d = std::fabs(wrap180(pose_param(a.extrinsics.value, k) - pose_param(b.extrinsics.value, k)));
+		double &m = k < 3 ? g_max_dev_m : g_max_dev_deg;
+		m = std::max(m, d);
+	}
 	// 1e-6 m and 1e-6°: far below any survey, far above the rounding of
 	// coordinates of 1e7 m (2e-9 m).
 	for (int k = 0; k < 6; ++k) {
-		const double tol = k < 3 ? 1e-6 : 1e-6;
+		const double tol = 1e-6;   // m, degrees
 		assert_near_msg(wrap180(pose_param(a.extrinsics.value, k) - pose_param(b.extrinsics.value, k)), 0,
 				tol, what);
 		const double sa = pose_param(a.extrinsics.sigma, k), sb = pose_param(b.extrinsics.sigma, k);
@@ -327,6 +335,7 @@ static void assert_same_extrinsics(const SolveResult &a, const SolveResult &b, c
 static void test_invariant_to_ts_frame(void **state)
 {
 	(void)state;
+	g_max_dev_m = g_max_dev_deg = 0;
 	std::mt19937 rng(23);
 	std::uniform_real_distribution<double> turn(-kPi, kPi), far(-1e7, 1e7), unit(0, 1);
 	VehicleConfig veh = platform_vehicle(0.002);
@@ -354,6 +363,7 @@ static void test_invariant_to_ts_frame(void **state)
 		const Eigen::Vector3d o1(r1.vehicle_to_ts.value.x_m, r1.vehicle_to_ts.value.y_m, r1.vehicle_to_ts.value.z_m);
 		assert_near_msg((move_T(Rz, d, o0) - o1).norm(), 0, 1e-6, "vehicle origin moved with the frame");
 	}
+	print_message("largest change of the extrinsics: %.2g m, %.2g deg\n", g_max_dev_m, g_max_dev_deg);
 }
 
 // The same through the files: the paper's survey written on a national
@@ -361,6 +371,7 @@ static void test_invariant_to_ts_frame(void **state)
 static void test_paper_on_grid(void **state)
 {
 	(void)state;
+	g_max_dev_m = g_max_dev_deg = 0;
 	std::vector<std::string> warn;
 	const SolveResult r0 = solve_from_files(paper_options("etc/vehicle.yaml"), &warn);
 	const auto pts = survey_read("tests/data/solver/paper_survey.csv", 0.075);
@@ -385,6 +396,7 @@ static void test_paper_on_grid(void **state)
 		std::remove(path);
 		assert_same_extrinsics(r1, r0, "paper survey on a grid");
 	}
+	print_message("largest change of the extrinsics: %.2g m, %.2g deg\n", g_max_dev_m, g_max_dev_deg);
 }
 
 // The paper's survey written in the dialects instruments and office
@@ -430,7 +442,12 @@ static void test_dialects_solve_alike(void **state)
 			assert_near_msg(wrap180(pose_param(r.extrinsics.value, k) - pose_param(paper.extrinsics.value, k)), 0,
 					k < 3 ? 5e-5 : 5e-4, c.file);
 		}
-		print_message("%-32s %zu warning(s)\n", c.file, w.size());
+		double dm = 0, dd = 0;
+		for (int k = 0; k < 6; ++k) {
+			const double d = std::fabs(wrap180(pose_param(r.extrinsics.value, k) - pose_param(ref.extrinsics.value, k)));
+			(k < 3 ? dm : dd) = std::max(k < 3 ? dm : dd, d);
+		}
+		print_message("%-32s %zu warning(s), vs its reference %.1g m %.1g deg\n", c.file, w.size(), dm, dd);
 		if (std::string(c.file).find("gsi16") != std::string::npos) {
 			// The unused point without height and the unused id measured at
 			// two places 350 mm apart are reported, not fatal.
