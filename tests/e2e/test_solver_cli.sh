@@ -155,6 +155,15 @@ check_json "$T/out" spheres && ok "  matched 202-204" || bad "  matching"
 expect_err "paper_spheres.jsonl:10: torn or unparseable last line skipped"
 expect_err "fixes 2 and 3 are the same sphere; merged"
 
+# A value the daemon could not compute (null) costs that fix only: with
+# sphere 2/3 unusable the other fixes still solve, 203's place left empty.
+sed 's/"id":3,"state":"final","x":1.5447,/"id":3,"state":"final","x":null,/; s/"id":2,"state":"update","x":1.5443,/"id":2,"state":"update","x":null,/' \
+	$D/paper_spheres.jsonl >"$T/null.jsonl"
+run 0 "a null in two sphere records" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres "$T/null.jsonl" --match 204=4,202=1 --json
+expect_err "null.jsonl:5: x: null; sphere 2 not usable, skipped"
+expect_err "null.jsonl:8: x: null; sphere 3 not usable, skipped"
+
 run 0 "paper, --spheres with --match" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 204=4,202=1,203=3 --json
 check_json "$T/out" spheres && ok "  explicit match" || bad "  explicit match"
