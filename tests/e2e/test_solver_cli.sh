@@ -71,6 +71,13 @@ elif mode == "platform":
     errs += check("extrinsics", (2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934), 6e-5, 6e-5, "e")
 elif mode == "scale":
     errs += check("scanner_to_ts", (4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598), 0.00015, 0.002, "s")
+elif mode == "extrinsics":
+    # Another survey file of the same points, maybe on a grid or from rounded
+    # polar observations (a few µm, up to 3e-4° on 1 m baselines): the
+    # extrinsics and the residuals, not the TS-side poses.
+    errs += check("extrinsics", (2.4884, -0.0047, -0.6818, 358.4233, 0.5072, 268.9005), 1e-4, 5e-4, "e")
+    if abs(j["rms_mm"] - 8.9) > 0.05:
+        errs.append("rms_mm %r" % j["rms_mm"])
 elif mode == "spheres":
     # Matching must pair the logged spheres with 202-204; the weights differ
     # from the rigid table (the feature point is known to 1 mm), so the
@@ -108,6 +115,26 @@ run 0 "paper, GSI-16 survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.gsi --points $D/paper_points.csv --json
 check_json "$T/out" horizontal && ok "  GSI gives the same values" || bad "  GSI values"
 
+# Depot dialects (docs/survey-formats.md): the same values from each, on a
+# national grid too; the CSV dialect detected or forced.
+for f in paper_survey_gsi8.gsi paper_survey_gsi16.gsi paper_survey_polar16.gsi paper_survey_polar8.gsi \
+	paper_survey_semicolon.csv paper_survey.xml paper_survey_grid_gsi16.gsi paper_survey_grid_polar16.gsi \
+	paper_survey_grid_semicolon.csv paper_survey_grid.xml; do
+	run 0 "paper, $f" solve --vehicle etc/vehicle.yaml --scanner rear \
+		--survey $D/$f --points $D/paper_points.csv --json
+	check_json "$T/out" extrinsics && ok "  $f gives the same values" || bad "  $f values"
+done
+run 0 "paper, forced ';' and decimal comma" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --json \
+	--csv-delimiter semicolon --csv-decimal comma
+check_json "$T/out" horizontal && ok "  forced dialect gives the same values" || bad "  forced dialect values"
+run 1 "forced decimal point on a decimal-comma file" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --csv-decimal point
+expect_err "paper_survey_semicolon.csv:2: Northing: '2,6420' has a ','"
+run 1 "bad --csv-delimiter" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --points $D/paper_points.csv --csv-delimiter pipe
+expect_err "csv-delimiter takes comma, semicolon or tab"
+
 run 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 grep -q "scanner -> vehicle" "$T/out" && grep -q "^204 .* 11\.5 " "$T/out" && grep -q "result: accepted" "$T/out" \
@@ -127,6 +154,15 @@ run 0 "paper, --spheres with automatic matching" solve --vehicle etc/vehicle.yam
 check_json "$T/out" spheres && ok "  matched 202-204" || bad "  matching"
 expect_err "paper_spheres.jsonl:10: torn or unparseable last line skipped"
 expect_err "fixes 2 and 3 are the same sphere; merged"
+
+# A value the daemon could not compute (null) costs that fix only: with
+# sphere 2/3 unusable the other fixes still solve, 203's place left empty.
+sed 's/"id":3,"state":"final","x":1.5447,/"id":3,"state":"final","x":null,/; s/"id":2,"state":"update","x":1.5443,/"id":2,"state":"update","x":null,/' \
+	$D/paper_spheres.jsonl >"$T/null.jsonl"
+run 0 "a null in two sphere records" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --spheres "$T/null.jsonl" --match 204=4,202=1 --json
+expect_err "null.jsonl:5: x: null; sphere 2 not usable, skipped"
+expect_err "null.jsonl:8: x: null; sphere 3 not usable, skipped"
 
 run 0 "paper, --spheres with --match" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 204=4,202=1,203=3 --json
@@ -152,17 +188,29 @@ expect_err "empirical_range: outside the empirical range of scanner rear: x_m 2.
 sed 's/^203,4.1660,2.9205/203,4.1660,2.92x5/' $D/paper_survey.csv >"$T/badnum.csv"
 run 1 "bad number in the survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/badnum.csv" --points $D/paper_points.csv
-expect_err "badnum.csv:12: y: '2.92x5' is not a finite number"
+expect_err "badnum.csv:12: y: '2.92x5' is not a decimal number"
 
 printf 'id,east,north\n' >"$T/header.csv"
 run 1 "bad survey header" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/header.csv" --points $D/paper_points.csv
 expect_err "header.csv:1: header:"
 
+# A point measured twice: within the TS precision (2 mm: 9.5 mm) one mean
+# point with a note; further apart an error where the point is needed (201
+# is the feature point), a warning where it is not.
 printf 'id,x,y,z\n201,4.2684,1.3639,-0.6090\n' >"$T/dup.csv"
-run 1 "the same id with other coordinates in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+run 0 "the same id 1.2 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
-expect_err "dup.csv:2: id: point '201' conflicts with $D/paper_survey.csv:10"
+expect_err "point '201' measured 2 times ($D/paper_survey.csv:10, $T/dup.csv:2), at most 1.2 mm apart; their mean is used"
+printf 'id,x,y,z\n201,4.2684,1.3639,-0.6278\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
+run 1 "the same id 20 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
+expect_err "dup.csv:2: id: point '201' measured at $D/paper_survey.csv:10 and $T/dup.csv:2, 20.0 mm apart"
+expect_err "(needed as the feature point of scanner rear)"
+printf 'id,x,y,z\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
+run 0 "an unused id twice, 500 mm apart" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
+expect_err "warning: $T/dup.csv:3: id: point 'X9' measured at $T/dup.csv:2 and $T/dup.csv:3, 500.0 mm apart"
 
 sed 's/^heading: horizontal/heading: horizontal\nheadnig: platform/' etc/vehicle.yaml >"$T/badkey.yaml"
 run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \
