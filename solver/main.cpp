@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cloud.hpp"
+#include "cmd_plan.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "ground_report.hpp"
@@ -32,6 +33,7 @@ const char kHelp[] =
 	"               [--store DIR] [--report FILE.html [--recording FILE]] [--json]\n"
 	"  lmscal history|show|diff|export --store DIR --scanner NAME ...\n"
 	"  lmscal repeat (--store DIR --scanner NAME V1 V2 ... | --runs FILE.csv) [--json]\n"
+	"  lmscal plan --vehicle FILE --scanner NAME [--spheres FILE.csv] ... (see its --help)\n"
 	"  lmscal cloud ...   lmscal ground ...   (see their --help)\n"
 	"  lmscal --help | --version\n"
 	"\n"
@@ -193,6 +195,8 @@ int main(int argc, char **argv)
 			return lmscal::cmd_export(sub_argc, sub_argv);
 		if (cmd == "repeat")
 			return lmscal::cmd_repeat(sub_argc, sub_argv);
+		if (cmd == "plan")
+			return lmscal::cmd_plan(sub_argc, sub_argv);
 		if (cmd == "cloud")
 			return lmscal::cmd_cloud(sub_argc, sub_argv);
 		if (cmd == "ground")

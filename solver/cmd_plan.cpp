@@ -1,0 +1,315 @@
+// cmd_plan.cpp — `lmscal plan`: reads the vehicle file, the approximate
+// pose (--pose, a stored version, or the empirical range's centre) and the
+// planned spheres, runs the pre-analysis of plan.hpp and prints it as text
+// or JSON (DESIGN.md contract; options beyond it documented in lmscal(1)).
+#include "cmd_plan.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "error.hpp"
+#include "plan.hpp"
+#include "points.hpp"
+#include "store.hpp"
+#include "vehicle.hpp"
+
+namespace lmscal {
+
+namespace {
+
+using json = nlohmann::json;
+
+constexpr int kPlanExitOk = 0;
+constexpr int kPlanExitInput = 1;
+// The TS frame of the default roof: levelled, axes along the vehicle's, its
+// origin at the station (vehicle frame), 6 m to the side of the van.
+const double kDefaultStation[3] = {0.0, -6.0, 0.0};
+
+const char kPlanHelp[] =
+	"usage: lmscal plan --vehicle FILE --scanner NAME\n"
+	"                   [--pose x,y,z,alpha,beta,gamma | --store DIR] [--spheres FILE.csv]\n"
+	"                   [--ts-sigma-mm N] [--station x,y,z] [--seconds S] [--range-noise-mm N]\n"
+	"                   [--frequency-hz F] [--resolution-deg D] [--side positive|negative]\n"
+	"                   [--count N] [--ground-z-m Z] [--lever-m L] [--json]\n"
+	"\n"
+	"Pre-analysis: the standard deviations `lmscal solve` would report for the\n"
+	"planned sphere centres (--spheres, CSV id,x,y,z in the scanner frame), the\n"
+	"fix sigma and lock time the daemon would give each sphere, and the weakest\n"
+	"parameter with the reason.  Without --spheres it recommends --count (3)\n"
+	"positions on stands 0.5-1.5 m above the ground, 1-4 m away, S 20-50 mm,\n"
+	"inside the scan fan, that minimise the worst predicted sigma (angles\n"
+	"weighed as the shift they make at --lever-m, 10 m).  The pose defaults to\n"
+	"the centre of the scanner's empirical range; --store takes the accepted\n"
+	"version's extrinsics and its surveyed roof points.  See lmscal(1).\n";
+
+std::vector<double> parse_list(const std::string &opt, const std::string &v, size_t n)
+{
+	std::vector<double> out;
+	std::stringstream ss(v);
+	std::string item;
+	while (std::getline(ss, item, ',')) {
+		char *end = nullptr;
+		errno = 0;
+		const double d = std::strtod(item.c_str(), &end);
+		if (item.empty() || *end || errno || !std::isfinite(d))
+			throw InputError(opt + ": '" + item + "' is not a number");
+		out.push_back(d);
+	}
+	if (out.size() != n)
+		throw InputError(opt + ": " + std::to_string(n) + " comma-separated numbers expected, got '" + v + "'");
+	return out;
+}
+
+double parse_num(const std::string &opt, const std::string &v, double lo, double hi)
+{
+	const double d = parse_list(opt, v, 1)[0];
+	if (!(d >= lo && d <= hi)) {
+		char buf[160];
+		std::snprintf(buf, sizeof buf, "%s: %s outside [%g, %g]", opt.c_str(), v.c_str(), lo, hi);
+		throw InputError(buf);
+	}
+	return d;
+}
+
+json sigma_json(const Pose &s)
+{
+	return json{{"x", s.x_m}, {"y", s.y_m}, {"z", s.z_m},
+		    {"alpha", s.alpha_deg}, {"beta", s.beta_deg}, {"gamma", s.gamma_deg}};
+}
+
+json sphere_json(const PlannedSphere &s, const FixPrediction &f, bool used)
+{
+	json j{{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}};
+	j["lock_s"] = f.locks ? json(f.lock_s) : json(nullptr);
+	j["sigma"] = f.detected ? json{{"x", f.sigma_m(0)}, {"y", f.sigma_m(1)}, {"z", f.sigma_m(2)}}
+				: json(nullptr);
+	j["range_m"] = f.range_m;
+	j["angle_deg"] = f.angle_deg;
+	j["s_m"] = f.s_m;
+	j["beams"] = f.beams;
+	j["scans"] = f.scans;
+	j["quality"] = f.quality;
+	j["used"] = used;
+	return j;
+}
+
+void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, const PlanPrediction &pr,
+		bool recommended)
+{
+	std::printf("lmscal plan: scanner %s, TS %.1f mm per axis, %.0f s per sphere, range noise %.1f mm\n\n",
+		    setup.sc.name.c_str(), setup.veh.ts_sigma_m * 1e3, setup.sensor.dwell_s,
+		    setup.sensor.sigma_r_m * 1e3);
+	std::printf("%s spheres (scanner frame)\n", recommended ? "recommended" : "planned");
+	std::printf("  id        x (m)    y (m)    z (m)  range   angle  beams  lock (s)  "
+		    "fix sigma x/y/z (mm)  quality\n");
+	for (size_t i = 0; i < sp.size(); ++i) {
+		const FixPrediction &f = pr.fixes[i];
+		char lock[16] = "-";
+		if (f.locks)
+			std::snprintf(lock, sizeof lock, "%.1f", f.lock_s);
+		char sig[40] = "-";
+		if (f.detected)
+			std::snprintf(sig, sizeof sig, "%.2f/%.2f/%.2f", f.sigma_m(0) * 1e3, f.sigma_m(1) * 1e3,
+				      f.sigma_m(2) * 1e3);
+		std::printf("  %-6s %8.3f %8.3f %8.3f %6.2f %7.1f %6d %9s  %-20s  %s%s\n", sp[i].id.c_str(),
+			    sp[i].p_S(0), sp[i].p_S(1), sp[i].p_S(2), f.range_m, f.angle_deg, f.beams, lock, sig,
+			    f.quality.c_str(), pr.used[i] ? "" : " (not used)");
+	}
+	std::printf("\npredicted sigma of the extrinsics (scanner -> vehicle)\n");
+	std::printf("  x %.2f mm   y %.2f mm   z %.2f mm   alpha %.3f deg   beta %.3f deg   gamma %.3f deg\n",
+		    pr.sigma.x_m * 1e3, pr.sigma.y_m * 1e3, pr.sigma.z_m * 1e3, pr.sigma.alpha_deg,
+		    pr.sigma.beta_deg, pr.sigma.gamma_deg);
+	std::printf("\nweakest: %s\n", pr.why.c_str());
+}
+
+}  // namespace
+
+int cmd_plan(int argc, char **argv)
+{
+	static const char *const value_opts[] = {
+		"--vehicle", "--scanner", "--pose", "--store", "--spheres", "--ts-sigma-mm", "--station",
+		"--seconds", "--range-noise-mm", "--frequency-hz", "--resolution-deg", "--side", "--count",
+		"--ground-z-m", "--lever-m"};
+	std::map<std::string, std::string> opt;
+	bool want_json = false;
+	for (int i = 0; i < argc; ++i) {
+		const std::string a = argv[i];
+		if (a == "--help" || a == "-h") {
+			std::fputs(kPlanHelp, stdout);
+			return kPlanExitOk;
+		}
+		if (a == "--json") {
+			want_json = true;
+			continue;
+		}
+		bool known = false;
+		for (const char *o : value_opts)
+			known = known || a == o;
+		if (!known) {
+			std::fprintf(stderr, "lmscal plan: unknown argument '%s' (see lmscal plan --help)\n", a.c_str());
+			return kPlanExitInput;
+		}
+		if (i + 1 >= argc) {
+			std::fprintf(stderr, "lmscal plan: %s needs a value\n", a.c_str());
+			return kPlanExitInput;
+		}
+		if (opt.count(a)) {
+			std::fprintf(stderr, "lmscal plan: %s given twice\n", a.c_str());
+			return kPlanExitInput;
+		}
+		opt[a] = argv[++i];
+	}
+	if (!opt.count("--vehicle") || !opt.count("--scanner")) {
+		std::fprintf(stderr, "lmscal plan: --vehicle and --scanner are required (see lmscal plan --help)\n");
+		return kPlanExitInput;
+	}
+	if (opt.count("--pose") && opt.count("--store")) {
+		std::fprintf(stderr, "lmscal plan: give one of --pose and --store\n");
+		return kPlanExitInput;
+	}
+	if (opt.count("--station") && opt.count("--store")) {
+		std::fprintf(stderr, "lmscal plan: --station places the default roof; with --store the stored "
+				     "survey's roof points are used\n");
+		return kPlanExitInput;
+	}
+	try {
+		const std::string vpath = opt["--vehicle"], scanner = opt["--scanner"];
+		PlanSetup setup;
+		setup.veh = vehicle_load(vpath);
+		const ScannerConfig *sc = setup.veh.scanner(scanner);
+		if (!sc) {
+			std::string known;
+			for (const auto &s : setup.veh.scanners)
+				known += (known.empty() ? "" : ", ") + s.name;
+			throw InputError(vpath + ":0: scanners: no scanner '" + scanner + "' (known: " + known + ")");
+		}
+		setup.sc = *sc;
+		setup.sensor.radius_m = setup.veh.sphere_radius_m;
+		if (opt.count("--ts-sigma-mm"))
+			setup.veh.ts_sigma_m = parse_num("--ts-sigma-mm", opt["--ts-sigma-mm"], 0.01, 1000) * 1e-3;
+		if (opt.count("--seconds"))
+			setup.sensor.dwell_s = parse_num("--seconds", opt["--seconds"], 0.1, 3600);
+		if (opt.count("--range-noise-mm"))
+			setup.sensor.sigma_r_m = parse_num("--range-noise-mm", opt["--range-noise-mm"], 0.01, 1000) * 1e-3;
+		if (opt.count("--frequency-hz"))
+			setup.sensor.frequency_hz = parse_num("--frequency-hz", opt["--frequency-hz"], 1, 1000);
+		if (opt.count("--resolution-deg"))
+			setup.sensor.resolution_deg = parse_num("--resolution-deg", opt["--resolution-deg"], 0.01, 5);
+		if (opt.count("--ground-z-m"))
+			setup.ground_z_m = parse_num("--ground-z-m", opt["--ground-z-m"], -100, 100);
+		if (opt.count("--lever-m"))
+			setup.lever_m = parse_num("--lever-m", opt["--lever-m"], 0, 1e4);
+		if (opt.count("--side")) {
+			const std::string s = opt["--side"];
+			if (s != "positive" && s != "negative")
+				throw InputError("--side: '" + s + "' must be positive or negative");
+			setup.side = s == "positive" ? 1 : -1;
+		}
+		int count = 3;
+		if (opt.count("--count"))
+			count = (int)parse_num("--count", opt["--count"], 2, 12);
+
+		Eigen::Vector3d roof_V[6];
+		plan_default_roof_vehicle(roof_V);
+		Eigen::Vector3d station(kDefaultStation[0], kDefaultStation[1], kDefaultStation[2]);
+		if (opt.count("--station")) {
+			const auto v = parse_list("--station", opt["--station"], 3);
+			station = Eigen::Vector3d(v[0], v[1], v[2]);
+		}
+		for (int i = 0; i < 6; ++i)
+			setup.roof_T[i] = roof_V[i] - station;
+		if (opt.count("--pose")) {
+			const auto v = parse_list("--pose", opt["--pose"], 6);
+			setup.extrinsics = Pose{v[0], v[1], v[2], v[3], v[4], v[5]};
+		} else if (opt.count("--store")) {
+			const std::string dir = opt["--store"];
+			const int ver = store_current(dir, scanner);
+			if (ver == 0)
+				throw InputError("--store " + dir + ": scanner '" + scanner + "' has no accepted version");
+			const SolveResult r = store_load(dir, scanner, ver);
+			setup.extrinsics = r.extrinsics.value;
+			const auto ids = setup.veh.roof_ids();
+			for (int i = 0; i < 6; ++i) {
+				auto it = r.roof_ts.find(ids[i]);
+				if (it == r.roof_ts.end() || it->second.size() != 3)
+					throw InputError("--store " + dir + ": version " + std::to_string(ver) +
+							 " has no roof point '" + ids[i] + "'");
+				setup.roof_T[i] = Eigen::Vector3d(it->second[0], it->second[1], it->second[2]);
+			}
+		} else {
+			double c[6];
+			for (int k = 0; k < 6; ++k) {
+				if (!sc->range[k].set)
+					throw InputError(vpath + ":" + std::to_string(sc->line) + ": empirical_range: " +
+							 kPoseParamNames[k] + " not set for scanner " + scanner +
+							 ": give the pose with --pose or --store");
+				c[k] = sc->range[k].centre;
+			}
+			setup.extrinsics = Pose{c[0], c[1], c[2], c[3], c[4], c[5]};
+		}
+
+		std::vector<PlannedSphere> spheres;
+		const bool recommend = !opt.count("--spheres");
+		if (!recommend) {
+			for (const auto &p : points_read(opt["--spheres"])) {
+				if (p.id == sc->feature_id)
+					throw InputError(opt["--spheres"] + ":" + std::to_string(p.line) +
+							 ": id: '" + p.id + "' is the feature point, not a sphere");
+				spheres.push_back({p.id, p.xyz_m});
+			}
+		} else {
+			spheres = plan_recommend(setup, count, PlanReach());
+		}
+		const PlanPrediction pr = plan_predict(setup, spheres);
+		if (!pr.ok)
+			throw InputError("planned geometry refused by the solver: " + pr.error);
+		if (want_json) {
+			json j;
+			j["predicted_sigma"] = sigma_json(pr.sigma);
+			json arr = json::array();
+			for (size_t i = 0; i < spheres.size(); ++i)
+				arr.push_back(sphere_json(spheres[i], pr.fixes[i], pr.used[i]));
+			j["spheres"] = arr;
+			j["weakest"] = kPlanParamNames[pr.weakest];
+			j["weakest_reason"] = pr.why;
+			if (recommend) {
+				json rec = json::array();
+				for (const auto &s : spheres)
+					rec.push_back({{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}});
+				j["recommended"] = rec;
+			} else {
+				j["recommended"] = nullptr;
+			}
+			j["settings"] = {{"ts_sigma_m", setup.veh.ts_sigma_m},
+					 {"sphere_sigma_floor_m", setup.veh.sphere_sigma_floor_m},
+					 {"feature_sigma_m", setup.veh.feature_sigma_m},
+					 {"range_noise_m", setup.sensor.sigma_r_m},
+					 {"seconds", setup.sensor.dwell_s},
+					 {"frequency_hz", setup.sensor.frequency_hz},
+					 {"resolution_deg", setup.sensor.resolution_deg},
+					 {"lever_m", setup.lever_m},
+					 {"ground_z_m", setup.ground_z_m}};
+			std::cout << j.dump(2) << "\n";
+		} else {
+			print_text(setup, spheres, pr, recommend);
+		}
+	} catch (const InputError &e) {
+		std::fprintf(stderr, "lmscal plan: %s\n", e.what());
+		return kPlanExitInput;
+	} catch (const std::runtime_error &e) {
+		std::fprintf(stderr, "lmscal plan: %s\n", e.what());
+		return kPlanExitInput;
+	}
+	return kPlanExitOk;
+}
+
+}  // namespace lmscal

@@ -1,0 +1,490 @@
+// plan.cpp — the pre-analysis model (plan.hpp): the daemon's fix model at a
+// planned sphere position, the solver's covariance for a planned set, the
+// weakest parameter explained, and the placement search.
+#include "plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "error.hpp"
+#include "frames.hpp"
+
+namespace lmscal {
+
+const char *const kPlanParamNames[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+
+namespace {
+
+// cfit_beam's variance floor as a fraction of σ_r (circlefit.h CFIT_FLOOR_FRAC):
+// the fix model must weight the beams exactly as the daemon's fit does.
+constexpr double kFitFloorFrac = 0.2;
+// The tracker estimates every scan up to this multiple of lock_min_scans,
+// then every kEvalEvery scans (track.c TRACK_EVAL_DENSE_FACTOR, TRACK_EVAL_EVERY).
+constexpr int kEvalDenseFactor = 4;
+constexpr int kEvalEvery = 8;
+// Candidate grid of the placement search.
+constexpr double kGridRange_m = 0.25;
+constexpr double kGridAngle_deg = 2.0;
+constexpr int kGridS = 3;
+// Two spheres of one placement: apart by more than the stands need, and
+// not in each other's beams (angular half-widths plus this margin).
+constexpr double kMinSeparation_m = 0.3;
+constexpr double kShadowMargin_deg = 1.0;
+constexpr int kStarts = 6;
+constexpr int kMaxPasses = 8;
+
+double pose_sigma(const Pose &p, int k)
+{
+	switch (k) {
+	case 0: return p.x_m;
+	case 1: return p.y_m;
+	case 2: return p.z_m;
+	case 3: return p.alpha_deg;
+	case 4: return p.beta_deg;
+	default: return p.gamma_deg;
+	}
+}
+
+// σ in metres: translations as they are, angles as the shift at lever_m.
+double weighed(const Pose &sigma, int k, double lever_m)
+{
+	return k < 3 ? pose_sigma(sigma, k) : deg2rad(pose_sigma(sigma, k)) * lever_m;
+}
+
+Eigen::Matrix3d R_VS_of(const Pose &e)
+{
+	return rotation_from_angles(deg2rad(e.alpha_deg), deg2rad(e.beta_deg), deg2rad(e.gamma_deg));
+}
+
+Eigen::Vector3d t_VS_of(const Pose &e)
+{
+	return Eigen::Vector3d(e.x_m, e.y_m, e.z_m);
+}
+
+// Telegram angle of the in-plane direction of (x, z), in the fan's range
+// [start, start + 360).
+double telegram_angle_deg(double x, double z, double start_deg)
+{
+	// (x, z) = (−r·cos θ, −r·sin θ), detect_beam_to_xz.
+	double a = rad2deg(std::atan2(-z, -x));
+	while (a < start_deg)
+		a += 360.0;
+	while (a >= start_deg + 360.0)
+		a -= 360.0;
+	return a;
+}
+
+const char *axis_name(int i)
+{
+	static const char *const n[3] = {"x", "y", "z"};
+	return n[i];
+}
+
+}  // namespace
+
+FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
+{
+	FixPrediction f;
+	const double R = s.radius_m;
+	const Eigen::Vector2d c(p_S(0), p_S(2));
+	f.range_m = c.norm();
+	f.angle_deg = telegram_angle_deg(c(0), c(1), s.start_deg);
+	f.s_m = std::fabs(p_S(1));
+	f.scans = (int)std::floor(s.dwell_s * s.frequency_hz + 0.5);
+	if (!(f.s_m < R)) {
+		f.quality = "not cut: |y| is not less than the sphere radius";
+		return f;
+	}
+	f.cut = true;
+	f.r_cut_m = std::sqrt(R * R - f.s_m * f.s_m);
+	if (!(f.range_m > f.r_cut_m) || f.range_m < s.min_range_m) {
+		f.quality = "too near the scanner";
+		return f;
+	}
+	const double half_deg = rad2deg(std::asin(f.r_cut_m / f.range_m));
+	if (f.angle_deg - half_deg < s.start_deg || f.angle_deg + half_deg > s.stop_deg) {
+		f.quality = "outside the scan fan";
+		return f;
+	}
+	// The beams of the telegram's grid that meet the cut circle (near side).
+	const double step = s.resolution_deg;
+	const int count = (int)std::floor((s.stop_deg - s.start_deg) / step + 0.5) + 1;
+	const int k0 = std::max(0, (int)std::floor((f.angle_deg - half_deg - s.start_deg) / step) - 1);
+	const int k1 = std::min(count - 1, (int)std::ceil((f.angle_deg + half_deg - s.start_deg) / step) + 1);
+	std::vector<Eigen::Vector3d> g;    // (n_x, n_z, 1) of each hit
+	std::vector<double> cos_psi;
+	for (int k = k0; k <= k1; ++k) {
+		const double th = deg2rad(s.start_deg + k * step);
+		const Eigen::Vector2d b(-std::cos(th), -std::sin(th));
+		const double Db = b.dot(c);
+		const double q = f.r_cut_m * f.r_cut_m - c.squaredNorm() + Db * Db;
+		if (!(q > 0))
+			continue;
+		const double rho = Db - std::sqrt(q);
+		if (!(rho > 0))
+			continue;
+		const Eigen::Vector2d n = (rho * b - c) / f.r_cut_m;
+		g.emplace_back(n(0), n(1), 1.0);
+		cos_psi.push_back(b.dot(n));
+	}
+	const int trim = std::max(0, s.trim_end_beams);
+	f.beams = std::max(0, (int)g.size() - 2 * trim);
+	if (f.beams < std::max(s.min_points, 4)) {
+		f.quality = "too few beams on the arc for a fit";
+		return f;
+	}
+	f.detected = true;
+	// The beam-weighted fit's normal matrix for one scan (σ_r per range).
+	Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+	const double s2 = s.sigma_r_m * s.sigma_r_m;
+	for (size_t i = (size_t)trim; i + (size_t)trim < g.size(); ++i) {
+		const double w = 1.0 / (s2 * (cos_psi[i] * cos_psi[i] + kFitFloorFrac * kFitFloorFrac));
+		H += w * g[i] * g[i].transpose();
+	}
+	const Eigen::Matrix3d cov1 = H.inverse();   // one scan: (x, z, r')
+	const double n = std::max(1, f.scans);
+	const double sx = std::sqrt(cov1(0, 0) / n), sz = std::sqrt(cov1(1, 1) / n);
+	const double sr = std::sqrt(cov1(2, 2) / n);
+	// y = ±sqrt(R² − r'²): σ_y = r'/S·σ_r', capped at the diameter (track.c).
+	const double cap = std::sqrt(2.0 * R * sr);
+	const double sy = f.s_m > 0 ? std::min(f.r_cut_m / f.s_m * sr, cap) : cap;
+	f.sigma_m = Eigen::Vector3d(sx, sy, sz);
+
+	// Lock: lock_min_scans fits and the in-plane standard error at most
+	// lock_sigma_m; beyond the dense window the tracker re-estimates every
+	// kEvalEvery scans.
+	if (f.s_m <= s.s_max_lock_m) {
+		const double lim2 = s.lock_sigma_m * s.lock_sigma_m;
+		int need = (int)std::ceil(std::max(cov1(0, 0), cov1(1, 1)) / lim2);
+		need = std::max(need, s.lock_min_scans);
+		const int dense = kEvalDenseFactor * s.lock_min_scans;
+		if (need > dense)
+			need = dense + (need - dense + kEvalEvery - 1) / kEvalEvery * kEvalEvery;
+		if (need <= f.scans) {
+			f.locks = true;
+			f.lock_s = need / s.frequency_hz;
+		}
+	}
+	if (!f.locks)
+		f.quality = f.s_m > s.s_max_lock_m ? "no lock: arc too short (S too near R)"
+						    : "no lock within the dwell: too far or too short an arc";
+	else if (f.s_m < s.s_min_good_m)
+		f.quality = "poor: scan plane near the sphere's diameter (S too small)";
+	else if (f.s_m > s.s_max_good_m)
+		f.quality = "poor: arc too short (S too near R)";
+	else if (f.beams < s.min_points_good)
+		f.quality = "poor: too few points on the arc";
+	else
+		f.quality = "good";
+	return f;
+}
+
+void plan_default_roof_vehicle(Eigen::Vector3d roof_V[6])
+{
+	// a0 = C2, a1 = C1, b0 = C4, b1 = C5, front = C3, rear = C6 (the
+	// reference van: a 1 m platform, the rear antenna below the front one).
+	roof_V[0] = Eigen::Vector3d(-0.030, -0.490, 0.000);
+	roof_V[1] = Eigen::Vector3d(0.950, -0.500, 0.000);
+	roof_V[2] = Eigen::Vector3d(-0.015, 0.480, 0.000);
+	roof_V[3] = Eigen::Vector3d(0.970, 0.470, 0.000);
+	roof_V[4] = Eigen::Vector3d(0.000, 0.000, 0.317);
+	roof_V[5] = Eigen::Vector3d(2.235, 0.000, -0.260);
+}
+
+Eigen::Vector3d plan_scanner_to_ts(const PlanSetup &setup, const Eigen::Vector3d &p_S)
+{
+	const VehicleFrame vf = vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m,
+							setup.veh.heading);
+	const Eigen::Vector3d p_V = t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
+	return vf.O + vf.R_TC * p_V;
+}
+
+double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p_S)
+{
+	const Eigen::Vector3d p_V = t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
+	return p_V(2) - setup.ground_z_m;
+}
+
+std::vector<CommonObs> plan_observations(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
+					 const std::vector<FixPrediction> &fixes)
+{
+	const VehicleConfig &veh = setup.veh;
+	const Eigen::Matrix3d cov_T = veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
+	std::vector<CommonObs> obs;
+	CommonObs fo;
+	fo.id = setup.sc.feature_id;
+	fo.source = "feature point";
+	fo.p_S = setup.sc.feature_xyz_m;
+	fo.p_T = plan_scanner_to_ts(setup, fo.p_S);
+	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
+	fo.cov_T = cov_T;
+	obs.push_back(fo);
+	for (size_t i = 0; i < spheres.size(); ++i) {
+		if (!fixes[i].locks)
+			continue;   // the daemon logs no fix for it
+		CommonObs o;
+		o.id = spheres[i].id;
+		o.source = "planned sphere " + spheres[i].id;
+		o.p_S = spheres[i].p_S;
+		o.p_T = plan_scanner_to_ts(setup, o.p_S);
+		// As solve takes a logged fix: its sigmas, floored.
+		o.cov_S = Eigen::Matrix3d::Zero();
+		for (int a = 0; a < 3; ++a) {
+			const double s = std::max(fixes[i].sigma_m(a), veh.sphere_sigma_floor_m);
+			o.cov_S(a, a) = s * s;
+		}
+		o.cov_T = cov_T;
+		obs.push_back(o);
+	}
+	return obs;
+}
+
+namespace {
+
+// Rotation axis of angle k (3, 4, 5) in the scanner frame: p_V = t +
+// R3(γ)R2(β)R1(α)p_S, so α turns about the scanner's x, β about R1ᵀ·y,
+// γ about (R2R1)ᵀ·z.
+Eigen::Vector3d angle_axis_S(const Pose &e, int k)
+{
+	const double a = deg2rad(e.alpha_deg), b = deg2rad(e.beta_deg);
+	if (k == 3)
+		return Eigen::Vector3d::UnitX();
+	if (k == 4)
+		return R1(a).transpose() * Eigen::Vector3d::UnitY();
+	return (R2(b) * R1(a)).transpose() * Eigen::Vector3d::UnitZ();
+}
+
+// RMS distance of the centred points from a line along axis.
+double spread_across(const std::vector<Eigen::Vector3d> &p, const Eigen::Vector3d &axis)
+{
+	Eigen::Vector3d m = Eigen::Vector3d::Zero();
+	for (const auto &q : p)
+		m += q;
+	m /= (double)p.size();
+	double ss = 0;
+	for (const auto &q : p) {
+		const Eigen::Vector3d d = q - m;
+		ss += (d - d.dot(axis) * axis).squaredNorm();
+	}
+	return std::sqrt(ss / (double)p.size());
+}
+
+std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, const PlanPrediction &pr)
+{
+	const int k = pr.weakest;
+	char buf[600];
+	const double sig = pose_sigma(pr.sigma, k);
+	if (k >= 3) {
+		std::vector<Eigen::Vector3d> pts;
+		for (const auto &o : obs)
+			pts.push_back(o.p_S);
+		const Eigen::Vector3d axis = angle_axis_S(setup.extrinsics, k);
+		int ax = 0;
+		axis.cwiseAbs().maxCoeff(&ax);
+		double spread[3];
+		for (int j = 3; j < 6; ++j)
+			spread[j - 3] = spread_across(pts, angle_axis_S(setup.extrinsics, j));
+		int best = 0;
+		for (int j = 1; j < 3; ++j)
+			if (spread[j] > spread[best])
+				best = j;
+		// Where to add spread: the scan plane's direction across the axis
+		// (the plane's normal y is limited to S ≤ R).
+		Eigen::Vector3d d = axis.cross(Eigen::Vector3d::UnitY());
+		std::string where;
+		if (d.norm() > 0.3) {
+			d.normalize();
+			int dj = 0;
+			d.cwiseAbs().maxCoeff(&dj);
+			const Eigen::Vector3d d_V = R_VS_of(setup.extrinsics) * d;
+			where = std::string("along the scanner's ") + axis_name(dj) +
+				(std::fabs(d_V(2)) > 0.7 ? " (at different heights)" : " (farther apart sideways)");
+		} else {
+			where = "farther apart in the scan plane";
+		}
+		std::snprintf(buf, sizeof buf,
+			      "%s (rotation about the scanner's %s axis) is the weakest: %.3f deg, %.1f mm at %.0f m; "
+			      "the %zu common points spread only %.2f m RMS across that axis, against %.2f m for %s; "
+			      "spread the spheres %s",
+			      kPlanParamNames[k], axis_name(ax), sig, deg2rad(sig) * setup.lever_m * 1e3,
+			      setup.lever_m, obs.size(), spread[k - 3], spread[best], kPlanParamNames[best + 3],
+			      where.c_str());
+		return buf;
+	}
+	// A translation: how much of its variance the total station alone gives
+	// (the scanner-side covariances nearly removed, same computation).
+	std::vector<CommonObs> ts_only = obs;
+	for (auto &o : ts_only)
+		o.cov_S *= 1e-8;
+	VehicleConfig veh = setup.veh;
+	veh.a_posteriori = false;
+	double share = -1;
+	try {
+		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, ts_only, false);
+		const double s_ts = pose_sigma(r.extrinsics.sigma, k);
+		share = sig > 0 ? std::min(1.0, s_ts * s_ts / (sig * sig)) : 0;
+	} catch (const InputError &) {
+	}
+	if (share < 0)
+		std::snprintf(buf, sizeof buf, "%s (translation) is the weakest: %.1f mm", kPlanParamNames[k], sig * 1e3);
+	else
+		std::snprintf(buf, sizeof buf,
+			      "%s (translation) is the weakest: %.1f mm; %.0f %% of its variance comes from the "
+			      "total station (roof points and common points, %.1f mm per axis), the rest from the "
+			      "scanner-side fixes%s",
+			      kPlanParamNames[k], sig * 1e3, share * 100, setup.veh.ts_sigma_m * 1e3,
+			      share > 0.5 ? ": a more precise survey helps more than more spheres" : "");
+	return buf;
+}
+
+}  // namespace
+
+PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres)
+{
+	PlanPrediction pr;
+	for (const auto &s : spheres) {
+		pr.fixes.push_back(plan_fix(setup.sensor, s.p_S));
+		pr.used.push_back(pr.fixes.back().locks);
+	}
+	std::vector<CommonObs> obs;
+	try {
+		obs = plan_observations(setup, spheres, pr.fixes);
+		VehicleConfig veh = setup.veh;
+		veh.a_posteriori = false;   // noiseless observations: σ0 is 0
+		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, obs, false);
+		pr.sigma = r.extrinsics.sigma;
+	} catch (const InputError &e) {
+		pr.error = e.what();
+		return pr;
+	}
+	pr.ok = true;
+	pr.weakest = 0;
+	for (int k = 0; k < 6; ++k) {
+		const double w = weighed(pr.sigma, k, setup.lever_m);
+		if (w > pr.worst) {
+			pr.worst = w;
+			pr.weakest = k;
+		}
+	}
+	pr.why = explain(setup, obs, pr);
+	return pr;
+}
+
+namespace {
+
+struct Candidate {
+	PlannedSphere s;
+	FixPrediction f;
+	double half_deg;    // angular half-width of the arc
+};
+
+bool compatible(const Candidate &a, const Candidate &b)
+{
+	if ((a.s.p_S - b.s.p_S).norm() < kMinSeparation_m)
+		return false;
+	return std::fabs(a.f.angle_deg - b.f.angle_deg) > a.half_deg + b.half_deg + kShadowMargin_deg;
+}
+
+}  // namespace
+
+std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, const PlanReach &reach)
+{
+	if (count < 2)
+		throw InputError("--count: at least 2 spheres are needed (with the feature point, 3 common points)");
+	const PlanSensor &sn = setup.sensor;
+	std::vector<Candidate> cand;
+	const double a0 = sn.start_deg + reach.fan_margin_deg, a1 = sn.stop_deg - reach.fan_margin_deg;
+	for (double d = reach.range_min_m; d <= reach.range_max_m + 1e-9; d += kGridRange_m) {
+		for (double a = a0; a <= a1 + 1e-9; a += kGridAngle_deg) {
+			const double th = deg2rad(a);
+			for (int j = 0; j < kGridS; ++j) {
+				const double S = reach.s_min_m + (reach.s_max_m - reach.s_min_m) * j / (kGridS - 1);
+				const Eigen::Vector3d p(-d * std::cos(th), setup.side * S, -d * std::sin(th));
+				const double h = plan_height_above_ground(setup, p);
+				if (h < reach.stand_min_m || h > reach.stand_max_m)
+					continue;
+				Candidate c;
+				c.s.p_S = p;
+				c.f = plan_fix(sn, p);
+				if (!c.f.locks || c.f.quality != "good")
+					continue;
+				c.half_deg = rad2deg(std::asin(c.f.r_cut_m / c.f.range_m));
+				cand.push_back(c);
+			}
+		}
+	}
+	if ((int)cand.size() < count)
+		throw InputError("no placement of " + std::to_string(count) + " spheres: only " +
+				 std::to_string(cand.size()) + " reachable positions give a good fix (stands " +
+				 std::to_string(reach.stand_min_m) + "–" + std::to_string(reach.stand_max_m) +
+				 " m above the ground at vehicle z " + std::to_string(setup.ground_z_m) + " m)");
+	// By telegram angle, so that quantile starts spread across the fan.
+	std::sort(cand.begin(), cand.end(), [](const Candidate &x, const Candidate &y) {
+		return x.f.angle_deg < y.f.angle_deg ||
+		       (x.f.angle_deg == y.f.angle_deg && x.f.range_m < y.f.range_m);
+	});
+	const size_t nc = cand.size();
+	auto score = [&](const std::vector<size_t> &idx) {
+		for (size_t i = 0; i < idx.size(); ++i)
+			for (size_t j = i + 1; j < idx.size(); ++j)
+				if (!compatible(cand[idx[i]], cand[idx[j]]))
+					return std::numeric_limits<double>::infinity();
+		std::vector<PlannedSphere> sp;
+		for (size_t i : idx)
+			sp.push_back(cand[i].s);
+		const PlanPrediction p = plan_predict(setup, sp);
+		return p.ok ? p.worst : std::numeric_limits<double>::infinity();
+	};
+	std::vector<size_t> best;
+	double best_score = std::numeric_limits<double>::infinity();
+	for (int st = 0; st < kStarts; ++st) {
+		std::vector<size_t> idx;
+		for (int i = 0; i < count; ++i) {
+			const double q = (i + 0.5 + (st - kStarts / 2) * 0.5 / kStarts) / count;
+			idx.push_back(std::min(nc - 1, (size_t)std::max(0.0, q * (double)nc)));
+			// Alternate near and far within the start's stripe.
+			if (st % 2 && idx.back() + 1 < nc)
+				idx.back() += 1;
+		}
+		double sc = score(idx);
+		for (int pass = 0; pass < kMaxPasses; ++pass) {
+			bool improved = false;
+			for (int slot = 0; slot < count; ++slot) {
+				for (size_t c = 0; c < nc; ++c) {
+					if (std::find(idx.begin(), idx.end(), c) != idx.end())
+						continue;
+					std::vector<size_t> trial = idx;
+					trial[(size_t)slot] = c;
+					const double t = score(trial);
+					if (t < sc * (1 - 1e-9)) {
+						sc = t;
+						idx = trial;
+						improved = true;
+					}
+				}
+			}
+			if (!improved)
+				break;
+		}
+		if (sc < best_score) {
+			best_score = sc;
+			best = idx;
+		}
+	}
+	if (!std::isfinite(best_score))
+		throw InputError("no placement of " + std::to_string(count) +
+				 " spheres among the reachable positions gives a solvable geometry");
+	std::sort(best.begin(), best.end(),
+		  [&](size_t x, size_t y) { return cand[x].f.angle_deg < cand[y].f.angle_deg; });
+	std::vector<PlannedSphere> out;
+	for (size_t i = 0; i < best.size(); ++i) {
+		PlannedSphere s = cand[best[i]].s;
+		s.id = "R" + std::to_string(i + 1);
+		out.push_back(s);
+	}
+	return out;
+}
+
+}  // namespace lmscal

@@ -1,0 +1,144 @@
+// plan.hpp — pre-analysis of a calibration (`lmscal plan`): before the data
+// exist, the standard deviations a solve would report for planned sphere
+// positions, the fix each sphere would give and how long it takes to lock,
+// the weakest parameter and why, and a recommended placement.
+//
+// One covariance code path with `solve`: the planned spheres, the feature
+// point and the roof points become noiseless common observations with the
+// covariances the solver would give them, and solve_compute (the solver's
+// own adjustment and propagation, a priori) produces the sigmas.
+//
+// The fix sigma of a sphere comes from the daemon's own model (detect.c,
+// track.c, lmscald(8)): the beams of the scan fan that meet the sphere's
+// cut circle (radius r' = sqrt(R² − S²) at the centre's in-plane position),
+// the outermost trim_end_beams at each end dropped, weighted as the
+// beam-weighted circle fit weights them (variance σ_r²·(cos²ψ + 0.2²) along
+// the circle normal); the fused fix is that fit to the per-beam mean ranges
+// over the dwell, so its covariance is the one-scan covariance over the
+// number of scans.  y = ±sqrt(R² − r'²) gives σ_y = r'/S·σ_r' (capped at the
+// diameter as the tracker caps it).  The lock time is the first scan count
+// at which the tracker's criterion holds (lock_min_scans and the in-plane
+// standard error ≤ lock_sigma_m), on the tracker's evaluation cadence.
+//
+// No I/O: cmd_plan.cpp reads the files and prints.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "result.hpp"
+#include "solve.hpp"
+#include "vehicle.hpp"
+
+namespace lmscal {
+
+// The scanner and the daemon as the plan assumes them (defaults: the LMS511
+// at 25 Hz and 0.1667°, the daemon's default detector and tracker settings).
+struct PlanSensor {
+	double frequency_hz = 25.0;
+	double resolution_deg = 0.1667;
+	double start_deg = -5.0;          // telegram angles of the first and last beam
+	double stop_deg = 185.0;
+	double sigma_r_m = 0.007;         // range noise, 1 σ
+	double radius_m = 0.075;          // sphere radius R
+	double dwell_s = 10.0;            // time each sphere stands in view
+	int trim_end_beams = 1;           // mixed pixels dropped at each arc end
+	int min_points = 5;               // points a per-line fit needs after trimming
+	int lock_min_scans = 25;
+	double lock_sigma_m = 0.001;
+	double s_max_lock_m = 0.066;      // no lock beyond (clutter, not a placement)
+	double s_min_good_m = 0.015;      // good fixes: s_min <= S <= s_max
+	double s_max_good_m = 0.055;
+	int min_points_good = 8;
+	double min_range_m = 0.5;         // nearer spheres are not candidates (detect.h)
+};
+
+// What the daemon is expected to log for one sphere position.
+struct FixPrediction {
+	bool cut = false;          // the scan plane cuts the sphere (|y| < R)
+	bool detected = false;     // enough beams on the trimmed arc for a fit
+	bool locks = false;        // locks within the dwell
+	int beams = 0;             // beams on the trimmed arc, per scan
+	int scans = 0;             // scans fused over the dwell
+	double range_m = 0;        // scanner -> centre, in the scan plane
+	double angle_deg = 0;      // telegram angle of the centre
+	double s_m = 0;            // |y|
+	double r_cut_m = 0;        // r'
+	double lock_s = -1;        // seconds from appearance to lock, −1 when none
+	Eigen::Vector3d sigma_m = Eigen::Vector3d::Zero();  // final fix x, y, z
+	std::string quality;       // "good", or why the daemon would grade it poor
+};
+
+FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S);
+
+struct PlannedSphere {
+	std::string id;
+	Eigen::Vector3d p_S = Eigen::Vector3d::Zero();   // scanner frame, m
+};
+
+// The calibration as planned: vehicle (its precisions; ts_sigma_m already
+// the one to plan with), scanner, its approximate extrinsics and the roof
+// points in the TS frame.
+struct PlanSetup {
+	VehicleConfig veh;
+	ScannerConfig sc;
+	Pose extrinsics;                  // scanner -> vehicle, m and degrees
+	Eigen::Vector3d roof_T[6];        // order of VehicleConfig::roof_ids
+	PlanSensor sensor;
+	int side = 1;                     // spheres on +y (1) or −y (−1) of the scan plane
+	double lever_m = 10.0;            // angles weighed as the shift they make at this range
+	double ground_z_m = -1.74;        // vehicle-frame height of the ground (recommendation)
+};
+
+// The reference van's roof points C1..C6 (order a0 a1 b0 b1 front rear) in
+// the vehicle frame: the platform corners, the antenna marks.
+void plan_default_roof_vehicle(Eigen::Vector3d roof_V[6]);
+
+struct PlanPrediction {
+	bool ok = false;                  // false: the geometry is refused (see error)
+	std::string error;
+	Pose sigma;                       // predicted σ of the extrinsics (m, degrees)
+	std::vector<FixPrediction> fixes; // one per planned sphere, in order
+	std::vector<bool> used;           // whether the sphere gives a fix the solve uses
+	int weakest = -1;                 // 0..5 (x y z alpha beta gamma)
+	std::string why;                  // the weakest parameter explained
+	double worst = 0;                 // max(σ_t, σ_angle·lever), m
+};
+
+// Names as in the JSON: x y z alpha beta gamma.
+extern const char *const kPlanParamNames[6];
+
+// Scanner-frame coordinates -> TS frame, with the setup's extrinsics and
+// the vehicle frame from its roof points.
+Eigen::Vector3d plan_scanner_to_ts(const PlanSetup &setup, const Eigen::Vector3d &p_S);
+
+// The predicted sigmas for these spheres (plus the feature point).
+PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres);
+
+// The common observations plan_predict gives solve_compute (noiseless; the
+// feature point first), for tests that simulate around them.
+std::vector<CommonObs> plan_observations(const PlanSetup &setup,
+						const std::vector<PlannedSphere> &spheres,
+						const std::vector<FixPrediction> &fixes);
+
+// Where spheres can stand: on the ground on stands, inside the fan.
+struct PlanReach {
+	double stand_min_m = 0.5, stand_max_m = 1.5;    // centre height above the ground
+	double range_min_m = 1.0, range_max_m = 4.0;    // scanner -> centre
+	double s_min_m = 0.020, s_max_m = 0.050;        // |y|
+	double fan_margin_deg = 2.0;                    // kept off the fan's ends
+};
+
+// Height of a scanner-frame point above the setup's ground (m).
+double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p_S);
+
+// A placement of `count` spheres among the reachable positions that
+// minimises the worst predicted σ (PlanPrediction::worst): candidates on a
+// grid of range, angle, stand height and S, the best set found by
+// coordinate descent from several starts.  Ids R1..Rn.  Throws InputError
+// when no reachable position gives a usable fix.
+std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, const PlanReach &reach);
+
+}  // namespace lmscal
