@@ -86,9 +86,12 @@ json sigma_json(const Pose &s)
 		    {"alpha", s.alpha_deg}, {"beta", s.beta_deg}, {"gamma", s.gamma_deg}};
 }
 
-json sphere_json(const PlannedSphere &s, const FixPrediction &f, bool used)
+json sphere_json(const PlanSetup &setup, const PlannedSphere &s, const FixPrediction &f, bool used)
 {
 	json j{{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}};
+	const Eigen::Vector3d p_V = plan_scanner_to_vehicle(setup, s.p_S);
+	j["vehicle_m"] = {p_V(0), p_V(1), p_V(2)};
+	j["height_m"] = plan_height_above_ground(setup, s.p_S);
 	j["lock_s"] = f.locks ? json(f.lock_s) : json(nullptr);
 	j["sigma"] = f.detected ? json{{"x", f.sigma_m(0)}, {"y", f.sigma_m(1)}, {"z", f.sigma_m(2)}}
 				: json(nullptr);
@@ -277,7 +280,7 @@ int cmd_plan(int argc, char **argv)
 			j["predicted_sigma"] = sigma_json(pr.sigma);
 			json arr = json::array();
 			for (size_t i = 0; i < spheres.size(); ++i)
-				arr.push_back(sphere_json(spheres[i], pr.fixes[i], pr.used[i]));
+				arr.push_back(sphere_json(setup, spheres[i], pr.fixes[i], pr.used[i]));
 			j["spheres"] = arr;
 			j["weakest"] = kPlanParamNames[pr.weakest];
 			j["weakest_reason"] = pr.why;

@@ -201,10 +201,14 @@ Eigen::Vector3d plan_scanner_to_ts(const PlanSetup &setup, const Eigen::Vector3d
 	return vf.O + vf.R_TC * p_V;
 }
 
+Eigen::Vector3d plan_scanner_to_vehicle(const PlanSetup &setup, const Eigen::Vector3d &p_S)
+{
+	return t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
+}
+
 double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p_S)
 {
-	const Eigen::Vector3d p_V = t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
-	return p_V(2) - setup.ground_z_m;
+	return plan_scanner_to_vehicle(setup, p_S)(2) - setup.ground_z_m;
 }
 
 std::vector<CommonObs> plan_observations(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
@@ -271,6 +275,28 @@ double spread_across(const std::vector<Eigen::Vector3d> &p, const Eigen::Vector3
 	return std::sqrt(ss / (double)p.size());
 }
 
+// Share of parameter k's predicted variance that remains when the common
+// points' scanner-side and TS-side covariances are scaled by the factors
+// given (same computation; −1 when it is refused).
+double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs, int k, double sig,
+		      double scale_S, double scale_T)
+{
+	std::vector<CommonObs> o2 = obs;
+	for (auto &o : o2) {
+		o.cov_S *= scale_S;
+		o.cov_T *= scale_T;
+	}
+	VehicleConfig veh = setup.veh;
+	veh.a_posteriori = false;
+	try {
+		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, o2, false);
+		const double s = pose_sigma(r.extrinsics.sigma, k);
+		return sig > 0 ? std::min(1.0, s * s / (sig * sig)) : 0.0;
+	} catch (const InputError &) {
+		return -1;
+	}
+}
+
 std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, const PlanPrediction &pr)
 {
 	const int k = pr.weakest;
@@ -311,22 +337,21 @@ std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, c
 			      kPlanParamNames[k], axis_name(ax), sig, deg2rad(sig) * setup.lever_m * 1e3,
 			      setup.lever_m, obs.size(), spread[k - 3], spread[best], kPlanParamNames[best + 3],
 			      where.c_str());
-		return buf;
+		std::string why = buf;
+		// The vehicle frame's part (roof points only) is a floor no sphere moves.
+		const double roof = variance_share(setup, obs, k, sig, 1e-8, 1e-8);
+		if (roof >= 0) {
+			std::snprintf(buf, sizeof buf,
+				      "; %.0f %% of its variance is the vehicle frame from the roof survey "
+				      "(%.3f deg at %.1f mm per TS axis), which no sphere placement changes",
+				      roof * 100, sig * std::sqrt(roof), setup.veh.ts_sigma_m * 1e3);
+			why += buf;
+		}
+		return why;
 	}
 	// A translation: how much of its variance the total station alone gives
 	// (the scanner-side covariances nearly removed, same computation).
-	std::vector<CommonObs> ts_only = obs;
-	for (auto &o : ts_only)
-		o.cov_S *= 1e-8;
-	VehicleConfig veh = setup.veh;
-	veh.a_posteriori = false;
-	double share = -1;
-	try {
-		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, ts_only, false);
-		const double s_ts = pose_sigma(r.extrinsics.sigma, k);
-		share = sig > 0 ? std::min(1.0, s_ts * s_ts / (sig * sig)) : 0;
-	} catch (const InputError &) {
-	}
+	const double share = variance_share(setup, obs, k, sig, 1e-8, 1.0);
 	if (share < 0)
 		std::snprintf(buf, sizeof buf, "%s (translation) is the weakest: %.1f mm", kPlanParamNames[k], sig * 1e3);
 	else

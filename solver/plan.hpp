@@ -131,6 +131,9 @@ struct PlanReach {
 	double fan_margin_deg = 2.0;                    // kept off the fan's ends
 };
 
+// Scanner frame -> vehicle frame with the setup's extrinsics.
+Eigen::Vector3d plan_scanner_to_vehicle(const PlanSetup &setup, const Eigen::Vector3d &p_S);
+
 // Height of a scanner-frame point above the setup's ground (m).
 double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p_S);
 
