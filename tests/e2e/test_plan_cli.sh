@@ -1,0 +1,92 @@
+#!/bin/sh
+# test_plan_cli.sh — `lmscal plan` end to end with the demo van
+# (etc/demo/vehicle.yaml): the demo geometry's prediction as contract JSON
+# (alpha weakest, every sphere locked and used), the text report, a
+# recommendation inside the reachable set whose worst angular sigma is no
+# worse than the demo geometry's, the pose from a stored version, and exit 1
+# with messages naming file and line for bad input and refused geometry.
+# Needs python3 for the JSON checks.
+set -u
+BUILDDIR=${BUILDDIR:-build}
+LMSCAL=$BUILDDIR/lmscal
+VEH=etc/demo/vehicle.yaml
+T=$(mktemp -d /tmp/test_plan_cli.XXXXXX) || exit 1
+trap 'rm -rf "$T"' EXIT INT TERM
+fails=0
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fails=$((fails + 1)); }
+run() {
+	want=$1; name=$2; shift 2
+	timeout 60 "$LMSCAL" "$@" >"$T/out" 2>"$T/err"
+	rc=$?
+	if [ "$rc" -eq "$want" ]; then ok "$name (exit $rc)"; else
+		bad "$name: exit $rc, wanted $want"; sed 's/^/    /' "$T/err"; fi
+}
+expect_err() {
+	if grep -q -- "$1" "$T/err"; then ok "  message has '$1'"; else
+		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
+}
+
+printf 'id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n' > "$T/demo.csv"
+run 0 "plan, demo geometry, --json" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" \
+	--seconds 12 --json
+cp "$T/out" "$T/demo.json"
+python3 - "$T/demo.json" <<'PY' && ok "  contract keys, alpha weakest, all spheres used" || bad "  demo JSON"
+import json, sys
+j = json.load(open(sys.argv[1]))
+ps = j["predicted_sigma"]
+assert all(isinstance(ps[k], float) and ps[k] > 0 for k in ("x", "y", "z", "alpha", "beta", "gamma"))
+assert j["weakest"] == "alpha", j["weakest"]
+assert j["recommended"] is None
+assert [s["id"] for s in j["spheres"]] == ["202", "203", "204"]
+for s in j["spheres"]:
+    assert s["used"] and s["lock_s"] > 0 and all(s["sigma"][a] > 0 for a in "xyz"), s
+    assert s["quality"] == "good", s
+PY
+
+run 0 "plan, text" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" --seconds 12
+grep -q '^weakest: alpha' "$T/out" && ok "  weakest line" || bad "  no weakest line"
+
+run 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --json
+python3 - "$T/out" "$T/demo.json" <<'PY' && ok "  reachable, no worse than the demo geometry" || bad "  recommendation"
+import json, sys
+j = json.load(open(sys.argv[1])); d = json.load(open(sys.argv[2]))
+rec = j["recommended"]
+assert len(rec) == 3 and len(j["spheres"]) == 3
+for s in j["spheres"]:
+    assert 0.5 - 1e-9 <= s["height_m"] <= 1.5 + 1e-9, s
+    assert 1.0 - 1e-9 <= s["range_m"] <= 4.0 + 1e-9, s
+    assert 0.020 - 1e-9 <= s["s_m"] <= 0.050 + 1e-9, s
+    assert s["used"] and s["quality"] == "good"
+worst = lambda p: max(p[k] for k in ("alpha", "beta", "gamma"))
+assert worst(j["predicted_sigma"]) <= worst(d["predicted_sigma"]), (j["predicted_sigma"], d["predicted_sigma"])
+PY
+
+# The pose from a stored version: the demo's own solve from its rounded
+# centres (1 mm), stored.
+mkdir -p "$T/store"
+sed 's/^precision:$/precision:\n  points_sigma_m: 0.001/' "$VEH" > "$T/vehicle.yaml"
+printf 'id,x,y,z\n201,0,-0.063,0\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n' > "$T/pts.csv"
+"$BUILDDIR/lms511-sim" --scene etc/demo/scene.yaml --survey "$T/survey.csv" --seed 3 >/dev/null 2>&1
+if "$LMSCAL" solve --vehicle "$T/vehicle.yaml" --scanner rear --survey "$T/survey.csv" --points "$T/pts.csv" \
+	--store "$T/store" --json >/dev/null 2>"$T/err"; then
+	run 0 "plan, --store" plan --vehicle "$T/vehicle.yaml" --scanner rear --store "$T/store" --spheres "$T/demo.csv" --json
+	run 1 "plan, --store and --station" plan --vehicle "$VEH" --scanner rear --store "$T/store" --station 1,2,3
+else
+	bad "solve for the store test"; sed 's/^/    /' "$T/err"
+fi
+
+printf 'id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,oops,-0.84\n' > "$T/bad.csv"
+run 1 "bad sphere file" plan --vehicle "$VEH" --scanner rear --spheres "$T/bad.csv"
+expect_err "bad.csv:3: y"
+printf 'id,x,y,z\n1,-1.0,-0.063,0\n2,1.0,-0.063,0\n' > "$T/line.csv"
+run 1 "collinear plan refused" plan --vehicle "$VEH" --scanner rear --spheres "$T/line.csv"
+expect_err "collinear"
+run 1 "unknown scanner" plan --vehicle "$VEH" --scanner front
+expect_err "no scanner 'front'"
+run 1 "bad --ts-sigma-mm" plan --vehicle "$VEH" --scanner rear --ts-sigma-mm -1 --spheres "$T/demo.csv"
+expect_err "ts-sigma-mm"
+run 1 "--pose and --store" plan --vehicle "$VEH" --scanner rear --pose 0,0,0,0,0,0 --store "$T/store"
+
+[ "$fails" -eq 0 ] || { echo "test_plan_cli: $fails failure(s)"; exit 1; }
+echo "test_plan_cli: all passed"
