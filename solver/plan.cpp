@@ -433,7 +433,8 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 				Candidate c;
 				c.s.p_S = p;
 				c.f = plan_fix(sn, p);
-				if (!c.f.locks || c.f.quality != "good")
+				if (!c.f.locks || c.f.quality != "good" ||
+				    c.f.lock_s > reach.lock_fraction * sn.dwell_s)
 					continue;
 				c.half_deg = rad2deg(std::asin(c.f.r_cut_m / c.f.range_m));
 				cand.push_back(c);
@@ -452,6 +453,15 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 	});
 	const size_t nc = cand.size();
 	auto score = [&](const std::vector<size_t> &idx) {
+		if (reach.both_sides && idx.size() >= 2) {
+			bool lo = false, hi = false;
+			for (size_t i : idx) {
+				lo = lo || cand[i].f.angle_deg < 90.0;
+				hi = hi || cand[i].f.angle_deg > 90.0;
+			}
+			if (!lo || !hi)
+				return std::numeric_limits<double>::infinity();
+		}
 		for (size_t i = 0; i < idx.size(); ++i)
 			for (size_t j = i + 1; j < idx.size(); ++j)
 				if (!compatible(cand[idx[i]], cand[idx[j]]))

@@ -129,6 +129,14 @@ struct PlanReach {
 	double range_min_m = 1.0, range_max_m = 4.0;    // scanner -> centre
 	double s_min_m = 0.020, s_max_m = 0.050;        // |y|
 	double fan_margin_deg = 2.0;                    // kept off the fan's ends
+	// Spheres on both sides of the scanner (telegram angle below and above
+	// 90°): a bias the fixes share along their beams (range offset, mixed
+	// pixels against one background) then largely cancels instead of moving
+	// the translation; the covariance model cannot see it.
+	bool both_sides = true;
+	// A recommended sphere locks within this fraction of the dwell, so that
+	// its fix is not at the edge of what the tracker accepts.
+	double lock_fraction = 0.5;
 };
 
 // Scanner frame -> vehicle frame with the setup's extrinsics.

@@ -8,11 +8,13 @@
 # Targets: each predicted σ within 25 % of the spread (demo geometry); the
 # recommended placement's worst angular spread at least 2× smaller than the
 # demo geometry's.  Figures only: the exit status is 1 when the chain breaks.
-# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 6).
+# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 6),
+# BENCH_PLAN_ONLY ("demo rec": the geometries run through the chain).
 set -u
 BUILDDIR=${BUILDDIR:-build}
 SEEDS=${BENCH_PLAN_SEEDS:-40}
 SPEED=${BENCH_PLAN_SPEED:-6}
+ONLY=${BENCH_PLAN_ONLY:-demo rec}   # which geometries to run through the chain
 DWELL=12     # scene seconds each sphere stands (as in the demo scene)
 SIM=$BUILDDIR/lms511-sim
 LMSCALD=$BUILDDIR/lmscald
@@ -101,6 +103,7 @@ run_chain() {
 start=$(date +%s)
 for name in demo rec; do
 	: > "$T/solves-$name"
+	case " $ONLY " in *" $name "*) ;; *) continue ;; esac
 	for s in $(seq 1 "$SEEDS"); do run_chain "$name" "$s"; done
 done
 echo "bench_plan: $SEEDS seeds per geometry, ${SPEED}x scene speed, $(($(date +%s) - start)) s wall"
@@ -113,6 +116,8 @@ tv = truth.get("extrinsics", truth)
 names = ["x", "y", "z", "alpha", "beta", "gamma"]
 def spread(name):
     rows = [json.loads(l) for l in open(f"{t}/solves-{name}") if l.strip()]
+    if not rows:
+        return 0, None
     out = {}
     for k in names:
         errs = []
@@ -134,6 +139,8 @@ for name, label in (("demo", "demo geometry"), ("rec", "recommended placement"))
     plan = json.load(open(f"{t}/plan-{name}.json"))
     n, sp = spread(name)
     print(f"{label}: {n} calibrations; weakest predicted: {plan['weakest']}")
+    if sp is None:
+        continue
     if name == "rec":
         for s in plan["spheres"]:
             print(f"  sphere {s['id']}: scanner ({s['x']:.3f}, {s['y']:.3f}, {s['z']:.3f}) m, "
@@ -148,6 +155,8 @@ for name, label in (("demo", "demo geometry"), ("rec", "recommended placement"))
         print(f"  {k:6s} {pv:9.4f} {u:3s} {rv:9.4f}  {sv:9.4f}  {mv:+9.4f}   {ratio:5.2f}{mark}")
     worst[name] = max(sp[k][0] for k in ("alpha", "beta", "gamma"))
     worst[name + "_pred"] = max(plan["predicted_sigma"][k] for k in ("alpha", "beta", "gamma"))
+if "demo" not in worst or "rec" not in worst:
+    sys.exit(0)
 f = worst["demo"] / worst["rec"] if worst["rec"] > 0 else float("nan")
 print(f"worst angular: demo {worst['demo']:.4f} deg (predicted {worst['demo_pred']:.4f}), "
       f"recommended {worst['rec']:.4f} deg (predicted {worst['rec_pred']:.4f}): "

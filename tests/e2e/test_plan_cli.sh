@@ -3,7 +3,7 @@
 # (etc/demo/vehicle.yaml): the demo geometry's prediction as contract JSON
 # (alpha weakest, every sphere locked and used), the text report, a
 # recommendation inside the reachable set whose worst angular sigma is no
-# worse than the demo geometry's, the pose from a stored version, and exit 1
+# worse than a reachable hand placement's, the pose from a stored version, and exit 1
 # with messages naming file and line for bad input and refused geometry.
 # Needs python3 for the JSON checks.
 set -u
@@ -47,8 +47,14 @@ PY
 run 0 "plan, text" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" --seconds 12
 grep -q '^weakest: alpha' "$T/out" && ok "  weakest line" || bad "  no weakest line"
 
+# The demo's spheres stand lower (0.26 m) than a stand reaches; the same
+# positions on 0.5 m stands are a reachable hand placement to beat.
+printf 'id,x,y,z\n1,-1.65,0.033,-0.56\n2,1.54,0.029,-0.56\n3,2.24,0.021,-0.56\n' > "$T/hand.csv"
+run 0 "plan, hand placement on 0.5 m stands" plan --vehicle "$VEH" --scanner rear --spheres "$T/hand.csv" \
+	--seconds 12 --json
+cp "$T/out" "$T/hand.json"
 run 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --json
-python3 - "$T/out" "$T/demo.json" <<'PY' && ok "  reachable, no worse than the demo geometry" || bad "  recommendation"
+python3 - "$T/out" "$T/hand.json" <<'PY' && ok "  reachable, no worse than the hand placement" || bad "  recommendation"
 import json, sys
 j = json.load(open(sys.argv[1])); d = json.load(open(sys.argv[2]))
 rec = j["recommended"]

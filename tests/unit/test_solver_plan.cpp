@@ -247,15 +247,19 @@ static void test_recommendation(void **state)
 	const PlanReach reach;
 	const auto rec = plan_recommend(s, 3, reach);
 	assert_int_equal(rec.size(), 3);
+	bool lo = false, hi = false;
 	for (const auto &r : rec) {
 		const double h = plan_height_above_ground(s, r.p_S);
 		assert_true(h >= reach.stand_min_m - 1e-9 && h <= reach.stand_max_m + 1e-9);
 		const FixPrediction f = plan_fix(s.sensor, r.p_S);
 		assert_true(f.range_m >= reach.range_min_m - 1e-9 && f.range_m <= reach.range_max_m + 1e-9);
 		assert_true(f.s_m >= reach.s_min_m - 1e-9 && f.s_m <= reach.s_max_m + 1e-9);
-		assert_true(f.locks);
+		assert_true(f.locks && f.lock_s <= reach.lock_fraction * s.sensor.dwell_s);
 		assert_string_equal(f.quality.c_str(), "good");
+		lo = lo || f.angle_deg < 90;
+		hi = hi || f.angle_deg > 90;
 	}
+	assert_true(lo && hi);   // both sides of the scanner
 	const double best = plan_predict(s, rec).worst;
 	// Hand placements on 0.5 m and 1.0 m stands, both sides of the van.
 	const std::vector<std::vector<PlannedSphere>> hand = {
