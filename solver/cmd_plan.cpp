@@ -18,8 +18,8 @@
 
 #include "error.hpp"
 #include "plan.hpp"
-#include "points.hpp"
 #include "store.hpp"
+#include "survey.hpp"
 #include "vehicle.hpp"
 
 namespace lmscal {
@@ -80,6 +80,91 @@ double parse_num(const std::string &opt, const std::string &v, double lo, double
 	return d;
 }
 
+// The --spheres file: the cartesian CSV of the --points file (id,x,y,z in
+// the scanner frame), or, when the header names range_m, the polar form
+// id,range_m,angle_deg,s_m: the centre's distance from the scanner in the
+// scan plane, its telegram angle (as in the daemon's beams: x = −d·cos θ,
+// z = −d·sin θ) and its offset S from the plane, on the --side.
+std::vector<PlannedSphere> read_planned(const std::string &path, int side)
+{
+	const std::string text = read_text_file(path);
+	std::vector<std::string> lines;
+	{
+		std::stringstream ss(text);
+		std::string l;
+		while (std::getline(ss, l)) {
+			if (!l.empty() && l.back() == '\r')
+				l.pop_back();
+			lines.push_back(l);
+		}
+	}
+	size_t h = 0;
+	while (h < lines.size() && (lines[h].empty() || lines[h][0] == '#'))
+		++h;
+	if (h == lines.size() || lines[h].find("range_m") == std::string::npos) {
+		std::vector<PlannedSphere> out;
+		for (const auto &p : xyz_csv_parse(path, text))
+			out.push_back({p.id, p.xyz_m, p.line});
+		return out;
+	}
+	auto split = [](const std::string &l) {
+		std::vector<std::string> f;
+		std::stringstream ss(l);
+		std::string item;
+		while (std::getline(ss, item, ','))
+			f.push_back(item);
+		if (!l.empty() && l.back() == ',')
+			f.push_back("");
+		return f;
+	};
+	const auto head = split(lines[h]);
+	const char *const need[4] = {"id", "range_m", "angle_deg", "s_m"};
+	int col[4];
+	for (int k = 0; k < 4; ++k) {
+		col[k] = -1;
+		for (size_t c = 0; c < head.size(); ++c)
+			if (head[c] == need[k])
+				col[k] = (int)c;
+		if (col[k] < 0)
+			throw InputError(path + ":" + std::to_string(h + 1) + ": header: no column '" + need[k] +
+					 "' (polar form: id,range_m,angle_deg,s_m)");
+	}
+	std::vector<PlannedSphere> out;
+	for (size_t i = h + 1; i < lines.size(); ++i) {
+		if (lines[i].empty() || lines[i][0] == '#')
+			continue;
+		const std::string where = path + ":" + std::to_string(i + 1) + ": ";
+		const auto f = split(lines[i]);
+		if (f.size() != head.size())
+			throw InputError(where + std::to_string(f.size()) + " fields, the header has " +
+					 std::to_string(head.size()));
+		double v[3];
+		for (int k = 1; k < 4; ++k) {
+			const std::string &t = f[(size_t)col[k]];
+			char *end = nullptr;
+			errno = 0;
+			v[k - 1] = std::strtod(t.c_str(), &end);
+			if (t.empty() || *end || errno || !std::isfinite(v[k - 1]))
+				throw InputError(where + need[k] + ": '" + t + "' is not a finite number");
+		}
+		if (f[(size_t)col[0]].empty())
+			throw InputError(where + "id: empty");
+		if (!(v[0] > 0))
+			throw InputError(where + "range_m: must be positive");
+		if (!(v[2] >= 0))
+			throw InputError(where + "s_m: must not be negative (the side is --side)");
+		const double th = v[1] * 3.14159265358979323846 / 180.0;
+		out.push_back({f[(size_t)col[0]],
+			       Eigen::Vector3d(-v[0] * std::cos(th), side * v[2], -v[0] * std::sin(th)), (long)(i + 1)});
+	}
+	for (size_t i = 0; i < out.size(); ++i)
+		for (size_t j = 0; j < i; ++j)
+			if (out[i].id == out[j].id)
+				throw InputError(path + ":" + std::to_string(out[i].line) + ": id: '" + out[i].id +
+						 "' repeated");
+	return out;
+}
+
 json sigma_json(const Pose &s)
 {
 	return json{{"x", s.x_m}, {"y", s.y_m}, {"z", s.z_m},
@@ -112,7 +197,7 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 		    setup.sc.name.c_str(), setup.veh.ts_sigma_m * 1e3, setup.sensor.dwell_s,
 		    setup.sensor.sigma_r_m * 1e3);
 	std::printf("%s spheres (scanner frame)\n", recommended ? "recommended" : "planned");
-	std::printf("  id        x (m)    y (m)    z (m)  range   angle  beams  lock (s)  "
+	std::printf("  id        x (m)    y (m)    z (m)  range   angle  height  beams  lock (s)  "
 		    "fix sigma x/y/z (mm)  quality\n");
 	for (size_t i = 0; i < sp.size(); ++i) {
 		const FixPrediction &f = pr.fixes[i];
@@ -123,8 +208,9 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 		if (f.detected)
 			std::snprintf(sig, sizeof sig, "%.2f/%.2f/%.2f", f.sigma_m(0) * 1e3, f.sigma_m(1) * 1e3,
 				      f.sigma_m(2) * 1e3);
-		std::printf("  %-6s %8.3f %8.3f %8.3f %6.2f %7.1f %6d %9s  %-20s  %s%s\n", sp[i].id.c_str(),
-			    sp[i].p_S(0), sp[i].p_S(1), sp[i].p_S(2), f.range_m, f.angle_deg, f.beams, lock, sig,
+		std::printf("  %-6s %8.3f %8.3f %8.3f %6.2f %7.1f %7.2f %6d %9s  %-20s  %s%s\n", sp[i].id.c_str(),
+			    sp[i].p_S(0), sp[i].p_S(1), sp[i].p_S(2), f.range_m, f.angle_deg,
+			    plan_height_above_ground(setup, sp[i].p_S), f.beams, lock, sig,
 			    f.quality.c_str(), pr.used[i] ? "" : " (not used)");
 	}
 	std::printf("\npredicted sigma of the extrinsics (scanner -> vehicle)\n");
@@ -263,12 +349,11 @@ int cmd_plan(int argc, char **argv)
 		std::vector<PlannedSphere> spheres;
 		const bool recommend = !opt.count("--spheres");
 		if (!recommend) {
-			for (const auto &p : points_read(opt["--spheres"])) {
+			spheres = read_planned(opt["--spheres"], setup.side);
+			for (const auto &p : spheres)
 				if (p.id == sc->feature_id)
 					throw InputError(opt["--spheres"] + ":" + std::to_string(p.line) +
 							 ": id: '" + p.id + "' is the feature point, not a sphere");
-				spheres.push_back({p.id, p.xyz_m});
-			}
 		} else {
 			spheres = plan_recommend(setup, count, PlanReach());
 		}

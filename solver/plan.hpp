@@ -76,6 +76,7 @@ FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S);
 struct PlannedSphere {
 	std::string id;
 	Eigen::Vector3d p_S = Eigen::Vector3d::Zero();   // scanner frame, m
+	long line = 0;                                   // in the planning file, 0 when none
 };
 
 // The calibration as planned: vehicle (its precisions; ts_sigma_m already

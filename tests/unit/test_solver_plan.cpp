@@ -5,7 +5,8 @@
 // of a noisy realisation reports, the fix model's scaling laws and beam
 // count, the lock criterion, the weakest parameter of the demo geometry, a
 // recommendation inside the reachable set that beats hand placements, and
-// the command line (contract JSON keys, errors naming file and line).
+// the command line (contract JSON keys, the polar sphere file, errors
+// naming file and line).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -291,6 +292,17 @@ static void test_command(void **state)
 		     "      beta_deg: [0.5101, 1]\n      gamma_deg: [268.7934, 1]\n";
 		std::ofstream p(dir + "/spheres.csv");
 		p << "id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n";
+		// The same centres in the polar form (range, telegram angle, S).
+		std::ofstream q(dir + "/polar.csv");
+		q.precision(12);
+		q << "id,range_m,angle_deg,s_m\n";
+		for (const auto &sp : demo_spheres()) {
+			const double d = std::hypot(sp.p_S(0), sp.p_S(2));
+			q << sp.id << "," << d << "," << rad2deg(std::atan2(-sp.p_S(2), -sp.p_S(0))) << ","
+			  << sp.p_S(1) << "\n";
+		}
+		std::ofstream qb(dir + "/polar_bad.csv");
+		qb << "id,range_m,angle_deg,s_m\n1,2.0,30,0.03\n2,2.0,150,-0.03\n";
 		std::ofstream b(dir + "/bad.csv");
 		b << "id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,zero,-0.84\n";
 	}
@@ -313,6 +325,15 @@ static void test_command(void **state)
 	const PlanPrediction pr = plan_predict(demo_setup(), demo_spheres());
 	assert_rel(j["predicted_sigma"]["alpha"].get<double>(), pr.sigma.alpha_deg, 1e-6, "alpha via command");
 
+	rc = run_command(cmd_plan, {"--vehicle", dir + "/vehicle.yaml", "--scanner", "rear", "--spheres",
+				    dir + "/polar.csv", "--seconds", "12", "--json"}, &out);
+	assert_int_equal(rc, 0);
+	const nlohmann::json jp = nlohmann::json::parse(out);
+	for (const char *k : {"x", "y", "z", "alpha", "beta", "gamma"})
+		assert_rel(jp["predicted_sigma"][k].get<double>(), j["predicted_sigma"][k].get<double>(), 1e-6, k);
+	rc = run_command(cmd_plan, {"--vehicle", dir + "/vehicle.yaml", "--scanner", "rear", "--spheres",
+				    dir + "/polar_bad.csv"}, nullptr);
+	assert_int_equal(rc, 1);
 	rc = run_command(cmd_plan, {"--vehicle", dir + "/vehicle.yaml", "--scanner", "rear", "--spheres",
 				    dir + "/bad.csv"}, nullptr);
 	assert_int_equal(rc, 1);
