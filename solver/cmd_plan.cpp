@@ -45,7 +45,7 @@ const char kPlanHelp[] =
 	"planned sphere centres (--spheres, CSV id,x,y,z in the scanner frame), the\n"
 	"fix sigma and lock time the daemon would give each sphere, and the weakest\n"
 	"parameter with the reason.  Without --spheres it recommends --count (3)\n"
-	"positions on stands 0.5-1.5 m above the ground, 1-4 m away, S 20-50 mm,\n"
+	"positions on stands 0.5-1.5 m above the ground, 1-4 m away, S 20-35 mm,\n"
 	"inside the scan fan, that minimise the worst predicted sigma (angles\n"
 	"weighed as the shift they make at --lever-m, 10 m).  The pose defaults to\n"
 	"the centre of the scanner's empirical range; --store takes the accepted\n"

@@ -128,7 +128,11 @@ std::vector<CommonObs> plan_observations(const PlanSetup &setup,
 struct PlanReach {
 	double stand_min_m = 0.5, stand_max_m = 1.5;    // centre height above the ground
 	double range_min_m = 1.0, range_max_m = 4.0;    // scanner -> centre
-	double s_min_m = 0.020, s_max_m = 0.050;        // |y|
+	// |y|: 20–50 mm is what the tracker grades good with margin; the search
+	// stays at or below 35 mm because nearer R the short arc's mixed end
+	// pixels bias r' (measured with bench_plan: three spheres at S = 50 mm
+	// gave fixes 1–2 mm low in y and alpha off by −0.12°, 5 standard errors).
+	double s_min_m = 0.020, s_max_m = 0.035;
 	double fan_margin_deg = 2.0;                    // kept off the fan's ends
 	// Spheres on both sides of the scanner (telegram angle below and above
 	// 90°): a bias the fixes share along their beams (range offset, mixed

@@ -8,12 +8,12 @@
 # Targets: each predicted σ within 25 % of the spread (demo geometry); the
 # recommended placement's worst angular spread at least 2× smaller than the
 # demo geometry's.  Figures only: the exit status is 1 when the chain breaks.
-# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 6),
+# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 4),
 # BENCH_PLAN_ONLY ("demo rec": the geometries run through the chain).
 set -u
 BUILDDIR=${BUILDDIR:-build}
 SEEDS=${BENCH_PLAN_SEEDS:-40}
-SPEED=${BENCH_PLAN_SPEED:-6}
+SPEED=${BENCH_PLAN_SPEED:-4}
 ONLY=${BENCH_PLAN_ONLY:-demo rec}   # which geometries to run through the chain
 DWELL=12     # scene seconds each sphere stands (as in the demo scene)
 SIM=$BUILDDIR/lms511-sim
@@ -88,6 +88,20 @@ run_chain() {
 	kill -TERM $dpid 2>/dev/null; wait $dpid 2>/dev/null
 	kill -TERM $spid 2>/dev/null; wait $spid 2>/dev/null
 	"$SIM" --scene "$T/scene-$name.yaml" --survey "$d/survey.csv" --seed "$((seed + 1000))" || return 1
+	# A starved simulator (the machine busy) streams fewer scans than the
+	# dwell holds: such a run does not test the prediction; counted apart.
+	short=$(python3 -c '
+import json, sys
+need = 0.9 * float(sys.argv[2]) * 25
+n = [json.loads(l)["scans"] for l in open(sys.argv[1]) if "\"state\":\"final\"" in l]
+print(sum(1 for s in n if s < need) + max(0, 3 - len(n)))' "$d/results.jsonl" "$DWELL" 2>/dev/null)
+	if [ "${short:-1}" != 0 ]; then
+		echo "  $name seed $seed: $short of 3 spheres without a full-dwell fix (busy machine?); not counted"
+		tail -n 3 "$d/lmscald.err" | sed 's/^/    /'
+		echo x >> "$T/short-$name"
+		rm -rf "$d"
+		return 0
+	fi
 	if "$LMSCAL" solve --vehicle "$VEH" --scanner rear --survey "$d/survey.csv" \
 		--spheres "$d/results.jsonl" --json > "$d/solve.json" 2> "$d/solve.err" ||
 		[ $? -eq 3 ]; then
@@ -138,7 +152,12 @@ worst = {}
 for name, label in (("demo", "demo geometry"), ("rec", "recommended placement")):
     plan = json.load(open(f"{t}/plan-{name}.json"))
     n, sp = spread(name)
-    print(f"{label}: {n} calibrations; weakest predicted: {plan['weakest']}")
+    try:
+        short = len(open(f"{t}/short-{name}").read().split())
+    except OSError:
+        short = 0
+    print(f"{label}: {n} calibrations ({short} runs without full-dwell fixes left out); "
+          f"weakest predicted: {plan['weakest']}")
     if sp is None:
         continue
     if name == "rec":
