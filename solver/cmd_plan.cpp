@@ -4,6 +4,7 @@
 // or JSON (DESIGN.md contract; options beyond it documented in lmscal(1)).
 #include "cmd_plan.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,8 @@
 
 #include "error.hpp"
 #include "plan.hpp"
+#include "report_html.hpp"
+#include "spheres.hpp"
 #include "store.hpp"
 #include "survey.hpp"
 #include "vehicle.hpp"
@@ -398,6 +401,64 @@ int cmd_plan(int argc, char **argv)
 		return kPlanExitInput;
 	}
 	return kPlanExitOk;
+}
+
+std::string plan_report_section(const std::string &vehicle_path, const std::string &spheres_log,
+				const SolveResult &r)
+{
+	std::string h = "<h2>Pre-analysis beside the result</h2>\n";
+	try {
+		PlanSetup setup;
+		setup.veh = vehicle_load(vehicle_path);
+		const ScannerConfig *sc = setup.veh.scanner(r.scanner);
+		if (!sc)
+			throw InputError("no scanner '" + r.scanner + "' in " + vehicle_path);
+		setup.sc = *sc;
+		setup.sensor.radius_m = setup.veh.sphere_radius_m;
+		setup.extrinsics = r.extrinsics.value;
+		const auto ids = setup.veh.roof_ids();
+		for (int i = 0; i < 6; ++i) {
+			auto it = r.roof_ts.find(ids[i]);
+			if (it == r.roof_ts.end() || it->second.size() != 3)
+				throw InputError("roof point '" + ids[i] + "' missing from the result");
+			setup.roof_T[i] = Eigen::Vector3d(it->second[0], it->second[1], it->second[2]);
+		}
+		// The dwell: the median scan count of the logged fixes.
+		std::vector<std::string> warnings;
+		std::vector<long> scans;
+		for (const auto &f : spheres_merge(spheres_read(spheres_log, r.scanner, &warnings), &warnings))
+			scans.push_back(f.scans);
+		if (!scans.empty()) {
+			std::sort(scans.begin(), scans.end());
+			setup.sensor.dwell_s = (double)scans[scans.size() / 2] / setup.sensor.frequency_hz;
+		}
+		std::vector<PlannedSphere> sp;
+		for (const auto &p : r.points)
+			if (p.id != sc->feature_id)
+				sp.push_back({p.id, Eigen::Vector3d(p.scanner[0], p.scanner[1], p.scanner[2]), 0});
+		const PlanPrediction pr = plan_predict(setup, sp);
+		if (!pr.ok)
+			throw InputError(pr.error);
+		static const char *const label[6] = {"x (mm)", "y (mm)", "z (mm)", "α (°)", "β (°)", "γ (°)"};
+		const double pred[6] = {pr.sigma.x_m * 1e3, pr.sigma.y_m * 1e3, pr.sigma.z_m * 1e3,
+					pr.sigma.alpha_deg, pr.sigma.beta_deg, pr.sigma.gamma_deg};
+		const Pose &a = r.extrinsics.sigma;
+		const double got[6] = {a.x_m * 1e3, a.y_m * 1e3, a.z_m * 1e3, a.alpha_deg, a.beta_deg, a.gamma_deg};
+		h += "<table>\n<tr><th class=\"l\">σ of the extrinsics</th><th>predicted (lmscal plan)</th>"
+		     "<th>achieved</th><th>achieved / predicted</th></tr>\n";
+		for (int k = 0; k < 6; ++k)
+			h += "<tr><td class=\"l\">" + std::string(label[k]) + "</td><td>" +
+			     html::fx(pred[k], k < 3 ? 2 : 4) + "</td><td>" + html::fx(got[k], k < 3 ? 2 : 4) +
+			     "</td><td>" + html::fx(pred[k] > 0 ? got[k] / pred[k] : NAN, 2) + "</td></tr>\n";
+		h += "</table>\n<p>Predicted for these sphere positions before any data: fix sigmas from the "
+		     "detector's model at " + html::fx(setup.sensor.dwell_s, 1) + " s per sphere and " +
+		     html::fx(setup.sensor.sigma_r_m * 1e3, 1) + " mm range noise, the total station at " +
+		     html::fx(setup.veh.ts_sigma_m * 1e3, 2) + " mm per axis, through the same adjustment. "
+		     "Weakest: " + html_escape(pr.why) + ".</p>\n";
+	} catch (const std::exception &e) {
+		h += "<p>No prediction: " + html_escape(e.what()) + ".</p>\n";
+	}
+	return h;
 }
 
 }  // namespace lmscal

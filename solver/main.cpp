@@ -141,6 +141,9 @@ int cmd_solve(int argc, char **argv)
 			return kExitInput;
 		}
 	}
+	// The plan's prediction beside the achieved sigmas (cmd_plan.cpp).
+	if (!report_path.empty() && !opt.spheres_path.empty())
+		ground_html += lmscal::plan_report_section(opt.vehicle_path, opt.spheres_path, r);
 	try {
 		if (!store_dir.empty())
 			lmscal::store_save(store_dir, r);

@@ -348,6 +348,53 @@ static void test_command(void **state)
 	assert_int_equal(std::system(rm.c_str()), 0);
 }
 
+// The solve report's section: the plan for the solve's own spheres, the
+// dwell from the log (300 scans: 12 s), beside the achieved sigmas; here the
+// solve is of the plan's own noiseless observations, so the ratio is 1.
+static void test_report_section(void **state)
+{
+	(void)state;
+	const std::string dir = "/tmp/lmscal_test_plan_rep_" + std::to_string(getpid());
+	const std::string mk = "mkdir -p " + dir;
+	assert_int_equal(std::system(mk.c_str()), 0);
+	PlanSetup s = demo_setup();
+	{
+		std::ofstream v(dir + "/vehicle.yaml");
+		v << "precision:\n  ts_sigma_m: 0.001\n  sphere_sigma_floor_m: 0.0005\n"
+		     "scanners:\n  - name: rear\n    feature_id: \"201\"\n    feature_xyz_m: [0, -0.063, 0]\n";
+		std::ofstream l(dir + "/results.jsonl");
+		int id = 1;
+		for (const auto &sp : demo_spheres()) {
+			char line[600];
+			std::snprintf(line, sizeof line,
+				      "{\"event\":\"sphere\",\"time\":\"2026-12-17T17:43:00.042071Z\",\"scanner\":\"rear\","
+				      "\"id\":%d,\"state\":\"final\",\"x\":%.7f,\"y\":%.7f,\"z\":%.7f,\"r\":0.067,"
+				      "\"s\":%.7f,\"sigma_x\":0.0003,\"sigma_y\":0.0006,\"sigma_z\":0.0002,\"scans\":300,"
+				      "\"points\":23.0,\"rms\":0.0055,\"first_scan\":%d,\"last_scan\":%d,"
+				      "\"quality\":\"good\",\"end\":\"absent\"}\n",
+				      id, sp.p_S(0), sp.p_S(1), sp.p_S(2), sp.p_S(1), 1000 * id, 1000 * id + 299);
+			l << line;
+			++id;
+		}
+	}
+	const PlanPrediction pr = plan_predict(s, demo_spheres());
+	const SolveResult r = solve_compute(s.veh, s.sc, s.roof_T, plan_observations(s, demo_spheres(), pr.fixes),
+					    false);
+	std::string h = plan_report_section(dir + "/vehicle.yaml", dir + "/results.jsonl", r);
+	assert_non_null(std::strstr(h.c_str(), "Pre-analysis"));
+	assert_non_null(std::strstr(h.c_str(), "12.0 s per sphere"));
+	assert_null(std::strstr(h.c_str(), "No prediction"));
+	// Every row's ratio is 1.00.
+	size_t n = 0;
+	for (size_t at = h.find("<td>1.00</td></tr>"); at != std::string::npos; at = h.find("<td>1.00</td></tr>", at + 1))
+		++n;
+	assert_int_equal(n, 6);
+	h = plan_report_section(dir + "/missing.yaml", dir + "/results.jsonl", r);
+	assert_non_null(std::strstr(h.c_str(), "No prediction"));
+	const std::string rm = "rm -rf " + dir;
+	assert_int_equal(std::system(rm.c_str()), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -359,6 +406,7 @@ int main(void)
 		cmocka_unit_test(test_station_invariance),
 		cmocka_unit_test(test_recommendation),
 		cmocka_unit_test(test_command),
+		cmocka_unit_test(test_report_section),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
