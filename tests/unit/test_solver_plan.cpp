@@ -225,6 +225,19 @@ static void test_weakest_demo(void **state)
 	assert_non_null(std::strstr(pr.error.c_str(), "collinear"));
 }
 
+// With angles weighed at a 0 m lever a translation is the weakest, and the
+// reason gives the total station's share of its variance.
+static void test_weakest_translation(void **state)
+{
+	(void)state;
+	PlanSetup s = demo_setup();
+	s.lever_m = 0;
+	const PlanPrediction pr = plan_predict(s, demo_spheres());
+	assert_true(pr.weakest >= 0 && pr.weakest < 3);
+	assert_int_equal(pr.weakest, 2);   // z: 2.8 mm against 2.0 and 1.3
+	assert_non_null(std::strstr(pr.why.c_str(), "total station"));
+}
+
 // Per-axis TS noise: where the station stands does not change the sigmas.
 static void test_station_invariance(void **state)
 {
@@ -403,6 +416,7 @@ int main(void)
 		cmocka_unit_test(test_fix_model),
 		cmocka_unit_test(test_lock_time),
 		cmocka_unit_test(test_weakest_demo),
+		cmocka_unit_test(test_weakest_translation),
 		cmocka_unit_test(test_station_invariance),
 		cmocka_unit_test(test_recommendation),
 		cmocka_unit_test(test_command),
