@@ -8,12 +8,12 @@
 # Targets: each predicted σ within 25 % of the spread (demo geometry); the
 # recommended placement's worst angular spread at least 2× smaller than the
 # demo geometry's.  Figures only: the exit status is 1 when the chain breaks.
-# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 4),
+# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 2: faster starves the simulator on a busy machine),
 # BENCH_PLAN_ONLY ("demo rec": the geometries run through the chain).
 set -u
 BUILDDIR=${BUILDDIR:-build}
 SEEDS=${BENCH_PLAN_SEEDS:-40}
-SPEED=${BENCH_PLAN_SPEED:-4}
+SPEED=${BENCH_PLAN_SPEED:-2}
 ONLY=${BENCH_PLAN_ONLY:-demo rec}   # which geometries to run through the chain
 DWELL=12     # scene seconds each sphere stands (as in the demo scene)
 SIM=$BUILDDIR/lms511-sim
