@@ -8,7 +8,8 @@
 # Targets: each predicted σ within 25 % of the spread (demo geometry); the
 # recommended placement's worst angular spread at least 2× smaller than the
 # demo geometry's.  Figures only: the exit status is 1 when the chain breaks.
-# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 2: faster starves the simulator on a busy machine),
+# BENCH_PLAN_SEEDS (default 40), BENCH_PLAN_SPEED (scene speed-up, default 2:
+# faster starves the simulator on a busy machine),
 # BENCH_PLAN_ONLY ("demo rec": the geometries run through the chain).
 set -u
 BUILDDIR=${BUILDDIR:-build}
