@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "error.hpp"
 #include "frames.hpp"
@@ -32,7 +33,7 @@ constexpr int kGridS = 3;
 // not in each other's beams (angular half-widths plus this margin).
 constexpr double kMinSeparation_m = 0.3;
 constexpr double kShadowMargin_deg = 1.0;
-constexpr int kStarts = 6;
+constexpr int kStarts = 3;
 constexpr int kMaxPasses = 8;
 
 double pose_sigma(const Pose &p, int k)
@@ -366,13 +367,17 @@ std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, c
 
 }  // namespace
 
-PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres)
+namespace {
+
+// The prediction with the fixes already modelled; the explanation (two more
+// solves) only when asked, so that the placement search stays cheap.
+PlanPrediction predict_with(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
+			    std::vector<FixPrediction> fixes, bool with_reason)
 {
 	PlanPrediction pr;
-	for (const auto &s : spheres) {
-		pr.fixes.push_back(plan_fix(setup.sensor, s.p_S));
-		pr.used.push_back(pr.fixes.back().locks);
-	}
+	pr.fixes = std::move(fixes);
+	for (const auto &f : pr.fixes)
+		pr.used.push_back(f.locks);
 	std::vector<CommonObs> obs;
 	try {
 		obs = plan_observations(setup, spheres, pr.fixes);
@@ -393,8 +398,19 @@ PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSph
 			pr.weakest = k;
 		}
 	}
-	pr.why = explain(setup, obs, pr);
+	if (with_reason)
+		pr.why = explain(setup, obs, pr);
 	return pr;
+}
+
+}  // namespace
+
+PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres)
+{
+	std::vector<FixPrediction> fixes;
+	for (const auto &s : spheres)
+		fixes.push_back(plan_fix(setup.sensor, s.p_S));
+	return predict_with(setup, spheres, std::move(fixes), true);
 }
 
 namespace {
@@ -467,9 +483,12 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 				if (!compatible(cand[idx[i]], cand[idx[j]]))
 					return std::numeric_limits<double>::infinity();
 		std::vector<PlannedSphere> sp;
-		for (size_t i : idx)
+		std::vector<FixPrediction> fx;
+		for (size_t i : idx) {
 			sp.push_back(cand[i].s);
-		const PlanPrediction p = plan_predict(setup, sp);
+			fx.push_back(cand[i].f);
+		}
+		const PlanPrediction p = predict_with(setup, sp, std::move(fx), false);
 		return p.ok ? p.worst : std::numeric_limits<double>::infinity();
 	};
 	std::vector<size_t> best;

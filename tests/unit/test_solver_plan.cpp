@@ -398,8 +398,9 @@ static void test_report_section(void **state)
 	assert_non_null(std::strstr(h.c_str(), "12.0 s per sphere"));
 	assert_null(std::strstr(h.c_str(), "No prediction"));
 	// Every row's ratio is 1.00.
+	const std::string one = "<td>1.00</td></tr>";
 	size_t n = 0;
-	for (size_t at = h.find("<td>1.00</td></tr>"); at != std::string::npos; at = h.find("<td>1.00</td></tr>", at + 1))
+	for (size_t at = h.find(one); at != std::string::npos; at = h.find(one, at + 1))
 		++n;
 	assert_int_equal(n, 6);
 	h = plan_report_section(dir + "/missing.yaml", dir + "/results.jsonl", r);
