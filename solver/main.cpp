@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cloud.hpp"
+#include "cmd_plan.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "ground_report.hpp"
@@ -33,6 +34,7 @@ const char kHelp[] =
 	"               [--csv-delimiter comma|semicolon|tab] [--csv-decimal point|comma]\n"
 	"  lmscal history|show|diff|export --store DIR --scanner NAME ...\n"
 	"  lmscal repeat (--store DIR --scanner NAME V1 V2 ... | --runs FILE.csv) [--json]\n"
+	"  lmscal plan --vehicle FILE --scanner NAME [--spheres FILE.csv] ... (see its --help)\n"
 	"  lmscal cloud ...   lmscal ground ...   (see their --help)\n"
 	"  lmscal --help | --version\n"
 	"\n"
@@ -164,6 +166,9 @@ int cmd_solve(int argc, char **argv)
 			return kExitInput;
 		}
 	}
+	// The plan's prediction beside the achieved sigmas (cmd_plan.cpp).
+	if (!report_path.empty() && !opt.spheres_path.empty())
+		ground_html += lmscal::plan_report_section(opt.vehicle_path, opt.spheres_path, r);
 	try {
 		if (!store_dir.empty())
 			lmscal::store_save(store_dir, r);
@@ -218,6 +223,8 @@ int main(int argc, char **argv)
 			return lmscal::cmd_export(sub_argc, sub_argv);
 		if (cmd == "repeat")
 			return lmscal::cmd_repeat(sub_argc, sub_argv);
+		if (cmd == "plan")
+			return lmscal::cmd_plan(sub_argc, sub_argv);
 		if (cmd == "cloud")
 			return lmscal::cmd_cloud(sub_argc, sub_argv);
 		if (cmd == "ground")
