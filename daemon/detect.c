@@ -43,11 +43,40 @@
 #define DETECT_CHORD_SIGMAS 6.0
 /* DISTk channels exist for echoes 1..5 (COLA-B.md §3). */
 #define DETECT_MAX_ECHO 5
+/* Background range image.  A return nearer than the background by more
+ * than DETECT_BG_SIGMAS σ_r plus one quantum is not the surface seen
+ * before (a Gaussian range passes it by chance with probability 3e-5);
+ * farther by as much for DETECT_BG_FAR_RUN scans in a row, the beam now
+ * sees past what stood there and the farther range becomes the background
+ * (three in a row: an edge pixel flickering between two surfaces does not
+ * move it).  A nearer object becomes background only after
+ * DETECT_BG_ABSORB_SCANS scans in a row (10 min at 25 Hz): a sphere stays
+ * "placed" for as long as a calibration session keeps it in place.
+ * Matching returns refine the background with weight DETECT_BG_GAIN.
+ * A beam without a return in the first scan has no background: the scene
+ * is beyond range there, and a return is in front of it. */
+#define DETECT_BG_SIGMAS 4.0
+#define DETECT_BG_FAR_RUN 3
+#define DETECT_BG_ABSORB_SCANS 15000
+#define DETECT_BG_GAIN 0.0625
+/* Range noise from |r_t − r_t−1| of every beam with two returns: the
+ * median of |N(0, 2σ²)| is 0.6745·√2·σ = 0.9539σ, and the median ignores
+ * what moved (a few per cent of the beams in a room with people).  An
+ * estimate every DETECT_NOISE_EVERY scans from at least
+ * DETECT_NOISE_MIN_SAMPLES differences (two LMS511 scans give 2280); then
+ * the histogram is halved, so the estimate follows the last ~100 scans. */
+#define DETECT_NOISE_MEDIAN_FACTOR 0.9539
+#define DETECT_NOISE_EVERY 32
+#define DETECT_NOISE_MIN_SAMPLES 2000
+/* Floor of the measured σ_r, in channel quanta: the data cannot show less
+ * than its resolution (noiseless synthetic scans would otherwise give 0). */
+#define DETECT_NOISE_FLOOR_QUANTA 1.0
 
 void detect_params_default(struct detect_params *p)
 {
 	p->radius_m = 0.075;         /* METHOD.md §1: standard target sphere */
 	p->sigma_r_m = 0.007;        /* LMS511 HR data sheet, 1σ at 1–10 m */
+	p->measure_noise = 1;
 	p->echo = 1;
 	p->min_range_m = 0.1;        /* nearer: the housing window and dust */
 	p->max_range_m = 80.0;       /* LMS511 working range */
@@ -66,6 +95,16 @@ void detect_params_default(struct detect_params *p)
 void detect_work_init(struct detect_work *w)
 {
 	w->cache_magic = 0;
+}
+
+/* A new stream or geometry: no background, no noise estimate. */
+static void background_reset(struct detect_work *w)
+{
+	w->bg_scans = 0;
+	w->noise_n = 0;
+	w->noise_scans = 0;
+	w->noise_sigma_m = 0.0;
+	memset(w->noise_hist, 0, sizeof w->noise_hist);
 }
 
 void detect_beam_to_xz(double range_m, double theta_deg, double *x_m, double *z_m)
@@ -109,16 +148,103 @@ static void ensure_table(const struct detect_params *p, const struct lmd_channel
 	w->cache_step_1e4deg = c->step_1e4deg;
 	w->cache_count = (uint16_t)count;
 	w->cache_magic = DETECT_CACHE_MAGIC;
+	background_reset(w);
+}
+
+/* Background tolerance: DETECT_BG_SIGMAS σ_r plus one channel quantum. */
+static double bg_tolerance(double sigma_m, double quantum_m)
+{
+	return DETECT_BG_SIGMAS * sigma_m + quantum_m;
+}
+
+/* Share of the arc [a, b] nearer than the background by the tolerance. */
+static double foreground_fraction(const struct detect_work *w, int a, int b, double tol)
+{
+	if (w->bg_scans == 0)
+		return 0.0; /* the first scan: everything has stood since the start */
+	int fg = 0;
+	for (int i = a; i <= b; i++) {
+		double bg = w->bg_m[w->beam[i]];
+		/* no background (no return so far): the scene is far there */
+		fg += !(bg > 0.0) || w->r_m[i] < bg - tol;
+	}
+	return (double)fg / (b - a + 1);
+}
+
+/* Folds this scan into the background image and the noise histogram. */
+static void background_update(const struct lmd_channel *c, unsigned count, const float *range_m,
+                              double tol, double quantum_m, struct detect_work *w)
+{
+	int first = w->bg_scans == 0;
+	for (unsigned i = 0; i < count; i++) {
+		uint16_t v = c->data[i], pv = w->prev_raw[i];
+		double r = range_m[i];
+		if (!first && v >= DETECT_MIN_VALID_RAW && pv >= DETECT_MIN_VALID_RAW) {
+			unsigned d = v > pv ? v - pv : pv - v;
+			if (d < DETECT_NOISE_BINS)
+				w->noise_hist[d]++;
+			w->noise_n++; /* larger steps count above every bin */
+		}
+		w->prev_raw[i] = r > 0.0 ? v : 0;
+		if (first) {
+			w->bg_m[i] = (float)r;
+			w->bg_near_run[i] = 0;
+			w->bg_far_run[i] = 0;
+			continue;
+		}
+		if (!(r > 0.0))
+			continue;
+		double bg = w->bg_m[i];
+		/* No background yet counts as far: a return there is something
+		 * new in front, absorbed like any other only after the long run. */
+		if (!(bg > 0.0) || r < bg - tol) {
+			w->bg_far_run[i] = 0;
+			if (++w->bg_near_run[i] >= DETECT_BG_ABSORB_SCANS) {
+				w->bg_m[i] = (float)r;
+				w->bg_near_run[i] = 0;
+			}
+		} else if (r > bg + tol) {
+			w->bg_near_run[i] = 0;
+			if (++w->bg_far_run[i] >= DETECT_BG_FAR_RUN) {
+				w->bg_m[i] = (float)r;
+				w->bg_far_run[i] = 0;
+			}
+		} else {
+			w->bg_near_run[i] = 0;
+			w->bg_far_run[i] = 0;
+			w->bg_m[i] = (float)(bg + DETECT_BG_GAIN * (r - bg));
+		}
+	}
+	w->bg_scans++;
+	if (++w->noise_scans < DETECT_NOISE_EVERY || w->noise_n < DETECT_NOISE_MIN_SAMPLES)
+		return;
+	/* median of |Δ| with the integer values spread over their bins */
+	double half = 0.5 * w->noise_n, cum = 0.0, med = -1.0;
+	for (int k = 0; k < DETECT_NOISE_BINS; k++) {
+		double h = w->noise_hist[k];
+		if (cum + h >= half && h > 0.0) {
+			double lo = k == 0 ? 0.0 : k - 0.5, width = k == 0 ? 0.5 : 1.0;
+			med = lo + (half - cum) / h * width;
+			break;
+		}
+		cum += h;
+	}
+	if (med >= 0.0)
+		w->noise_sigma_m = fmax(med / DETECT_NOISE_MEDIAN_FACTOR, DETECT_NOISE_FLOOR_QUANTA) * quantum_m;
+	for (int k = 0; k < DETECT_NOISE_BINS; k++)
+		w->noise_hist[k] /= 2;
+	w->noise_n /= 2;
+	w->noise_scans = 0;
 }
 
 /* Beams to points and segments in one pass.  Returns the point count. */
-static int points_and_segments(const struct detect_params *p, const struct lmd_channel *c,
-                               unsigned count, struct detect_work *w, int *n_seg,
-                               float *range_out)
+static int points_and_segments(const struct detect_params *p, double sigma_m,
+                               const struct lmd_channel *c, unsigned count, struct detect_work *w,
+                               int *n_seg, float *range_out)
 {
 	double k = (double)c->scale / 1000.0, off = (double)c->offset / 1000.0;
 	double rmin = fmax(p->min_range_m, DETECT_MIN_VALID_M), rmax = p->max_range_m;
-	double noise3 = 3.0 * p->sigma_r_m, ratio = w->break_ratio;
+	double noise3 = 3.0 * sigma_m, ratio = w->break_ratio;
 	int n = 0, ns = 0, prev_beam = -2;
 	for (unsigned i = 0; i < count; i++) {
 		uint16_t v = c->data[i];
@@ -155,22 +281,26 @@ static int points_and_segments(const struct detect_params *p, const struct lmd_c
 	return n;
 }
 
-/* An object in front: an adjacent valid beam outside the segment must be
- * farther than the segment's end next to it (a nearer neighbour means the
- * segment is seen past an occluding edge, or is the far rim of an arc). */
-static int in_front(const struct detect_work *w, int n, int a, int b)
+/* How the segment [a, b] (point indices) ends on one side: 1 when the
+ * adjacent beam returns from a nearer surface (the arc goes on behind an
+ * occluding object), 0 for a silhouette (the neighbour is farther, has no
+ * return, or the field ends).  A segment that is nearer on neither side is
+ * seen past occluders on both: the far rim of an arc, a piece of wall
+ * between two legs; it is not a candidate (detect_scan). */
+static int occluded_before(const struct detect_work *w, int a)
 {
-	if (a > 0 && w->beam[a - 1] == w->beam[a] - 1 && w->r_m[a - 1] < w->r_m[a])
-		return 0;
-	if (b + 1 < n && w->beam[b + 1] == w->beam[b] + 1 && w->r_m[b + 1] < w->r_m[b])
-		return 0;
-	return 1;
+	return a > 0 && w->beam[a - 1] == w->beam[a] - 1 && w->r_m[a - 1] < w->r_m[a];
+}
+
+static int occluded_after(const struct detect_work *w, int n, int b)
+{
+	return b + 1 < n && w->beam[b + 1] == w->beam[b] + 1 && w->r_m[b + 1] < w->r_m[b];
 }
 
 /* Size gates on the trimmed arc [a, b]: a circle of radius at most R + tol
  * at this range spans a bounded chord and number of beams. */
-static int size_ok(const struct detect_params *p, const struct detect_work *w, int a, int b,
-                   int n_raw)
+static int size_ok(const struct detect_params *p, double sigma_m, const struct detect_work *w,
+                   int a, int b, int n_raw)
 {
 	double rmax = p->radius_m + p->radius_tol_m;
 	double near = w->r_m[a];
@@ -183,13 +313,13 @@ static int size_ok(const struct detect_params *p, const struct detect_work *w, i
 	if (n_raw > max_beams)
 		return 0;
 	double dx = w->x_m[b] - w->x_m[a], dz = w->z_m[b] - w->z_m[a];
-	double chord_max = 2.0 * rmax + DETECT_CHORD_SIGMAS * p->sigma_r_m;
+	double chord_max = 2.0 * rmax + DETECT_CHORD_SIGMAS * sigma_m;
 	return dx * dx + dz * dz <= chord_max * chord_max;
 }
 
 /* Fits the trimmed arc [a, b].  Returns 0 and fills f when accepted. */
-static int fit_arc(const struct detect_params *p, const struct detect_work *w, int a, int b,
-                   struct detect_fit *f)
+static int fit_arc(const struct detect_params *p, double sigma_m, const struct detect_work *w,
+                   int a, int b, struct detect_fit *f)
 {
 	int n = b - a + 1;
 	const double *x = &w->x_m[a], *z = &w->z_m[a];
@@ -201,7 +331,7 @@ static int fit_arc(const struct detect_params *p, const struct detect_work *w, i
 	struct cfit_beam_fit bf;
 	/* No bias correction: measured to make the per-line radius worse
 	 * (circlefit.c); the fused fix is unbiased by other means (track.c). */
-	if (cfit_beam(x, z, n, p->sigma_r_m, &init, 0, &bf, NULL) < 0)
+	if (cfit_beam(x, z, n, sigma_m, &init, 0, &bf, NULL) < 0)
 		return -1;
 	double sr = sqrt(fmax(bf.cov[2][2], 0.0));
 	if (!(bf.c.r <= p->radius_m + p->radius_tol_m + DETECT_RADIUS_SIGMAS * sr))
@@ -237,14 +367,25 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 	out->n_candidates = 0;
 	out->n_rejected = 0;
 	out->n_beams = 0;
+	out->sigma_r_m = p->sigma_r_m;
+	out->noise_measured = 0;
 	const struct lmd_channel *c = find_dist_channel(scan, p->echo);
-	if (!c || c->step_1e4deg == 0 || !(p->sigma_r_m > 0.0) || !(p->radius_m > 0.0))
+	if (!c || c->step_1e4deg == 0 || !(p->sigma_r_m > 0.0) || !(p->radius_m > 0.0) ||
+	    !(c->scale > 0.0f) || !isfinite(c->scale) || !isfinite(c->offset))
 		return 0;
 	unsigned count = c->count < LMD_MAX_POINTS ? c->count : LMD_MAX_POINTS;
 	ensure_table(p, c, count, w);
+	double sigma = p->sigma_r_m;
+	if (p->measure_noise && w->noise_sigma_m > 0.0) {
+		sigma = w->noise_sigma_m;
+		out->noise_measured = 1;
+	}
+	out->sigma_r_m = sigma;
+	double quantum = (double)c->scale / 1000.0;
+	double tol = bg_tolerance(sigma, quantum);
 
 	int ns;
-	int n = points_and_segments(p, c, count, w, &ns, out->range_m);
+	int n = points_and_segments(p, sigma, c, count, w, &ns, out->range_m);
 	out->n_beams = (int)count;
 	out->start_1e4deg = c->start_1e4deg;
 	out->step_1e4deg = c->step_1e4deg;
@@ -258,21 +399,33 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 		if (len - 2 * trim < need)
 			continue;
 		int a0 = w->seg_start[s], b0 = a0 + len - 1;
-		int a = a0 + trim, b = b0 - trim;
-		if (b - a + 1 > DETECT_MAX_ARC_BEAMS)
+		int occ_a = occluded_before(w, a0), occ_b = occluded_after(w, n, b0);
+		if (occ_a && occ_b)
 			continue;
-		if (!size_ok(p, w, a, b, len) || !in_front(w, n, a0, b0))
+		/* Next to an occluder the end beam may mix the two surfaces
+		 * over the spot: one more beam off that end. */
+		int a = a0 + trim + occ_a, b = b0 - trim - occ_b;
+		if (b - a + 1 < need || b - a + 1 > DETECT_MAX_ARC_BEAMS)
+			continue;
+		if (!size_ok(p, sigma, w, a, b, len))
 			continue;
 		out->n_candidates++;
 		if (out->n_fits >= DETECT_MAX_FITS) {
 			out->n_rejected++;
 			continue;
 		}
-		if (fit_arc(p, w, a, b, &out->fit[out->n_fits]) < 0) {
+		struct detect_fit *f = &out->fit[out->n_fits];
+		if (fit_arc(p, sigma, w, a, b, f) < 0) {
 			out->n_rejected++;
 			continue;
 		}
+		f->seg_first_beam = w->beam[a0];
+		f->seg_last_beam = w->beam[b0];
+		f->occl_first = occ_a;
+		f->occl_last = occ_b;
+		f->fg_frac = foreground_fraction(w, a, b, tol);
 		out->n_fits++;
 	}
+	background_update(c, count, out->range_m, tol, quantum, w);
 	return out->n_fits;
 }

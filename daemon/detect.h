@@ -14,7 +14,8 @@
 
 struct detect_params {
 	double radius_m;        /* reference sphere radius R (0.075 m) */
-	double sigma_r_m;       /* statistical range noise σ_r (LMS511: 0.007 m) */
+	double sigma_r_m;       /* range noise σ_r assumed until it is measured (LMS511: 0.007 m) */
+	int    measure_noise;   /* 1: σ_r measured from the stream replaces sigma_r_m */
 	int    echo;            /* 1..5: DISTk channel used (first echo by default) */
 	double min_range_m;     /* nearer returns are ignored */
 	double max_range_m;     /* farther returns are ignored */
@@ -39,6 +40,15 @@ struct detect_fit {
 	int    n_points;        /* points used in the fit */
 	int    first_beam, last_beam; /* beam indices of the arc, inclusive */
 	double cov[3][3];       /* covariance of (xc, zc, r), m² */
+	/* The segment before trimming, and how each end is bounded: 0 by a
+	 * silhouette (a farther return, no return, or the field's edge), 1 by
+	 * a nearer object hiding the rest of the arc. */
+	int    seg_first_beam, seg_last_beam;
+	int    occl_first, occl_last;
+	/* Arc beams nearer than the background model by more than its
+	 * tolerance (detect.c): 1 for an object placed in front of a scene
+	 * seen before, 0 for one that stood there since the stream began. */
+	double fg_frac;
 };
 
 #define DETECT_MAX_FITS 16   /* spheres in one line: 3 are placed, 16 is ample */
@@ -50,6 +60,8 @@ struct detect_result {
 	int n_segments;
 	int n_candidates;       /* segments passing the size gates */
 	int n_rejected;         /* candidates whose fit was rejected */
+	double sigma_r_m;       /* range noise used in this scan's gates (measured or assumed) */
+	int    noise_measured;  /* 1 when sigma_r_m is the measured value */
 	/* Every beam's range (0: no valid return) and the telegram geometry:
 	 * beam i is at (start_1e4deg + i·step_1e4deg)·1e-4°.  The tracker
 	 * averages a static sphere's beams over all scans in which it is
@@ -60,7 +72,13 @@ struct detect_result {
 	float    range_m[LMD_MAX_POINTS];
 };
 
-/* Scratch buffers, sized by the largest telegram (LMD_MAX_POINTS). */
+/* Histogram of |Δ| between consecutive scans' raw values per beam, in
+ * channel units (1 mm at scale 1): σ_r from its median (detect.c). */
+#define DETECT_NOISE_BINS 256
+
+/* Scratch buffers, sized by the largest telegram (LMD_MAX_POINTS), and the
+ * state kept across scans of one scanner: the beam table, the background
+ * range image and the range-noise estimate. */
 struct detect_work {
 	double x_m[LMD_MAX_POINTS];
 	double z_m[LMD_MAX_POINTS];
@@ -81,9 +99,22 @@ struct detect_work {
 	int32_t  cache_start_1e4deg;
 	uint16_t cache_step_1e4deg;
 	uint16_t cache_count;
+	/* Background: per beam the range of the static scene (bg_m, 0 before
+	 * the first return) and runs of scans nearer / farther than it. */
+	uint64_t bg_scans;                /* scans since the geometry last changed */
+	float    bg_m[LMD_MAX_POINTS];
+	uint16_t bg_near_run[LMD_MAX_POINTS];
+	uint8_t  bg_far_run[LMD_MAX_POINTS];
+	uint16_t prev_raw[LMD_MAX_POINTS];  /* last scan's raw values (0: none) */
+	uint32_t noise_hist[DETECT_NOISE_BINS];
+	uint32_t noise_n;                 /* samples in noise_hist */
+	uint32_t noise_scans;             /* scans since the last estimate */
+	double   noise_sigma_m;           /* 0 until measured */
 };
 
-/* Invalidates the cached beam table (optional: detect_scan validates it). */
+/* Invalidates the cached beam table, and with it the background and the
+ * noise estimate (optional: detect_scan validates the table's key and
+ * starts both afresh when it rebuilds the table). */
 void detect_work_init(struct detect_work *w);
 
 /* Beam mapping of METHOD.md §2, the one place it lives:

@@ -83,6 +83,61 @@
 #define TRACK_ROBUST_SUBSAMPLE 128
 #define TRACK_ROBUST_PRIME 7919
 
+/*
+ * Evidence before a lock (lock_evidence).  A repeatable centre is not
+ * enough: a wall end, a bit of clutter or a table leg repeats as well as a
+ * sphere.  Each test asks whether the fused data is a sphere's arc:
+ *
+ * duty — a sphere in free view is fitted in nearly every scan (the per-line
+ * gates pass a true arc with probability >= 0.99, detect.c).  Clutter that
+ * fits a circle now and then does not.  TRACK_MIN_DUTY 0.6 leaves room for
+ * a sphere that a person walks past.
+ *
+ * edges — a circle of radius r' at range D is seen over 2·asin(r'/D): its
+ * silhouette ends at the tangent beams.  The mean end beam of the segments
+ * must lie within TRACK_EDGE_TOL_BEAMS of the fused circle's tangent beam
+ * on every side that is a silhouette (half a beam of rounding, the spot's
+ * widening by half its divergence: 0.9 beam at 5 mrad on 0.1667°, and the
+ * end pixel that breaks from the segment or not), and no farther out on a
+ * side hidden by a nearer object.  A piece of a larger shape ends where
+ * that shape ends, not at a tangent.
+ *
+ * points — the beep policy: an arc shows at least TRACK_MIN_POINT_SHARE of
+ * the beams a sphere spans at that range (after the trimmed end beams),
+ * unless a nearer object hides part of it.
+ *
+ * profile — the per-beam mean ranges lie on the fitted circle within their
+ * noise: χ²/dof of the fused profile fit <= TRACK_PROFILE_CHI2_MAX, with
+ * the per-beam noise of the mean raised by TRACK_PROFILE_SYS_M for what
+ * stays after averaging (range error that depends on the incidence and
+ * the surface, about 1 mm on a matte sphere).
+ *
+ * sagitta — the depth of the profile below its chord is the circle's for
+ * that chord, within TRACK_SAGITTA_SIGMAS of its noise.
+ *
+ * radius — the per-scan r' scatters as the fit covariance predicts; a
+ * swaying leg or a person does not: spread <= TRACK_RADIUS_SCATTER_RATIO
+ * times the predicted σ.
+ *
+ * standing — an arc that was not in front of the background when it was
+ * fitted (the background model of detect.c) has stood there since the
+ * stream began: a sphere left in place across a restart, or a pole.  It
+ * locks only after TRACK_STANDING_DWELL_FACTOR times the usual scans (the
+ * duty and radius tests then judge twice the evidence: 2 s at 25 Hz), and
+ * says so (fix.standing).
+ */
+#define TRACK_MIN_DUTY 0.6
+#define TRACK_EDGE_TOL_BEAMS 2.0
+#define TRACK_MIN_POINT_SHARE 0.75
+#define TRACK_PROFILE_CHI2_MAX 3.0
+#define TRACK_PROFILE_SYS_M 0.001
+#define TRACK_SAGITTA_SIGMAS 4.0
+#define TRACK_RADIUS_SCATTER_RATIO 2.0
+#define TRACK_FG_MIN_FRAC 0.5      /* a fit is in front when half its beams are */
+#define TRACK_FG_MIN_SHARE 0.5     /* a track is placed when half its fits are */
+#define TRACK_STANDING_DWELL_FACTOR 2
+#define TRACK_SIDE_SHARE 0.5       /* a side is a silhouette / hidden in most fits */
+
 void track_params_default(struct track_params *p)
 {
 	p->radius_m = 0.075;
@@ -113,6 +168,8 @@ void track_init(struct tracker *t, const struct track_params *p, uint32_t first_
 		t->slot[i].used = 0;
 	t->n_fits_dropped = 0;
 	t->n_events_deferred = 0;
+	t->sigma_r_m = 0.0;
+	memset(t->n_refused, 0, sizeof t->n_refused);
 }
 
 /* k-th smallest of a[0..n-1] (reorders a).  Hoare selection, O(n). */
@@ -227,7 +284,14 @@ static void estimate(struct tracker *t, struct track_slot *s)
  * Beams used: those on the fitted arc in at least TRACK_PROFILE_MIN_ARC of
  * the scans of the most frequent one; their mean is over every scan, on
  * the arc or not, so it is not selected by the noise. */
-static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
+struct profile_stats {
+	int    n;
+	double chi2_dof;          /* with the mean-range noise plus TRACK_PROFILE_SYS_M */
+	double sagitta_sigmas;
+};
+
+static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
+                       struct profile_stats *ps)
 {
 	if (!s->prof_ok)
 		return -1;
@@ -268,6 +332,23 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3])
 	out[2] = bf.c.r;
 	for (int k = 0; k < 3; k++)
 		sig[k] = sqrt(fmax(bf.cov[k][k], 0.0));
+	if (ps) {
+		double se2 = sigma_mean * sigma_mean + TRACK_PROFILE_SYS_M * TRACK_PROFILE_SYS_M;
+		ps->n = n;
+		ps->chi2_dof = n > 3 ? bf.chi2 * sigma_mean * sigma_mean / se2 / (n - 3) : 0.0;
+		/* Depth below the chord of the end points, against the circle's
+		 * sagitta r' − sqrt(r'² − c²/4) for that chord. */
+		double cx = x[n - 1] - x[0], cz = z[n - 1] - z[0], c = hypot(cx, cz), depth = 0.0;
+		if (c > 0.0) {
+			for (int i = 1; i < n - 1; i++) {
+				double d = fabs((x[i] - x[0]) * cz - (z[i] - z[0]) * cx) / c;
+				depth = fmax(depth, d);
+			}
+		}
+		double r = bf.c.r, h = 0.5 * c;
+		double pred = h < r ? r - sqrt(r * r - h * h) : r;
+		ps->sagitta_sigmas = fabs(depth - pred) / (2.0 * sqrt(se2));
+	}
 	return 0;
 }
 
@@ -379,23 +460,129 @@ static int profile_usable(const struct tracker *t, const struct track_slot *s, d
 {
 	const struct track_estimate *e = &s->est;
 	double d = t->p.assoc_dist_m;
-	return profile_fit(s, pos, sig) == 0 && hypot(pos[0] - e->med[0], pos[1] - e->med[1]) <= d &&
+	return profile_fit(s, pos, sig, NULL) == 0 && hypot(pos[0] - e->med[0], pos[1] - e->med[1]) <= d &&
 	       fabs(pos[2] - e->med[2]) <= d;
+}
+
+/* The fused position (profile fit when usable, else the per-line mean)
+ * and its sigmas; 1 when it came from the profile. */
+static int fused(const struct tracker *t, const struct track_slot *s, double pos[3], double sig[3])
+{
+	const struct track_estimate *e = &s->est;
+	double n = e->n_in > 0 ? e->n_in : 1, sqn = sqrt(n);
+	if (profile_usable(t, s, pos, sig))
+		return 1;
+	for (int k = 0; k < 3; k++) {
+		pos[k] = e->mean[k];
+		sig[k] = e->std[k] / sqn;
+	}
+	return 0;
+}
+
+static int side_occluded(uint32_t n_occl, uint32_t n_all)
+{
+	return n_occl > TRACK_SIDE_SHARE * n_all;
+}
+
+static int track_is_occluded(const struct track_slot *s)
+{
+	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
+}
+
+static int track_is_standing(const struct track_slot *s)
+{
+	return s->n_all > 0 && s->n_fg < TRACK_FG_MIN_SHARE * s->n_all;
+}
+
+/* Runs the lock tests (see the top of this file) in order of cost and
+ * fills ev; returns the first that fails, TRACK_OK when all pass.
+ * pos is the fused (xc, zc, r'). */
+static enum track_refusal lock_evidence(const struct tracker *t, const struct track_slot *s,
+                                        const double pos[3], int from_profile,
+                                        struct track_evidence *ev)
+{
+	memset(ev, 0, sizeof *ev);
+	enum track_refusal why = TRACK_OK;
+#define REFUSE(r) do { if (why == TRACK_OK) why = (r); } while (0)
+	uint64_t span = s->last_scan - s->first_scan + 1;
+	ev->duty = span ? (double)s->n_all / (double)span : 0.0;
+	ev->fg_share = s->n_all ? (double)s->n_fg / s->n_all : 0.0;
+	if (ev->duty < TRACK_MIN_DUTY)
+		REFUSE(TRACK_REFUSE_DUTY);
+
+	/* Fits that carry no beam geometry (a detect_result without its
+	 * telegram's beams: n_beams 0) leave nothing to judge the arc's shape
+	 * by; the daemon's results always carry it. */
+	int geometry = s->prof_step_1e4deg != 0 && s->prof_ok;
+	/* tangent beams of the fused circle */
+	double D = hypot(pos[0], pos[1]), r = pos[2];
+	double step = s->prof_step_1e4deg ? s->prof_step_1e4deg : 1.0;
+	double th_1e4 = atan2(-pos[1], -pos[0]) * (180.0 / M_PI) * 1e4;
+	double bc = (th_1e4 - s->prof_start_1e4deg) / step;
+	double ref = s->prof_base + 0.5 * TRACK_PROFILE_BEAMS, turn = 360.0 * 1e4 / step;
+	while (bc < ref - 0.5 * turn)
+		bc += turn;
+	while (bc > ref + 0.5 * turn)
+		bc -= turn;
+	double half = r > 0.0 && r < D ? asin(r / D) * (180.0 / M_PI) * 1e4 / step : 0.0;
+	double lo = bc - half, hi = bc + half;
+	double tol = TRACK_EDGE_TOL_BEAMS;
+	int edges_ok = 1;
+	if (side_occluded(s->n_occl_first, s->n_all)) {
+		ev->edge_first_beams = s->sum_occl_first / s->n_occl_first - lo;
+		edges_ok &= ev->edge_first_beams >= -tol;   /* hidden: inside the silhouette */
+	} else if (s->n_free_first) {
+		ev->edge_first_beams = s->sum_free_first / s->n_free_first - lo;
+		edges_ok &= fabs(ev->edge_first_beams) <= tol;
+	}
+	if (side_occluded(s->n_occl_last, s->n_all)) {
+		ev->edge_last_beams = s->sum_occl_last / s->n_occl_last - hi;
+		edges_ok &= ev->edge_last_beams <= tol;
+	} else if (s->n_free_last) {
+		ev->edge_last_beams = s->sum_free_last / s->n_free_last - hi;
+		edges_ok &= fabs(ev->edge_last_beams) <= tol;
+	}
+	if (geometry && !edges_ok)
+		REFUSE(TRACK_REFUSE_EDGES);
+	/* visible beams after the trimmed ends against the span (beep policy) */
+	double span_beams = 2.0 * half + 1.0;
+	double trimmed = span_beams - 2.0 * (s->n_all ? 1.0 : 0.0);
+	ev->points_ratio = trimmed > 0.0 && s->n_all ? (s->sum_points / s->n_all) / trimmed : 0.0;
+	if (geometry && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
+		REFUSE(TRACK_REFUSE_POINTS);
+
+	struct profile_stats ps = {0, 0.0, 0.0};
+	double pp[3], psig[3];
+	if (from_profile && profile_fit(s, pp, psig, &ps) == 0) {
+		ev->chi2_dof = ps.chi2_dof;
+		ev->sagitta_sigmas = ps.sagitta_sigmas;
+		if (ps.chi2_dof > TRACK_PROFILE_CHI2_MAX)
+			REFUSE(TRACK_REFUSE_PROFILE);
+		if (ps.sagitta_sigmas > TRACK_SAGITTA_SIGMAS)
+			REFUSE(TRACK_REFUSE_SAGITTA);
+	} else if (geometry) {
+		REFUSE(TRACK_REFUSE_PROFILE); /* no fused profile: nothing to judge */
+	}
+	double pred_r = s->n_all ? sqrt(s->sum_var_r / s->n_all) : 0.0;
+	ev->radius_ratio = pred_r > 0.0 ? s->est.std[2] / pred_r : 0.0;
+	if (ev->radius_ratio > TRACK_RADIUS_SCATTER_RATIO)
+		REFUSE(TRACK_REFUSE_RADIUS);
+	if (track_is_standing(s) &&
+	    span < (uint64_t)TRACK_STANDING_DWELL_FACTOR * (uint64_t)(t->p.lock_min_scans > 0 ? t->p.lock_min_scans : 1))
+		REFUSE(TRACK_REFUSE_DWELL);
+#undef REFUSE
+	ev->refused_by = why;
+	return why;
 }
 
 static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
 {
 	const struct track_params *p = &t->p;
 	const struct track_estimate *e = &s->est;
-	double n = e->n_in > 0 ? e->n_in : 1;
-	double sqn = sqrt(n);
-	double pos[3] = {e->mean[0], e->mean[1], e->mean[2]};
-	double sig[3] = {e->std[0] / sqn, e->std[1] / sqn, e->std[2] / sqn};
-	double prof[3], psig[3];
-	if (profile_usable(t, s, prof, psig)) {
-		memcpy(pos, prof, sizeof pos);
-		memcpy(sig, psig, sizeof sig);
-	}
+	double pos[3], sig[3];
+	int from_profile = fused(t, s, pos, sig);
+	struct track_evidence evd;
+	lock_evidence(t, s, pos, from_profile, &evd);
 	double R = p->radius_m, r = pos[2];
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = sig[2];
@@ -419,6 +606,10 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	f->rms_m = s->n_all ? s->sum_rms / s->n_all : 0.0;
 	f->first_scan = s->first_scan;
 	f->last_scan = s->last_scan;
+	f->occluded = track_is_occluded(s);
+	f->standing = track_is_standing(s);
+	f->sigma_range_m = t->sigma_r_m;
+	f->evidence = evd;
 
 	double pred_x = s->n_all ? sqrt(s->sum_var_x / s->n_all) : 0.0;
 	double pred_z = s->n_all ? sqrt(s->sum_var_z / s->n_all) : 0.0;
@@ -465,6 +656,23 @@ static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, 
 	s->sum_rms += f->rms_m;
 	s->sum_var_x += f->cov[0][0];
 	s->sum_var_z += f->cov[1][1];
+	s->sum_var_r += f->cov[2][2];
+	s->n_fg += f->fg_frac >= TRACK_FG_MIN_FRAC;
+	s->n_occl += f->occl_first || f->occl_last;
+	if (f->occl_first) {
+		s->n_occl_first++;
+		s->sum_occl_first += f->seg_first_beam;
+	} else {
+		s->n_free_first++;
+		s->sum_free_first += f->seg_first_beam;
+	}
+	if (f->occl_last) {
+		s->n_occl_last++;
+		s->sum_occl_last += f->seg_last_beam;
+	} else {
+		s->n_free_last++;
+		s->sum_free_last += f->seg_last_beam;
+	}
 	s->last_scan = scan_no;
 	s->last_seen_s = now_s;
 	s->since_eval++;
@@ -505,11 +713,12 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 	return s;
 }
 
-/* Lock: enough fits and the centre's standard error below lock_sigma_m.
- * The per-line scatter is a cheap pre-filter (it runs every scan); the
- * profile fit decides, since its sigmas are the reported ones. */
+/* Lock: enough fits, the centre's standard error below lock_sigma_m, and
+ * every test of lock_evidence passed.  The per-line scatter is a cheap
+ * pre-filter (it runs every scan); the profile fit decides, since its
+ * sigmas are the reported ones. */
 #define TRACK_LOCK_PREFILTER 1.5
-static int lockable(const struct tracker *t, const struct track_slot *s)
+static int lockable(struct tracker *t, const struct track_slot *s)
 {
 	const struct track_estimate *e = &s->est;
 	if (!e->valid || (int)e->n_in < t->p.lock_min_scans)
@@ -518,15 +727,19 @@ static int lockable(const struct tracker *t, const struct track_slot *s)
 	if (e->std[0] / sq > TRACK_LOCK_PREFILTER * lim || e->std[1] / sq > TRACK_LOCK_PREFILTER * lim)
 		return 0;
 	double pos[3], sig[3];
-	if (!profile_usable(t, s, pos, sig)) {
-		pos[2] = e->mean[2];
-		sig[0] = e->std[0] / sq;
-		sig[1] = e->std[1] / sq;
-	}
+	int from_profile = fused(t, s, pos, sig);
 	double R = t->p.radius_m, r = pos[2];
 	if (r < R && sqrt(R * R - r * r) > t->p.s_max_lock_m)
 		return 0;
-	return sig[0] <= lim && sig[1] <= lim;
+	if (!(sig[0] <= lim && sig[1] <= lim))
+		return 0;
+	struct track_evidence ev;
+	enum track_refusal why = lock_evidence(t, s, pos, from_profile, &ev);
+	if (why != TRACK_OK) {
+		t->n_refused[why]++;
+		return 0;
+	}
+	return 1;
 }
 
 static int changed(const struct track_fix *a, const struct track_fix *b)
@@ -618,6 +831,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 	if (nf < 0)
 		nf = 0;
 	associate(t, r, match);
+	t->sigma_r_m = r->sigma_r_m;
 	int seen[TRACK_MAX_TRACKS] = {0};
 	for (int i = 0; i < nf; i++) {
 		if (!fit_usable(&r->fit[i]))
@@ -718,6 +932,17 @@ int track_finish(struct tracker *t, struct track_event *ev, int ev_cap)
 	return n_ev;
 }
 
+int track_peek(struct tracker *t, int i, struct track_fix *f, int *locked)
+{
+	if (i < 0 || i >= TRACK_MAX_TRACKS || !t->slot[i].used)
+		return 0;
+	struct track_slot *s = &t->slot[i];
+	estimate(t, s);
+	make_fix(t, s, f);
+	*locked = s->locked;
+	return 1;
+}
+
 int track_count(const struct tracker *t, int *locked)
 {
 	int n = 0, l = 0;
@@ -730,6 +955,19 @@ int track_count(const struct tracker *t, int *locked)
 	if (locked)
 		*locked = l;
 	return n;
+}
+
+const char *track_refusal_str(enum track_refusal r)
+{
+	static const char *const names[TRACK_N_REFUSALS] = {
+		"none", "duty", "edges", "points", "profile", "sagitta", "radius", "dwell",
+	};
+	return r >= 0 && r < TRACK_N_REFUSALS ? names[r] : "unknown";
+}
+
+uint64_t track_refusals(const struct tracker *t, enum track_refusal r)
+{
+	return r >= 0 && r < TRACK_N_REFUSALS ? t->n_refused[r] : 0;
 }
 
 const char *track_quality_str(enum track_quality q)

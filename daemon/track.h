@@ -35,6 +35,32 @@ enum track_quality {
 
 enum track_end { TRACK_END_NONE = 0, TRACK_END_ABSENT, TRACK_END_SHUTDOWN };
 
+/* The tests a track must pass before it locks (track.c, lock_evidence),
+ * and what they measured.  The first failing test is refused_by. */
+enum track_refusal {
+	TRACK_OK = 0,
+	TRACK_REFUSE_DUTY,         /* fitted in too few of the scans since it began */
+	TRACK_REFUSE_EDGES,        /* arc ends not where a circle of r' at D puts them */
+	TRACK_REFUSE_POINTS,       /* fewer points than a sphere shows at this range */
+	TRACK_REFUSE_PROFILE,      /* fused profile does not fit a circle (χ²/dof) */
+	TRACK_REFUSE_SAGITTA,      /* depth of the arc not the circle's */
+	TRACK_REFUSE_RADIUS,       /* r' scatters across scans more than predicted */
+	TRACK_REFUSE_DWELL,        /* standing since the start: not yet the longer dwell */
+	TRACK_N_REFUSALS
+};
+
+struct track_evidence {
+	double duty;               /* fitted scans / scans since the track began */
+	double edge_first_beams;   /* mean segment end − predicted tangent beam */
+	double edge_last_beams;
+	double points_ratio;       /* mean visible beams / beams a sphere spans there */
+	double chi2_dof;           /* fused profile fit, per-beam mean-range noise */
+	double sagitta_sigmas;     /* |measured − predicted| sagitta / its σ */
+	double radius_ratio;       /* per-scan r' spread / its predicted σ */
+	double fg_share;           /* fits in front of the background */
+	enum track_refusal refused_by;
+};
+
 struct track_fix {
 	uint32_t id;
 	double x_m, y_m, z_m;               /* sphere centre, scanner frame */
@@ -46,6 +72,11 @@ struct track_fix {
 	double rms_m;                       /* mean per-scan residual RMS */
 	uint64_t first_scan, last_scan;     /* extended scan counters */
 	enum track_quality quality;
+	/* Optional record fields (results log): */
+	int      occluded;                  /* some of the arc's beams hidden by a nearer object */
+	int      standing;                  /* in view since the stream began: not seen placed */
+	double   sigma_range_m;             /* range noise σ_r measured on this scanner */
+	struct track_evidence evidence;     /* the lock tests, as last evaluated */
 };
 
 struct track_event {
@@ -73,6 +104,14 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 int track_finish(struct tracker *t, struct track_event *ev, int ev_cap);
 /* Tracks currently alive, and how many of them are locked. */
 int track_count(const struct tracker *t, int *locked);
+/* The fix track slot i would give now, locked or not (diagnostics: why a
+ * track does not lock).  Returns 1 and fills f and *locked for a live
+ * slot, 0 for an empty one. */
+int track_peek(struct tracker *t, int i, struct track_fix *f, int *locked);
+/* Name of a lock test ("duty", "edges", …). */
+const char *track_refusal_str(enum track_refusal r);
+/* Locks refused so far, by test (diagnostics). */
+uint64_t track_refusals(const struct tracker *t, enum track_refusal r);
 /* "good" or "poor". */
 const char *track_quality_str(enum track_quality q);
 /* Why a fix is poor, in words for the operator ("" when good). */

@@ -54,6 +54,14 @@ struct track_slot {
 	uint32_t n_all;
 	double   sum_points, sum_rms;
 	double   sum_var_x, sum_var_z;    /* predicted per-scan variances (fit cov) */
+	double   sum_var_r;
+	/* Evidence that the arc is a sphere's (track.c, lock_evidence). */
+	uint32_t n_fg;                    /* fits mostly in front of the background */
+	uint32_t n_occl;                  /* fits with an end hidden by a nearer object */
+	uint32_t n_free_first, n_free_last; /* fits whose first / last end is a silhouette */
+	double   sum_free_first, sum_free_last; /* their segment end beams */
+	uint32_t n_occl_first, n_occl_last;
+	double   sum_occl_first, sum_occl_last;
 	/* Ranges summed per beam over the track's scans (the scene is static,
 	 * so beam k sees the same surface point every scan), for every beam in
 	 * the fits' windows, on the arc or not. */
@@ -77,6 +85,8 @@ struct tracker {
 	struct track_slot slot[TRACK_MAX_TRACKS];
 	double   scratch[TRACK_MAX_SAMPLES]; /* median selection */
 	uint64_t n_fits_dropped;          /* no slot for a new track */
+	double   sigma_r_m;               /* range noise of the last scan (detect_result) */
+	uint64_t n_refused[TRACK_N_REFUSALS]; /* lock refusals by test */
 	uint64_t n_events_deferred;       /* ev_cap too small: retried next scan */
 };
 

@@ -132,11 +132,11 @@ static double echo_range(const struct sim_inject *inj, double t_s, double th, do
 	for (int k = 0; k < INJECT_SPOT_RAYS; k++) {
 		double a = 0.0, b = 0.0;
 		if (k >= 1 && k <= 6) {
-			double phi = (k - 1) * (M_PI / 3.0), rr = sqrt(4.0 / 19.0) * 2.0 * half;
+			double phi = (k - 1) * (M_PI / 3.0), rr = sqrt(4.0 / 19.0) * half;
 			a = rr * cos(phi);
 			b = rr * sin(phi);
 		} else if (k > 6) {
-			double phi = (k - 7) * (M_PI / 6.0), rr = sqrt(13.0 / 19.0) * 2.0 * half;
+			double phi = (k - 7) * (M_PI / 6.0), rr = sqrt(13.0 / 19.0) * half;
 			a = rr * cos(phi);
 			b = rr * sin(phi);
 		}
@@ -176,10 +176,24 @@ static double echo_range(const struct sim_inject *inj, double t_s, double th, do
 
 int sim_inject_scan(struct sim_inject *inj, double t_s, struct lmd_scan *scan)
 {
-	int any = 0;
-	for (int i = 0; i < inj->n; i++)
-		any |= present(&inj->obj[i], t_s);
-	if (!any)
+	/* Angular window of each present object (its silhouette plus the
+	 * spot): beams outside every window cannot meet one. */
+	double lo[SIM_INJECT_MAX_OBJECTS], hi[SIM_INJECT_MAX_OBJECTS];
+	int nw = 0;
+	for (int i = 0; i < inj->n; i++) {
+		const struct sim_inject_object *o = &inj->obj[i];
+		if (!present(o, t_s))
+			continue;
+		double d = hypot(o->x_m, o->z_m);
+		double half = d > o->radius_m ? asin(o->radius_m / d) : M_PI;
+		half += inj->spot_mrad * 1e-3 + 1e-3;
+		/* telegram angle of the centre: (x, z) = (−cos θ, −sin θ)·d */
+		double th = atan2(-o->z_m, -o->x_m);
+		lo[nw] = th - half;
+		hi[nw] = th + half;
+		nw++;
+	}
+	if (!nw)
 		return 0;
 	int changed = 0;
 	int nch = scan->n_ch16 < LMD_MAX_CH16 ? scan->n_ch16 : LMD_MAX_CH16;
@@ -191,6 +205,14 @@ int sim_inject_scan(struct sim_inject *inj, double t_s, struct lmd_scan *scan)
 		unsigned count = c->count < LMD_MAX_POINTS ? c->count : LMD_MAX_POINTS;
 		for (unsigned b = 0; b < count; b++) {
 			double th = ((double)c->start_1e4deg + (double)b * c->step_1e4deg) * 1e-4 * (M_PI / 180.0);
+			int near = 0;
+			for (int i = 0; i < nw && !near; i++) {
+				/* the same direction 2π apart (telegram angles run past 180°) */
+				double dth = remainder(th - 0.5 * (lo[i] + hi[i]), 2.0 * M_PI);
+				near = fabs(dth) <= 0.5 * (hi[i] - lo[i]);
+			}
+			if (!near)
+				continue;
 			double bg = c->data[b] >= INJECT_MIN_VALID ? c->data[b] * k + off : 0.0;
 			double r = echo_range(inj, t_s, th, bg);
 			if (!(r > 0.0))

@@ -44,12 +44,31 @@ static void log_events(struct ev_log *l, const struct track_event *ev, int n, in
 	}
 }
 
+/* A new stream: the detector sees the room without the round objects for
+ * two (noiseless) scans, so that spheres appear in front of a background
+ * seen before, as when an operator places them.  Round objects in the
+ * scene from scan 0 on would have stood there since the stream began and
+ * lock only after the longer dwell (track.c). */
+static void learn_room(const struct scangen_scene *sc, const struct detect_params *dp)
+{
+	static struct scangen_scene room;
+	room = *sc;
+	room.n_circles = 0;
+	detect_work_init(&work);
+	for (int k = 0; k < 2; k++) {
+		scangen_scan(&room, NULL, (uint16_t)k, &scan);
+		detect_scan(dp, &scan, &work, &det);
+	}
+}
+
 /* Feeds scans k0 .. k0+n-1 of scene sc (noise from g) through detect and
- * track, logging events. */
+ * track, logging events.  k0 == 0 starts a new stream (learn_room). */
 static void feed(const struct scangen_scene *sc, struct scangen_rng *g, int k0, int n,
                  const struct detect_params *dp, struct ev_log *l)
 {
 	struct track_event ev[TRACK_MAX_EVENTS];
+	if (k0 == 0)
+		learn_room(sc, dp);
 	for (int k = k0; k < k0 + n; k++) {
 		scangen_scan(sc, g, (uint16_t)k, &scan);
 		detect_scan(dp, &scan, &work, &det);
@@ -207,6 +226,7 @@ static void test_no_update_without_change(void **state)
 	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
 	f->first_beam = 620;
 	f->last_beam = 633;
+	f->fg_frac = 1.0; /* placed in front of the room */
 	struct track_event ev[TRACK_MAX_EVENTS];
 	int locks = 0, updates = 0;
 	for (int k = 0; k < 500; k++) {
@@ -535,6 +555,7 @@ static void test_quality(void **state)
 	struct detect_fit *f = &det.fit[0];
 	f->r_m = 0.065;
 	f->n_points = 14;
+	f->fg_frac = 1.0;
 	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-6; /* claims 1 mm */
 	scangen_rng_seed(&g, 9);
 	for (int k = 0; k < 2500; k++) {
@@ -561,6 +582,7 @@ static void test_event_capacity(void **state)
 	f->zc_m = -3.0;
 	f->r_m = 0.06;
 	f->n_points = 14;
+	f->fg_frac = 1.0;
 	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
 	struct track_event ev[TRACK_MAX_EVENTS];
 	int k = 0;
@@ -594,6 +616,7 @@ static void test_capacity_and_garbage(void **state)
 			det.fit[i].zc_m = -3.0;
 			det.fit[i].r_m = 0.06;
 			det.fit[i].n_points = 10;
+			det.fit[i].fg_frac = 1.0;
 			det.fit[i].cov[0][0] = det.fit[i].cov[1][1] = det.fit[i].cov[2][2] = 1e-6;
 		}
 		det.fit[15].xc_m = NAN;
