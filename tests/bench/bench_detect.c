@@ -24,6 +24,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "cfit_range.h"
 #include "circlefit.h"
 #include "detect.h"
 #include "scangen.h"

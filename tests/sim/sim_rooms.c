@@ -331,8 +331,8 @@ int sim_rooms_setup(int recording, int set, struct sim_rooms_run *run)
 			sphere(run, 88.0, 1.0, 0.020, A, "beside object");
 			break;
 		case SIM_ROOMS_SET_OCCLUDED:
-			sphere(run, 145.0, 1.8, 0.030, A, "pole in front");
-			add(run, SIM_INJECT_POLE, 143.2, 1.2, 0.0, 0.025, 0.0, "occluding pole");
+			sphere(run, 145.0, 1.5, 0.030, A, "pole in front");
+			add(run, SIM_INJECT_POLE, 142.6, 1.0, 0.0, 0.020, 0.0, "occluding pole");
 			break;
 		case SIM_ROOMS_SET_STANDING:
 			sphere(run, 145.0, 1.6, 0.030, 0.0, "standing 1.6 m");

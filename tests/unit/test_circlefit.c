@@ -14,6 +14,7 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "cfit_range.h"
 #include "circlefit.h"
 #include "detect.h"
 #include "scangen.h"

@@ -1,0 +1,195 @@
+/*
+ * test_rooms.c — the detector and tracker on the real recordings with
+ * simulated spheres put in (tests/sim/sim_rooms.c): counts, not timings.
+ *
+ *  - each recording alone, looped past 20 s: no lock at all;
+ *  - spheres free-standing, 5 cm before a wall, beside and behind the
+ *    room's objects, behind an injected pole, and standing from the start
+ *    (LMS511, thin beam and 5 mrad spot): every sphere with >= 10 visible
+ *    beams gets exactly one lock, its last fix within 1.5 mm in x and z
+ *    and 5 mm in y, and no false lock;
+ *  - a hidden side is reported (fix.occluded), a sphere in place from the
+ *    first scan is locked as standing;
+ *  - poles and legs of sphere-like radius standing from the start lock at
+ *    most as standing (the stated limit: one plane cannot tell them from a
+ *    sphere's section), a 12 mm chair leg never;
+ *  - the measured range noise is the recording's (3.6–4.4 mm LMS511,
+ *    10–12 mm TiM: per-beam spread of the static room).
+ * The TiM room runs 60 s: its 11 mm noise on 0.33° beams needs longer
+ * than the LMS511 for the 1 mm lock.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim_rooms.h"
+
+static struct lmd_scan lms[SIM_ROOMS_MAX_SCANS], tim[SIM_ROOMS_MAX_SCANS];
+static struct sim_rooms_run lms_run, tim_run;
+
+static int load(const char *name, struct lmd_scan *scans, struct sim_rooms_run *run)
+{
+	const char *d = getenv("LMSCAL_CAPTURES");
+	char path[1024], err[256];
+	snprintf(path, sizeof path, "%s/%s", d && *d ? d : "tests/data/captures", name);
+	memset(run, 0, sizeof *run);
+	run->n_scans = sim_rooms_load(path, scans, SIM_ROOMS_MAX_SCANS, &run->period_s, err, sizeof err);
+	if (run->n_scans < 0) {
+		fprintf(stderr, "%s (run from the repository root or set LMSCAL_CAPTURES)\n", err);
+		return -1;
+	}
+	run->scans = scans;
+	return 0;
+}
+
+static int setup(void **state)
+{
+	(void)state;
+	if (load("lms511-20210302-device.bin", lms, &lms_run) < 0 ||
+	    load("tim7xx-device.bin", tim, &tim_run) < 0)
+		return -1;
+	lms_run.duration_s = 24.0;
+	lms_run.sigma_r_m = 0.0036;
+	tim_run.duration_s = 60.0;
+	tim_run.sigma_r_m = 0.0108;
+	return 0;
+}
+
+static void run_set(struct sim_rooms_run *run, int recording, int set, double spot_mrad,
+                    uint64_t seed, struct sim_rooms_result *res)
+{
+	assert_int_equal(sim_rooms_setup(recording, set, run), 0);
+	run->spot_mrad = spot_mrad;
+	run->seed = seed;
+	assert_int_equal(sim_rooms_run(run, res), 0);
+}
+
+/* Every placed sphere with >= 10 visible beams: one lock, within
+ * 1.5 / 5 / 1.5 mm; no false lock. */
+static void assert_spheres(const struct sim_rooms_run *run, const struct sim_rooms_result *res,
+                           int want_occluded)
+{
+	if (res->false_locks)
+		fail_msg("%d false lock(s), the first at x %.3f z %.3f", res->false_locks, res->false_x_m,
+		         res->false_z_m);
+	int checked = 0, occluded = 0;
+	for (int i = 0; i < run->n; i++) {
+		const struct sim_rooms_sphere_result *s = &res->sph[i];
+		if (run->obj[i].kind != SIM_INJECT_SPHERE || s->visible_beams < 10)
+			continue;
+		checked++;
+		if (s->locks != 1)
+			fail_msg("%s: %d locks (%d beams visible)", run->obj[i].what, s->locks, s->visible_beams);
+		if (fabs(s->err_m[0]) > 0.0015 || fabs(s->err_m[1]) > 0.005 || fabs(s->err_m[2]) > 0.0015)
+			fail_msg("%s: error %.2f %.2f %.2f mm", run->obj[i].what, s->err_m[0] * 1e3,
+			         s->err_m[1] * 1e3, s->err_m[2] * 1e3);
+		occluded += s->occluded;
+		if (run->obj[i].appear_s == 0.0)
+			assert_int_equal(s->standing_locks, 1);
+		else
+			assert_int_equal(s->standing_locks, 0);
+	}
+	assert_true(checked > 0);
+	if (want_occluded >= 0)
+		assert_int_equal(occluded, want_occluded);
+}
+
+static void test_rooms_alone(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	for (uint64_t seed = 1; seed <= 2; seed++) {
+		run_set(&lms_run, 0, SIM_ROOMS_SET_EMPTY, 0.0, seed, &res);
+		assert_true(res.scans * lms_run.period_s >= 20.0);
+		assert_int_equal(res.locks, 0);
+		/* measured noise of the real LMS511 room */
+		assert_true(res.sigma_r_m >= 0.0030 && res.sigma_r_m <= 0.0045);
+		run_set(&tim_run, 1, SIM_ROOMS_SET_EMPTY, 0.0, seed, &res);
+		assert_true(res.scans * tim_run.period_s >= 20.0);
+		/* the TiM room's round object at 0.3 m stood there from the start
+		 * and shows fewer beams than a sphere would: no lock at all */
+		assert_int_equal(res.locks, 0);
+		assert_true(res.sigma_r_m >= 0.0095 && res.sigma_r_m <= 0.0125);
+	}
+}
+
+static void test_lms511_placements(void **state)
+{
+	(void)state;
+	static const struct {
+		int set;
+		int occluded;   /* spheres whose fix must say occluded; -1: not checked */
+	} sets[] = {
+		{SIM_ROOMS_SET_FREE, 0},
+		{SIM_ROOMS_SET_WALL, 0},
+		{SIM_ROOMS_SET_CLUTTER, 1},
+		{SIM_ROOMS_SET_OCCLUDED, 1},
+		{SIM_ROOMS_SET_STANDING, 0},
+	};
+	struct sim_rooms_result res;
+	for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+		for (uint64_t seed = 1; seed <= 2; seed++) {
+			run_set(&lms_run, 0, sets[k].set, 0.0, seed, &res);
+			assert_spheres(&lms_run, &res, sets[k].occluded);
+		}
+	}
+}
+
+/* Mixed pixels: the 5 mrad spot of the LMS511 over the same rooms.  The
+ * sphere behind the pole then shows 12 beams of which 9 survive the end
+ * trimming, too few for the per-line fits to hold (a measured limit, see
+ * bench_rooms); the others are as with a thin beam. */
+static void test_lms511_mixed_pixels(void **state)
+{
+	(void)state;
+	static const int sets[] = {SIM_ROOMS_SET_FREE, SIM_ROOMS_SET_WALL, SIM_ROOMS_SET_CLUTTER,
+	                           SIM_ROOMS_SET_STANDING};
+	struct sim_rooms_result res;
+	for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+		run_set(&lms_run, 0, sets[k], 5.0, 3, &res);
+		assert_spheres(&lms_run, &res, -1);
+	}
+}
+
+static void test_tim_placements(void **state)
+{
+	(void)state;
+	static const int sets[] = {SIM_ROOMS_SET_FREE, SIM_ROOMS_SET_WALL, SIM_ROOMS_SET_STANDING};
+	struct sim_rooms_result res;
+	for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+		run_set(&tim_run, 1, sets[k], 0.0, 1, &res);
+		assert_spheres(&tim_run, &res, 0);
+	}
+}
+
+static void test_standing_poles(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	run_set(&lms_run, 0, SIM_ROOMS_SET_POLES, 0.0, 1, &res);
+	/* the 60 mm pole and the 55 mm leg: standing locks only */
+	assert_int_equal(res.false_standing, res.false_locks);
+	assert_true(res.false_locks <= 2);
+	run_set(&tim_run, 1, SIM_ROOMS_SET_POLES, 0.0, 1, &res);
+	assert_int_equal(res.false_standing, res.false_locks);
+	assert_true(res.false_locks <= 2);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_rooms_alone),
+		cmocka_unit_test(test_lms511_placements),
+		cmocka_unit_test(test_lms511_mixed_pixels),
+		cmocka_unit_test(test_tim_placements),
+		cmocka_unit_test(test_standing_poles),
+	};
+	return cmocka_run_group_tests_name("rooms", tests, setup, NULL);
+}
