@@ -686,11 +686,19 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 		if (!t->slot[i].used)
 			s = &t->slot[i];
 	if (!s) {
-		/* Full: give the slot of the longest-unseen unlocked track to the
-		 * newcomer; locked tracks are never dropped. */
+		/* Full: give the newcomer the slot of the unlocked track with the
+		 * least evidence (fewest fits, then longest unseen) among those
+		 * not seen in this scan.  In a room with people walking, short
+		 * tracks of legs come and go every scan; a sphere a leg hides for
+		 * a few scans must not lose its track to them (measured in the
+		 * clutter scene: it did with "longest unseen" alone).  Locked
+		 * tracks are never dropped. */
 		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
 			struct track_slot *c = &t->slot[i];
-			if (!c->locked && (!s || c->last_seen_s < s->last_seen_s))
+			if (c->locked || c->last_scan == scan_no)
+				continue;
+			if (!s || c->n_all < s->n_all ||
+			    (c->n_all == s->n_all && c->last_seen_s < s->last_seen_s))
 				s = c;
 		}
 		if (!s) {

@@ -1,6 +1,6 @@
 /*
- * sim_raycast.c — ray/sphere, ray/plane and ray/vertical-cylinder
- * intersections.  Only the entry point of each surface counts: a beam that
+ * sim_raycast.c — ray/sphere, ray/plane, ray/vertical-cylinder (poles and
+ * the legs of walkers) and ray/finite-wall intersections.  Only the entry point of each surface counts: a beam that
  * reaches a sphere's far side from inside is not an echo the device sees.
  */
 #include "sim_raycast.h"
@@ -90,6 +90,30 @@ static int hit_pole(const struct sim_pole *po, const double o[3], const double d
 	return 1;
 }
 
+/* A finite vertical wall: the plane through its foot segment with a
+ * horizontal normal, hit only inside the rectangle. */
+static int hit_wall(const struct sim_wall *wa, const double o[3], const double d[3],
+                    double *s_out, double *cosi)
+{
+	double ex = wa->to_m[0] - wa->from_m[0], ey = wa->to_m[1] - wa->from_m[1];
+	double L = hypot(ex, ey);
+	double n[3] = { -ey / L, ex / L, 0.0 };
+	double den = sim_dot3(n, d);
+	if (fabs(den) < 1e-12)
+		return 0;
+	double w[3] = { wa->from_m[0] - o[0], wa->from_m[1] - o[1], wa->from_m[2] - o[2] };
+	double s = sim_dot3(n, w) / den;
+	if (s <= RAY_MIN_RANGE_M)
+		return 0;
+	double px = o[0] + s * d[0] - wa->from_m[0], py = o[1] + s * d[1] - wa->from_m[1];
+	double along = (px * ex + py * ey) / L, z = o[2] + s * d[2];
+	if (along < 0.0 || along > L || z < wa->from_m[2] || z > wa->from_m[2] + wa->height_m)
+		return 0;
+	*s_out = s;
+	*cosi = fabs(den);
+	return 1;
+}
+
 /* Inserts h into the sorted list hits[0..*n), keeping at most max. */
 static void insert_hit(struct sim_hit *hits, int *n, int max, struct sim_hit h)
 {
@@ -125,6 +149,16 @@ int sim_ray_cast(const struct sim_scene *sc, double t_s, const double o[3], cons
 	for (unsigned i = 0; i < sc->n_poles; i++)
 		if (hit_pole(&sc->poles[i], o, d, &s, &ci) && s <= max_range_m)
 			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_POLE, (int)i, 1.0 });
+	for (unsigned i = 0; i < sc->n_walls; i++)
+		if (hit_wall(&sc->walls[i], o, d, &s, &ci) && s <= max_range_m)
+			insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_WALL, (int)i, 1.0 });
+	for (unsigned i = 0; i < sc->n_walkers; i++) {
+		struct sim_pole legs[2];
+		sim_walker_legs(&sc->walkers[i], t_s, legs);
+		for (int k = 0; k < 2; k++)
+			if (hit_pole(&legs[k], o, d, &s, &ci) && s <= max_range_m)
+				insert_hit(hits, &n, max, (struct sim_hit){ s, ci, SIM_HIT_WALKER, (int)i, 1.0 });
+	}
 	return n;
 }
 

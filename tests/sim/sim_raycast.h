@@ -14,12 +14,12 @@
 struct sim_hit {
 	double range_m;      /* distance from the beam origin */
 	double cos_incidence;/* |cos| of the angle between beam and surface normal */
-	int    kind;         /* SIM_HIT_SPHERE, _PLANE, _POLE */
+	int    kind;         /* SIM_HIT_SPHERE, _PLANE, _POLE, _WALL, _WALKER */
 	int    index;        /* into the scene's array of that kind */
 	double fraction;     /* share of the beam footprint in this echo (1: thin beam) */
 };
 
-enum { SIM_HIT_SPHERE = 1, SIM_HIT_PLANE, SIM_HIT_POLE };
+enum { SIM_HIT_SPHERE = 1, SIM_HIT_PLANE, SIM_HIT_POLE, SIM_HIT_WALL, SIM_HIT_WALKER };
 
 /* Casts the ray origin_v + s·dir_v (vehicle frame, dir_v unit, s > 0) at
  * scene time t_s.  Writes up to max hits nearer than max_range_m, nearest

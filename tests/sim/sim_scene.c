@@ -53,6 +53,19 @@
  *       base: [x, y, z]             # required, centre of the bottom
  *       radius_m: 0.05              # required, > 0
  *       height_m: 2.0               # required, > 0
+ *   walls:                          # optional, up to 16; finite vertical walls
+ *     - name: partition             # required
+ *       from: [x, y, z]             # required, one end of its foot
+ *       to: [x, y, z]               # required, the other end (same z; not from)
+ *       height_m: 2.5               # required, > 0
+ *   walkers:                        # optional, up to 8; people walking to and fro
+ *     - name: visitor               # required
+ *       from: [x, y, z]             # required, feet at one end of the path
+ *       to: [x, y, z]               # required, the other end (not from)
+ *       speed_mps: 1.2              # > 0
+ *       pause_s: 0                  # standing still at each end, >= 0
+ *       leg_radius_m: 0.06          # > 0
+ *       leg_height_m: 0.85          # > 0
  *   roof:                           # optional; needed for --survey
  *     C1: [x, y, z]                 # all six required (METHOD.md §6 roles)
  *     C2: ...  C6: ...
@@ -532,6 +545,108 @@ static int read_pole(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, u
 	return 0;
 }
 
+static const char *const wall_keys[] = { "name", "from", "to", "height_m", NULL };
+
+static int read_wall(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	struct sim_wall *wa = &s->walls[i];
+	if (read_map(c, n, "walls[]", wall_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "walls[]", "name") < 0 ||
+	    get_string(c, v[0], "walls[].name", wa->name, sizeof wa->name) < 0)
+		return -1;
+	if (need(c, n, v[1], "walls[]", "from") < 0 || get_vec(c, v[1], "walls[].from", wa->from_m, 3) < 0)
+		return -1;
+	if (need(c, n, v[2], "walls[]", "to") < 0 || get_vec(c, v[2], "walls[].to", wa->to_m, 3) < 0)
+		return -1;
+	if (need(c, n, v[3], "walls[]", "height_m") < 0 ||
+	    get_double(c, v[3], "walls[].height_m", &wa->height_m) < 0)
+		return -1;
+	if (!(wa->height_m > 0.0)) {
+		fail_at(c, v[3], "walls[].height_m: must be > 0");
+		return -1;
+	}
+	if (hypot(wa->to_m[0] - wa->from_m[0], wa->to_m[1] - wa->from_m[1]) < 1e-3) {
+		fail_at(c, v[2], "walls[].to: must be at least 1 mm from 'from' in x-y");
+		return -1;
+	}
+	return 0;
+}
+
+static const char *const walker_keys[] = { "name", "from", "to", "speed_mps", "pause_s",
+                                           "leg_radius_m", "leg_height_m", NULL };
+
+static int read_walker(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	const yaml_node_t *v[MAP_MAX_KEYS];
+	struct sim_walker *wk = &s->walkers[i];
+	wk->speed_mps = 1.2;        /* an unhurried walk */
+	wk->pause_s = 0.0;
+	wk->leg_radius_m = 0.06;    /* a trousered calf, 12 cm across */
+	wk->leg_height_m = 0.85;
+	if (read_map(c, n, "walkers[]", walker_keys, v) < 0)
+		return -1;
+	if (need(c, n, v[0], "walkers[]", "name") < 0 ||
+	    get_string(c, v[0], "walkers[].name", wk->name, sizeof wk->name) < 0)
+		return -1;
+	if (need(c, n, v[1], "walkers[]", "from") < 0 ||
+	    get_vec(c, v[1], "walkers[].from", wk->from_m, 3) < 0)
+		return -1;
+	if (need(c, n, v[2], "walkers[]", "to") < 0 || get_vec(c, v[2], "walkers[].to", wk->to_m, 3) < 0)
+		return -1;
+	if ((v[3] && get_double(c, v[3], "walkers[].speed_mps", &wk->speed_mps) < 0) ||
+	    (v[4] && get_double(c, v[4], "walkers[].pause_s", &wk->pause_s) < 0) ||
+	    (v[5] && get_double(c, v[5], "walkers[].leg_radius_m", &wk->leg_radius_m) < 0) ||
+	    (v[6] && get_double(c, v[6], "walkers[].leg_height_m", &wk->leg_height_m) < 0))
+		return -1;
+	if (!(wk->speed_mps > 0.0) || !(wk->pause_s >= 0.0) || !(wk->leg_radius_m > 0.0) ||
+	    !(wk->leg_height_m > 0.0)) {
+		fail_at(c, n, "walkers[]: speed_mps, leg_radius_m and leg_height_m must be > 0, pause_s >= 0");
+		return -1;
+	}
+	if (hypot(wk->to_m[0] - wk->from_m[0], wk->to_m[1] - wk->from_m[1]) < 0.1) {
+		fail_at(c, v[2], "walkers[].to: the path must be at least 0.1 m long in x-y");
+		return -1;
+	}
+	return 0;
+}
+
+/* Gait: a step of WALK_STEP_M, legs WALK_STANCE_M apart across the path;
+ * each foot swings ±half a step about the body's position. */
+#define WALK_STEP_M 0.7
+#define WALK_STANCE_M 0.2
+
+void sim_walker_legs(const struct sim_walker *w, double t_s, struct sim_pole legs[2])
+{
+	double dx = w->to_m[0] - w->from_m[0], dy = w->to_m[1] - w->from_m[1];
+	double L = hypot(dx, dy), ux = dx / L, uy = dy / L;
+	double leg_s = L / w->speed_mps, cycle = 2.0 * (leg_s + w->pause_s);
+	double tc = fmod(t_s >= 0.0 ? t_s : 0.0, cycle), along, swing = 0.0;
+	if (tc < leg_s) {                        /* from -> to */
+		along = tc * w->speed_mps;
+		swing = sin(M_PI * along / WALK_STEP_M);
+	} else if (tc < leg_s + w->pause_s) {    /* standing at 'to' */
+		along = L;
+	} else if (tc < 2.0 * leg_s + w->pause_s) { /* back */
+		along = L - (tc - leg_s - w->pause_s) * w->speed_mps;
+		swing = sin(M_PI * along / WALK_STEP_M);
+	} else {                                 /* standing at 'from' */
+		along = 0.0;
+	}
+	for (int k = 0; k < 2; k++) {
+		double side = k ? 0.5 * WALK_STANCE_M : -0.5 * WALK_STANCE_M;
+		double fore = (k ? 1.0 : -1.0) * 0.5 * WALK_STEP_M * 0.5 * swing;
+		struct sim_pole *p = &legs[k];
+		snprintf(p->name, sizeof p->name, "%.24s/%c", w->name, k ? 'R' : 'L');
+		p->base_m[0] = w->from_m[0] + (along + fore) * ux - side * uy;
+		p->base_m[1] = w->from_m[1] + (along + fore) * uy + side * ux;
+		p->base_m[2] = w->from_m[2];
+		p->radius_m = w->leg_radius_m;
+		p->height_m = w->leg_height_m;
+	}
+}
+
 static const char *const roof_keys[] = { "C1", "C2", "C3", "C4", "C5", "C6", "antenna_height_m", NULL };
 
 static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
@@ -594,7 +709,7 @@ static int read_feature(struct ctx *c, const yaml_node_t *n, struct sim_scene *s
 }
 
 static const char *const top_keys[] = { "scanner", "spheres", "planes", "poles", "roof",
-                                        "total_station", "feature", NULL };
+                                        "total_station", "feature", "walls", "walkers", NULL };
 
 static void set_defaults(struct sim_scene *s)
 {
@@ -639,6 +754,11 @@ static int read_root(struct ctx *c, const yaml_node_t *root, struct sim_scene *s
 	if (v[5] && read_ts(c, v[5], s) < 0)
 		return -1;
 	if (v[6] && read_feature(c, v[6], s) < 0)
+		return -1;
+	if (v[7] && for_each_item(c, v[7], "walls", SIM_SCENE_MAX_WALLS, &s->n_walls, read_wall, s) < 0)
+		return -1;
+	if (v[8] && for_each_item(c, v[8], "walkers", SIM_SCENE_MAX_WALKERS, &s->n_walkers,
+	                          read_walker, s) < 0)
 		return -1;
 	/* The survey names every point by id: C1..C6, the feature point and
 	 * the spheres must not share one. */

@@ -16,6 +16,8 @@
 #define SIM_SCENE_MAX_SPHERES 64
 #define SIM_SCENE_MAX_PLANES  16
 #define SIM_SCENE_MAX_POLES   32
+#define SIM_SCENE_MAX_WALLS   16
+#define SIM_SCENE_MAX_WALKERS 8
 #define SIM_SCENE_NAME_MAX    31   /* names and point ids, without NUL */
 #define SIM_ROOF_POINTS       6    /* C1..C6 (METHOD.md §6) */
 
@@ -64,13 +66,38 @@ struct sim_pole {                       /* vertical (vehicle Z) cylinder */
 	double radius_m, height_m;
 };
 
+/* A finite vertical wall: the rectangle standing on the segment from_m ->
+ * to_m (its z is the foot), height_m tall.  Its ends are the wall ends and
+ * door frames of a room. */
+struct sim_wall {
+	char   name[SIM_SCENE_NAME_MAX + 1];
+	double from_m[3], to_m[3];
+	double height_m;
+};
+
+/* A person walking to and fro between from_m and to_m (feet on their z),
+ * seen as two vertical legs that swing in a gait; pause_s at each end
+ * standing still. */
+struct sim_walker {
+	char   name[SIM_SCENE_NAME_MAX + 1];
+	double from_m[3], to_m[3];
+	double speed_mps;
+	double pause_s;
+	double leg_radius_m, leg_height_m;
+};
+
+/* The two legs of walker w at scene time t_s, as poles. */
+void sim_walker_legs(const struct sim_walker *w, double t_s, struct sim_pole legs[2]);
+
 struct sim_scene {
 	char   path[256];
 	struct sim_scanner scanner;
-	unsigned n_spheres, n_planes, n_poles;
+	unsigned n_spheres, n_planes, n_poles, n_walls, n_walkers;
 	struct sim_sphere spheres[SIM_SCENE_MAX_SPHERES];
 	struct sim_plane  planes[SIM_SCENE_MAX_PLANES];
 	struct sim_pole   poles[SIM_SCENE_MAX_POLES];
+	struct sim_wall   walls[SIM_SCENE_MAX_WALLS];
+	struct sim_walker walkers[SIM_SCENE_MAX_WALKERS];
 
 	int    has_roof;
 	double roof_m[SIM_ROOF_POINTS][3];  /* C1..C6, vehicle frame */
