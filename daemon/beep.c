@@ -32,6 +32,12 @@
 #define BEEP_MID_HZ  1000
 #define BEEP_LOW_HZ  400
 #define BEEP_ALT_HZ  800   /* the upper tone of the disconnected alarm: an octave up */
+/* "Standing since the start" follows the lock cue as a rising pair, a
+ * shape no other cue has: the sphere (or a pole) was there before the
+ * daemon saw the room empty. */
+#define BEEP_RISE_LOW_HZ  700
+#define BEEP_RISE_HIGH_HZ 1400
+#define BEEP_RISE_MS      120
 
 /* Durations.  150 ms is short enough to read as "ok, done" and long enough
  * to hear; the poor-lock triple of 100 ms tones with 100 ms gaps is
@@ -61,6 +67,7 @@ static const struct {
 	[BEEP_DISCONNECTED] = { "disconnected", 4, {
 		{ BEEP_LOW_HZ, BEEP_ALT_MS }, { BEEP_ALT_HZ, BEEP_ALT_MS },
 		{ BEEP_LOW_HZ, BEEP_ALT_MS }, { BEEP_ALT_HZ, BEEP_ALT_MS } } },
+	[BEEP_STANDING] = { "standing", 2, { { BEEP_RISE_LOW_HZ, BEEP_RISE_MS }, { BEEP_RISE_HIGH_HZ, BEEP_RISE_MS } } },
 };
 
 const char *beep_pattern_name(enum beep_pattern p)

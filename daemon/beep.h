@@ -13,6 +13,7 @@ enum beep_pattern {
 	BEEP_LOCKED_POOR,      /* locked but poorly placed: move it */
 	BEEP_LOST,             /* a locked sphere left */
 	BEEP_DISCONNECTED,     /* a scanner went away */
+	BEEP_STANDING,         /* after a lock cue: the arc stood there since the stream began */
 	BEEP_N_PATTERNS
 };
 

@@ -162,6 +162,7 @@ static const char *const pattern_keys[BEEP_N_PATTERNS] = {
 	[BEEP_LOCKED_POOR] = "locked_poor",
 	[BEEP_LOST] = "lost",
 	[BEEP_DISCONNECTED] = "disconnected",
+	[BEEP_STANDING] = "standing",
 };
 
 const char *cfg_beep_pattern_key(enum beep_pattern p)
@@ -264,7 +265,7 @@ static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep
 			if (!strcmp(name, pattern_keys[k]))
 				break;
 		if (k == BEEP_N_PATTERNS) {
-			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected)",
+			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected, standing)",
 			        name);
 			rc = -1;
 			continue;

@@ -113,6 +113,13 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 			        f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
 			if (p->ctx->beep)
 				beep_play(p->ctx->beep, f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR, mono_s);
+			/* in view since the stream began: a sphere left in place, or a pole */
+			if (f->standing) {
+				log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu32 " stood there since the stream began",
+				        p->name, f->id);
+				if (p->ctx->beep)
+					beep_play(p->ctx->beep, BEEP_STANDING, mono_s);
+			}
 			break;
 		case TRACK_UPDATE:
 			log_msg(LOG_DEBUG, TAG, "[%s] sphere %" PRIu32 " update, %u scans", p->name, f->id, (unsigned)f->scans);

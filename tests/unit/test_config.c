@@ -270,9 +270,9 @@ static void test_beep_patterns_errors(void **state)
 	expect_error(MIN_SCANNER "beep:\n  patterns: [[400, 0.5]]\n",
 	             "t.yaml:7:13: beep.patterns: expected a mapping of pattern names");
 	expect_error(BEEP_HEAD "    beeep: [[400, 0.5]]\n",
-	             "t.yaml:8:5: beep.patterns: unknown pattern 'beeep' (locked_good, locked_poor, lost, disconnected)");
+	             "t.yaml:8:5: beep.patterns: unknown pattern 'beeep' (locked_good, locked_poor, lost, disconnected, standing)");
 	expect_error(BEEP_HEAD "    locked-good: [[400, 0.5]]\n",
-	             "t.yaml:8:5: beep.patterns: unknown pattern 'locked-good' (locked_good, locked_poor, lost, disconnected)");
+	             "t.yaml:8:5: beep.patterns: unknown pattern 'locked-good' (locked_good, locked_poor, lost, disconnected, standing)");
 	expect_error(BEEP_HEAD "    lost: [[400, 0.5]]\n    lost: [[300, 0.5]]\n",
 	             "t.yaml:9:5: beep.patterns: duplicate pattern 'lost' (first at line 8)");
 	expect_error(MIN_SCANNER "beep:\n  patterns: {lost: [[400, 0.5]]}\n  patterns: {}\n",
