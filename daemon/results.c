@@ -679,6 +679,13 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 		results_json_escape(re, sizeof re, why && *why ? why : "unknown");
 		out_add(&o, ",\"reason\":\"%s\"", re);
 	}
+	/* Optional fields of the detector (track.h): present only when they say something. */
+	if (f->occluded)
+		out_add(&o, ",\"occluded\":true");
+	if (f->standing)
+		out_add(&o, ",\"standing\":true");
+	if (f->sigma_range_m > 0.0)
+		out_num(r, &o, "sigma_range", f->sigma_range_m, 7, scanner, f->id);
 	if (end)
 		out_add(&o, ",\"end\":\"%s\"", end);
 	if (finish_record(r, &o, now_realtime, "sphere") != 0)
