@@ -199,20 +199,31 @@ int sim_inject_scan(struct sim_inject *inj, double t_s, struct lmd_scan *scan)
 	int nch = scan->n_ch16 < LMD_MAX_CH16 ? scan->n_ch16 : LMD_MAX_CH16;
 	for (int ch = 0; ch < nch; ch++) {
 		struct lmd_channel *c = &scan->ch16[ch];
-		if (strcmp(c->content, "DIST1") != 0 || !(c->scale > 0.0f))
+		if (strcmp(c->content, "DIST1") != 0 || !(c->scale > 0.0f) || c->step_1e4deg == 0)
 			continue;
 		double k = c->scale / 1000.0, off = c->offset / 1000.0;
-		unsigned count = c->count < LMD_MAX_POINTS ? c->count : LMD_MAX_POINTS;
-		for (unsigned b = 0; b < count; b++) {
-			double th = ((double)c->start_1e4deg + (double)b * c->step_1e4deg) * 1e-4 * (M_PI / 180.0);
-			int near = 0;
-			for (int i = 0; i < nw && !near; i++) {
-				/* the same direction 2π apart (telegram angles run past 180°) */
-				double dth = remainder(th - 0.5 * (lo[i] + hi[i]), 2.0 * M_PI);
-				near = fabs(dth) <= 0.5 * (hi[i] - lo[i]);
+		int count = c->count < LMD_MAX_POINTS ? c->count : LMD_MAX_POINTS;
+		double start = c->start_1e4deg * 1e-4 * (M_PI / 180.0);
+		double step = c->step_1e4deg * 1e-4 * (M_PI / 180.0);
+		/* beam index ranges of the windows (a telegram's angles may run
+		 * past 180°: the window is tried a turn either way) */
+		static uint8_t mark[LMD_MAX_POINTS];
+		memset(mark, 0, (size_t)count);
+		for (int i = 0; i < nw; i++)
+			for (int turn = -1; turn <= 1; turn++) {
+				double a = lo[i] + turn * 2.0 * M_PI, z = hi[i] + turn * 2.0 * M_PI;
+				int b0 = (int)ceil((a - start) / step), b1 = (int)floor((z - start) / step);
+				if (b0 < 0)
+					b0 = 0;
+				if (b1 > count - 1)
+					b1 = count - 1;
+				for (int b = b0; b <= b1; b++)
+					mark[b] = 1;
 			}
-			if (!near)
+		for (int b = 0; b < count; b++) {
+			if (!mark[b])
 				continue;
+			double th = ((double)c->start_1e4deg + (double)b * c->step_1e4deg) * 1e-4 * (M_PI / 180.0);
 			double bg = c->data[b] >= INJECT_MIN_VALID ? c->data[b] * k + off : 0.0;
 			double r = echo_range(inj, t_s, th, bg);
 			if (!(r > 0.0))
