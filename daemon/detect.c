@@ -3,7 +3,13 @@
  *
  * Beams -> scanner-frame points (METHOD.md §2) -> segments by adaptive
  * breakpoints -> size and occlusion gates -> Hyper fit -> beam-weighted
- * geometric fit (circlefit.c) -> acceptance.  One pass over the beams, then
+ * geometric fit (circlefit.c) -> acceptance.  A segment hidden on one side
+ * by a nearer object is fitted from its visible beams and says so; one
+ * hidden on both sides is not a candidate.  Across scans (detect_work)
+ * the range noise σ_r is measured and used in every gate, and a
+ * background range image tells an arc placed in front of the scene seen
+ * before from one that stood there since the stream began (fg_frac; the
+ * tracker decides what that means).  One pass over the beams, then
  * work only on the few short segments.  No allocation, no I/O.  Not here:
  * association over scans and fusion into fixes (track.c).
  *
@@ -69,8 +75,9 @@
 #define DETECT_NOISE_EVERY 32
 #define DETECT_NOISE_MIN_SAMPLES 2000
 /* Floor of the measured σ_r, in channel quanta: the data cannot show less
- * than its resolution (noiseless synthetic scans would otherwise give 0). */
-#define DETECT_NOISE_FLOOR_QUANTA 1.0
+ * than the rounding noise of one reading, 1/sqrt(12) of a quantum
+ * (noiseless synthetic scans would otherwise give 0). */
+#define DETECT_NOISE_FLOOR_QUANTA 0.2887
 
 void detect_params_default(struct detect_params *p)
 {

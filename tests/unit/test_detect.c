@@ -2,6 +2,7 @@
  * test_detect.c — sphere arcs in one scan line (daemon/detect.c): the beam
  * mapping, range decoding rules (scale/offset, codes, echo channel),
  * segmentation against clutter (wall, ground, pole, holes, neighbours),
+ * partial occlusion, the measured range noise, the background model,
  * and per-line accuracy against the fit's own covariance.  Scans come
  * from tests/sim/scangen.c; the telegram is built in memory, not encoded.
  */
@@ -327,6 +328,113 @@ static void test_hole_not_object(void **state)
 	assert_int_equal(run_scene(&sc, &p), 1);
 }
 
+/* A sphere partly hidden by a nearer post: fitted from the beams that see
+ * it, the hidden end says so, the centre is the sphere's. */
+static void test_partial_occlusion(void **state)
+{
+	(void)state;
+	struct detect_params p;
+	params_quant(&p);
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	double S = 0.02, rp = sqrt(R_SPHERE * R_SPHERE - S * S);
+	scangen_add_sphere(&sc, 0.0, -3.0, R_SPHERE, S);
+	/* a 20 mm post 0.4 m nearer, over the sphere's −x half (beams run from
+	 * −x to +x, so it hides the arc's first end) */
+	scangen_add_circle(&sc, -0.04, -2.6, 0.02);
+	scangen_add_line(&sc, -6, -5.0, 6, -5.0);
+	detect_work_init(&work);
+	assert_int_equal(run_scene(&sc, &p), 1);
+	const struct detect_fit *f = &res.fit[0];
+	assert_fit_near(f, 0.0, -3.0, rp);
+	assert_int_equal(f->occl_first, 1);
+	assert_int_equal(f->occl_last, 0);
+	/* fewer beams than the whole arc (2·asin(r'/D) = 2.7° = 16 beams) */
+	assert_true(f->n_points < 12);
+	/* a sphere between two posts, both ends hidden: no candidate */
+	scangen_add_circle(&sc, 0.05, -2.6, 0.02);
+	assert_int_equal(run_scene(&sc, &p), 0);
+}
+
+/* σ_r is measured from the stream (median |Δr| of every beam between
+ * consecutive scans) and replaces the configured value in the gates. */
+static void test_measured_noise(void **state)
+{
+	(void)state;
+	struct detect_params p;
+	detect_params_default(&p);        /* assumes 7 mm */
+	struct scangen_scene sc;
+	scangen_scene_lms511(&sc);
+	sc.sigma_r_m = 0.004;
+	scangen_add_line(&sc, -6, -5.0, 6, -5.0);
+	scangen_add_line(&sc, -10, 0.8, -3.0, -8.0);
+	scangen_add_sphere(&sc, 0.3, -3.0, R_SPHERE, 0.03);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 3);
+	detect_work_init(&work);
+	for (int k = 0; k < 40; k++) {
+		scangen_scan(&sc, &g, (uint16_t)k, &scan);
+		detect_scan(&p, &scan, &work, &res);
+		if (k < 31)
+			assert_int_equal(res.noise_measured, 0);   /* the first estimate at 32 scans */
+	}
+	assert_int_equal(res.noise_measured, 1);
+	/* the Gaussian noise plus the 1 mm rounding of each reading */
+	double want = sqrt(0.004 * 0.004 + 1e-6 / 12.0);
+	if (fabs(res.sigma_r_m / want - 1.0) > 0.05)
+		fail_msg("measured sigma_r %.2f mm, want %.2f mm", res.sigma_r_m * 1e3, want * 1e3);
+	assert_int_equal(res.n_fits, 1);
+	/* switched off, the configured value stays */
+	p.measure_noise = 0;
+	detect_scan(&p, &scan, &work, &res);
+	assert_true(res.sigma_r_m == 0.007 && res.noise_measured == 0);
+}
+
+/* The background: a sphere put in front of a room seen before is
+ * foreground in every beam; one there from the first scan is not. */
+static void test_background(void **state)
+{
+	(void)state;
+	struct detect_params p;
+	detect_params_default(&p);
+	struct scangen_scene room, placed;
+	scangen_scene_lms511(&room);
+	room.sigma_r_m = 0.005;
+	scangen_add_line(&room, -6, -5.0, 6, -5.0);
+	placed = room;
+	scangen_add_sphere(&placed, 0.3, -3.0, R_SPHERE, 0.03);
+	struct scangen_rng g;
+	scangen_rng_seed(&g, 4);
+	detect_work_init(&work);
+	for (int k = 0; k < 5; k++) {
+		scangen_scan(&room, &g, (uint16_t)k, &scan);
+		detect_scan(&p, &scan, &work, &res);
+	}
+	for (int k = 5; k < 60; k++) {
+		scangen_scan(&placed, &g, (uint16_t)k, &scan);
+		detect_scan(&p, &scan, &work, &res);
+		assert_int_equal(res.n_fits, 1);
+		assert_true(res.fit[0].fg_frac == 1.0);
+	}
+	/* a new stream with the sphere already there */
+	detect_work_init(&work);
+	for (int k = 0; k < 60; k++) {
+		scangen_scan(&placed, &g, (uint16_t)k, &scan);
+		detect_scan(&p, &scan, &work, &res);
+		assert_int_equal(res.n_fits, 1);
+		assert_true(res.fit[0].fg_frac < 0.2);
+	}
+	/* it goes, the wall behind it is seen again; put back, it is in front */
+	for (int k = 60; k < 70; k++) {
+		scangen_scan(&room, &g, (uint16_t)k, &scan);
+		detect_scan(&p, &scan, &work, &res);
+	}
+	scangen_scan(&placed, &g, 70, &scan);
+	detect_scan(&p, &scan, &work, &res);
+	assert_int_equal(res.n_fits, 1);
+	assert_true(res.fit[0].fg_frac == 1.0);
+}
+
 /* Alternating telegram geometries: the cached beam table follows. */
 static void test_table_cache(void **state)
 {
@@ -492,6 +600,9 @@ int main(void)
 		cmocka_unit_test(test_neighbours),
 		cmocka_unit_test(test_pole),
 		cmocka_unit_test(test_hole_not_object),
+		cmocka_unit_test(test_partial_occlusion),
+		cmocka_unit_test(test_measured_noise),
+		cmocka_unit_test(test_background),
 		cmocka_unit_test(test_table_cache),
 		cmocka_unit_test(test_noisy_lines),
 		cmocka_unit_test(test_mixed_end_pixels),
