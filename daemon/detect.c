@@ -47,6 +47,12 @@
 #define DETECT_COUNT_SLACK 3
 /* Slack on the chord: range noise on both end points (3σ each). */
 #define DETECT_CHORD_SIGMAS 6.0
+/* Before the iterative fit: a candidate whose algebraic circle already
+ * leaves a χ² this many times the acceptance limit is not refined (a
+ * piece of wall or clutter; the refinement lowers χ² by a few per cent on
+ * an arc, never by this factor).  In a furnished room these are most of
+ * the candidates, and the refinement most of the detector's time. */
+#define DETECT_PREFIT_CHI2_FACTOR 4.0
 /* DISTk channels exist for echoes 1..5 (COLA-B.md §3). */
 #define DETECT_MAX_ECHO 5
 /* Background range image.  A return nearer than the background by more
@@ -324,6 +330,24 @@ static int size_ok(const struct detect_params *p, double sigma_m, const struct d
 	return dx * dx + dz * dz <= chord_max * chord_max;
 }
 
+/* χ² of the circle c with cfit_beam's noise model (range noise along the
+ * beam, its variance floor). */
+static double prefit_chi2(const double *x, const double *z, int n, double sigma_m,
+                          const struct cfit_circle *c)
+{
+	double inv_s2 = 1.0 / (sigma_m * sigma_m), chi2 = 0.0;
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - c->xc, dz = z[i] - c->yc;
+		double d = hypot(dx, dz), rho = hypot(x[i], z[i]);
+		if (!(d > 0.0) || !(rho > 0.0))
+			return INFINITY;
+		double cs = (x[i] * dx + z[i] * dz) / (rho * d); /* beam · normal */
+		double e = d - c->r;
+		chi2 += e * e * inv_s2 / (cs * cs + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
+	}
+	return chi2;
+}
+
 /* Fits the trimmed arc [a, b].  Returns 0 and fills f when accepted. */
 static int fit_arc(const struct detect_params *p, double sigma_m, const struct detect_work *w,
                    int a, int b, struct detect_fit *f)
@@ -334,6 +358,9 @@ static int fit_arc(const struct detect_params *p, double sigma_m, const struct d
 	if (cfit_hyper(x, z, n, &init, NULL) < 0)
 		return -1;
 	if (init.r > DETECT_MAX_INIT_RADIUS_FACTOR * p->radius_m)
+		return -1;
+	double limit = p->rms_factor * p->rms_factor * (n - 3);
+	if (prefit_chi2(x, z, n, sigma_m, &init) > DETECT_PREFIT_CHI2_FACTOR * limit)
 		return -1;
 	struct cfit_beam_fit bf;
 	/* No bias correction: measured to make the per-line radius worse

@@ -58,7 +58,7 @@ struct sim_rooms_result {
 	int locks, false_locks, false_standing;
 	double false_x_m, false_z_m;   /* where the first false lock was */
 	struct sim_rooms_sphere_result sph[SIM_ROOMS_MAX_OBJ];
-	double seconds;                /* wall time of detect + track */
+	double seconds;                /* CPU time of detect + track (this thread) */
 	uint64_t refused[TRACK_N_REFUSALS]; /* lock refusals by test */
 	double sigma_r_m;              /* the detector's range noise at the end */
 };
