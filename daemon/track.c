@@ -546,7 +546,8 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 		REFUSE(TRACK_REFUSE_EDGES);
 	/* visible beams after the trimmed ends against the span (beep policy) */
 	double span_beams = 2.0 * half + 1.0;
-	double trimmed = span_beams - 2.0 * (s->n_all ? 1.0 : 0.0);
+	/* less the end beam the detector trims on each side (detect.c default) */
+	double trimmed = span_beams - 2.0;
 	ev->points_ratio = trimmed > 0.0 && s->n_all ? (s->sum_points / s->n_all) / trimmed : 0.0;
 	if (geometry && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
 		REFUSE(TRACK_REFUSE_POINTS);
@@ -607,7 +608,7 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	f->first_scan = s->first_scan;
 	f->last_scan = s->last_scan;
 	f->occluded = track_is_occluded(s);
-	f->standing = track_is_standing(s);
+	f->standing = s->locked ? s->standing_at_lock : track_is_standing(s);
 	f->sigma_range_m = t->sigma_r_m;
 	f->evidence = evd;
 
@@ -894,6 +895,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 				t->n_events_deferred++;
 				continue;
 			}
+			s->standing_at_lock = track_is_standing(s);
 			make_fix(t, s, &s->last_fix);
 			s->locked = 1;
 			s->last_check_s = now_s;

@@ -57,6 +57,8 @@ struct track_slot {
 	double   sum_var_r;
 	/* Evidence that the arc is a sphere's (track.c, lock_evidence). */
 	uint32_t n_fg;                    /* fits mostly in front of the background */
+	int      standing_at_lock;        /* track_is_standing when it locked: kept, since a
+	                                   * sphere left for long becomes background */
 	uint32_t n_occl;                  /* fits with an end hidden by a nearer object */
 	uint32_t n_free_first, n_free_last; /* fits whose first / last end is a silhouette */
 	double   sum_free_first, sum_free_last; /* their segment end beams */

@@ -568,6 +568,48 @@ static void test_quality(void **state)
 	assert_int_equal(ev[0].fix.quality, TRACK_POOR_UNSTABLE);
 }
 
+/* "Standing" is decided at the lock: a placed sphere left long enough to
+ * become background (detect.c absorbs it after 10 min) stays placed, and
+ * one standing since the start waits twice the scans. */
+static void test_standing_flag(void **state)
+{
+	(void)state;
+	struct track_params tp;
+	track_params_default(&tp);
+	struct track_event ev[TRACK_MAX_EVENTS];
+	for (int placed = 0; placed <= 1; placed++) {
+		track_init(&trk, &tp, 1);
+		memset(&det, 0, sizeof det);
+		det.n_fits = 1;
+		struct detect_fit *f = &det.fit[0];
+		f->xc_m = 0.5;
+		f->zc_m = -3.0;
+		f->r_m = 0.06;
+		f->n_points = 14;
+		f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
+		f->fg_frac = placed ? 1.0 : 0.0;
+		int lock_k = -1;
+		for (int k = 0; k < 400; k++) {
+			if (k == 100)
+				f->fg_frac = 0.0;   /* absorbed into the background */
+			int n = track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+			for (int i = 0; i < n; i++)
+				if (ev[i].kind == TRACK_LOCKED) {
+					lock_k = k;
+					assert_int_equal(ev[i].fix.standing, !placed);
+				}
+		}
+		/* standing: not before twice lock_min_scans */
+		if (placed)
+			assert_in_range(lock_k, tp.lock_min_scans - 1, tp.lock_min_scans + 5);
+		else
+			assert_in_range(lock_k, 2 * tp.lock_min_scans - 1, 2 * tp.lock_min_scans + 5);
+		int n = track_finish(&trk, ev, TRACK_MAX_EVENTS);
+		assert_int_equal(n, 1);
+		assert_int_equal(ev[0].fix.standing, !placed);
+	}
+}
+
 /* No room for events: a lock or a FINAL waits for the next call. */
 static void test_event_capacity(void **state)
 {
@@ -645,6 +687,7 @@ int main(void)
 		cmocka_unit_test(test_accuracy_over_seeds),
 		cmocka_unit_test(test_clutter_scene),
 		cmocka_unit_test(test_quality),
+		cmocka_unit_test(test_standing_flag),
 		cmocka_unit_test(test_event_capacity),
 		cmocka_unit_test(test_capacity_and_garbage),
 	};
