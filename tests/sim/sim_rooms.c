@@ -14,6 +14,11 @@
 #include <time.h>
 
 #include "detect.h"
+#include "sim_geom.h"
+#include "sim_raycast.h"
+#include "sim_rng.h"
+#include "sim_scan.h"
+#include "sim_scene.h"
 #include "sim_rooms.h"
 #include "track.h"
 
@@ -344,5 +349,108 @@ int sim_rooms_setup(int recording, int set, struct sim_rooms_run *run)
 			break;
 		}
 	}
+	return 0;
+}
+
+/* ---- simulated scenes ------------------------------------------------------ */
+
+/* Scanner-frame centre of sphere i: p_s = Rᵀ(p_v − t). */
+static void scene_sphere(const struct sim_scene *sc, unsigned i, double c[3])
+{
+	const struct sim_pose *p = &sc->scanner.vehicle_T_scanner;
+	double d[3];
+	for (int k = 0; k < 3; k++)
+		d[k] = sc->spheres[i].centre_m[k] - p->t[k];
+	for (int k = 0; k < 3; k++)
+		c[k] = p->R[0][k] * d[0] + p->R[1][k] * d[1] + p->R[2][k] * d[2];
+}
+
+int sim_rooms_scene(const char *path, double duration_s, uint64_t seed,
+                    struct sim_rooms_scene_result *res, char *err, size_t err_cap)
+{
+	static struct sim_scene scene;
+	static struct lmd_scan scan;
+	static struct detect_work work;
+	static struct detect_result det;
+	static struct tracker trk;
+	static int id_sphere[SIM_ROOMS_MAX_IDS];
+	memset(res, 0, sizeof *res);
+	if (sim_scene_load(path, &scene, err, err_cap) < 0)
+		return -1;
+	if (scene.n_spheres > 64) {
+		snprintf(err, err_cap, "%s: more than 64 spheres", path);
+		return -1;
+	}
+	res->n_spheres = (int)scene.n_spheres;
+	struct sim_output out;
+	sim_output_default(&scene, &out);
+	double period = sim_output_period_us(&out) * 1e-6;
+	struct sim_rng rng;
+	sim_rng_seed(&rng, seed, 1);
+	struct detect_params dp;
+	struct track_params tp;
+	detect_params_default(&dp);
+	track_params_default(&tp);
+	detect_work_init(&work);
+	track_init(&trk, &tp, 1);
+	for (int i = 0; i < SIM_ROOMS_MAX_IDS; i++)
+		id_sphere[i] = -3;
+	struct track_event ev[TRACK_MAX_EVENTS];
+	long n = (long)(duration_s / period);
+	double busy = 0.0;
+	for (long k = 0; k <= n; k++) {
+		int ne;
+		double t = k * period;
+		if (k < n) {
+			struct sim_scan_meta meta = {(uint16_t)k, (uint16_t)k, (uint64_t)(t * 1e6), 40500};
+			sim_scan_make(&scene, &out, t, &meta, &rng, &scan);
+			double t0 = wall_s();
+			detect_scan(&dp, &scan, &work, &det);
+			ne = track_scan(&trk, t, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+			busy += wall_s() - t0;
+			res->scans++;
+		} else {
+			ne = track_finish(&trk, ev, TRACK_MAX_EVENTS);
+		}
+		for (int e = 0; e < ne; e++) {
+			const struct track_fix *f = &ev[e].fix;
+			int slot = (int)(f->id % SIM_ROOMS_MAX_IDS);
+			if (ev[e].kind == TRACK_LOCKED) {
+				res->locks++;
+				int best = -1;
+				for (unsigned i = 0; i < scene.n_spheres; i++) {
+					double c[3];
+					scene_sphere(&scene, i, c);
+					if (sim_sphere_alive(&scene.spheres[i], t) &&
+					    hypot(f->x_m - c[0], f->z_m - c[2]) <= SIM_ROOMS_MATCH_M)
+						best = (int)i;
+				}
+				id_sphere[slot] = best >= 0 ? best : -2;
+				if (best < 0) {
+					if (res->false_locks == 0) {
+						res->false_x_m = f->x_m;
+						res->false_z_m = f->z_m;
+					}
+					res->false_locks++;
+					res->false_standing += f->standing != 0;
+				} else {
+					res->sphere_locks[best]++;
+				}
+			}
+			int i = id_sphere[slot];
+			if (i >= 0) {
+				double c[3];
+				scene_sphere(&scene, (unsigned)i, c);
+				res->err_m[i][0] = f->x_m - c[0];
+				res->err_m[i][1] = f->y_m - c[1];
+				res->err_m[i][2] = f->z_m - c[2];
+				res->sigma_m[i][0] = f->sigma_x_m;
+				res->sigma_m[i][1] = f->sigma_y_m;
+				res->sigma_m[i][2] = f->sigma_z_m;
+				res->standing[i] = f->standing;
+			}
+		}
+	}
+	res->seconds = busy;
 	return 0;
 }

@@ -76,6 +76,24 @@ int sim_rooms_run(const struct sim_rooms_run *run, struct sim_rooms_result *res)
 int sim_rooms_load(const char *path, struct lmd_scan *scans, int cap, double *period_s,
                    char *err, size_t err_cap);
 
+/* A lms511-sim scene file run through its scan model (sim_scan.c) for
+ * duration_s, the detector and tracker scored the same way: truth = the
+ * scene's spheres in the scanner frame.  Returns 0, or -1 with the
+ * scene's error in err. */
+struct sim_rooms_scene_result {
+	int locks, false_locks, false_standing;
+	double false_x_m, false_z_m;
+	int n_spheres;
+	int sphere_locks[64];
+	double err_m[64][3];       /* last fix − truth */
+	double sigma_m[64][3];
+	int standing[64];
+	double seconds;            /* CPU time of detect + track */
+	long scans;
+};
+int sim_rooms_scene(const char *path, double duration_s, uint64_t seed,
+                    struct sim_rooms_scene_result *res, char *err, size_t err_cap);
+
 #endif
 
 /* The benchmark's placements.  Recordings: 0 = the LMS511 room
