@@ -51,7 +51,7 @@ int main(void)
 	printf("  false locks %d (target 0); spheres %d: missed %d, duplicate %d, outside 1.5/5/1.5 mm %d "
 	       "(target 0 each); max |err| %.2f %.2f %.2f mm\n",
 	       fl, n, miss, dup, off, emax[0] * 1e3, emax[1] * 1e3, emax[2] * 1e3);
-	printf("  detect + track: %.0f scans/s of one core's CPU time\n", cpu > 0 ? scans / cpu : 0.0);
+	printf("  detect + track: %.0f scans/s (one thread, wall clock)\n", cpu > 0 ? scans / cpu : 0.0);
 	int lim = 0, lim_st = 0;
 	for (int seed = 1; seed <= SEEDS; seed++) {
 		if (sim_rooms_scene("tests/data/scenes/clutter_standing.yaml", 24.0, (uint64_t)seed, &r, err,

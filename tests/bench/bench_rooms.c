@@ -8,8 +8,8 @@
  *   - every sphere with >= 10 visible beams: exactly one lock, last fix
  *     within 1.5 mm in x and z and 5 mm in y;
  *   - RMS(error/σ) per axis <= 1.2 (over all spheres and seeds);
- *   - detect + track throughput on the injected scans, in CPU time of one
- *     core (for comparison with bench_detect's 50 000 scans/s target).
+ *   - detect + track throughput on the injected scans, one thread (for
+ *     comparison with bench_detect's 50 000 scans/s target).
  * LMSCAL_CAPTURES names the recordings' directory (tests/data/captures).
  */
 #include <math.h>
@@ -138,7 +138,7 @@ int main(void)
 		printf("  RMS(error/sigma) x %.2f y %.2f z %.2f over %d fixes (target <= 1.2)\n",
 		       sqrt(z2[0] / nz), sqrt(z2[1] / nz), sqrt(z2[2] / nz), nz);
 	}
-	printf("detect + track on injected real scans: %.0f scans/s of one core's CPU time "
+	printf("detect + track on injected real scans: %.0f scans/s (one thread, wall clock) "
 	       "(the 50 000 scans/s target is bench_detect's synthetic scene; real rooms carry more candidates)\n",
 	       secs_total > 0 ? scans_total / secs_total : 0.0);
 	printf("rooms: %s\n", all_ok ? "all targets met" : "targets missed (see above)");

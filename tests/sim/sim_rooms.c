@@ -61,8 +61,7 @@ int sim_rooms_load(const char *path, struct lmd_scan *scans, int cap, double *pe
 static double wall_s(void)
 {
 	struct timespec ts;
-	/* CPU time of this thread: one core, whatever else the machine runs */
-	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 

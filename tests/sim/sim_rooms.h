@@ -58,7 +58,7 @@ struct sim_rooms_result {
 	int locks, false_locks, false_standing;
 	double false_x_m, false_z_m;   /* where the first false lock was */
 	struct sim_rooms_sphere_result sph[SIM_ROOMS_MAX_OBJ];
-	double seconds;                /* CPU time of detect + track (this thread) */
+	double seconds;                /* wall time of detect + track */
 	uint64_t refused[TRACK_N_REFUSALS]; /* lock refusals by test */
 	double sigma_r_m;              /* the detector's range noise at the end */
 };
@@ -88,7 +88,7 @@ struct sim_rooms_scene_result {
 	double err_m[64][3];       /* last fix − truth */
 	double sigma_m[64][3];
 	int standing[64];
-	double seconds;            /* CPU time of detect + track */
+	double seconds;            /* wall time of detect + track */
 	long scans;
 };
 int sim_rooms_scene(const char *path, double duration_s, uint64_t seed,

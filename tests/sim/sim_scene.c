@@ -638,7 +638,7 @@ void sim_walker_legs(const struct sim_walker *w, double t_s, struct sim_pole leg
 		double side = k ? 0.5 * WALK_STANCE_M : -0.5 * WALK_STANCE_M;
 		double fore = (k ? 1.0 : -1.0) * 0.5 * WALK_STEP_M * 0.5 * swing;
 		struct sim_pole *p = &legs[k];
-		snprintf(p->name, sizeof p->name, "%.24s/%c", w->name, k ? 'R' : 'L');
+		p->name[0] = '\0'; /* called per ray: no formatting here */
 		p->base_m[0] = w->from_m[0] + (along + fore) * ux - side * uy;
 		p->base_m[1] = w->from_m[1] + (along + fore) * uy + side * ux;
 		p->base_m[2] = w->from_m[2];

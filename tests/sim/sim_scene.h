@@ -86,7 +86,7 @@ struct sim_walker {
 	double leg_radius_m, leg_height_m;
 };
 
-/* The two legs of walker w at scene time t_s, as poles. */
+/* The two legs of walker w at scene time t_s, as (unnamed) poles. */
 void sim_walker_legs(const struct sim_walker *w, double t_s, struct sim_pole legs[2]);
 
 struct sim_scene {
