@@ -293,6 +293,8 @@ int sim_rooms_setup(int recording, int set, struct sim_rooms_run *run)
 			sphere(run, 150.0, 2.2, 0.030, A, "free 2.2 m");
 			sphere(run, 40.0, 0.8, 0.020, A, "free 0.8 m");
 			sphere(run, 120.0, 0.9, 0.045, A, "free 0.9 m");
+			sphere(run, 160.0, 1.6, 0.010, A, "free 1.6 m, S 10 mm");
+			sphere(run, 135.0, 1.3, 0.060, A, "free 1.3 m, S 60 mm");
 			break;
 		case SIM_ROOMS_SET_WALL:
 			before_wall(run, 164.0, 0.020, 0.05);
