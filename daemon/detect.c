@@ -58,16 +58,18 @@
 /* Background range image.  A return nearer than the background by more
  * than DETECT_BG_SIGMAS σ_r plus one quantum is not the surface seen
  * before (a Gaussian range passes it by chance with probability 3e-5);
- * farther by as much for DETECT_BG_FAR_RUN scans in a row, the beam now
- * sees past what stood there and the farther range becomes the background
- * (three in a row: an edge pixel flickering between two surfaces does not
- * move it).  A nearer object becomes background only after
+ * farther by as much in DETECT_BG_FAR_RUN updates of the beam in a row
+ * (each beam is updated every DETECT_BG_STRIDE scans: 12 scans, 0.5 s at
+ * 25 Hz), the beam now sees past what stood there and the farther range
+ * becomes the background (several in a row: an edge pixel flickering
+ * between two surfaces does not move it).  A nearer object becomes background only after
  * DETECT_BG_ABSORB_SCANS scans in a row (10 min at 25 Hz): a sphere stays
  * "placed" for as long as a calibration session keeps it in place.
  * Matching returns refine the background with weight DETECT_BG_GAIN.
  * A beam without a return in the first scan has no background: the scene
  * is beyond range there, and a return is in front of it. */
 #define DETECT_BG_SIGMAS 4.0
+#define DETECT_BG_STRIDE 4
 #define DETECT_BG_FAR_RUN 3
 #define DETECT_BG_ABSORB_SCANS 15000
 #define DETECT_BG_GAIN 0.0625
@@ -75,7 +77,8 @@
  * median of |N(0, 2σ²)| is 0.6745·√2·σ = 0.9539σ, and the median ignores
  * what moved (a few per cent of the beams in a room with people).  An
  * estimate every DETECT_NOISE_EVERY scans from at least
- * DETECT_NOISE_MIN_SAMPLES differences (two LMS511 scans give 2280); then
+ * DETECT_NOISE_MIN_SAMPLES differences (a quarter of the beams each scan,
+ * as the background: eight LMS511 scans give 2280); then
  * the histogram is halved, so the estimate follows the last ~100 scans. */
 #define DETECT_NOISE_MEDIAN_FACTOR 0.9539
 #define DETECT_NOISE_EVERY 32
@@ -188,22 +191,33 @@ static double foreground_fraction(const struct detect_work *w, int a, int b, dou
 static void background_update(const struct lmd_channel *c, unsigned count, const float *range_m,
                               double tol, double quantum_m, struct detect_work *w)
 {
-	int first = w->bg_scans == 0;
-	for (unsigned i = 0; i < count; i++) {
+	(void)quantum_m;
+	if (w->bg_scans == 0) {
+		for (unsigned i = 0; i < count; i++) {
+			w->bg_m[i] = range_m[i];
+			w->bg_near_run[i] = 0;
+			w->bg_far_run[i] = 0;
+		}
+	}
+	/* Each scan updates one beam in DETECT_BG_STRIDE (the phase turns
+	 * every scan), so every beam is updated every DETECT_BG_STRIDE scans:
+	 * a quarter of the work, and the runs below count updates. */
+	unsigned phase = (unsigned)(w->bg_scans % DETECT_BG_STRIDE);
+	unsigned next = (phase + 1) % DETECT_BG_STRIDE;
+	for (unsigned i = next; i < count; i += DETECT_BG_STRIDE)
+		w->prev_raw[i] = range_m[i] > 0.0f ? c->data[i] : 0; /* for the next scan's Δ */
+	if (w->bg_scans == 0) {
+		w->bg_scans++;
+		return;
+	}
+	for (unsigned i = phase; i < count; i += DETECT_BG_STRIDE) {
 		uint16_t v = c->data[i], pv = w->prev_raw[i];
 		double r = range_m[i];
-		if (!first && v >= DETECT_MIN_VALID_RAW && pv >= DETECT_MIN_VALID_RAW) {
+		if (r > 0.0 && pv >= DETECT_MIN_VALID_RAW) {
 			unsigned d = v > pv ? v - pv : pv - v;
 			if (d < DETECT_NOISE_BINS)
 				w->noise_hist[d]++;
 			w->noise_n++; /* larger steps count above every bin */
-		}
-		w->prev_raw[i] = r > 0.0 ? v : 0;
-		if (first) {
-			w->bg_m[i] = (float)r;
-			w->bg_near_run[i] = 0;
-			w->bg_far_run[i] = 0;
-			continue;
 		}
 		if (!(r > 0.0))
 			continue;
@@ -212,7 +226,7 @@ static void background_update(const struct lmd_channel *c, unsigned count, const
 		 * new in front, absorbed like any other only after the long run. */
 		if (!(bg > 0.0) || r < bg - tol) {
 			w->bg_far_run[i] = 0;
-			if (++w->bg_near_run[i] >= DETECT_BG_ABSORB_SCANS) {
+			if (++w->bg_near_run[i] >= DETECT_BG_ABSORB_SCANS / DETECT_BG_STRIDE) {
 				w->bg_m[i] = (float)r;
 				w->bg_near_run[i] = 0;
 			}

@@ -424,12 +424,13 @@ static void test_background(void **state)
 		assert_int_equal(res.n_fits, 1);
 		assert_true(res.fit[0].fg_frac < 0.2);
 	}
-	/* it goes, the wall behind it is seen again; put back, it is in front */
-	for (int k = 60; k < 70; k++) {
+	/* it goes, the wall behind it is seen again (for three updates of each
+	 * beam: 12 scans); put back, it is in front */
+	for (int k = 60; k < 75; k++) {
 		scangen_scan(&room, &g, (uint16_t)k, &scan);
 		detect_scan(&p, &scan, &work, &res);
 	}
-	scangen_scan(&placed, &g, 70, &scan);
+	scangen_scan(&placed, &g, 75, &scan);
 	detect_scan(&p, &scan, &work, &res);
 	assert_int_equal(res.n_fits, 1);
 	assert_true(res.fit[0].fg_frac == 1.0);
