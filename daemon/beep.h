@@ -14,6 +14,7 @@ enum beep_pattern {
 	BEEP_LOST,             /* a locked sphere left */
 	BEEP_DISCONNECTED,     /* a scanner went away */
 	BEEP_NOT_SAVED,        /* a locked fix could not be saved (yet) */
+	BEEP_STANDING,         /* after a lock cue: the arc stood there since the stream began */
 	BEEP_N_PATTERNS
 };
 

@@ -163,6 +163,7 @@ static const char *const pattern_keys[BEEP_N_PATTERNS] = {
 	[BEEP_LOST] = "lost",
 	[BEEP_DISCONNECTED] = "disconnected",
 	[BEEP_NOT_SAVED] = "not_saved",
+	[BEEP_STANDING] = "standing",
 };
 
 const char *cfg_beep_pattern_key(enum beep_pattern p)
@@ -265,7 +266,7 @@ static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep
 			if (!strcmp(name, pattern_keys[k]))
 				break;
 		if (k == BEEP_N_PATTERNS) {
-			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected, not_saved)",
+			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected, not_saved, standing)",
 			        name);
 			rc = -1;
 			continue;
