@@ -40,6 +40,21 @@ void sim_dev_init(struct sim_device *d, const struct sim_scene *sc, uint64_t see
 	d->uptime_us = sc->scanner.first_tick_us;
 	sim_rng_seed(&d->noise, seed, 1);
 	sim_rng_seed(&d->jitter, seed, 4);
+	sim_rng_seed(&d->tick_jitter, seed, 7);
+}
+
+/* The scan core's revolution start wanders around the nominal period:
+ * REC-0302's generation ticks step 39.7..40.4 ms at 25 Hz.  A uniform
+ * offset of up to TICK_JITTER_US on each tick (not accumulated) gives
+ * spacings within ±2·TICK_JITTER_US of the period. */
+#define TICK_JITTER_US 100u
+
+static uint64_t gen_tick(struct sim_device *d)
+{
+	uint32_t j = sim_rng_range(&d->tick_jitter, 0, 2 * TICK_JITTER_US);
+	if (d->uptime_us < TICK_JITTER_US)
+		return d->uptime_us + j;   /* no tick before power-up */
+	return d->uptime_us + j - TICK_JITTER_US;
 }
 
 /* Transmission - generation tick of the next telegram. */
@@ -293,6 +308,149 @@ static ssize_t write_echo_filter(struct sim_device *d, const struct cola_msg *m,
 	return ans_empty(d, out, cap, "sWA FREchoFilter ");
 }
 
+/* ---- field evaluation ---------------------------------------------------- */
+
+/* The evaluation fields the simulated device carries: the set the recorded
+ * LMS511 (REC-0302) had configured, a segmented, two rectangular and a
+ * dynamic field, then six empty ones.  The device never evaluates them
+ * here (nothing is pushed); they exist so that a client reading the field
+ * set at start-up, as the vendor's driver does, gets the device's answers.
+ * Distances are in units of FIELD_DIST_SCALE mm, angles in 1/10000 degree
+ * from FIELD_ANGLE_OFFSET_1E4DEG, segment points are beam indices. */
+#define FIELD_SLOTS               30     /* field000..field029 */
+#define FIELD_DEFINED             10     /* field000..field009 carry a definition */
+#define FIELD_DIST_SCALE          2.0f
+#define FIELD_ANGLE_OFFSET_1E4DEG (-50000)
+
+enum field_type { FIELD_RECTANGLE = 1, FIELD_SEGMENTED = 2, FIELD_DYNAMIC = 3 };
+
+struct field_box {          /* rectangle, and the dynamic field's base */
+	int32_t  ref_angle_1e4deg;
+	uint16_t ref_dist;       /* FIELD_DIST_SCALE mm */
+	int32_t  rotation_1e4deg;
+	uint32_t width_mm, length_mm;
+};
+
+struct field_def {
+	uint8_t  type, number;
+	uint32_t step_1e4deg;
+	unsigned n_points;                 /* segmented: (beam, start, stop) */
+	uint16_t point[3][3];
+	struct field_box box;
+	int16_t  max_speed_mm_s;           /* dynamic only */
+	uint32_t max_length_mm;
+	const char *name;
+};
+
+static const struct field_def FIELDS[FIELD_DEFINED] = {
+	{ FIELD_SEGMENTED, 1, 1667, 3, { { 300, 65535, 354 }, { 466, 65535, 419 }, { 486, 65535, 206 } },
+	  { 0, 0, 0, 0, 0 }, 0, 0, "segmented_1" },
+	{ FIELD_RECTANGLE, 2, 1667, 0, { { 0 } }, { 900000, 125, 0, 200, 200 }, 0, 0,
+	  "rectangle_field_0_deg" },
+	{ FIELD_RECTANGLE, 3, 1667, 0, { { 0 } }, { 1013099, 127, 450000, 200, 200 }, 0, 0,
+	  "rectfield_45_deg" },
+	{ FIELD_DYNAMIC, 4, 1667, 0, { { 0 } }, { 1800000, 250, 0, 1000, 300 }, 2400, 1500,
+	  "dynamic_field" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+	{ FIELD_SEGMENTED, 0, 5000, 0, { { 0 } }, { 0, 0, 0, 0, 0 }, 0, 0, "" },
+};
+
+static void put_box(struct cola_writer *w, const struct field_box *b)
+{
+	cola_put_i32(w, b->ref_angle_1e4deg);
+	cola_put_u16(w, b->ref_dist);
+	cola_put_i32(w, b->rotation_1e4deg);
+	cola_put_u32(w, b->width_mm);
+	cola_put_u32(w, b->length_mm);
+}
+
+/* "field000".."field999" -> its number; -1 for any other name. */
+static int field_index(const char *name)
+{
+	if (strncmp(name, "field", 5) != 0 || strlen(name) != 8)
+		return -1;
+	int n = 0;
+	for (int i = 5; i < 8; i++) {
+		if (name[i] < '0' || name[i] > '9')
+			return -1;
+		n = n * 10 + (name[i] - '0');
+	}
+	return n;
+}
+
+/* sRA fieldNNN: the definition layout of COLA-B.md §2.2 ("field
+ * definitions"): distance scale and offset (float32), angular step and
+ * offset, type, number, then the segmented, rectangular, radial (never
+ * used on LMS5xx) and dynamic parts, each behind a uint16 presence flag,
+ * then the name (uint16 1, flex string) and a closing uint16 0.  A slot
+ * without a definition answers a single 00. */
+static ssize_t read_field(struct sim_device *d, const struct cola_msg *m, int idx, uint8_t *out,
+                          size_t cap)
+{
+	char head[COLA_NAME_MAX + 8];
+	snprintf(head, sizeof head, "sRA %s ", m->name);
+	if (idx >= FIELD_DEFINED)
+		return ans_u8(d, out, cap, head, 0);
+	const struct field_def *f = &FIELDS[idx];
+	struct ans a;
+	ans_begin(&a, d, out, cap, head);
+	cola_put_f32(&a.w, FIELD_DIST_SCALE);
+	cola_put_f32(&a.w, 0.0f);
+	cola_put_u32(&a.w, f->step_1e4deg);
+	cola_put_i32(&a.w, FIELD_ANGLE_OFFSET_1E4DEG);
+	cola_put_u8(&a.w, f->type);
+	cola_put_u8(&a.w, f->number);
+	cola_put_u16(&a.w, f->n_points > 0);
+	if (f->n_points > 0) {
+		cola_put_u16(&a.w, (uint16_t)f->n_points);
+		for (unsigned i = 0; i < f->n_points; i++)
+			for (unsigned k = 0; k < 3; k++)
+				cola_put_u16(&a.w, f->point[i][k]);
+	}
+	cola_put_u16(&a.w, f->type == FIELD_RECTANGLE);
+	if (f->type == FIELD_RECTANGLE)
+		put_box(&a.w, &f->box);
+	cola_put_u16(&a.w, 0);   /* radial field */
+	cola_put_u16(&a.w, f->type == FIELD_DYNAMIC);
+	if (f->type == FIELD_DYNAMIC) {
+		put_box(&a.w, &f->box);
+		cola_put_i16(&a.w, f->max_speed_mm_s);
+		cola_put_u32(&a.w, f->max_length_mm);
+	}
+	cola_put_u16(&a.w, 1);
+	cola_put_flexstr(&a.w, f->name);
+	cola_put_u16(&a.w, 0);
+	return ans_end(&a);
+}
+
+/* sRA LIDinputstate: version, the tick of the last input change, the four
+ * digital inputs, then a time block.  The inputs of the simulated device
+ * never change, so the answer is the one of its power-up: inputs low,
+ * last changed 2.7 s after power-up (as the recorded device reports). */
+#define INPUTS_CHANGED_TICK_US 2716717u
+static ssize_t read_input_state(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	static const uint8_t inputs[4] = { 0, 0, 0, 0 };
+	struct ans a;
+	ans_begin(&a, d, out, cap, "sRA LIDinputstate ");
+	cola_put_u16(&a.w, 0);
+	cola_put_u32(&a.w, INPUTS_CHANGED_TICK_US);
+	cola_put_bytes(&a.w, inputs, sizeof inputs);
+	cola_put_u16(&a.w, 1);       /* a time block follows */
+	cola_put_u16(&a.w, 1970);    /* the clock was never set */
+	cola_put_u8(&a.w, 1);
+	cola_put_u8(&a.w, 1);
+	cola_put_u8(&a.w, 0);
+	cola_put_u8(&a.w, 0);
+	cola_put_u8(&a.w, 2);
+	cola_put_u32(&a.w, 498000);
+	return ans_end(&a);
+}
+
 static ssize_t poll_scan(struct sim_device *d, uint8_t *out, size_t cap)
 {
 	if (!d->have_scan) {
@@ -346,6 +504,13 @@ static ssize_t handle_read(struct sim_device *d, const struct cola_msg *m, uint8
 		return ans_u32(d, out, cap, "sRA ODoprh ", 1195);
 	if (name_is(m, "ODpwrc"))
 		return ans_u32(d, out, cap, "sRA ODpwrc ", 99);
+	if (name_is(m, "LIDinputstate"))
+		return read_input_state(d, out, cap);
+	int field = field_index(m->name);
+	if (field >= 0 && field < FIELD_SLOTS)
+		return read_field(d, m, field, out, cap);
+	/* field030 and beyond, and any other name: REC-0301's LMS511 answers
+	 * sFA 00 03 */
 	return sim_dev_sfa(out, cap, SFA_UNKNOWN_VARIABLE);
 }
 
@@ -380,6 +545,9 @@ static ssize_t handle_method(struct sim_device *d, const struct cola_msg *m, uin
 		/* Log out: measurement resumes, a new scan configuration takes
 		 * effect (XD-COMMON "activated only after log out"). */
 		d->access_level = 0;
+		/* The device flags the first telegram after Run (REC-0302:
+		 * status 01 00, then 00 00). */
+		d->fresh_run = 1;
 		if (d->has_pending) {
 			d->out.freq_hz100 = d->pending_freq_hz100;
 			d->out.step_1e4deg = d->pending_step_1e4deg;
@@ -445,7 +613,7 @@ ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, si
 	uint32_t period_us = sim_dev_period_us(d);
 	ssize_t ret = 0;
 	if (d->access_level == 0 && d->meas_on) {
-		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, d->uptime_us,
+		struct sim_scan_meta meta = { d->telegram_counter, d->scan_counter, gen_tick(d),
 		                              tx_delay(d) };
 		sim_scan_make(d->scene, &d->out, d->scene_t_s, &meta, &d->noise, &d->scan);
 		d->have_scan = 1;
@@ -455,6 +623,9 @@ ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, si
 		int due = d->interval_phase == 0;
 		d->interval_phase = (d->interval_phase + 1) % interval;
 		if (d->subscribed && due && may_output) {
+			if (d->fresh_run)
+				d->scan.device_status[0] = 1;
+			d->fresh_run = 0;
 			ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
 			if (n < 0)
 				return -1;

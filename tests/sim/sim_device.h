@@ -3,8 +3,10 @@
  * CoLa-B request at a time (COLA-B.md §2.2) and produces the scan of each
  * period.  Access level, measurement state, subscription and the pending
  * scan configuration behave like the device: a login stops measurement,
- * "sMN Run" resumes it and applies mLMPsetscancfg.  sim_server.c does the
- * sockets; --capture drives it directly.
+ * "sMN Run" resumes it and applies mLMPsetscancfg.  It also answers the
+ * reads of the field-evaluation set that the vendor's driver makes at
+ * start-up (field000..field029, LIDinputstate) the way the recorded LMS511
+ * does.  sim_server.c does the sockets; --capture drives it directly.
  */
 #ifndef LMSCAL_SIM_DEVICE_H
 #define LMSCAL_SIM_DEVICE_H
@@ -37,6 +39,8 @@ struct sim_device {
 	uint64_t scans_measured, telegrams_made;
 	struct sim_rng noise;
 	struct sim_rng jitter;         /* transmission delay jitter, its own stream */
+	struct sim_rng tick_jitter;    /* generation tick jitter, its own stream */
+	int      fresh_run;            /* the next telegram is the first after Run */
 	int      have_scan;
 	struct lmd_scan scan;          /* the last scan measured */
 	uint8_t  payload[COLA_MAX_PAYLOAD];

@@ -366,9 +366,11 @@ static unsigned split_frames(const uint8_t *buf, size_t len, size_t *off, size_t
 }
 
 /* The 49 requests of the real LMS511 start-up (REC-0302) get the real
- * device's answers byte for byte, except the field definitions and the
- * input state, which this device does not have (sFA 00 03, as REC-0301's
- * LMS511 answers unknown fields). */
+ * device's answers byte for byte: identity, counters, output range and
+ * data config read/write, the field set and the input state, the
+ * measurement methods and the event subscriptions.  Then the stream
+ * starts like the device's: the recording's scan layout and counters, the
+ * first telegram after Run flagged with device status 01 00. */
 static void test_recorded_startup(void **state)
 {
 	(void)state;
@@ -382,32 +384,71 @@ static void test_recorded_startup(void **state)
 	assert_int_equal(split_frames(h, hl, ho, hn, 64), 49);
 	assert_true(split_frames(d, dl, doff, dn, 300) >= 49);
 	setup_scene("etc/demo/scene.yaml", 0);
-	int exact = 0;
+	unsigned exact = 0;
 	for (unsigned i = 0; i < 49; i++) {
 		ssize_t a = sim_dev_request(&dev, h + ho[i], hn[i], ansbuf, sizeof ansbuf);
 		assert_true(a > 0);
 		const uint8_t *got = ansbuf + COLA_HEADER_LEN;
 		size_t got_len = (size_t)a - COLA_OVERHEAD;
-		int no_such = (hn[i] > 9 && memcmp(h + ho[i], "sRN field", 9) == 0) ||
-		              (hn[i] == 17 && memcmp(h + ho[i], "sRN LIDinputstate", 17) == 0);
-		if (no_such) {
-			assert_int_equal(got_len, 5);
-			assert_memory_equal(got, "sFA\x00\x03", 5);
-			continue;
+		if (got_len != dn[i] || memcmp(got, d + doff[i], got_len) != 0) {
+			size_t k = 0;
+			while (k < got_len && k < dn[i] && got[k] == d[doff[i] + k])
+				k++;
+			fail_msg("answer %u to '%.*s' differs from the recording at byte %zu "
+			         "(%zu vs %zu bytes)", i, (int)(hn[i] < 24 ? hn[i] : 24),
+			         (const char *)h + ho[i], k, got_len, dn[i]);
 		}
-		if (got_len != dn[i] || memcmp(got, d + doff[i], got_len) != 0)
-			fail_msg("answer %u differs from the recording (%zu vs %zu bytes)", i, got_len, dn[i]);
 		exact++;
 	}
-	assert_int_equal(exact, 49 - 30 - 1);
+	assert_int_equal(exact, 49);
 	/* and the stream that follows has the recording's scan layout */
 	ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
 	assert_int_equal(n, 3553);
 	assert_int_equal(lmd_decode(frame + COLA_HEADER_LEN, (size_t)n - COLA_OVERHEAD, &dec, NULL), 0);
 	assert_int_equal(dec.serial_number, 18110550);
 	assert_int_equal(dec.telegram_counter, 54098);
+	assert_int_equal(dec.device_status[0], 1);
+	assert_int_equal(dec.device_status[1], 0);
+	n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
+	assert_int_equal(lmd_decode(frame + COLA_HEADER_LEN, (size_t)n - COLA_OVERHEAD, &dec, NULL), 0);
+	assert_int_equal(dec.telegram_counter, 54099);
+	assert_int_equal(dec.device_status[0], 0);
+	/* the fields past the last slot are unknown, like REC-0301's field030 */
+	assert_true(cola_req_read(reqbuf, sizeof reqbuf, "field030") > 0);
+	request(cola_req_read(reqbuf, sizeof reqbuf, "field030"));
+	expect_sfa(3);
 	test_free(h);
 	test_free(d);
+}
+
+/* Generation ticks step by the period with the device's jitter: REC-0302
+ * steps 39.7..40.4 ms at 25 Hz.  The spacing stays within ±0.2 ms of
+ * the period, varies (not a constant), and does not drift. */
+static void test_tick_jitter(void **state)
+{
+	(void)state;
+	setup_scene("etc/demo/scene.yaml", 0);
+	dev.subscribed = 1;
+	uint32_t first = 0, prev = 0;
+	int32_t lo = INT32_MAX, hi = INT32_MIN;
+	const unsigned n_scans = 500;
+	for (unsigned i = 0; i < n_scans; i++) {
+		ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
+		assert_true(n > 0);
+		assert_int_equal(lmd_decode(frame + COLA_HEADER_LEN, (size_t)n - COLA_OVERHEAD, &dec, NULL), 0);
+		if (i == 0) {
+			first = dec.gen_tick_us;
+		} else {
+			int32_t step = (int32_t)(dec.gen_tick_us - prev) - 40000;
+			lo = step < lo ? step : lo;
+			hi = step > hi ? step : hi;
+		}
+		prev = dec.gen_tick_us;
+	}
+	assert_true(lo >= -200 && hi <= 200);
+	assert_true(hi - lo >= 200);   /* it does wander */
+	int32_t drift = (int32_t)(prev - first) - (int32_t)((n_scans - 1) * 40000u);
+	assert_true(drift >= -200 && drift <= 200);
 }
 
 /* ---- faults -------------------------------------------------------------- */
@@ -649,6 +690,7 @@ int main(void)
 		cmocka_unit_test(test_echo_filter),
 		cmocka_unit_test(test_login_stops_stream),
 		cmocka_unit_test(test_recorded_startup),
+		cmocka_unit_test(test_tick_jitter),
 		cmocka_unit_test(test_fault_parse),
 		cmocka_unit_test(test_fault_none),
 		cmocka_unit_test(test_fault_garbage),

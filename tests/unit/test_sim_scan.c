@@ -73,7 +73,8 @@ static void test_header_fields(void **state)
 	assert_int_equal(dec.device_status[1], 0);
 	assert_int_equal(dec.telegram_counter, 65530);
 	assert_int_equal(dec.scan_counter, 100);
-	assert_int_equal(dec.gen_tick_us, 4294900000u);
+	/* the scene's first tick, give or take the device's tick jitter */
+	assert_true(dec.gen_tick_us >= 4294900000u - 100u && dec.gen_tick_us <= 4294900000u + 100u);
 	assert_int_equal((uint32_t)(dec.tx_tick_us - dec.gen_tick_us), 40500);
 	assert_int_equal(dec.scan_freq_hz100, 2500);
 	assert_int_equal(dec.meas_freq_100hz, 540);
@@ -109,11 +110,14 @@ static void test_counter_and_tick_wrap(void **state)
 	for (int i = 1; i < 10; i++) {
 		assert_int_equal((uint16_t)(tc[i] - tc[i - 1]), 1);
 		assert_int_equal((uint16_t)(sc_[i] - sc_[i - 1]), 1);
-		assert_int_equal((uint32_t)(tick[i] - tick[i - 1]), 40000);
+		/* the period, with up to ±0.2 ms of jitter (REC-0302) */
+		uint32_t step = tick[i] - tick[i - 1];
+		assert_true(step >= 40000 - 200 && step <= 40000 + 200);
 	}
 	assert_int_equal(tc[6], 0);                      /* 65530 + 6 wraps */
 	assert_true(tick[2] < tick[1]);                  /* 2^32 µs wrap */
-	assert_int_equal(tick[2], (uint32_t)(4294900000ull + 80000ull));
+	int32_t off = (int32_t)(tick[2] - (uint32_t)(4294900000ull + 80000ull));
+	assert_true(off >= -100 && off <= 100);
 }
 
 /* Beam i of channel c as a scanner-frame point (METHOD.md §2). */

@@ -271,6 +271,7 @@ static void test_handshake_and_stream(void **state)
 	assert_int_equal(sim_scene_load("etc/demo/scene.yaml", &ref_scene, err, sizeof err), 0);
 	sim_dev_init(&ref_dev, &ref_scene, 3, 0);
 	ref_dev.subscribed = 1;
+	ref_dev.fresh_run = 1;   /* the handshake below ends with Run */
 	start_sim("", "4");
 	struct client *c = connect_client();
 	ask(c, req, cola_req_read(req, sizeof req, "FirmwareVersion"), COLA_SRA, "FirmwareVersion",
@@ -286,8 +287,10 @@ static void test_handshake_and_stream(void **state)
 		assert_int_equal((uint32_t)(scan.tx_tick_us - scan.gen_tick_us), 40500);
 		if (i > 0) {
 			assert_int_equal((uint16_t)(scan.telegram_counter - tc), 1);
-			/* device time advances 40 ms per scan whatever --speed is */
-			assert_int_equal((uint32_t)(scan.gen_tick_us - tick), 40000);
+			/* device time advances 40 ms per scan whatever --speed
+			 * is, with the device's ±0.2 ms jitter */
+			uint32_t step = scan.gen_tick_us - tick;
+			assert_true(step >= 40000 - 200 && step <= 40000 + 200);
 		} else {
 			assert_int_equal(scan.telegram_counter, 54098);   /* scene's first */
 		}
