@@ -15,6 +15,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 #include "beep.h"
@@ -24,13 +25,18 @@
 
 static const char *const state_names[] = {
 	[SESSION_IDLE] = "idle", [SESSION_CONNECTING] = "connecting",
-	[SESSION_LOGIN] = "login", [SESSION_FIRMWARE] = "firmware",
+	[SESSION_LOGIN] = "login", [SESSION_PROBE_COLA_A] = "probe-cola-a",
+	[SESSION_FIRMWARE] = "firmware", [SESSION_IDENT] = "deviceident",
 	[SESSION_SERIAL] = "serial", [SESSION_SETCFG] = "setscancfg",
-	[SESSION_READCFG] = "scancfg", [SESSION_ECHO] = "echofilter",
+	[SESSION_READCFG] = "scancfg", [SESSION_SETRANGE] = "outputrange",
+	[SESSION_SETDATA] = "scandatacfg", [SESSION_ECHO] = "echofilter",
 	[SESSION_STARTMEAS] = "startmeas", [SESSION_RUN] = "run",
-	[SESSION_READBACK] = "scancfg-readback",
+	[SESSION_READBACK] = "scancfg-readback", [SESSION_READRANGE] = "outputrange-readback",
+	[SESSION_READDATA] = "scandatacfg-readback",
 	[SESSION_SUBSCRIBE] = "subscribe", [SESSION_STREAMING] = "streaming",
-	[SESSION_STOPPING] = "stopping", [SESSION_STOPPED] = "stopped",
+	[SESSION_STOPPING] = "stopping", [SESSION_STOP_LOGIN] = "stop-login",
+	[SESSION_STOP_MEAS] = "stopmeas", [SESSION_HALTED] = "halted",
+	[SESSION_STOPPED] = "stopped",
 };
 
 const char *session_state_name(enum session_state st)
@@ -103,6 +109,9 @@ static void fail(struct session *s, double now_s, const struct timespec *rt, con
 	vsnprintf(reason, sizeof reason, fmt, ap);
 	va_end(ap);
 	s->pending_fail[0] = '\0';
+	s->pending_halt = 0;
+	s->applied[0] = '\0';
+	snprintf(s->last_fail, sizeof s->last_fail, "%s", reason);
 
 	int was_up = s->tcp_up, had_scans = s->streaming_seen;
 	enum session_state was = s->st;
@@ -159,6 +168,45 @@ static void fail_later(struct session *s, const char *fmt, ...)
 	va_end(ap);
 }
 
+/* Stops trying: the port speaks another dialect or the device is not an
+ * LMS5xx, so reconnecting cannot help; a new session (restart, or a
+ * reload that changes the scanner's entry) tries again. */
+static void halt(struct session *s, double now_s, const struct timespec *rt, const char *reason)
+{
+	char esc[400], host[2 * CFG_HOST_MAX + 2], m[1024];
+	s->pending_fail[0] = '\0';
+	s->pending_halt = 0;
+	s->applied[0] = '\0';
+	close_fd(s);
+	s->failures++;
+	snprintf(s->halt_reason, sizeof s->halt_reason, "%s", reason);
+	snprintf(s->last_fail, sizeof s->last_fail, "%s", reason);
+	log_msg(LOG_ERR, TAG, "[%s] %s; not reconnecting until lmscald restarts or this scanner's configuration changes", s->cfg.name,
+	        reason);
+	session_json_escape(reason, esc, sizeof esc);
+	session_json_escape(s->cfg.host, host, sizeof host);
+	snprintf(m, sizeof m, "\"reason\":\"%s\",\"host\":\"%s\",\"port\":%u", esc, host, s->cfg.port);
+	event(s, rt, "error", m);
+	pipe_restart(s->pipe, rt, now_s);
+	s->streaming_seen = 0;
+	set_state(s, SESSION_HALTED, now_s);
+	s->deadline_s = -1;
+}
+
+/* Acts on a failure noted inside the pipe callback; 1 when there was one. */
+static int act_pending(struct session *s, double now_s, const struct timespec *rt)
+{
+	if (!s->pending_fail[0])
+		return 0;
+	char why[sizeof s->pending_fail];
+	memcpy(why, s->pending_fail, sizeof why);
+	if (s->pending_halt)
+		halt(s, now_s, rt, why);
+	else
+		fail(s, now_s, rt, "%s", why);
+	return 1;
+}
+
 /* Sends what is left of tx; 0, or -1 with pending_fail set. */
 static int flush_tx(struct session *s)
 {
@@ -188,7 +236,43 @@ static void request(struct session *s, ssize_t len, enum cola_kind kind, const c
 	s->expect_kind = kind;
 	snprintf(s->expect_name, sizeof s->expect_name, "%s", name);
 	s->deadline_s = now_s + s->cfg.answer_timeout_s;
+	s->bad_frames_at_req = s->pipe->st.bad_frames;
+	s->skipped_at_req = s->pipe->def.skipped_bytes;
+	s->rx_at_req = s->rx_bytes;
 	flush_tx(s);
+}
+
+/* The LMS5xx field of view in 1/10000 degree (COLA-B.md §4 item 1). */
+#define FOV_START_1E4DEG (-50000)
+#define FOV_STOP_1E4DEG  1850000
+
+void session_wanted_datacfg(struct cola_scandatacfg *c)
+{
+	memset(c, 0, sizeof *c);
+	/* LMS5xx firmware selects echoes with FREchoFilter, not with the mask
+	 * (COLA-B.md §2.2): DIST1 on, echoes follow the filter. */
+	c->channel_mask = 0x01;
+	c->remission = 1;
+	c->resolution = 0;        /* 8-bit RSSI: the only one LMS5xx supports */
+	c->time = 1;
+	c->output_interval = 1;
+}
+
+static uint32_t wanted_resolution(const struct session *s)
+{
+	if (s->cfg.scan_mode == CFG_SCAN_KEEP && s->device_cfg_known && s->device_cfg.n_sectors > 0)
+		return s->device_cfg.sector[0].resolution_1e4deg;
+	return (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
+}
+
+/* A CoLa-A request (STX, ASCII, ETX): the probe of a silent port. */
+static ssize_t cola_a_probe(uint8_t *out, size_t cap)
+{
+	static const char probe[] = "\x02sRN DeviceIdent\x03";
+	if (cap < sizeof probe - 1)
+		return -1;
+	memcpy(out, probe, sizeof probe - 1);
+	return (ssize_t)(sizeof probe - 1);
 }
 
 /* Enters st and sends its request. */
@@ -199,11 +283,18 @@ static void enter(struct session *s, enum session_state st, double now_s)
 	size_t cap = sizeof s->tx;
 	switch (st) {
 	case SESSION_LOGIN:
+	case SESSION_STOP_LOGIN:
 		request(s, cola_req_set_access_mode(b, cap, (int8_t)s->cfg.login_level, s->cfg.password_hash),
 		        COLA_SAN, "SetAccessMode", now_s);
 		break;
+	case SESSION_PROBE_COLA_A:
+		request(s, cola_a_probe(b, cap), COLA_SRA, "DeviceIdent", now_s);
+		break;
 	case SESSION_FIRMWARE:
 		request(s, cola_req_read(b, cap, "FirmwareVersion"), COLA_SRA, "FirmwareVersion", now_s);
+		break;
+	case SESSION_IDENT:
+		request(s, cola_req_read(b, cap, "DeviceIdent"), COLA_SRA, "DeviceIdent", now_s);
 		break;
 	case SESSION_SERIAL:
 		request(s, cola_req_read(b, cap, "SerialNumber"), COLA_SRA, "SerialNumber", now_s);
@@ -216,8 +307,8 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		c.sector[0].resolution_1e4deg = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
 		/* The LMS5xx field of view; the sector is cut with LMPoutputRange,
 		 * not here (COLA-B.md §7). */
-		c.sector[0].start_1e4deg = -50000;
-		c.sector[0].stop_1e4deg = 1850000;
+		c.sector[0].start_1e4deg = FOV_START_1E4DEG;
+		c.sector[0].stop_1e4deg = FOV_STOP_1E4DEG;
 		request(s, cola_req_set_scancfg(b, cap, &c), COLA_SAN, "mLMPsetscancfg", now_s);
 		break;
 	}
@@ -225,12 +316,35 @@ static void enter(struct session *s, enum session_state st, double now_s)
 	case SESSION_READBACK:
 		request(s, cola_req_read(b, cap, "LMPscancfg"), COLA_SRA, "LMPscancfg", now_s);
 		break;
+	case SESSION_SETRANGE: {
+		/* The whole field of view: a sector narrowed by a previous
+		 * client would hide spheres without any error. */
+		struct cola_sector r = { wanted_resolution(s), FOV_START_1E4DEG, FOV_STOP_1E4DEG };
+		request(s, cola_req_set_output_range(b, cap, &r), COLA_SWA, "LMPoutputRange", now_s);
+		break;
+	}
+	case SESSION_READRANGE:
+		request(s, cola_req_read(b, cap, "LMPoutputRange"), COLA_SRA, "LMPoutputRange", now_s);
+		break;
+	case SESSION_SETDATA: {
+		struct cola_scandatacfg c;
+		session_wanted_datacfg(&c);
+		request(s, cola_req_set_scandatacfg(b, cap, &c), COLA_SWA, "LMDscandatacfg", now_s);
+		break;
+	}
+	case SESSION_READDATA:
+		request(s, cola_req_read(b, cap, "LMDscandatacfg"), COLA_SRA, "LMDscandatacfg", now_s);
+		break;
 	case SESSION_ECHO:
-		/* all echoes, so that DIST<echo> is in the telegram */
-		request(s, cola_req_set_echo_filter(b, cap, 1), COLA_SWA, "FREchoFilter", now_s);
+		/* first echo, or all of them so that DIST<echo> is in the telegram */
+		request(s, cola_req_set_echo_filter(b, cap, s->cfg.echo > 1 ? 1 : 0), COLA_SWA,
+		        "FREchoFilter", now_s);
 		break;
 	case SESSION_STARTMEAS:
 		request(s, cola_req_method(b, cap, "LMCstartmeas"), COLA_SAN, "LMCstartmeas", now_s);
+		break;
+	case SESSION_STOP_MEAS:
+		request(s, cola_req_method(b, cap, "LMCstopmeas"), COLA_SAN, "LMCstopmeas", now_s);
 		break;
 	case SESSION_RUN:
 		request(s, cola_req_method(b, cap, "Run"), COLA_SAN, "Run", now_s);
@@ -255,26 +369,76 @@ static enum session_state next_state(const struct session *s, enum session_state
 {
 	switch (st) {
 	case SESSION_LOGIN:     return SESSION_FIRMWARE;
-	case SESSION_FIRMWARE:  return SESSION_SERIAL;
+	case SESSION_FIRMWARE:  return SESSION_IDENT;
+	case SESSION_IDENT:     return SESSION_SERIAL;
 	case SESSION_SERIAL:    return s->cfg.scan_mode == CFG_SCAN_SET ? SESSION_SETCFG : SESSION_READCFG;
-	/* After sMA the device has not applied the config yet: reading it now
-	 * would report the old one as the device's; it is read after Run. */
-	case SESSION_SETCFG:    return s->setcfg_async ? (s->cfg.echo > 1 ? SESSION_ECHO : SESSION_STARTMEAS)
-	                                               : SESSION_READCFG;
-	case SESSION_READCFG:   return s->cfg.echo > 1 ? SESSION_ECHO : SESSION_STARTMEAS;
+	/* The device applies a new scan config at Run (sAN or sMA alike):
+	 * reading it now would report the old one; it is read after Run. */
+	case SESSION_SETCFG:    return SESSION_SETRANGE;
+	case SESSION_READCFG:   return SESSION_SETRANGE;
+	case SESSION_SETRANGE:  return SESSION_SETDATA;
+	case SESSION_SETDATA:   return SESSION_ECHO;
 	case SESSION_ECHO:      return SESSION_STARTMEAS;
 	case SESSION_STARTMEAS: return SESSION_RUN;
-	case SESSION_RUN:       return s->setcfg_async ? SESSION_READBACK : SESSION_SUBSCRIBE;
-	case SESSION_READBACK:  return SESSION_SUBSCRIBE;
+	case SESSION_RUN:       return SESSION_READBACK;
+	case SESSION_READBACK:  return SESSION_READRANGE;
+	case SESSION_READRANGE: return SESSION_READDATA;
+	case SESSION_READDATA:  return SESSION_SUBSCRIBE;
 	case SESSION_SUBSCRIBE: return SESSION_STREAMING;
+	case SESSION_STOPPING:  return SESSION_STOP_LOGIN;
+	case SESSION_STOP_LOGIN: return SESSION_STOP_MEAS;
+	case SESSION_STOP_MEAS: return SESSION_STOPPED;
 	default:                return st;
 	}
 }
 
+/* Requests the session can do without: an sFA moves on. */
 static int optional_state(enum session_state st)
 {
-	return st == SESSION_FIRMWARE || st == SESSION_SERIAL || st == SESSION_READCFG ||
-	       st == SESSION_READBACK || st == SESSION_ECHO;
+	return st == SESSION_FIRMWARE || st == SESSION_IDENT || st == SESSION_SERIAL ||
+	       st == SESSION_READCFG || st == SESSION_READBACK || st == SESSION_READRANGE ||
+	       st == SESSION_READDATA || st == SESSION_ECHO;
+}
+
+static int stop_state(enum session_state st)
+{
+	return st == SESSION_STOPPING || st == SESSION_STOP_LOGIN || st == SESSION_STOP_MEAS;
+}
+
+static void close_stopped(struct session *s, double now_s)
+{
+	close_fd(s);
+	set_state(s, SESSION_STOPPED, now_s);
+	s->deadline_s = -1;
+}
+
+/* The next step of an orderly stop, or closed when it is done. */
+static void stop_next(struct session *s, double now_s)
+{
+	enum session_state n = next_state(s, s->st);
+	if (n == SESSION_STOPPED || s->fd < 0) {
+		close_stopped(s, now_s);
+		return;
+	}
+	double dl = s->deadline_s;     /* one deadline for the whole stop */
+	enter(s, n, now_s);
+	s->deadline_s = dl;
+	if (s->pending_fail[0]) {
+		s->pending_fail[0] = '\0';
+		close_stopped(s, now_s);
+	}
+}
+
+static void halt_later(struct session *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void halt_later(struct session *s, const char *fmt, ...)
+{
+	if (s->pending_fail[0])
+		return;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(s->pending_fail, sizeof s->pending_fail, fmt, ap);
+	va_end(ap);
+	s->pending_halt = 1;
 }
 
 static void log_scancfg(const struct session *s, const char *what, const struct cola_scancfg *c)
@@ -301,17 +465,19 @@ static int log_setcfg_answer(struct session *s, const struct cola_msg *m)
 		        s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg,
 		        cola_scancfg_status_name(status), status);
 	else
-		log_scancfg(s, "scan config set", &c);
+		log_msg(LOG_INFO, TAG, "[%s] scan config %.2f Hz / %.4f° accepted, applied at Run",
+		        s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg);
 	return 0;
 }
 
-/* After an asynchronous set: what the device applied against what was
- * asked.  A device that kept other values streams those; the pipe takes
- * period and geometry from the telegrams, so only the operator needs to
- * know. */
+/* After Run: the scan config the device applied against what was asked.
+ * A device that kept other values streams those; the pipe takes period
+ * and geometry from the telegrams, so only the operator needs to know. */
 static void check_applied(struct session *s, const struct cola_scancfg *c)
 {
 	log_scancfg(s, "scan config applied", c);
+	if (s->cfg.scan_mode != CFG_SCAN_SET)
+		return;
 	uint32_t want_f = (uint32_t)(s->cfg.frequency_hz * 100.0 + 0.5);
 	uint32_t want_r = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
 	if (c->freq_hz100 != want_f || c->n_sectors < 1 || c->sector[0].resolution_1e4deg != want_r)
@@ -321,30 +487,84 @@ static void check_applied(struct session *s, const struct cola_scancfg *c)
 		        s->cfg.frequency_hz, s->cfg.resolution_deg);
 }
 
+static void check_range(struct session *s, const struct cola_sector *r)
+{
+	if (r->start_1e4deg > FOV_START_1E4DEG || r->stop_1e4deg < FOV_STOP_1E4DEG)
+		log_msg(LOG_WARNING, TAG, "[%s] the device outputs only %.4f° to %.4f° of the field of view "
+		        "(asked -5° to 185°): spheres outside are not seen", s->cfg.name,
+		        r->start_1e4deg / 1e4, r->stop_1e4deg / 1e4);
+}
+
+static void check_data(struct session *s, const struct cola_scandatacfg *c)
+{
+	struct cola_scandatacfg w;
+	session_wanted_datacfg(&w);
+	if (!c->remission)
+		log_msg(LOG_WARNING, TAG, "[%s] the device kept RSSI off: fits get no intensity check", s->cfg.name);
+	if (!c->time)
+		log_msg(LOG_WARNING, TAG, "[%s] the device kept the time block off", s->cfg.name);
+	if (c->output_interval != w.output_interval)
+		log_msg(LOG_WARNING, TAG, "[%s] the device outputs every %u. scan, not every scan", s->cfg.name,
+		        c->output_interval);
+	if (!(c->channel_mask & w.channel_mask))
+		log_msg(LOG_WARNING, TAG, "[%s] the device kept echo mask 0x%02x: no DIST1", s->cfg.name,
+		        c->channel_mask);
+}
+
+/* What the device applied, once all read-backs are in: one log line and
+ * the STATUS= suffix. */
+static void report_applied(struct session *s)
+{
+	char f[32] = "?", r[48] = "?", d[48] = "?";
+	if (s->device_cfg_known && s->device_cfg.n_sectors > 0)
+		snprintf(f, sizeof f, "%.2f Hz %.4f°", s->device_cfg.freq_hz100 / 100.0,
+		         s->device_cfg.sector[0].resolution_1e4deg / 1e4);
+	if (s->device_range_known)
+		snprintf(r, sizeof r, "%.4g..%.4g°", s->device_range.start_1e4deg / 1e4,
+		         s->device_range.stop_1e4deg / 1e4);
+	if (s->device_data_known)
+		snprintf(d, sizeof d, "%s%s%s", "DIST", s->device_data.remission ?
+		         (s->device_data.resolution ? " RSSI16" : " RSSI8") : " no-RSSI",
+		         s->device_data.time ? " time" : "");
+	snprintf(s->applied, sizeof s->applied, "%s %s %s%s", f, r, d,
+	         s->cfg.echo > 1 ? " all-echoes" : "");
+	log_msg(LOG_NOTICE, TAG, "[%s] device applied: %s", s->cfg.name, s->applied);
+}
+
+/* The DeviceIdent answer: an LMS5xx, or a halt naming what it is. */
+static void check_ident(struct session *s, const struct cola_msg *m)
+{
+	struct cola_reader r;
+	cola_reader_init(&r, m->args, m->args_len);
+	if (cola_get_flexstr(&r, s->ident, sizeof s->ident) < 0) {
+		s->ident[0] = '\0';
+		log_msg(LOG_INFO, TAG, "[%s] DeviceIdent answer of %zu bytes not understood", s->cfg.name,
+		        m->args_len);
+		return;
+	}
+	if (strncasecmp(s->ident, "LMS5", 4) != 0)
+		halt_later(s, "%s:%u is a '%s' (DeviceIdent), not an LMS5xx: lmscald drives LMS5xx "
+		           "scanners only; point scanners[%s].host/port at an LMS511", s->cfg.host,
+		           s->cfg.port, s->ident, s->cfg.name);
+	else
+		log_msg(LOG_INFO, TAG, "[%s] device '%s'", s->cfg.name, s->ident);
+}
+
+static int is_method(enum session_state st)
+{
+	return st == SESSION_LOGIN || st == SESSION_SETCFG || st == SESSION_STARTMEAS ||
+	       st == SESSION_RUN || st == SESSION_STOP_LOGIN || st == SESSION_STOP_MEAS;
+}
+
 /* The pipe's callback: one answer telegram. */
 static void on_msg(void *user, const struct cola_msg *m, double now_s)
 {
 	struct session *s = user;
 	if (s->pending_fail[0] || s->fd < 0)
 		return;
-	if (s->st == SESSION_STREAMING || s->st < SESSION_LOGIN || s->st > SESSION_STOPPING) {
+	if (s->st == SESSION_STREAMING || s->st < SESSION_LOGIN || s->st == SESSION_HALTED ||
+	    s->st == SESSION_STOPPED) {
 		log_msg(LOG_DEBUG, TAG, "[%s] unsolicited %s %s ignored", s->cfg.name, cola_kind_str(m->kind), m->name);
-		return;
-	}
-	if (m->kind == COLA_SFA) {
-		if (s->st == SESSION_STOPPING) {
-			close_fd(s);
-			set_state(s, SESSION_STOPPED, now_s);
-			s->deadline_s = -1;
-			return;
-		}
-		if (optional_state(s->st)) {
-			log_msg(LOG_INFO, TAG, "[%s] %s not supported: sFA %u %s", s->cfg.name, s->expect_name,
-			        m->error_code, cola_error_name(m->error_code));
-			enter(s, next_state(s, s->st), now_s);
-			return;
-		}
-		fail_later(s, "sFA %u (%s) to %s", m->error_code, cola_error_name(m->error_code), s->expect_name);
 		return;
 	}
 	/* The completion of an asynchronous mLMPsetscancfg, whenever it comes. */
@@ -353,10 +573,44 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 			log_msg(LOG_WARNING, TAG, "[%s] short late mLMPsetscancfg answer ignored", s->cfg.name);
 		return;
 	}
-	int sma = s->st == SESSION_SETCFG && m->kind == COLA_SMA && !strcmp(m->name, s->expect_name);
-	if (!sma && (m->kind != s->expect_kind || strcmp(m->name, s->expect_name) != 0)) {
-		log_msg(LOG_DEBUG, TAG, "[%s] %s %s while waiting for %s: ignored", s->cfg.name,
-		        cola_kind_str(m->kind), m->name, s->expect_name);
+	if (stop_state(s->st)) {
+		/* Whatever the answer, the stop goes on: nothing is left to
+		 * protect. */
+		stop_next(s, now_s);
+		return;
+	}
+	if (m->kind == COLA_SFA) {
+		if (optional_state(s->st)) {
+			log_msg(s->st == SESSION_ECHO ? LOG_WARNING : LOG_INFO, TAG, "[%s] %s not supported: sFA %u %s",
+			        s->cfg.name, s->expect_name, m->error_code, cola_error_name(m->error_code));
+			if (s->st == SESSION_READDATA)
+				report_applied(s);
+			enter(s, next_state(s, s->st), now_s);
+			return;
+		}
+		fail_later(s, "sFA %u (%s) to %s", m->error_code, cola_error_name(m->error_code), s->expect_name);
+		return;
+	}
+	int named = strcmp(m->name, s->expect_name) == 0;
+	if (m->kind == COLA_SMA && named && is_method(s->st)) {
+		if (s->st == SESSION_SETCFG) {
+			s->setcfg_async = 1;
+			log_msg(LOG_INFO, TAG, "[%s] scan config %.2f Hz / %.4f° accepted (sMA): applied at Run, "
+			        "read back after it", s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg);
+			enter(s, next_state(s, s->st), now_s);
+			return;
+		}
+		/* accepted and running: its sAN follows */
+		log_msg(LOG_INFO, TAG, "[%s] %s accepted (sMA), waiting for its completion", s->cfg.name,
+		        s->expect_name);
+		s->deadline_s = now_s + s->cfg.answer_timeout_s;
+		return;
+	}
+	if (m->kind != s->expect_kind || !named) {
+		fail_later(s, "unexpected answer '%s %s' (%zu argument bytes) to %s %s", cola_kind_str(m->kind),
+		           m->name, m->args_len, s->st == SESSION_PROBE_COLA_A ? "probe" :
+		           cola_kind_str(s->expect_kind == COLA_SAN ? COLA_SMN : s->expect_kind == COLA_SWA ?
+		           COLA_SWN : s->expect_kind == COLA_SEA ? COLA_SEN : COLA_SRN), s->expect_name);
 		return;
 	}
 	uint8_t st8 = m->args_len > 0 ? m->args[0] : 0xff;
@@ -368,10 +622,20 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 			return;
 		}
 		break;
+	case SESSION_PROBE_COLA_A:
+		/* a CoLa-B answer to a CoLa-A probe cannot be: this is
+		 * something else that frames like CoLa-B */
+		fail_later(s, "CoLa-B answer to a CoLa-A probe");
+		return;
 	case SESSION_FIRMWARE:
 		cola_reader_init(&r, m->args, m->args_len);
 		if (cola_get_flexstr(&r, s->firmware, sizeof s->firmware) < 0)
 			s->firmware[0] = '\0';
+		break;
+	case SESSION_IDENT:
+		check_ident(s, m);
+		if (s->pending_fail[0])
+			return;
 		break;
 	case SESSION_SERIAL:
 		cola_reader_init(&r, m->args, m->args_len);
@@ -379,12 +643,6 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 			s->serial[0] = '\0';
 		break;
 	case SESSION_SETCFG:
-		if (sma) {
-			s->setcfg_async = 1;
-			log_msg(LOG_INFO, TAG, "[%s] scan config %.2f Hz / %.4f° accepted (sMA): applied later, "
-			        "read back after Run", s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg);
-			break;
-		}
 		if (log_setcfg_answer(s, m) < 0) {
 			fail_later(s, "short mLMPsetscancfg answer");
 			return;
@@ -406,6 +664,29 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 		}
 		break;
 	}
+	case SESSION_READRANGE:
+		if (cola_parse_output_range(m->args, m->args_len, &s->device_range) == 0) {
+			s->device_range_known = 1;
+			check_range(s, &s->device_range);
+		} else {
+			log_msg(LOG_WARNING, TAG, "[%s] LMPoutputRange answer of %zu bytes not understood",
+			        s->cfg.name, m->args_len);
+		}
+		break;
+	case SESSION_READDATA:
+		if (cola_parse_scandatacfg(m->args, m->args_len, &s->device_data) == 0) {
+			s->device_data_known = 1;
+			check_data(s, &s->device_data);
+		} else {
+			log_msg(LOG_WARNING, TAG, "[%s] LMDscandatacfg answer of %zu bytes not understood",
+			        s->cfg.name, m->args_len);
+		}
+		report_applied(s);
+		break;
+	case SESSION_SETRANGE:
+	case SESSION_SETDATA:
+	case SESSION_ECHO:
+		break;
 	case SESSION_STARTMEAS:
 		if (st8 != 0) {
 			fail_later(s, "LMCstartmeas refused (status %u)", st8);
@@ -419,11 +700,6 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 	case SESSION_SUBSCRIBE:
 		log_msg(LOG_INFO, TAG, "[%s] scan stream requested", s->cfg.name);
 		break;
-	case SESSION_STOPPING:
-		close_fd(s);
-		set_state(s, SESSION_STOPPED, now_s);
-		s->deadline_s = -1;
-		return;
 	default:
 		return;
 	}
@@ -469,9 +745,9 @@ static void on_connected(struct session *s, double now_s, const struct timespec 
 	s->tcp_up = 1;
 	s->connects++;
 	s->streaming_seen = 0;
-	s->firmware[0] = s->serial[0] = '\0';
+	s->firmware[0] = s->serial[0] = s->ident[0] = s->applied[0] = '\0';
 	s->setcfg_async = 0;
-	s->device_cfg_known = 0;
+	s->device_cfg_known = s->device_range_known = s->device_data_known = 0;
 	unsigned sup = 0;
 	if (log_limit_ok(&s->lim_conn, now_s, 3, 60.0, &sup))
 		log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u%s", s->cfg.name, s->cfg.host, s->cfg.port,
@@ -549,6 +825,37 @@ static void device_event(struct session *s, const struct timespec *rt)
 	        d ? d->count : 0, d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
 }
 
+/* The answer to the CoLa-A probe: STX, "sRA DeviceIdent <len> <name> …",
+ * ETX.  Any STX-'s'-…-ETX telegram shows the dialect; the name, when
+ * there, says which device it is. */
+static void check_cola_a(struct session *s, const uint8_t *p, size_t n)
+{
+	for (size_t i = 0; i + 1 < n; i++) {
+		if (p[i] != 0x02 || p[i + 1] != 's')
+			continue;
+		const uint8_t *etx = memchr(p + i, 0x03, n - i);
+		if (!etx)
+			return;
+		char text[96], dev[48] = "";
+		size_t len = (size_t)(etx - (p + i + 1));
+		if (len >= sizeof text)
+			len = sizeof text - 1;
+		for (size_t k = 0; k < len; k++) {
+			uint8_t c = p[i + 1 + k];
+			text[k] = c >= 0x20 && c < 0x7f ? (char)c : '?';
+		}
+		text[len] = '\0';
+		/* "sRA DeviceIdent 8 LMS511xx 5 V1.80": skip the length token */
+		char lenstr[8];
+		if (sscanf(text, "sRA DeviceIdent %7s %47s", lenstr, dev) != 2)
+			dev[0] = '\0';
+		halt_later(s, "%s:%u speaks CoLa-A (ASCII)%s%s%s, lmscald speaks CoLa-B: use the device's "
+		           "CoLa-B port (2112) or set its host port to CoLa-B in SOPAS (EIHstCola)", s->cfg.host,
+		           s->cfg.port, dev[0] ? ": a '" : "", dev, dev[0] ? "'" : "");
+		return;
+	}
+}
+
 void session_io(struct session *s, short revents, double now_s, const struct timespec *now_rt)
 {
 	/* One read takes up to ~18 LMS511 scans; a bounded number of reads
@@ -593,18 +900,17 @@ void session_io(struct session *s, short revents, double now_s, const struct tim
 					break;
 				}
 				rec_write(&s->rec, buf, (size_t)r);
+				s->rx_bytes += (uint64_t)r;
+				if (s->st == SESSION_PROBE_COLA_A)
+					check_cola_a(s, buf, (size_t)r);
 				pipe_feed(s->pipe, buf, (size_t)r, now_s, now_rt);
 				if ((size_t)r < sizeof buf)
 					break;
 			}
 		}
 	}
-	if (s->pending_fail[0]) {
-		char why[sizeof s->pending_fail];
-		memcpy(why, s->pending_fail, sizeof why);
-		fail(s, now_s, now_rt, "%s", why);
+	if (act_pending(s, now_s, now_rt))
 		return;
-	}
 	if (s->st == SESSION_STREAMING && s->pipe->st.scans != s->scans_seen) {
 		s->scans_seen = s->pipe->st.scans;
 		s->last_scan_s = now_s;
@@ -637,16 +943,40 @@ void session_timer(struct session *s, double now_s, const struct timespec *now_r
 			fail(s, now_s, now_rt, "no scan within %.1f s of subscribing", now_s - s->state_since_s);
 		break;
 	case SESSION_STOPPING:
-		close_fd(s);
-		set_state(s, SESSION_STOPPED, now_s);
-		s->deadline_s = -1;
+	case SESSION_STOP_LOGIN:
+	case SESSION_STOP_MEAS:
+		close_stopped(s, now_s);
 		break;
 	case SESSION_STOPPED:
+	case SESSION_HALTED:
 		s->deadline_s = -1;
 		break;
-	default:
-		fail(s, now_s, now_rt, "no answer to %s within %.1f s", s->expect_name, s->cfg.answer_timeout_s);
+	case SESSION_LOGIN:
+		if (s->rx_bytes == s->rx_at_req) {
+			/* Not a CoLa-B frame back: a CoLa-A port does not answer
+			 * CoLa-B at all (COLA-B.md §2.4).  Ask once in CoLa-A. */
+			log_msg(LOG_INFO, TAG, "[%s] no answer to SetAccessMode within %.1f s: probing for CoLa-A",
+			        s->cfg.name, s->cfg.answer_timeout_s);
+			enter(s, SESSION_PROBE_COLA_A, now_s);
+			act_pending(s, now_s, now_rt);
+			break;
+		}
+		/* fall through */
+	default: {
+		char why[96] = "";
+		uint64_t bad = s->pipe->st.bad_frames - s->bad_frames_at_req;
+		uint64_t stray = s->pipe->def.skipped_bytes - s->skipped_at_req;
+		if (bad || stray)
+			snprintf(why, sizeof why, " (received %" PRIu64 " unparsable telegrams, %" PRIu64
+			         " stray bytes: not CoLa-B)", bad, stray);
+		if (s->st == SESSION_PROBE_COLA_A)
+			fail(s, now_s, now_rt, "no answer to SetAccessMode (CoLa-B) nor to a CoLa-A probe within "
+			     "%.1f s each%s", s->cfg.answer_timeout_s, why);
+		else
+			fail(s, now_s, now_rt, "no answer to %s within %.1f s%s", s->expect_name,
+			     s->cfg.answer_timeout_s, why);
 		break;
+	}
 	}
 }
 
@@ -657,24 +987,30 @@ double session_deadline(const struct session *s)
 
 void session_stop(struct session *s, double now_s, const struct timespec *now_rt)
 {
-	if (s->st == SESSION_STOPPED || s->st == SESSION_STOPPING)
+	if (s->st == SESSION_STOPPED || stop_state(s->st))
 		return;
 	pipe_restart(s->pipe, now_rt, now_s);
 	if (s->tcp_up) {
 		event(s, now_rt, "disconnected", "\"reason\":\"daemon stopping\"");
 		s->tcp_up = 0;
 	}
-	if (s->fd >= 0 && s->st >= SESSION_LOGIN && s->tx_off >= s->tx_len) {
-		set_state(s, SESSION_STOPPING, now_s);
+	if (s->fd >= 0 && s->st >= SESSION_LOGIN && s->st != SESSION_PROBE_COLA_A &&
+	    s->st != SESSION_HALTED && s->tx_off >= s->tx_len) {
+		/* unsubscribe, then log in again to stop the measurement */
+		enter(s, SESSION_STOPPING, now_s);
 		request(s, cola_req_scandata_events(s->tx, sizeof s->tx, 0), COLA_SEA, "LMDscandata", now_s);
 		s->deadline_s = now_s + SESSION_STOP_WAIT_S;
 		if (!s->pending_fail[0])
 			return;
 	}
 	s->pending_fail[0] = '\0';
-	close_fd(s);
-	set_state(s, SESSION_STOPPED, now_s);
-	s->deadline_s = -1;
+	s->pending_halt = 0;
+	close_stopped(s, now_s);
+}
+
+int session_halted(const struct session *s)
+{
+	return s->st == SESSION_HALTED;
 }
 
 int session_stopped(const struct session *s)
@@ -693,8 +1029,10 @@ void session_status(struct session *s, double now_s, char *buf, size_t cap)
 	int locked = 0;
 	int n = pipe_tracks(s->pipe, &locked);
 	if (s->st == SESSION_STREAMING)
-		snprintf(buf, cap, "%s: streaming %.1f scans/s, %d spheres (%d locked)", s->cfg.name,
-		         s->scans_per_s, n, locked);
+		snprintf(buf, cap, "%s: streaming %.1f scans/s, %d spheres (%d locked)%s%s", s->cfg.name,
+		         s->scans_per_s, n, locked, s->applied[0] ? ", device " : "", s->applied);
+	else if (s->st == SESSION_HALTED)
+		snprintf(buf, cap, "%s: halted: %s", s->cfg.name, s->halt_reason);
 	else if (s->st == SESSION_IDLE)
 		snprintf(buf, cap, "%s: disconnected, retry in %.1f s", s->cfg.name,
 		         s->deadline_s > now_s ? s->deadline_s - now_s : 0.0);

@@ -43,6 +43,11 @@ struct fake {
 	int sma_setcfg;
 	uint8_t held[512];        /* that late sAN */
 	size_t held_len;
+	int hold_index;           /* never answer request number hold_index (0 = first; -1 none) */
+	uint8_t hold_req[256];    /* that request's payload */
+	size_t hold_req_len;
+	int cola_a;               /* answer only CoLa-A (ASCII) telegrams, as a CoLa-A port does */
+	const char *ident;        /* DeviceIdent name to answer instead of the model's */
 };
 
 static struct fake fk;
@@ -69,6 +74,7 @@ static void fake_listen(struct fake *f)
 	socklen_t l = sizeof a;
 	assert_int_equal(getsockname(f->lfd, (struct sockaddr *)&a, &l), 0);
 	f->port = ntohs(a.sin_port);
+	f->hold_index = -1;
 	cola_deframer_init(&f->d);
 	char err[256];
 	assert_int_equal(sim_scene_parse("scene", scene_yaml, strlen(scene_yaml), &scene, err, sizeof err), 0);
@@ -120,20 +126,47 @@ static void fake_step(struct fake *f)
 	}
 	if (r < 0)
 		return;
+	if (f->cola_a) {
+		/* CoLa-B frames are not answered at all; an ASCII request is */
+		static const char probe[] = "\x02sRN DeviceIdent\x03";
+		static const char answer[] = "\x02sRA DeviceIdent E LMS111-10100 7 V1.04.1\x03";
+		if (memmem(buf, (size_t)r, probe, sizeof probe - 1)) {
+			if (f->n_req < MAX_REQ)
+				snprintf(f->req[f->n_req++], sizeof f->req[0], "CoLa-A sRN DeviceIdent");
+			fake_send(f, (const uint8_t *)answer, sizeof answer - 1);
+		}
+		return;
+	}
 	cola_deframer_feed(&f->d, buf, (size_t)r);
 	const uint8_t *pl;
 	size_t len;
 	while (cola_deframer_next(&f->d, &pl, &len) == 1) {
 		struct cola_msg m;
 		assert_int_equal(cola_parse(pl, len, &m), 0);
+		int idx = f->n_req;
 		if (f->n_req < MAX_REQ)
 			snprintf(f->req[f->n_req++], sizeof f->req[0], "%s %s", cola_kind_str(m.kind), m.name);
 		if (f->silent_for && !strcmp(m.name, f->silent_for))
 			continue;
+		if (idx == f->hold_index) {
+			assert_true(len <= sizeof f->hold_req);
+			memcpy(f->hold_req, pl, len);
+			f->hold_req_len = len;
+			continue;
+		}
 		uint8_t out[8192];
 		ssize_t n;
 		if (f->sfa_for && !strcmp(m.name, f->sfa_for))
 			n = sim_dev_sfa(out, sizeof out, 5);
+		else if (f->ident && !strcmp(m.name, "DeviceIdent")) {
+			struct cola_writer w;
+			uint8_t pay[128];
+			cola_writer_init(&w, pay, sizeof pay);
+			cola_put_str(&w, "sRA DeviceIdent ");
+			cola_put_flexstr(&w, f->ident);
+			cola_put_flexstr(&w, "V1.0");
+			n = cola_frame_encode(out, sizeof out, pay, w.pos);
+		}
 		else
 			n = sim_dev_request(&dev, pl, len, out, sizeof out);
 		assert_true(n > 0);
@@ -156,6 +189,8 @@ static void fake_step(struct fake *f)
 static double now_s;   /* the test's clock, advanced by hand */
 static const struct timespec rt = { 1700000000, 0 };
 
+static int pump_wait_ms = 20;
+
 /* Runs device and session for up to rounds turns of a 20 ms poll. */
 static void pump(int rounds, enum session_state until)
 {
@@ -169,7 +204,7 @@ static void pump(int rounds, enum session_state until)
 			si = n++;
 		}
 		pf[n++] = (struct pollfd){ fk.cfd >= 0 ? fk.cfd : fk.lfd, POLLIN, 0 };
-		poll(pf, (nfds_t)n, 20);
+		poll(pf, (nfds_t)n, pump_wait_ms);
 		now_s += 0.001;
 		if (si >= 0 && pf[si].revents)
 			session_io(&ses, pf[si].revents, now_s, &rt);
@@ -235,11 +270,14 @@ static void test_handshake_keep(void **state)
 	pump(200, SESSION_STREAMING);
 	assert_int_equal(ses.st, SESSION_STREAMING);
 	static const char *const want[] = {
-		"sMN SetAccessMode", "sRN FirmwareVersion", "sRN SerialNumber", "sRN LMPscancfg",
-		"sMN LMCstartmeas", "sMN Run", "sEN LMDscandata",
+		"sMN SetAccessMode", "sRN FirmwareVersion", "sRN DeviceIdent", "sRN SerialNumber",
+		"sRN LMPscancfg", "sWN LMPoutputRange", "sWN LMDscandatacfg", "sWN FREchoFilter",
+		"sMN LMCstartmeas", "sMN Run", "sRN LMPscancfg", "sRN LMPoutputRange",
+		"sRN LMDscandatacfg", "sEN LMDscandata",
 	};
-	expect_requests(want, 7);
-	assert_int_equal(fk.n_req, 7);
+	expect_requests(want, 14);
+	assert_int_equal(fk.n_req, 14);
+	assert_string_equal(ses.ident, "LMS511-10100 PRO");
 	assert_int_equal(sim_dev_streaming(&dev), 1);
 	stream_scans(10);
 	assert_int_equal(pipe_.st.scans, 10);
@@ -260,18 +298,26 @@ static void test_handshake_set_and_stop(void **state)
 	pump(200, SESSION_STREAMING);
 	assert_int_equal(ses.st, SESSION_STREAMING);
 	static const char *const want[] = {
-		"sMN SetAccessMode", "sRN FirmwareVersion", "sRN SerialNumber", "sMN mLMPsetscancfg",
-		"sRN LMPscancfg", "sMN LMCstartmeas", "sMN Run", "sEN LMDscandata",
+		"sMN SetAccessMode", "sRN FirmwareVersion", "sRN DeviceIdent", "sRN SerialNumber",
+		"sMN mLMPsetscancfg", "sWN LMPoutputRange", "sWN LMDscandatacfg", "sWN FREchoFilter",
+		"sMN LMCstartmeas", "sMN Run", "sRN LMPscancfg", "sRN LMPoutputRange",
+		"sRN LMDscandatacfg", "sEN LMDscandata",
 	};
-	expect_requests(want, 8);
+	expect_requests(want, 14);
 	stream_scans(3);
-	/* orderly stop: sEN LMDscandata 0, then closed once answered */
+	/* orderly stop: sEN LMDscandata 0, login, LMCstopmeas, then closed
+	 * once answered */
+	int n0 = fk.n_req;
 	session_stop(&ses, now_s, &rt);
 	assert_int_equal(ses.st, SESSION_STOPPING);
 	pump(100, SESSION_STOPPED);
 	assert_int_equal(ses.st, SESSION_STOPPED);
-	assert_string_equal(fk.req[fk.n_req - 1], "sEN LMDscandata");
+	assert_int_equal(fk.n_req, n0 + 3);
+	assert_string_equal(fk.req[n0], "sEN LMDscandata");
+	assert_string_equal(fk.req[n0 + 1], "sMN SetAccessMode");
+	assert_string_equal(fk.req[n0 + 2], "sMN LMCstopmeas");
 	assert_int_equal(sim_dev_streaming(&dev), 0);   /* unsubscribed */
+	assert_int_equal(dev.meas_on, 0);               /* measurement stopped */
 	assert_int_equal(session_pollfd(&ses, &(short){ 0 }), -1);
 	teardown();
 }
@@ -291,11 +337,13 @@ static void test_setcfg_async(void **state)
 		pump(200, SESSION_STREAMING);
 		assert_int_equal(ses.st, SESSION_STREAMING);
 		static const char *const want[] = {
-			"sMN SetAccessMode", "sRN FirmwareVersion", "sRN SerialNumber", "sMN mLMPsetscancfg",
-			"sMN LMCstartmeas", "sMN Run", "sRN LMPscancfg", "sEN LMDscandata",
+			"sMN SetAccessMode", "sRN FirmwareVersion", "sRN DeviceIdent", "sRN SerialNumber",
+			"sMN mLMPsetscancfg", "sWN LMPoutputRange", "sWN LMDscandatacfg", "sWN FREchoFilter",
+			"sMN LMCstartmeas", "sMN Run", "sRN LMPscancfg", "sRN LMPoutputRange",
+			"sRN LMDscandatacfg", "sEN LMDscandata",
 		};
-		expect_requests(want, 8);
-		assert_int_equal(fk.n_req, 8);
+		expect_requests(want, 14);
+		assert_int_equal(fk.n_req, 14);
 		assert_int_equal(ses.setcfg_async, 1);
 		assert_int_equal(ses.device_cfg_known, 1);
 		assert_int_equal(ses.device_cfg.freq_hz100, 5000);
@@ -308,15 +356,22 @@ static void test_setcfg_async(void **state)
 		assert_int_equal(ses.st, SESSION_STREAMING);
 		teardown();
 	}
-	/* sAN as before: LMPscancfg straight after the set, none after Run. */
+	/* sAN: the device applies the config at Run all the same, so it is
+	 * read after Run, and the new config is what the session keeps. */
 	fake_listen(&fk);
 	setup_session(CFG_SCAN_SET);
+	ses.cfg.frequency_hz = 50.0;
+	ses.cfg.resolution_deg = 0.3333;
 	pump(200, SESSION_STREAMING);
 	assert_int_equal(ses.setcfg_async, 0);
 	assert_int_equal(ses.device_cfg_known, 1);
-	assert_string_equal(fk.req[4], "sRN LMPscancfg");
-	assert_string_equal(fk.req[7], "sEN LMDscandata");
-	assert_int_equal(fk.n_req, 8);
+	assert_int_equal(ses.device_cfg.freq_hz100, 5000);
+	assert_int_equal(ses.device_cfg.sector[0].resolution_1e4deg, 3333);
+	assert_string_equal(fk.req[4], "sMN mLMPsetscancfg");
+	assert_string_equal(fk.req[9], "sMN Run");
+	assert_string_equal(fk.req[10], "sRN LMPscancfg");
+	assert_int_equal(fk.n_req, 14);
+	assert_non_null(strstr(ses.applied, "50.00 Hz 0.3333"));
 	teardown();
 	/* sMA to a config the device then refuses (60 Hz is no LMS5xx rate):
 	 * the read-back shows the device's own 25 Hz, and streaming goes on
@@ -341,9 +396,10 @@ static void test_setcfg_async(void **state)
 	pump(200, SESSION_STREAMING);
 	assert_int_equal(ses.st, SESSION_STREAMING);
 	assert_int_equal(ses.device_cfg_known, 0);
-	assert_string_equal(fk.req[6], "sRN LMPscancfg");
+	assert_string_equal(fk.req[10], "sRN LMPscancfg");
 	teardown();
-	/* sMA where no set was asked for (scan_config keep): not an answer. */
+	/* sMA to a read (here where no set was asked for): not an answer to
+	 * it, a clear error instead of a wait for the timeout. */
 	fake_listen(&fk);
 	fk.sma_setcfg = 1;
 	fk.silent_for = "SerialNumber";
@@ -355,9 +411,11 @@ static void test_setcfg_async(void **state)
 	ssize_t n = cola_frame_encode(fr, sizeof fr, sma, sizeof sma - 1);
 	assert_true(n > 0);
 	fake_send(&fk, fr, (size_t)n);
-	pump(20, SESSION_READCFG);
-	assert_int_equal(ses.st, SESSION_SERIAL);
+	pump(20, SESSION_IDLE);
+	assert_int_equal(ses.st, SESSION_IDLE);
 	assert_int_equal(ses.setcfg_async, 0);
+	assert_string_equal(ses.last_fail,
+	                    "unexpected answer 'sMA SerialNumber' (0 argument bytes) to sRN SerialNumber");
 	teardown();
 }
 
@@ -488,6 +546,281 @@ static void test_backoff_bounds(void **state)
 	session_fini(&ses);
 }
 
+/* ---- every state x every answer kind ------------------------------------ */
+
+enum answer_kind { ANS_SAN, ANS_SRA, ANS_SWA, ANS_SEA, ANS_SMA, ANS_SFA, ANS_GARBAGE, ANS_NONE,
+                   N_ANS };
+static const char *const answer_names[N_ANS] = { "sAN", "sRA", "sWA", "sEA", "sMA", "sFA",
+                                                 "garbage", "none" };
+
+struct state_row {
+	enum session_state st;
+	int index;               /* request number in the handshake (scan_config set, echo 2) */
+	enum answer_kind expected;
+	int optional;            /* sFA moves on */
+	int method;              /* sMA means "accepted, wait for sAN" */
+	enum session_state next;
+};
+
+/* Request 4 is mLMPsetscancfg with scan_config: set, LMPscancfg with keep. */
+static const struct state_row rows[] = {
+	{ SESSION_LOGIN,     0, ANS_SAN, 0, 1, SESSION_FIRMWARE },
+	{ SESSION_FIRMWARE,  1, ANS_SRA, 1, 0, SESSION_IDENT },
+	{ SESSION_IDENT,     2, ANS_SRA, 1, 0, SESSION_SERIAL },
+	{ SESSION_SERIAL,    3, ANS_SRA, 1, 0, SESSION_SETCFG },
+	{ SESSION_SETCFG,    4, ANS_SAN, 0, 1, SESSION_SETRANGE },
+	{ SESSION_READCFG,   4, ANS_SRA, 1, 0, SESSION_SETRANGE },
+	{ SESSION_SETRANGE,  5, ANS_SWA, 0, 0, SESSION_SETDATA },
+	{ SESSION_SETDATA,   6, ANS_SWA, 0, 0, SESSION_ECHO },
+	{ SESSION_ECHO,      7, ANS_SWA, 1, 0, SESSION_STARTMEAS },
+	{ SESSION_STARTMEAS, 8, ANS_SAN, 0, 1, SESSION_RUN },
+	{ SESSION_RUN,       9, ANS_SAN, 0, 1, SESSION_READBACK },
+	{ SESSION_READBACK, 10, ANS_SRA, 1, 0, SESSION_READRANGE },
+	{ SESSION_READRANGE, 11, ANS_SRA, 1, 0, SESSION_READDATA },
+	{ SESSION_READDATA, 12, ANS_SRA, 1, 0, SESSION_SUBSCRIBE },
+	{ SESSION_SUBSCRIBE, 13, ANS_SEA, 0, 0, SESSION_STREAMING },
+	/* the orderly stop: whatever comes, it goes on */
+	{ SESSION_STOPPING,  14, ANS_SEA, 1, 0, SESSION_STOP_LOGIN },
+	{ SESSION_STOP_LOGIN, 15, ANS_SAN, 1, 1, SESSION_STOP_MEAS },
+	{ SESSION_STOP_MEAS, 16, ANS_SAN, 1, 1, SESSION_STOPPED },
+};
+
+static int stop_row(const struct state_row *r)
+{
+	return r->st == SESSION_STOPPING || r->st == SESSION_STOP_LOGIN || r->st == SESSION_STOP_MEAS;
+}
+
+/* The frame of kind k for the held request: the device model's own answer
+ * when k is what the request is answered with, else a bare "sXX name ". */
+static size_t answer_frame(const struct state_row *r, enum answer_kind k, uint8_t *out, size_t cap)
+{
+	struct cola_msg req;
+	assert_int_equal(cola_parse(fk.hold_req, fk.hold_req_len, &req), 0);
+	if (k == r->expected) {
+		ssize_t n = sim_dev_request(&dev, fk.hold_req, fk.hold_req_len, out, cap);
+		assert_true(n > 0);
+		return (size_t)n;
+	}
+	if (k == ANS_SFA)
+		return (size_t)sim_dev_sfa(out, cap, 5);
+	if (k == ANS_GARBAGE) {
+		/* bytes that are no CoLa-B frame: some text and a lone STX */
+		static const uint8_t g[] = "\x02\x02\x02\x01hello\x02 world";
+		memcpy(out, g, sizeof g - 1);
+		return sizeof g - 1;
+	}
+	char pay[COLA_NAME_MAX + 8];
+	int n = snprintf(pay, sizeof pay, "%s %s ", answer_names[k], req.name);
+	ssize_t f = cola_frame_encode(out, cap, (const uint8_t *)pay, (size_t)n);
+	assert_true(f > 0);
+	return (size_t)f;
+}
+
+/* Drives a fresh session to the row's state (its request held back by the
+ * fake), sends one answer of kind k and checks what the session does. */
+static void one_case(const struct state_row *r, enum answer_kind k)
+{
+	fake_listen(&fk);
+	fk.hold_index = r->index;
+	setup_session(r->st == SESSION_READCFG ? CFG_SCAN_KEEP : CFG_SCAN_SET);
+	ses.cfg.echo = 2;
+	if (stop_row(r)) {
+		pump(300, SESSION_STREAMING);
+		assert_int_equal(ses.st, SESSION_STREAMING);
+		session_stop(&ses, now_s, &rt);
+	}
+	for (int i = 0; i < 300 && !(ses.st == r->st && fk.hold_req_len > 0); i++)
+		pump(1, SESSION_N_STATES);
+	if (ses.st != r->st)
+		print_error("%s: stuck in %s\n", session_state_name(r->st), session_state_name(ses.st));
+	assert_int_equal(ses.st, r->st);
+	uint64_t f0 = ses.failures;
+	double due = ses.deadline_s;
+	uint8_t out[COLA_MAX_FRAME];
+	if (k != ANS_NONE)
+		fake_send(&fk, out, answer_frame(r, k, out, sizeof out));
+	pump(30, r->next);
+
+	enum { ADVANCE, FAIL, WAIT, TIMEOUT } want;
+	if (k == ANS_SRA && (r->st == SESSION_SUBSCRIBE || r->st == SESSION_STOPPING))
+		want = TIMEOUT;   /* "sRA LMDscandata" is a polled scan: without a body the pipe
+		                   * rejects it as a bad scan telegram, it is no answer */
+	else if (stop_row(r))
+		want = k == ANS_NONE || k == ANS_GARBAGE ? TIMEOUT : ADVANCE;
+	else if (k == r->expected)
+		want = ADVANCE;
+	else if (k == ANS_SFA)
+		want = r->optional ? ADVANCE : FAIL;
+	else if (k == ANS_SMA && r->method)
+		want = r->st == SESSION_SETCFG ? ADVANCE : WAIT;
+	else if (k == ANS_NONE || k == ANS_GARBAGE)
+		want = TIMEOUT;
+	else
+		want = FAIL;
+
+	const char *what = session_state_name(r->st);
+	switch (want) {
+	case ADVANCE:
+		if (ses.st != r->next)
+			print_error("%s + %s: in %s, want %s\n", what, answer_names[k],
+			            session_state_name(ses.st), session_state_name(r->next));
+		assert_int_equal(ses.st, r->next);
+		assert_int_equal(ses.failures, f0);
+		break;
+	case FAIL:
+		/* at once, with the reason: no waiting for a timeout */
+		if (ses.st != SESSION_IDLE)
+			print_error("%s + %s: in %s, want a failure\n", what, answer_names[k],
+			            session_state_name(ses.st));
+		assert_int_equal(ses.st, SESSION_IDLE);
+		assert_int_equal(ses.failures, f0 + 1);
+		assert_true(now_s < due);
+		if (k == ANS_SFA)
+			assert_non_null(strstr(ses.last_fail, "sFA 5 (INVALID_DATA)"));
+		else
+			assert_non_null(strstr(ses.last_fail, "unexpected answer"));
+		{
+			/* the reason names the request it answered */
+			struct cola_msg req;
+			assert_int_equal(cola_parse(fk.hold_req, fk.hold_req_len, &req), 0);
+			assert_non_null(strstr(ses.last_fail, req.name));
+		}
+		break;
+	case WAIT:
+		/* accepted asynchronously: the deadline moves, the state stays */
+		assert_int_equal(ses.st, r->st);
+		assert_int_equal(ses.failures, f0);
+		assert_true(ses.deadline_s > due);
+		break;
+	case TIMEOUT:
+		assert_int_equal(ses.st, r->st);
+		now_s = ses.deadline_s + 1e-3;
+		session_timer(&ses, now_s, &rt);
+		if (stop_row(r)) {
+			assert_int_equal(ses.st, SESSION_STOPPED);
+		} else if (r->st == SESSION_LOGIN && k == ANS_NONE) {
+			/* a silent port: probed in CoLa-A before giving up */
+			assert_int_equal(ses.st, SESSION_PROBE_COLA_A);
+		} else {
+			assert_int_equal(ses.st, SESSION_IDLE);
+			assert_non_null(strstr(ses.last_fail, "no answer to"));
+			if (k == ANS_GARBAGE || k == ANS_SRA)
+				assert_non_null(strstr(ses.last_fail, "not CoLa-B"));
+		}
+		break;
+	}
+	teardown();
+}
+
+static void test_every_state_every_answer(void **state)
+{
+	(void)state;
+	pump_wait_ms = 2;
+	for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
+		for (int k = 0; k < N_ANS; k++)
+			one_case(&rows[i], (enum answer_kind)k);
+	pump_wait_ms = 20;
+}
+
+/* A CoLa-A port: the login is not answered, the CoLa-A probe is, and the
+ * session halts naming the device and the fix; no reconnect loop. */
+static void test_cola_a_port(void **state)
+{
+	(void)state;
+	fake_listen(&fk);
+	fk.cola_a = 1;
+	setup_session(CFG_SCAN_KEEP);
+	pump(200, SESSION_LOGIN);
+	assert_int_equal(ses.st, SESSION_LOGIN);
+	now_s = ses.deadline_s + 1e-3;
+	session_timer(&ses, now_s, &rt);
+	assert_int_equal(ses.st, SESSION_PROBE_COLA_A);
+	pump(100, SESSION_HALTED);
+	assert_int_equal(ses.st, SESSION_HALTED);
+	assert_int_equal(session_halted(&ses), 1);
+	assert_non_null(strstr(ses.halt_reason, "speaks CoLa-A (ASCII): a 'LMS111-10100'"));
+	assert_non_null(strstr(ses.halt_reason, "port (2112)"));
+	assert_true(ses.deadline_s < 0);
+	assert_int_equal(session_pollfd(&ses, &(short){ 0 }), -1);
+	char buf[300];
+	session_status(&ses, now_s, buf, sizeof buf);
+	assert_non_null(strstr(buf, "rear: halted: "));
+	/* nothing more is tried */
+	now_s += 100;
+	session_timer(&ses, now_s, &rt);
+	assert_int_equal(ses.st, SESSION_HALTED);
+	assert_int_equal(ses.connects, 1);
+	session_stop(&ses, now_s, &rt);
+	assert_int_equal(ses.st, SESSION_STOPPED);
+	teardown();
+}
+
+/* DeviceIdent naming another device (a TiM on the LMS's address) halts;
+ * a device refusing DeviceIdent and SerialNumber is taken as it is. */
+static void test_device_ident(void **state)
+{
+	(void)state;
+	fake_listen(&fk);
+	fk.ident = "TiM781S";
+	setup_session(CFG_SCAN_KEEP);
+	pump(200, SESSION_HALTED);
+	assert_int_equal(ses.st, SESSION_HALTED);
+	assert_non_null(strstr(ses.halt_reason, "is a 'TiM781S' (DeviceIdent), not an LMS5xx"));
+	assert_non_null(strstr(ses.halt_reason, "scanners[rear].host/port"));
+	teardown();
+
+	fake_listen(&fk);
+	fk.sfa_for = "DeviceIdent";
+	setup_session(CFG_SCAN_KEEP);
+	pump(200, SESSION_STREAMING);
+	assert_int_equal(ses.st, SESSION_STREAMING);
+	assert_string_equal(ses.ident, "");
+	teardown();
+}
+
+/* A device left with a narrowed sector, RSSI and the time block off by a
+ * previous client is reconfigured: what it applied after Run is the full
+ * field of view with RSSI and time, and the scans say so too. */
+static void test_reconfigures_device(void **state)
+{
+	(void)state;
+	fake_listen(&fk);
+	dev.out.start_1e4deg = 400000;
+	dev.out.stop_1e4deg = 1400000;
+	dev.out.data.remission = 0;
+	dev.out.data.time = 0;
+	dev.out.data.output_interval = 3;
+	dev.out.echo_filter = SIM_ECHO_LAST;
+	setup_session(CFG_SCAN_KEEP);
+	pump(200, SESSION_STREAMING);
+	assert_int_equal(ses.st, SESSION_STREAMING);
+	assert_int_equal(ses.device_range_known, 1);
+	assert_int_equal(ses.device_range.start_1e4deg, -50000);
+	assert_int_equal(ses.device_range.stop_1e4deg, 1850000);
+	assert_int_equal(ses.device_data_known, 1);
+	struct cola_scandatacfg want;
+	session_wanted_datacfg(&want);
+	assert_memory_equal(&ses.device_data, &want, sizeof want);
+	assert_int_equal(dev.out.echo_filter, SIM_ECHO_FIRST);
+	assert_string_equal(ses.applied, "25.00 Hz 0.1667° -5..185° DIST RSSI8 time");
+	char buf[300];
+	stream_scans(3);
+	session_status(&ses, now_s, buf, sizeof buf);
+	assert_non_null(strstr(buf, ", device 25.00 Hz 0.1667° -5..185° DIST RSSI8 time"));
+	assert_int_equal(pipe_.st.scans, 3);
+	/* what the device now streams */
+	static uint8_t fr[COLA_MAX_FRAME];
+	static struct lmd_scan sc1;
+	ssize_t n = sim_dev_next_scan(&dev, 1, fr, sizeof fr);
+	assert_true(n > 0);
+	assert_int_equal(lmd_decode(fr + COLA_HEADER_LEN, (size_t)n - COLA_OVERHEAD, &sc1, NULL), 0);
+	assert_int_equal(sc1.ch16[0].count, 1141);
+	assert_int_equal(sc1.ch16[0].start_1e4deg, -50000);
+	assert_int_equal(sc1.n_ch8, 1);
+	assert_int_equal(sc1.has_time, 1);
+	teardown();
+}
+
 static void test_json_escape(void **state)
 {
 	(void)state;
@@ -530,6 +863,10 @@ int main(void)
 		cmocka_unit_test(test_answer_timeout),
 		cmocka_unit_test(test_watchdog),
 		cmocka_unit_test(test_backoff_bounds),
+		cmocka_unit_test(test_every_state_every_answer),
+		cmocka_unit_test(test_cola_a_port),
+		cmocka_unit_test(test_device_ident),
+		cmocka_unit_test(test_reconfigures_device),
 		cmocka_unit_test(test_json_escape),
 		cmocka_unit_test(test_log_limit),
 	};
