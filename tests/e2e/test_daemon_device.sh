@@ -41,7 +41,11 @@ run_demo() {   # NAME SCENE EXTRA-SCANNER-LINES LOCKS
 	wait_for 5 grep -q '^port [0-9][0-9]*$' "$T/sim$SIM_N.out" || fail "$1: simulator printed no port"
 	SIM_PORT=$(sed -n 's/^port \([0-9][0-9]*\)$/\1/p' "$T/sim$SIM_N.out" | head -n 1)
 	demo_config "$T/$1.yaml" "$SIM_PORT" "$3"
-	"$LMSCALD" -c "$T/$1.yaml" -o "$T/$1.jsonl" > "$T/daemon.out" 2> "$T/daemon.err" &
+	if [ -n "${NOTIFY:-}" ]; then
+		NOTIFY_SOCKET=$NOTIFY "$LMSCALD" -c "$T/$1.yaml" -o "$T/$1.jsonl" > "$T/daemon.out" 2> "$T/daemon.err" &
+	else
+		"$LMSCALD" -c "$T/$1.yaml" -o "$T/$1.jsonl" > "$T/daemon.out" 2> "$T/daemon.err" &
+	fi
 	D_PID=$!
 	PIDS="$PIDS $D_PID"
 	R=$T/$1.jsonl
@@ -93,7 +97,34 @@ grep -q '^  start_deg: 40$' "$T/narrow.yaml" && grep -q '^  rssi: none$' "$T/nar
 	fail "narrowed scene not written"
 "$SIM" --scene "$T/narrow.yaml" --capture "$T/narrow.bin" --scans 1 > /dev/null 2>&1 ||
 	fail "narrowed scene refused by the simulator"
+# STATUS= (a datagram socket in place of systemd's, when python3 is there)
+NOTIFY=""
+if command -v python3 >/dev/null 2>&1; then
+	cat > "$T/notify.py" <<'EOP'
+import socket, sys, time
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(sys.argv[1])
+s.settimeout(0.2)
+end = time.time() + float(sys.argv[3])
+with open(sys.argv[2], "w") as f:
+    while time.time() < end:
+        try:
+            f.write(s.recv(4096).decode("utf-8", "replace") + "\n")
+            f.flush()
+        except socket.timeout:
+            pass
+EOP
+	python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 60 &
+	PIDS="$PIDS $!"
+	wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
+	NOTIFY=$T/notify.sock
+fi
 run_demo narrow "$T/narrow.yaml" "" 3
+if [ -n "$NOTIFY" ]; then
+	has 'STATUS=rear: streaming .*, device 25.00 Hz 0.1667° -5..185° DIST RSSI8 time' "$T/notify.log" ||
+		{ grep STATUS "$T/notify.log" | tail -n 2; fail "narrow: STATUS= does not show what the device applied"; }
+	ok "STATUS= shows what the device applied"
+fi
 E=$T/narrow.err
 has 'device applied: 25.00 Hz 0.1667° -5..185° DIST RSSI8 time' "$E" ||
 	fail "narrow: the device was not reconfigured to the full sector with RSSI"
