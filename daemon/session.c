@@ -103,7 +103,7 @@ static void fail(struct session *s, double now_s, const struct timespec *rt, con
 
 static void fail(struct session *s, double now_s, const struct timespec *rt, const char *fmt, ...)
 {
-	char reason[160], esc[200], host[2 * CFG_HOST_MAX + 2], m[1024];
+	char reason[256], esc[400], host[2 * CFG_HOST_MAX + 2], m[1024];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(reason, sizeof reason, fmt, ap);

@@ -90,7 +90,7 @@ struct session {
 	double state_since_s;
 	int tcp_up;               /* connected, "disconnected" owed on failure */
 	int streaming_seen;       /* a scan arrived in this connection */
-	char pending_fail[160];   /* failure found inside the pipe callback */
+	char pending_fail[256];   /* failure found inside the pipe callback */
 
 	uint8_t tx[128];          /* the one outstanding request */
 	size_t tx_len, tx_off;
@@ -98,12 +98,12 @@ struct session {
 	char expect_name[COLA_NAME_MAX + 1];
 
 	int pending_halt;         /* pending_fail halts instead of reconnecting */
-	char halt_reason[200];    /* why the session is halted */
+	char halt_reason[256];    /* why the session is halted */
 	uint64_t bad_frames_at_req;  /* pipe counters when the request was sent */
 	uint64_t skipped_at_req;
 	uint64_t rx_bytes;        /* read in this connection */
 	uint64_t rx_at_req;
-	char last_fail[160];      /* the reason of the last failure */
+	char last_fail[256];      /* the reason of the last failure */
 
 	char firmware[64];
 	char serial[64];

@@ -6,7 +6,9 @@
 #  2. with echo 2 (FREchoFilter answered sWA) streams every echo and stays
 #     connected;
 #  3. reconfigures a device a previous client left with a sector that
-#     hides every sphere and RSSI off, and locks them all the same.
+#     hides every sphere and RSSI off, and locks them all the same;
+#  4. stops, without a reconnect loop, at a CoLa-A port or a device that
+#     is no LMS5xx, naming the device and the fix.
 set -u
 . tests/e2e/daemon_common.sh
 
@@ -130,4 +132,30 @@ has 'device applied: 25.00 Hz 0.1667° -5..185° DIST RSSI8 time' "$E" ||
 	fail "narrow: the device was not reconfigured to the full sector with RSSI"
 has 'streaming: .* 1141 points from -5.0000°' "$E" || fail "narrow: not streaming the full sector"
 ok "narrowed sector and RSSI off: reconfigured, three spheres locked"
+
+# A port in the other dialect, a device of another kind: one connection,
+# one clear error, then nothing more.
+for fault in cola-a tim; do
+	write_scene
+	start_sim --faults "$fault"
+	write_config "$T/$fault.yaml" "$SIM_PORT"
+	start_daemon "$T/$fault.yaml"
+	case $fault in
+	cola-a) want="127.0.0.1:$SIM_PORT speaks CoLa-A (ASCII): a 'LMS511-10100'.* use the device's CoLa-B port (2112)" ;;
+	tim) want="127.0.0.1:$SIM_PORT is a 'TiM781S' (DeviceIdent), not an LMS5xx" ;;
+	esac
+	wait_for 10 has "<3>session: \[rear\] $want" "$T/daemon.err" ||
+		{ tail -n 5 "$T/daemon.err"; fail "$fault: no clear error"; }
+	has 'not reconnecting' "$T/daemon.err" || fail "$fault: the error does not say it stops"
+	sleep 2
+	[ "$(count 'connected to' "$T/daemon.err")" -eq 1 ] || fail "$fault: reconnected"
+	case $fault in cola-a) ev='speaks CoLa-A.*in SOPAS (EIHstCola)' ;; tim) ev="is a 'TiM781S'" ;; esac
+	has '"event":"error".*"reason":"[^"]*'"$ev" "$T/results.jsonl" || fail "$fault: no error record"
+	alive "$D_PID" || fail "$fault: the daemon died"
+	stop_daemon
+	[ "$D_RC" -eq 0 ] || fail "$fault: exit $D_RC after SIGTERM"
+	kill "$SIM_PID" 2>/dev/null
+	wait "$SIM_PID" 2>/dev/null
+	ok "$fault: stopped with a clear error, no reconnect loop"
+done
 echo PASS

@@ -35,6 +35,7 @@ void sim_dev_init(struct sim_device *d, const struct sim_scene *sc, uint64_t see
 	sim_output_default(sc, &d->out);
 	d->meas_on = 1;
 	d->refuse_login = refuse_login;
+	d->device_name = DEVICE_NAME;
 	d->telegram_counter = sc->scanner.first_telegram_counter;
 	d->scan_counter = sc->scanner.first_scan_counter;
 	d->uptime_us = sc->scanner.first_tick_us;
@@ -478,7 +479,7 @@ static ssize_t handle_read(struct sim_device *d, const struct cola_msg *m, uint8
 {
 	char buf[32];
 	if (name_is(m, "DeviceIdent"))
-		return ans_flex(d, out, cap, "sRA DeviceIdent ", DEVICE_NAME, DEVICE_VERSION);
+		return ans_flex(d, out, cap, "sRA DeviceIdent ", d->device_name, DEVICE_VERSION);
 	if (name_is(m, "SerialNumber")) {
 		snprintf(buf, sizeof buf, "%08u", (unsigned)d->scene->scanner.serial_number);
 		return ans_flex(d, out, cap, "sRA SerialNumber ", buf, NULL);

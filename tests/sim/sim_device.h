@@ -31,6 +31,7 @@ struct sim_device {
 	int      meas_on;              /* LMCstartmeas / LMCstopmeas */
 	int      subscribed;           /* sEN LMDscandata 1 in this session */
 	int      refuse_login;
+	const char *device_name;       /* DeviceIdent name */
 	uint16_t telegram_counter;     /* value of the next telegram sent */
 	uint16_t scan_counter;         /* value of the next scan measured */
 	uint64_t uptime_us;            /* generation time of the next period */

@@ -29,6 +29,9 @@ const char sim_fault_help[] =
 	"  stall=T        stop sending scans after T s of streaming, keep the socket\n"
 	"  slowstart=T    no answers at all for the first T s after start (booting)\n"
 	"  refuse-login   SetAccessMode always answers 00\n"
+	"  cola-a         the port speaks CoLa-A (ASCII): CoLa-B requests go unanswered,\n"
+	"                 an ASCII sRN DeviceIdent is answered\n"
+	"  tim            DeviceIdent names a TiM781S instead of the LMS511\n"
 	"P is a probability 0..1, T seconds of wall time (> 0).  drop and stall count\n"
 	"from the start of streaming in each connection, so they recur after every\n"
 	"reconnection.  --capture takes only garbage, badcrc, truncate, dup and skip.\n";
@@ -47,6 +50,7 @@ static const struct fault_def defs[] = {
 	{ "split", 0, F(split) },         { "drop", 2, F(drop_s) },
 	{ "stall", 2, F(stall_s) },       { "slowstart", 2, F(slowstart_s) },
 	{ "refuse-login", 0, F(refuse_login) },
+	{ "cola-a", 0, F(cola_a) },       { "tim", 0, F(tim) },
 };
 #undef F
 

@@ -25,6 +25,8 @@ struct sim_faults {
 	double stall_s;       /* stop scans after this much streaming (0: off) */
 	double slowstart_s;   /* no answers for this long after start (0: off) */
 	int    refuse_login;  /* SetAccessMode always answers 00 */
+	int    cola_a;        /* the port speaks CoLa-A: CoLa-B unanswered, ASCII DeviceIdent answered */
+	int    tim;           /* DeviceIdent names a TiM781S, not an LMS5xx */
 };
 
 struct sim_fault_counts {

@@ -181,6 +181,22 @@ static void handle_requests(struct srv *s, double now)
 	}
 }
 
+/* A CoLa-A host port (the cola-a fault): CoLa-B frames are not answered
+ * at all, as a real device in the other dialect does (COLA-B.md §2.4);
+ * an ASCII "sRN DeviceIdent" is answered in ASCII, lengths in hex. */
+static void cola_a_requests(struct srv *s, const uint8_t *p, size_t n)
+{
+	static const char req[] = "\x02sRN DeviceIdent\x03";
+	if (!memmem(p, n, req, sizeof req - 1))
+		return;
+	s->requests++;
+	char a[96];
+	int len = snprintf(a, sizeof a, "\x02sRA DeviceIdent %zX %s 5 V1.80\x03", strlen(s->dev.device_name),
+	                   s->dev.device_name);
+	if (queue(s, (const uint8_t *)a, (size_t)len) < 0)
+		s->dropped_full++;
+}
+
 static void read_client(struct srv *s, double now)
 {
 	uint8_t buf[4096];
@@ -195,6 +211,10 @@ static void read_client(struct srv *s, double now)
 				return;
 			close_client(s, strerror(errno));
 			return;
+		}
+		if (s->o->faults.cola_a) {
+			cola_a_requests(s, buf, (size_t)n);
+			continue;
 		}
 		size_t off = 0;
 		while (off < (size_t)n) {
@@ -281,6 +301,8 @@ int sim_server_run(const struct sim_scene *sc, const struct sim_server_opts *o)
 	s->o = o;
 	s->cfd = -1;
 	sim_dev_init(&s->dev, sc, o->seed, o->faults.refuse_login);
+	if (o->faults.tim)
+		s->dev.device_name = "TiM781S";
 	sim_rng_seed(&s->frng, o->seed, 2);
 	sim_rng_seed(&s->split_rng, o->seed, 5);
 	sim_rng_seed(&s->sfa_rng, o->seed, 6);

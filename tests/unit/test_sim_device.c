@@ -467,6 +467,8 @@ static void test_fault_parse(void **state)
 	            f.refuse_login == 1);
 	assert_int_equal(sim_fault_parse("", &f, err, sizeof err), 0);
 	assert_true(f.garbage_p == 0 && f.split == 0);
+	assert_int_equal(sim_fault_parse("cola-a,tim", &f, err, sizeof err), 0);
+	assert_true(f.cola_a == 1 && f.tim == 1 && f.refuse_login == 0);
 	assert_int_equal(sim_fault_parse("gremlins=1", &f, err, sizeof err), -1);
 	assert_string_equal(err, "--faults: unknown fault 'gremlins'");
 	assert_int_equal(sim_fault_parse("garbage", &f, err, sizeof err), -1);
