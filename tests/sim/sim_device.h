@@ -3,8 +3,10 @@
  * CoLa-B request at a time (COLA-B.md §2.2) and produces the scan of each
  * period.  Access level, measurement state, subscription and the pending
  * scan configuration behave like the device: a login stops measurement,
- * "sMN Run" resumes it and applies mLMPsetscancfg.  sim_server.c does the
- * sockets; --capture drives it directly.
+ * "sMN Run" resumes it and applies mLMPsetscancfg.  It also answers the
+ * reads of the field-evaluation set that the vendor's driver makes at
+ * start-up (field000..field029, LIDinputstate) the way the recorded LMS511
+ * does.  sim_server.c does the sockets; --capture drives it directly.
  */
 #ifndef LMSCAL_SIM_DEVICE_H
 #define LMSCAL_SIM_DEVICE_H
@@ -29,6 +31,7 @@ struct sim_device {
 	int      meas_on;              /* LMCstartmeas / LMCstopmeas */
 	int      subscribed;           /* sEN LMDscandata 1 in this session */
 	int      refuse_login;
+	const char *device_name;       /* DeviceIdent name */
 	uint16_t telegram_counter;     /* value of the next telegram sent */
 	uint16_t scan_counter;         /* value of the next scan measured */
 	uint64_t uptime_us;            /* generation time of the next period */
@@ -37,6 +40,8 @@ struct sim_device {
 	uint64_t scans_measured, telegrams_made;
 	struct sim_rng noise;
 	struct sim_rng jitter;         /* transmission delay jitter, its own stream */
+	struct sim_rng tick_jitter;    /* generation tick jitter, its own stream */
+	int      fresh_run;            /* the next telegram is the first after Run */
 	int      have_scan;
 	struct lmd_scan scan;          /* the last scan measured */
 	uint8_t  payload[COLA_MAX_PAYLOAD];
