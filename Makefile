@@ -58,7 +58,7 @@ INC_PROTO  := -Iproto
 INC_DAEMON := -Iproto -Idaemon
 INC_SIM    := -Iproto -Itests/sim
 INC_SOLVER := -Isolver -Iproto
-INC_TEST_C := -Iproto -Idaemon -Itests/sim
+INC_TEST_C := -Iproto -Idaemon -Itests/sim -Itests/support
 INC_TEST_CXX := -Isolver -Iproto
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
@@ -71,6 +71,9 @@ ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
 PROTO_SRC  := $(wildcard proto/*.c)
 DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
 SIM_SRC    := $(filter-out tests/sim/main.c,$(wildcard tests/sim/*.c))
+# Test harnesses that drive daemon modules with simulated data (scoring,
+# research fitters): linked into C tests and benches, never into a program.
+SUPPORT_SRC := $(wildcard tests/support/*.c)
 SOLVER_SRC := $(filter-out solver/main.cpp,$(wildcard solver/*.cpp))
 UNIT_C     := $(wildcard tests/unit/test_*.c)
 UNIT_CXX   := $(wildcard tests/unit/test_*.cpp)
@@ -83,6 +86,7 @@ obj = $(patsubst %.c,$(BUILDDIR)/obj/%.o,$(patsubst %.cpp,$(BUILDDIR)/obj/%.o,$(
 LIBPROTO  := $(BUILDDIR)/lib/libproto.a
 LIBDAEMON := $(BUILDDIR)/lib/libdaemon.a
 LIBSIM    := $(BUILDDIR)/lib/libsim.a
+LIBSUPPORT := $(BUILDDIR)/lib/libsupport.a
 LIBSOLVER := $(BUILDDIR)/lib/libsolver.a
 
 BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(BUILDDIR)/lmscal
@@ -102,7 +106,7 @@ $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
 $(BUILDDIR)/obj/tests/sim/%.o: INC = $(INC_SIM)
 $(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
-$(call obj,$(UNIT_C) $(BENCH_C)):     INC = $(INC_TEST_C)
+$(call obj,$(UNIT_C) $(BENCH_C) $(SUPPORT_SRC)):     INC = $(INC_TEST_C)
 $(call obj,$(UNIT_CXX) $(BENCH_CXX)): INC = $(INC_TEST_CXX)
 
 $(BUILDDIR)/obj/%.o: %.c
@@ -115,8 +119,9 @@ $(BUILDDIR)/obj/%.o: %.cpp
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
 $(LIBDAEMON): $(call obj,$(DAEMON_SRC))
 $(LIBSIM): $(call obj,$(SIM_SRC))
+$(LIBSUPPORT): $(call obj,$(SUPPORT_SRC))
 $(LIBSOLVER): $(call obj,$(SOLVER_SRC))
-$(LIBPROTO) $(LIBDAEMON) $(LIBSIM) $(LIBSOLVER):
+$(LIBPROTO) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
@@ -129,14 +134,14 @@ $(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
 # Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
-$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) $(TEST_LIBS) -o $@
 $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX)): $(BUILDDIR)/tests/%: \
 		$(BUILDDIR)/obj/tests/unit/%.o $(LIBSOLVER) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) $(TEST_LIBS) -o $@
-$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX)): $(BUILDDIR)/bench/%: \
@@ -156,7 +161,7 @@ deps:
 
 test: deps
 	@$(MAKE) --no-print-directory test-run
-test-run: all $(UNIT_BINS) check-layers
+test-run: all $(UNIT_BINS) $(BUILDDIR)/bench/bench_inject check-layers
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.

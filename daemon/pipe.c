@@ -112,11 +112,12 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 			 * durable (results_set_beep). */
 			if (!p->ctx->results && p->ctx->beep)
 				beep_play(p->ctx->beep, f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR, mono_s);
-			/* in view since the stream began: a sphere left in place, or a pole */
+			/* in view since the stream began: a sphere left in place, or a
+			 * pole.  With a log, results.c plays its cue after the lock cue. */
 			if (f->standing) {
-				log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu32 " stood there since the stream began",
-				        p->name, f->id);
-				if (p->ctx->beep)
+				log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu64 " stood there since the stream began",
+				        p->name, id);
+				if (!p->ctx->results && p->ctx->beep)
 					beep_play(p->ctx->beep, BEEP_STANDING, mono_s);
 			}
 			break;

@@ -595,8 +595,11 @@ static void cue_durable(struct results *r, const struct results_slot *s, int lat
 	} else
 		log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu64 " locked: saved in %s",
 		        s->scanner, s->sphere_id, r->path);
-	if (r->beep)
+	if (r->beep) {
 		beep_play(r->beep, (enum beep_pattern)s->cue, mono_s());
+		if (s->cue_after >= 0)
+			beep_play(r->beep, (enum beep_pattern)s->cue_after, mono_s());
+	}
 }
 
 /* A locked record went to the queue: the operator must know at once that
@@ -648,8 +651,10 @@ static void queue_evict(struct results *r)
 			if (t->sphere_id == s->sphere_id && strcmp(t->scanner, s->scanner) == 0) {
 				victim = k;
 				/* The later record carries the locked tone on. */
-				if (s->cue >= 0 && r->slot[r->order[j]].cue < 0)
+				if (s->cue >= 0 && r->slot[r->order[j]].cue < 0) {
 					r->slot[r->order[j]].cue = s->cue;
+					r->slot[r->order[j]].cue_after = s->cue_after;
+				}
 				break;
 			}
 		}
@@ -681,6 +686,7 @@ static struct results_slot *queue_push(struct results *r, const struct results_s
 	s->is_sphere = rec->is_sphere;
 	s->announced = rec->announced;
 	s->cue = rec->cue;
+	s->cue_after = rec->cue_after;
 	s->sphere_id = rec->sphere_id;
 	s->made_s = rec->made_s;
 	memcpy(s->scanner, rec->scanner, sizeof s->scanner);
@@ -829,8 +835,13 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 	r->scratch.is_sphere = 1;
 	r->scratch.announced = 0;
 	r->scratch.cue = -1;
-	if (ev->kind == TRACK_LOCKED)
+	r->scratch.cue_after = -1;
+	if (ev->kind == TRACK_LOCKED) {
 		r->scratch.cue = (int8_t)(f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR);
+		/* in view since the stream began: the standing cue follows the lock cue */
+		if (f->standing)
+			r->scratch.cue_after = (int8_t)BEEP_STANDING;
+	}
 	r->scratch.sphere_id = id;
 	r->scratch.made_s = mono_s();
 	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
@@ -865,6 +876,7 @@ static int other_end(struct results *r, struct out *o, const struct timespec *no
 	r->scratch.is_sphere = 0;
 	r->scratch.announced = 0;
 	r->scratch.cue = -1;
+	r->scratch.cue_after = -1;
 	r->scratch.sphere_id = 0;
 	r->scratch.made_s = mono_s();
 	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);

@@ -34,6 +34,7 @@ struct results_slot {
 	uint8_t  is_sphere;
 	uint8_t  announced;      /* the "not saved" cue was given for it */
 	int8_t   cue;            /* tone once durable (enum beep_pattern), -1: none */
+	int8_t   cue_after;      /* second tone right after it (the standing cue), -1: none */
 	uint64_t sphere_id;
 	double   made_s;         /* CLOCK_MONOTONIC s when it was made */
 	char     scanner[RESULTS_SCANNER_MAX];

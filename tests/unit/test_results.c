@@ -1282,6 +1282,40 @@ static int beep_asked(void)
 	return (int)B.n_played + B.q_n;
 }
 
+/* A sphere that stood in view since the stream began: its standing cue
+ * follows the lock cue, both only once the record is durable, also when
+ * the record waited in the queue. */
+static void test_standing_cue_after_lock(void **state)
+{
+	(void)state;
+	char err[128];
+	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
+	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
+	results_set_beep(&R, &B);
+	struct track_event ev = paper_event();
+	struct timespec t = ts(T0_SEC, 0);
+	ev.kind = TRACK_LOCKED;
+	ev.end = TRACK_END_NONE;
+	ev.fix.quality = TRACK_GOOD;
+	ev.fix.standing = 1;
+	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
+	assert_int_equal(beep_asked(), 2);
+	assert_int_equal(beep_queued(0), BEEP_LOCKED_GOOD);
+	assert_int_equal(beep_queued(1), BEEP_STANDING);
+	/* Not saved: only the not-saved cue; both others once written. */
+	hook.fail_next = ENOSPC;
+	assert_int_equal(results_sphere(&R, &t, "rear", 2, &ev), -1);
+	assert_int_equal(beep_asked(), 3);
+	assert_int_equal(beep_queued(2), BEEP_NOT_SAVED);
+	R.next_retry_s = 0;
+	assert_int_equal(results_retry(&R), 0);
+	assert_int_equal(beep_asked(), 5);
+	assert_int_equal(beep_queued(3), BEEP_LOCKED_GOOD);
+	assert_int_equal(beep_queued(4), BEEP_STANDING);
+	results_fini(&R);
+	beep_fini(&B);
+}
+
 static void test_lock_tone_only_when_durable(void **state)
 {
 	(void)state;
@@ -1451,6 +1485,7 @@ int main(void)
 		cmocka_unit_test(test_escape_cut),
 		cmocka_unit_test_setup_teardown(test_removed_file_reopened, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_removed_dir_made_again, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_standing_cue_after_lock, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_lock_tone_only_when_durable, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_superseded_lock_passes_its_tone_on, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_retry_bounded_rate, setup, teardown),
