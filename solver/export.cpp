@@ -1,4 +1,4 @@
-// export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS forms, and
+// export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS 2 forms, and
 // the `export` subcommand.  The conversion to roll-pitch-yaw is explained in
 // export.hpp and docs/store.md.
 #include "export.hpp"
@@ -55,6 +55,23 @@ Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d &R)
 	return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0)));
 }
 
+Eigen::Vector4d quaternion_from_rotation(const Eigen::Matrix3d &R)
+{
+	// Eigen's quaternion is Hamilton's (q·v·q* rotates v actively), the one
+	// ROS and URDF tools use; its matrix conversion picks the largest
+	// diagonal term first, so no branch loses digits.
+	Eigen::Quaterniond q(R);
+	q.normalize();
+	if (q.w() < 0 || (q.w() == 0 && (q.x() < 0 || (q.x() == 0 && (q.y() < 0 || (q.y() == 0 && q.z() < 0))))))
+		q.coeffs() = -q.coeffs();
+	return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+}
+
+Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d &xyzw)
+{
+	return Eigen::Quaterniond(xyzw[3], xyzw[0], xyzw[1], xyzw[2]).normalized().toRotationMatrix();
+}
+
 ExportFormat export_format_parse(const std::string &name)
 {
 	if (name == "yaml")
@@ -90,6 +107,16 @@ std::string num_or_null(double v)
 	return std::isfinite(v) ? num(v) : std::string("null");
 }
 
+// A frame name as part of an XML name ("a/b" -> "a_b").
+std::string child_token(const std::string &f)
+{
+	std::string o = f;
+	for (char &c : o)
+		if (c == '/')
+			c = '_';
+	return o;
+}
+
 // Frame names go into XML attributes and YAML scalars: keep them plain.
 void check_frame_name(const std::string &f)
 {
@@ -121,6 +148,9 @@ std::string yaml_text(const SolveResult &r, const std::string &parent, const std
 	     ", z_m: " + num_or_null(s.z_m) + ", alpha_deg: " + num_or_null(s.alpha_deg) +
 	     ", beta_deg: " + num_or_null(s.beta_deg) + ", gamma_deg: " + num_or_null(s.gamma_deg) + "}\n";
 	y += "rpy_rad: {roll: " + num(rpy[0]) + ", pitch: " + num(rpy[1]) + ", yaw: " + num(rpy[2]) + "}\n";
+	const Eigen::Vector4d q = quaternion_from_rotation(R);
+	y += "quaternion: {x: " + num(q[0]) + ", y: " + num(q[1]) + ", z: " + num(q[2]) + ", w: " + num(q[3]) +
+	     "}   # Hamilton, ROS order\n";
 	y += "rotation:\n";
 	for (int i = 0; i < 3; i++)
 		y += "  - [" + num(R(i, 0)) + ", " + num(R(i, 1)) + ", " + num(R(i, 2)) + "]\n";
@@ -144,6 +174,8 @@ std::string json_text(const SolveResult &r, const std::string &parent, const std
 		m.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
 	j["matrix"] = m;
 	j["rpy"] = {{"roll", rpy[0]}, {"pitch", rpy[1]}, {"yaw", rpy[2]}};
+	const Eigen::Vector4d q = quaternion_from_rotation(T.topLeftCorner<3, 3>());
+	j["quaternion"] = {{"x", q[0]}, {"y", q[1]}, {"z", q[2]}, {"w", q[3]}};
 	return j.dump(1, '\t') + "\n";
 }
 
@@ -151,12 +183,9 @@ std::string matrix_text(const SolveResult &r)
 {
 	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
 	std::string s;
-	char b[96];
 	for (int i = 0; i < 4; i++) {
-		for (int k = 0; k < 4; k++) {
-			std::snprintf(b, sizeof b, "%s%.15f", k ? " " : "", T(i, k) == 0.0 ? 0.0 : T(i, k));
-			s += b;
-		}
+		for (int k = 0; k < 4; k++)
+			s += (k ? " " : "") + num(T(i, k) == 0.0 ? 0.0 : T(i, k));   // no "-0"
 		s += "\n";
 	}
 	return s;
@@ -166,22 +195,34 @@ std::string urdf_text(const SolveResult &r, const std::string &parent, const std
 {
 	const Pose &v = r.extrinsics.value;
 	const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(v));
-	return "<joint name=\"" + parent + "_to_" + child + "\" type=\"fixed\">\n"
-	       "  <parent link=\"" + parent + "\"/>\n"
-	       "  <child link=\"" + child + "\"/>\n"
-	       "  <origin xyz=\"" + num(v.x_m) + " " + num(v.y_m) + " " + num(v.z_m) + "\" rpy=\"" +
+	// A complete <robot>: URDF parsers refuse a joint whose links are not
+	// declared, and a lone <joint> is not a document.
+	return "<?xml version=\"1.0\"?>\n"
+	       "<!-- lmscal extrinsics, " + store_version_label(r.version) +
+	       (r.flagged ? " (FLAGGED)" : "") + ": the child link's pose in the parent link -->\n"
+	       "<robot name=\"lmscal_" + child_token(child) + "\">\n"
+	       "  <link name=\"" + parent + "\"/>\n"
+	       "  <link name=\"" + child + "\"/>\n"
+	       "  <joint name=\"" + child_token(parent) + "_to_" + child_token(child) + "\" type=\"fixed\">\n"
+	       "    <parent link=\"" + parent + "\"/>\n"
+	       "    <child link=\"" + child + "\"/>\n"
+	       "    <origin xyz=\"" + num(v.x_m) + " " + num(v.y_m) + " " + num(v.z_m) + "\" rpy=\"" +
 	       num(rpy[0]) + " " + num(rpy[1]) + " " + num(rpy[2]) + "\"/>\n"
-	       "</joint>\n";
+	       "  </joint>\n"
+	       "</robot>\n";
 }
 
-// static_transform_publisher x y z yaw pitch roll frame_id child_frame_id:
-// the child's pose in the parent frame, i.e. the scanner -> vehicle transform.
+// ROS 2 static_transform_publisher with named arguments and a quaternion:
+// the child's pose in the parent frame, i.e. the scanner -> vehicle
+// transform.  The positional "x y z yaw pitch roll" form is deprecated and
+// its angle order has been misread; the named form cannot be.
 std::string ros_text(const SolveResult &r, const std::string &parent, const std::string &child)
 {
 	const Pose &v = r.extrinsics.value;
-	const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(v));
-	return num(v.x_m) + " " + num(v.y_m) + " " + num(v.z_m) + " " + num(rpy[2]) + " " +
-	       num(rpy[1]) + " " + num(rpy[0]) + " " + parent + " " + child + "\n";
+	const Eigen::Vector4d q = quaternion_from_rotation(pose_rotation(v));
+	return "ros2 run tf2_ros static_transform_publisher --x " + num(v.x_m) + " --y " + num(v.y_m) +
+	       " --z " + num(v.z_m) + " --qx " + num(q[0]) + " --qy " + num(q[1]) + " --qz " + num(q[2]) +
+	       " --qw " + num(q[3]) + " --frame-id " + parent + " --child-frame-id " + child + "\n";
 }
 
 }  // namespace
@@ -191,6 +232,8 @@ std::string export_text(const SolveResult &r, ExportFormat f, const std::string 
 {
 	check_frame_name(parent_frame);
 	check_frame_name(child_frame);
+	if (parent_frame == child_frame)
+		throw std::invalid_argument("parent and child frame are both '" + parent_frame + "'");
 	switch (f) {
 	case ExportFormat::Yaml:
 		return yaml_text(r, parent_frame, child_frame);

@@ -92,15 +92,23 @@ run diff --store "$S" --scanner rear 2 3 >"$T/diff23" || fail "diff 2 3 exit $?"
 grep -q '^x ' "$T/diff23" || fail "diff 2 3 has no x row"
 ok "diff"
 
-# export: matrix row 1 ends with x; ROS line has 6 numbers and the frames.
+# export: matrix row 1 ends with x; the ROS 2 line names its arguments; the
+# URDF is a robot that check_urdf accepts (when liburdfdom-tools is there).
 run export --store "$S" --scanner rear --format matrix >"$T/m" || fail "export matrix exit $?"
 [ "$(wc -l <"$T/m")" -eq 4 ] || fail "matrix is not 4 rows"
 awk 'NR==1 { d = $4 - 2.4884; if (d < 0) d = -d; exit !(NF == 4 && d < 0.0001) }' "$T/m" || fail "matrix x"
 awk 'NR==4 { exit !($1 == 0 && $2 == 0 && $3 == 0 && $4 == 1) }' "$T/m" || fail "matrix last row"
 run export --store "$S" --scanner rear --format ros >"$T/ros" || fail "export ros exit $?"
-awk '{ exit !(NF == 8 && $7 == "vehicle" && $8 == "rear") }' "$T/ros" || fail "ros line: $(cat "$T/ros")"
+grep -Eq '^ros2 run tf2_ros static_transform_publisher --x [-0-9.e]+ --y [-0-9.e]+ --z [-0-9.e]+ --qx [-0-9.e]+ --qy [-0-9.e]+ --qz [-0-9.e]+ --qw [-0-9.e]+ --frame-id vehicle --child-frame-id rear$' "$T/ros" ||
+	fail "ros line: $(cat "$T/ros")"
 run export --store "$S" --scanner rear v3 --format urdf >"$T/urdf" 2>"$T/urdf.err" || fail "export urdf exit $?"
 grep -q '<origin xyz="' "$T/urdf" || fail "urdf has no origin"
+if command -v check_urdf >/dev/null 2>&1; then
+	check_urdf "$T/urdf" >"$T/urdf.check" 2>&1 || fail "check_urdf refuses the export: $(cat "$T/urdf.check")"
+	grep -q 'child(1):  rear' "$T/urdf.check" || fail "check_urdf: $(cat "$T/urdf.check")"
+else
+	echo "SKIP: check_urdf not installed (Debian package liburdfdom-tools)"
+fi
 grep -q 'flagged' "$T/urdf.err" || fail "exporting a flagged version gives no warning"
 run export --store "$S" --scanner rear --format yaml | grep -q '^version: 11$' || fail "yaml version"
 ok "export"

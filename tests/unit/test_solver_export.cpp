@@ -165,41 +165,65 @@ static void test_formats_read_back(void **state)
 	r.version = 4;
 	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
 
-	// matrix: 4 rows of 4, row-major.
+	const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+	// matrix: 4 rows of 4, row-major, each number reads back as the same double.
 	const std::vector<double> m = numbers_in(export_text(r, ExportFormat::Matrix, "vehicle", "rear"));
 	assert_int_equal(m.size(), 16);
 	for (int i = 0; i < 16; i++)
-		assert_near(m[i], T(i / 4, i % 4), 1e-14);
+		assert_near(m[i], T(i / 4, i % 4), 0);
 
-	// URDF: origin xyz + rpy rebuild the matrix.
+	// URDF: a <robot> with both links; origin xyz + rpy rebuild the matrix.
 	const std::string urdf = export_text(r, ExportFormat::Urdf, "base_link", "rear_laser");
-	assert_true(urdf.find("<joint name=\"base_link_to_rear_laser\" type=\"fixed\">") == 0);
+	assert_true(urdf.find("<?xml version=\"1.0\"?>\n") == 0);
+	assert_true(urdf.find("<robot name=\"lmscal_rear_laser\">") != std::string::npos);
+	assert_true(urdf.find("<link name=\"base_link\"/>") != std::string::npos);
+	assert_true(urdf.find("<link name=\"rear_laser\"/>") != std::string::npos);
+	assert_true(urdf.find("<joint name=\"base_link_to_rear_laser\" type=\"fixed\">") != std::string::npos);
 	assert_true(urdf.find("<parent link=\"base_link\"/>") != std::string::npos);
 	assert_true(urdf.find("<child link=\"rear_laser\"/>") != std::string::npos);
+	assert_true(urdf.find("</robot>\n") == urdf.size() - 9);
 	const std::vector<double> xyz = numbers_in(attr(urdf, "xyz"));
 	const std::vector<double> rpy = numbers_in(attr(urdf, "rpy"));
 	assert_int_equal(xyz.size(), 3);
 	assert_int_equal(rpy.size(), 3);
 	assert_near(xyz[0], 2.4884, 0);
 	assert_near(xyz[2], -0.6819, 0);
-	assert_true(max_abs_diff(rotation_from_rpy(rpy[0], rpy[1], rpy[2]), T.topLeftCorner<3, 3>()) < 1e-14);
+	assert_true(max_abs_diff(rotation_from_rpy(rpy[0], rpy[1], rpy[2]), R) < 1e-12);
 
-	// ROS: x y z yaw pitch roll parent child.
+	// ROS 2: named arguments, translation and a quaternion.
 	const std::string ros = export_text(r, ExportFormat::Ros, "vehicle", "rear");
-	const std::vector<double> rv = numbers_in(ros);
-	assert_int_equal(rv.size(), 6);
-	assert_near(rv[0], 2.4884, 0);
-	assert_near(rv[3], rpy[2], 0);
-	assert_near(rv[5], rpy[0], 0);
-	const std::string tail = " vehicle rear\n";
-	assert_true(ros.size() > tail.size() && ros.compare(ros.size() - tail.size(), tail.size(), tail) == 0);
-	assert_true(max_abs_diff(rotation_from_rpy(rv[5], rv[4], rv[3]), T.topLeftCorner<3, 3>()) < 1e-14);
+	assert_true(ros.find("ros2 run tf2_ros static_transform_publisher ") == 0);
+	auto arg = [&](const std::string &name) {
+		const size_t a = ros.find(" --" + name + " ");
+		assert_true(a != std::string::npos);
+		const size_t b = a + name.size() + 4;
+		return ros.substr(b, ros.find_first_of(" \n", b) - b);
+	};
+	assert_near(std::strtod(arg("x").c_str(), nullptr), 2.4884, 0);
+	assert_near(std::strtod(arg("y").c_str(), nullptr), 0, 0);
+	assert_near(std::strtod(arg("z").c_str(), nullptr), -0.6819, 0);
+	const Eigen::Vector4d q_ros(std::strtod(arg("qx").c_str(), nullptr), std::strtod(arg("qy").c_str(), nullptr),
+				    std::strtod(arg("qz").c_str(), nullptr), std::strtod(arg("qw").c_str(), nullptr));
+	assert_near(q_ros.norm(), 1, 1e-15);
+	assert_true(max_abs_diff(rotation_from_quaternion(q_ros), R) < 1e-12);
+	assert_true(arg("frame-id") == "vehicle");
+	assert_true(arg("child-frame-id") == "rear");
+	assert_true(ros.back() == '\n' && ros.find('\n') == ros.size() - 1);
 
-	// JSON: the pose in the contract's form plus the matrix.
+	// JSON: the pose in the contract's form plus the matrix, rpy and quaternion.
 	const nlohmann::json j = nlohmann::json::parse(export_text(r, ExportFormat::Json, "vehicle", "rear"));
 	assert_near(j["extrinsics"]["gamma"].get<double>(), 268.7934, 1e-12);
 	assert_near(j["extrinsics"]["sigma"]["x"].get<double>(), 0.0062, 0);
-	assert_near(j["matrix"][1][2].get<double>(), T(1, 2), 0);
+	Eigen::Matrix4d Tj;
+	for (int i = 0; i < 16; i++)
+		Tj(i / 4, i % 4) = j["matrix"][i / 4][i % 4].get<double>();
+	assert_true(max_abs_diff(Tj, T) == 0);
+	const Eigen::Vector4d q_json(j["quaternion"]["x"].get<double>(), j["quaternion"]["y"].get<double>(),
+				     j["quaternion"]["z"].get<double>(), j["quaternion"]["w"].get<double>());
+	assert_true(max_abs_diff(rotation_from_quaternion(q_json), R) < 1e-12);
+	assert_true(max_abs_diff(q_json, q_ros) == 0);
+	assert_true(max_abs_diff(rotation_from_rpy(j["rpy"]["roll"].get<double>(), j["rpy"]["pitch"].get<double>(),
+						   j["rpy"]["yaw"].get<double>()), R) < 1e-12);
 	assert_int_equal(j["version"].get<int>(), 4);
 
 	// YAML: the keys a reader looks for.
@@ -212,10 +236,38 @@ static void test_formats_read_back(void **state)
 			fail();
 		}
 
+	{
+		// YAML's quaternion and rotation rows against the matrix.
+		const size_t qa = y.find("quaternion: {");
+		assert_true(qa != std::string::npos);
+		std::string ql = y.substr(qa, y.find('}', qa) - qa);
+		for (char &c : ql)
+			if (c == ',' || c == '{' || c == ':')
+				c = ' ';
+		const std::vector<double> qv = numbers_in(ql);
+		assert_int_equal(qv.size(), 4);
+		assert_true(max_abs_diff(rotation_from_quaternion(Eigen::Vector4d(qv[0], qv[1], qv[2], qv[3])), R) < 1e-12);
+		std::string rows = y.substr(y.find("rotation:\n"));
+		for (char &c : rows)
+			if (c == ',' || c == '[' || c == ']')
+				c = ' ';
+		const std::vector<double> rv = numbers_in(rows);
+		assert_int_equal(rv.size(), 9);
+		for (int i = 0; i < 9; i++)
+			assert_near(rv[i], R(i / 3, i % 3), 0);
+	}
+
 	// Frame names that would break the XML or YAML are refused.
 	bool threw = false;
 	try {
 		export_text(r, ExportFormat::Urdf, "a\"b", "rear");
+	} catch (const std::invalid_argument &) {
+		threw = true;
+	}
+	assert_true(threw);
+	threw = false;
+	try {
+		export_text(r, ExportFormat::Urdf, "rear", "rear");
 	} catch (const std::invalid_argument &) {
 		threw = true;
 	}
@@ -227,6 +279,74 @@ static void test_formats_read_back(void **state)
 		threw = std::strstr(e.what(), "xml") != nullptr;
 	}
 	assert_true(threw);
+}
+
+// The quaternion against the matrix over many random poses: the matrix it
+// rebuilds, its unit norm, w >= 0, and Eigen-independent agreement with the
+// rotation's axis and angle on a simple case.
+static void test_quaternion_random(void **state)
+{
+	(void)state;
+	std::mt19937_64 rng(20261217);
+	std::uniform_real_distribution<double> ang(0.0, 360.0);
+	double worst = 0;
+	for (int i = 0; i < 100000; i++) {
+		Pose p;
+		p.alpha_deg = ang(rng);
+		p.beta_deg = ang(rng);
+		p.gamma_deg = ang(rng);
+		const Eigen::Matrix3d R = pose_rotation(p);
+		const Eigen::Vector4d q = quaternion_from_rotation(R);
+		assert_true(q[3] >= 0);
+		assert_near(q.norm(), 1, 1e-15);
+		worst = std::max(worst, max_abs_diff(rotation_from_quaternion(q), R));
+	}
+	std::printf("worst |R - R(q(R))| over 1e5 random poses: %.3g\n", worst);
+	assert_true(worst < 1e-12);
+	// γ alone: R3(γ) is the active rotation by −γ about Z, so
+	// q = (0, 0, −sin(γ/2), cos(γ/2)) up to the sign that makes w >= 0.
+	Pose p;
+	p.gamma_deg = 30;
+	const Eigen::Vector4d q = quaternion_from_rotation(pose_rotation(p));
+	assert_near(q[0], 0, 1e-16);
+	assert_near(q[1], 0, 1e-16);
+	assert_near(q[2], -std::sin(deg2rad(15)), 1e-15);
+	assert_near(q[3], std::cos(deg2rad(15)), 1e-15);
+}
+
+// check_urdf (Debian liburdfdom-tools) parses the URDF export as a robot
+// with the two links joined.
+static void test_urdf_check_urdf(void **state)
+{
+	(void)state;
+	if (std::system("command -v check_urdf >/dev/null 2>&1") != 0) {
+		std::printf("SKIP: check_urdf not installed (Debian package liburdfdom-tools)\n");
+		skip();
+	}
+	SolveResult r = fixture_result();
+	r.version = 3;
+	char path[] = "/tmp/test_solver_export_urdf_XXXXXX";
+	const int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	const std::string urdf = export_text(r, ExportFormat::Urdf, "base_link", "rear_laser");
+	assert_int_equal(write(fd, urdf.data(), urdf.size()), (ssize_t)urdf.size());
+	close(fd);
+	const std::string out_path = std::string(path) + ".out";
+	const int rc = std::system(("check_urdf '" + std::string(path) + "' >'" + out_path + "' 2>&1").c_str());
+	std::string out;
+	if (std::FILE *f = std::fopen(out_path.c_str(), "r")) {
+		char b[512];
+		size_t n;
+		while ((n = std::fread(b, 1, sizeof b, f)) > 0)
+			out.append(b, n);
+		std::fclose(f);
+	}
+	std::printf("%s", out.c_str());
+	unlink(path);
+	unlink(out_path.c_str());
+	assert_int_equal(rc, 0);
+	assert_true(out.find("root Link: base_link has 1 child(ren)") != std::string::npos);
+	assert_true(out.find("child(1):  rear_laser") != std::string::npos);
 }
 
 static int run_export(std::vector<std::string> args, std::string *out)
@@ -265,6 +385,8 @@ int main(void)
 		cmocka_unit_test(test_rpy_gimbal_lock),
 		cmocka_unit_test(test_matrix_direction_worked_example),
 		cmocka_unit_test(test_formats_read_back),
+		cmocka_unit_test(test_quaternion_random),
+		cmocka_unit_test(test_urdf_check_urdf),
 		cmocka_unit_test(test_cmd_export),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
