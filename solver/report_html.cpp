@@ -305,6 +305,63 @@ std::string pose_rows(const char *name, const PoseEstimate &p)
 	return h;
 }
 
+std::string join_ids(const std::vector<std::string> &ids)
+{
+	std::string o;
+	for (const auto &i : ids)
+		o += (o.empty() ? "" : ", ") + i;
+	return o;
+}
+
+// Per common point: where its scanner-frame value came from (the daemon's
+// fix with its scans, points, fit RMS, sigmas and quality, or the file row),
+// the sigma the fit assumed, and the residual it ended with.
+std::string evidence_table(const SolveResult &r)
+{
+	if (r.points.empty())
+		return "";
+	std::string h = "<h2>Evidence per common point</h2>\n<table class=\"evidence\">\n"
+			"<tr><th class=\"l\">point</th><th class=\"l\">from</th><th class=\"l\">fix (merged ids)</th>"
+			"<th>scans</th><th>scan counters</th><th>points / scan</th><th>fit RMS (mm)</th>"
+			"<th>σ<sub>x</sub> σ<sub>y</sub> σ<sub>z</sub> (mm)</th><th>σ used (mm)</th>"
+			"<th class=\"l\">quality, state</th><th class=\"l\">time (UTC)</th><th>|v| (mm)</th><th>w</th></tr>\n";
+	for (const CommonPoint &c : r.points) {
+		const PointEvidence &e = c.evidence;
+		const Residual *res = nullptr;
+		for (const Residual &x : r.residuals)
+			if (x.id == c.id)
+				res = &x;
+		auto sig3 = [](const double v[3]) {
+			return fx(v[0] * 1000, 2) + " " + fx(v[1] * 1000, 2) + " " + fx(v[2] * 1000, 2);
+		};
+		h += "<tr><td class=\"l\">" + html_escape(c.id) + "</td>";
+		if (e.kind.empty()) {
+			h += "<td class=\"l\" colspan=\"10\">not recorded (a version written before evidence was kept)</td>";
+		} else if (e.kind == "sphere") {
+			h += "<td class=\"l\">results log <code>" + html_escape(e.source) + "</code></td><td class=\"l\">" +
+			     html_escape(e.scanner) + " #" + html_escape(e.fix_id) +
+			     (e.merged_ids.size() > 1 ? " (" + html_escape(join_ids(e.merged_ids)) + ")" : std::string()) +
+			     "</td><td>" + std::to_string(e.scans) + "</td><td>" + std::to_string(e.first_scan) + "–" +
+			     std::to_string(e.last_scan) + "</td><td>" + fx(e.points_per_scan, 1) + "</td><td>" +
+			     fx(e.rms_m * 1000, 1) + "</td><td>" + sig3(e.sigma_m) + "</td><td>" + sig3(e.sigma_used_m) +
+			     "</td><td class=\"l" + (e.quality == "poor" ? " fail" : "") + "\">" + html_escape(e.quality) +
+			     ", " + html_escape(e.state) + "</td><td class=\"l\">" + html_escape(e.time) + "</td>";
+		} else {
+			h += std::string("<td class=\"l\">") + (e.kind == "points" ? "points file" : "vehicle file") +
+			     " <code>" + html_escape(e.source) + "</code></td><td class=\"l\">–</td><td>–</td><td>–</td>"
+			     "<td>–</td><td>–</td><td>–</td><td>" + sig3(e.sigma_used_m) + "</td><td class=\"l\">–</td>"
+			     "<td class=\"l\">–</td>";
+		}
+		h += "<td>" + (res ? fx(res->norm_mm, 1) : std::string("–")) + "</td><td>" +
+		     (res ? fx(res->standardised, 2) : std::string("–")) + "</td></tr>\n";
+	}
+	h += "</table>\n<p>σ<sub>x,y,z</sub>: the daemon's standard errors of the fused centre; σ used: what the "
+	     "fit assumed (the daemon's, raised to the vehicle file's floor, or the file's stated precision). "
+	     "Scan counters: the device's counters of the first and last scan fused. |v|, w: the point's "
+	     "residual (TS frame) and its largest standardised residual.</p>\n";
+	return h;
+}
+
 }  // namespace
 
 std::string report_html_solve(const SolveResult &r, const std::string &extra_html)
@@ -364,6 +421,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 			     "</td><td>" + fx(c.ts[1], 4) + "</td><td>" + fx(c.ts[2], 4) + "</td></tr>\n";
 		h += "</table>\n";
 	}
+	h += evidence_table(r);
 	if (!r.inputs.empty()) {
 		h += "<h2>Inputs</h2>\n<table>\n<tr><th class=\"l\">role</th><th class=\"l\">file</th>"
 		     "<th class=\"l\">SHA-256</th></tr>\n";

@@ -78,6 +78,33 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 			      r.sigma0, r.redundancy);
 		out << buf;
 	}
+	if (!r.points.empty()) {
+		out << "\ncommon points, where each came from\n";
+		for (const auto &c : r.points) {
+			const PointEvidence &e = c.evidence;
+			char buf[400];
+			std::string merged;
+			if (e.merged_ids.size() > 1) {
+				merged = " merged from";
+				for (const auto &m : e.merged_ids)
+					merged += " #" + m;
+			}
+			if (e.kind == "sphere")
+				std::snprintf(buf, sizeof buf,
+					      "%-12s fix %s #%s%s (%s), %ld scans (%ld-%ld), %.1f points/scan, RMS %.1f mm, "
+					      "sigma %.2f %.2f %.2f mm, %s, %s\n",
+					      c.id.c_str(), e.scanner.c_str(), e.fix_id.c_str(), merged.c_str(), e.source.c_str(), e.scans,
+					      e.first_scan, e.last_scan, e.points_per_scan, e.rms_m * 1e3, e.sigma_m[0] * 1e3,
+					      e.sigma_m[1] * 1e3, e.sigma_m[2] * 1e3, e.quality.c_str(), e.time.c_str());
+			else if (!e.kind.empty())
+				std::snprintf(buf, sizeof buf, "%-12s %s %s, sigma %.1f mm\n", c.id.c_str(),
+					      e.kind == "points" ? "points file" : "vehicle file", e.source.c_str(),
+					      e.sigma_used_m[0] * 1e3);
+			else
+				std::snprintf(buf, sizeof buf, "%-12s (not recorded)\n", c.id.c_str());
+			out << buf;
+		}
+	}
 	out << "\nchecks\n";
 	for (const auto &c : r.checks)
 		out << (c.ok ? "  ok    " : "  FAIL  ") << c.name << ": " << c.message << "\n";

@@ -104,6 +104,69 @@ json xyz_json(const double p[3])
 	return json::array({p[0], p[1], p[2]});
 }
 
+json evidence_json(const PointEvidence &e)
+{
+	json j;
+	j["kind"] = e.kind;
+	j["source"] = e.source;
+	j["sigma_used"] = xyz_json(e.sigma_used_m);
+	if (e.kind == "sphere") {
+		j["fix_id"] = e.fix_id;
+		j["merged_ids"] = e.merged_ids;
+		j["scanner"] = e.scanner;
+		j["state"] = e.state;
+		j["quality"] = e.quality;
+		j["time"] = e.time;
+		j["scans"] = e.scans;
+		j["first_scan"] = e.first_scan;
+		j["last_scan"] = e.last_scan;
+		j["points"] = e.points_per_scan;
+		j["rms"] = e.rms_m;
+		j["sigma"] = xyz_json(e.sigma_m);
+	}
+	return j;
+}
+
+long get_long(const json &j, const std::string &path, const std::string &key)
+{
+	const json &v = member(j, path, key);
+	if (!v.is_number_integer())
+		bad(join(path, key), "not an integer");
+	return v.get<long>();
+}
+
+PointEvidence evidence_from_json(const json &j, const std::string &path)
+{
+	PointEvidence e;
+	e.kind = get_str(j, path, "kind");
+	if (e.kind != "sphere" && e.kind != "points" && e.kind != "feature")
+		bad(join(path, "kind"), "not sphere, points or feature");
+	e.source = get_str(j, path, "source");
+	get_xyz(member(j, path, "sigma_used"), join(path, "sigma_used"), e.sigma_used_m);
+	if (e.kind != "sphere")
+		return e;
+	e.fix_id = get_str(j, path, "fix_id");
+	const json &ids = member(j, path, "merged_ids");
+	if (!ids.is_array())
+		bad(join(path, "merged_ids"), "not an array");
+	for (size_t i = 0; i < ids.size(); i++) {
+		if (!ids[i].is_string())
+			bad(join(path, "merged_ids") + "[" + std::to_string(i) + "]", "not a string");
+		e.merged_ids.push_back(ids[i].get<std::string>());
+	}
+	e.scanner = get_str(j, path, "scanner");
+	e.state = get_str(j, path, "state");
+	e.quality = get_str(j, path, "quality");
+	e.time = get_str(j, path, "time");
+	e.scans = get_long(j, path, "scans");
+	e.first_scan = get_long(j, path, "first_scan");
+	e.last_scan = get_long(j, path, "last_scan");
+	e.points_per_scan = get_num(j, path, "points");
+	e.rms_m = get_num(j, path, "rms");
+	get_xyz(member(j, path, "sigma"), join(path, "sigma"), e.sigma_m);
+	return e;
+}
+
 PoseEstimate pose_from_json(const json &j, const std::string &path)
 {
 	PoseEstimate p;
@@ -187,8 +250,12 @@ json to_json(const SolveResult &r)
 	j["inputs"] = inputs;
 
 	json points = json::array();
-	for (const CommonPoint &p : r.points)
-		points.push_back({{"id", p.id}, {"scanner", xyz_json(p.scanner)}, {"ts", xyz_json(p.ts)}});
+	for (const CommonPoint &p : r.points) {
+		json o = {{"id", p.id}, {"scanner", xyz_json(p.scanner)}, {"ts", xyz_json(p.ts)}};
+		if (!p.evidence.kind.empty())
+			o["evidence"] = evidence_json(p.evidence);
+		points.push_back(o);
+	}
 	j["points"] = points;
 
 	json roof = json::object();
@@ -272,6 +339,9 @@ SolveResult result_from_json(const json &j)
 		c.id = get_str(points[i], p, "id");
 		get_xyz(member(points[i], p, "scanner"), p + ".scanner", c.scanner);
 		get_xyz(member(points[i], p, "ts"), p + ".ts", c.ts);
+		// Added later: versions written before it have none.
+		if (points[i].is_object() && points[i].contains("evidence"))
+			c.evidence = evidence_from_json(points[i]["evidence"], p + ".evidence");
 		r.points.push_back(c);
 	}
 

@@ -42,10 +42,28 @@ struct InputFile {
 	std::string sha256;
 };
 
+// Where a common point's scanner-frame coordinates came from, so that a
+// stored version can be traced back to the daemon's fix or the file row.
+struct PointEvidence {
+	std::string kind;              // "sphere" (a logged fix), "points" (a --points row),
+	                               // "feature" (the vehicle file's feature point); "" = not recorded
+	std::string source;            // FILE:LINE of the value used
+	double sigma_used_m[3] = {0, 0, 0};   // the scanner-frame sigma the fit assumed, per axis
+	// kind "sphere": the fix as the results log gives it (last record of its id).
+	std::string fix_id;            // the daemon's id
+	std::vector<std::string> merged_ids;  // every id merged into this fix, fix_id first
+	std::string scanner, state, quality;
+	std::string time;              // RFC 3339, the record used
+	long scans = 0, first_scan = 0, last_scan = 0;   // scans fused, device scan counters
+	double points_per_scan = 0, rms_m = 0;
+	double sigma_m[3] = {0, 0, 0}; // the daemon's standard errors of the centre
+};
+
 struct CommonPoint {           // for reports
 	std::string id;
 	double scanner[3] = {0, 0, 0};   // scanner frame, m
 	double ts[3] = {0, 0, 0};        // TS frame, m
+	PointEvidence evidence;
 };
 
 struct SolveResult {

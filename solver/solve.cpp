@@ -243,6 +243,9 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			cp.scanner[a] = obs[i].p_S(a);
 			cp.ts[a] = obs[i].p_T(a);
 		}
+		cp.evidence = obs[i].evidence;
+		for (int a = 0; a < 3; ++a)
+			cp.evidence.sigma_used_m[a] = std::sqrt(obs[i].cov_S(a, a));
 		r.points.push_back(cp);
 	}
 	r.rms_mm = std::sqrt(ss / (double)obs.size()) * 1e3;
@@ -359,6 +362,9 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 	fo.p_T = feat->second.xyz_m;
 	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
 	fo.cov_T = cov_T;
+	fo.evidence.kind = "feature";
+	fo.evidence.source = opt.vehicle_path + ":" + std::to_string(sc->line) + " (scanner " + sc->name +
+			     ", feature_xyz_m)";
 
 	SolveResult r;
 	auto ts_point = [&](const std::string &id, const std::string &where) -> const SurveyPoint & {
@@ -381,6 +387,8 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 				fo.p_S = p.xyz_m;
 				fo.source = where;
 				fo.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
+				fo.evidence.kind = "points";
+				fo.evidence.source = where;
 				continue;
 			}
 			std::string ts_id = p.id;
@@ -399,6 +407,8 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			o.p_T = ts_point(ts_id, where + ": id").xyz_m;
 			o.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
 			o.cov_T = cov_T;
+			o.evidence.kind = "points";
+			o.evidence.source = where;
 			obs.push_back(o);
 		}
 		for (const auto &m : explicit_match) {
@@ -425,6 +435,22 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			}
 			o.p_T = ts_point(ts_id, "--spheres").xyz_m;
 			o.cov_T = cov_T;
+			PointEvidence &e = o.evidence;
+			e.kind = "sphere";
+			e.source = opt.spheres_path + ":" + std::to_string(f.line);
+			e.fix_id = f.id;
+			e.merged_ids = f.ids.empty() ? std::vector<std::string>{f.id} : f.ids;
+			e.scanner = sc->name;
+			e.state = f.state;
+			e.quality = f.quality;
+			e.time = f.time;
+			e.scans = f.scans;
+			e.first_scan = f.first_scan;
+			e.last_scan = f.last_scan;
+			e.points_per_scan = f.points;
+			e.rms_m = f.rms_m;
+			for (int a = 0; a < 3; ++a)
+				e.sigma_m[a] = f.sigma_m(a);
 			return o;
 		};
 		if (!explicit_match.empty()) {

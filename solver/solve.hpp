@@ -31,6 +31,7 @@ struct CommonObs {
 	std::string source;          // scanner-side origin (sphere id, points file line)
 	Eigen::Vector3d p_S, p_T;
 	Eigen::Matrix3d cov_S, cov_T;
+	PointEvidence evidence;      // copied into the result's CommonPoint
 };
 
 // The computation alone (no files): roof points in the order of

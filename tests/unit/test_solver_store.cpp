@@ -145,6 +145,24 @@ static void assert_results_equal(const SolveResult &a, const SolveResult &b)
 			assert_near(a.points[i].scanner[k], b.points[i].scanner[k], 0);
 			assert_near(a.points[i].ts[k], b.points[i].ts[k], 0);
 		}
+		const PointEvidence &ea = a.points[i].evidence, &eb = b.points[i].evidence;
+		assert_string_equal(ea.kind.c_str(), eb.kind.c_str());
+		assert_string_equal(ea.source.c_str(), eb.source.c_str());
+		assert_string_equal(ea.fix_id.c_str(), eb.fix_id.c_str());
+		assert_true(ea.merged_ids == eb.merged_ids);
+		assert_string_equal(ea.scanner.c_str(), eb.scanner.c_str());
+		assert_string_equal(ea.state.c_str(), eb.state.c_str());
+		assert_string_equal(ea.quality.c_str(), eb.quality.c_str());
+		assert_string_equal(ea.time.c_str(), eb.time.c_str());
+		assert_int_equal(ea.scans, eb.scans);
+		assert_int_equal(ea.first_scan, eb.first_scan);
+		assert_int_equal(ea.last_scan, eb.last_scan);
+		assert_near(ea.points_per_scan, eb.points_per_scan, 0);
+		assert_near(ea.rms_m, eb.rms_m, 0);
+		for (int k = 0; k < 3; k++) {
+			assert_near(ea.sigma_m[k], eb.sigma_m[k], 0);
+			assert_near(ea.sigma_used_m[k], eb.sigma_used_m[k], 0);
+		}
 	}
 	assert_true(a.roof_ts == b.roof_ts);
 	assert_true(a.settings == b.settings);
@@ -166,6 +184,47 @@ template <typename F> static std::string error_of(F fn)
 static bool contains(const std::string &hay, const std::string &needle)
 {
 	return hay.find(needle) != std::string::npos;
+}
+
+// The fixture with evidence: 201 the vehicle file's feature point, 202 a
+// fix merged from two ids, 203 a plain fix, 204 a --points row.
+static SolveResult fixture_with_evidence(void)
+{
+	SolveResult r = fixture_result();
+	PointEvidence f;
+	f.kind = "feature";
+	f.source = "etc/vehicle.yaml:25 (scanner rear, feature_xyz_m)";
+	f.sigma_used_m[0] = f.sigma_used_m[1] = f.sigma_used_m[2] = 0.001;
+	r.points[0].evidence = f;
+	for (int i = 1; i <= 2; i++) {
+		PointEvidence e;
+		e.kind = "sphere";
+		e.source = "results.jsonl:" + std::to_string(10 * i);
+		e.fix_id = std::to_string(i + 2);
+		e.merged_ids = i == 1 ? std::vector<std::string>{"3", "7"} : std::vector<std::string>{"4"};
+		e.scanner = "rear";
+		e.state = "final";
+		e.quality = i == 1 ? "good" : "poor";
+		e.time = "2026-12-14T20:07:55.123456Z";
+		e.scans = 250 + i;
+		e.first_scan = 54098;
+		e.last_scan = 54347 + i;
+		e.points_per_scan = 17.25;
+		e.rms_m = 0.0068;
+		e.sigma_m[0] = 0.0004;
+		e.sigma_m[1] = 0.0011;
+		e.sigma_m[2] = 0.0005;
+		e.sigma_used_m[0] = 0.001;
+		e.sigma_used_m[1] = 0.0011;
+		e.sigma_used_m[2] = 0.001;
+		r.points[i].evidence = e;
+	}
+	PointEvidence pt;
+	pt.kind = "points";
+	pt.source = "tests/data/solver/paper_points.csv:5";
+	pt.sigma_used_m[0] = pt.sigma_used_m[1] = pt.sigma_used_m[2] = 0.005;
+	r.points[3].evidence = pt;
+	return r;
 }
 
 // ---- JSON ----------------------------------------------------------------
@@ -199,7 +258,7 @@ static void test_json_contract_fields(void **state)
 static void test_json_round_trip(void **state)
 {
 	(void)state;
-	SolveResult r = fixture_result();
+	SolveResult r = fixture_with_evidence();
 	r.version = 12;
 	r.supersedes = 9;
 	r.flagged = true;
@@ -215,6 +274,27 @@ static void test_json_round_trip(void **state)
 	const SolveResult zb = result_from_json(to_json(z));
 	assert_string_equal(zb.residuals[0].id.c_str(), "204");
 	assert_string_equal(zb.residuals[3].id.c_str(), "201");
+}
+
+// Versions written before the evidence was kept have none: still readable,
+// and the report says it was not recorded instead of inventing it.
+static void test_json_old_version_without_evidence(void **state)
+{
+	(void)state;
+	json j = to_json(fixture_with_evidence());
+	for (auto &p : j["points"])
+		p.erase("evidence");
+	const SolveResult back = result_from_json(j);
+	assert_int_equal(back.points.size(), 4);
+	for (const auto &p : back.points)
+		assert_true(p.evidence.kind.empty());
+	// And a version written now carries it for every point.
+	const json k = to_json(fixture_with_evidence());
+	for (const auto &p : k["points"])
+		assert_true(p.contains("evidence"));
+	assert_string_equal(k["points"][1]["evidence"]["fix_id"].get<std::string>().c_str(), "3");
+	assert_int_equal(k["points"][1]["evidence"]["scans"].get<long>(), 251);
+	assert_false(k["points"][3]["evidence"].contains("fix_id"));
 }
 
 static void test_json_undefined_sigmas(void **state)
@@ -240,7 +320,7 @@ static void test_json_undefined_sigmas(void **state)
 static void test_json_errors_name_the_field(void **state)
 {
 	(void)state;
-	const json good = to_json(fixture_result());
+	const json good = to_json(fixture_with_evidence());
 	struct Case {
 		const char *expect;
 		void (*damage)(json &);
@@ -255,6 +335,9 @@ static void test_json_errors_name_the_field(void **state)
 		{"'inputs[0].sha256': missing", [](json &j) { j["inputs"][0].erase("sha256"); }},
 		{"'supersedes': negative", [](json &j) { j["supersedes"] = -1; }},
 		{"'flagged': missing", [](json &j) { j.erase("flagged"); }},
+		{"'points[1].evidence.scans': not an integer", [](json &j) { j["points"][1]["evidence"]["scans"] = 2.5; }},
+		{"'points[0].evidence.kind': not sphere", [](json &j) { j["points"][0]["evidence"]["kind"] = "guess"; }},
+		{"'points[2].evidence.sigma_used'", [](json &j) { j["points"][2]["evidence"].erase("sigma_used"); }},
 	};
 	for (const Case &c : cases) {
 		json j = good;
@@ -507,6 +590,7 @@ int main(void)
 		cmocka_unit_test(test_json_contract_fields),
 		cmocka_unit_test(test_json_round_trip),
 		cmocka_unit_test(test_json_undefined_sigmas),
+		cmocka_unit_test(test_json_old_version_without_evidence),
 		cmocka_unit_test(test_json_errors_name_the_field),
 		cmocka_unit_test(test_store_versions_and_current),
 		cmocka_unit_test(test_store_concurrent_savers),
