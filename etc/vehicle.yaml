@@ -21,17 +21,39 @@ precision:
   min_spread_m: 0.05
   match_tolerance_m: 0.015
 
+# The roof as the paper's survey gives it (C2-C1 and C4-C5 the long edges,
+# C3/C6 the antenna marks above the plane of the four corners), checked on
+# every solve.  2 mm TS noise moves a length by under 3 mm and a corner angle
+# by about 0.2 degrees; the tolerances are several times that.
+roof_geometry:
+  edge_a_m: 0.9845
+  edge_b_m: 0.9866
+  front_width_m: 0.9785
+  rear_width_m: 0.9787
+  antenna_above_corners_m: [0.268, -0.308]   # C3 (front), C6 (rear)
+  tolerance_m: 0.01
+  right_angle_tolerance_deg: 1
+
 scanners:
   - name: rear              # the paper's scanner 2, looking down at the road behind
     feature_id: "201"
     feature_xyz_m: [0, -0.063, 0]
-    empirical_range:        # METHOD.md §7
-      x_m: [2.49, 0.01]
-      y_m: [0, 0.01]
-      z_m: [-0.68, 0.01]
-      alpha_deg: [358, 1]
-      beta_deg: [360, 1]
-      gamma_deg: [268, 1]
+    # Centred on this method's result for the paper's data (heading:
+    # horizontal, METHOD.md §9).  The paper's window (x 2.49 +- 0.01 m,
+    # gamma 268 +- 1 deg) is narrower than the method's own repeatability at
+    # the stated precisions (sigma about 6 / 4 / 6 mm, 0.46 / 0.15 / 0.13 deg
+    # with --points at 5 mm) and flagged a third of correct simulated
+    # calibrations.  These hold about 5 sigma; tests/unit/test_solver_checks.cpp
+    # checks that no simulated calibration within its own 3 sigma of the truth
+    # is flagged.  Once the store holds 10 accepted versions solved against
+    # this window, the window comes from their history (docs/store.md).
+    empirical_range:
+      x_m: [2.488, 0.03]
+      y_m: [-0.005, 0.025]
+      z_m: [-0.682, 0.03]
+      alpha_deg: [358.42, 2.5]
+      beta_deg: [0.51, 1]
+      gamma_deg: [268.90, 1]
   # The paper prints no empirical range for the side scanners.  These windows
   # are this project's choice, deliberately wide: centred on the side
   # mountings of the project's simulated van (tests/data/system: 1 m behind

@@ -51,9 +51,11 @@ const char kHelp[] =
 	"  1  bad input or usage (the message names file, line and field), or refused\n"
 	"     geometry (fewer than 3 common points, nearly collinear points, ambiguous\n"
 	"     sphere matching)\n"
-	"  3  computed but flagged: outside the scanner's empirical range, an outlier\n"
-	"     among the common points (Baarda w-test, 3.29), or sigma0 outside its 99%\n"
-	"     chi-square interval; the reasons are printed under 'checks'\n";
+	"  3  computed but flagged: outside the scanner's empirical range (from the\n"
+	"     store's accepted history once it has 10 versions, else the vehicle file),\n"
+	"     an outlier among the common points (Baarda w-test, 3.29), sigma0 outside\n"
+	"     its 99% chi-square interval, or a roof that differs from the vehicle\n"
+	"     file's roof_geometry; the reasons are printed under 'checks'\n";
 
 bool take_value(int argc, char **argv, int *i, std::string *out)
 {
@@ -118,6 +120,7 @@ int cmd_solve(int argc, char **argv)
 	}
 	std::vector<std::string> warnings;
 	lmscal::SolveResult r;
+	opt.store_dir = store_dir;
 	try {
 		r = lmscal::solve_from_files(opt, &warnings);
 	} catch (const lmscal::InputError &e) {

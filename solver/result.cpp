@@ -239,8 +239,19 @@ json to_json(const SolveResult &r)
 	j["redundancy"] = r.redundancy;
 
 	json checks = json::array();
-	for (const Check &c : r.checks)
-		checks.push_back({{"name", c.name}, {"ok", c.ok}, {"message", c.message}});
+	for (const Check &c : r.checks) {
+		json o = {{"name", c.name}, {"ok", c.ok}, {"message", c.message}};
+		if (!c.basis.empty())
+			o["basis"] = c.basis;
+		if (!c.items.empty()) {
+			json items = json::array();
+			for (const CheckItem &it : c.items)
+				items.push_back({{"name", it.name}, {"unit", it.unit}, {"value", num_or_null(it.value)},
+						 {"lo", num_or_null(it.lo)}, {"hi", num_or_null(it.hi)}, {"ok", it.ok}});
+			o["items"] = items;
+		}
+		checks.push_back(o);
+	}
 	j["checks"] = checks;
 	j["flagged"] = r.flagged;
 
@@ -314,6 +325,26 @@ SolveResult result_from_json(const json &j)
 		c.name = get_str(checks[i], p, "name");
 		c.ok = get_bool(checks[i], p, "ok");
 		c.message = get_str(checks[i], p, "message");
+		// basis and items were added later; null limits are the open ends.
+		if (checks[i].contains("basis"))
+			c.basis = get_str(checks[i], p, "basis");
+		if (checks[i].contains("items")) {
+			const json &items = checks[i]["items"];
+			if (!items.is_array())
+				bad(p + ".items", "not an array");
+			for (size_t k = 0; k < items.size(); k++) {
+				const std::string q = p + ".items[" + std::to_string(k) + "]";
+				CheckItem it;
+				it.name = get_str(items[k], q, "name");
+				it.unit = get_str(items[k], q, "unit");
+				it.value = get_num(items[k], q, "value", true);
+				const double lo = get_num(items[k], q, "lo", true), hi = get_num(items[k], q, "hi", true);
+				it.lo = std::isnan(lo) ? -INFINITY : lo;
+				it.hi = std::isnan(hi) ? INFINITY : hi;
+				it.ok = get_bool(items[k], q, "ok");
+				c.items.push_back(it);
+			}
+		}
 		r.checks.push_back(c);
 	}
 	r.flagged = get_bool(j, "", "flagged");

@@ -3,6 +3,7 @@
 // reports.  Plain data; units in names (metres, degrees, millimetres).
 #pragma once
 
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -30,10 +31,23 @@ struct Residual {
 	double standardised = 0;   // Baarda w statistic of the point (largest axis)
 };
 
+// One quantity a check compares with its accepted interval [lo, hi]
+// (±infinity for a one-sided limit).
+struct CheckItem {
+	std::string name;          // "x_m", "sigma0", "w", "edge C2-C1", …
+	std::string unit;          // "m", "deg", "mm", "" (pure number)
+	double value = 0;
+	double lo = -std::numeric_limits<double>::infinity();
+	double hi = std::numeric_limits<double>::infinity();
+	bool ok = true;
+};
+
 struct Check {
-	std::string name;          // "empirical_range", "sigma0", "outlier", …
+	std::string name;          // "empirical_range", "sigma0", "outlier", "roof_geometry", …
 	bool ok = true;
 	std::string message;       // why, in words
+	std::string basis;         // where the limits come from ("" when not recorded)
+	std::vector<CheckItem> items;   // value and limits of what was compared
 };
 
 struct InputFile {

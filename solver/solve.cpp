@@ -18,6 +18,7 @@
 #include "points.hpp"
 #include "sha256.hpp"
 #include "spheres.hpp"
+#include "store.hpp"
 #include "stats.hpp"
 #include "survey.hpp"
 
@@ -105,32 +106,113 @@ double pose_get(const Pose &p, int k)
 	}
 }
 
-Check range_check(const ScannerConfig &sc, const Pose &ext)
+Check range_check(const ScannerConfig &sc, const EmpiricalWindow &w, const Pose &ext)
 {
 	Check c;
 	c.name = "empirical_range";
+	if (!w.set) {
+		c.message = "no empirical range configured for scanner " + sc.name;
+		c.basis = "none";
+		return c;
+	}
+	char buf[200];
+	if (w.source == "store history")
+		std::snprintf(buf, sizeof buf, "store history: mean of %d accepted versions ± max(%g sigma, minimum)",
+			      w.versions, kWindowK);
+	else
+		std::snprintf(buf, sizeof buf, "vehicle file (fewer than %d accepted versions in the store)",
+			      kWindowMinVersions);
+	c.basis = buf;
 	std::string bad;
-	bool any = false;
 	for (int k = 0; k < 6; ++k) {
-		if (!sc.range[k].set)
-			continue;
-		any = true;
 		const double v = pose_get(ext, k);
-		const double d = k < 3 ? v - sc.range[k].centre : wrap180(v - sc.range[k].centre);
-		if (std::fabs(d) <= sc.range[k].tolerance)
+		// Angles on the branch of the centre, so 0.5° reads 360.5° beside 360 ± 1.
+		const double d = k < 3 ? v - w.centre[k] : wrap180(v - w.centre[k]);
+		CheckItem it;
+		it.name = kPoseParamNames[k];
+		it.unit = k < 3 ? "m" : "deg";
+		it.value = w.centre[k] + d;
+		it.lo = w.centre[k] - w.half_width[k];
+		it.hi = w.centre[k] + w.half_width[k];
+		it.ok = std::fabs(d) <= w.half_width[k];
+		c.items.push_back(it);
+		if (it.ok)
 			continue;
-		char buf[200];
-		std::snprintf(buf, sizeof buf, "%s%s %.4f outside %g ± %g", bad.empty() ? "" : "; ",
-			      kPoseParamNames[k], v, sc.range[k].centre, sc.range[k].tolerance);
+		std::snprintf(buf, sizeof buf, "%s%s %.4f outside %.4f ± %.4f", bad.empty() ? "" : "; ",
+			      kPoseParamNames[k], it.value, w.centre[k], w.half_width[k]);
 		bad += buf;
 	}
-	if (!any) {
-		c.message = "no empirical range configured for scanner " + sc.name;
-	} else if (bad.empty()) {
-		c.message = "all six parameters inside the empirical range of scanner " + sc.name;
+	const std::string from = " (" + w.source + ")";
+	if (bad.empty()) {
+		c.message = "all six parameters inside the empirical range of scanner " + sc.name + from;
 	} else {
 		c.ok = false;
-		c.message = "outside the empirical range of scanner " + sc.name + ": " + bad;
+		c.message = "outside the empirical range of scanner " + sc.name + from + ": " + bad;
+	}
+	return c;
+}
+
+// The surveyed roof against the vehicle file's nominal geometry: a wrong
+// point id, a prism on the wrong mark or a bent platform shows here before
+// it turns into a wrong vehicle frame.
+Check roof_check(const VehicleConfig &veh, const Eigen::Vector3d roof_T[6])
+{
+	Check c;
+	c.name = "roof_geometry";
+	const RoofMeasured m = roof_measure(roof_T);
+	const RoofGeometry &g = veh.roof_geometry;
+	const auto ids = veh.roof_ids();
+	auto length = [&](const std::string &name, double v, double nominal) {
+		CheckItem it;
+		it.name = name;
+		it.unit = "m";
+		it.value = v;
+		if (g.set && std::isfinite(nominal)) {
+			it.lo = nominal - g.tolerance_m;
+			it.hi = nominal + g.tolerance_m;
+			it.ok = v >= it.lo && v <= it.hi;
+		}
+		c.items.push_back(it);
+	};
+	length("edge " + ids[0] + "-" + ids[1], m.edge_a_m, g.edge_a_m);
+	length("edge " + ids[2] + "-" + ids[3], m.edge_b_m, g.edge_b_m);
+	length("front " + ids[0] + "-" + ids[2], m.front_width_m, g.front_width_m);
+	length("rear " + ids[1] + "-" + ids[3], m.rear_width_m, g.rear_width_m);
+	const std::string corner[4] = {ids[0], ids[1], ids[3], ids[2]};
+	for (int i = 0; i < 4; ++i) {
+		CheckItem it;
+		it.name = "angle at " + corner[i];
+		it.unit = "deg";
+		it.value = m.corner_angle_deg[i];
+		if (g.set) {
+			it.lo = 90 - g.right_angle_tolerance_deg;
+			it.hi = 90 + g.right_angle_tolerance_deg;
+			it.ok = it.value >= it.lo && it.value <= it.hi;
+		}
+		c.items.push_back(it);
+	}
+	length(ids[4] + " above the corners", m.front_antenna_above_m, g.front_antenna_above_m);
+	length(ids[5] + " above the corners", m.rear_antenna_above_m, g.rear_antenna_above_m);
+	std::string bad;
+	for (const CheckItem &it : c.items)
+		if (!it.ok) {
+			char buf[160];
+			std::snprintf(buf, sizeof buf, "%s%s %.4f outside [%.4f, %.4f] %s", bad.empty() ? "" : "; ",
+				      it.name.c_str(), it.value, it.lo, it.hi, it.unit.c_str());
+			bad += buf;
+		}
+	if (!g.set) {
+		c.basis = "none (no roof_geometry in the vehicle file)";
+		c.message = "roof measured; no nominal roof geometry in " + (veh.path.empty() ? std::string("the vehicle file") : veh.path) +
+			    " to check it against";
+	} else {
+		char buf[160];
+		std::snprintf(buf, sizeof buf, "vehicle file roof_geometry: lengths ± %.4f m, corners 90 ± %.2f deg",
+			      g.tolerance_m, g.right_angle_tolerance_deg);
+		c.basis = buf;
+		c.ok = bad.empty();
+		c.message = c.ok ? "roof edges, corner angles and antenna heights match the vehicle file"
+				 : "roof geometry differs from the vehicle file: " + bad;
 	}
 	return c;
 }
@@ -147,6 +229,43 @@ std::string now_rfc3339()
 
 }  // namespace
 
+std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
+				std::vector<std::string> *warnings)
+{
+	std::vector<Pose> out;
+	std::vector<int> versions;
+	try {
+		versions = store_versions(dir, sc.name);
+	} catch (const std::exception &e) {
+		if (warnings)
+			warnings->push_back(std::string("store history not used: ") + e.what());
+		return out;
+	}
+	for (int v : versions) {
+		SolveResult h;
+		try {
+			h = store_load(dir, sc.name, v);
+		} catch (const std::exception &e) {
+			if (warnings)
+				warnings->push_back(std::string("store history: ") + e.what() + "; skipped");
+			continue;
+		}
+		if (h.flagged)
+			continue;
+		bool same = true;
+		for (int k = 0; k < 6 && same; ++k) {
+			const std::string key = std::string("empirical_range.") + kPoseParamNames[k];
+			auto c = h.settings.find(key + ".centre"), t = h.settings.find(key + ".tolerance");
+			same = sc.range[k].set ? c != h.settings.end() && t != h.settings.end() &&
+						 c->second == sc.range[k].centre && t->second == sc.range[k].tolerance
+					       : c == h.settings.end();
+		}
+		if (same)
+			out.push_back(h.extrinsics.value);
+	}
+	return out;
+}
+
 void sigma0_bounds(int redundancy, double *lo, double *hi)
 {
 	*lo = std::sqrt(chi2_quantile(kSigma0Alpha / 2, redundancy) / redundancy);
@@ -155,7 +274,7 @@ void sigma0_bounds(int redundancy, double *lo, double *hi)
 
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale)
+			  bool estimate_scale, const EmpiricalWindow *window)
 {
 	SolveResult r;
 	r.scanner = sc.name;
@@ -253,7 +372,8 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	for (int i = 0; i < 6; ++i)
 		r.roof_ts[ids[i]] = {roof_T[i](0), roof_T[i](1), roof_T[i](2)};
 
-	r.checks.push_back(range_check(sc, r.extrinsics.value));
+	const EmpiricalWindow file_window = empirical_window(sc, {});
+	r.checks.push_back(range_check(sc, window ? *window : file_window, r.extrinsics.value));
 	{
 		Check c;
 		c.name = "sigma0";
@@ -266,6 +386,14 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			      c.ok ? "" : (ar.sigma0 > hi ? ": residuals larger than the stated precisions"
 					  : ": residuals much smaller than the stated precisions"));
 		c.message = buf;
+		c.basis = "two-sided 99% chi-square interval";
+		CheckItem it;
+		it.name = "sigma0";
+		it.value = ar.sigma0;
+		it.lo = lo;
+		it.hi = hi;
+		it.ok = c.ok;
+		c.items.push_back(it);
 		r.checks.push_back(c);
 		r.settings["sigma0_lower"] = lo;
 		r.settings["sigma0_upper"] = hi;
@@ -284,8 +412,17 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 				      "(Baarda, alpha0 = 0.001); remeasure it or leave it out", obs[imax].id.c_str(),
 				      wmax, axis[kmax], kBaardaCritical);
 		c.message = buf;
+		c.basis = "Baarda w-test, alpha0 = 0.001";
+		CheckItem it;
+		it.name = std::string("largest |w| (point ") + obs[imax].id + ")";
+		it.value = wmax;
+		it.lo = 0;
+		it.hi = kBaardaCritical;
+		it.ok = c.ok;
+		c.items.push_back(it);
 		r.checks.push_back(c);
 	}
+	r.checks.push_back(roof_check(veh, roof_T));
 	for (const auto &c : r.checks)
 		r.flagged = r.flagged || !c.ok;
 
@@ -298,6 +435,12 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	r.settings["antenna_height_m"] = veh.antenna_height_m;
 	r.settings["sphere_radius_m"] = veh.sphere_radius_m;
 	r.settings["baarda_critical"] = kBaardaCritical;
+	// The file's window, so that a later solve knows which history belongs to it.
+	for (int k = 0; k < 6; ++k)
+		if (sc.range[k].set) {
+			r.settings[std::string("empirical_range.") + kPoseParamNames[k] + ".centre"] = sc.range[k].centre;
+			r.settings[std::string("empirical_range.") + kPoseParamNames[k] + ".tolerance"] = sc.range[k].tolerance;
+		}
 	if (estimate_scale)
 		r.settings["scale_sigma"] = std::sqrt(ar.cov(6, 6));
 	return r;
@@ -491,7 +634,10 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		}
 	}
 	obs.insert(obs.begin(), fo);
-	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale);
+	EmpiricalWindow window = empirical_window(*sc, {});
+	if (!opt.store_dir.empty())
+		window = empirical_window(*sc, store_history(opt.store_dir, *sc, warnings));
+	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
 	r.time_utc = now_rfc3339();
 	r.inputs.push_back({"vehicle", opt.vehicle_path, sha256_file_hex(opt.vehicle_path)});
 	for (const auto &p : opt.survey_paths)

@@ -2,7 +2,7 @@
 // assembled (from --points or from the results log with matching), the
 // vehicle frame (METHOD.md §6), the scanner -> TS adjustment and the
 // extrinsics (METHOD.md §7) with propagated standard deviations, and the
-// checks (empirical range, σ0 plausibility, outliers).
+// checks (empirical range, σ0 plausibility, outliers, roof geometry).
 #pragma once
 
 #include <string>
@@ -23,6 +23,7 @@ struct SolveOptions {
 	std::string points_path;
 	std::string match;           // --match value, empty when not given
 	bool estimate_scale = false;
+	std::string store_dir;       // --store: the empirical range from its history
 };
 
 // One common point, known in both frames with its covariances (m²).
@@ -37,11 +38,18 @@ struct CommonObs {
 // The computation alone (no files): roof points in the order of
 // VehicleConfig::roof_ids, each with covariance ts_sigma_m² per axis.
 // Fills every numeric field of the result, its points, roof_ts, settings,
-// checks and flagged; not inputs, time or version.  Throws InputError on
+// checks and flagged; not inputs, time or version.  The empirical range is
+// checked against window (null: the vehicle file's).  Throws InputError on
 // refused geometry.
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale);
+			  bool estimate_scale, const EmpiricalWindow *window = nullptr);
+
+// The extrinsics of the store's accepted versions of sc, oldest first, that
+// were solved against sc's current vehicle-file window (vehicle.hpp).
+// Unreadable versions are skipped with a warning.
+std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
+				std::vector<std::string> *warnings);
 
 // The whole command from files.  Warnings (skipped log lines, merged fixes)
 // are appended to warnings.  Throws InputError on bad input.

@@ -7,6 +7,7 @@
 
 #include "error.hpp"
 #include "frames.hpp"
+#include "repeat.hpp"
 #include "yaml_util.hpp"
 
 namespace lmscal {
@@ -109,7 +110,7 @@ VehicleConfig vehicle_load(const std::string &path)
 	c.path = path;
 	yaml_check_keys(path, root, "", {"edge_a", "edge_b", "front_antenna", "rear_antenna",
 					 "antenna_height_m", "heading", "sphere", "precision",
-					 "scanners"});
+					 "roof_geometry", "scanners"});
 	const YamlNode *v;
 	if ((v = yaml_get(root, "edge_a")))
 		read_edge(path, *v, "edge_a", c.edge_a);
@@ -165,6 +166,32 @@ VehicleConfig vehicle_load(const std::string &path)
 				input_fail(path, p->line, "precision.covariance",
 					   "'" + s + "' is not a_priori or a_posteriori");
 		}
+	}
+	if ((v = yaml_get(root, "roof_geometry"))) {
+		yaml_check_keys(path, *v, "roof_geometry",
+				{"edge_a_m", "edge_b_m", "front_width_m", "rear_width_m",
+				 "antenna_above_corners_m", "tolerance_m", "right_angle_tolerance_deg"});
+		RoofGeometry &g = c.roof_geometry;
+		g.set = true;
+		g.line = v->line;
+		const YamlNode *p;
+		if ((p = yaml_get(*v, "edge_a_m")))
+			g.edge_a_m = positive(path, *p, "roof_geometry.edge_a_m");
+		if ((p = yaml_get(*v, "edge_b_m")))
+			g.edge_b_m = positive(path, *p, "roof_geometry.edge_b_m");
+		if ((p = yaml_get(*v, "front_width_m")))
+			g.front_width_m = positive(path, *p, "roof_geometry.front_width_m");
+		if ((p = yaml_get(*v, "rear_width_m")))
+			g.rear_width_m = positive(path, *p, "roof_geometry.rear_width_m");
+		if ((p = yaml_get(*v, "antenna_above_corners_m"))) {
+			auto fr = number_list(path, *p, "roof_geometry.antenna_above_corners_m", 2);
+			g.front_antenna_above_m = fr[0];
+			g.rear_antenna_above_m = fr[1];
+		}
+		if ((p = yaml_get(*v, "tolerance_m")))
+			g.tolerance_m = positive(path, *p, "roof_geometry.tolerance_m");
+		if ((p = yaml_get(*v, "right_angle_tolerance_deg")))
+			g.right_angle_tolerance_deg = positive(path, *p, "roof_geometry.right_angle_tolerance_deg");
 	}
 	v = yaml_get(root, "scanners");
 	if (!v)
@@ -264,6 +291,78 @@ VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double ant
 	f.O = front - antenna_height_m * f.R_TC.col(2);
 	f.angles_rad = Eigen::Vector3d(alpha, beta, gamma);
 	return f;
+}
+
+}  // namespace lmscal
+
+namespace lmscal {
+
+RoofMeasured roof_measure(const Eigen::Vector3d roof_T[6])
+{
+	RoofMeasured m;
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	m.edge_a_m = (a1 - a0).norm();
+	m.edge_b_m = (b1 - b0).norm();
+	m.front_width_m = (b0 - a0).norm();
+	m.rear_width_m = (b1 - a1).norm();
+	// The quadrilateral a0 -> a1 -> b1 -> b0: the angle at each corner
+	// between its two sides.
+	const Eigen::Vector3d *q[4] = {&a0, &a1, &b1, &b0};
+	for (int i = 0; i < 4; ++i) {
+		const Eigen::Vector3d u = *q[(i + 1) % 4] - *q[i], w = *q[(i + 3) % 4] - *q[i];
+		m.corner_angle_deg[i] = rad2deg(std::atan2(u.cross(w).norm(), u.dot(w)));
+	}
+	Eigen::Vector3d c = (a0 + a1 + b0 + b1) / 4;
+	Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+	for (int i = 0; i < 4; ++i)
+		M += (*q[i] - c) * (*q[i] - c).transpose();
+	Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
+	Eigen::Vector3d n = es.eigenvectors().col(0);   // smallest eigenvalue: the plane's normal
+	if (n.z() < 0)
+		n = -n;
+	m.front_antenna_above_m = n.dot(roof_T[4] - c);
+	m.rear_antenna_above_m = n.dot(roof_T[5] - c);
+	return m;
+}
+
+// 3 mm and 0.03°: below that the history's scatter is not the method's
+// repeatability but a re-solve of the same data or rounding.
+const double kWindowMinHalfWidth[6] = {0.003, 0.003, 0.003, 0.03, 0.03, 0.03};
+
+EmpiricalWindow empirical_window(const ScannerConfig &sc, const std::vector<Pose> &history)
+{
+	EmpiricalWindow w;
+	if ((int)history.size() >= kWindowMinVersions) {
+		std::vector<RepeatRun> runs;
+		const size_t first = history.size() > (size_t)kWindowMaxVersions ? history.size() - kWindowMaxVersions : 0;
+		for (size_t i = first; i < history.size(); ++i)
+			runs.push_back({"", history[i]});
+		const RepeatSummary s = repeat_compute(runs);
+		const double mean[6] = {s.mean.x_m, s.mean.y_m, s.mean.z_m, s.mean.alpha_deg, s.mean.beta_deg,
+					s.mean.gamma_deg};
+		w.set = true;
+		w.source = "store history";
+		w.versions = (int)runs.size();
+		for (int k = 0; k < 6; ++k) {
+			// repeat_compute gives translations' spread in mm.
+			w.spread[k] = k < 3 ? s.std_dev[k] / 1000 : s.std_dev[k];
+			w.centre[k] = mean[k];
+			w.half_width[k] = std::max(kWindowK * w.spread[k], kWindowMinHalfWidth[k]);
+		}
+		return w;
+	}
+	bool all = true;
+	for (int k = 0; k < 6; ++k)
+		all = all && sc.range[k].set;
+	if (!all)
+		return w;
+	w.set = true;
+	w.source = "vehicle file";
+	for (int k = 0; k < 6; ++k) {
+		w.centre[k] = sc.range[k].centre;
+		w.half_width[k] = sc.range[k].tolerance;
+	}
+	return w;
 }
 
 }  // namespace lmscal

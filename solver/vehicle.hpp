@@ -22,6 +22,14 @@
 //     covariance: a_priori          # or a_posteriori (scaled by sigma0^2)
 //     min_spread_m: 0.05            # refuse near-collinear common points
 //     match_tolerance_m: 0.015      # automatic sphere matching, RMS distance mismatch
+//   roof_geometry:                  # optional: nominal roof, checked against the survey
+//     edge_a_m: 0.985               # length of edge a (any key may be left out)
+//     edge_b_m: 0.987
+//     front_width_m: 0.979          # edge_a[0] -> edge_b[0]
+//     rear_width_m: 0.979           # edge_a[1] -> edge_b[1]
+//     antenna_above_corners_m: [0.271, -0.26]   # front, rear antenna above the corners' plane
+//     tolerance_m: 0.01             # lengths and heights
+//     right_angle_tolerance_deg: 1  # the four corner angles against 90°
 //   scanners:
 //     - name: rear
 //       feature_id: "201"
@@ -35,11 +43,14 @@
 //         gamma_deg: [268, 1]
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
+
+#include "result.hpp"
 
 namespace lmscal {
 
@@ -59,6 +70,16 @@ struct ScannerConfig {
 	long line = 0;
 };
 
+// Nominal roof geometry; NaN = not given (only the given ones are checked).
+struct RoofGeometry {
+	bool set = false;              // the file has a roof_geometry block
+	double edge_a_m = NAN, edge_b_m = NAN, front_width_m = NAN, rear_width_m = NAN;
+	double front_antenna_above_m = NAN, rear_antenna_above_m = NAN;
+	double tolerance_m = 0.01;
+	double right_angle_tolerance_deg = 1.0;
+	long line = 0;
+};
+
 struct VehicleConfig {
 	std::string path;
 	std::string edge_a[2] = {"C2", "C1"};
@@ -75,6 +96,7 @@ struct VehicleConfig {
 	bool a_posteriori = false;
 	double min_spread_m = 0.05;
 	double match_tolerance_m = 0.015;
+	RoofGeometry roof_geometry;
 	std::vector<ScannerConfig> scanners;
 
 	// The six roof ids in the order a0 a1 b0 b1 front rear.
@@ -100,5 +122,44 @@ struct VehicleFrame {
 // admits no frame (coincident points, no heading root).
 VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,
 				     Heading heading);
+
+// The roof as surveyed: edge lengths, widths, the four corner angles and the
+// antennas' heights above the least-squares plane of the four corners
+// (its normal on the side of TS +Z).  Order of roof_T as above.
+struct RoofMeasured {
+	double edge_a_m = 0, edge_b_m = 0, front_width_m = 0, rear_width_m = 0;
+	double corner_angle_deg[4] = {0, 0, 0, 0};   // at a0, a1, b1, b0
+	double front_antenna_above_m = 0, rear_antenna_above_m = 0;
+};
+RoofMeasured roof_measure(const Eigen::Vector3d roof_T[6]);
+
+// ---- the empirical range ---------------------------------------------------
+//
+// The window the empirical-range check applies to a scanner's extrinsics.
+// From the store: once at least kWindowMinVersions accepted versions were
+// solved against the vehicle file's current window for that scanner, the
+// window is their mean ± kWindowK sample standard deviations (n − 1, angles
+// unwrapped as in `repeat`), each half-width at least kWindowMinHalfWidth;
+// the most recent kWindowMaxVersions count.  Until then the vehicle file's
+// window applies.  Editing the file's window (after a remount) restarts the
+// history.  docs/store.md explains the choice of k.
+constexpr int kWindowMinVersions = 10;
+constexpr int kWindowMaxVersions = 30;
+constexpr double kWindowK = 5.0;
+extern const double kWindowMinHalfWidth[6];   // m, m, m, deg, deg, deg
+
+struct EmpiricalWindow {
+	bool set = false;
+	std::string source;            // "vehicle file" or "store history"
+	int versions = 0;              // accepted versions the history window is taken from
+	double centre[6] = {0, 0, 0, 0, 0, 0};      // m and degrees
+	double half_width[6] = {0, 0, 0, 0, 0, 0};
+	double spread[6] = {0, 0, 0, 0, 0, 0};      // the history's standard deviations
+};
+
+// The window for sc: from history (accepted extrinsics, oldest first, each
+// already known to have been solved against sc's current file window) when
+// there are enough, else the vehicle file's.
+EmpiricalWindow empirical_window(const ScannerConfig &sc, const std::vector<Pose> &history);
 
 }  // namespace lmscal

@@ -143,10 +143,10 @@ run 3 "blunder flagged" solve --vehicle etc/vehicle.yaml --scanner rear \
 expect_err "flagged:"
 
 # Outside the empirical range: the rear range applied to a shifted scanner.
-sed 's/x_m: \[2.49, 0.01\]/x_m: [2.40, 0.01]/' etc/vehicle.yaml >"$T/range.yaml"
+sed 's/x_m: \[2.488, 0.03\]/x_m: [2.40, 0.01]/' etc/vehicle.yaml >"$T/range.yaml"
 run 3 "outside the empirical range" solve --vehicle "$T/range.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
-expect_err "empirical_range: outside the empirical range of scanner rear: x_m 2.4884 outside 2.4 ± 0.01"
+expect_err "empirical_range: outside the empirical range of scanner rear (vehicle file): x_m 2.4884 outside 2.4000 ± 0.0100"
 
 # Bad inputs: exit 1, message naming the file and line.
 sed 's/^203,4.1660,2.9205/203,4.1660,2.92x5/' $D/paper_survey.csv >"$T/badnum.csv"

@@ -42,7 +42,7 @@ done
 ok "two versions, current 2, inputs' SHA-256 recorded"
 
 # A flagged solve (the empirical range moved 1 m away): stored, not current.
-sed 's/x_m: \[2.49, 0.01\]/x_m: [3.49, 0.01]/' etc/vehicle.yaml >"$T/vehicle-off.yaml"
+sed 's/x_m: \[2.488, 0.03\]/x_m: [3.49, 0.01]/' etc/vehicle.yaml >"$T/vehicle-off.yaml"
 grep -q '3.49' "$T/vehicle-off.yaml" || fail "could not make the shifted vehicle file"
 solve_paper "$T/vehicle-off.yaml"; rc=$?
 [ $rc -eq 3 ] || fail "flagged solve exit $rc, want 3"

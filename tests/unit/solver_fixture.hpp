@@ -61,8 +61,37 @@ static inline lmscal::SolveResult fixture_result(void)
 	r.rms_mm = 8.9;
 	r.sigma0 = 1.12;
 	r.redundancy = 6;
-	r.checks.push_back({"empirical_range", true, "inside X 2.49 ± 0.01 m, …"});
-	r.checks.push_back({"outlier", true, "largest |w| 1.30 < 3.29"});
+	{
+		Check c;
+		c.name = "empirical_range";
+		c.message = "all six parameters inside the empirical range of scanner rear (vehicle file)";
+		c.basis = "vehicle file";
+		const double val[6] = {2.4884, 0.0, -0.6819, 358.4226, 360.5101, 268.7934};
+		const double ctr[6] = {2.488, -0.005, -0.682, 358.42, 360.51, 268.9};
+		const double hw[6] = {0.03, 0.025, 0.03, 2.5, 1, 1};
+		const char *names[6] = {"x_m", "y_m", "z_m", "alpha_deg", "beta_deg", "gamma_deg"};
+		for (int k = 0; k < 6; k++) {
+			CheckItem it;
+			it.name = names[k];
+			it.unit = k < 3 ? "m" : "deg";
+			it.value = val[k];
+			it.lo = ctr[k] - hw[k];
+			it.hi = ctr[k] + hw[k];
+			c.items.push_back(it);
+		}
+		r.checks.push_back(c);
+		Check o;
+		o.name = "outlier";
+		o.message = "largest |w| 1.30 < 3.29";
+		o.basis = "Baarda w-test, alpha0 = 0.001";
+		CheckItem w;
+		w.name = "largest |w| (point 204)";
+		w.value = 1.3;
+		w.lo = 0;
+		w.hi = 3.29;
+		o.items.push_back(w);
+		r.checks.push_back(o);
+	}
 	r.flagged = false;
 	r.inputs.push_back({"vehicle", "etc/vehicle.yaml",
 			    "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"});

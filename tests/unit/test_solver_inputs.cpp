@@ -86,8 +86,8 @@ static void test_vehicle_committed(void **state)
 	assert_non_null(rear);
 	assert_string_equal(rear->feature_id.c_str(), "201");
 	assert_near(rear->feature_xyz_m.y(), -0.063, 0);
-	assert_near(rear->range[0].centre, 2.49, 0);
-	assert_near(rear->range[5].centre, 268, 0);
+	assert_near(rear->range[0].centre, 2.488, 0);
+	assert_near(rear->range[5].centre, 268.90, 0);
 	assert_near(rear->range[5].tolerance, 1, 0);
 	assert_string_equal(v.scanner("left")->feature_id.c_str(), "101");
 	assert_string_equal(v.scanner("right")->feature_id.c_str(), "301");

@@ -99,7 +99,13 @@ static void test_solve_report(void **state)
 	SolveResult r = fixture_result();
 	r.version = 3;
 	r.supersedes = 1;
-	r.checks.push_back({"outlier", false, "point <204> & friends: w > 3.29"});
+	{
+		Check c;
+		c.name = "outlier";
+		c.ok = false;
+		c.message = "point <204> & friends: w > 3.29";
+		r.checks.push_back(c);
+	}
 	r.flagged = true;
 	const std::string h = report_html_solve(r);
 	const std::string err = tag_balance_error(h);
