@@ -80,7 +80,7 @@ static void grow(double &lo, double &hi, double x)
 	hi = std::max(hi, x);
 }
 
-View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
+View fit_view(const std::vector<Eigen::Vector2d> &pts, double width, double max_height_px)
 {
 	View w;
 	double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
@@ -100,6 +100,14 @@ View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
 	w.v1 = v1 + pad;
 	w.width = width;
 	w.scale = (width - 2 * w.margin) / (w.u1 - w.u0);
+	if (max_height_px > 0) {
+		// Sized to the content: the scale that fits both limits, the box
+		// exactly around the padded extent.
+		w.scale = std::min(w.scale, (max_height_px - 2 * w.margin) / (w.v1 - w.v0));
+		w.width = (w.u1 - w.u0) * w.scale + 2 * w.margin;
+		w.height = (w.v1 - w.v0) * w.scale + 2 * w.margin;
+		return w;
+	}
 	w.height = std::max(180.0, (w.v1 - w.v0) * w.scale + 2 * w.margin);
 	// Centre vertically when the minimum height leaves room.
 	const double extra = (w.height - 2 * w.margin) / w.scale - (w.v1 - w.v0);
@@ -119,18 +127,109 @@ void line(View &w, double ua, double va, double ub, double vb, const char *color
 void label(View &w, double u, double v, const std::string &text, const char *color, double dx,
 	   double dy)
 {
-	w.body += "<text x=\"" + n1(w.px(u) + dx) + "\" y=\"" + n1(w.py(v) + dy) + "\" fill=\"" + color +
-		  "\">" + html_escape(text) + "</text>\n";
+	Label l;
+	l.ax = w.px(u);
+	l.ay = w.py(v);
+	l.dx = dx;
+	l.dy = dy;
+	l.text = text;
+	l.color = color;
+	w.labels.push_back(l);
 }
 
 void dot(View &w, double u, double v, double r_px, const char *fill, const char *stroke)
 {
 	w.body += "<circle cx=\"" + n1(w.px(u)) + "\" cy=\"" + n1(w.py(v)) + "\" r=\"" + fx(r_px, 1) +
 		  "\" fill=\"" + fill + "\" stroke=\"" + stroke + "\"/>\n";
+	w.obstacles.push_back({w.px(u) - r_px, w.py(v) - r_px, w.px(u) + r_px, w.py(v) + r_px});
 }
 
-std::string svg_close(const View &w, const std::string &title)
+Box label_box(const Label &l, double x, double y)
 {
+	// Characters, not bytes: "α" and "–" are one glyph each.
+	size_t chars = 0;
+	for (unsigned char c : l.text)
+		chars += (c & 0xC0) != 0x80;
+	return {x - 1, y - 11, x + kLabelCharPx * (double)chars + 1, y + 4};
+}
+
+void place_labels(std::vector<Label> &labels, const std::vector<Box> &obstacles, double width, double *height)
+{
+	std::vector<Box> placed;
+	double extra_row_y = *height;   // where the next overflow row goes
+	for (const Label &l : labels)
+		if (l.fixed)
+			placed.push_back(label_box(l, l.x, l.y));
+	for (Label &l : labels) {
+		if (l.fixed)
+			continue;
+		const Box b0 = label_box(l, 0, 0);
+		const double tw = b0.x1 - b0.x0 - 2;
+		// Candidates: the preferred offset, then 8 spots around the anchor on
+		// rings 6, 14, 22, … px out.
+		std::vector<std::pair<double, double>> cand;
+		cand.emplace_back(l.ax + l.dx, l.ay + l.dy);
+		for (double r = 6; r <= 150; r += 8) {
+			cand.emplace_back(l.ax + r, l.ay + 4);             // right
+			cand.emplace_back(l.ax + r * 0.7, l.ay - r * 0.7);  // upper right
+			cand.emplace_back(l.ax + r * 0.7, l.ay + r * 0.7 + 10);  // lower right
+			cand.emplace_back(l.ax - r - tw, l.ay + 4);        // left
+			cand.emplace_back(l.ax - r * 0.7 - tw, l.ay - r * 0.7);
+			cand.emplace_back(l.ax - r * 0.7 - tw, l.ay + r * 0.7 + 10);
+			cand.emplace_back(l.ax - tw / 2, l.ay - r);         // above
+			cand.emplace_back(l.ax - tw / 2, l.ay + r + 10);    // below
+		}
+		int best = -1, best_hits = 1 << 30;
+		for (size_t i = 0; i < cand.size(); ++i) {
+			const Box b = label_box(l, cand[i].first, cand[i].second);
+			if (b.x0 < 0 || b.y0 < 0 || b.x1 > width || b.y1 > *height)
+				continue;
+			bool clash = false;
+			for (const Box &p : placed)
+				clash = clash || b.intersects(p);
+			if (clash)
+				continue;
+			int hits = 0;
+			for (const Box &o : obstacles)
+				hits += b.intersects(o);
+			if (hits < best_hits) {
+				best = (int)i;
+				best_hits = hits;
+				if (hits == 0)
+					break;
+			}
+		}
+		if (best >= 0) {
+			l.x = cand[best].first;
+			l.y = cand[best].second;
+			l.leader = std::hypot(l.x - l.ax, l.y - 4 - l.ay) > 40;
+		} else {
+			// No free spot inside: a row of its own below everything.
+			l.x = std::max(1.0, std::min(l.ax - tw / 2, width - tw - 2));
+			l.y = extra_row_y + 14;
+			extra_row_y += 16;
+			l.leader = true;
+		}
+		placed.push_back(label_box(l, l.x, l.y));
+	}
+	*height = std::max(*height, extra_row_y + (extra_row_y > *height ? 6 : 0));
+}
+
+std::string svg_close(View &w, const std::string &title)
+{
+	place_labels(w.labels, w.obstacles, w.width, &w.height);
+	std::string text;
+	for (const Label &l : w.labels) {
+		if (l.leader) {
+			const Box b = label_box(l, l.x, l.y);
+			const double tx = std::max(b.x0, std::min(l.ax, b.x1)), ty = l.ay < b.y0 ? b.y0 : b.y1;
+			text += "<line x1=\"" + n1(l.ax) + "\" y1=\"" + n1(l.ay) + "\" x2=\"" + n1(tx) + "\" y2=\"" +
+				n1(ty) + "\" stroke=\"" + l.color + "\" stroke-width=\"0.6\" stroke-dasharray=\"2,2\"/>\n";
+		}
+		text += "<text class=\"lbl\" x=\"" + n1(l.x) + "\" y=\"" + n1(l.y) + "\" fill=\"" + l.color +
+			"\" stroke=\"#fcfcfc\" stroke-width=\"3\" paint-order=\"stroke\">" + html_escape(l.text) +
+			"</text>\n";
+	}
 	// Markers do not inherit the line's colour in SVG 1.1: one per colour.
 	return "<svg width=\"" + n1(w.width) + "\" height=\"" + n1(w.height) + "\" viewBox=\"0 0 " +
 	       n1(w.width) + " " + n1(w.height) + "\" role=\"img\">\n<title>" + html_escape(title) +
@@ -139,7 +238,7 @@ std::string svg_close(const View &w, const std::string &title)
 	       "fill=\"#555\"/></marker><marker id=\"arrowres\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
 	       "markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
 	       "fill=\"#d81b60\"/></marker></defs>\n" +
-	       w.body + "</svg>\n";
+	       w.body + text + "</svg>\n";
 }
 
 // A length near x of the form 1, 2 or 5 × 10^k.
@@ -217,7 +316,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 	for (const auto &kv : s.common)
 		pts.push_back(P(kv.second));
 	pts.push_back(P(s.scanner_origin));
-	View w = fit_view(pts, 720);
+	View w = fit_view(pts, 720, 480);
 	const double span = std::max(w.u1 - w.u0, w.v1 - w.v0);
 	const double axis_len = nice_length(0.12 * span);
 
@@ -237,6 +336,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 			const double x = w.px(q[0]), y = w.py(q[1]);
 			w.body += "<path d=\"M" + n1(x) + "," + n1(y - 7) + " L" + n1(x - 6) + "," + n1(y + 5) + " L" +
 				  n1(x + 6) + "," + n1(y + 5) + " z\" fill=\"#f0a030\" stroke=\"#805010\"/>\n";
+			w.obstacles.push_back({x - 6, y - 7, x + 6, y + 5});
 			label(w, q[0], q[1], kv.first + " (antenna)", "#805010", 8, -6);
 		} else {
 			dot(w, q[0], q[1], 3.5, "#888", "#444");
@@ -267,6 +367,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		const double r_px = std::max(2.0, s.sphere_radius_m * w.scale);
 		w.body += "<circle cx=\"" + n1(w.px(q[0])) + "\" cy=\"" + n1(w.py(q[1])) + "\" r=\"" + n1(r_px) +
 			  "\" fill=\"#bbdefb\" fill-opacity=\"0.6\" stroke=\"#1565c0\"/>\n";
+		w.obstacles.push_back({w.px(q[0]) - r_px, w.py(q[1]) - r_px, w.px(q[0]) + r_px, w.py(q[1]) + r_px});
 		label(w, q[0], q[1], s.common[i].first, "#0d47a1", r_px * 0.7 + 3, -r_px * 0.7 - 2);
 		const Eigen::Vector2d d(s.residual_m[i][a], s.residual_m[i][b]);
 		if (d.norm() > 0) {
@@ -281,9 +382,16 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 	auto bar = [&](double x0_px, double len_px, const char *ink, const std::string &text, bool text_left) {
 		w.body += "<line x1=\"" + n1(x0_px) + "\" y1=\"" + n1(strip_y) + "\" x2=\"" + n1(x0_px + len_px) +
 			  "\" y2=\"" + n1(strip_y) + "\" stroke=\"" + ink + "\" stroke-width=\"3\"/>\n";
-		w.body += "<text x=\"" + n1(text_left ? x0_px - 6 : x0_px + len_px + 6) + "\" y=\"" + n1(strip_y + 4) +
-			  "\" fill=\"" + ink + "\"" + (text_left ? " text-anchor=\"end\"" : "") + ">" +
-			  html_escape(text) + "</text>\n";
+		Label l;
+		l.text = text;
+		l.color = ink;
+		l.fixed = true;
+		const Box bb = label_box(l, 0, 0);
+		l.x = text_left ? x0_px - 6 - (bb.x1 - bb.x0 - 2) : x0_px + len_px + 6;
+		l.y = strip_y + 4;
+		l.ax = l.x;
+		l.ay = l.y;
+		w.labels.push_back(l);
 	};
 	bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
 	    "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) + ")", false);
@@ -302,6 +410,46 @@ std::string pose_rows(const char *name, const PoseEstimate &p)
 	h += "<tr class=\"sigma\"><td class=\"l\">σ</td><td>" + fx(s.x_m * 1000, 2) + " mm</td><td>" +
 	     fx(s.y_m * 1000, 2) + " mm</td><td>" + fx(s.z_m * 1000, 2) + " mm</td><td>" + fx(s.alpha_deg, 4) +
 	     "</td><td>" + fx(s.beta_deg, 4) + "</td><td>" + fx(s.gamma_deg, 4) + "</td></tr>\n";
+	return h;
+}
+
+// Settings that are switches, stored as 0/1 numbers.
+std::string setting_text(const std::string &key, double v)
+{
+	if (key == "covariance_a_posteriori" || key == "heading_platform" || key == "scale_estimated")
+		return v != 0 ? "yes" : "no";
+	return fx(v, 6);
+}
+
+std::string item_number(const CheckItem &it, double v)
+{
+	const int decimals = it.unit == "m" ? 4 : it.unit == "deg" ? 3 : it.unit == "mm" ? 1 : 3;
+	return fx(v, decimals) + (it.unit.empty() ? "" : it.unit == "deg" ? "°" : " " + it.unit);
+}
+
+// Every check with what it compared: each quantity's value beside its
+// accepted interval, the source of the limits, and the verdict in words.
+std::string checks_table(const SolveResult &r)
+{
+	std::string h = "<h2>Checks</h2>\n<table class=\"checks\">\n<tr><th class=\"l\">check</th>"
+			"<th class=\"l\">quantity</th><th>value</th><th>accepted</th><th class=\"l\">result</th></tr>\n";
+	for (const Check &c : r.checks) {
+		const size_t rows = c.items.size() + 1;
+		h += "<tr><td class=\"l\" rowspan=\"" + std::to_string(rows) + "\"><b>" + html_escape(c.name) +
+		     "</b></td><td class=\"l\" colspan=\"3\">" + html_escape(c.message) +
+		     (c.basis.empty() ? std::string() : "<br/><small>limits: " + html_escape(c.basis) + "</small>") +
+		     "</td><td class=\"l " + (c.ok ? "ok\">ok" : "fail\">FAIL") + "</td></tr>\n";
+		for (const CheckItem &it : c.items) {
+			const bool lo = std::isfinite(it.lo), hi = std::isfinite(it.hi);
+			std::string acc = lo && hi ? "[" + item_number(it, it.lo) + ", " + item_number(it, it.hi) + "]"
+					  : hi ? "≤ " + item_number(it, it.hi)
+					  : lo ? "≥ " + item_number(it, it.lo) : std::string("not checked");
+			h += "<tr class=\"item\"><td class=\"l\">" + html_escape(it.name) + "</td><td>" +
+			     item_number(it, it.value) + "</td><td>" + acc + "</td><td class=\"l" +
+			     (!lo && !hi ? "\">–" : it.ok ? " ok\">ok" : " fail\">FAIL") + "</td></tr>\n";
+		}
+	}
+	h += "</table>\n";
 	return h;
 }
 
@@ -385,12 +533,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	h += "</table>\n<p>p<sub>target</sub> = (x, y, z) + R3(γ)·R2(β)·R1(α)·p<sub>source</sub>; "
 	     "angles in [0°, 360°).</p>\n";
 
-	h += "<h2>Checks</h2>\n<table>\n<tr><th class=\"l\">check</th><th class=\"l\">result</th>"
-	     "<th class=\"l\">detail</th></tr>\n";
-	for (const Check &c : r.checks)
-		h += "<tr><td class=\"l\">" + html_escape(c.name) + "</td><td class=\"l " + (c.ok ? "ok\">ok" : "fail\">FAIL") +
-		     "</td><td class=\"l\">" + html_escape(c.message) + "</td></tr>\n";
-	h += "</table>\n";
+	h += checks_table(r);
 
 	h += "<h2>Residuals</h2>\n<table>\n<tr><th class=\"l\">point</th><th>dx (mm)</th><th>dy (mm)</th>"
 	     "<th>dz (mm)</th><th>|d| (mm)</th><th>w</th></tr>\n";
@@ -433,7 +576,8 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	if (!r.settings.empty()) {
 		h += "<h2>Settings</h2>\n<table>\n";
 		for (const auto &kv : r.settings)
-			h += "<tr><td class=\"l\">" + html_escape(kv.first) + "</td><td>" + fx(kv.second, 6) + "</td></tr>\n";
+			h += "<tr><td class=\"l\">" + html_escape(kv.first) + "</td><td>" + setting_text(kv.first, kv.second) +
+			     "</td></tr>\n";
 		h += "</table>\n";
 	}
 	h += "</body>\n</html>\n";

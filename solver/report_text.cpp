@@ -1,6 +1,7 @@
 // report_text.cpp — fixed-width text tables of a SolveResult.
 #include "report_text.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -106,8 +107,26 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 		}
 	}
 	out << "\nchecks\n";
-	for (const auto &c : r.checks)
+	for (const auto &c : r.checks) {
 		out << (c.ok ? "  ok    " : "  FAIL  ") << c.name << ": " << c.message << "\n";
+		if (!c.basis.empty())
+			out << "          limits: " << c.basis << "\n";
+		for (const auto &it : c.items) {
+			char buf[200];
+			const bool lo = std::isfinite(it.lo), hi = std::isfinite(it.hi);
+			const char *u = it.unit.c_str();
+			if (lo && hi)
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s in [%.4f, %.4f]  %s\n", it.name.c_str(),
+					      it.value, u, it.lo, it.hi, it.ok ? "ok" : "FAIL");
+			else if (hi)
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s <= %.4f  %s\n", it.name.c_str(), it.value,
+					      u, it.hi, it.ok ? "ok" : "FAIL");
+			else
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s (not checked)\n", it.name.c_str(),
+					      it.value, u);
+			out << buf;
+		}
+	}
 	out << "\nresult: " << (r.flagged ? "FLAGGED (exit 3)" : "accepted") << "\n";
 	if (r.version > 0) {
 		out << "stored as version " << r.version;

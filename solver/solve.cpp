@@ -120,8 +120,7 @@ Check range_check(const ScannerConfig &sc, const EmpiricalWindow &w, const Pose 
 		std::snprintf(buf, sizeof buf, "store history: mean of %d accepted versions ± max(%g sigma, minimum)",
 			      w.versions, kWindowK);
 	else
-		std::snprintf(buf, sizeof buf, "vehicle file (fewer than %d accepted versions in the store)",
-			      kWindowMinVersions);
+		std::snprintf(buf, sizeof buf, "vehicle file's window for scanner %s", sc.name.c_str());
 	c.basis = buf;
 	std::string bad;
 	for (int k = 0; k < 6; ++k) {
@@ -634,10 +633,16 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		}
 	}
 	obs.insert(obs.begin(), fo);
-	EmpiricalWindow window = empirical_window(*sc, {});
+	std::vector<Pose> history;
 	if (!opt.store_dir.empty())
-		window = empirical_window(*sc, store_history(opt.store_dir, *sc, warnings));
+		history = store_history(opt.store_dir, *sc, warnings);
+	const EmpiricalWindow window = empirical_window(*sc, history);
 	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
+	if (!opt.store_dir.empty() && window.source != "store history")
+		for (Check &c : r.checks)
+			if (c.name == "empirical_range")
+				c.basis += " (the store has " + std::to_string(history.size()) + " of the " +
+					   std::to_string(kWindowMinVersions) + " accepted versions its own window needs)";
 	r.time_utc = now_rfc3339();
 	r.inputs.push_back({"vehicle", opt.vehicle_path, sha256_file_hex(opt.vehicle_path)});
 	for (const auto &p : opt.survey_paths)

@@ -23,10 +23,13 @@ scanners:
   - name: rear
     feature_id: "201"
     feature_xyz_m: [0, -0.063, 0]
-    empirical_range:            # METHOD.md §7
-      x_m: [2.49, 0.01]
-      y_m: [0, 0.01]
-      z_m: [-0.68, 0.01]
-      alpha_deg: [358, 1]
-      beta_deg: [360, 1]
-      gamma_deg: [268, 1]
+    # Centred on the scene's mounting (etc/demo/scene.yaml), about 5 sigma
+    # of the demo's calibration wide; the store's history takes over after
+    # 10 accepted versions (docs/store.md).
+    empirical_range:
+      x_m: [2.488, 0.015]
+      y_m: [0, 0.015]
+      z_m: [-0.682, 0.015]
+      alpha_deg: [358.42, 1]
+      beta_deg: [0.51, 1]
+      gamma_deg: [268.79, 1]
