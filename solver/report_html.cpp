@@ -376,8 +376,9 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		}
 	}
 	// Scale bars in a strip below the drawing, where no point can hide them:
-	// the residual vectors' on the left, the drawing's on the right.
-	const double strip_y = w.height + 14;
+	// the residual vectors' on the left, the drawing's on the right, or on a
+	// second line when a narrow drawing leaves no room for both.
+	double strip_y = w.height + 14;
 	w.height += 28;
 	auto bar = [&](double x0_px, double len_px, const char *ink, const std::string &text, bool text_left) {
 		w.body += "<line x1=\"" + n1(x0_px) + "\" y1=\"" + n1(strip_y) + "\" x2=\"" + n1(x0_px + len_px) +
@@ -392,11 +393,21 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		l.ax = l.x;
 		l.ay = l.y;
 		w.labels.push_back(l);
+		return label_box(l, l.x, l.y);
 	};
-	bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
-	    "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) + ")", false);
+	const Box left = bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
+			     "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) +
+				     ")", false);
 	const double sb = nice_length(0.2 * (w.u1 - w.u0));
-	bar(w.width - w.margin - sb * w.scale, sb * w.scale, "#333", fx(sb, sb < 1 ? 1 : 0) + " m", true);
+	const std::string sb_text = fx(sb, sb < 1 ? 1 : 0) + " m";
+	Label probe;
+	probe.text = sb_text;
+	const Box pb = label_box(probe, 0, 0);
+	if (w.width - w.margin - sb * w.scale - 6 - (pb.x1 - pb.x0) < left.x1 + 8) {
+		strip_y += 18;
+		w.height += 18;
+	}
+	bar(w.width - w.margin - sb * w.scale, sb * w.scale, "#333", sb_text, true);
 	return svg_close(w, title);
 }
 

@@ -59,9 +59,10 @@ struct Label {
 };
 
 // The box the text of l takes at (x, y): at most kLabelCharPx per character
-// of an 11 px sans-serif font, a line from the baseline up 10 px and down 3,
+// of an 11 px sans-serif font (Chromium with Debian's fonts renders up to
+// 6.6 px on average per label), a line from the baseline up 10 px and down 3,
 // with 1 px to spare on every side.
-constexpr double kLabelCharPx = 6.6;
+constexpr double kLabelCharPx = 7.0;
 Box label_box(const Label &l, double x, double y);
 // Places every label so that no two label boxes intersect and none leaves
 // [0, width] × [0, *height]: the preferred spot first, then rings of

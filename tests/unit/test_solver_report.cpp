@@ -198,10 +198,116 @@ static void test_repeat_report(void **state)
 	assert_int_equal(charts, 6);
 }
 
+// The placement pass: crowded anchors (labels that would print on top of
+// each other, like C2/C4 and C1/C5 in a side view) come out with no two
+// boxes intersecting and every box inside the drawing.
+static void test_label_placement(void **state)
+{
+	(void)state;
+	using namespace lmscal::html;
+	for (int trial = 0; trial < 50; trial++) {
+		std::vector<Label> ls;
+		unsigned seed = 12345u + (unsigned)trial;
+		auto rnd = [&](double lo, double hi) {
+			seed = seed * 1103515245u + 12345u;
+			return lo + (hi - lo) * ((seed >> 8) & 0xFFFF) / 65535.0;
+		};
+		const int n = 5 + trial % 25;
+		for (int i = 0; i < n; i++) {
+			Label l;
+			// Half of them in one 10 px cluster, the rest anywhere.
+			l.ax = i % 2 ? rnd(100, 110) : rnd(0, 400);
+			l.ay = i % 2 ? rnd(100, 110) : rnd(0, 250);
+			l.text = i % 3 ? "C" + std::to_string(i) : "C" + std::to_string(i) + " (antenna)";
+			l.color = "#000";
+			ls.push_back(l);
+		}
+		Label fixed;
+		fixed.text = "0.5 m";
+		fixed.fixed = true;
+		fixed.x = 300;
+		fixed.y = 240;
+		ls.push_back(fixed);
+		std::vector<Box> obstacles = {{95, 95, 115, 115}};
+		double height = 250;
+		place_labels(ls, obstacles, 400, &height);
+		assert_true(height >= 250);
+		for (size_t i = 0; i < ls.size(); i++) {
+			const Box a = label_box(ls[i], ls[i].x, ls[i].y);
+			assert_true(a.x0 >= 0 && a.y0 >= 0 && a.x1 <= 400 && a.y1 <= height);
+			for (size_t k = i + 1; k < ls.size(); k++)
+				if (a.intersects(label_box(ls[k], ls[k].x, ls[k].y))) {
+					std::fprintf(stderr, "trial %d: '%s' and '%s' overlap\n", trial, ls[i].text.c_str(),
+						     ls[k].text.c_str());
+					fail();
+				}
+		}
+		assert_true(ls.back().x == 300 && ls.back().y == 240);   // fixed stays
+	}
+	// An uncrowded label keeps its preferred offset.
+	std::vector<Label> one(1);
+	one[0].ax = 50;
+	one[0].ay = 50;
+	one[0].text = "C1";
+	double h = 100;
+	place_labels(one, {}, 200, &h);
+	assert_true(one[0].x == 55 && one[0].y == 45 && !one[0].leader);
+}
+
+// The labels of a solve report's drawings, read back from the SVG text:
+// no two of their boxes intersect.
+static void test_report_labels_do_not_overlap(void **state)
+{
+	(void)state;
+	using namespace lmscal::html;
+	const std::string h = report_html_solve(fixture_result());
+	std::vector<Box> boxes;
+	std::vector<std::string> texts;
+	size_t svgs = 0;
+	for (size_t s0 = 0; (s0 = h.find("<svg", s0)) != std::string::npos; s0++) {
+		const size_t s1 = h.find("</svg>", s0);
+		boxes.clear();
+		texts.clear();
+		svgs++;
+		static const std::string key = "<text class=\"lbl\" x=\"";
+		for (size_t i = s0; (i = h.find(key, i)) != std::string::npos && i < s1; i++) {
+			Label l;
+			const double x = std::strtod(h.c_str() + i + key.size(), nullptr);
+			const size_t yq = h.find("y=\"", i);
+			const double y = std::strtod(h.c_str() + yq + 3, nullptr);
+			const size_t t0 = h.find('>', i) + 1;
+			l.text = h.substr(t0, h.find("</text>", t0) - t0);
+			// Entities are one character each.
+			std::string plain;
+			for (size_t k = 0; k < l.text.size(); k++) {
+				if (l.text[k] == '&') {
+					k = l.text.find(';', k);
+					plain += 'x';
+				} else {
+					plain += l.text[k];
+				}
+			}
+			l.text = plain;
+			boxes.push_back(label_box(l, x, y));
+			texts.push_back(l.text);
+		}
+		for (size_t a = 0; a < boxes.size(); a++)
+			for (size_t b = a + 1; b < boxes.size(); b++)
+				if (boxes[a].intersects(boxes[b])) {
+					std::fprintf(stderr, "'%s' and '%s' overlap\n", texts[a].c_str(), texts[b].c_str());
+					fail();
+				}
+		assert_true(boxes.size() >= 8 || svgs > 2);
+	}
+	assert_true(svgs >= 2);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_checker_catches_errors),
+		cmocka_unit_test(test_label_placement),
+		cmocka_unit_test(test_report_labels_do_not_overlap),
 		cmocka_unit_test(test_solve_report),
 		cmocka_unit_test(test_empty_result_report),
 		cmocka_unit_test(test_repeat_report),
