@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "cloud.hpp"
+#include "export.hpp"
 #include "report_html.hpp"
 
 namespace lmscal {
@@ -500,7 +501,8 @@ void report_html_ground_write(const std::string &path, const GroundReport &rep, 
 
 int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
                                           const Pose &vehicle_T_scanner, double range_noise_mm,
-                                          std::string *html_out, std::string *err)
+                                          std::string *html_out, std::string *err,
+                                          const Pose *vehicle_to_ts, double max_tilt_deg)
 {
 	std::vector<Eigen::Vector3d> pts;
 	RecordingStats st;
@@ -545,6 +547,18 @@ int ground_profile_section_from_recording(const std::string &recording, const st
 	     std::to_string(g.points.size()) + "</td><td>" + fx(g.line.centroid.z(), 4) + "</td><td>" +
 	     fx(tilt_deg, 3) + "</td><td>" + fx(g.line.rms_m * 1000.0, 2) + "</td><td>" +
 	     fx(g.line.length_m, 2) + "</td></tr>\n</table>\n";
+	if (vehicle_to_ts) {
+		// The TS's vertical in the vehicle frame: the third row of R(vehicle -> TS).
+		const Eigen::Vector3d up = pose_rotation(*vehicle_to_ts).transpose() * Eigen::Vector3d::UnitZ();
+		const double t = std::asin(std::min(1.0, std::fabs(u.dot(up)))) * 180.0 / kPiR;
+		const bool ok = t <= max_tilt_deg;
+		h += std::string("<p class=\"ground-verdict\">Ground tilt against the horizontal (the levelled total "
+		                 "station's, through vehicle → TS): <b>") + fx(t, 3) + "°</b>, limit " + fx(max_tilt_deg, 3) +
+		     "°: <span class=\"" + (ok ? "ok\">consistent" : "fail\">not consistent") + "</span>" +
+		     (ok ? std::string(" — a level ground and these extrinsics agree.")
+		         : std::string(" — either the ground slopes along the scan line or the extrinsics' tilt "
+		                       "(α, β) is off; check on level ground.")) + "</p>\n";
+	}
 	h += ground_profile_svg({p}, level, "plane through its ground line", 0.0);
 	*html_out = std::move(h);
 	return 0;

@@ -79,9 +79,14 @@ void report_html_ground_write(const std::string &path, const GroundReport &rep,
 // plane: the zero line is the plane through the ground line that is level
 // across it (the fitted line itself), the drawing shows the scatter about
 // it, and the table gives the line's height and tilt in the vehicle frame.
+// With vehicle_to_ts (the solve's) the section also gives a verdict on the
+// line's tilt against the horizontal the levelled total station defines:
+// within max_tilt_deg the extrinsics and a level ground agree; beyond it
+// either the ground slopes along the scan line or the tilt is off.
 // 0, or -1 with *err naming the recording (unreadable, no scans, no ground).
 int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
                                           const Pose &vehicle_T_scanner, double range_noise_mm,
-                                          std::string *html, std::string *err);
+                                          std::string *html, std::string *err,
+                                          const Pose *vehicle_to_ts = nullptr, double max_tilt_deg = 0.2);
 
 }  // namespace lmscal

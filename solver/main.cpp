@@ -137,7 +137,8 @@ int cmd_solve(int argc, char **argv)
 	if (!recording_path.empty()) {
 		std::string err;
 		if (lmscal::ground_profile_section_from_recording(recording_path, r.scanner, r.extrinsics.value,
-		                                                  kRangeNoiseMm, &ground_html, &err) != 0) {
+		                                                  kRangeNoiseMm, &ground_html, &err,
+		                                                  &r.vehicle_to_ts.value) != 0) {
 			std::fprintf(stderr, "lmscal solve: --recording %s\n", err.c_str());
 			return kExitInput;
 		}

@@ -2,8 +2,8 @@
 // the empirical range holds the method's own repeatability on the reference
 // van (etc/vehicle.yaml) over seeded simulated calibrations; the window from
 // the store's history; the roof geometry check; every check carries its
-// value and limits; and every common point keeps its evidence from the
-// results log or the points file.
+// value and limits; every common point keeps its evidence from the results
+// log or the points file; and the report's verdict on the ground tilt.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "error.hpp"
 #include "frames.hpp"
+#include "ground_report.hpp"
 #include "solve.hpp"
 #include "adjust.hpp"
 #include "store.hpp"
@@ -409,6 +410,53 @@ static void test_evidence_from_files(void **state)
 	assert_string_equal(q.points[1].evidence.source.c_str(), "tests/data/solver/paper_points.csv:5");
 }
 
+// The ground tilt verdict of the solve report: the demo scene's road is
+// level in the TS frame, so with the scene's true poses the rear scanner's
+// ground line is level within the limit; half a degree more of β (about
+// the scanner's y axis, across its ground line) tilts it beyond.
+static void test_ground_tilt_verdict(void **state)
+{
+	(void)state;
+	const char *b = std::getenv("BUILDDIR");
+	const std::string sim = std::string(b ? b : "build") + "/lms511-sim";
+	if (access(sim.c_str(), X_OK) != 0) {
+		std::printf("SKIP: %s not built\n", sim.c_str());
+		skip();
+	}
+	char tmpl[] = "/tmp/test_solver_checks_cap_XXXXXX";
+	const std::string dir = mkdtemp(tmpl);
+	const std::string cap = dir + "/rear.bin";
+	const std::string cmd = sim + " --scene etc/demo/scene.yaml --capture " + cap + " --scans 50 >/dev/null 2>&1";
+	assert_int_equal(std::system(cmd.c_str()), 0);
+	Pose ext;   // etc/demo/scene.yaml
+	ext.x_m = 2.4884;
+	ext.z_m = -0.6819;
+	ext.alpha_deg = 358.4226;
+	ext.beta_deg = 0.5101;
+	ext.gamma_deg = 268.7934;
+	Pose v2t;
+	v2t.x_m = 1.6987;
+	v2t.y_m = 1.3792;
+	v2t.z_m = 0.0001;
+	v2t.alpha_deg = 359.5842;
+	v2t.beta_deg = 1.5698;
+	v2t.gamma_deg = 0.4917;
+	std::string html, err;
+	assert_int_equal(ground_profile_section_from_recording(cap, "rear", ext, 7.0, &html, &err, &v2t, 0.2), 0);
+	const size_t a = html.find("ground-verdict");
+	assert_true(a != std::string::npos);
+	std::printf("%s\n", html.substr(a, html.find("</p>", a) - a).c_str());
+	assert_true(html.find("class=\"ok\">consistent", a) != std::string::npos);
+	Pose tilted = ext;
+	tilted.beta_deg += 0.5;
+	assert_int_equal(ground_profile_section_from_recording(cap, "rear", tilted, 7.0, &html, &err, &v2t, 0.2), 0);
+	assert_true(html.find("class=\"fail\">not consistent") != std::string::npos);
+	// Without vehicle -> TS there is nothing to judge against.
+	assert_int_equal(ground_profile_section_from_recording(cap, "rear", ext, 7.0, &html, &err), 0);
+	assert_true(html.find("ground-verdict") == std::string::npos);
+	assert_int_equal(std::system(("rm -rf '" + dir + "'").c_str()), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -418,6 +466,7 @@ int main(void)
 		cmocka_unit_test(test_checks_carry_limits),
 		cmocka_unit_test(test_roof_geometry),
 		cmocka_unit_test(test_evidence_from_files),
+		cmocka_unit_test(test_ground_tilt_verdict),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
