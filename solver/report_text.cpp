@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 
 namespace lmscal {
@@ -17,6 +18,65 @@ std::string fmt(const char *f, double a, double b)
 }
 
 }  // namespace
+
+std::string report_text_evidence(const SolveResult &r)
+{
+	std::ostringstream out;
+	if (!r.points.empty()) {
+		out << "common points, where each came from\n";
+		for (const auto &c : r.points) {
+			const PointEvidence &e = c.evidence;
+			char buf[400];
+			std::string merged;
+			if (e.merged_ids.size() > 1) {
+				merged = " merged from";
+				for (const auto &m : e.merged_ids)
+					merged += " #" + m;
+			}
+			if (e.kind == "sphere")
+				std::snprintf(buf, sizeof buf,
+					      "%-12s fix %s #%s%s (%s), %ld scans (%ld-%ld), %.1f points/scan, RMS %.1f mm, "
+					      "sigma %.2f %.2f %.2f mm, %s, %s\n",
+					      c.id.c_str(), e.scanner.c_str(), e.fix_id.c_str(), merged.c_str(), e.source.c_str(), e.scans,
+					      e.first_scan, e.last_scan, e.points_per_scan, e.rms_m * 1e3, e.sigma_m[0] * 1e3,
+					      e.sigma_m[1] * 1e3, e.sigma_m[2] * 1e3, e.quality.c_str(), e.time.c_str());
+			else if (!e.kind.empty())
+				std::snprintf(buf, sizeof buf, "%-12s %s %s, sigma %.1f mm\n", c.id.c_str(),
+					      e.kind == "points" ? "points file" : "vehicle file", e.source.c_str(),
+					      e.sigma_used_m[0] * 1e3);
+			else
+				std::snprintf(buf, sizeof buf, "%-12s (not recorded)\n", c.id.c_str());
+			out << buf;
+		}
+	}
+	return out.str();
+}
+
+std::string report_text_checks(const SolveResult &r)
+{
+	std::ostringstream out;
+	for (const auto &c : r.checks) {
+		out << (c.ok ? "  ok    " : "  FAIL  ") << c.name << ": " << c.message << "\n";
+		if (!c.basis.empty())
+			out << "          limits: " << c.basis << "\n";
+		for (const auto &it : c.items) {
+			char buf[200];
+			const bool lo = std::isfinite(it.lo), hi = std::isfinite(it.hi);
+			const char *u = it.unit.c_str();
+			if (lo && hi)
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s in [%.4f, %.4f]  %s\n", it.name.c_str(),
+					      it.value, u, it.lo, it.hi, it.ok ? "ok" : "FAIL");
+			else if (hi)
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s <= %.4f  %s\n", it.name.c_str(), it.value,
+					      u, it.hi, it.ok ? "ok" : "FAIL");
+			else
+				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s (not checked)\n", it.name.c_str(),
+					      it.value, u);
+			out << buf;
+		}
+	}
+	return out.str();
+}
 
 void report_text_write(std::ostream &out, const SolveResult &r)
 {
@@ -79,54 +139,8 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 			      r.sigma0, r.redundancy);
 		out << buf;
 	}
-	if (!r.points.empty()) {
-		out << "\ncommon points, where each came from\n";
-		for (const auto &c : r.points) {
-			const PointEvidence &e = c.evidence;
-			char buf[400];
-			std::string merged;
-			if (e.merged_ids.size() > 1) {
-				merged = " merged from";
-				for (const auto &m : e.merged_ids)
-					merged += " #" + m;
-			}
-			if (e.kind == "sphere")
-				std::snprintf(buf, sizeof buf,
-					      "%-12s fix %s #%s%s (%s), %ld scans (%ld-%ld), %.1f points/scan, RMS %.1f mm, "
-					      "sigma %.2f %.2f %.2f mm, %s, %s\n",
-					      c.id.c_str(), e.scanner.c_str(), e.fix_id.c_str(), merged.c_str(), e.source.c_str(), e.scans,
-					      e.first_scan, e.last_scan, e.points_per_scan, e.rms_m * 1e3, e.sigma_m[0] * 1e3,
-					      e.sigma_m[1] * 1e3, e.sigma_m[2] * 1e3, e.quality.c_str(), e.time.c_str());
-			else if (!e.kind.empty())
-				std::snprintf(buf, sizeof buf, "%-12s %s %s, sigma %.1f mm\n", c.id.c_str(),
-					      e.kind == "points" ? "points file" : "vehicle file", e.source.c_str(),
-					      e.sigma_used_m[0] * 1e3);
-			else
-				std::snprintf(buf, sizeof buf, "%-12s (not recorded)\n", c.id.c_str());
-			out << buf;
-		}
-	}
-	out << "\nchecks\n";
-	for (const auto &c : r.checks) {
-		out << (c.ok ? "  ok    " : "  FAIL  ") << c.name << ": " << c.message << "\n";
-		if (!c.basis.empty())
-			out << "          limits: " << c.basis << "\n";
-		for (const auto &it : c.items) {
-			char buf[200];
-			const bool lo = std::isfinite(it.lo), hi = std::isfinite(it.hi);
-			const char *u = it.unit.c_str();
-			if (lo && hi)
-				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s in [%.4f, %.4f]  %s\n", it.name.c_str(),
-					      it.value, u, it.lo, it.hi, it.ok ? "ok" : "FAIL");
-			else if (hi)
-				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s <= %.4f  %s\n", it.name.c_str(), it.value,
-					      u, it.hi, it.ok ? "ok" : "FAIL");
-			else
-				std::snprintf(buf, sizeof buf, "          %-26s %12.4f %-3s (not checked)\n", it.name.c_str(),
-					      it.value, u);
-			out << buf;
-		}
-	}
+	out << "\n" << report_text_evidence(r);
+	out << "\nchecks\n" << report_text_checks(r);
 	out << "\nresult: " << (r.flagged ? "FLAGGED (exit 3)" : "accepted") << "\n";
 	if (r.version > 0) {
 		out << "stored as version " << r.version;

@@ -1,15 +1,22 @@
 // report_text.hpp — the human-readable report of one solve, printed by
 // `lmscal solve` without --json: the paper's tables 2, 4 and 5 side by side
 // (vehicle -> TS, scanner -> TS, scanner -> vehicle) with sigmas, the
-// residual of every common point in mm, σ0 and the checks.
+// residual of every common point in mm, σ0, the common points' evidence and
+// the checks.
 #pragma once
 
 #include <ostream>
+#include <string>
 
 #include "result.hpp"
 
 namespace lmscal {
 
 void report_text_write(std::ostream &out, const SolveResult &r);
+// Parts shared with `lmscal show`: one line per common point saying where
+// it came from (the fix or the file line), and the checks with their limits
+// and every quantity compared.
+std::string report_text_evidence(const SolveResult &r);
+std::string report_text_checks(const SolveResult &r);
 
 }  // namespace lmscal

@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "frames.hpp"
+#include "report_text.hpp"
 
 namespace lmscal {
 
@@ -520,11 +521,11 @@ void print_show(const StoreCmd &c, const SolveResult &r, int current)
 	std::printf("rms %s mm, sigma0 %s, redundancy %d, scale %s (%s)\n", fmt(r.rms_mm, 2).c_str(),
 		    fmt(r.sigma0, 3).c_str(), r.redundancy, fmt(r.scale, 6).c_str(),
 		    r.scale_estimated ? "estimated" : "fixed");
-	if (!r.checks.empty()) {
-		std::printf("\nchecks:\n");
-		for (const Check &k : r.checks)
-			std::printf("  %-4s %-16s %s\n", k.ok ? "ok" : "FAIL", k.name.c_str(), k.message.c_str());
-	}
+	const std::string ev = report_text_evidence(r);
+	if (!ev.empty())
+		std::printf("\n%s", ev.c_str());
+	if (!r.checks.empty())
+		std::printf("\nchecks:\n%s", report_text_checks(r).c_str());
 }
 
 int report_error(const std::exception &e, bool usage, const char *cmd)
