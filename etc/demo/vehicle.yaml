@@ -19,6 +19,17 @@ precision:
   feature_sigma_m: 0.001
   covariance: a_priori
 
+# The scene's roof (etc/demo/scene.yaml, vehicle frame): edges, widths and
+# the antenna marks above the corners' plane, checked on every solve.
+roof_geometry:
+  edge_a_m: 0.9801
+  edge_b_m: 0.9851
+  front_width_m: 0.9701
+  rear_width_m: 0.9702
+  antenna_above_corners_m: [0.317, -0.26]
+  tolerance_m: 0.01
+  right_angle_tolerance_deg: 1.5   # the scene's platform is up to 0.6 degrees off square
+
 scanners:
   - name: rear
     feature_id: "201"
