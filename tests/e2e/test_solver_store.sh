@@ -82,6 +82,12 @@ grep -q 'v0011 (current)' "$T/show" || fail "show does not default to current"
 for id in 201 202 203 204; do grep -q "^  $id " "$T/show" || fail "show lacks residual $id"; done
 run show --store "$S" --scanner rear v1 --json >"$T/v1.json" || fail "show --json exit $?"
 cmp -s "$T/v1.json" "$S/rear/v0001.json" || fail "show --json is not the stored file"
+# Each common point traced to its row of the points file, in the version and in show.
+for n in 4 5 6 7; do
+	grep -q "\"source\": \"$DATA/paper_points.csv:$n\"" "$S/rear/v0001.json" ||
+		fail "v0001 does not trace a point to $DATA/paper_points.csv:$n"
+	grep -q "points file $DATA/paper_points.csv:$n" "$T/show" || fail "show does not trace line $n"
+done
 ok "show"
 
 # diff of two solves of the same data: zero differences.

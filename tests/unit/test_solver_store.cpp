@@ -130,6 +130,14 @@ static void assert_results_equal(const SolveResult &a, const SolveResult &b)
 		assert_string_equal(a.checks[i].name.c_str(), b.checks[i].name.c_str());
 		assert_int_equal(a.checks[i].ok, b.checks[i].ok);
 		assert_string_equal(a.checks[i].message.c_str(), b.checks[i].message.c_str());
+		assert_string_equal(a.checks[i].basis.c_str(), b.checks[i].basis.c_str());
+		assert_int_equal(a.checks[i].items.size(), b.checks[i].items.size());
+		for (size_t k = 0; k < a.checks[i].items.size(); k++) {
+			const CheckItem &x = a.checks[i].items[k], &y = b.checks[i].items[k];
+			assert_string_equal(x.name.c_str(), y.name.c_str());
+			assert_string_equal(x.unit.c_str(), y.unit.c_str());
+			assert_true(x.value == y.value && x.lo == y.lo && x.hi == y.hi && x.ok == y.ok);
+		}
 	}
 	assert_int_equal(a.flagged, b.flagged);
 	assert_int_equal(a.inputs.size(), b.inputs.size());
@@ -224,6 +232,22 @@ static SolveResult fixture_with_evidence(void)
 	pt.source = "tests/data/solver/paper_points.csv:5";
 	pt.sigma_used_m[0] = pt.sigma_used_m[1] = pt.sigma_used_m[2] = 0.005;
 	r.points[3].evidence = pt;
+	// A check whose quantity has open limits (stored as null).
+	Check roof;
+	roof.name = "roof_geometry";
+	roof.basis = "none (no roof_geometry in the vehicle file)";
+	roof.message = "roof measured";
+	CheckItem e;
+	e.name = "edge C2-C1";
+	e.unit = "m";
+	e.value = 0.9845;
+	roof.items.push_back(e);
+	e.name = "angle at C2";
+	e.unit = "deg";
+	e.value = 89.84;
+	e.hi = 91;
+	roof.items.push_back(e);
+	r.checks.push_back(roof);
 	return r;
 }
 
@@ -276,15 +300,22 @@ static void test_json_round_trip(void **state)
 	assert_string_equal(zb.residuals[3].id.c_str(), "201");
 }
 
-// Versions written before the evidence was kept have none: still readable,
-// and the report says it was not recorded instead of inventing it.
+// Versions written before the evidence and the checks' limits were kept
+// have neither: still readable, and the report says the evidence was not
+// recorded instead of inventing it.
 static void test_json_old_version_without_evidence(void **state)
 {
 	(void)state;
 	json j = to_json(fixture_with_evidence());
 	for (auto &p : j["points"])
 		p.erase("evidence");
+	for (auto &c : j["checks"]) {
+		c.erase("basis");
+		c.erase("items");
+	}
 	const SolveResult back = result_from_json(j);
+	for (const auto &c : back.checks)
+		assert_true(c.basis.empty() && c.items.empty());
 	assert_int_equal(back.points.size(), 4);
 	for (const auto &p : back.points)
 		assert_true(p.evidence.kind.empty());
