@@ -19,6 +19,7 @@
 #include "export.hpp"
 #include "frames.hpp"
 #include "store.hpp"
+#include "vehicle.hpp"
 
 namespace lmscal {
 
@@ -268,44 +269,8 @@ using namespace html;
 
 namespace {
 
-struct Scene {
-	std::vector<std::pair<std::string, Eigen::Vector3d>> roof;      // vehicle frame, m
-	std::vector<std::pair<std::string, Eigen::Vector3d>> common;    // vehicle frame, m
-	std::vector<Eigen::Vector3d> residual_m;                        // vehicle frame, per common
-	Eigen::Vector3d scanner_origin;
-	Eigen::Matrix3d scanner_axes;   // columns: scanner x, y, z in the vehicle frame
-	double sphere_radius_m = 0.075;
-};
-
-Scene build_scene(const SolveResult &r)
-{
-	Scene s;
-	const Eigen::Matrix3d R_vt = pose_rotation(r.vehicle_to_ts.value);
-	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m,
-				   r.vehicle_to_ts.value.z_m);
-	// p_vehicle = R_vtᵀ·(p_ts − t_vt), the inverse of vehicle -> TS.
-	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return Eigen::Vector3d(R_vt.transpose() * (p_ts - t_vt)); };
-	for (const auto &kv : r.roof_ts)
-		if (kv.second.size() == 3)
-			s.roof.push_back({kv.first, to_vehicle(Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]))});
-	for (const CommonPoint &c : r.points) {
-		s.common.push_back({c.id, to_vehicle(Eigen::Vector3d(c.ts[0], c.ts[1], c.ts[2]))});
-		Eigen::Vector3d d_ts = Eigen::Vector3d::Zero();
-		for (const Residual &e : r.residuals)
-			if (e.id == c.id)
-				d_ts = Eigen::Vector3d(e.dx_mm, e.dy_mm, e.dz_mm) / 1000.0;
-		s.residual_m.push_back(R_vt.transpose() * d_ts);
-	}
-	s.scanner_origin = Eigen::Vector3d(r.extrinsics.value.x_m, r.extrinsics.value.y_m, r.extrinsics.value.z_m);
-	s.scanner_axes = pose_rotation(r.extrinsics.value);
-	auto it = r.settings.find("sphere_radius_m");
-	if (it != r.settings.end() && std::isfinite(it->second) && it->second > 0)
-		s.sphere_radius_m = it->second;
-	return s;
-}
-
 // One projection of the scene: axes (a, b) of the vehicle frame, e.g. X–Y.
-std::string draw_view(const Scene &s, int a, int b, const char *title)
+std::string draw_view(const VehicleScene &s, int a, int b, const char *title)
 {
 	static const char *axis_name[3] = {"X", "Y", "Z"};
 	std::vector<Eigen::Vector2d> pts;
@@ -555,7 +520,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	h += "</table>\n<p>Observed − fitted in the TS frame. RMS " + fx(r.rms_mm, 2) + " mm, σ0 " +
 	     fx(r.sigma0, 3) + ", redundancy " + std::to_string(r.redundancy) + ".</p>\n";
 
-	const Scene s = build_scene(r);
+	const VehicleScene s = vehicle_scene(r);
 	h += "<h2>Plan view (vehicle X–Y)</h2>\n";
 	h += draw_view(s, 0, 1, "plan view, vehicle frame X-Y");
 	h += "<h2>Side view (vehicle X–Z)</h2>\n";

@@ -46,6 +46,7 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -132,6 +133,20 @@ struct RoofMeasured {
 	double front_antenna_above_m = 0, rear_antenna_above_m = 0;
 };
 RoofMeasured roof_measure(const Eigen::Vector3d roof_T[6]);
+
+// A solve's points in the vehicle frame, for drawings: roof and common
+// points taken from the TS frame with the inverse of vehicle -> TS, the
+// residual vectors rotated likewise, the scanner's origin and axes from the
+// extrinsics.
+struct VehicleScene {
+	std::vector<std::pair<std::string, Eigen::Vector3d>> roof;      // m
+	std::vector<std::pair<std::string, Eigen::Vector3d>> common;    // m
+	std::vector<Eigen::Vector3d> residual_m;                        // per common point
+	Eigen::Vector3d scanner_origin = Eigen::Vector3d::Zero();
+	Eigen::Matrix3d scanner_axes = Eigen::Matrix3d::Identity();     // columns: scanner x, y, z
+	double sphere_radius_m = 0.075;
+};
+VehicleScene vehicle_scene(const SolveResult &r);
 
 // ---- the empirical range ---------------------------------------------------
 //
