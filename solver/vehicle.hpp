@@ -34,7 +34,9 @@
 //     - name: rear
 //       feature_id: "201"
 //       feature_xyz_m: [0, -0.063, 0]
-//       empirical_range:            # [centre, tolerance]; angles compared with wrap
+//       empirical_range:            # [centre, tolerance]; angles compared with wrap;
+//                                   # replaced by the store's history once it has
+//                                   # kWindowMinVersions accepted versions (below)
 //         x_m: [2.49, 0.01]
 //         y_m: [0, 0.01]
 //         z_m: [-0.68, 0.01]
