@@ -362,7 +362,8 @@ static void test_roof_geometry(void **state)
 	// Without a roof_geometry block: measured, nothing to fail.
 	VehicleConfig bare = veh;
 	bare.roof_geometry = RoofGeometry();
-	const Check &cb = check_named(solve_compute(bare, *bare.scanner("rear"), bad, obs, false), "roof_geometry");
+	const SolveResult rbare = solve_compute(bare, *bare.scanner("rear"), bad, obs, false);
+	const Check &cb = check_named(rbare, "roof_geometry");
 	assert_true(cb.ok);
 	assert_int_equal(cb.items.size(), 10);
 }
