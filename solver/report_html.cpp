@@ -19,6 +19,7 @@
 #include "export.hpp"
 #include "frames.hpp"
 #include "store.hpp"
+#include "vehicle.hpp"
 
 namespace lmscal {
 
@@ -80,7 +81,7 @@ static void grow(double &lo, double &hi, double x)
 	hi = std::max(hi, x);
 }
 
-View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
+View fit_view(const std::vector<Eigen::Vector2d> &pts, double width, double max_height_px)
 {
 	View w;
 	double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
@@ -100,6 +101,14 @@ View fit_view(const std::vector<Eigen::Vector2d> &pts, double width)
 	w.v1 = v1 + pad;
 	w.width = width;
 	w.scale = (width - 2 * w.margin) / (w.u1 - w.u0);
+	if (max_height_px > 0) {
+		// Sized to the content: the scale that fits both limits, the box
+		// exactly around the padded extent.
+		w.scale = std::min(w.scale, (max_height_px - 2 * w.margin) / (w.v1 - w.v0));
+		w.width = (w.u1 - w.u0) * w.scale + 2 * w.margin;
+		w.height = (w.v1 - w.v0) * w.scale + 2 * w.margin;
+		return w;
+	}
 	w.height = std::max(180.0, (w.v1 - w.v0) * w.scale + 2 * w.margin);
 	// Centre vertically when the minimum height leaves room.
 	const double extra = (w.height - 2 * w.margin) / w.scale - (w.v1 - w.v0);
@@ -119,18 +128,109 @@ void line(View &w, double ua, double va, double ub, double vb, const char *color
 void label(View &w, double u, double v, const std::string &text, const char *color, double dx,
 	   double dy)
 {
-	w.body += "<text x=\"" + n1(w.px(u) + dx) + "\" y=\"" + n1(w.py(v) + dy) + "\" fill=\"" + color +
-		  "\">" + html_escape(text) + "</text>\n";
+	Label l;
+	l.ax = w.px(u);
+	l.ay = w.py(v);
+	l.dx = dx;
+	l.dy = dy;
+	l.text = text;
+	l.color = color;
+	w.labels.push_back(l);
 }
 
 void dot(View &w, double u, double v, double r_px, const char *fill, const char *stroke)
 {
 	w.body += "<circle cx=\"" + n1(w.px(u)) + "\" cy=\"" + n1(w.py(v)) + "\" r=\"" + fx(r_px, 1) +
 		  "\" fill=\"" + fill + "\" stroke=\"" + stroke + "\"/>\n";
+	w.obstacles.push_back({w.px(u) - r_px, w.py(v) - r_px, w.px(u) + r_px, w.py(v) + r_px});
 }
 
-std::string svg_close(const View &w, const std::string &title)
+Box label_box(const Label &l, double x, double y)
 {
+	// Characters, not bytes: "α" and "–" are one glyph each.
+	size_t chars = 0;
+	for (unsigned char c : l.text)
+		chars += (c & 0xC0) != 0x80;
+	return {x - 1, y - 11, x + kLabelCharPx * (double)chars + 1, y + 4};
+}
+
+void place_labels(std::vector<Label> &labels, const std::vector<Box> &obstacles, double width, double *height)
+{
+	std::vector<Box> placed;
+	double extra_row_y = *height;   // where the next overflow row goes
+	for (const Label &l : labels)
+		if (l.fixed)
+			placed.push_back(label_box(l, l.x, l.y));
+	for (Label &l : labels) {
+		if (l.fixed)
+			continue;
+		const Box b0 = label_box(l, 0, 0);
+		const double tw = b0.x1 - b0.x0 - 2;
+		// Candidates: the preferred offset, then 8 spots around the anchor on
+		// rings 6, 14, 22, … px out.
+		std::vector<std::pair<double, double>> cand;
+		cand.emplace_back(l.ax + l.dx, l.ay + l.dy);
+		for (double r = 6; r <= 150; r += 8) {
+			cand.emplace_back(l.ax + r, l.ay + 4);             // right
+			cand.emplace_back(l.ax + r * 0.7, l.ay - r * 0.7);  // upper right
+			cand.emplace_back(l.ax + r * 0.7, l.ay + r * 0.7 + 10);  // lower right
+			cand.emplace_back(l.ax - r - tw, l.ay + 4);        // left
+			cand.emplace_back(l.ax - r * 0.7 - tw, l.ay - r * 0.7);
+			cand.emplace_back(l.ax - r * 0.7 - tw, l.ay + r * 0.7 + 10);
+			cand.emplace_back(l.ax - tw / 2, l.ay - r);         // above
+			cand.emplace_back(l.ax - tw / 2, l.ay + r + 10);    // below
+		}
+		int best = -1, best_hits = 1 << 30;
+		for (size_t i = 0; i < cand.size(); ++i) {
+			const Box b = label_box(l, cand[i].first, cand[i].second);
+			if (b.x0 < 0 || b.y0 < 0 || b.x1 > width || b.y1 > *height)
+				continue;
+			bool clash = false;
+			for (const Box &p : placed)
+				clash = clash || b.intersects(p);
+			if (clash)
+				continue;
+			int hits = 0;
+			for (const Box &o : obstacles)
+				hits += b.intersects(o);
+			if (hits < best_hits) {
+				best = (int)i;
+				best_hits = hits;
+				if (hits == 0)
+					break;
+			}
+		}
+		if (best >= 0) {
+			l.x = cand[best].first;
+			l.y = cand[best].second;
+			l.leader = std::hypot(l.x - l.ax, l.y - 4 - l.ay) > 40;
+		} else {
+			// No free spot inside: a row of its own below everything.
+			l.x = std::max(1.0, std::min(l.ax - tw / 2, width - tw - 2));
+			l.y = extra_row_y + 14;
+			extra_row_y += 16;
+			l.leader = true;
+		}
+		placed.push_back(label_box(l, l.x, l.y));
+	}
+	*height = std::max(*height, extra_row_y + (extra_row_y > *height ? 6 : 0));
+}
+
+std::string svg_close(View &w, const std::string &title)
+{
+	place_labels(w.labels, w.obstacles, w.width, &w.height);
+	std::string text;
+	for (const Label &l : w.labels) {
+		if (l.leader) {
+			const Box b = label_box(l, l.x, l.y);
+			const double tx = std::max(b.x0, std::min(l.ax, b.x1)), ty = l.ay < b.y0 ? b.y0 : b.y1;
+			text += "<line x1=\"" + n1(l.ax) + "\" y1=\"" + n1(l.ay) + "\" x2=\"" + n1(tx) + "\" y2=\"" +
+				n1(ty) + "\" stroke=\"" + l.color + "\" stroke-width=\"0.6\" stroke-dasharray=\"2,2\"/>\n";
+		}
+		text += "<text class=\"lbl\" x=\"" + n1(l.x) + "\" y=\"" + n1(l.y) + "\" fill=\"" + l.color +
+			"\" stroke=\"#fcfcfc\" stroke-width=\"3\" paint-order=\"stroke\">" + html_escape(l.text) +
+			"</text>\n";
+	}
 	// Markers do not inherit the line's colour in SVG 1.1: one per colour.
 	return "<svg width=\"" + n1(w.width) + "\" height=\"" + n1(w.height) + "\" viewBox=\"0 0 " +
 	       n1(w.width) + " " + n1(w.height) + "\" role=\"img\">\n<title>" + html_escape(title) +
@@ -139,7 +239,7 @@ std::string svg_close(const View &w, const std::string &title)
 	       "fill=\"#555\"/></marker><marker id=\"arrowres\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
 	       "markerWidth=\"6\" markerHeight=\"6\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
 	       "fill=\"#d81b60\"/></marker></defs>\n" +
-	       w.body + "</svg>\n";
+	       w.body + text + "</svg>\n";
 }
 
 // A length near x of the form 1, 2 or 5 × 10^k.
@@ -169,44 +269,8 @@ using namespace html;
 
 namespace {
 
-struct Scene {
-	std::vector<std::pair<std::string, Eigen::Vector3d>> roof;      // vehicle frame, m
-	std::vector<std::pair<std::string, Eigen::Vector3d>> common;    // vehicle frame, m
-	std::vector<Eigen::Vector3d> residual_m;                        // vehicle frame, per common
-	Eigen::Vector3d scanner_origin;
-	Eigen::Matrix3d scanner_axes;   // columns: scanner x, y, z in the vehicle frame
-	double sphere_radius_m = 0.075;
-};
-
-Scene build_scene(const SolveResult &r)
-{
-	Scene s;
-	const Eigen::Matrix3d R_vt = pose_rotation(r.vehicle_to_ts.value);
-	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m,
-				   r.vehicle_to_ts.value.z_m);
-	// p_vehicle = R_vtᵀ·(p_ts − t_vt), the inverse of vehicle -> TS.
-	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return Eigen::Vector3d(R_vt.transpose() * (p_ts - t_vt)); };
-	for (const auto &kv : r.roof_ts)
-		if (kv.second.size() == 3)
-			s.roof.push_back({kv.first, to_vehicle(Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]))});
-	for (const CommonPoint &c : r.points) {
-		s.common.push_back({c.id, to_vehicle(Eigen::Vector3d(c.ts[0], c.ts[1], c.ts[2]))});
-		Eigen::Vector3d d_ts = Eigen::Vector3d::Zero();
-		for (const Residual &e : r.residuals)
-			if (e.id == c.id)
-				d_ts = Eigen::Vector3d(e.dx_mm, e.dy_mm, e.dz_mm) / 1000.0;
-		s.residual_m.push_back(R_vt.transpose() * d_ts);
-	}
-	s.scanner_origin = Eigen::Vector3d(r.extrinsics.value.x_m, r.extrinsics.value.y_m, r.extrinsics.value.z_m);
-	s.scanner_axes = pose_rotation(r.extrinsics.value);
-	auto it = r.settings.find("sphere_radius_m");
-	if (it != r.settings.end() && std::isfinite(it->second) && it->second > 0)
-		s.sphere_radius_m = it->second;
-	return s;
-}
-
 // One projection of the scene: axes (a, b) of the vehicle frame, e.g. X–Y.
-std::string draw_view(const Scene &s, int a, int b, const char *title)
+std::string draw_view(const VehicleScene &s, int a, int b, const char *title)
 {
 	static const char *axis_name[3] = {"X", "Y", "Z"};
 	std::vector<Eigen::Vector2d> pts;
@@ -217,7 +281,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 	for (const auto &kv : s.common)
 		pts.push_back(P(kv.second));
 	pts.push_back(P(s.scanner_origin));
-	View w = fit_view(pts, 720);
+	View w = fit_view(pts, 720, 480);
 	const double span = std::max(w.u1 - w.u0, w.v1 - w.v0);
 	const double axis_len = nice_length(0.12 * span);
 
@@ -237,6 +301,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 			const double x = w.px(q[0]), y = w.py(q[1]);
 			w.body += "<path d=\"M" + n1(x) + "," + n1(y - 7) + " L" + n1(x - 6) + "," + n1(y + 5) + " L" +
 				  n1(x + 6) + "," + n1(y + 5) + " z\" fill=\"#f0a030\" stroke=\"#805010\"/>\n";
+			w.obstacles.push_back({x - 6, y - 7, x + 6, y + 5});
 			label(w, q[0], q[1], kv.first + " (antenna)", "#805010", 8, -6);
 		} else {
 			dot(w, q[0], q[1], 3.5, "#888", "#444");
@@ -267,6 +332,7 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		const double r_px = std::max(2.0, s.sphere_radius_m * w.scale);
 		w.body += "<circle cx=\"" + n1(w.px(q[0])) + "\" cy=\"" + n1(w.py(q[1])) + "\" r=\"" + n1(r_px) +
 			  "\" fill=\"#bbdefb\" fill-opacity=\"0.6\" stroke=\"#1565c0\"/>\n";
+		w.obstacles.push_back({w.px(q[0]) - r_px, w.py(q[1]) - r_px, w.px(q[0]) + r_px, w.py(q[1]) + r_px});
 		label(w, q[0], q[1], s.common[i].first, "#0d47a1", r_px * 0.7 + 3, -r_px * 0.7 - 2);
 		const Eigen::Vector2d d(s.residual_m[i][a], s.residual_m[i][b]);
 		if (d.norm() > 0) {
@@ -275,20 +341,38 @@ std::string draw_view(const Scene &s, int a, int b, const char *title)
 		}
 	}
 	// Scale bars in a strip below the drawing, where no point can hide them:
-	// the residual vectors' on the left, the drawing's on the right.
-	const double strip_y = w.height + 14;
+	// the residual vectors' on the left, the drawing's on the right, or on a
+	// second line when a narrow drawing leaves no room for both.
+	double strip_y = w.height + 14;
 	w.height += 28;
 	auto bar = [&](double x0_px, double len_px, const char *ink, const std::string &text, bool text_left) {
 		w.body += "<line x1=\"" + n1(x0_px) + "\" y1=\"" + n1(strip_y) + "\" x2=\"" + n1(x0_px + len_px) +
 			  "\" y2=\"" + n1(strip_y) + "\" stroke=\"" + ink + "\" stroke-width=\"3\"/>\n";
-		w.body += "<text x=\"" + n1(text_left ? x0_px - 6 : x0_px + len_px + 6) + "\" y=\"" + n1(strip_y + 4) +
-			  "\" fill=\"" + ink + "\"" + (text_left ? " text-anchor=\"end\"" : "") + ">" +
-			  html_escape(text) + "</text>\n";
+		Label l;
+		l.text = text;
+		l.color = ink;
+		l.fixed = true;
+		const Box bb = label_box(l, 0, 0);
+		l.x = text_left ? x0_px - 6 - (bb.x1 - bb.x0 - 2) : x0_px + len_px + 6;
+		l.y = strip_y + 4;
+		l.ax = l.x;
+		l.ay = l.y;
+		w.labels.push_back(l);
+		return label_box(l, l.x, l.y);
 	};
-	bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
-	    "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) + ")", false);
+	const Box left = bar(w.margin, exaggeration * bar_m * w.scale, "#d81b60",
+			     "residual " + fx(bar_m * 1000, bar_m < 0.001 ? 1 : 0) + " mm (drawn ×" + fx(exaggeration, 0) +
+				     ")", false);
 	const double sb = nice_length(0.2 * (w.u1 - w.u0));
-	bar(w.width - w.margin - sb * w.scale, sb * w.scale, "#333", fx(sb, sb < 1 ? 1 : 0) + " m", true);
+	const std::string sb_text = fx(sb, sb < 1 ? 1 : 0) + " m";
+	Label probe;
+	probe.text = sb_text;
+	const Box pb = label_box(probe, 0, 0);
+	if (w.width - w.margin - sb * w.scale - 6 - (pb.x1 - pb.x0) < left.x1 + 8) {
+		strip_y += 18;
+		w.height += 18;
+	}
+	bar(w.width - w.margin - sb * w.scale, sb * w.scale, "#333", sb_text, true);
 	return svg_close(w, title);
 }
 
@@ -302,6 +386,103 @@ std::string pose_rows(const char *name, const PoseEstimate &p)
 	h += "<tr class=\"sigma\"><td class=\"l\">σ</td><td>" + fx(s.x_m * 1000, 2) + " mm</td><td>" +
 	     fx(s.y_m * 1000, 2) + " mm</td><td>" + fx(s.z_m * 1000, 2) + " mm</td><td>" + fx(s.alpha_deg, 4) +
 	     "</td><td>" + fx(s.beta_deg, 4) + "</td><td>" + fx(s.gamma_deg, 4) + "</td></tr>\n";
+	return h;
+}
+
+// Settings that are switches, stored as 0/1 numbers.
+std::string setting_text(const std::string &key, double v)
+{
+	if (key == "covariance_a_posteriori" || key == "heading_platform" || key == "scale_estimated")
+		return v != 0 ? "yes" : "no";
+	return fx(v, 6);
+}
+
+std::string item_number(const CheckItem &it, double v)
+{
+	const int decimals = it.unit == "m" ? 4 : it.unit == "deg" ? 3 : it.unit == "mm" ? 1 : 3;
+	return fx(v, decimals) + (it.unit.empty() ? "" : it.unit == "deg" ? "°" : " " + it.unit);
+}
+
+// Every check with what it compared: each quantity's value beside its
+// accepted interval, the source of the limits, and the verdict in words.
+std::string checks_table(const SolveResult &r)
+{
+	std::string h = "<h2>Checks</h2>\n<table class=\"checks\">\n<tr><th class=\"l\">check</th>"
+			"<th class=\"l\">quantity</th><th>value</th><th>accepted</th><th class=\"l\">result</th></tr>\n";
+	for (const Check &c : r.checks) {
+		const size_t rows = c.items.size() + 1;
+		h += "<tr><td class=\"l\" rowspan=\"" + std::to_string(rows) + "\"><b>" + html_escape(c.name) +
+		     "</b></td><td class=\"l\" colspan=\"3\">" + html_escape(c.message) +
+		     (c.basis.empty() ? std::string() : "<br/><small>limits: " + html_escape(c.basis) + "</small>") +
+		     "</td><td class=\"l " + (c.ok ? "ok\">ok" : "fail\">FAIL") + "</td></tr>\n";
+		for (const CheckItem &it : c.items) {
+			const bool lo = std::isfinite(it.lo), hi = std::isfinite(it.hi);
+			std::string acc = lo && hi ? "[" + item_number(it, it.lo) + ", " + item_number(it, it.hi) + "]"
+					  : hi ? "≤ " + item_number(it, it.hi)
+					  : lo ? "≥ " + item_number(it, it.lo) : std::string("not checked");
+			h += "<tr class=\"item\"><td class=\"l\">" + html_escape(it.name) + "</td><td>" +
+			     item_number(it, it.value) + "</td><td>" + acc + "</td><td class=\"l" +
+			     (!lo && !hi ? "\">–" : it.ok ? " ok\">ok" : " fail\">FAIL") + "</td></tr>\n";
+		}
+	}
+	h += "</table>\n";
+	return h;
+}
+
+std::string join_ids(const std::vector<std::string> &ids)
+{
+	std::string o;
+	for (const auto &i : ids)
+		o += (o.empty() ? "" : ", ") + i;
+	return o;
+}
+
+// Per common point: where its scanner-frame value came from (the daemon's
+// fix with its scans, points, fit RMS, sigmas and quality, or the file row),
+// the sigma the fit assumed, and the residual it ended with.
+std::string evidence_table(const SolveResult &r)
+{
+	if (r.points.empty())
+		return "";
+	std::string h = "<h2>Evidence per common point</h2>\n<table class=\"evidence\">\n"
+			"<tr><th class=\"l\">point</th><th class=\"l\">from</th><th class=\"l\">fix (merged ids)</th>"
+			"<th>scans</th><th>scan counters</th><th>points / scan</th><th>fit RMS (mm)</th>"
+			"<th>σ<sub>x</sub> σ<sub>y</sub> σ<sub>z</sub> (mm)</th><th>σ used (mm)</th>"
+			"<th class=\"l\">quality, state</th><th class=\"l\">time (UTC)</th><th>|v| (mm)</th><th>w</th></tr>\n";
+	for (const CommonPoint &c : r.points) {
+		const PointEvidence &e = c.evidence;
+		const Residual *res = nullptr;
+		for (const Residual &x : r.residuals)
+			if (x.id == c.id)
+				res = &x;
+		auto sig3 = [](const double v[3]) {
+			return fx(v[0] * 1000, 2) + " " + fx(v[1] * 1000, 2) + " " + fx(v[2] * 1000, 2);
+		};
+		h += "<tr><td class=\"l\">" + html_escape(c.id) + "</td>";
+		if (e.kind.empty()) {
+			h += "<td class=\"l\" colspan=\"10\">not recorded (a version written before evidence was kept)</td>";
+		} else if (e.kind == "sphere") {
+			h += "<td class=\"l\">results log <code>" + html_escape(e.source) + "</code></td><td class=\"l\">" +
+			     html_escape(e.scanner) + " #" + html_escape(e.fix_id) +
+			     (e.merged_ids.size() > 1 ? " (" + html_escape(join_ids(e.merged_ids)) + ")" : std::string()) +
+			     "</td><td>" + std::to_string(e.scans) + "</td><td>" + std::to_string(e.first_scan) + "–" +
+			     std::to_string(e.last_scan) + "</td><td>" + fx(e.points_per_scan, 1) + "</td><td>" +
+			     fx(e.rms_m * 1000, 1) + "</td><td>" + sig3(e.sigma_m) + "</td><td>" + sig3(e.sigma_used_m) +
+			     "</td><td class=\"l" + (e.quality == "poor" ? " fail" : "") + "\">" + html_escape(e.quality) +
+			     ", " + html_escape(e.state) + "</td><td class=\"l\">" + html_escape(e.time) + "</td>";
+		} else {
+			h += std::string("<td class=\"l\">") + (e.kind == "points" ? "points file" : "vehicle file") +
+			     " <code>" + html_escape(e.source) + "</code></td><td class=\"l\">–</td><td>–</td><td>–</td>"
+			     "<td>–</td><td>–</td><td>–</td><td>" + sig3(e.sigma_used_m) + "</td><td class=\"l\">–</td>"
+			     "<td class=\"l\">–</td>";
+		}
+		h += "<td>" + (res ? fx(res->norm_mm, 1) : std::string("–")) + "</td><td>" +
+		     (res ? fx(res->standardised, 2) : std::string("–")) + "</td></tr>\n";
+	}
+	h += "</table>\n<p>σ<sub>x,y,z</sub>: the daemon's standard errors of the fused centre; σ used: what the "
+	     "fit assumed (the daemon's, raised to the vehicle file's floor, or the file's stated precision). "
+	     "Scan counters: the device's counters of the first and last scan fused. |v|, w: the point's "
+	     "residual (TS frame) and its largest standardised residual.</p>\n";
 	return h;
 }
 
@@ -328,12 +509,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	h += "</table>\n<p>p<sub>target</sub> = (x, y, z) + R3(γ)·R2(β)·R1(α)·p<sub>source</sub>; "
 	     "angles in [0°, 360°).</p>\n";
 
-	h += "<h2>Checks</h2>\n<table>\n<tr><th class=\"l\">check</th><th class=\"l\">result</th>"
-	     "<th class=\"l\">detail</th></tr>\n";
-	for (const Check &c : r.checks)
-		h += "<tr><td class=\"l\">" + html_escape(c.name) + "</td><td class=\"l " + (c.ok ? "ok\">ok" : "fail\">FAIL") +
-		     "</td><td class=\"l\">" + html_escape(c.message) + "</td></tr>\n";
-	h += "</table>\n";
+	h += checks_table(r);
 
 	h += "<h2>Residuals</h2>\n<table>\n<tr><th class=\"l\">point</th><th>dx (mm)</th><th>dy (mm)</th>"
 	     "<th>dz (mm)</th><th>|d| (mm)</th><th>w</th></tr>\n";
@@ -344,7 +520,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	h += "</table>\n<p>Observed − fitted in the TS frame. RMS " + fx(r.rms_mm, 2) + " mm, σ0 " +
 	     fx(r.sigma0, 3) + ", redundancy " + std::to_string(r.redundancy) + ".</p>\n";
 
-	const Scene s = build_scene(r);
+	const VehicleScene s = vehicle_scene(r);
 	h += "<h2>Plan view (vehicle X–Y)</h2>\n";
 	h += draw_view(s, 0, 1, "plan view, vehicle frame X-Y");
 	h += "<h2>Side view (vehicle X–Z)</h2>\n";
@@ -364,6 +540,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 			     "</td><td>" + fx(c.ts[1], 4) + "</td><td>" + fx(c.ts[2], 4) + "</td></tr>\n";
 		h += "</table>\n";
 	}
+	h += evidence_table(r);
 	if (!r.inputs.empty()) {
 		h += "<h2>Inputs</h2>\n<table>\n<tr><th class=\"l\">role</th><th class=\"l\">file</th>"
 		     "<th class=\"l\">SHA-256</th></tr>\n";
@@ -375,7 +552,8 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	if (!r.settings.empty()) {
 		h += "<h2>Settings</h2>\n<table>\n";
 		for (const auto &kv : r.settings)
-			h += "<tr><td class=\"l\">" + html_escape(kv.first) + "</td><td>" + fx(kv.second, 6) + "</td></tr>\n";
+			h += "<tr><td class=\"l\">" + html_escape(kv.first) + "</td><td>" + setting_text(kv.first, kv.second) +
+			     "</td></tr>\n";
 		h += "</table>\n";
 	}
 	h += "</body>\n</html>\n";

@@ -2,7 +2,7 @@
 // assembled (from --points or from the results log with matching), the
 // vehicle frame (METHOD.md §6), the scanner -> TS adjustment and the
 // extrinsics (METHOD.md §7) with propagated standard deviations, and the
-// checks (empirical range, σ0 plausibility, outliers).
+// checks (empirical range, σ0 plausibility, outliers, roof geometry).
 #pragma once
 
 #include <string>
@@ -25,6 +25,7 @@ struct SolveOptions {
 	std::string match;           // --match value, empty when not given
 	bool estimate_scale = false;
 	CsvDialect csv;              // --csv-delimiter / --csv-decimal, for the survey CSV files
+	std::string store_dir;       // --store: the empirical range from its history
 };
 
 // One common point, known in both frames with its covariances (m²).
@@ -33,16 +34,24 @@ struct CommonObs {
 	std::string source;          // scanner-side origin (sphere id, points file line)
 	Eigen::Vector3d p_S, p_T;
 	Eigen::Matrix3d cov_S, cov_T;
+	PointEvidence evidence;      // copied into the result's CommonPoint
 };
 
 // The computation alone (no files): roof points in the order of
 // VehicleConfig::roof_ids, each with covariance ts_sigma_m² per axis.
 // Fills every numeric field of the result, its points, roof_ts, settings,
-// checks and flagged; not inputs, time or version.  Throws InputError on
+// checks and flagged; not inputs, time or version.  The empirical range is
+// checked against window (null: the vehicle file's).  Throws InputError on
 // refused geometry.
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale);
+			  bool estimate_scale, const EmpiricalWindow *window = nullptr);
+
+// The extrinsics of the store's accepted versions of sc, oldest first, that
+// were solved against sc's current vehicle-file window (vehicle.hpp).
+// Unreadable versions are skipped with a warning.
+std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
+				std::vector<std::string> *warnings);
 
 // The whole command from files.  Warnings (skipped log lines, merged fixes)
 // are appended to warnings.  Throws InputError on bad input.

@@ -19,14 +19,28 @@ precision:
   feature_sigma_m: 0.001
   covariance: a_priori
 
+# The scene's roof (etc/demo/scene.yaml, vehicle frame): edges, widths and
+# the antenna marks above the corners' plane, checked on every solve.
+roof_geometry:
+  edge_a_m: 0.9801
+  edge_b_m: 0.9851
+  front_width_m: 0.9701
+  rear_width_m: 0.9702
+  antenna_above_corners_m: [0.317, -0.26]
+  tolerance_m: 0.01
+  right_angle_tolerance_deg: 1.5   # the scene's platform is up to 0.6 degrees off square
+
 scanners:
   - name: rear
     feature_id: "201"
     feature_xyz_m: [0, -0.063, 0]
-    empirical_range:            # METHOD.md §7
-      x_m: [2.49, 0.01]
-      y_m: [0, 0.01]
-      z_m: [-0.68, 0.01]
-      alpha_deg: [358, 1]
-      beta_deg: [360, 1]
-      gamma_deg: [268, 1]
+    # Centred on the scene's mounting (etc/demo/scene.yaml), about 5 sigma
+    # of the demo's calibration wide; the store's history takes over after
+    # 10 accepted versions (docs/store.md).
+    empirical_range:
+      x_m: [2.488, 0.015]
+      y_m: [0, 0.015]
+      z_m: [-0.682, 0.015]
+      alpha_deg: [358.42, 1]
+      beta_deg: [0.51, 1]
+      gamma_deg: [268.79, 1]
