@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * beep.c — operator tones on an evdev EV_SND/SND_TONE device (the PC
  * speaker, /dev/input/by-path/platform-pcspkr-event-spkr).

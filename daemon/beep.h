@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * beep.h — operator tones through an evdev EV_SND/SND_TONE device (the PC
  * speaker).  Driven by deadlines from the poll loop: nothing sleeps.

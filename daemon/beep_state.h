@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * beep_state.h — the state behind struct beep (beep.h).
  *

@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * circlefit.c — algebraic and geometric circle fits (METHOD.md §4).
+ * circlefit.c — algebraic and geometric circle fits (docs/method.md §4).
  *
  * The algebraic fits solve  M·A = η·N·A  for the circle A·z + B·x + C·y + D = 0
  * (z = x² + y²), M the moment matrix of (z, x, y, 1) and N the constraint

@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * circlefit.h — circle fits to planar points (METHOD.md §4).
+ * circlefit.h — circle fits to planar points (docs/method.md §4).
  *
  * Algebraic fits (Taubin, Hyper) as closed-form starting values and a
  * geometric Levenberg–Marquardt refinement, plain or weighted for range

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * config.c — table-driven YAML configuration loader (config.h).
  *
@@ -45,7 +46,7 @@ static const struct cfg_key scanner_keys[] = {
 	{ "port",              CT_INT,      F(struct cfg_scanner, port), 1, 65535, 0 },
 	{ "side",              CT_SIDE,     F(struct cfg_scanner, side), 0, 0, 1 },
 	{ "scan_config",       CT_SCANMODE, F(struct cfg_scanner, scan_mode), 0, 0, 0 },
-	/* LMS5xx: 25…100 Hz, 0.0417°…1° (COLA-B.md §4 item 2); the device
+	/* LMS5xx: 25…100 Hz, 0.0417°…1° (docs/cola-b.md §4 item 2); the device
 	 * has the final word through the mLMPsetscancfg status byte. */
 	{ "frequency_hz",      CT_DOUBLE,   F(struct cfg_scanner, frequency_hz), 1, 100, 0 },
 	{ "resolution_deg",    CT_DOUBLE,   F(struct cfg_scanner, resolution_deg), 0.04, 1, 0 },

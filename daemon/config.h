@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * config.h — lmscald's configuration (DESIGN.md "The contract").
+ * config.h — lmscald's configuration (docs/design.md "The contract").
  *
  * The YAML file is parsed once, table-driven, into a struct cfg with a
  * default for every key that the contract does not require.  Unknown and

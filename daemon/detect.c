@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * detect.c — sphere arcs in one LMDscandata scan line (detect.h).
  *
- * Beams -> scanner-frame points (METHOD.md §2) -> segments by adaptive
+ * Beams -> scanner-frame points (docs/method.md §2) -> segments by adaptive
  * breakpoints -> size and occlusion gates -> Hyper fit -> beam-weighted
  * geometric fit (circlefit.c) -> acceptance.  A segment hidden on one side
  * by a nearer object is fitted from its visible beams and says so; one
@@ -29,7 +30,7 @@
  * the segmenter must keep whole is inclined λ to the beam; 10° is their
  * recommended value for indoor/outdoor clutter. */
 #define DETECT_BREAK_ANGLE_DEG 10.0
-/* COLA-B.md §3: DIST values 0 (no echo), 1 (dazzled) and 4..15 (reserved)
+/* docs/cola-b.md §3: DIST values 0 (no echo), 1 (dazzled) and 4..15 (reserved)
  * are codes, not ranges; valid distances start at 16. */
 #define DETECT_MIN_VALID_RAW 16u
 #define DETECT_MIN_VALID_M   0.016
@@ -53,7 +54,7 @@
  * an arc, never by this factor).  In a furnished room these are most of
  * the candidates, and the refinement most of the detector's time. */
 #define DETECT_PREFIT_CHI2_FACTOR 4.0
-/* DISTk channels exist for echoes 1..5 (COLA-B.md §3). */
+/* DISTk channels exist for echoes 1..5 (docs/cola-b.md §3). */
 #define DETECT_MAX_ECHO 5
 /* Background range image.  A return nearer than the background by more
  * than DETECT_BG_SIGMAS σ_r plus one quantum is not the surface seen
@@ -90,7 +91,7 @@
 
 void detect_params_default(struct detect_params *p)
 {
-	p->radius_m = 0.075;         /* METHOD.md §1: standard target sphere */
+	p->radius_m = 0.075;         /* docs/method.md §1: standard target sphere */
 	p->sigma_r_m = 0.007;        /* LMS511 HR data sheet, 1σ at 1–10 m */
 	p->measure_noise = 1;
 	p->echo = 1;

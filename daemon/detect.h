@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * detect.h — sphere arcs in one scan line (METHOD.md §2, §4).
+ * detect.h — sphere arcs in one scan line (docs/method.md §2, §4).
  *
  * From a decoded LMDscandata telegram to accepted circle fits in the
  * scanner frame (x, z).  Pure: no I/O, no allocation; all scratch space
@@ -117,7 +118,7 @@ struct detect_work {
  * starts both afresh when it rebuilds the table). */
 void detect_work_init(struct detect_work *w);
 
-/* Beam mapping of METHOD.md §2, the one place it lives:
+/* Beam mapping of docs/method.md §2, the one place it lives:
  * (x, z) = (−r·cos θ, −r·sin θ) for telegram angle θ. */
 void detect_beam_to_xz(double range_m, double theta_deg, double *x_m, double *z_m);
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * log.c — "<N>tag: text" diagnostic lines on stderr, and a rate limiter.
  * Not the results log; nothing here allocates.

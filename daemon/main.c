@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * main.c — lmscald: command line, start-up, the poll loop, signals.
  *

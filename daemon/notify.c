@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * notify.c — thin wrapper over libsystemd's sd_notify (notify.h).
  */

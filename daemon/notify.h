@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * notify.h — the systemd service protocol (sd_notify): READY=1, STATUS=,
  * WATCHDOG=1, RELOADING=1, STOPPING=1.  Without $NOTIFY_SOCKET every call

@@ -1,9 +1,10 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * pipe.c — bytes to fixes for one scanner (pipe.h).
  *
  * The same function runs for live sessions and for --replay, so a replay
  * of a recording exercises exactly what the van runs.  Counter rules
- * (COLA-B.md §5.3): telegram-counter step 1 ok, 0 duplicate (dropped),
+ * (docs/cola-b.md §5.3): telegram-counter step 1 ok, 0 duplicate (dropped),
  * >1 a gap of step-1 telegrams; all modulo 2^16.  Ticks wrap at 2^32 µs
  * and are extended with modulo differences.
  */

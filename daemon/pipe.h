@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * pipe.h — the per-scanner processing chain of lmscald, shared by live
  * sessions and --replay: bytes -> deframer -> LMDscandata decode ->

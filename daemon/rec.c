@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * rec.c — append-only raw stream recording (rec.h).  Bytes go out with
  * write(2) on an O_APPEND descriptor as they came in; no framing is

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * rec.h — optional raw recording of one scanner's device->host byte
  * stream, appended exactly as received, so that `lmscald --replay FILE`

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * resolve.h — scanner host names to addresses without blocking the poll
  * loop.

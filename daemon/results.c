@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * results.c — the durable results log (DESIGN.md "Results log",
+ * results.c — the durable results log (docs/design.md "Results log",
  * docs/results-log.md).
  *
  * Records are formatted with snprintf into fixed buffers and go out with

@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * results.h — the durable results log (DESIGN.md "Results log").
+ * results.h — the durable results log (docs/design.md "Results log").
  *
  * JSON Lines, one record per write(2) on an O_APPEND|O_CLOEXEC file, a
  * file per UTC day in a directory (or one fixed file for -o).  Sphere

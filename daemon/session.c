@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * session.c — per-scanner CoLa-B state machine (session.h).
  *
@@ -243,7 +244,7 @@ static void request(struct session *s, ssize_t len, enum cola_kind kind, const c
 	flush_tx(s);
 }
 
-/* The LMS5xx field of view in 1/10000 degree (COLA-B.md §4 item 1). */
+/* The LMS5xx field of view in 1/10000 degree (docs/cola-b.md §4 item 1). */
 #define FOV_START_1E4DEG (-50000)
 #define FOV_STOP_1E4DEG  1850000
 
@@ -251,7 +252,7 @@ void session_wanted_datacfg(struct cola_scandatacfg *c)
 {
 	memset(c, 0, sizeof *c);
 	/* LMS5xx firmware selects echoes with FREchoFilter, not with the mask
-	 * (COLA-B.md §2.2): DIST1 on, echoes follow the filter. */
+	 * (docs/cola-b.md §2.2): DIST1 on, echoes follow the filter. */
 	c->channel_mask = 0x01;
 	c->remission = 1;
 	c->resolution = 0;        /* 8-bit RSSI: the only one LMS5xx supports */
@@ -307,7 +308,7 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		c.n_sectors = 1;
 		c.sector[0].resolution_1e4deg = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
 		/* The LMS5xx field of view; the sector is cut with LMPoutputRange,
-		 * not here (COLA-B.md §7). */
+		 * not here (docs/cola-b.md §7). */
 		c.sector[0].start_1e4deg = FOV_START_1E4DEG;
 		c.sector[0].stop_1e4deg = FOV_STOP_1E4DEG;
 		request(s, cola_req_set_scancfg(b, cap, &c), COLA_SAN, "mLMPsetscancfg", now_s);
@@ -695,7 +696,7 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 		}
 		break;
 	case SESSION_RUN:
-		if (st8 != 1)   /* COLA-B.md §7: 1 = success; 0 seen in a manual */
+		if (st8 != 1)   /* docs/cola-b.md §7: 1 = success; 0 seen in a manual */
 			log_msg(LOG_WARNING, TAG, "[%s] Run answered %u; waiting for scans anyway", s->cfg.name, st8);
 		break;
 	case SESSION_SUBSCRIBE:
@@ -951,7 +952,7 @@ void session_timer(struct session *s, double now_s, const struct timespec *now_r
 	case SESSION_LOGIN:
 		if (s->rx_bytes == s->rx_at_req) {
 			/* Not a CoLa-B frame back: a CoLa-A port does not answer
-			 * CoLa-B at all (COLA-B.md §2.4).  Ask once in CoLa-A. */
+			 * CoLa-B at all (docs/cola-b.md §2.4).  Ask once in CoLa-A. */
 			log_msg(LOG_INFO, TAG, "[%s] no answer to SetAccessMode within %.1f s: probing for CoLa-A",
 			        s->cfg.name, s->cfg.answer_timeout_s);
 			enter(s, SESSION_PROBE_COLA_A, now_s);

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * session.h — one scanner's CoLa-B session over a non-blocking TCP
- * socket, driven by the daemon's poll loop (COLA-B.md §2.3):
+ * socket, driven by the daemon's poll loop (docs/cola-b.md §2.3):
  *
  *   connect -> SetAccessMode -> FirmwareVersion -> DeviceIdent
  *   -> SerialNumber -> mLMPsetscancfg (scan_config: set) | LMPscancfg (keep)
@@ -13,7 +14,7 @@
  * SOPAS left set (a narrowed sector, RSSI or the time block off, another
  * echo filter) is overwritten, and what the device applied after Run is
  * read back, logged and shown in STATUS=.  mLMPsetscancfg may be answered
- * sAN (with a status byte) or sMA (accepted, completed later: COLA-B.md
+ * sAN (with a status byte) or sMA (accepted, completed later: docs/cola-b.md
  * §2.1); the device applies it at Run either way, so the scan
  * configuration is only reported after Run.
  *
@@ -151,7 +152,7 @@ int  session_stopped(const struct session *s);
 const char *session_state_name(enum session_state st);
 int  session_halted(const struct session *s);
 /* The LMDscandatacfg lmscald writes: DIST (echoes by FREchoFilter), 8-bit
- * RSSI, the time block, every scan (COLA-B.md §2.2). */
+ * RSSI, the time block, every scan (docs/cola-b.md §2.2). */
 void session_wanted_datacfg(struct cola_scandatacfg *c);
 /* One line for STATUS=: "rear: streaming 25.0 scans/s, 2 spheres (1 locked),
  * device 25.00 Hz 0.1667° -5..185° DIST1 RSSI8". */

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * track.c — per-scan circle fits -> sphere tracks -> fixes (track.h,
- * METHOD.md §4).
+ * docs/method.md §4).
  *
  * Association: each scan's fits join the nearest live track within
  * assoc_dist_m (greedy by distance, one fit per track per scan; distance
@@ -9,7 +10,7 @@
  * (x_c, z_c, r') over the track's ring of fits: median and MAD-scale of the
  * ring, inliers = fits within TRACK_TRIM_SIGMAS scales on all three axes,
  * the mean and spread of the inliers.  Per-line estimates have heavy tails
- * (METHOD.md §4: no finite moments), which the window removes; inside it
+ * (docs/method.md §4: no finite moments), which the window removes; inside it
  * the mean is efficient.  Fits beyond the ring are judged against the last
  * window and pooled through running sums.  The per-line robust mean is
  * used for association, the lock pre-filter, the "unstable" grade and as
@@ -147,7 +148,7 @@ void track_params_default(struct track_params *p)
 	p->assoc_dist_m = 0.03;     /* > 3× the per-line centre noise at 5 m */
 	p->absent_s = 1.0;
 	p->update_interval_s = 1.0;
-	p->s_min_good_m = 0.015;    /* METHOD.md §4: good fixes, 15 mm <= S <= 55 mm */
+	p->s_min_good_m = 0.015;    /* docs/method.md §4: good fixes, 15 mm <= S <= 55 mm */
 	p->s_max_good_m = 0.055;
 	p->min_points_good = 8;
 	/* S > 0.066 m is r' < 0.035 m: an arc no operator aims for, and the

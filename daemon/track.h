@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * track.h — association of per-scan circle fits into sphere tracks and
- * their fusion into fixes (METHOD.md §4).  Pure: no I/O, fixed capacity.
+ * their fusion into fixes (docs/method.md §4).  Pure: no I/O, fixed capacity.
  */
 #ifndef LMSCAL_TRACK_H
 #define LMSCAL_TRACK_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * track_state.h — the definition of struct tracker (included by track.h;
  * callers embed the struct, only track.c touches its fields).

@@ -1,6 +1,6 @@
 # lmscald.yaml — configuration of the scanner calibration daemon.
 #
-# Keys marked "contract" are fixed by DESIGN.md; every other key has the
+# Keys marked "contract" are fixed by docs/design.md; every other key has the
 # default shown and may be left out.  Unknown or duplicate keys are errors;
 # check a file with:  lmscald -n -c /etc/lmscald/lmscald.yaml
 

@@ -1,5 +1,5 @@
 # vehicle.yaml — the paper's van (Yao, Wang and Sun, Tongji University):
-# roof points C1..C6 in the roles of docs/METHOD.md §6 and its three LMS511.
+# roof points C1..C6 in the roles of docs/method.md §6 and its three LMS511.
 # Read by `lmscal solve --vehicle`; the keys are described in solver/vehicle.hpp.
 
 edge_a: [C2, C1]          # long platform edge, front -> rear
@@ -39,7 +39,7 @@ scanners:
     feature_id: "201"
     feature_xyz_m: [0, -0.063, 0]
     # Centred on this method's result for the paper's data (heading:
-    # horizontal, METHOD.md §9).  The paper's window (x 2.49 +- 0.01 m,
+    # horizontal, docs/method.md §9).  The paper's window (x 2.49 +- 0.01 m,
     # gamma 268 +- 1 deg) is narrower than the method's own repeatability at
     # the stated precisions (sigma about 6 / 4 / 6 mm, 0.46 / 0.15 / 0.13 deg
     # with --points at 5 mm) and flagged a third of correct simulated

@@ -1,9 +1,10 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * cola.c — CoLa-B framing, the streaming deframer, the bounds-checked
  * big-endian reader/writer, SOPAS request builders and answer parsing.
  *
  * Everything here is a pure function over caller-owned memory: no I/O,
- * no malloc, no global state.  Wire format: COLA-B.md §1 and §2.
+ * no malloc, no global state.  Wire format: docs/cola-b.md §1 and §2.
  * The scan telegram itself lives in lmd.c.
  */
 #include "cola.h"
@@ -420,7 +421,7 @@ int cola_parse(const uint8_t *payload, size_t len, struct cola_msg *m)
 	if (k == COLA_UNKNOWN)
 		return -1;
 	if (k == COLA_SFA) {
-		/* "sFA" + uint16, no space, no name (COLA-B.md §2.1).
+		/* "sFA" + uint16, no space, no name (docs/cola-b.md §2.1).
 		 * args points at the code so a logger can dump it raw. */
 		if (len < 5)
 			return -1;
@@ -625,7 +626,7 @@ ssize_t cola_req_set_output_range(uint8_t *out, size_t cap, const struct cola_se
 void cola_put_scandatacfg(struct cola_writer *w, const struct cola_scandatacfg *c)
 {
 	/* The two 16-bit selectors go low byte first ("01 00" = DIST1,
-	 * encoder "01 00" = channel 1; COLA-B.md §2.2); the interval is a
+	 * encoder "01 00" = channel 1; docs/cola-b.md §2.2); the interval is a
 	 * normal big-endian uint16. */
 	cola_put_u8(w, c->channel_mask);
 	cola_put_u8(w, 0);

@@ -1,10 +1,11 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * cola.h — CoLa-B (binary SOPAS) framing, big-endian reading/writing,
  * request builders and answer parsing for SICK LMS5xx scanners.
  *
  * Pure functions: no I/O, no malloc.  Every function is total over its
  * input: malformed bytes give an error return, never a crash.
- * The wire format is docs COLA-B.md §1 (framing) and §2 (commands).
+ * The wire format is docs docs/cola-b.md §1 (framing) and §2 (commands).
  */
 #ifndef LMSCAL_COLA_H
 #define LMSCAL_COLA_H
@@ -17,7 +18,7 @@
 #define COLA_HEADER_LEN   8u    /* 02 02 02 02 + uint32 LEN */
 #define COLA_OVERHEAD     9u    /* header + XOR byte */
 /* Largest payload accepted.  The biggest plausible LMS5xx scan (5 echoes
- * + 5 RSSI channels) is about 17.5 kB (COLA-B.md §1.2); 64 KiB leaves
+ * + 5 RSSI channels) is about 17.5 kB (docs/cola-b.md §1.2); 64 KiB leaves
  * room and bounds the deframer's buffer. */
 #define COLA_MAX_PAYLOAD  65536u
 #define COLA_MAX_FRAME    (COLA_MAX_PAYLOAD + COLA_OVERHEAD)
@@ -114,10 +115,10 @@ struct cola_msg {
 int cola_parse(const uint8_t *payload, size_t len, struct cola_msg *m);
 /* Three-letter type ("sAN"), "???" for COLA_UNKNOWN. */
 const char *cola_kind_str(enum cola_kind k);
-/* SOPAS error name for an sFA code (COLA-B.md §2.4), "unknown" otherwise. */
+/* SOPAS error name for an sFA code (docs/cola-b.md §2.4), "unknown" otherwise. */
 const char *cola_error_name(uint16_t code);
 
-/* ---- request builders (COLA-B.md §2.2) ---------------------------------
+/* ---- request builders (docs/cola-b.md §2.2) ---------------------------------
  * Each writes one complete frame into out and returns its length, or -1
  * when out_cap is too small. */
 
@@ -134,14 +135,14 @@ struct cola_sector {
 	int32_t  start_1e4deg;
 	int32_t  stop_1e4deg;
 };
-#define COLA_MAX_SECTORS 4   /* NAV310/LRS36xx always send 4 (COLA-B.md §2.2) */
+#define COLA_MAX_SECTORS 4   /* NAV310/LRS36xx always send 4 (docs/cola-b.md §2.2) */
 struct cola_scancfg {
 	uint32_t freq_hz100;     /* 1/100 Hz: 2500 = 25 Hz */
 	uint16_t n_sectors;
 	struct cola_sector sector[COLA_MAX_SECTORS];
 };
 
-/* LMDscandatacfg, 13 bytes (COLA-B.md §2.2). */
+/* LMDscandatacfg, 13 bytes (docs/cola-b.md §2.2). */
 struct cola_scandatacfg {
 	uint8_t  channel_mask;   /* echo bit mask, sent as two bytes mask,00 */
 	uint8_t  remission;      /* bool */

@@ -1,10 +1,11 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * lmd.c — LMDscandata telegram (COLA-B.md §3) decoder and encoder.
+ * lmd.c — LMDscandata telegram (docs/cola-b.md §3) decoder and encoder.
  *
  * The decoder fills a fixed-capacity struct from one unframed payload and
  * insists that parsing ends exactly at the payload length; the encoder is
  * its inverse, used by the simulator and by round-trip tests.  Conflict
- * rules from COLA-B.md §7: the version is not validated, start angles are
+ * rules from docs/cola-b.md §7: the version is not validated, start angles are
  * signed, name/comment length prefixes may be uint8 or uint16.
  * No I/O, no malloc, no per-call zeroing of the big data arrays.
  */
@@ -229,7 +230,7 @@ int lmd_decode(const uint8_t *payload, size_t len, struct lmd_scan *s, const cha
 			return fail(why, "short position block");
 	}
 
-	/* Name and comment prefixes are uint8 or uint16 (COLA-B.md §7):
+	/* Name and comment prefixes are uint8 or uint16 (docs/cola-b.md §7):
 	 * keep the first reading that ends exactly at LEN, uint8 first. */
 	static const int widths[4][2] = { { 1, 1 }, { 1, 2 }, { 2, 1 }, { 2, 2 } };
 	for (unsigned k = 0; k < 4; k++)

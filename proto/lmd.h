@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * lmd.h — the LMDscandata scan telegram (COLA-B.md §3): decoder into a
+ * lmd.h — the LMDscandata scan telegram (docs/cola-b.md §3): decoder into a
  * fixed-capacity struct and an encoder for the same struct, so that
  * decode(encode(x)) == x.  No I/O, no malloc.
  */
@@ -25,7 +26,7 @@ struct lmd_channel {
 	char     content[6];         /* "DIST1", "RSSI1", … NUL-terminated */
 	float    scale;              /* value * scale + offset */
 	float    offset;
-	int32_t  start_1e4deg;       /* signed (COLA-B.md §7) */
+	int32_t  start_1e4deg;       /* signed (docs/cola-b.md §7) */
 	uint16_t step_1e4deg;
 	uint16_t count;
 	uint16_t data[LMD_MAX_POINTS]; /* 8-bit channels are widened */

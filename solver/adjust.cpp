@@ -138,7 +138,7 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 	Eigen::Vector3d ang = angles_from_rotation(R0);
 	if (std::fabs(std::cos(ang(1))) < 1e-6)
 		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
-				 "of METHOD.md §3 is singular");
+				 "of docs/method.md §3 is singular");
 	Eigen::Matrix<double, 7, 1> th;
 	th << T(0, 3), T(1, 3), T(2, 3), ang(0), ang(1), ang(2), m0;
 
@@ -200,7 +200,7 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 	th.head<3>() += c_T;
 	if (std::fabs(std::cos(th(4))) < 1e-6)
 		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
-				 "of METHOD.md §3 is singular");
+				 "of docs/method.md §3 is singular");
 
 	Eigen::MatrixXd Ninv = N.inverse();
 	out.params = th;

@@ -1,6 +1,6 @@
-// adjust.hpp — the scanner -> TS adjustment (METHOD.md §7): closed form by
+// adjust.hpp — the scanner -> TS adjustment (docs/method.md §7): closed form by
 // Eigen::umeyama, then Gauss-Newton on (x, y, z, α, β, γ[, scale]) of the
-// METHOD.md §3 model p_T = t + m·R3(γ)R2(β)R1(α)·p_S with analytic Jacobian.
+// docs/method.md §3 model p_T = t + m·R3(γ)R2(β)R1(α)·p_S with analytic Jacobian.
 //
 // Both sides are observations: point i has covariance Σ_T,i in the TS frame
 // and Σ_S,i in the scanner frame; the fit weights its TS-frame residual by

@@ -695,7 +695,7 @@ int cmd_cloud(int argc, char **argv)
 	}
 	std::vector<std::string> comments;
 	comments.push_back(std::string("lmscal cloud ") + LMSCAL_VERSION);
-	comments.push_back("frame vehicle (METHOD.md 2): x to the rear, z up, metres");
+	comments.push_back("frame vehicle (docs/method.md 2): x to the rear, z up, metres");
 	comments.push_back("scan = the telegram's scan counter extended over 16-bit wraps; "
 	                   "echo = k of DISTk; intensity = RSSIk, 0 when absent");
 	for (std::size_t i = 0; i < c.sources.size(); ++i) {

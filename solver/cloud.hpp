@@ -9,7 +9,7 @@
 //
 // Below the two entry points: the pieces they are built from, exposed for
 // the unit tests and the benchmark (recording reader, beam tables, the polar
-// mapping of METHOD.md §2).  The telegram decoding is proto/lmd.c's; nothing
+// mapping of docs/method.md §2).  The telegram decoding is proto/lmd.c's; nothing
 // here knows byte offsets.
 #pragma once
 
@@ -42,7 +42,7 @@ int cmd_ground(int argc, char **argv);
 
 // ---- building blocks ------------------------------------------------------
 
-// METHOD.md §2: a beam with telegram angle θ and range r is the scanner-frame
+// docs/method.md §2: a beam with telegram angle θ and range r is the scanner-frame
 // point (−r·cos θ, 0, −r·sin θ).  The one place this mapping is written.
 inline Eigen::Vector3d scanner_point_from_polar(double range_m, double angle_deg)
 {
@@ -50,7 +50,7 @@ inline Eigen::Vector3d scanner_point_from_polar(double range_m, double angle_deg
 	return Eigen::Vector3d(-range_m * std::cos(th), 0.0, -range_m * std::sin(th));
 }
 
-// Smallest range the device reports as a real echo (COLA-B.md §3: DIST 0 no
+// Smallest range the device reports as a real echo (docs/cola-b.md §3: DIST 0 no
 // echo, 1 dazzled, 4…15 reserved), in mm after scale and offset.
 constexpr double kMinValidRangeMm = 16.0;
 

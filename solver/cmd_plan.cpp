@@ -1,7 +1,7 @@
 // cmd_plan.cpp — `lmscal plan`: reads the vehicle file, the approximate
 // pose (--pose, a stored version, or the empirical range's centre) and the
 // planned spheres, runs the pre-analysis of plan.hpp and prints it as text
-// or JSON (DESIGN.md contract; options beyond it documented in lmscal(1)).
+// or JSON (docs/design.md contract; options beyond it documented in lmscal(1)).
 #include "cmd_plan.hpp"
 
 #include <algorithm>

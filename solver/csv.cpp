@@ -1,5 +1,5 @@
 // csv.cpp — cartesian and polar survey CSV (see csv.hpp): the header, its
-// synonyms and dialect, quoted fields and the polar reduction of METHOD.md §5.
+// synonyms and dialect, quoted fields and the polar reduction of docs/method.md §5.
 #include "csv.hpp"
 
 #include <cmath>
@@ -173,7 +173,7 @@ std::vector<SurveyPoint> parse_xyz_rows(const std::string &file, const std::vect
 	return pts;
 }
 
-// METHOD.md §5: a polar observation from a station.
+// docs/method.md §5: a polar observation from a station.
 Eigen::Vector3d polar_to_xyz(const Eigen::Vector3d &station, double hi_m, double hz_rad, double zen_rad,
 			     double dist_m)
 {

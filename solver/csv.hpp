@@ -1,6 +1,6 @@
 // csv.hpp — survey CSV files with a header that names the columns (never a
 // guessed order): cartesian `id,x,y,z` and its synonyms, or polar (direction,
-// zenith angle, slope distance, reduced with METHOD.md §5).  Delimiter and
+// zenith angle, slope distance, reduced with docs/method.md §5).  Delimiter and
 // decimal mark per CsvDialect; fields may be quoted ("a;b", "" for a quote);
 // `#` starts a comment line.  Bytes in, points out; errors name
 // FILE:LINE: field.

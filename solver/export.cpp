@@ -134,7 +134,7 @@ std::string yaml_text(const SolveResult &r, const std::string &parent, const std
 	const Eigen::Vector3d rpy = rpy_from_rotation(R);
 	std::string y;
 	y += "# lmscal extrinsics, scanner -> vehicle: p_" + parent + " = t + R * p_" + child + "\n";
-	y += "# R = R3(gamma)*R2(beta)*R1(alpha) (METHOD.md section 3) = Rz(yaw)*Ry(pitch)*Rx(roll)\n";
+	y += "# R = R3(gamma)*R2(beta)*R1(alpha) (docs/method.md section 3) = Rz(yaw)*Ry(pitch)*Rx(roll)\n";
 	y += "scanner: " + r.scanner + "\n";
 	y += "version: " + std::to_string(r.version) + "\n";
 	y += "time: \"" + r.time_utc + "\"\n";

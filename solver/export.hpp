@@ -4,7 +4,7 @@
 // static_transform_publisher command line (named arguments, quaternion).
 //
 // ROS and URDF use fixed-axis roll-pitch-yaw, R = Rz(yaw)·Ry(pitch)·Rx(roll),
-// with active right-handed rotations; METHOD.md's R1/R2/R3 are passive.  Both
+// with active right-handed rotations; docs/method.md's R1/R2/R3 are passive.  Both
 // describe the same matrix R of p_vehicle = t + R·p_scanner, so the export
 // goes angles -> R (frames.hpp) -> rpy, never by rearranging angle signs.
 #pragma once
@@ -17,7 +17,7 @@
 
 namespace lmscal {
 
-// R of p_target = t + R·p_source for a pose of METHOD.md §3.
+// R of p_target = t + R·p_source for a pose of docs/method.md §3.
 Eigen::Matrix3d pose_rotation(const Pose &p);
 // [R t; 0 0 0 1], the homogeneous matrix of the same transform.
 Eigen::Matrix4d pose_matrix(const Pose &p);

@@ -1,4 +1,4 @@
-// frames.cpp — the rotation convention of METHOD.md §3: elementary rotations,
+// frames.cpp — the rotation convention of docs/method.md §3: elementary rotations,
 // their product R3(γ)·R2(β)·R1(α), the angles back from a matrix, and angle
 // wrapping.  Nothing here knows about scanners or vehicles.
 #include "frames.hpp"

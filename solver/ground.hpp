@@ -18,7 +18,7 @@
 namespace lmscal {
 
 struct GroundFitOptions {
-	double inlier_m = 3 * 0.007;   // 3 σ_r of the LMS511 (METHOD.md §4)
+	double inlier_m = 3 * 0.007;   // 3 σ_r of the LMS511 (docs/method.md §4)
 	double band_m = 0.5;           // candidates: points within this of the lowest
 	double low_quantile = 0.02;    // "the lowest" = this quantile of Z (ignores a few strays below)
 	double max_slope_deg = 20.0;   // the ground is nearly level in the vehicle frame

@@ -276,7 +276,7 @@ std::vector<SurveyPoint> gsi_parse(const std::string &file, const std::vector<st
 				if (m.empty() && !s->empty())
 					m = *s;
 			p.unusable = m;
-			// METHOD.md §5 with r0 = 0, the reflector height taken off.
+			// docs/method.md §5 with r0 = 0, the reflector height taken off.
 			p.xyz_m = Eigen::Vector3d(st.xyz_m.x() + sd * std::sin(zen) * std::cos(hz),
 						  st.xyz_m.y() + sd * std::sin(zen) * std::sin(hz),
 						  st.xyz_m.z() + st.hi_m + sd * std::cos(zen) - st.hr_m);

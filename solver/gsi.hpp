@@ -2,7 +2,7 @@
 // line, words in any order, unknown word indices skipped; a block with a
 // point id (WI 11) and target coordinates (81/82/83) is a point, one with
 // Hz/V/slope distance (21/22/31) is reduced from the station block before it
-// (METHOD.md §5).  A value written as dashes is missing: the point is kept
+// (docs/method.md §5).  A value written as dashes is missing: the point is kept
 // as unusable.  Bytes in, points out; errors name FILE:LINE: field.
 #pragma once
 

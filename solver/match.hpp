@@ -1,5 +1,5 @@
 // match.hpp — which logged sphere is which TS point.  Distances between
-// points are frame-invariant (METHOD.md §7), so every injective assignment
+// points are frame-invariant (docs/method.md §7), so every injective assignment
 // of the smaller set into the larger is scored by the RMS mismatch of all
 // pairwise distances (the feature point, fixed on both sides, included).
 // The best is accepted when its RMS is within tolerance and the second best

@@ -1,4 +1,4 @@
-// repeat.cpp — repeatability statistics (METHOD.md §8), the runs CSV reader
+// repeat.cpp — repeatability statistics (docs/method.md §8), the runs CSV reader
 // and the `repeat` subcommand.
 #include "repeat.hpp"
 

@@ -1,4 +1,4 @@
-// repeat.hpp — repeatability of calibrations (METHOD.md §8): parameter sets
+// repeat.hpp — repeatability of calibrations (docs/method.md §8): parameter sets
 // of n runs compared as differences from the first, their n − 1 standard
 // deviations and the adopted mean, angles unwrapped onto one branch first.
 // Runs come from stored versions or from a CSV file `run,x,y,z,alpha,beta,gamma`.

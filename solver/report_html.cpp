@@ -293,7 +293,7 @@ std::string draw_view(const VehicleScene &s, int a, int b, const char *title)
 	label(w, 0, 0, "O (vehicle)", "#555", 6, 14);
 
 	// Roof points; the two antennas lie on the vehicle's X–Z plane by the
-	// frame's definition (METHOD.md §6), so |Y| of a few cm marks them.
+	// frame's definition (docs/method.md §6), so |Y| of a few cm marks them.
 	for (const auto &kv : s.roof) {
 		const Eigen::Vector2d q = P(kv.second);
 		const bool antenna = std::fabs(kv.second[1]) < 0.02;

@@ -1,5 +1,5 @@
 // result.cpp — the JSON form of a SolveResult: the contract of
-// `lmscal solve --json` (DESIGN.md) plus the fields the version store keeps
+// `lmscal solve --json` (docs/design.md) plus the fields the version store keeps
 // (inputs with their SHA-256, points, roof points, settings, version chain).
 // result_from_json is the strict inverse: every missing or mistyped field is
 // an error naming its path, so a damaged store file is never half-read.

@@ -12,7 +12,7 @@
 
 namespace lmscal {
 
-// Six parameters of a transform source -> target (METHOD.md §3):
+// Six parameters of a transform source -> target (docs/method.md §3):
 // p_t = (x, y, z) + R3(gamma)·R2(beta)·R1(alpha)·p_s; angles in degrees.
 struct Pose {
 	double x_m = 0, y_m = 0, z_m = 0;
@@ -103,7 +103,7 @@ struct SolveResult {
 	int supersedes = 0;            // previous accepted version, 0 = none
 };
 
-// JSON of the contract (DESIGN.md, lmscal --json) plus the store's fields.
+// JSON of the contract (docs/design.md, lmscal --json) plus the store's fields.
 nlohmann::json to_json(const SolveResult &r);
 SolveResult result_from_json(const nlohmann::json &j);   // throws on bad input
 nlohmann::json pose_json(const PoseEstimate &p);

@@ -1,7 +1,7 @@
 // solve.hpp — one `lmscal solve`: inputs read and checked, common points
 // assembled (from --points or from the results log with matching), the
-// vehicle frame (METHOD.md §6), the scanner -> TS adjustment and the
-// extrinsics (METHOD.md §7) with propagated standard deviations, and the
+// vehicle frame (docs/method.md §6), the scanner -> TS adjustment and the
+// extrinsics (docs/method.md §7) with propagated standard deviations, and the
 // checks (empirical range, σ0 plausibility, outliers, roof geometry).
 #pragma once
 

@@ -1,4 +1,4 @@
-// survey.hpp — total-station files (docs/survey-formats.md, METHOD.md §5),
+// survey.hpp — total-station files (docs/survey-formats.md, docs/method.md §5),
 // recognised by content, into points of the TS frame (x north, y east, z up):
 // CSV with a named header (cartesian or polar, several dialects, csv.hpp),
 // Leica GSI-8/GSI-16 (coordinates or polar blocks, gsi.hpp) and LandXML

@@ -1,5 +1,5 @@
 // vehicle.cpp — reading vehicle.yaml into a VehicleConfig, and the vehicle
-// frame of METHOD.md §6 from the roof points.
+// frame of docs/method.md §6 from the roof points.
 #include "vehicle.hpp"
 
 #include <algorithm>
@@ -66,7 +66,7 @@ ScannerConfig read_scanner(const std::string &file, const YamlNode &n, const std
 	if (!v)
 		input_fail(file, n.line, field + ".name", "missing");
 	s.name = yaml_string(file, *v, field + ".name");
-	// [a-z0-9_-]+, the daemon's scanner names (DESIGN.md contract).
+	// [a-z0-9_-]+, the daemon's scanner names (docs/design.md contract).
 	const bool name_ok = !s.name.empty() &&
 		std::all_of(s.name.begin(), s.name.end(), [](char c) {
 			return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';

@@ -1,5 +1,5 @@
 // vehicle.hpp — the vehicle file (vehicle.yaml) and the vehicle frame from
-// the roof points (METHOD.md §6).  The file names the roof point roles, the
+// the roof points (docs/method.md §6).  The file names the roof point roles, the
 // heading method, the sphere radius, the observation precisions the
 // adjustment assumes, and per scanner its feature point and empirical range.
 //
@@ -120,7 +120,7 @@ struct VehicleFrame {
 	Eigen::Vector3d angles_rad;   // α, β, γ as computed (not wrapped)
 };
 
-// METHOD.md §6 from the six roof points in TS coordinates, order a0 a1 b0 b1
+// docs/method.md §6 from the six roof points in TS coordinates, order a0 a1 b0 b1
 // front rear (VehicleConfig::roof_ids).  Throws InputError when the geometry
 // admits no frame (coincident points, no heading root).
 VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,

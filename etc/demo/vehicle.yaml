@@ -1,6 +1,6 @@
 # etc/demo/vehicle.yaml — the van of the demo scene (etc/demo/scene.yaml):
 # the same roof point roles as the paper's van, its rear scanner only.
-# The demo uses the exact heading ("platform", METHOD.md §6), which the
+# The demo uses the exact heading ("platform", docs/method.md §6), which the
 # simulated scene is built with.
 
 edge_a: [C2, C1]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // bench_cloud.cpp — figures for `lmscal cloud` (printed against targets, no
 // pass/fail on timing):
 //   1. points/s from decoded scans to PLY records, one core (target >= 20

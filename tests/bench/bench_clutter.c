@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_clutter.c — the detector in simulated rooms of things that are not
  * spheres (lms511-sim's scan model, 5 mrad spot, 24 s, two seeds):

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_detect.c — figures for the detector and the tracker against the
- * DESIGN.md targets (printed, never asserted):
+ * docs/design.md targets (printed, never asserted):
  *   1. detect_scan + track_scan throughput on 1141-point scans with three
  *      spheres, a wall and the ground (target: the daemon's 50 000 scans/s
  *      including decode, i.e. ≤ 20 µs per scan);
@@ -9,7 +10,7 @@
  *      (target ≤ 0.2), for each fitter, and at σ_r = 1 mm where the
  *      small-noise theory holds.  The radius bias judged against the
  *      target is the median (per-line estimates have no finite moments,
- *      METHOD.md §4), printed with its standard error; the 5 %-trimmed
+ *      docs/method.md §4), printed with its standard error; the 5 %-trimmed
  *      mean (5 % off each end) is printed beside it.  "det." marks the
  *      detector's fitter (detect.c: Hyper start, cfit_beam); "range ML"
  *      is cfit_range started from it, plain and with either correction;
@@ -93,7 +94,7 @@ static void bench_throughput(void)
 
 /* KCR bound of the centre and radius for the given points' true normals:
  * Cov ⪰ (Wᵀ Σ⁻¹ W)⁻¹, rows [u, v, 1], Σ the normal variance of each point
- * (METHOD.md §4 with the effective σ of range noise: σ_r·|cos ψ|). */
+ * (docs/method.md §4 with the effective σ of range noise: σ_r·|cos ψ|). */
 static void kcr(const double *x, const double *z, int n, double xc, double zc, double sigma_r,
                 double cov[3][3])
 {

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_inject.c — the sphere injector (tests/sim/sim_inject.c) as a tool,
  * and its speed as a bench.
@@ -7,7 +8,7 @@
  *
  * writes OUT.bin: the recording IN.bin (concatenated CoLa-B frames) with
  * reference spheres of radius R centred at (X, Y, Z) and y-axis poles put
- * in, in the scanner frame (METHOD.md §2), the scans repeated N times;
+ * in, in the scanner frame (docs/method.md §2), the scans repeated N times;
  * every beam the objects do not hide keeps its recorded value.  Without
  * arguments it prints how fast it injects (make bench).
  */

@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # bench_live.sh — lmscald's CPU use live with three simulated scanners at
-# 25 Hz on loopback (DESIGN.md target: <= 1 % of one core).  Prints the
+# 25 Hz on loopback (docs/design.md target: <= 1 % of one core).  Prints the
 # figure; never fails on it.
 set -u
 . tests/e2e/lib.sh

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_mixed.c — honesty of the fix's sigmas with mixed pixels: one
  * sphere at 2, 2.5 and 3 m in lms511-sim's scan model (σ_r 7 mm), a wall

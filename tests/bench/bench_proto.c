@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_proto.c — throughput of the protocol layer alone: the real LMS511
  * recording replayed many times through the deframer (64 KiB reads),
  * cola_parse and lmd_decode.  Prints MB/s and scans/s; the daemon's replay
- * target (DESIGN.md: >= 50 000 scans/s on one core, everything included)
+ * target (docs/design.md: >= 50 000 scans/s on one core, everything included)
  * is the figure to compare with.  No pass/fail on timing; exits non-zero
  * only if the data cannot be read or does not decode.
  */

@@ -1,6 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
-# bench_replay.sh — lmscald --replay throughput and peak RSS (DESIGN.md
+# bench_replay.sh — lmscald --replay throughput and peak RSS (docs/design.md
 # targets: >= 50 000 scans/s on one core for 25 Hz 1141-point DIST1+RSSI1
 # scans with 3 spheres; peak RSS <= 4 MiB).  Prints figures; timing is
 # never a pass/fail criterion, only a failed run is.

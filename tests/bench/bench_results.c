@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_results.c — what a durable record costs the daemon's loop: the
  * time results_sphere takes (format, one write(2), fdatasync, the check

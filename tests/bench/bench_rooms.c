@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_rooms.c — the detector on real rooms: the device recordings looped
  * to 24 s (LMS511) and 60 s (TiM) with simulated spheres put into them (tests/sim/sim_inject.c,

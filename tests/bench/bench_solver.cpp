@@ -1,7 +1,8 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // bench_solver.cpp — time of one complete `lmscal solve` computation
 // including file I/O (vehicle.yaml, survey CSV, points CSV, hashing the
 // inputs), for the paper's 4-point problem and a simulated 20-point one.
-// Target (DESIGN.md): < 50 ms per solve.  Prints figures; no pass/fail.
+// Target (docs/design.md): < 50 ms per solve.  Prints figures; no pass/fail.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

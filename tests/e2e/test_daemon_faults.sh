@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_faults.sh — lmscald's recovery from the device faults of
-# DESIGN.md "Behaviour under faults", each against lms511-sim on loopback:
+# docs/design.md "Behaviour under faults", each against lms511-sim on loopback:
 # a stalled stream (scan watchdog), a dropped connection, a refused login
 # (bounded backoff), a scanner that is off and then boots, a device that
 # does not answer while booting, sFA answers and a stream split into tiny

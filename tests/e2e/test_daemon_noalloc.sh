@@ -1,6 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
-# test_daemon_noalloc.sh — "no heap allocation per scan" (DESIGN.md
+# test_daemon_noalloc.sh — "no heap allocation per scan" (docs/design.md
 # targets), counted rather than timed: valgrind's heap summary of
 # `lmscald --replay` is the same for 100 and for 1000 simulated scans with
 # three spheres, and memcheck finds no error.  Skipped without valgrind.

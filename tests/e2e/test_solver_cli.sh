@@ -1,7 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # test_solver_cli.sh — `lmscal solve` end to end on the paper's worked
-# example (METHOD.md §9): --points with both headings, the free scale, a
+# example (docs/method.md §9): --points with both headings, the free scale, a
 # Leica GSI-16 survey, the results log with automatic matching (torn last
 # line, a reconnection duplicate, another scanner's fixes) and --match; the
 # exit codes: 0 accepted, 3 flagged (a 6 cm blunder), 1 for bad input with
@@ -28,7 +28,7 @@ expect_err() {
 		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
 }
 
-# check_json FILE EXPECTED... : python compares the --json object with METHOD.md §9.
+# check_json FILE EXPECTED... : python compares the --json object with docs/method.md §9.
 check_json() {
 	python3 - "$@" <<'PY'
 import json, sys
@@ -100,12 +100,12 @@ grep -q "3  computed but flagged" "$T/out" && ok "  help documents exit 3" || ba
 
 run 0 "paper, --points, heading horizontal" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
-check_json "$T/out" horizontal && ok "  METHOD.md §9 values" || bad "  METHOD.md §9 values"
+check_json "$T/out" horizontal && ok "  docs/method.md §9 values" || bad "  docs/method.md §9 values"
 
 sed 's/^heading: horizontal.*/heading: platform/' etc/vehicle.yaml >"$T/platform.yaml"
 run 0 "paper, --points, heading platform" solve --vehicle "$T/platform.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
-check_json "$T/out" platform && ok "  METHOD.md §9 platform rows" || bad "  METHOD.md §9 platform rows"
+check_json "$T/out" platform && ok "  docs/method.md §9 platform rows" || bad "  docs/method.md §9 platform rows"
 
 run 0 "paper, --scale" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --scale --json

@@ -115,7 +115,7 @@ grep -q '</html>' "$T/rep.html" || fail "repeat report incomplete"
 grep -q '"std":{"alpha_deg":0.0' "$T/rep" || fail "repeat std not zero: $(cat "$T/rep")"
 printf 'run,x,y,z,alpha,beta,gamma\na,0,0,0,359.55,0,0\nb,0,0,0,0.51,0,0\n' >"$T/runs.csv"
 run repeat --runs "$T/runs.csv" >"$T/rep2" || fail "repeat --runs exit $?"
-# 359.55 and 0.51 are 0.96 apart; their mean is 0.03 (METHOD.md §8).
+# 359.55 and 0.51 are 0.96 apart; their mean is 0.03 (docs/method.md §8).
 awk '$1 == "mean" { m = $5 } $1 == "b" && NF == 7 && $5 ~ /^\+/ { d = $5 }
      END { exit !(m == "0.0300" && d == "+0.9600") }' "$T/rep2" || fail "repeat mean: $(cat "$T/rep2")"
 printf 'run,x,y,z,alpha,beta,gamma\na,0,0,0,1,0,0\nb,0,zero,0,1,0,0\n' >"$T/bad.csv"

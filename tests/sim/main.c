@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * main.c — lms511-sim: a simulated SICK LMS511 for tests and the demo.
  * Three modes: a CoLa-B TCP device (default), --capture (the byte stream

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * scangen.c — synthetic scans for detector tests (scangen.h).
  *
@@ -9,7 +10,7 @@
 #include <string.h>
 #include "scangen.h"
 
-/* COLA-B.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
+/* docs/cola-b.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
 #define SCANGEN_MIN_VALID 16.0
 
 void scangen_rng_seed(struct scangen_rng *g, uint64_t seed)

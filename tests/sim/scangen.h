@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * scangen.h — synthetic LMDscandata scans of a 2-D scene in the scan plane,
  * for the detector's unit tests and benches (not used by lms511-sim).
  *
- * The scene lives in the scanner frame's x-z plane (METHOD.md §2): circles
+ * The scene lives in the scanner frame's x-z plane (docs/method.md §2): circles
  * (a sphere's cut, radius r' = sqrt(R² − S²), or a pole), and line segments
  * (ground, walls).  Each beam is ray-cast exactly, Gaussian range noise σ_r
  * is added from a seeded PRNG and the range is quantised to the channel's
@@ -65,7 +66,7 @@ int scangen_add_sphere(struct scangen_scene *sc, double x_m, double z_m, double 
 int scangen_add_pole(struct scangen_scene *sc, double x_m, double z_m);
 int scangen_add_line(struct scangen_scene *sc, double x0_m, double z0_m, double x1_m, double z1_m);
 
-/* Scanner-frame point of telegram angle theta at range r (METHOD.md §2). */
+/* Scanner-frame point of telegram angle theta at range r (docs/method.md §2). */
 void scangen_beam_point(double range_m, double theta_deg, double *x_m, double *z_m);
 /* Noiseless range of the nearest hit along the beam, or 0 for none. */
 double scangen_true_range(const struct scangen_scene *sc, double theta_deg);

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_device.c — request dispatch of the simulated LMS511.  Answer layouts
- * follow COLA-B.md §2.2 byte for byte (answers always carry the space after
+ * follow docs/cola-b.md §2.2 byte for byte (answers always carry the space after
  * the name, sFA has neither).  Unknown variables get sFA 00 03, unknown
  * methods sFA 00 02, as the recordings show for the real device.
  */
@@ -9,7 +10,7 @@
 #include <stdio.h>
 #include <string.h>
 
-/* SOPAS error codes used here (COLA-B.md §2.4). */
+/* SOPAS error codes used here (docs/cola-b.md §2.4). */
 #define SFA_ACCESS_DENIED      0x0001
 #define SFA_UNKNOWN_METHOD     0x0002
 #define SFA_UNKNOWN_VARIABLE   0x0003
@@ -19,7 +20,7 @@
 #define SFA_WRITE_DENIED       0x000A
 #define SFA_UNKNOWN_COMMAND    0x000C
 
-/* The LMS511 field of view in 1/10000 degree (COLA-B.md §4 item 1). */
+/* The LMS511 field of view in 1/10000 degree (docs/cola-b.md §4 item 1). */
 #define FOV_START_1E4DEG (-50000)
 #define FOV_STOP_1E4DEG  1850000
 
@@ -292,7 +293,7 @@ static ssize_t write_scandatacfg(struct sim_device *d, const struct cola_msg *m,
 	if (c.channel_mask == 0 || c.resolution > 1 || c.output_interval == 0)
 		return sim_dev_sfa(out, cap, SFA_INVALID_DATA);
 	/* LMS5xx firmware ignores single-echo selection in the mask
-	 * (COLA-B.md §2.2): echoes follow FREchoFilter. */
+	 * (docs/cola-b.md §2.2): echoes follow FREchoFilter. */
 	d->out.data = c;
 	d->interval_phase = 0;
 	return ans_empty(d, out, cap, "sWA LMDscandatacfg ");
@@ -383,7 +384,7 @@ static int field_index(const char *name)
 	return n;
 }
 
-/* sRA fieldNNN: the definition layout of COLA-B.md §2.2 ("field
+/* sRA fieldNNN: the definition layout of docs/cola-b.md §2.2 ("field
  * definitions"): distance scale and offset (float32), angular step and
  * offset, type, number, then the segmented, rectangular, radial (never
  * used on LMS5xx) and dynamic parts, each behind a uint16 presence flag,

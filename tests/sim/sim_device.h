@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_device.h — the LMS511 as a state machine without I/O: answers one
- * CoLa-B request at a time (COLA-B.md §2.2) and produces the scan of each
+ * CoLa-B request at a time (docs/cola-b.md §2.2) and produces the scan of each
  * period.  Access level, measurement state, subscription and the pending
  * scan configuration behave like the device: a login stops measurement,
  * "sMN Run" resumes it and applies mLMPsetscancfg.  It also answers the

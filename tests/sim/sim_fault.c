@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_fault.c — fault SPEC parsing and frame corruption.  Corruptions are
- * chosen to exercise a resynchronising deframer (COLA-B.md §1.2): garbage
+ * chosen to exercise a resynchronising deframer (docs/cola-b.md §1.2): garbage
  * sometimes contains a false 02 02 02 02 header, truncation leaves a frame
  * whose LEN promises bytes that belong to the next frame.
  */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_fault.h — the faults lms511-sim can inject (--faults SPEC), parsed
  * from "name[=value],…", and the per-frame corruption shared by the TCP

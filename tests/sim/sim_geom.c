@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * sim_geom.c — rotation matrices R1, R2, R3 exactly as METHOD.md §3 writes
+ * sim_geom.c — rotation matrices R1, R2, R3 exactly as docs/method.md §3 writes
  * them (note the sign placement: R1(α) has +sin in row 1), composition and
  * the angle extraction the solver uses, so that a pose written in a scene
  * and one printed by --truth round-trip.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_inject.c — simulated spheres in real recordings (sim_inject.h).
  *
@@ -14,7 +15,7 @@
 #include "cola.h"
 #include "sim_inject.h"
 
-/* COLA-B.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
+/* docs/cola-b.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
 #define INJECT_MIN_VALID 16u
 /* The spot is sampled by a centre ray and rings of 6 and 12: each ray
  * stands for 1/19 of the footprint's area, the rings at the radius that

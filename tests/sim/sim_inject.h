@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_inject.h — simulated reference spheres (and round occluders) put into
  * real device recordings, so that the detector is measured against real
@@ -14,7 +15,7 @@
  * SIM_INJECT_MERGE_M apart along the beam (a mixed pixel), otherwise the
  * nearer one is the first echo, as in sim_raycast.c.
  *
- * Geometry is in the scanner frame of METHOD.md §2 (scan plane y = 0,
+ * Geometry is in the scanner frame of docs/method.md §2 (scan plane y = 0,
  * beam of telegram angle θ along (−cos θ, 0, −sin θ)).  Not here: reading
  * files (the callers), the simulator's own scenes (sim_scene.c).
  */

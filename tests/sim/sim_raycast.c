@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_raycast.c — ray/sphere, ray/plane, ray/vertical-cylinder (poles and
  * the legs of walkers) and ray/finite-wall intersections.  Only the entry point of each surface counts: a beam that

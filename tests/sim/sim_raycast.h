@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_raycast.h — casts one laser beam into a scene: intersections with the
  * spheres alive at a scene time, the planes and the poles, sorted nearest

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_rng.c — xoshiro256** (Blackman & Vigna) with splitmix64 seeding and a
  * polar Box-Muller transform.  Written for reproducible simulations: the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_rng.h — the simulator's own deterministic random numbers: xoshiro256**
  * seeded through splitmix64, uniform doubles and Box-Muller Gaussians.

@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_scan.c — one simulated LMS511 revolution.  Beam i has telegram angle
  * start + i·step exactly as the telegram will state it, so a decoder that
- * maps (angle, range) back with METHOD.md §2 lands on the cast geometry up
+ * maps (angle, range) back with docs/method.md §2 lands on the cast geometry up
  * to the range noise and the 1 mm quantisation.
  */
 #include "sim_scan.h"
@@ -13,7 +14,7 @@
 
 #include "sim_raycast.h"
 
-/* DIST values below 16 mean "no echo / dazzled / reserved" (COLA-B.md §3):
+/* DIST values below 16 mean "no echo / dazzled / reserved" (docs/cola-b.md §3):
  * a real echo that close is reported as 0 too. */
 #define SCAN_MIN_VALID_MM 16
 

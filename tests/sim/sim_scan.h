@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_scan.h — turns the scene at one scene time into an LMDscandata
  * telegram struct (proto/lmd.h): beams by the current output settings,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_scene.c — strict YAML reader for lms511-sim scenes (libyaml document
  * API).  Unknown keys, duplicate keys, wrong types, values out of range and
@@ -6,7 +7,7 @@
  *
  * Schema (all lengths in metres, angles in degrees, vehicle frame = origin at
  * the foot of the front antenna axis on the roof platform, X to the rear,
- * Z up; METHOD.md §2):
+ * Z up; docs/method.md §2):
  *
  *   scanner:                        # required
  *     name: rear                    # default "scanner"
@@ -67,7 +68,7 @@
  *       leg_radius_m: 0.06          # > 0
  *       leg_height_m: 0.85          # > 0
  *   roof:                           # optional; needed for --survey
- *     C1: [x, y, z]                 # all six required (METHOD.md §6 roles)
+ *     C1: [x, y, z]                 # all six required (docs/method.md §6 roles)
  *     C2: ...  C6: ...
  *     antenna_height_m: 0.317
  *   total_station:                  # optional; needed for --survey
@@ -839,7 +840,7 @@ int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_
 
 /* ---- LMS511 scan geometry ----------------------------------------------- */
 
-/* Resolutions of the LMS5xx family (COLA-B.md §4 item 2). */
+/* Resolutions of the LMS5xx family (docs/cola-b.md §4 item 2). */
 static const double known_res[] = { 1.0 / 6.0, 0.25, 1.0 / 3.0, 0.5, 2.0 / 3.0, 0.75, 1.0 };
 
 static int res_index(double res_deg)

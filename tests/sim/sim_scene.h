@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_scene.h — what lms511-sim simulates: one scanner with its pose in the
  * vehicle frame, spheres that come and go, planes, poles, the van's roof
@@ -19,7 +20,7 @@
 #define SIM_SCENE_MAX_WALLS   16
 #define SIM_SCENE_MAX_WALKERS 8
 #define SIM_SCENE_NAME_MAX    31   /* names and point ids, without NUL */
-#define SIM_ROOF_POINTS       6    /* C1..C6 (METHOD.md §6) */
+#define SIM_ROOF_POINTS       6    /* C1..C6 (docs/method.md §6) */
 
 enum sim_rssi { SIM_RSSI_NONE = 0, SIM_RSSI_8 = 8, SIM_RSSI_16 = 16 };
 

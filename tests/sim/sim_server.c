@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_server.c — poll() loop of lms511-sim.  Scene time starts with the
  * first scan streamed to a subscriber (so a demo's spheres appear after the
@@ -182,7 +183,7 @@ static void handle_requests(struct srv *s, double now)
 }
 
 /* A CoLa-A host port (the cola-a fault): CoLa-B frames are not answered
- * at all, as a real device in the other dialect does (COLA-B.md §2.4);
+ * at all, as a real device in the other dialect does (docs/cola-b.md §2.4);
  * an ASCII "sRN DeviceIdent" is answered in ASCII, lengths in hex. */
 static void cola_a_requests(struct srv *s, const uint8_t *p, size_t n)
 {

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_server.h — the TCP side of lms511-sim: one listening socket, one
  * client at a time (later clients are served after a disconnect), a

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_survey.c — simulated total-station survey and ground truth.  Points
  * are written with 10 decimals (0.1 nm) so a noiseless survey reproduces

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_survey.h — what the total station would measure in a scene (TS frame,
- * x north, y east, z up; METHOD.md §2): roof points C1..C6, the scanner's
+ * x north, y east, z up; docs/method.md §2): roof points C1..C6, the scanner's
  * feature point and every sphere centre, with the scene's Gaussian noise;
  * and the true extrinsics as JSON, so tests can judge the solver.
  */

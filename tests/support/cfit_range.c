@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * cfit_range.c — the range-space maximum-likelihood circle fit
  * (cfit_range.h): research, measured against the detector's fit in

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * cfit_range.h — range-space maximum-likelihood circle fit, kept for
  * research beside the detector's fitters (daemon/circlefit.h): measured in

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_rooms.c — detector and tracker scored on real recordings with
  * injected spheres (sim_rooms.h).
@@ -217,7 +218,7 @@ int sim_rooms_run(const struct sim_rooms_run *run, struct sim_rooms_result *res)
 
 /* ---- placements --------------------------------------------------------- */
 
-/* Reference sphere radius (METHOD.md §1). */
+/* Reference sphere radius (docs/method.md §1). */
 #define ROOM_R 0.075
 /* Placed spheres appear after the room has been seen this long. */
 #define ROOM_APPEAR_S 2.0

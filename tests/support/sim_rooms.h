@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_rooms.h — the detector and tracker run over real recordings with
  * simulated spheres put in (sim_inject.h), scored against the truth:

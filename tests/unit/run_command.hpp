@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // run_command.hpp — runs an lmscal subcommand (cmd_export, cmd_repeat, …)
 // in-process with its standard output captured, for the solver's unit tests.
 #pragma once

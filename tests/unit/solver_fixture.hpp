@@ -1,5 +1,6 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // solver_fixture.hpp — a SolveResult filled with the worked example of
-// METHOD.md §9 (the paper's rear scanner, `heading: platform`, rigid fit),
+// docs/method.md §9 (the paper's rear scanner, `heading: platform`, rigid fit),
 // shared by the solver's store, export, repeat and report tests.  Sigmas and
 // residual components are plausible values, not outputs of a real solve.
 #pragma once

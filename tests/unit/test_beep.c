@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_beep.c — the beeper (daemon/beep.c): the exact struct input_event
  * records written for each pattern, with the clock stepped through

@@ -1,12 +1,13 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_captures.c — golden tests of the whole proto/ stack on the real
- * device recordings in shared/data/captures (figures from its README.md):
+ * device recordings in tests/data/captures (figures from its README.md):
  * deframing fed whole, byte by byte and in random chunks, answers matching
  * requests, every LMS511 and TiM scan decoded against the recorded counts,
  * angles, counters, ticks and value ranges, re-encoding byte-identical,
  * and resynchronisation on corrupted copies.
  *
- * The captures are found at ../shared/data/captures relative to the
+ * The captures are found at tests/data/captures relative to the
  * repository root (tests run from there); LMSCAL_CAPTURES overrides.
  */
 #include <setjmp.h>

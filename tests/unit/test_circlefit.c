@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_circlefit.c — the circle fitters (daemon/circlefit.c): published
  * reference values, exact arcs of every length, degenerate input, and the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_clutter.c — the detector and tracker on simulated rooms full of
  * things that are not spheres (tests/data/scenes/clutter_*.yaml through

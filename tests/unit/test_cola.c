@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_cola.c — unit tests of proto/cola.c: checksum and frame encoding,
  * the big-endian reader/writer (bounds, sticky errors), every request
- * builder against the full frames of COLA-B.md §2.2 (golden vectors) and
+ * builder against the full frames of docs/cola-b.md §2.2 (golden vectors) and
  * against the 49 requests of the real LMS511 recording, answer parsing
  * and the answer-argument parsers.  The deframer has its own test file.
  */
@@ -58,7 +59,7 @@ static void assert_frame(ssize_t got_len, const uint8_t *got, const char *want_h
 static void test_checksum(void **state)
 {
 	(void)state;
-	/* COLA-B.md §1.1: first request of the LMS511 recording, CRC 0xB3. */
+	/* docs/cola-b.md §1.1: first request of the LMS511 recording, CRC 0xB3. */
 	uint8_t p[64];
 	size_t n = unhex("734d4e205365744163636573734d6f646520 03f4724744", p, sizeof p);
 	assert_int_equal(n, 0x17);
@@ -214,7 +215,7 @@ static void test_flexstr(void **state)
 	assert_int_equal(r.err, 1);
 }
 
-/* ---- request builders: every row of COLA-B.md §2.2 ---------------------- */
+/* ---- request builders: every row of docs/cola-b.md §2.2 ---------------------- */
 
 static void test_req_golden(void **state)
 {
@@ -460,7 +461,7 @@ static void test_parse_arguments(void **state)
 	uint8_t b[128];
 	size_t n;
 
-	/* sRA LMPscancfg, LMS511 25 Hz 0.25° (COLA-B.md §2.2). */
+	/* sRA LMPscancfg, LMS511 25 Hz 0.25° (docs/cola-b.md §2.2). */
 	struct cola_scancfg c;
 	n = unhex("000009c4 0001 000009c4 ffff3cb0 001c3a90", b, sizeof b);
 	assert_int_equal(cola_parse_scancfg(b, n, NULL, &c), 0);

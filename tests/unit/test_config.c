@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_config.c — the YAML configuration loader: defaults, every error
  * kind with its FILE:LINE:COL, cross-field checks, the shipped config,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_deframe.c — table-driven tests of the streaming CoLa-B deframer
  * (proto/cola.c), in the style of gpsd's packet tests: each case is a byte

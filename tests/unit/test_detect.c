@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_detect.c — sphere arcs in one scan line (daemon/detect.c): the beam
  * mapping, range decoding rules (scale/offset, codes, echo channel),

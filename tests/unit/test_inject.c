@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_inject.c — the sphere injector (tests/sim/sim_inject.c) on the real
  * recordings: without objects the rewrite is byte-identical; with a sphere

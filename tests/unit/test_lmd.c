@@ -1,10 +1,11 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_lmd.c — unit tests of proto/lmd.c: decode(encode(x)) == x over
  * thousands of random scans (encoders, multi-echo, 8/16-bit channels,
  * every optional block, both name/comment prefix widths), the capacity
  * and layout errors (too many points/channels/encoders, bad flags,
  * truncation at every byte, trailing bytes), the uint8/uint16 prefix rule
- * of COLA-B.md §7, lmd_channel and lmd_angle_deg.  The real recordings
+ * of docs/cola-b.md §7, lmd_channel and lmd_angle_deg.  The real recordings
  * are checked in test_captures.c.
  */
 #include <setjmp.h>
@@ -210,7 +211,7 @@ static void assert_scan_equal(const struct lmd_scan *a, const struct lmd_scan *b
 	assert_int_equal(a->event.angle_1e4deg, b->event.angle_1e4deg);
 }
 
-/* Exact encoded size from the layout of COLA-B.md §3. */
+/* Exact encoded size from the layout of docs/cola-b.md §3. */
 static size_t expected_len(const struct lmd_scan *s)
 {
 	size_t n = 16 + 36 + 2 + 6u * s->n_encoders + 2;
@@ -442,7 +443,7 @@ static void test_capacity_errors(void **state)
 	assert_true(lmd_encode(&a, buf, sizeof buf) > 0);
 }
 
-/* COLA-B.md §7: the name/comment length prefix may be uint8 or uint16;
+/* docs/cola-b.md §7: the name/comment length prefix may be uint8 or uint16;
  * the decoder keeps the reading that ends exactly at LEN.  Built by hand
  * so that the test does not depend on the encoder. */
 static void test_name_prefix_widths(void **state)

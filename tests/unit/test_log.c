@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_log.c — diagnostic lines (daemon/log.c): whatever a message holds
  * (a firmware string with a newline and a journal priority, other control

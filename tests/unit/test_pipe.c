@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_pipe.c — the scan pipeline shared by live sessions and --replay:
  * the real recordings give their documented figures, counters (gaps,
@@ -102,7 +103,7 @@ static void test_replay_lms511(void **state)
 	/* ticks 4 101 310 801 … 4 108 230 912 µs: 6.92 s of device time */
 	assert_int_equal(pa.last.gen_tick_us, 4108230912ull);
 	assert_true(fabs(pa.last.mono_s - (100.0 + (4108230912.0 - 4101310801.0) * 1e-6)) < 1e-6);
-	/* transmit - generation 40.2 … 41.0 ms (COLA-B.md §3) */
+	/* transmit - generation 40.2 … 41.0 ms (docs/cola-b.md §3) */
 	assert_in_range(pa.last.tx_minus_gen_us, 40000, 41100);
 	/* no sphere stands in front of the scanner in that recording */
 	assert_int_equal(pa.st.fixes, 0);

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_reinit.c — pipe_init, track_init and results_init clear only their
  * control state (the big buffers are left untouched to keep the daemon's

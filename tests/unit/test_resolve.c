@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_resolve.c — host names resolved off the loop (daemon/resolve.c):
  * literals at once, names through a child process, a lookup that hangs

@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_results.c — the results log (daemon/results.c) against the
- * contract of DESIGN.md "Results log" and docs/results-log.md: exact
+ * contract of docs/design.md "Results log" and docs/results-log.md: exact
  * bytes of records, RFC 3339 times, one write(2) per record, torn-line
  * fencing, short writes, day rotation, the retry queue under ENOSPC,
  * EBADF and failed syncs, eviction order, and the max-id scan over

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_rooms.c — the detector and tracker on the real recordings with
  * simulated spheres put in (tests/sim/sim_rooms.c): counts, not timings.

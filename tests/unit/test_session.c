@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_session.c — the per-scanner CoLa-B state machine against a fake
  * device on loopback inside the test (answers from the simulator's device

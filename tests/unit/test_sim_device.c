@@ -1,5 +1,6 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_sim_device.c — the simulated LMS511's answers (COLA-B.md §2.2),
+ * test_sim_device.c — the simulated LMS511's answers (docs/cola-b.md §2.2),
  * built with the proto request builders and parsed with the proto answer
  * parsers, and the frame faults measured with the proto deframer.
  * No sockets: sim_device and sim_fault are driven directly.
@@ -133,7 +134,7 @@ static void test_identity_answers(void **state)
 	assert_true(cola_get_flexstr(&r, ver, sizeof ver) > 0);
 	assert_int_equal(cola_remaining(&r), 0);
 	assert_memory_equal(name, "LMS511", 6);
-	/* answers without arguments still end in a space (COLA-B.md §2.1) */
+	/* answers without arguments still end in a space (docs/cola-b.md §2.1) */
 	login();
 	request(cola_req_set_host_cola(reqbuf, sizeof reqbuf, 1));
 	expect(COLA_SWA, "EIHstCola", NULL, 0);
@@ -619,7 +620,7 @@ static void test_fault_truncate(void **state)
 	assert_true(fc.truncated > 30 && fc.truncated < 90);
 	/* The frame behind a truncated one survives, except when the 8-bit
 	 * XOR of the cut frame plus the start of the next happens to match
-	 * (1 in 256 per cut, COLA-B.md §1.2): that false frame fails to
+	 * (1 in 256 per cut, docs/cola-b.md §1.2): that false frame fails to
 	 * decode and takes the next one with it (unless nothing follows). */
 	unsigned false_frames = ds.frames - ds.scans;
 	assert_true(false_frames <= 3);

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_scan.c — the simulator's ray casting and scan telegrams: exact
  * sphere arcs, ground ranges, second echoes, the pose transform of a roof
@@ -120,7 +121,7 @@ static void test_counter_and_tick_wrap(void **state)
 	assert_true(off >= -100 && off <= 100);
 }
 
-/* Beam i of channel c as a scanner-frame point (METHOD.md §2). */
+/* Beam i of channel c as a scanner-frame point (docs/method.md §2). */
 static void beam_point(const struct lmd_channel *c, unsigned i, double *x, double *z)
 {
 	double th = lmd_angle_deg(c, i) * M_PI / 180.0;
@@ -157,7 +158,7 @@ static void test_sphere_arc_on_circle(void **state)
 	/* 1 mm range quantisation moves a point by at most 0.5 mm. */
 	assert_true(worst_mm <= 0.5 + 1e-6);
 	/* A cut circle of r' = 68.7 mm at 3.03 m spans 2·asin(r'/D) = 2.60°,
-	 * 15.6 beams of 0.1667° (METHOD.md §4). */
+	 * 15.6 beams of 0.1667° (docs/method.md §4). */
 	assert_true(on_arc >= 15 && on_arc <= 17);
 
 	/* The exact cast, before quantisation: on the circle to < 0.1 µm. */

@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_scene.c — the simulator's scene reader and pose geometry:
  * defaults, every kind of error with its FILE:LINE:COL, the shipped scenes,
- * the rotation convention of METHOD.md §3 and the LMS511 beam geometry.
+ * the rotation convention of docs/method.md §3 and the LMS511 beam geometry.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -205,7 +206,7 @@ static void test_shipped_scenes(void **state)
 	}
 }
 
-/* METHOD.md §3 written out: R1(α) = [[1,0,0],[0,c,s],[0,−s,c]] etc. */
+/* docs/method.md §3 written out: R1(α) = [[1,0,0],[0,c,s],[0,−s,c]] etc. */
 static void test_rotation_convention(void **state)
 {
 	(void)state;
@@ -256,7 +257,7 @@ static void test_angle_round_trip(void **state)
 static void test_beam_geometry(void **state)
 {
 	(void)state;
-	/* COLA-B.md §4 item 3: N = 190°/res + 1; step as sent on the wire. */
+	/* docs/cola-b.md §4 item 3: N = 190°/res + 1; step as sent on the wire. */
 	const struct { double res; uint16_t step; unsigned n; } t[] = {
 		{ 0.1667, 1667, 1141 }, { 1.0 / 6.0, 1667, 1141 }, { 0.25, 2500, 761 },
 		{ 0.3333, 3333, 571 },  { 0.5, 5000, 381 },        { 0.6667, 6667, 286 },
@@ -272,7 +273,7 @@ static void test_beam_geometry(void **state)
 	assert_true(sim_pair_supported(75, 0.5) && !sim_pair_supported(75, 0.25));
 	assert_true(sim_pair_supported(100, 0.6667) && !sim_pair_supported(100, 0.5));
 	assert_true(!sim_pair_supported(30, 0.5));
-	/* METHOD.md §2: θ = 90° is −z, θ = 0° is −x. */
+	/* docs/method.md §2: θ = 90° is −z, θ = 0° is −x. */
 	double d[3];
 	sim_beam_dir_scanner(90, d);
 	assert_true(fabs(d[0]) < 1e-15 && d[1] == 0 && fabs(d[2] + 1) < 1e-15);

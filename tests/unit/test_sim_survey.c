@@ -1,7 +1,8 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_survey.c — the simulated total-station survey and the truth
  * JSON: noiseless points equal the transformed truth (computed here with
- * an independent writing of METHOD.md §3) to 1e-9 m, through the CSV too;
+ * an independent writing of docs/method.md §3) to 1e-9 m, through the CSV too;
  * noise has the scene's sigma; a scene without roof is refused.
  */
 #include <math.h>
@@ -105,7 +106,7 @@ static void test_noiseless_equals_truth(void **state)
 static void test_demo_survey_like_paper(void **state)
 {
 	(void)state;
-	/* The demo reproduces the paper's layout (METHOD.md §9): the feature
+	/* The demo reproduces the paper's layout (docs/method.md §9): the feature
 	 * point 201 and the sphere centres land where the paper's TS saw them,
 	 * to the few cm by which the demo's rounded inputs differ. */
 	load("etc/demo/scene.yaml");

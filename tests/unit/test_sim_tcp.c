@@ -1,6 +1,7 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_tcp.c — the real lms511-sim binary over loopback: the start-up
- * handshake of COLA-B.md §2.3 with a small client made of the proto
+ * handshake of docs/cola-b.md §2.3 with a small client made of the proto
  * builders and deframer, reconnection, one-client-at-a-time, and every
  * socket-level fault (refuse-login, sfa, slowstart, drop, stall, split with
  * frame faults).  Every wait is bounded; the simulator is killed on exit.

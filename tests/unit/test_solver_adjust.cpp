@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_adjust.cpp — the scanner -> TS adjustment: analytic Jacobian
 // against central differences, exact recovery of random poses (rigid and
 // with scale) to 1e-9 without noise, degenerate geometry refused, a planted
@@ -275,7 +276,7 @@ static void test_sigma0_and_w_calibrated(void **state)
 }
 
 // Anisotropic, correlated scanner-side covariances (a sphere centre's y is
-// worse than its x and z, METHOD.md §4): the reported a priori sigmas of
+// worse than its x and z, docs/method.md §4): the reported a priori sigmas of
 // all six parameters still cover the truth at 3σ in ≥ 99 % of 1000 runs.
 static void test_coverage_anisotropic(void **state)
 {

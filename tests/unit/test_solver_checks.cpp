@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_checks.cpp — the solve's checks as a surveyor reads them:
 // the empirical range holds the method's own repeatability on the reference
 // van (etc/vehicle.yaml) over seeded simulated calibrations; the window from
@@ -35,7 +36,7 @@ using namespace lmscal;
 
 namespace {
 
-// The paper's van (METHOD.md §9) as the truth of the simulation: its roof
+// The paper's van (docs/method.md §9) as the truth of the simulation: its roof
 // points in the TS frame, its rear scanner's extrinsics as this method
 // computes them with `heading: horizontal` (the reference file's), and the
 // scanner-frame common points of its table.

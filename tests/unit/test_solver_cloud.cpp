@@ -1,4 +1,5 @@
-// test_solver_cloud.cpp — `lmscal cloud`: the polar mapping of METHOD.md §2,
+// SPDX-License-Identifier: BSD-2-Clause
+// test_solver_cloud.cpp — `lmscal cloud`: the polar mapping of docs/method.md §2,
 // the fused beam tables against the plain double computation, the
 // streaming reader on the real recordings (point counts equal to the valid
 // returns), the PLY header and byte size read back, scan-counter extension,
@@ -173,7 +174,7 @@ static void append_frame(std::vector<uint8_t> *out, const lmd_scan &s)
 
 static void test_polar_mapping(void **)
 {
-	// METHOD.md §2: (−r cos θ, 0, −r sin θ).  90° is straight ahead = −z.
+	// docs/method.md §2: (−r cos θ, 0, −r sin θ).  90° is straight ahead = −z.
 	Eigen::Vector3d a = scanner_point_from_polar(2.0, 90.0);
 	assert_true(std::fabs(a.x()) < 1e-12 && a.y() == 0 && std::fabs(a.z() + 2.0) < 1e-12);
 	Eigen::Vector3d b = scanner_point_from_polar(3.0, 0.0);

@@ -1,4 +1,5 @@
-// test_solver_export.cpp — the extrinsics exports: METHOD.md angles -> matrix
+// SPDX-License-Identifier: BSD-2-Clause
+// test_solver_export.cpp — the extrinsics exports: docs/method.md angles -> matrix
 // -> roll-pitch-yaw -> matrix round trips over many random poses (1e-12),
 // gimbal lock, an independent check of the passive/active relation, the
 // direction of the transform on the worked example, and each text format
@@ -84,7 +85,7 @@ static void test_rpy_matches_passive_relation(void **state)
 		assert_near(wrap180(rad2deg(rpy[1]) + p.beta_deg), 0, 1e-9);
 		assert_near(wrap180(rad2deg(rpy[2]) + p.gamma_deg), 0, 1e-9);
 	}
-	// And the elementary cases against their matrices of METHOD.md §3.
+	// And the elementary cases against their matrices of docs/method.md §3.
 	Pose a;
 	a.alpha_deg = 30;
 	const Eigen::Matrix3d R = pose_rotation(a);

@@ -1,4 +1,5 @@
-// test_solver_frames.cpp — the rotation convention of METHOD.md §3: the
+// SPDX-License-Identifier: BSD-2-Clause
+// test_solver_frames.cpp — the rotation convention of docs/method.md §3: the
 // elementary matrices as printed, their equality with Eigen's AngleAxis of
 // the negated angle, angles back from R over the whole range (including
 // β near 0/360 and α near 360), and the wrapping helpers at their edges.

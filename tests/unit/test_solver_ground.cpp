@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_ground.cpp — the ground consistency check on ray-cast scans
 // of a parked van: a rear scanner looking down behind it and two roof-side
 // scanners whose planes cut the ground obliquely beside it, flat ground

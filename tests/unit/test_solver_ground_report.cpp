@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_ground_report.cpp — the fused ground profile drawing and the
 // ground check's HTML page.  Ray-cast scans of the parked van of
 // tests/data/scenes/ground_*.yaml (ground 2.4 m down, tilted 0.26°, a wall

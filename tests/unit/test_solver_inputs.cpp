@@ -1,8 +1,9 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_inputs.cpp — every reader of the solver against good and bad
 // input: vehicle.yaml (the committed file, unknown/duplicate/missing keys,
 // bad values), survey CSV (column order, dialects, synonyms, quotes, bad
 // header, bad number), the byte limits of every text input, repeated ids
-// merged or refused, polar CSV (METHOD.md §5), the real Leica GSI lines of
+// merged or refused, polar CSV (docs/method.md §5), the real Leica GSI lines of
 // docs/survey-formats.md, polar and dashed GSI blocks and malformed words,
 // LandXML CgPoint (axis order, units, references, bad XML), the
 // results log (last record per id, torn last line, bad middle line, states,
@@ -339,7 +340,7 @@ static void test_merge_repeats(void **state)
 	assert_near(n["A"].xyz_m.z(), 3, 0);
 }
 
-// ---- polar CSV (METHOD.md §5)
+// ---- polar CSV (docs/method.md §5)
 
 static void test_polar_csv(void **state)
 {

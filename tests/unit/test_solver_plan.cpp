@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_plan.cpp — the pre-analysis (plan.hpp, `lmscal plan`):
 // the predicted sigmas against a Monte-Carlo over the solver's own model
 // (noisy observations drawn with the covariances the plan assumes, solved by

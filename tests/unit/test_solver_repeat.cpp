@@ -1,4 +1,5 @@
-// test_solver_repeat.cpp — repeatability (METHOD.md §8) on synthetic runs
+// SPDX-License-Identifier: BSD-2-Clause
+// test_solver_repeat.cpp — repeatability (docs/method.md §8) on synthetic runs
 // whose answers are worked by hand below, including angles across 0°/360°
 // and the worked mean of 359.55° and 0.51°; the runs CSV reader's errors;
 // and `lmscal repeat` from a CSV and from stored versions.
@@ -90,7 +91,7 @@ static void test_three_runs_by_hand(void **state)
 	assert_near(s.mean.gamma_deg, 268.8, tol_deg);
 }
 
-// METHOD.md §8: 359.55° and 0.51° are 0.96° apart; their mean is 0.03°,
+// docs/method.md §8: 359.55° and 0.51° are 0.96° apart; their mean is 0.03°,
 // whichever comes first (a naive mean would say 180.03°).
 static void test_worked_wrap(void **state)
 {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_report.cpp — the HTML reports: well-formed (every tag closed in
 // order), self-contained (nothing fetched), the numbers and point ids of the
 // result present, text escaped, the antennas found where the vehicle frame

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_sha256.cpp — SHA-256 against the FIPS 180-2 example vectors
 // (appendix B: one block, two blocks, one million 'a'), the empty message,
 // incremental hashing split at every offset, and hashing a file.

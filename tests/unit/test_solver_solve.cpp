@@ -1,5 +1,6 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_solve.cpp — the solve pipeline: the worked example of
-// METHOD.md §9 from the committed files for both headings (tolerances as
+// docs/method.md §9 from the committed files for both headings (tolerances as
 // stated there), exact recovery of random vehicle and scanner poses through
 // the forward model, and the covariance test: with noise on the roof and the
 // common points, the truth lies inside the reported 3σ in ≥ 99 % of 1000
@@ -139,7 +140,7 @@ static void test_paper_platform(void **state)
 	const double e_this[6] = {2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934};
 	assert_pose(r.vehicle_to_ts.value, v_this, 0.00006, 0.00006, "vehicle -> TS, platform");
 	assert_pose(r.extrinsics.value, e_this, 0.00006, 0.00006, "extrinsics, platform");
-	// METHOD.md §6: the exact heading is 0.107° above the horizontal bearing.
+	// docs/method.md §6: the exact heading is 0.107° above the horizontal bearing.
 	assert_near_msg(r.vehicle_to_ts.value.gamma_deg - 0.3845, 0.107, 0.001, "heading difference");
 }
 
@@ -256,7 +257,7 @@ static void test_exact_forward(void **state)
 	}
 }
 
-// The covariance test of DESIGN.md's solver target.
+// The covariance test of docs/design.md's solver target.
 static void test_coverage_3sigma(void **state)
 {
 	(void)state;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_store.cpp — the result JSON (contract fields, round trip,
 // errors naming the field) and the version store: numbering, `current` only
 // for accepted results, `supersedes`, immutability, concurrent savers,

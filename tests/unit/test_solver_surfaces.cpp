@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // test_solver_surfaces.cpp — the shared-surface half of `lmscal ground` on
 // synthetic points: the segment finder recovers exact lines to 1e-9 (and
 // splits collinear pieces at a gap, ignores clutter), the pairing gives

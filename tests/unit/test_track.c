@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_track.c — fusion of per-line fits into fixes (daemon/track.c):
  * lock timing, rate-limited updates, FINAL after absence and at shutdown,

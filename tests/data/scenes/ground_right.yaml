@@ -2,7 +2,7 @@
 # van for the ground consistency check (lmscal ground, docs/cloud.md): same
 # vehicle, same ground and wall, one scanner each (ground_rear, ground_left,
 # ground_right).  The right scanner sits on the -Y roof edge, mirror image of the left one: it cuts the ground obliquely on the other side.
-# Vehicle frame (METHOD.md §2): X to the rear, Z up, origin on the roof
+# Vehicle frame (docs/method.md §2): X to the rear, Z up, origin on the roof
 # platform; metres and degrees.  The ground is 2.4 m below the origin and
 # tilted 0.26° in the vehicle frame (the van is not level), so a check that
 # assumed the vehicle's Z to be the ground normal would fail.  The same

@@ -6,7 +6,7 @@
 # through (0, 4, 0) facing the van at 60° from its Y axis, wall_right
 # through (0, -5, 0) at 45°; the beams meet them obliquely, so that a
 # heading error of either scanner moves its wall lines off the other's.
-# Vehicle frame (METHOD.md §2): X to the rear, Z up, origin on the roof
+# Vehicle frame (docs/method.md §2): X to the rear, Z up, origin on the roof
 # platform; metres and degrees.  The ground is 2.4 m below the origin and
 # tilted 0.26° as in the ground_*.yaml scenes.  Used by
 # tests/e2e/test_cloud_surfaces.sh.

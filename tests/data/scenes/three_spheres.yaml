@@ -2,7 +2,7 @@
 # benchmarks share: one rear scanner whose frame is the vehicle frame (pose
 # zero), 25 Hz at 0.1667°, three spheres R = 0.075 m 2 to 3 m in front of it
 # (the 90° beam is −z), each 20 to 40 mm on the +y side of the scan plane
-# (a good placement: METHOD.md §4), and the ground 4 m down.  Scripts take it
+# (a good placement: docs/method.md §4), and the ground 4 m down.  Scripts take it
 # through scene() of tests/e2e/lib.sh, which drops or extends single lines
 # (a sphere that leaves, no ground, RSSI on), so keep one sphere per line.
 scanner:

@@ -1,9 +1,9 @@
 # tests/data/system/rear.yaml — the rear scanner of the system tests (a copy of etc/demo/scene.yaml).
-# rear LMS511 (METHOD.md §9, scanner 2), three spheres placed one after the
+# rear LMS511 (docs/method.md §9, scanner 2), three spheres placed one after the
 # other in the scan plane, the road below and a wall beside the van.
 # Run: lms511-sim --scene etc/demo/scene.yaml --port 0 --speed 4
 #
-# Frames (METHOD.md §2): vehicle frame origin at the foot of the front
+# Frames (docs/method.md §2): vehicle frame origin at the foot of the front
 # antenna's axis on the roof platform, X to the rear, Z up; all coordinates
 # below are vehicle-frame metres unless a key says otherwise.  The full schema
 # is documented at the top of tests/sim/sim_scene.c; the keys are:
@@ -19,7 +19,7 @@
 
 scanner:
   name: rear
-  # The extrinsics of METHOD.md §9 ("heading: platform", rigid fit).
+  # The extrinsics of docs/method.md §9 ("heading: platform", rigid fit).
   pose: [2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934]
   frequency_hz: 25
   resolution_deg: 0.1667
@@ -76,7 +76,7 @@ poles:
 
 roof:
   # Platform corners at z = 0: edge a = C2 -> C1 and edge b = C4 -> C5 run
-  # front -> rear, b on the +Y side of a (METHOD.md §6); C3 the front
+  # front -> rear, b on the +Y side of a (docs/method.md §6); C3 the front
   # antenna mark, C6 the rear antenna on the X axis, lower than the front one.
   C1: [0.950, -0.500, 0.000]
   C2: [-0.030, -0.490, 0.000]
@@ -87,7 +87,7 @@ roof:
   antenna_height_m: 0.317
 
 total_station:
-  # The van as the paper's TS saw it (METHOD.md §9, "heading: platform").
+  # The van as the paper's TS saw it (docs/method.md §9, "heading: platform").
   vehicle_to_ts: [1.6987, 1.3792, 0.0001, 359.5842, 1.5698, 0.4917]
   sigma_m: 0.001
 
