@@ -50,15 +50,15 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 # include against the direction of use does not compile (make check-layers).
 #   proto/      the protocol, nothing of ours beyond itself
 #   daemon/     the protocol and itself
-#   tests/sim/  the protocol and itself (it plays the device, not the daemon)
+#   sim/        the protocol and itself (it plays the device, not the daemon)
 #   solver/     itself and the protocol (it reads recorded scan telegrams)
 #   tests/      what they test: C tests the daemon with the simulator as its
 #               counterpart, C++ tests the solver
 INC_PROTO  := -Iproto
 INC_DAEMON := -Iproto -Idaemon
-INC_SIM    := -Iproto -Itests/sim
+INC_SIM    := -Iproto -Isim
 INC_SOLVER := -Isolver -Iproto
-INC_TEST_C := -Iproto -Idaemon -Itests/sim -Itests/support
+INC_TEST_C := -Iproto -Idaemon -Isim -Itests/support
 INC_TEST_CXX := -Isolver -Iproto
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
@@ -70,7 +70,7 @@ ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
 # Sources by component.  Adding a module is adding a file: nothing here changes.
 PROTO_SRC  := $(wildcard proto/*.c)
 DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
-SIM_SRC    := $(filter-out tests/sim/main.c,$(wildcard tests/sim/*.c))
+SIM_SRC    := $(filter-out sim/main.c,$(wildcard sim/*.c))
 # Test harnesses that drive daemon modules with simulated data (scoring,
 # research fitters): linked into C tests and benches, never into a program.
 SUPPORT_SRC := $(wildcard tests/support/*.c)
@@ -104,7 +104,7 @@ all: $(BINS)
 # gets none and can include only its own directory's headers.
 $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
-$(BUILDDIR)/obj/tests/sim/%.o: INC = $(INC_SIM)
+$(BUILDDIR)/obj/sim/%.o: INC = $(INC_SIM)
 $(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
 $(call obj,$(UNIT_C) $(BENCH_C) $(SUPPORT_SRC)):     INC = $(INC_TEST_C)
 $(call obj,$(UNIT_CXX) $(BENCH_CXX)): INC = $(INC_TEST_CXX)
@@ -128,7 +128,7 @@ $(LIBPROTO) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
 
 $(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
-$(BUILDDIR)/lms511-sim: $(call obj,tests/sim/main.c) $(LIBSIM) $(LIBPROTO)
+$(BUILDDIR)/lms511-sim: $(call obj,sim/main.c) $(LIBSIM) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
@@ -171,9 +171,9 @@ check-layers:
 	@tools/check-layers.sh \
 		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
 		'daemon|proto daemon|$(LAYER_C) $(INC_DAEMON)' \
-		'tests/sim|proto tests/sim|$(LAYER_C) $(INC_SIM)' \
+		'sim|proto sim|$(LAYER_C) $(INC_SIM)' \
 		'solver|solver proto|$(LAYER_CXX) $(INC_SOLVER)' \
-		'C tests|proto daemon tests/sim|$(LAYER_C) $(INC_TEST_C)' \
+		'C tests|proto daemon sim|$(LAYER_C) $(INC_TEST_C)' \
 		'C++ tests|solver proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug
@@ -213,6 +213,8 @@ MANPAGES := $(wildcard docs/*.1 docs/*.5 docs/*.8)
 DOCS     := $(wildcard docs/*.md) LICENSE
 INSTALL  ?= install
 
+# lms511-sim is installed on purpose: it is the demo, and a stand-in device with which
+# an integrator checks a van's network, configuration and solver chain without a scanner.
 install: all
 	$(INSTALL) -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/sbin
 	$(INSTALL) -m 0755 $(BUILDDIR)/lmscald $(DESTDIR)$(PREFIX)/sbin/lmscald

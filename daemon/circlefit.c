@@ -481,7 +481,7 @@ int cfit_geometric(const double *x, const double *y, int n,
  * ranges over scans before fitting (track.c), where σ is ~σ_r/16.
  *
  * The low radius is a property of the normal-distance residual under
- * range noise, not of the weights: the range-space ML fit (cfit_range, tests/sim/cfit_range.c) on
+ * range noise, not of the weights: the range-space ML fit (cfit_range, tests/support/cfit_range.c) on
  * the same lines has a median radius bias of +0.4, +0.2, +0.1 σ²/R
  * (± 0.16…0.35) at 3, 4, 5 m.  It is not the detector's fit because at
  * σ_r = 7 mm its trimmed centre RMSE is 1.17–1.18× KCR at 3–4 m and

@@ -6,7 +6,7 @@
 # Frames (docs/method.md §2): vehicle frame origin at the foot of the front
 # antenna's axis on the roof platform, X to the rear, Z up; all coordinates
 # below are vehicle-frame metres unless a key says otherwise.  The full schema
-# is documented at the top of tests/sim/sim_scene.c; the keys are:
+# is documented at the top of sim/sim_scene.c; the keys are:
 #   scanner: name, pose [x,y,z,alpha,beta,gamma] (scanner -> vehicle,
 #     p_vehicle = t + R3(γ)R2(β)R1(α) p_scanner), frequency_hz, resolution_deg,
 #     start_deg, stop_deg, echoes 1..5, rssi none|8|16, sigma_r_m, range_scale,

@@ -17,7 +17,7 @@
  *      each fitter's statistics are over its own successful fits;
  *   3. the final estimator (the tracker's fused fix): radius bias and the
  *      statistical error per axis after 10 s at 25 Hz (target ≤ 1 mm).
- * Scans come from tests/sim/scangen.c.
+ * Scans come from tests/support/scangen.c.
  */
 #include <math.h>
 #include <stdio.h>

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * bench_inject.c — the sphere injector (tests/sim/sim_inject.c) as a tool,
+ * bench_inject.c — the sphere injector (tests/support/sim_inject.c) as a tool,
  * and its speed as a bench.
  *
  *   bench_inject IN.bin OUT.bin [--sphere X,Y,Z[,APPEAR_S]]... [--pole X,Z,RADIUS]...

@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * bench_rooms.c — the detector on real rooms: the device recordings looped
- * to 24 s (LMS511) and 60 s (TiM) with simulated spheres put into them (tests/sim/sim_inject.c,
- * placements in tests/sim/sim_rooms.c), several seeds per placement set.
+ * to 24 s (LMS511) and 60 s (TiM) with simulated spheres put into them (tests/support/sim_inject.c,
+ * placements in tests/support/sim_rooms.c), several seeds per placement set.
  * Printed against the targets (never asserted here; test_rooms asserts):
  *   - false locks: 0 per recording and set (a placed pole or leg of
  *     sphere-like radius is the stated limit, counted apart);

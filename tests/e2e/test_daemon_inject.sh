@@ -2,7 +2,7 @@
 # test_daemon_inject.sh — real rooms through the whole daemon: the LMS511
 # recording looped to 28 s (4 passes) alone gives no fix at all; with a
 # reference sphere put into it 2 m away, placed 1 s after the stream
-# starts (bench_inject, tests/sim/sim_inject.c), `lmscald --replay` locks
+# starts (bench_inject, tests/support/sim_inject.c), `lmscald --replay` locks
 # exactly that one sphere, within 1.5 mm in x and z and 5 mm in y, and
 # logs the measured range noise.
 set -u

@@ -5,7 +5,7 @@
  * segmentation against clutter (wall, ground, pole, holes, neighbours),
  * partial occlusion, the measured range noise, the background model,
  * and per-line accuracy against the fit's own covariance.  Scans come
- * from tests/sim/scangen.c; the telegram is built in memory, not encoded.
+ * from tests/support/scangen.c; the telegram is built in memory, not encoded.
  */
 #include <setjmp.h>
 #include <stdarg.h>

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_inject.c — the sphere injector (tests/sim/sim_inject.c) on the real
+ * test_inject.c — the sphere injector (tests/support/sim_inject.c) on the real
  * recordings: without objects the rewrite is byte-identical; with a sphere
  * exactly the beams whose ray meets it nearer than the recorded range
  * change, to the sphere's range within the noise, every frame's checksum

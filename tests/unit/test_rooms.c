@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_rooms.c — the detector and tracker on the real recordings with
- * simulated spheres put in (tests/sim/sim_rooms.c): counts, not timings.
+ * simulated spheres put in (tests/support/sim_rooms.c): counts, not timings.
  *
  *  - each recording alone, looped past 20 s: no lock at all;
  *  - spheres free-standing, 5 cm before a wall, beside and behind the

@@ -4,7 +4,7 @@
  * lock timing, rate-limited updates, FINAL after absence and at shutdown,
  * silent ends of tracks that never locked, moved and paired spheres,
  * quality grades, and the accuracy and honesty of the fused values over
- * repeated seeds (scans from tests/sim/scangen.c through detect_scan).
+ * repeated seeds (scans from tests/support/scangen.c through detect_scan).
  */
 #include <setjmp.h>
 #include <stdarg.h>

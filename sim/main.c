@@ -47,7 +47,7 @@ static void usage(FILE *f)
 	        "  --truth          print the true extrinsics (scanner->vehicle) as JSON on stdout\n"
 	        "  --faults SPEC    inject faults, see below\n"
 	        "Scene time 0 is the first scan streamed to a subscriber; it then runs on,\n"
-	        "across reconnections (the scene schema: tests/sim/sim_scene.c, etc/demo/scene.yaml).\n"
+	        "across reconnections (the scene schema: sim/sim_scene.c, etc/demo/scene.yaml).\n"
 	        "One client at a time; another is served after a disconnect.\n"
 	        "Exit status: 0 ok, 1 I/O failure, 2 bad command line or scene (FILE:LINE:COL).\n"
 	        "\n%s", sim_fault_help);
