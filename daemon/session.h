@@ -116,7 +116,7 @@ struct session {
 	struct cola_sector device_range;
 	int device_data_known;    /* device_data holds an LMDscandatacfg answer */
 	struct cola_scandatacfg device_data;
-	char applied[96];         /* what the device applied after Run, for STATUS= */
+	char applied[160];        /* what the device applied after Run, for STATUS= (room for every part at its widest) */
 	uint64_t scans_at_connect;
 	uint64_t scans_seen;      /* pipe scan count at the last check */
 	double last_scan_s;
