@@ -48,24 +48,6 @@ const char *session_state_name(enum session_state st)
 	return "?";
 }
 
-void session_json_escape(const char *in, char *out, size_t cap)
-{
-	size_t o = 0;
-	if (cap == 0)
-		return;
-	for (const unsigned char *p = (const unsigned char *)in; *p && o + 7 < cap; p++) {
-		if (*p == '"' || *p == '\\') {
-			out[o++] = '\\';
-			out[o++] = (char)*p;
-		} else if (*p < 0x20 || *p == 0x7f) {
-			o += (size_t)snprintf(out + o, cap - o, "\\u%04x", *p);
-		} else {
-			out[o++] = (char)*p;
-		}
-	}
-	out[o] = '\0';
-}
-
 static uint32_t rng_next(struct session *s)
 {
 	/* xorshift32: jitter only needs to decorrelate scanners. */
@@ -77,11 +59,11 @@ static uint32_t rng_next(struct session *s)
 	return x;
 }
 
-static void event(struct session *s, const struct timespec *rt, const char *name, const char *members)
+/* The session's records, through the results module's typed functions
+ * (which escape every string from outside); none when there is no log. */
+static struct results *results_of(const struct session *s)
 {
-	struct results *r = s->pipe->ctx->results;
-	if (r)
-		results_event(r, rt, name, s->cfg.name, members);
+	return s->pipe->ctx->results;
 }
 
 static void close_fd(struct session *s)
@@ -105,7 +87,7 @@ static void fail(struct session *s, double now_s, const struct timespec *rt, con
 
 static void fail(struct session *s, double now_s, const struct timespec *rt, const char *fmt, ...)
 {
-	char reason[256], esc[400], host[2 * CFG_HOST_MAX + 2], m[1024];
+	char reason[256];
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(reason, sizeof reason, fmt, ap);
@@ -134,17 +116,16 @@ static void fail(struct session *s, double now_s, const struct timespec *rt, con
 			        s->cfg.host, s->cfg.port, reason,
 			        booting ? " (device may be booting)" : "", sup ? " (repeats suppressed)" : "");
 	}
-	session_json_escape(reason, esc, sizeof esc);
+	struct results *res = results_of(s);
 	if (was_up) {
-		snprintf(m, sizeof m, "\"reason\":\"%s\",\"state\":\"%s\"", esc, session_state_name(was));
-		event(s, rt, "disconnected", m);
+		if (res)
+			results_disconnected(res, rt, s->cfg.name, reason, session_state_name(was));
 		if (had_scans && s->pipe->ctx->beep)
 			beep_play(s->pipe->ctx->beep, BEEP_DISCONNECTED, now_s);
 	} else if (s->failures == 1 || down_s == 0.0) {
 		/* once per outage: the log already holds the repeats */
-		session_json_escape(s->cfg.host, host, sizeof host);
-		snprintf(m, sizeof m, "\"reason\":\"%s\",\"host\":\"%s\",\"port\":%u", esc, host, s->cfg.port);
-		event(s, rt, "error", m);
+		if (res)
+			results_error(res, rt, s->cfg.name, reason, s->cfg.host, s->cfg.port);
 	}
 	pipe_restart(s->pipe, rt, now_s);
 	s->streaming_seen = 0;
@@ -175,7 +156,6 @@ static void fail_later(struct session *s, const char *fmt, ...)
  * reload that changes the scanner's entry) tries again. */
 static void halt(struct session *s, double now_s, const struct timespec *rt, const char *reason)
 {
-	char esc[400], host[2 * CFG_HOST_MAX + 2], m[1024];
 	s->pending_fail[0] = '\0';
 	s->pending_halt = 0;
 	s->applied[0] = '\0';
@@ -185,10 +165,9 @@ static void halt(struct session *s, double now_s, const struct timespec *rt, con
 	snprintf(s->last_fail, sizeof s->last_fail, "%s", reason);
 	log_msg(LOG_ERR, TAG, "[%s] %s; not reconnecting until lmscald restarts or this scanner's configuration changes", s->cfg.name,
 	        reason);
-	session_json_escape(reason, esc, sizeof esc);
-	session_json_escape(s->cfg.host, host, sizeof host);
-	snprintf(m, sizeof m, "\"reason\":\"%s\",\"host\":\"%s\",\"port\":%u", esc, host, s->cfg.port);
-	event(s, rt, "error", m);
+	/* the same record as a connection failure: what halted, and where */
+	if (results_of(s))
+		results_error(results_of(s), rt, s->cfg.name, reason, s->cfg.host, s->cfg.port);
 	pipe_restart(s->pipe, rt, now_s);
 	s->streaming_seen = 0;
 	set_state(s, SESSION_HALTED, now_s);
@@ -740,7 +719,6 @@ void session_fini(struct session *s)
 
 static void on_connected(struct session *s, double now_s, const struct timespec *rt)
 {
-	char host[2 * CFG_HOST_MAX + 2], m[600];
 	int one = 1;
 	setsockopt(s->fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
 	setsockopt(s->fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof one);
@@ -754,9 +732,8 @@ static void on_connected(struct session *s, double now_s, const struct timespec 
 	if (log_limit_ok(&s->lim_conn, now_s, 3, 60.0, &sup))
 		log_msg(LOG_INFO, TAG, "[%s] connected to %s:%u%s", s->cfg.name, s->cfg.host, s->cfg.port,
 		        sup ? " (repeats suppressed)" : "");
-	session_json_escape(s->cfg.host, host, sizeof host);
-	snprintf(m, sizeof m, "\"host\":\"%s\",\"port\":%u", host, s->cfg.port);
-	event(s, rt, "connected", m);
+	if (results_of(s))
+		results_connected(results_of(s), rt, s->cfg.name, s->cfg.host, s->cfg.port);
 	enter(s, SESSION_LOGIN, now_s);
 }
 
@@ -809,15 +786,15 @@ static void device_event(struct session *s, const struct timespec *rt)
 {
 	const struct lmd_scan *sc = &s->pipe->scan;
 	const struct lmd_channel *d = sc->n_ch16 > 0 ? &sc->ch16[0] : NULL;
-	char fw[140], sn[140], m[512];
-	session_json_escape(s->firmware, fw, sizeof fw);
-	session_json_escape(s->serial, sn, sizeof sn);
-	snprintf(m, sizeof m,
-	         "\"firmware\":\"%s\",\"serial\":\"%s\",\"scan_serial\":%" PRIu32 ",\"frequency_hz\":%.2f,"
-	         "\"points\":%u,\"start_deg\":%.4f,\"step_deg\":%.4f",
-	         fw, sn, sc->serial_number, sc->scan_freq_hz100 / 100.0, d ? d->count : 0,
-	         d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
-	event(s, rt, "device", m);
+	const struct results_device dev = {
+		.firmware = s->firmware, .serial = s->serial,
+		.scan_serial = sc->serial_number, .frequency_hz = sc->scan_freq_hz100 / 100.0,
+		.points = d ? d->count : 0,
+		.start_deg = d ? d->start_1e4deg / 1e4 : 0.0, .step_deg = d ? d->step_1e4deg / 1e4 : 0.0,
+	};
+	if (results_of(s))
+		results_device(results_of(s), rt, s->cfg.name, &dev);
+	/* log_msg escapes the device's strings (log.h): one journal line whatever they hold */
 	log_msg(LOG_NOTICE, TAG, "[%s] streaming: firmware '%s', serial %" PRIu32 ", %.2f Hz, %u points from %.4f° by %.4f°",
 	        s->cfg.name, s->firmware, sc->serial_number, sc->scan_freq_hz100 / 100.0,
 	        d ? d->count : 0, d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
@@ -989,7 +966,8 @@ void session_stop(struct session *s, double now_s, const struct timespec *now_rt
 		return;
 	pipe_restart(s->pipe, now_rt, now_s);
 	if (s->tcp_up) {
-		event(s, now_rt, "disconnected", "\"reason\":\"daemon stopping\"");
+		if (results_of(s))
+			results_disconnected(results_of(s), now_rt, s->cfg.name, "daemon stopping", NULL);
 		s->tcp_up = 0;
 	}
 	if (s->fd >= 0 && s->st >= SESSION_LOGIN && s->st != SESSION_PROBE_COLA_A &&
@@ -1029,8 +1007,13 @@ void session_status(struct session *s, double now_s, char *buf, size_t cap)
 	if (s->st == SESSION_STREAMING)
 		snprintf(buf, cap, "%s: streaming %.1f scans/s, %d spheres (%d locked)%s%s", s->cfg.name,
 		         s->scans_per_s, n, locked, s->applied[0] ? ", device " : "", s->applied);
-	else if (s->st == SESSION_HALTED)
-		snprintf(buf, cap, "%s: halted: %s", s->cfg.name, s->halt_reason);
+	else if (s->st == SESSION_HALTED) {
+		/* The reason can quote the device (DeviceIdent): a newline in it
+		 * would start a notify assignment of the device's choosing. */
+		int head = snprintf(buf, cap, "%s: halted: ", s->cfg.name);
+		if (head >= 0 && (size_t)head < cap)
+			log_sanitize(buf + head, cap - (size_t)head, s->halt_reason);
+	}
 	else if (s->st == SESSION_IDLE)
 		snprintf(buf, cap, "%s: disconnected, retry in %.1f s", s->cfg.name,
 		         s->deadline_s > now_s ? s->deadline_s - now_s : 0.0);

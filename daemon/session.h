@@ -158,7 +158,4 @@ void session_wanted_datacfg(struct cola_scandatacfg *c);
  * device 25.00 Hz 0.1667° -5..185° DIST1 RSSI8". */
 void session_status(struct session *s, double now_s, char *buf, size_t cap);
 
-/* JSON string body escaping for event members (quotes not included). */
-void session_json_escape(const char *in, char *out, size_t cap);
-
 #endif

@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -21,7 +22,9 @@
 
 #include "cola.h"
 #include "config.h"
+#include "log.h"
 #include "pipe.h"
+#include "results.h"
 #include "session.h"
 #include "sim_device.h"
 #include "sim_scene.h"
@@ -49,6 +52,8 @@ struct fake {
 	size_t hold_req_len;
 	int cola_a;               /* answer only CoLa-A (ASCII) telegrams, as a CoLa-A port does */
 	const char *ident;        /* DeviceIdent name to answer instead of the model's */
+	const char *firmware;     /* FirmwareVersion to answer instead of the model's */
+	const char *serial;       /* SerialNumber to answer instead of the model's */
 };
 
 static struct fake fk;
@@ -166,6 +171,15 @@ static void fake_step(struct fake *f)
 			cola_put_str(&w, "sRA DeviceIdent ");
 			cola_put_flexstr(&w, f->ident);
 			cola_put_flexstr(&w, "V1.0");
+			n = cola_frame_encode(out, sizeof out, pay, w.pos);
+		} else if ((f->firmware && !strcmp(m.name, "FirmwareVersion")) ||
+		           (f->serial && !strcmp(m.name, "SerialNumber"))) {
+			struct cola_writer w;
+			uint8_t pay[128];
+			int fw = !strcmp(m.name, "FirmwareVersion");
+			cola_writer_init(&w, pay, sizeof pay);
+			cola_put_str(&w, fw ? "sRA FirmwareVersion " : "sRA SerialNumber ");
+			cola_put_flexstr(&w, fw ? f->firmware : f->serial);
 			n = cola_frame_encode(out, sizeof out, pay, w.pos);
 		}
 		else
@@ -822,14 +836,122 @@ static void test_reconfigures_device(void **state)
 	teardown();
 }
 
-static void test_json_escape(void **state)
+/* Runs the session with the results log in a temporary file and the
+ * journal (stderr) in another, until the session reaches until, then
+ * scans scans and an orderly stop; leaves both, NUL-terminated, in
+ * res_log and res_journal, and the STATUS= line at until in res_status. */
+static struct results res_;
+static char res_log[8192], res_journal[16384], res_status[512];
+
+static void read_all(const char *path, char *dst, size_t cap)
+{
+	FILE *f = fopen(path, "r");
+	assert_non_null(f);
+	size_t n = fread(dst, 1, cap - 1, f);
+	dst[n] = '\0';
+	fclose(f);
+	unlink(path);
+}
+
+static void run_logged(enum session_state until, int scans)
+{
+	char lpath[] = "/tmp/test_session_log_XXXXXX", jpath[] = "/tmp/test_session_journal_XXXXXX";
+	int lfd = mkstemp(lpath), jfd = mkstemp(jpath);
+	assert_true(lfd >= 0 && jfd >= 0);
+	close(lfd);
+	assert_int_equal(results_init(&res_, NULL, lpath), 0);
+	int saved = dup(STDERR_FILENO);
+	assert_true(saved >= 0);
+	fflush(stderr);
+	assert_int_equal(dup2(jfd, STDERR_FILENO), STDERR_FILENO);
+	int level = log_get_level();
+	log_set_level(LOG_INFO);
+	setup_session(CFG_SCAN_KEEP);
+	ctx.results = &res_;
+	pump(200, until);
+	enum session_state got = ses.st;
+	session_status(&ses, now_s, res_status, sizeof res_status);
+	if (scans)
+		stream_scans(scans);
+	session_stop(&ses, now_s, &rt);
+	teardown();
+	results_fini(&res_);
+	log_set_level(level);
+	fflush(stderr);
+	dup2(saved, STDERR_FILENO);
+	close(saved);
+	close(jfd);
+	assert_int_equal(got, until);
+	read_all(lpath, res_log, sizeof res_log);
+	read_all(jpath, res_journal, sizeof res_journal);
+}
+
+/* Every journal line is "<N>tag: text" with N one of ours, each on its own line. */
+static void assert_journal_lines(const char *j, const char *must)
+{
+	int found = 0;
+	for (const char *l = j; *l;) {
+		const char *e = strchr(l, '\n');
+		assert_non_null(e);
+		assert_true(l[0] == '<' && l[1] >= '0' && l[1] <= '7' && l[2] == '>');
+		size_t tag = strspn(l + 3, "abcdefghijklmnopqrstuvwxyz");
+		assert_true(tag > 0 && l[3 + tag] == ':');
+		if (memmem(l, (size_t)(e - l), must, strlen(must)))
+			found = 1;
+		l = e + 1;
+	}
+	if (!found)
+		print_error("journal lacks %s:\n%s\n", must, j);
+	assert_true(found);
+}
+
+/* Device strings with a newline, a "<2>" priority prefix, a quote and a
+ * byte that is not UTF-8: escaped (one escaper, \ufffd) in the results
+ * log, control bytes escaped in the journal, so neither gets a line or a
+ * priority of the device's choosing. */
+static void test_device_strings_escaped(void **state)
 {
 	(void)state;
-	char out[64];
-	session_json_escape("a\"b\\c\n\x01", out, sizeof out);
-	assert_string_equal(out, "a\\\"b\\\\c\\u000a\\u0001");
-	session_json_escape("0123456789", out, 8);
-	assert_true(strlen(out) < 8);
+	fake_listen(&fk);
+	fk.firmware = "V1\n<2>fw \"q\" \xff";
+	fk.serial = "S\r\n<0>x\x01";
+	run_logged(SESSION_STREAMING, 2);
+	const char *drec = strstr(res_log, "{\"event\":\"device\"");
+	if (!drec)
+		print_error("log:\n%s\n", res_log);
+	assert_non_null(drec);
+	assert_non_null(strstr(drec, ",\"scanner\":\"rear\",\"firmware\":\"V1\\n<2>fw \\\"q\\\" \\ufffd\","
+	                            "\"serial\":\"S\\r\\n<0>x\\u0001\",\"scan_serial\":"));
+	/* every record is one line: as many LFs as records */
+	int lines = 0, records = 0;
+	for (const char *p = res_log; *p; p++)
+		lines += *p == '\n';
+	for (const char *p = res_log; (p = strstr(p, "{\"event\":")); p++)
+		records++;
+	assert_int_equal(lines, records);
+	assert_non_null(strstr(res_log, "{\"event\":\"connected\""));
+	assert_non_null(strstr(res_log, ",\"reason\":\"daemon stopping\"}\n"));
+	assert_journal_lines(res_journal, "<5>session: [rear] streaming: firmware 'V1\\n<2>fw \"q\" \xff'");
+	assert_null(strstr(res_journal, "\n<2>"));
+	assert_null(strstr(res_journal, "\n<0>"));
+
+	/* a DeviceIdent naming something else: the halt's error record and
+	 * journal line quote it, escaped; so does STATUS= */
+	fake_listen(&fk);
+	fk.ident = "TiM\n<2>id \"q\" \xc3\x28";
+	run_logged(SESSION_HALTED, 0);
+	const char *err = strstr(res_log, "{\"event\":\"error\"");
+	if (!err)
+		print_error("log:\n%s\n", res_log);
+	assert_non_null(err);
+	assert_non_null(strstr(err, ",\"scanner\":\"rear\",\"reason\":\"127.0.0.1:"));
+	assert_non_null(strstr(err, " is a 'TiM\\n<2>id \\\"q\\\" \\ufffd(' (DeviceIdent), not an LMS5xx"));
+	assert_non_null(strstr(err, "\",\"host\":\"127.0.0.1\",\"port\":"));
+	assert_journal_lines(res_journal, "is a 'TiM\\n<2>id \"q\" \xc3(' (DeviceIdent)");
+	assert_non_null(strstr(res_status, "rear: halted: "));
+	assert_non_null(strstr(res_status, "is a 'TiM\\n<2>id"));
+	assert_null(strchr(res_status, '\n'));
+	assert_null(strstr(res_journal, "\n<2>"));
 }
 
 static void test_log_limit(void **state)
@@ -868,7 +990,7 @@ int main(void)
 		cmocka_unit_test(test_cola_a_port),
 		cmocka_unit_test(test_device_ident),
 		cmocka_unit_test(test_reconfigures_device),
-		cmocka_unit_test(test_json_escape),
+		cmocka_unit_test(test_device_strings_escaped),
 		cmocka_unit_test(test_log_limit),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
