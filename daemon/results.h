@@ -72,9 +72,12 @@ struct results_device {
 int results_device(struct results *r, const struct timespec *now_realtime,
                    const char *scanner, const struct results_device *d);
 
-/* Any other record: event name plus pre-formatted JSON members without the
- * braces, or NULL; for records not listed above.  Members with raw
- * control bytes are refused.  Returns 0 / -1 as above. */
+/* A record of any event name with pre-formatted JSON members without the
+ * braces, or NULL.  The daemon's own records all have a function above,
+ * which is where their members are escaped: this one is for records no
+ * function covers yet (tests of the queue use it), never for strings
+ * from outside.  Members with raw control bytes are refused.  Returns
+ * 0 / -1 as above. */
 int results_event(struct results *r, const struct timespec *now_realtime,
                   const char *event, const char *scanner, const char *members);
 /* Retries queued records, at most every retry_interval_s; call from the
