@@ -1149,6 +1149,8 @@ static void test_typed_records_golden(void **state)
 	assert_int_equal(results_device(&R, &t, "rear", &d), 0);
 	assert_int_equal(results_gap(&R, &t, "rear", 3, 65535, 3), 0);
 	assert_int_equal(results_disconnected(&R, &t, "rear", "recv: Connection reset", "streaming"), 0);
+	/* an orderly stop has no session state to name */
+	assert_int_equal(results_disconnected(&R, &t, "rear", "daemon stopping", NULL), 0);
 	assert_int_equal(results_error(&R, &t, "rear", "connect: refused", "10.0.0.1", 2111), 0);
 	assert_int_equal(results_error(&R, &t, NULL, "reload refused", NULL, 0), 0);
 	/* An overlong device string is cut, not the record refused. */
@@ -1175,6 +1177,8 @@ static void test_typed_records_golden(void **state)
 	                      "\"telegram_from\":65535,\"telegram_to\":3}\n", HEAD("gap"));
 	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"reason\":\"recv: Connection "
 	                      "reset\",\"state\":\"streaming\"}\n", HEAD("disconnected"));
+	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"reason\":\"daemon "
+	                      "stopping\"}\n", HEAD("disconnected"));
 	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"scanner\":\"rear\",\"reason\":\"connect: refused\","
 	                      "\"host\":\"10.0.0.1\",\"port\":2111}\n", HEAD("error"));
 	n += (size_t)snprintf(want + n, sizeof want - n, "%s,\"reason\":\"reload refused\"}\n", HEAD("error"));
@@ -1185,7 +1189,7 @@ static void test_typed_records_golden(void **state)
 	assert_non_null(strstr(cut, "fff...\",\"serial\""));
 	assert_true(strchr(cut, '\n') - cut < RESULTS_RECORD_MAX);
 	int bad;
-	assert_int_equal(json_lines(f, &bad), 9);
+	assert_int_equal(json_lines(f, &bad), 10);
 	assert_int_equal(bad, 0);
 }
 
