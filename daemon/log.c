@@ -22,6 +22,37 @@ static int log_level = LOG_INFO;
 void log_set_level(int max_prio) { log_level = max_prio; }
 int  log_get_level(void) { return log_level; }
 
+/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlong
+ * forms, no surrogates, at most U+10FFFF), 0 when it is not one. */
+static size_t utf8_seq_len(const unsigned char *s)
+{
+	unsigned c = s[0];
+	size_t len;
+	unsigned lo = 0x80, hi = 0xbf;
+	if (c >= 0xc2 && c <= 0xdf)
+		len = 2;
+	else if (c >= 0xe0 && c <= 0xef) {
+		len = 3;
+		if (c == 0xe0)
+			lo = 0xa0;
+		else if (c == 0xed)
+			hi = 0x9f;
+	} else if (c >= 0xf0 && c <= 0xf4) {
+		len = 4;
+		if (c == 0xf0)
+			lo = 0x90;
+		else if (c == 0xf4)
+			hi = 0x8f;
+	} else
+		return 0;
+	if (s[1] < lo || s[1] > hi)
+		return 0;
+	for (size_t i = 2; i < len; i++)
+		if (s[i] < 0x80 || s[i] > 0xbf)
+			return 0;
+	return len;
+}
+
 size_t log_sanitize(char *dst, size_t cap, const char *src)
 {
 	static const char hex[] = "0123456789abcdef";
@@ -32,11 +63,23 @@ size_t log_sanitize(char *dst, size_t cap, const char *src)
 		char tmp[4];
 		size_t k = 1;
 		unsigned c = *s;
+		size_t u = c >= 0x80 ? utf8_seq_len(s) : 0;
+		if (u > 1) {
+			/* well-formed UTF-8 goes through whole: a journal shows it as text */
+			if (n + u >= cap)
+				break;
+			memcpy(dst + n, s, u);
+			n += u;
+			s += u - 1;
+			continue;
+		}
 		if (c == '\n' || c == '\r' || c == '\t') {
 			tmp[0] = '\\';
 			tmp[1] = c == '\n' ? 'n' : c == '\r' ? 'r' : 't';
 			k = 2;
-		} else if (c < 0x20 || c == 0x7f) {
+		} else if (c < 0x20 || c >= 0x7f) {
+			/* controls, and bytes that are not UTF-8 (a journal would
+			 * store the whole message as binary data) */
 			tmp[0] = '\\';
 			tmp[1] = 'x';
 			tmp[2] = hex[c >> 4];

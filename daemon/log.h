@@ -19,8 +19,9 @@ void log_set_level(int max_prio);
 int  log_get_level(void);
 
 /* Copies src into dst with every control byte escaped (\n, \r, \t,
- * other bytes as \xNN), cut to fit cap, NUL-terminated.  Returns the
- * length written. */
+ * other controls as \xNN) and every byte that is not part of well-formed
+ * UTF-8 as \xNN, cut to fit cap, NUL-terminated.  Returns the length
+ * written. */
 size_t log_sanitize(char *dst, size_t cap, const char *src);
 
 /* Writes one diagnostic line with a single write(2).  Control bytes in the

@@ -45,6 +45,9 @@ static void test_sanitize(void **state)
 	assert_string_equal(d, "plain ü°");
 	log_sanitize(d, sizeof d, "a\nb\rc\td\x01\x1b[31m\x7f");
 	assert_string_equal(d, "a\\nb\\rc\\td\\x01\\x1b[31m\\x7f");
+	/* Bytes that are not UTF-8 are escaped; well-formed sequences are kept. */
+	log_sanitize(d, sizeof d, "fw\xff\xc3(\xe2\x82\xac\xed\xa0\x80\xf0\x9f\x98\x80");
+	assert_string_equal(d, "fw\\xff\\xc3(\xe2\x82\xac\\xed\\xa0\\x80\xf0\x9f\x98\x80");
 	/* Cut on an escape's boundary, NUL-terminated. */
 	log_sanitize(d, 6, "abcd\n");
 	assert_string_equal(d, "abcd");

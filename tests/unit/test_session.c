@@ -907,8 +907,8 @@ static void assert_journal_lines(const char *j, const char *must)
 
 /* Device strings with a newline, a "<2>" priority prefix, a quote and a
  * byte that is not UTF-8: escaped (one escaper, \ufffd) in the results
- * log, control bytes escaped in the journal, so neither gets a line or a
- * priority of the device's choosing. */
+ * log; control bytes and bytes that are not UTF-8 escaped (\xNN) in the
+ * journal, so neither gets a line or a priority of the device's choosing. */
 static void test_device_strings_escaped(void **state)
 {
 	(void)state;
@@ -931,7 +931,7 @@ static void test_device_strings_escaped(void **state)
 	assert_int_equal(lines, records);
 	assert_non_null(strstr(res_log, "{\"event\":\"connected\""));
 	assert_non_null(strstr(res_log, ",\"reason\":\"daemon stopping\"}\n"));
-	assert_journal_lines(res_journal, "<5>session: [rear] streaming: firmware 'V1\\n<2>fw \"q\" \xff'");
+	assert_journal_lines(res_journal, "<5>session: [rear] streaming: firmware 'V1\\n<2>fw \"q\" \\xff'");
 	assert_null(strstr(res_journal, "\n<2>"));
 	assert_null(strstr(res_journal, "\n<0>"));
 
@@ -947,7 +947,7 @@ static void test_device_strings_escaped(void **state)
 	assert_non_null(strstr(err, ",\"scanner\":\"rear\",\"reason\":\"127.0.0.1:"));
 	assert_non_null(strstr(err, " is a 'TiM\\n<2>id \\\"q\\\" \\ufffd(' (DeviceIdent), not an LMS5xx"));
 	assert_non_null(strstr(err, "\",\"host\":\"127.0.0.1\",\"port\":"));
-	assert_journal_lines(res_journal, "is a 'TiM\\n<2>id \"q\" \xc3(' (DeviceIdent)");
+	assert_journal_lines(res_journal, "is a 'TiM\\n<2>id \"q\" \\xc3(' (DeviceIdent)");
 	assert_non_null(strstr(res_status, "rear: halted: "));
 	assert_non_null(strstr(res_status, "is a 'TiM\\n<2>id"));
 	assert_null(strchr(res_status, '\n'));
