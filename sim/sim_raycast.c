@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * sim_raycast.c — ray/sphere, ray/plane, ray/vertical-cylinder (poles and
- * the legs of walkers) and ray/finite-wall intersections.  Only the entry point of each surface counts: a beam that
- * reaches a sphere's far side from inside is not an echo the device sees.
+ * the legs of walkers) and ray/finite-wall intersections.  Only the entry
+ * point of each surface counts: a beam that reaches a sphere's far side from
+ * inside is not an echo the device sees.  In the footprint model light stops
+ * at its first surface unless that is a transmitting plane (a glass pane).
  */
 #include "sim_raycast.h"
 
@@ -11,6 +13,11 @@
 /* Hits closer than this are the beam's own origin (a surface through the
  * scanner), not an echo. */
 #define RAY_MIN_RANGE_M 1e-6
+
+int sim_hit_transmits(const struct sim_scene *sc, const struct sim_hit *h)
+{
+	return h->kind == SIM_HIT_PLANE && sc->planes[h->index].transmit;
+}
 
 int sim_sphere_alive(const struct sim_sphere *sp, double t_s)
 {
@@ -194,7 +201,8 @@ int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, 
 	const double d[3] = { -cos(th), 0.0, -sin(th) };
 	const double u[3] = { sin(th), 0.0, -cos(th) };
 	const double v[3] = { 0.0, 1.0, 0.0 };
-	struct sim_hit sub[SPOT_RAYS];
+	/* each sample ray: its glass panes, then its first opaque surface */
+	struct sim_hit sub[SPOT_RAYS * SIM_MAX_ECHOES];
 	int nsub = 0;
 	for (int k = 0; k < SPOT_RAYS; k++) {
 		double a = 0.0, b = 0.0, half = 0.5 * spot_rad;
@@ -214,15 +222,21 @@ int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, 
 		for (int j = 0; j < 3; j++)
 			ds[j] /= len;
 		sim_pose_rotate(vTs, ds, dv);
-		struct sim_hit h;
-		/* light stops at the first surface it meets */
-		if (sim_ray_cast(sc, t_s, vTs->t, dv, sc->scanner.max_range_m, &h, 1) == 1) {
+		struct sim_hit along[SIM_MAX_ECHOES];
+		int na = sim_ray_cast(sc, t_s, vTs->t, dv, sc->scanner.max_range_m, along, SIM_MAX_ECHOES);
+		/* light stops at the first surface it meets, unless that is a pane
+		 * that lets it through (the device cannot report more echoes than
+		 * SIM_MAX_ECHOES, so neither does one sample) */
+		for (int m = 0; m < na; m++) {
+			struct sim_hit h = along[m];
 			int i = nsub++;
 			while (i > 0 && sub[i - 1].range_m > h.range_m) {
 				sub[i] = sub[i - 1];
 				i--;
 			}
 			sub[i] = h;
+			if (!sim_hit_transmits(sc, &h))
+				break;
 		}
 	}
 	/* Merge returns along the beam into echoes; each sample carries 1/19

@@ -44,6 +44,10 @@ int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
 int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, double spot_rad,
                       struct sim_hit *hits, int max);
 
+/* 1 when the surface of h lets the beam through (a plane with transmit):
+ * it returns an echo and the light goes on to the surfaces behind. */
+int sim_hit_transmits(const struct sim_scene *sc, const struct sim_hit *h);
+
 /* 1 when sphere i is in place at scene time t_s. */
 int sim_sphere_alive(const struct sim_sphere *sp, double t_s);
 

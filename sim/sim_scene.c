@@ -49,6 +49,8 @@
  *     - name: ground                # required
  *       point: [x, y, z]            # required
  *       normal: [x, y, z]           # required, non-zero (normalised here)
+ *       transmit: false             # true: a glass pane, it returns an echo and the
+ *                                   # beam goes on to the surfaces behind it
  *   poles:                          # optional, up to 32; vertical cylinders
  *     - name: post                  # required
  *       base: [x, y, z]             # required, centre of the bottom
@@ -492,7 +494,7 @@ static int read_sphere(struct ctx *c, const yaml_node_t *n, struct sim_scene *s,
 	return 0;
 }
 
-static const char *const plane_keys[] = { "name", "point", "normal", NULL };
+static const char *const plane_keys[] = { "name", "point", "normal", "transmit", NULL };
 
 static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -516,6 +518,15 @@ static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, 
 	}
 	for (int k = 0; k < 3; k++)
 		pl->normal[k] /= len;
+	if (v[3]) {
+		const char *t = v[3]->type == YAML_SCALAR_NODE ? scalar(v[3]) : "";
+		if (strcmp(t, "true") == 0) {
+			pl->transmit = 1;
+		} else if (strcmp(t, "false") != 0) {
+			fail_at(c, v[3], "planes[].transmit: expected true or false");
+			return -1;
+		}
+	}
 	return 0;
 }
 

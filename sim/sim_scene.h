@@ -59,6 +59,7 @@ struct sim_plane {
 	char   name[SIM_SCENE_NAME_MAX + 1];
 	double point_m[3];              /* vehicle frame */
 	double normal[3];               /* unit */
+	int    transmit;                /* 1: a glass pane, echoes and lets the beam go on */
 };
 
 struct sim_pole {                       /* vertical (vehicle Z) cylinder */

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_scan.c — the simulator's ray casting and scan telegrams: exact
- * sphere arcs, ground ranges, second echoes, the pose transform of a roof
+ * sphere arcs, ground ranges, second echoes (behind a glass pane too), the pose transform of a roof
  * scanner, header fields and counter/tick wrap, noise statistics and
  * determinism.  Telegrams are checked through the real proto decoder.
  */
@@ -440,6 +440,122 @@ static void test_spot_mixed_pixels(void **state)
 	assert_true(mixed >= 2 && mixed <= 6);    /* the end beams of the arc */
 }
 
+/* A glass pane 1.2 m below a scanner looking down at a sphere 3 m away and
+ * the ground at 5 m: echo 1 is the pane on every downward beam, echo 2 the
+ * sphere where the beam meets it, else the ground. */
+static void glass_scene(const char *transmit)
+{
+	char text[512];
+	snprintf(text, sizeof text,
+	         "scanner: {pose: [0, 0, 0, 0, 0, 0], sigma_r_m: 0.007, spot_mrad: 5, echoes: 2,"
+	         " rssi: none}\n"
+	         "spheres: [{id: S, centre_m: [0, 0.03, -3.0]}]\n"
+	         "planes:\n"
+	         "  - {name: pane, point: [0, 0, -1.2], normal: [0, 0, 1]%s}\n"
+	         "  - {name: ground, point: [0, 0, -5], normal: [0, 0, 1]}\n",
+	         transmit);
+	char err[256];
+	int rc = sim_scene_parse("glass.yaml", text, strlen(text), &sc, err, sizeof err);
+	if (rc)
+		print_error("%s\n", err);
+	assert_int_equal(rc, 0);
+}
+
+/* 1 when the thin beam at th_deg, with the pane taken away, meets the
+ * sphere; its range in *r_m. */
+static int thin_on_sphere(double th_deg, double *r_m)
+{
+	struct sim_hit h[SIM_MAX_ECHOES];
+	int n = sim_ray_cast_beam(&sc, 0.0, th_deg, h, SIM_MAX_ECHOES);
+	for (int k = 0; k < n; k++)
+		if (h[k].kind == SIM_HIT_SPHERE) {
+			*r_m = h[k].range_m;
+			return 1;
+		}
+	return 0;
+}
+
+static void test_glass_pane_second_echo(void **state)
+{
+	(void)state;
+	glass_scene(", transmit: true");
+	assert_int_equal(sc.planes[0].transmit, 1);
+	assert_int_equal(sc.planes[1].transmit, 0);
+	start_streaming(7);
+	next_decoded();
+	const struct lmd_channel *d1 = lmd_channel(&dec, "DIST1");
+	const struct lmd_channel *d2 = lmd_channel(&dec, "DIST2");
+	assert_non_null(d1);
+	assert_non_null(d2);
+	/* 7 mm noise: 5 sigma on one beam plus the 0.5 mm quantisation */
+	const double tol_m = 5 * 0.007 + 0.0005;
+	unsigned n_pane = 0, n_sphere = 0, n_ground = 0;
+	double sum_pane = 0.0, sum_sphere = 0.0;
+	for (unsigned i = 0; i < d1->count; i++) {
+		double th_deg = lmd_angle_deg(d1, i), th = th_deg * M_PI / 180.0;
+		if (sin(th) < 0.5)
+			continue;              /* the pane far out to the sides */
+		double pane_m = 1.2 / sin(th);
+		double e1 = d1->data[i] / 1000.0 - pane_m;
+		if (fabs(e1) > tol_m)
+			print_error("beam %u: DIST1 %u, pane at %.4f m\n", i, d1->data[i], pane_m);
+		assert_true(fabs(e1) < tol_m);
+		sum_pane += e1;
+		n_pane++;
+		/* the whole footprint on the sphere: this beam and both
+		 * neighbours' thin beams meet it */
+		double r_m, r_prev, r_next;
+		if (i > 0 && i + 1 < d1->count && thin_on_sphere(th_deg, &r_m) &&
+		    thin_on_sphere(lmd_angle_deg(d1, i - 1), &r_prev) &&
+		    thin_on_sphere(lmd_angle_deg(d1, i + 1), &r_next)) {
+			double e2 = d2->data[i] / 1000.0 - r_m;
+			if (fabs(e2) > tol_m)
+				print_error("beam %u: DIST2 %u, sphere at %.4f m\n", i, d2->data[i], r_m);
+			assert_true(fabs(e2) < tol_m);
+			sum_sphere += e2;
+			n_sphere++;
+		} else if (!thin_on_sphere(th_deg, &r_m) && fabs(th_deg - 90.0) > 5.0) {
+			/* clear of the sphere: the ground behind the pane */
+			assert_true(fabs(d2->data[i] / 1000.0 - 5.0 / sin(th)) < tol_m);
+			n_ground++;
+		}
+	}
+	/* a 0.13 m chord at 3 m is about 15 beams of 8.7 mm */
+	if (n_sphere < 8)
+		print_error("%u sphere beams\n", n_sphere);
+	assert_true(n_sphere >= 8);
+	assert_true(n_pane > 500 && n_ground > 400);
+	/* no bias: the means within 4 sigma of their standard error */
+	assert_true(fabs(sum_pane / n_pane) < 4 * 0.007 / sqrt(n_pane) + 0.0005);
+	assert_true(fabs(sum_sphere / n_sphere) < 4 * 0.007 / sqrt(n_sphere) + 0.0005);
+
+	/* the same pane opaque: the light stops there, no echo behind it */
+	glass_scene("");
+	start_streaming(7);
+	next_decoded();
+	d1 = lmd_channel(&dec, "DIST1");
+	d2 = lmd_channel(&dec, "DIST2");
+	for (unsigned i = 0; i < d1->count; i++) {
+		double th = lmd_angle_deg(d1, i) * M_PI / 180.0;
+		if (sin(th) < 0.5)
+			continue;
+		assert_true(fabs(d1->data[i] / 1000.0 - 1.2 / sin(th)) < tol_m);
+		assert_int_equal(d2->data[i], 0);
+	}
+}
+
+static void test_glass_key_strict(void **state)
+{
+	(void)state;
+	const char *text =
+		"scanner: {pose: [0, 0, 0, 0, 0, 0]}\n"
+		"planes: [{name: pane, point: [0, 0, -1], normal: [0, 0, 1], transmit: maybe}]\n";
+	char err[256];
+	assert_int_equal(sim_scene_parse("bad.yaml", text, strlen(text), &sc, err, sizeof err), -1);
+	assert_non_null(strstr(err, "bad.yaml:2:"));
+	assert_non_null(strstr(err, "planes[].transmit: expected true or false"));
+}
+
 static void test_deterministic_by_seed(void **state)
 {
 	(void)state;
@@ -481,6 +597,8 @@ int main(void)
 		cmocka_unit_test(test_tx_jitter),
 		cmocka_unit_test(test_spot_footprint),
 		cmocka_unit_test(test_spot_mixed_pixels),
+		cmocka_unit_test(test_glass_pane_second_echo),
+		cmocka_unit_test(test_glass_key_strict),
 		cmocka_unit_test(test_deterministic_by_seed),
 		cmocka_unit_test(test_rssi_model),
 	};
