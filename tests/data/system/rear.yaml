@@ -13,7 +13,7 @@
 #     serial_number, device_number, first_telegram_counter, first_scan_counter,
 #     first_tick_us, tx_delay_us
 #   spheres: [{id, centre_m, radius_m, appear_s, leave_s}]   (scene seconds)
-#   planes:  [{name, point, normal}]      poles: [{name, base, radius_m, height_m}]
+#   planes:  [{name, point, normal, transmit}]  poles: [{name, base, radius_m, height_m}]
 #   roof: C1..C6, antenna_height_m        total_station: vehicle_to_ts, sigma_m
 #   feature: id, point_scanner_m
 
