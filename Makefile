@@ -49,16 +49,18 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 # Include paths per directory: each module sees only what it may use, so an
 # include against the direction of use does not compile (make check-layers).
 #   proto/      the protocol, nothing of ours beyond itself
-#   daemon/     the protocol and itself
-#   sim/        the protocol and itself (it plays the device, not the daemon)
+#   common/     the YAML schema walker, nothing of ours beyond itself
+#   daemon/     the protocol, common and itself
+#   sim/        the protocol, common and itself (it plays the device, not the daemon)
 #   solver/     itself and the protocol (it reads recorded scan telegrams)
 #   tests/      what they test: C tests the daemon with the simulator as its
 #               counterpart, C++ tests the solver
 INC_PROTO  := -Iproto
-INC_DAEMON := -Iproto -Idaemon
-INC_SIM    := -Iproto -Isim
+INC_COMMON := -Icommon
+INC_DAEMON := -Iproto -Icommon -Idaemon
+INC_SIM    := -Iproto -Icommon -Isim
 INC_SOLVER := -Isolver -Iproto
-INC_TEST_C := -Iproto -Idaemon -Isim -Itests/support
+INC_TEST_C := -Iproto -Icommon -Idaemon -Isim -Itests/support
 INC_TEST_CXX := -Isolver -Iproto
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
@@ -69,6 +71,7 @@ ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
 
 # Sources by component.  Adding a module is adding a file: nothing here changes.
 PROTO_SRC  := $(wildcard proto/*.c)
+COMMON_SRC := $(wildcard common/*.c)
 DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
 SIM_SRC    := $(filter-out sim/main.c,$(wildcard sim/*.c))
 # Test harnesses that drive daemon modules with simulated data (scoring,
@@ -84,6 +87,7 @@ FUZZ_SRC   := $(wildcard tests/fuzz/fuzz_*.c)
 obj = $(patsubst %.c,$(BUILDDIR)/obj/%.o,$(patsubst %.cpp,$(BUILDDIR)/obj/%.o,$(1)))
 
 LIBPROTO  := $(BUILDDIR)/lib/libproto.a
+LIBCOMMON := $(BUILDDIR)/lib/libcommon.a
 LIBDAEMON := $(BUILDDIR)/lib/libdaemon.a
 LIBSIM    := $(BUILDDIR)/lib/libsim.a
 LIBSUPPORT := $(BUILDDIR)/lib/libsupport.a
@@ -103,6 +107,7 @@ all: $(BINS)
 # INC is set per object below; an object outside every listed directory
 # gets none and can include only its own directory's headers.
 $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
+$(BUILDDIR)/obj/common/%.o:    INC = $(INC_COMMON)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
 $(BUILDDIR)/obj/sim/%.o: INC = $(INC_SIM)
 $(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
@@ -117,31 +122,32 @@ $(BUILDDIR)/obj/%.o: %.cpp
 	$(CXX) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
 
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
+$(LIBCOMMON): $(call obj,$(COMMON_SRC))
 $(LIBDAEMON): $(call obj,$(DAEMON_SRC))
 $(LIBSIM): $(call obj,$(SIM_SRC))
 $(LIBSUPPORT): $(call obj,$(SUPPORT_SRC))
 $(LIBSOLVER): $(call obj,$(SOLVER_SRC))
-$(LIBPROTO) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
+$(LIBPROTO) $(LIBCOMMON) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBPROTO)
+$(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
-$(BUILDDIR)/lms511-sim: $(call obj,sim/main.c) $(LIBSIM) $(LIBPROTO)
+$(BUILDDIR)/lms511-sim: $(call obj,sim/main.c) $(LIBSIM) $(LIBCOMMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
 # Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
-$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) $(TEST_LIBS) -o $@
 $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX)): $(BUILDDIR)/tests/%: \
 		$(BUILDDIR)/obj/tests/unit/%.o $(LIBSOLVER) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) $(TEST_LIBS) -o $@
-$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBPROTO)
+$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX)): $(BUILDDIR)/bench/%: \
@@ -170,10 +176,11 @@ LAYER_CXX := $(CXX) $(CPPFLAGS) -std=c++17 $(call pc_cflags,$(PKGS_CXX) $(PKGS_T
 check-layers:
 	@tools/check-layers.sh \
 		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
-		'daemon|proto daemon|$(LAYER_C) $(INC_DAEMON)' \
-		'sim|proto sim|$(LAYER_C) $(INC_SIM)' \
+		'common|common|$(LAYER_C) $(INC_COMMON)' \
+		'daemon|proto common daemon|$(LAYER_C) $(INC_DAEMON)' \
+		'sim|proto common sim|$(LAYER_C) $(INC_SIM)' \
 		'solver|solver proto|$(LAYER_CXX) $(INC_SOLVER)' \
-		'C tests|proto daemon sim|$(LAYER_C) $(INC_TEST_C)' \
+		'C tests|proto common daemon sim|$(LAYER_C) $(INC_TEST_C)' \
 		'C++ tests|solver proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug

@@ -2,13 +2,15 @@
 /*
  * config.c — table-driven YAML configuration loader (config.h).
  *
- * libyaml's document API gives every node its position, so each error can
- * name FILE:LINE:COL.  The tables below are the single list of keys: a key
- * not in a table is an error, a key in it has a default unless required.
- * Allocation happens only while loading (libyaml's tree), never later.
+ * The walk itself (positions, duplicate and unknown keys, the message
+ * format FILE:LINE:COL) is the shared schema walker, yamlwalk.h.  The tables
+ * below are the single list of keys: a key not in a table is an error, a key
+ * in it has a default unless required.  Allocation happens only while
+ * loading (libyaml's tree), never later.
  */
 #include "config.h"
 #include "cola.h"
+#include "yamlwalk.h"
 
 #include <errno.h>
 #include <math.h>
@@ -30,129 +32,86 @@ enum cfg_type {
 };
 
 struct cfg_key {
-	const char   *key;
+	struct yw_key k;       /* name, required, handler (set_value) */
 	enum cfg_type type;
 	size_t        off;     /* into the section's struct */
 	size_t        size;    /* for strings: buffer size */
 	double        min, max;
-	int           required;
 };
+
+static int set_value(struct yw_doc *d, const char *where, const struct yw_key *row,
+                     const yaml_node_t *v, void *base);
 
 #define F(s, m) offsetof(s, m), sizeof(((s *)0)->m)
 
 static const struct cfg_key scanner_keys[] = {
-	{ "name",              CT_NAME,     F(struct cfg_scanner, name), 0, 0, 1 },
-	{ "host",              CT_STR,      F(struct cfg_scanner, host), 0, 0, 1 },
-	{ "port",              CT_INT,      F(struct cfg_scanner, port), 1, 65535, 0 },
-	{ "side",              CT_SIDE,     F(struct cfg_scanner, side), 0, 0, 1 },
-	{ "scan_config",       CT_SCANMODE, F(struct cfg_scanner, scan_mode), 0, 0, 0 },
+	{ { "name", 1, set_value }, CT_NAME,      F(struct cfg_scanner, name), 0, 0 },
+	{ { "host", 1, set_value }, CT_STR,       F(struct cfg_scanner, host), 0, 0 },
+	{ { "port", 0, set_value }, CT_INT,       F(struct cfg_scanner, port), 1, 65535 },
+	{ { "side", 1, set_value }, CT_SIDE,      F(struct cfg_scanner, side), 0, 0 },
+	{ { "scan_config", 0, set_value }, CT_SCANMODE,  F(struct cfg_scanner, scan_mode), 0, 0 },
 	/* LMS5xx: 25…100 Hz, 0.0417°…1° (docs/cola-b.md §4 item 2); the device
 	 * has the final word through the mLMPsetscancfg status byte. */
-	{ "frequency_hz",      CT_DOUBLE,   F(struct cfg_scanner, frequency_hz), 1, 100, 0 },
-	{ "resolution_deg",    CT_DOUBLE,   F(struct cfg_scanner, resolution_deg), 0.04, 1, 0 },
-	{ "echo",              CT_INT,      F(struct cfg_scanner, echo), 1, 5, 0 },
-	{ "connect_timeout_s", CT_DOUBLE,   F(struct cfg_scanner, connect_timeout_s), 0.1, 600, 0 },
-	{ "answer_timeout_s",  CT_DOUBLE,   F(struct cfg_scanner, answer_timeout_s), 0.1, 600, 0 },
-	{ "boot_timeout_s",    CT_DOUBLE,   F(struct cfg_scanner, boot_timeout_s), 0, 3600, 0 },
-	{ "watchdog_scans",    CT_INT,      F(struct cfg_scanner, watchdog_scans), 2, 10000, 0 },
-	{ "login_level",       CT_INT,      F(struct cfg_scanner, login_level), 2, 4, 0 },
-	{ "password_hash",     CT_HEX32,    F(struct cfg_scanner, password_hash), 0, 0, 0 },
-	{ "record",            CT_STR,      F(struct cfg_scanner, record), 0, 0, 0 },
-	{ "range_noise_m",     CT_DOUBLE,   F(struct cfg_scanner, range_noise_m), 0.0001, 0.5, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "frequency_hz", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, frequency_hz), 1, 100 },
+	{ { "resolution_deg", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, resolution_deg), 0.04, 1 },
+	{ { "echo", 0, set_value }, CT_INT,       F(struct cfg_scanner, echo), 1, 5 },
+	{ { "connect_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, connect_timeout_s), 0.1, 600 },
+	{ { "answer_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, answer_timeout_s), 0.1, 600 },
+	{ { "boot_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, boot_timeout_s), 0, 3600 },
+	{ { "watchdog_scans", 0, set_value }, CT_INT,       F(struct cfg_scanner, watchdog_scans), 2, 10000 },
+	{ { "login_level", 0, set_value }, CT_INT,       F(struct cfg_scanner, login_level), 2, 4 },
+	{ { "password_hash", 0, set_value }, CT_HEX32,     F(struct cfg_scanner, password_hash), 0, 0 },
+	{ { "record", 0, set_value }, CT_STR,       F(struct cfg_scanner, record), 0, 0 },
+	{ { "range_noise_m", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, range_noise_m), 0.0001, 0.5 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 static const struct cfg_key sphere_keys[] = {
-	{ "radius_m", CT_DOUBLE, F(struct cfg, sphere_radius_m), 0.005, 1.0, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "radius_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, sphere_radius_m), 0.005, 1.0 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 static const struct cfg_key detection_keys[] = {
-	{ "min_range_m",    CT_DOUBLE, F(struct cfg, detect.min_range_m), 0, 100, 0 },
-	{ "max_range_m",    CT_DOUBLE, F(struct cfg, detect.max_range_m), 0.1, 1000, 0 },
-	{ "min_points",     CT_INT,    F(struct cfg, detect.min_points), 3, 1141, 0 },
-	{ "trim_end_beams", CT_INT,    F(struct cfg, detect.trim_end_beams), 0, 100, 0 },
-	{ "radius_tol_m",   CT_DOUBLE, F(struct cfg, detect.radius_tol_m), 0, 1, 0 },
-	{ "rms_factor",     CT_DOUBLE, F(struct cfg, detect.rms_factor), 0.1, 100, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "min_range_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.min_range_m), 0, 100 },
+	{ { "max_range_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.max_range_m), 0.1, 1000 },
+	{ { "min_points", 0, set_value }, CT_INT,     F(struct cfg, detect.min_points), 3, 1141 },
+	{ { "trim_end_beams", 0, set_value }, CT_INT,     F(struct cfg, detect.trim_end_beams), 0, 100 },
+	{ { "radius_tol_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.radius_tol_m), 0, 1 },
+	{ { "rms_factor", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.rms_factor), 0.1, 100 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 static const struct cfg_key tracking_keys[] = {
-	{ "lock_min_scans",    CT_INT,    F(struct cfg, track.lock_min_scans), 1, 100000, 0 },
-	{ "lock_sigma_m",      CT_DOUBLE, F(struct cfg, track.lock_sigma_m), 1e-6, 1, 0 },
-	{ "assoc_dist_m",      CT_DOUBLE, F(struct cfg, track.assoc_dist_m), 1e-4, 10, 0 },
-	{ "absent_s",          CT_DOUBLE, F(struct cfg, track.absent_s), 0.01, 3600, 0 },
-	{ "update_interval_s", CT_DOUBLE, F(struct cfg, track.update_interval_s), 0.01, 3600, 0 },
-	{ "s_min_good_m",      CT_DOUBLE, F(struct cfg, track.s_min_good_m), 0, 1, 0 },
-	{ "s_max_good_m",      CT_DOUBLE, F(struct cfg, track.s_max_good_m), 0, 1, 0 },
-	{ "min_points_good",   CT_INT,    F(struct cfg, track.min_points_good), 1, 1141, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "lock_min_scans", 0, set_value }, CT_INT,     F(struct cfg, track.lock_min_scans), 1, 100000 },
+	{ { "lock_sigma_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.lock_sigma_m), 1e-6, 1 },
+	{ { "assoc_dist_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.assoc_dist_m), 1e-4, 10 },
+	{ { "absent_s", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.absent_s), 0.01, 3600 },
+	{ { "update_interval_s", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.update_interval_s), 0.01, 3600 },
+	{ { "s_min_good_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.s_min_good_m), 0, 1 },
+	{ { "s_max_good_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.s_max_good_m), 0, 1 },
+	{ { "min_points_good", 0, set_value }, CT_INT,     F(struct cfg, track.min_points_good), 1, 1141 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 static const struct cfg_key results_keys[] = {
-	{ "dir",  CT_STR, F(struct cfg, results_dir), 0, 0, 0 },
-	{ "file", CT_STR, F(struct cfg, results_file), 0, 0, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "dir", 0, set_value }, CT_STR,  F(struct cfg, results_dir), 0, 0 },
+	{ { "file", 0, set_value }, CT_STR,  F(struct cfg, results_file), 0, 0 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 static const struct cfg_key beep_keys[] = {
-	{ "device",   CT_STR,      F(struct cfg, beep_device), 0, 0, 0 },
-	{ "patterns", CT_PATTERNS, F(struct cfg, beep_pattern), 0, 0, 0 },
-	{ NULL, 0, 0, 0, 0, 0, 0 }
+	{ { "device", 0, set_value }, CT_STR,       F(struct cfg, beep_device), 0, 0 },
+	{ { "patterns", 0, set_value }, CT_PATTERNS,  F(struct cfg, beep_pattern), 0, 0 },
+	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
 #undef F
-
-/* ---- error collection ---------------------------------------------- */
-
-struct cfg_ctx {
-	const char *file;
-	yaml_document_t *doc;
-	struct cfg_errors *e;
-};
-
-__attribute__((format(printf, 3, 4)))
-static void cfg_err(struct cfg_ctx *x, const yaml_node_t *at, const char *fmt, ...)
-{
-	struct cfg_errors *e = x->e;
-	size_t used = strlen(e->text);
-	unsigned line = at ? (unsigned)at->start_mark.line + 1 : 0;
-	unsigned col  = at ? (unsigned)at->start_mark.column + 1 : 0;
-	e->n++;
-	if (used + 1 >= sizeof e->text)
-		return;
-	int n = snprintf(e->text + used, sizeof e->text - used, "%s:%u:%u: ", x->file, line, col);
-	if (n < 0 || used + (size_t)n >= sizeof e->text - 1)
-		return;
-	used += (size_t)n;
-	va_list ap;
-	va_start(ap, fmt);
-	n = vsnprintf(e->text + used, sizeof e->text - used, fmt, ap);
-	va_end(ap);
-	if (n < 0)
-		return;
-	used += (size_t)n;
-	if (used >= sizeof e->text - 1)
-		used = sizeof e->text - 2;
-	e->text[used] = '\n';
-	e->text[used + 1] = '\0';
-}
 
 /* ---- scalars ------------------------------------------------------- */
 
 static const char *scalar(const yaml_node_t *n)
 {
-	return (const char *)n->data.scalar.value;
-}
-
-static int is_null_scalar(const yaml_node_t *n)
-{
-	if (n->type != YAML_SCALAR_NODE)
-		return 0;
-	if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
-		return 0;
-	const char *s = scalar(n);
-	return s[0] == '\0' || !strcmp(s, "~") || !strcmp(s, "null");
+	return yw_text(n);
 }
 
 /* ---- beep.patterns -------------------------------------------------- */
@@ -177,7 +136,7 @@ const char *cfg_beep_pattern_key(enum beep_pattern p)
 /* A scalar that is a plain number: not null, no NUL bytes. */
 static const char *number_text(const yaml_node_t *n)
 {
-	if (n->type != YAML_SCALAR_NODE || is_null_scalar(n))
+	if (n->type != YAML_SCALAR_NODE || yw_is_null(n))
 		return NULL;
 	const char *s = scalar(n);
 	if (strlen(s) != n->data.scalar.length)
@@ -186,17 +145,17 @@ static const char *number_text(const yaml_node_t *n)
 }
 
 /* One step [hz, seconds] of pattern name, the i-th of its list. */
-static int parse_step(struct cfg_ctx *x, const char *name, int i, const yaml_node_t *n,
+static int parse_step(struct yw_doc *x, const char *name, int i, const yaml_node_t *n,
                       struct beep_step *out)
 {
 	int pair = n->type == YAML_SEQUENCE_NODE &&
 	           n->data.sequence.items.top - n->data.sequence.items.start == 2;
 	if (!pair) {
-		cfg_err(x, n, "beep.patterns.%s[%d]: expected a pair [hz, seconds]", name, i);
+		yw_error(x, n, "beep.patterns.%s[%d]: expected a pair [hz, seconds]", name, i);
 		return -1;
 	}
-	yaml_node_t *hn = yaml_document_get_node(x->doc, n->data.sequence.items.start[0]);
-	yaml_node_t *dn = yaml_document_get_node(x->doc, n->data.sequence.items.start[1]);
+	yaml_node_t *hn = yaml_document_get_node(&x->doc, n->data.sequence.items.start[0]);
+	yaml_node_t *dn = yaml_document_get_node(&x->doc, n->data.sequence.items.start[1]);
 	if (!hn || !dn)
 		return -1;
 	int rc = 0;
@@ -204,32 +163,32 @@ static int parse_step(struct cfg_ctx *x, const char *name, int i, const yaml_nod
 	char *end;
 	long hz = 0;
 	if (!hs) {
-		cfg_err(x, hn, "beep.patterns.%s[%d]: hz: expected an integer", name, i);
+		yw_error(x, hn, "beep.patterns.%s[%d]: hz: expected an integer", name, i);
 		rc = -1;
 	} else {
 		errno = 0;
 		hz = strtol(hs, &end, 10);
 		if (end == hs || *end != '\0' || errno == ERANGE) {
-			cfg_err(x, hn, "beep.patterns.%s[%d]: hz '%s' is not an integer", name, i, hs);
+			yw_error(x, hn, "beep.patterns.%s[%d]: hz '%s' is not an integer", name, i, hs);
 			rc = -1;
 		} else if (hz != 0 && (hz < BEEP_HZ_MIN || hz > BEEP_HZ_MAX)) {
-			cfg_err(x, hn, "beep.patterns.%s[%d]: hz %ld must be 0 (silence) or %d..%d",
+			yw_error(x, hn, "beep.patterns.%s[%d]: hz %ld must be 0 (silence) or %d..%d",
 			        name, i, hz, BEEP_HZ_MIN, BEEP_HZ_MAX);
 			rc = -1;
 		}
 	}
 	double d_s = 0;
 	if (!ds) {
-		cfg_err(x, dn, "beep.patterns.%s[%d]: seconds: expected a number", name, i);
+		yw_error(x, dn, "beep.patterns.%s[%d]: seconds: expected a number", name, i);
 		rc = -1;
 	} else {
 		errno = 0;
 		d_s = strtod(ds, &end);
 		if (end == ds || *end != '\0' || errno == ERANGE || !isfinite(d_s)) {
-			cfg_err(x, dn, "beep.patterns.%s[%d]: seconds '%s' is not a number", name, i, ds);
+			yw_error(x, dn, "beep.patterns.%s[%d]: seconds '%s' is not a number", name, i, ds);
 			rc = -1;
 		} else if (d_s < BEEP_STEP_MS_MIN * 1e-3 || d_s > BEEP_STEP_MS_MAX * 1e-3) {
-			cfg_err(x, dn, "beep.patterns.%s[%d]: %g s out of range [%g, %g]", name, i, d_s,
+			yw_error(x, dn, "beep.patterns.%s[%d]: %g s out of range [%g, %g]", name, i, d_s,
 			        BEEP_STEP_MS_MIN * 1e-3, BEEP_STEP_MS_MAX * 1e-3);
 			rc = -1;
 		}
@@ -243,21 +202,21 @@ static int parse_step(struct cfg_ctx *x, const char *name, int i, const yaml_nod
 
 /* beep.patterns: a mapping of pattern names, each to a list of steps.
  * Patterns not named keep their built-in steps. */
-static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep_steps *pat)
+static int parse_patterns(struct yw_doc *x, const yaml_node_t *map, struct beep_steps *pat)
 {
 	if (map->type != YAML_MAPPING_NODE) {
-		cfg_err(x, map, "beep.patterns: expected a mapping of pattern names");
+		yw_error(x, map, "beep.patterns: expected a mapping of pattern names");
 		return -1;
 	}
 	const yaml_node_t *seen[BEEP_N_PATTERNS] = { 0 };
 	int rc = 0;
 	for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
-		yaml_node_t *kn = yaml_document_get_node(x->doc, p->key);
-		yaml_node_t *vn = yaml_document_get_node(x->doc, p->value);
+		yaml_node_t *kn = yaml_document_get_node(&x->doc, p->key);
+		yaml_node_t *vn = yaml_document_get_node(&x->doc, p->value);
 		if (!kn || !vn)
 			continue;
 		if (kn->type != YAML_SCALAR_NODE) {
-			cfg_err(x, kn, "beep.patterns: keys must be scalars");
+			yw_error(x, kn, "beep.patterns: keys must be scalars");
 			rc = -1;
 			continue;
 		}
@@ -267,31 +226,31 @@ static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep
 			if (!strcmp(name, pattern_keys[k]))
 				break;
 		if (k == BEEP_N_PATTERNS) {
-			cfg_err(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected, not_saved, standing)",
+			yw_error(x, kn, "beep.patterns: unknown pattern '%s' (locked_good, locked_poor, lost, disconnected, not_saved, standing)",
 			        name);
 			rc = -1;
 			continue;
 		}
 		if (seen[k]) {
-			cfg_err(x, kn, "beep.patterns: duplicate pattern '%s' (first at line %u)", name,
+			yw_error(x, kn, "beep.patterns: duplicate pattern '%s' (first at line %u)", name,
 			        (unsigned)seen[k]->start_mark.line + 1);
 			rc = -1;
 			continue;
 		}
 		seen[k] = kn;
 		if (vn->type != YAML_SEQUENCE_NODE) {
-			cfg_err(x, vn, "beep.patterns.%s: expected a list of [hz, seconds] steps", name);
+			yw_error(x, vn, "beep.patterns.%s: expected a list of [hz, seconds] steps", name);
 			rc = -1;
 			continue;
 		}
 		int n = (int)(vn->data.sequence.items.top - vn->data.sequence.items.start);
 		if (n == 0) {
-			cfg_err(x, vn, "beep.patterns.%s: empty list: a pattern needs at least one step", name);
+			yw_error(x, vn, "beep.patterns.%s: empty list: a pattern needs at least one step", name);
 			rc = -1;
 			continue;
 		}
 		if (n > BEEP_MAX_STEPS) {
-			cfg_err(x, vn, "beep.patterns.%s: %d steps, at most %d", name, n, BEEP_MAX_STEPS);
+			yw_error(x, vn, "beep.patterns.%s: %d steps, at most %d", name, n, BEEP_MAX_STEPS);
 			rc = -1;
 			continue;
 		}
@@ -299,7 +258,7 @@ static int parse_patterns(struct cfg_ctx *x, const yaml_node_t *map, struct beep
 		memset(&got, 0, sizeof got);
 		int ok = 1;
 		for (int i = 0; i < n; i++) {
-			yaml_node_t *sn = yaml_document_get_node(x->doc, vn->data.sequence.items.start[i]);
+			yaml_node_t *sn = yaml_document_get_node(&x->doc, vn->data.sequence.items.start[i]);
 			if (!sn || parse_step(x, name, i, sn, &got.step[i]) < 0)
 				ok = 0;
 		}
@@ -322,103 +281,60 @@ void cfg_apply_beep_patterns(const struct cfg *c, struct beep *b)
 
 /* ---- key values ---------------------------------------------------- */
 
-static int set_value(struct cfg_ctx *x, const char *where, const struct cfg_key *k,
+/* The handler of every cfg_key row: converts v by the row's type. */
+static int set_value(struct yw_doc *x, const char *where, const struct yw_key *row,
                      const yaml_node_t *v, void *base)
 {
+	const struct cfg_key *k = (const struct cfg_key *)(const void *)row;
 	char *dst = (char *)base + k->off;
 	if (k->type == CT_PATTERNS)
 		return parse_patterns(x, v, (struct beep_steps *)(void *)dst);
-	if (v->type != YAML_SCALAR_NODE) {
-		cfg_err(x, v, "%s.%s: expected a scalar value", where, k->key);
+	const char *s = yw_scalar(x, v, where, k->k.name);
+	if (!s)
 		return -1;
-	}
-	if (is_null_scalar(v)) {
-		cfg_err(x, v, "%s.%s: missing value", where, k->key);
-		return -1;
-	}
-	const char *s = scalar(v);
-	size_t len = v->data.scalar.length;
-	if (strlen(s) != len) {
-		cfg_err(x, v, "%s.%s: NUL byte in value", where, k->key);
-		return -1;
-	}
 	char *end;
 	switch (k->type) {
-	case CT_DOUBLE: {
-		errno = 0;
-		double d = strtod(s, &end);
-		if (end == s || *end != '\0' || errno == ERANGE || !isfinite(d)) {
-			cfg_err(x, v, "%s.%s: '%s' is not a number", where, k->key, s);
-			return -1;
-		}
-		if (d < k->min || d > k->max) {
-			cfg_err(x, v, "%s.%s: %g out of range [%g, %g]", where, k->key, d, k->min, k->max);
-			return -1;
-		}
-		*(double *)dst = d;
-		return 0;
-	}
+	case CT_DOUBLE:
+		return yw_double(x, v, where, k->k.name, k->min, k->max, (double *)(void *)dst);
 	case CT_INT: {
-		errno = 0;
-		long l = strtol(s, &end, 10);
-		if (end == s || *end != '\0' || errno == ERANGE) {
-			cfg_err(x, v, "%s.%s: '%s' is not an integer", where, k->key, s);
+		long l;
+		if (yw_long(x, v, where, k->k.name, (long)k->min, (long)k->max, &l) < 0)
 			return -1;
-		}
-		if ((double)l < k->min || (double)l > k->max) {
-			cfg_err(x, v, "%s.%s: %ld out of range [%.0f, %.0f]", where, k->key, l, k->min, k->max);
-			return -1;
-		}
 		if (k->size == sizeof(uint16_t))
-			*(uint16_t *)dst = (uint16_t)l;
+			*(uint16_t *)(void *)dst = (uint16_t)l;
 		else
-			*(int *)dst = (int)l;
+			*(int *)(void *)dst = (int)l;
 		return 0;
 	}
 	case CT_STR:
+		return yw_string(x, v, where, k->k.name, dst, k->size);
 	case CT_NAME:
-		if (len == 0) {
-			cfg_err(x, v, "%s.%s: empty string", where, k->key);
+		if (yw_string(x, v, where, k->k.name, dst, k->size) < 0)
 			return -1;
-		}
-		if (len >= k->size) {
-			cfg_err(x, v, "%s.%s: longer than %zu characters", where, k->key, k->size - 1);
-			return -1;
-		}
-		if (k->type == CT_NAME) {
-			for (const char *p = s; *p; p++) {
-				if (!((*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') || *p == '_' || *p == '-')) {
-					cfg_err(x, v, "%s.%s: '%s' must match [a-z0-9_-]+", where, k->key, s);
-					return -1;
-				}
-			}
-		} else {
-			for (const char *p = s; *p; p++) {
-				if ((unsigned char)*p < 0x20) {
-					cfg_err(x, v, "%s.%s: control character in value", where, k->key);
-					return -1;
-				}
+		for (const char *p = s; *p; p++) {
+			if (!((*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') || *p == '_' || *p == '-')) {
+				yw_error(x, v, "%s.%s: '%s' must match [a-z0-9_-]+", where, k->k.name, s);
+				return -1;
 			}
 		}
-		memcpy(dst, s, len + 1);
 		return 0;
 	case CT_SIDE:
 		if (!strcmp(s, "positive"))
-			*(int *)dst = 1;
+			*(int *)(void *)dst = 1;
 		else if (!strcmp(s, "negative"))
-			*(int *)dst = -1;
+			*(int *)(void *)dst = -1;
 		else {
-			cfg_err(x, v, "%s.%s: '%s' must be positive or negative", where, k->key, s);
+			yw_error(x, v, "%s.%s: '%s' must be positive or negative", where, k->k.name, s);
 			return -1;
 		}
 		return 0;
 	case CT_SCANMODE:
 		if (!strcmp(s, "keep"))
-			*(enum cfg_scan_mode *)dst = CFG_SCAN_KEEP;
+			*(enum cfg_scan_mode *)(void *)dst = CFG_SCAN_KEEP;
 		else if (!strcmp(s, "set"))
-			*(enum cfg_scan_mode *)dst = CFG_SCAN_SET;
+			*(enum cfg_scan_mode *)(void *)dst = CFG_SCAN_SET;
 		else {
-			cfg_err(x, v, "%s.%s: '%s' must be keep or set", where, k->key, s);
+			yw_error(x, v, "%s.%s: '%s' must be keep or set", where, k->k.name, s);
 			return -1;
 		}
 		return 0;
@@ -430,10 +346,10 @@ static int set_value(struct cfg_ctx *x, const char *where, const struct cfg_key 
 		errno = 0;
 		unsigned long u = strtoul(h, &end, 16);
 		if (hl == 0 || hl > 8 || *end != '\0' || errno == ERANGE || h[0] == '-' || h[0] == '+') {
-			cfg_err(x, v, "%s.%s: '%s' is not a 32-bit hex number", where, k->key, s);
+			yw_error(x, v, "%s.%s: '%s' is not a 32-bit hex number", where, k->k.name, s);
 			return -1;
 		}
-		*(uint32_t *)dst = (uint32_t)u;
+		*(uint32_t *)(void *)dst = (uint32_t)u;
 		return 0;
 	}
 	case CT_PATTERNS:   /* handled before the scalar checks */
@@ -442,79 +358,27 @@ static int set_value(struct cfg_ctx *x, const char *where, const struct cfg_key 
 	return -1;
 }
 
-/* Looks key k up in table; NULL when unknown. */
-static const struct cfg_key *find_key(const struct cfg_key *table, const char *k)
-{
-	for (const struct cfg_key *t = table; t->key; t++)
-		if (!strcmp(t->key, k))
-			return t;
-	return NULL;
-}
-
-/* Walks one mapping node against a key table.  seen[] (one per table row)
- * receives the value node of each key found. */
-static void parse_mapping(struct cfg_ctx *x, const char *where, const yaml_node_t *map,
-                          const struct cfg_key *table, void *base, const yaml_node_t **seen)
-{
-	if (map->type != YAML_MAPPING_NODE) {
-		cfg_err(x, map, "%s: expected a mapping", where);
-		return;
-	}
-	for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
-		yaml_node_t *kn = yaml_document_get_node(x->doc, p->key);
-		yaml_node_t *vn = yaml_document_get_node(x->doc, p->value);
-		if (!kn || !vn)
-			continue;
-		if (kn->type != YAML_SCALAR_NODE) {
-			cfg_err(x, kn, "%s: keys must be scalars", where);
-			continue;
-		}
-		const struct cfg_key *k = find_key(table, scalar(kn));
-		if (!k) {
-			cfg_err(x, kn, "%s: unknown key '%s'", where, scalar(kn));
-			continue;
-		}
-		size_t idx = (size_t)(k - table);
-		if (seen[idx]) {
-			cfg_err(x, kn, "%s: duplicate key '%s' (first at line %u)", where, k->key,
-			        (unsigned)seen[idx]->start_mark.line + 1);
-			continue;
-		}
-		seen[idx] = vn;
-		set_value(x, where, k, vn, base);
-	}
-	for (const struct cfg_key *t = table; t->key; t++)
-		if (t->required && !seen[t - table])
-			cfg_err(x, map, "%s: missing required key '%s'", where, t->key);
-}
-
-#define MAX_TABLE 24   /* rows of the longest key table, with room */
-
-static void parse_scanner(struct cfg_ctx *x, struct cfg *c, int i, const yaml_node_t *n,
+static void parse_scanner(struct yw_doc *x, struct cfg *c, int i, const yaml_node_t *n,
                           const yaml_node_t **name_node)
 {
+	static const struct yw_table table = YW_TABLE(scanner_keys);
 	struct cfg_scanner *s = &c->scanner[i];
-	const yaml_node_t *seen[MAX_TABLE] = { 0 };
+	const yaml_node_t *seen[YW_MAX_ROWS];
 	char where[32];
 	snprintf(where, sizeof where, "scanners[%d]", i);
-	parse_mapping(x, where, n, scanner_keys, s, seen);
-	const struct cfg_key *mode = find_key(scanner_keys, "scan_config");
-	const struct cfg_key *fq = find_key(scanner_keys, "frequency_hz");
-	const struct cfg_key *rs = find_key(scanner_keys, "resolution_deg");
-	const struct cfg_key *nm = find_key(scanner_keys, "name");
-	const yaml_node_t *mode_n = seen[mode - scanner_keys];
-	const yaml_node_t *fq_n = seen[fq - scanner_keys];
-	const yaml_node_t *rs_n = seen[rs - scanner_keys];
-	*name_node = seen[nm - scanner_keys];
-	const struct cfg_key *ph = find_key(scanner_keys, "password_hash");
-	if (!seen[ph - scanner_keys])   /* the documented hash of the chosen level */
+	yw_walk(x, where, n, &table, s, seen, NULL);
+	const yaml_node_t *mode_n = seen[yw_find(&table, "scan_config")];
+	const yaml_node_t *fq_n = seen[yw_find(&table, "frequency_hz")];
+	const yaml_node_t *rs_n = seen[yw_find(&table, "resolution_deg")];
+	*name_node = seen[yw_find(&table, "name")];
+	if (!seen[yw_find(&table, "password_hash")])   /* the documented hash of the chosen level */
 		s->password_hash = s->login_level == 2 ? COLA_HASH_MAINTENANCE
 		                 : s->login_level == 4 ? COLA_HASH_SERVICE : COLA_HASH_CLIENT;
 	if (!mode_n && (fq_n || rs_n))
 		s->scan_mode = CFG_SCAN_SET;   /* naming a setting means "set it" */
 	if (mode_n && s->scan_mode == CFG_SCAN_KEEP && (fq_n || rs_n))
-		cfg_err(x, fq_n ? fq_n : rs_n, "%s: scan_config: keep contradicts %s", where,
-		        fq_n ? "frequency_hz" : "resolution_deg");
+		yw_error(x, fq_n ? fq_n : rs_n, "%s: scan_config: keep contradicts %s", where,
+		         fq_n ? "frequency_hz" : "resolution_deg");
 }
 
 static void cfg_scanner_defaults(struct cfg_scanner *s)
@@ -549,80 +413,60 @@ void cfg_defaults(struct cfg *c)
 		cfg_scanner_defaults(&c->scanner[i]);
 }
 
+/* Top-level rows: the scanner list, then sections, each walked against
+ * its own key table. */
 struct section {
-	const char *name;
-	const struct cfg_key *keys;
+	struct yw_key   k;
+	struct yw_table keys;
 };
-static const struct section sections[] = {
-	{ "sphere", sphere_keys },
-	{ "detection", detection_keys },
-	{ "tracking", tracking_keys },
-	{ "results", results_keys },
-	{ "beep", beep_keys },
-};
-#define N_SECTIONS (sizeof sections / sizeof sections[0])
 
-static void parse_root(struct cfg_ctx *x, struct cfg *c, const yaml_node_t *root)
+static int parse_section(struct yw_doc *x, const char *where, const struct yw_key *row,
+                         const yaml_node_t *v, void *base)
 {
-	const yaml_node_t *seen_sec[N_SECTIONS] = { 0 };
-	const yaml_node_t *scanners = NULL;
+	(void)where;
+	const struct section *sec = (const struct section *)(const void *)row;
+	const yaml_node_t *seen[YW_MAX_ROWS];
+	return yw_walk(x, sec->k.name, v, &sec->keys, base, seen, NULL);
+}
+
+enum { TOP_SCANNERS, TOP_SPHERE, TOP_DETECTION, TOP_TRACKING, TOP_RESULTS, TOP_BEEP };
+static const struct section top_keys[] = {
+	[TOP_SCANNERS]  = { { "scanners", 1, NULL }, { NULL, 0 } },
+	[TOP_SPHERE]    = { { "sphere", 0, parse_section }, YW_TABLE(sphere_keys) },
+	[TOP_DETECTION] = { { "detection", 0, parse_section }, YW_TABLE(detection_keys) },
+	[TOP_TRACKING]  = { { "tracking", 0, parse_section }, YW_TABLE(tracking_keys) },
+	[TOP_RESULTS]   = { { "results", 0, parse_section }, YW_TABLE(results_keys) },
+	[TOP_BEEP]      = { { "beep", 0, parse_section }, YW_TABLE(beep_keys) },
+	{ { NULL, 0, NULL }, { NULL, 0 } }
+};
+
+static void parse_root(struct yw_doc *x, struct cfg *c, const yaml_node_t *root)
+{
+	static const struct yw_table table = YW_TABLE(top_keys);
+	const yaml_node_t *seen[YW_MAX_ROWS];
 	const yaml_node_t *name_nodes[CFG_MAX_SCANNERS] = { 0 };
 
 	if (root->type != YAML_MAPPING_NODE) {
-		cfg_err(x, root, "top level: expected a mapping");
+		yw_error(x, root, "top level: expected a mapping");
 		return;
 	}
-	for (yaml_node_pair_t *p = root->data.mapping.pairs.start; p < root->data.mapping.pairs.top; p++) {
-		yaml_node_t *kn = yaml_document_get_node(x->doc, p->key);
-		yaml_node_t *vn = yaml_document_get_node(x->doc, p->value);
-		if (!kn || !vn)
-			continue;
-		if (kn->type != YAML_SCALAR_NODE) {
-			cfg_err(x, kn, "top level: keys must be scalars");
-			continue;
-		}
-		const char *k = scalar(kn);
-		if (!strcmp(k, "scanners")) {
-			if (scanners) {
-				cfg_err(x, kn, "top level: duplicate key 'scanners' (first at line %u)",
-				        (unsigned)scanners->start_mark.line + 1);
-				continue;
-			}
-			scanners = vn;
-			continue;
-		}
-		size_t i;
-		for (i = 0; i < N_SECTIONS; i++)
-			if (!strcmp(k, sections[i].name))
-				break;
-		if (i == N_SECTIONS) {
-			cfg_err(x, kn, "top level: unknown key '%s'", k);
-			continue;
-		}
-		if (seen_sec[i]) {
-			cfg_err(x, kn, "top level: duplicate key '%s' (first at line %u)", k,
-			        (unsigned)seen_sec[i]->start_mark.line + 1);
-			continue;
-		}
-		seen_sec[i] = vn;
-		const yaml_node_t *seen[MAX_TABLE] = { 0 };
-		parse_mapping(x, sections[i].name, vn, sections[i].keys, c, seen);
-	}
+	yw_walk(x, "top level", root, &table, c, seen, NULL);
 
+	const yaml_node_t *scanners = seen[TOP_SCANNERS];
 	if (!scanners) {
-		cfg_err(x, root, "top level: missing required key 'scanners'");
+		/* reported by the walk */
 	} else if (scanners->type != YAML_SEQUENCE_NODE) {
-		cfg_err(x, scanners, "scanners: expected a list of scanners");
+		yw_error(x, scanners, "scanners: expected a list of scanners");
 	} else {
-		int n = (int)(scanners->data.sequence.items.top - scanners->data.sequence.items.start);
+		int n = (int)yw_count(scanners);
 		if (n == 0)
-			cfg_err(x, scanners, "scanners: at least one scanner is needed");
+			yw_error(x, scanners, "scanners: at least one scanner is needed");
 		if (n > CFG_MAX_SCANNERS) {
-			cfg_err(x, scanners, "scanners: %d scanners, at most %d supported", n, CFG_MAX_SCANNERS);
+			yw_error(x, scanners, "scanners: %d scanners, at most %d supported", n, CFG_MAX_SCANNERS);
 			n = CFG_MAX_SCANNERS;
 		}
 		for (int i = 0; i < n; i++) {
-			yaml_node_t *sn = yaml_document_get_node(x->doc, scanners->data.sequence.items.start[i]);
+			yaml_node_t *sn = yw_item(x, scanners, (size_t)i);
 			if (sn)
 				parse_scanner(x, c, i, sn, &name_nodes[i]);
 		}
@@ -631,77 +475,46 @@ static void parse_root(struct cfg_ctx *x, struct cfg *c, const yaml_node_t *root
 			for (int j = 0; j < i; j++)
 				if (name_nodes[i] && name_nodes[j] && c->scanner[i].name[0] &&
 				    !strcmp(c->scanner[i].name, c->scanner[j].name)) {
-					cfg_err(x, name_nodes[i], "scanners[%d].name: duplicate scanner name '%s' (first at line %u)",
-					        i, c->scanner[i].name, (unsigned)name_nodes[j]->start_mark.line + 1);
+					yw_error(x, name_nodes[i], "scanners[%d].name: duplicate scanner name '%s' (first at line %u)",
+					         i, c->scanner[i].name, yw_line(name_nodes[j]));
 					break;
 				}
 	}
 
 	/* Cross-field checks, reported at the section that holds them. */
-	const yaml_node_t *det = seen_sec[1], *trk = seen_sec[2], *res = seen_sec[3];
+	const yaml_node_t *det = seen[TOP_DETECTION], *trk = seen[TOP_TRACKING], *res = seen[TOP_RESULTS];
 	if (c->detect.min_range_m >= c->detect.max_range_m)
-		cfg_err(x, det ? det : root, "detection: min_range_m %g must be below max_range_m %g",
-		        c->detect.min_range_m, c->detect.max_range_m);
+		yw_error(x, det ? det : root, "detection: min_range_m %g must be below max_range_m %g",
+		         c->detect.min_range_m, c->detect.max_range_m);
 	if (c->track.s_min_good_m >= c->track.s_max_good_m)
-		cfg_err(x, trk ? trk : root, "tracking: s_min_good_m %g must be below s_max_good_m %g",
-		        c->track.s_min_good_m, c->track.s_max_good_m);
+		yw_error(x, trk ? trk : root, "tracking: s_min_good_m %g must be below s_max_good_m %g",
+		         c->track.s_min_good_m, c->track.s_max_good_m);
 	if (c->track.s_max_good_m > c->sphere_radius_m)
-		cfg_err(x, trk ? trk : root, "tracking: s_max_good_m %g exceeds sphere.radius_m %g",
-		        c->track.s_max_good_m, c->sphere_radius_m);
+		yw_error(x, trk ? trk : root, "tracking: s_max_good_m %g exceeds sphere.radius_m %g",
+		         c->track.s_max_good_m, c->sphere_radius_m);
 	if (!c->results_dir[0] && !c->results_file[0])
-		cfg_err(x, res ? res : root, "results: dir or file is needed");
+		yw_error(x, res ? res : root, "results: dir or file is needed");
 }
 
 int cfg_load_buffer(const char *name, const char *text, size_t len,
                     struct cfg *c, struct cfg_errors *e)
 {
-	yaml_parser_t parser;
-	yaml_document_t doc;
-	struct cfg_ctx x = { name, &doc, e };
+	struct yw_errors we = { e->text, sizeof e->text, 0, 0 };
+	struct yw_doc x = { .file = name, .err = &we };
+	int rc;
 
-	e->n = 0;
 	e->text[0] = '\0';
 	cfg_defaults(c);
 	snprintf(c->path, sizeof c->path, "%s", name);
-	if (!yaml_parser_initialize(&parser)) {
-		cfg_err(&x, NULL, "cannot initialise the YAML parser");
-		return -1;
-	}
-	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
-	if (!yaml_parser_load(&parser, &doc)) {
-		yaml_node_t at;
-		memset(&at, 0, sizeof at);
-		at.start_mark = parser.problem_mark;
-		cfg_err(&x, &at, "YAML syntax: %s%s%s", parser.problem ? parser.problem : "error",
-		        parser.context ? " " : "", parser.context ? parser.context : "");
-		yaml_parser_delete(&parser);
-		return -1;
-	}
-	yaml_node_t *root = yaml_document_get_root_node(&doc);
-	if (!root) {
-		yaml_node_t at;
-		memset(&at, 0, sizeof at);
-		cfg_err(&x, &at, "empty configuration");
-	} else {
-		parse_root(&x, c, root);
-	}
-	yaml_document_delete(&doc);
-	/* A second document would be silently ignored by a one-document
-	 * load: refuse it instead. */
+	yaml_node_t *root = yw_load(&x, text, len, "configuration", &rc);
 	if (root) {
-		if (yaml_parser_load(&parser, &doc)) {
-			yaml_node_t *extra = yaml_document_get_root_node(&doc);
-			if (extra)
-				cfg_err(&x, extra, "a second YAML document: the configuration is one document");
-			yaml_document_delete(&doc);
-		} else {
-			yaml_node_t at;
-			memset(&at, 0, sizeof at);
-			at.start_mark = parser.problem_mark;
-			cfg_err(&x, &at, "YAML syntax: %s", parser.problem ? parser.problem : "error");
-		}
+		parse_root(&x, c, root);
+	} else if (rc == 0) {
+		yaml_mark_t start = { 0, 0, 0 };
+		yw_error_mark(&x, &start, "empty configuration");
 	}
-	yaml_parser_delete(&parser);
+	yw_unload(&x);
+	e->n = we.n;
 	return e->n ? -1 : 0;
 }
 
@@ -710,32 +523,23 @@ int cfg_load(const char *path, struct cfg *c, struct cfg_errors *e)
 	/* A configuration is a few kB; the cap keeps a wrong path (a device,
 	 * a huge file) from being read whole. */
 	enum { CFG_FILE_MAX = 1 << 20 };
-	struct cfg_ctx x = { path, NULL, e };
-	e->n = 0;
+	struct yw_errors we = { e->text, sizeof e->text, 0, 0 };
+	struct yw_doc x = { .file = path, .err = &we };
+	char *buf;
+	size_t n;
 	e->text[0] = '\0';
-	FILE *f = fopen(path, "rb");
-	if (!f) {
+	enum yw_read r = yw_read_file(path, CFG_FILE_MAX, &buf, &n);
+	if (r != YW_READ_OK) {
+		int err = errno;
 		cfg_defaults(c);
-		cfg_err(&x, NULL, "cannot open: %s", strerror(errno));
+		if (r == YW_READ_OPEN)
+			yw_error(&x, NULL, "cannot open: %s", strerror(err));
+		else
+			yw_error(&x, NULL, "%s", r == YW_READ_NOMEM ? "out of memory"
+			                       : r == YW_READ_IO ? "read error" : "larger than 1 MiB");
+		e->n = we.n;
 		return -1;
 	}
-	char *buf = malloc(CFG_FILE_MAX + 1);
-	if (!buf) {
-		fclose(f);
-		cfg_defaults(c);
-		cfg_err(&x, NULL, "out of memory");
-		return -1;
-	}
-	size_t n = fread(buf, 1, CFG_FILE_MAX + 1, f);
-	int rd_err = ferror(f);
-	fclose(f);
-	if (rd_err || n > CFG_FILE_MAX) {
-		free(buf);
-		cfg_defaults(c);
-		cfg_err(&x, NULL, rd_err ? "read error" : "larger than 1 MiB");
-		return -1;
-	}
-	buf[n] = '\0';
 	int rc = cfg_load_buffer(path, buf, n, c, e);
 	free(buf);
 	return rc;

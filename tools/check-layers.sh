@@ -15,7 +15,7 @@
 set -u
 T=$(mktemp -d /tmp/lmscal-layers.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT INT TERM
-modules="proto daemon sim solver"
+modules="proto common daemon sim solver"
 bad=0
 checks=0
 for spec in "$@"; do

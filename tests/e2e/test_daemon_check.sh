@@ -25,7 +25,7 @@ check_bad() { # FILE EXPECTED-LINE
 check_bad tests/data/config/bad-duplicate-name.yaml \
 	"tests/data/config/bad-duplicate-name.yaml:5:11: scanners[1].name: duplicate scanner name 'rear' (first at line 2)"
 check_bad tests/data/config/bad-unknown-key.yaml \
-	"tests/data/config/bad-unknown-key.yaml:5:5: scanners[0]: unknown key 'baud'"
+	"tests/data/config/bad-unknown-key.yaml:5:5: scanners[0]: unknown key 'baud' (allowed: name, host, port, side, scan_config, frequency_hz, resolution_deg, echo, connect_timeout_s, answer_timeout_s, boot_timeout_s, watchdog_scans, login_level, password_hash, record, range_noise_m)"
 check_bad tests/data/config/bad-range.yaml \
 	"tests/data/config/bad-range.yaml:4:11: scanners[0].port: 99999 out of range [1, 65535]"
 check_bad tests/data/config/bad-range.yaml \

@@ -153,7 +153,7 @@ static void test_errors(void **state)
 	expect_error(MIN_SCANNER "    port: 2111\n",
 	             "t.yaml:6:5: scanners[0]: duplicate key 'port' (first at line 4)");
 	expect_error(MIN_SCANNER "sphere:\n  radius_m: 0.075\nsphere:\n  radius_m: 0.1\n",
-	             "t.yaml:8:1: top level: duplicate key 'sphere' (first at line 7)");
+	             "t.yaml:8:1: top level: duplicate key 'sphere' (first at line 6)");
 	expect_error(MIN_SCANNER "  - name: rear\n    host: 10.0.0.2\n    side: negative\n",
 	             "t.yaml:6:11: scanners[1].name: duplicate scanner name 'rear' (first at line 2)");
 	/* types and ranges: at the value */
@@ -345,7 +345,7 @@ static void test_error_count(void **state)
 	for (const char *p = e.text; *p; p++)
 		lines += *p == '\n';
 	assert_int_equal(lines, 4);
-	assert_non_null(strstr(e.text, "t.yaml:6:1: top level: unknown key 'foo'\n"));
+	assert_non_null(strstr(e.text, "t.yaml:6:1: top level: unknown key 'foo' (allowed: scanners, sphere, detection, tracking, results, beep)\n"));
 	assert_non_null(strstr(e.text, "t.yaml:5:11: scanners[0].port: 0 out of range [1, 65535]\n"));
 }
 
