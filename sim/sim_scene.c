@@ -3,7 +3,8 @@
  * sim_scene.c — strict YAML reader for lms511-sim scenes (libyaml document
  * API).  Unknown keys, duplicate keys, wrong types, values out of range and
  * missing required keys are errors "FILE:LINE:COL: message" (1-based, at
- * the offending node).  It does not simulate anything: sim_raycast.c does.
+ * the offending node), through the shared schema walker (yamlwalk.h); the
+ * first error is kept.  It does not simulate anything: sim_raycast.c does.
  *
  * Schema (all lengths in metres, angles in degrees, vehicle frame = origin at
  * the foot of the front antenna axis on the roof platform, X to the rear,
@@ -79,6 +80,7 @@
  *     point_scanner_m: [0, -0.063, 0]
  */
 #include "sim_scene.h"
+#include "yamlwalk.h"
 
 #include <errno.h>
 #include <math.h>
@@ -93,35 +95,14 @@
 #define SCENE_FILE_MAX (1u << 20)
 
 struct ctx {
-	const char *name;
-	yaml_document_t *doc;
-	char *err;
-	size_t err_cap;
-	int failed;
+	struct yw_doc d;
 };
 
-static void fail_at(struct ctx *c, const yaml_node_t *n, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
-
-static void fail_at(struct ctx *c, const yaml_node_t *n, const char *fmt, ...)
-{
-	if (c->failed)
-		return;   /* keep the first error: later ones are often follow-ups */
-	c->failed = 1;
-	int k = snprintf(c->err, c->err_cap, "%s:%lu:%lu: ", c->name,
-	                 n ? (unsigned long)n->start_mark.line + 1 : 1ul,
-	                 n ? (unsigned long)n->start_mark.column + 1 : 1ul);
-	if (k < 0 || (size_t)k >= c->err_cap)
-		return;
-	va_list ap;
-	va_start(ap, fmt);
-	vsnprintf(c->err + k, c->err_cap - (size_t)k, fmt, ap);
-	va_end(ap);
-}
+#define fail_at(c, n, ...) yw_error(&(c)->d, (n), __VA_ARGS__)
 
 static const char *scalar(const yaml_node_t *n)
 {
-	return (const char *)n->data.scalar.value;
+	return yw_text(n);
 }
 
 /* ---- typed readers: each reports its own error and returns -1 ---------- */
@@ -208,7 +189,7 @@ static int get_vec(struct ctx *c, const yaml_node_t *n, const char *key, double 
 		return -1;
 	}
 	for (int i = 0; i < count; i++) {
-		yaml_node_t *it = yaml_document_get_node(c->doc, n->data.sequence.items.start[i]);
+		yaml_node_t *it = yaml_document_get_node(&c->d.doc, n->data.sequence.items.start[i]);
 		if (get_double(c, it, key, &out[i]) < 0)
 			return -1;
 	}
@@ -217,51 +198,20 @@ static int get_vec(struct ctx *c, const yaml_node_t *n, const char *key, double 
 
 /* ---- mappings: a table of the allowed keys ----------------------------- */
 
-struct keyval {
-	const yaml_node_t *key;
-	const yaml_node_t *val;
-};
+#define MAP_MAX_KEYS YW_MAX_ROWS
 
-#define MAP_MAX_KEYS 24
-
-/* Collects a mapping's pairs, rejecting non-mappings, non-scalar keys,
- * keys not in allowed[] and duplicates.  vals[i] is NULL when allowed[i]
- * is absent. */
+/* Collects a mapping's values into vals[] by row (NULL when absent),
+ * rejecting non-mappings, non-scalar keys, unknown keys and duplicates. */
 static int read_map(struct ctx *c, const yaml_node_t *n, const char *what,
-                    const char *const *allowed, const yaml_node_t **vals)
+                    const struct yw_key *allowed, const yaml_node_t **vals)
 {
-	int na = 0;
-	while (allowed[na])
-		na++;
-	for (int i = 0; i < na; i++)
-		vals[i] = NULL;
-	if (n->type != YAML_MAPPING_NODE) {
-		fail_at(c, n, "%s: expected a mapping", what);
-		return -1;
-	}
-	for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-		yaml_node_t *k = yaml_document_get_node(c->doc, p->key);
-		yaml_node_t *v = yaml_document_get_node(c->doc, p->value);
-		if (!k || !v || k->type != YAML_SCALAR_NODE) {
-			fail_at(c, k, "%s: keys must be plain words", what);
-			return -1;
-		}
-		int idx = -1;
-		for (int i = 0; i < na; i++)
-			if (strcmp(scalar(k), allowed[i]) == 0)
-				idx = i;
-		if (idx < 0) {
-			fail_at(c, k, "%s: unknown key '%s'", what, scalar(k));
-			return -1;
-		}
-		if (vals[idx]) {
-			fail_at(c, k, "%s: duplicate key '%s'", what, scalar(k));
-			return -1;
-		}
-		vals[idx] = v;
-	}
-	return 0;
+	const struct yw_table t = { allowed, sizeof *allowed };
+	return yw_walk(&c->d, what, n, &t, NULL, vals, NULL);
 }
+
+/* A row of a key table: each section's reader takes the values in its own
+ * order, so no handler and no required flag (need() names what is missing). */
+#define K(name) { name, 0, NULL }
 
 static int need(struct ctx *c, const yaml_node_t *map, const yaml_node_t *v, const char *what,
                 const char *key)
@@ -277,11 +227,12 @@ static int need(struct ctx *c, const yaml_node_t *map, const yaml_node_t *v, con
 enum { SC_NAME, SC_POSE, SC_FREQ, SC_RES, SC_START, SC_STOP, SC_ECHOES, SC_RSSI, SC_SIGMA,
        SC_MAXR, SC_SERIAL, SC_DEVNO, SC_TGC, SC_SCC, SC_TICK, SC_TXD, SC_SCALE, SC_BIAS,
        SC_DROP, SC_JIT, SC_SPOT };
-static const char *const scanner_keys[] = {
-	"name", "pose", "frequency_hz", "resolution_deg", "start_deg", "stop_deg", "echoes",
-	"rssi", "sigma_r_m", "max_range_m", "serial_number", "device_number",
-	"first_telegram_counter", "first_scan_counter", "first_tick_us", "tx_delay_us",
-	"range_scale", "range_bias_m", "dropout_p", "tx_jitter_us", "spot_mrad", NULL
+static const struct yw_key scanner_keys[] = {
+	K("name"), K("pose"), K("frequency_hz"), K("resolution_deg"), K("start_deg"), K("stop_deg"),
+	K("echoes"), K("rssi"), K("sigma_r_m"), K("max_range_m"), K("serial_number"),
+	K("device_number"), K("first_telegram_counter"), K("first_scan_counter"), K("first_tick_us"),
+	K("tx_delay_us"), K("range_scale"), K("range_bias_m"), K("dropout_p"), K("tx_jitter_us"),
+	K("spot_mrad"), { NULL, 0, NULL }
 };
 
 /* A number in [lo, hi] or an error naming the key. */
@@ -443,7 +394,7 @@ static int for_each_item(struct ctx *c, const yaml_node_t *n, const char *what, 
 		return -1;
 	}
 	for (unsigned i = 0; i < have; i++) {
-		yaml_node_t *it = yaml_document_get_node(c->doc, n->data.sequence.items.start[i]);
+		yaml_node_t *it = yaml_document_get_node(&c->d.doc, n->data.sequence.items.start[i]);
 		if (fn(c, it, s, i) < 0)
 			return -1;
 	}
@@ -451,7 +402,9 @@ static int for_each_item(struct ctx *c, const yaml_node_t *n, const char *what, 
 	return 0;
 }
 
-static const char *const sphere_keys[] = { "id", "centre_m", "radius_m", "appear_s", "leave_s", NULL };
+static const struct yw_key sphere_keys[] = {
+	K("id"), K("centre_m"), K("radius_m"), K("appear_s"), K("leave_s"), { NULL, 0, NULL }
+};
 
 static int read_sphere(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -492,7 +445,9 @@ static int read_sphere(struct ctx *c, const yaml_node_t *n, struct sim_scene *s,
 	return 0;
 }
 
-static const char *const plane_keys[] = { "name", "point", "normal", NULL };
+static const struct yw_key plane_keys[] = {
+	K("name"), K("point"), K("normal"), { NULL, 0, NULL }
+};
 
 static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -519,7 +474,9 @@ static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, 
 	return 0;
 }
 
-static const char *const pole_keys[] = { "name", "base", "radius_m", "height_m", NULL };
+static const struct yw_key pole_keys[] = {
+	K("name"), K("base"), K("radius_m"), K("height_m"), { NULL, 0, NULL }
+};
 
 static int read_pole(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -546,7 +503,9 @@ static int read_pole(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, u
 	return 0;
 }
 
-static const char *const wall_keys[] = { "name", "from", "to", "height_m", NULL };
+static const struct yw_key wall_keys[] = {
+	K("name"), K("from"), K("to"), K("height_m"), { NULL, 0, NULL }
+};
 
 static int read_wall(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -575,8 +534,10 @@ static int read_wall(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, u
 	return 0;
 }
 
-static const char *const walker_keys[] = { "name", "from", "to", "speed_mps", "pause_s",
-                                           "leg_radius_m", "leg_height_m", NULL };
+static const struct yw_key walker_keys[] = {
+	K("name"), K("from"), K("to"), K("speed_mps"), K("pause_s"), K("leg_radius_m"),
+	K("leg_height_m"), { NULL, 0, NULL }
+};
 
 static int read_walker(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
 {
@@ -648,7 +609,9 @@ void sim_walker_legs(const struct sim_walker *w, double t_s, struct sim_pole leg
 	}
 }
 
-static const char *const roof_keys[] = { "C1", "C2", "C3", "C4", "C5", "C6", "antenna_height_m", NULL };
+static const struct yw_key roof_keys[] = {
+	K("C1"), K("C2"), K("C3"), K("C4"), K("C5"), K("C6"), K("antenna_height_m"), { NULL, 0, NULL }
+};
 
 static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 {
@@ -657,8 +620,8 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 		return -1;
 	for (int i = 0; i < SIM_ROOF_POINTS; i++) {
 		char key[16];
-		snprintf(key, sizeof key, "roof.%s", roof_keys[i]);
-		if (need(c, n, v[i], "roof", roof_keys[i]) < 0 || get_vec(c, v[i], key, s->roof_m[i], 3) < 0)
+		snprintf(key, sizeof key, "roof.%s", roof_keys[i].name);
+		if (need(c, n, v[i], "roof", roof_keys[i].name) < 0 || get_vec(c, v[i], key, s->roof_m[i], 3) < 0)
 			return -1;
 	}
 	if (v[6]) {
@@ -673,7 +636,9 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 	return 0;
 }
 
-static const char *const ts_keys[] = { "vehicle_to_ts", "sigma_m", NULL };
+static const struct yw_key ts_keys[] = {
+	K("vehicle_to_ts"), K("sigma_m"), { NULL, 0, NULL }
+};
 
 static int read_ts(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 {
@@ -695,7 +660,9 @@ static int read_ts(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 	return 0;
 }
 
-static const char *const feature_keys[] = { "id", "point_scanner_m", NULL };
+static const struct yw_key feature_keys[] = {
+	K("id"), K("point_scanner_m"), { NULL, 0, NULL }
+};
 
 static int read_feature(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 {
@@ -709,8 +676,10 @@ static int read_feature(struct ctx *c, const yaml_node_t *n, struct sim_scene *s
 	return 0;
 }
 
-static const char *const top_keys[] = { "scanner", "spheres", "planes", "poles", "roof",
-                                        "total_station", "feature", "walls", "walkers", NULL };
+static const struct yw_key top_keys[] = {
+	K("scanner"), K("spheres"), K("planes"), K("poles"), K("roof"), K("total_station"),
+	K("feature"), K("walls"), K("walkers"), { NULL, 0, NULL }
+};
 
 static void set_defaults(struct sim_scene *s)
 {
@@ -783,32 +752,18 @@ int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_s
 	if (err_cap)
 		err[0] = '\0';
 
-	yaml_parser_t parser;
-	yaml_document_t doc;
-	if (!yaml_parser_initialize(&parser)) {
-		snprintf(err, err_cap, "%s: cannot initialise the YAML parser", name);
-		return -1;
-	}
-	yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
-	if (!yaml_parser_load(&parser, &doc)) {
-		snprintf(err, err_cap, "%s:%lu:%lu: YAML syntax: %s", name,
-		         (unsigned long)parser.problem_mark.line + 1,
-		         (unsigned long)parser.problem_mark.column + 1,
-		         parser.problem ? parser.problem : "error");
-		yaml_parser_delete(&parser);
-		return -1;
-	}
-	struct ctx c = { name, &doc, err, err_cap, 0 };
-	yaml_node_t *root = yaml_document_get_root_node(&doc);
-	int rc = 0;
-	if (!root) {
-		snprintf(err, err_cap, "%s:1:1: empty scene (need at least 'scanner:')", name);
-		rc = -1;
-	} else if (read_root(&c, root, s) < 0) {
+	struct yw_errors e = { err, err_cap, 0, 1 };
+	struct ctx c = { { .file = name, .err = &e } };
+	int rc;
+	yaml_node_t *root = yw_load(&c.d, text, len, "scene", &rc);
+	if (root) {
+		rc = read_root(&c, root, s) < 0 || e.n ? -1 : 0;
+	} else if (rc == 0) {
+		yaml_mark_t start = { 0, 0, 0 };
+		yw_error_mark(&c.d, &start, "empty scene (need at least 'scanner:')");
 		rc = -1;
 	}
-	yaml_document_delete(&doc);
-	yaml_parser_delete(&parser);
+	yw_unload(&c.d);
 	if (rc == 0) {
 		sim_pose_from6(&s->scanner.vehicle_T_scanner, s->scanner.pose);
 		sim_pose_from6(&s->ts_T_vehicle, s->vehicle_to_ts);
@@ -818,24 +773,27 @@ int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_s
 
 int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_cap)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f) {
+	char *buf;
+	size_t n;
+	switch (yw_read_file(path, SCENE_FILE_MAX, &buf, &n)) {
+	case YW_READ_OK:
+		break;
+	case YW_READ_OPEN:
 		snprintf(err, err_cap, "%s: %s", path, strerror(errno));
 		return -1;
-	}
-	static char buf[SCENE_FILE_MAX + 1];
-	size_t n = fread(buf, 1, sizeof buf, f);
-	int bad = ferror(f);
-	fclose(f);
-	if (bad) {
+	case YW_READ_NOMEM:
+		snprintf(err, err_cap, "%s: out of memory", path);
+		return -1;
+	case YW_READ_IO:
 		snprintf(err, err_cap, "%s: read error", path);
 		return -1;
-	}
-	if (n > SCENE_FILE_MAX) {
+	case YW_READ_TOO_BIG:
 		snprintf(err, err_cap, "%s: larger than %u bytes, not a scene", path, SCENE_FILE_MAX);
 		return -1;
 	}
-	return sim_scene_parse(path, buf, n, s, err, err_cap);
+	int rc = sim_scene_parse(path, buf, n, s, err, err_cap);
+	free(buf);
+	return rc;
 }
 
 /* ---- LMS511 scan geometry ----------------------------------------------- */

@@ -113,7 +113,11 @@ static void test_errors(void **state)
 	expect_error("", "t.yaml:1:1: empty scene");
 	expect_error("planes: []\n", "t.yaml:1:1: scene: missing required key 'scanner'");
 	expect_error(MIN "colour: red\n", "t.yaml:3:1: scene: unknown key 'colour'");
-	expect_error(MIN "  pose: [0,0,0,0,0,0]\n", "t.yaml:3:3: scanner: duplicate key 'pose'");
+	expect_error(MIN "  pose: [0,0,0,0,0,0]\n", "t.yaml:3:3: scanner: duplicate key 'pose' (first at line 2)");
+	expect_error(MIN "feature: {idx: 1}\n",
+	             "t.yaml:3:11: feature: unknown key 'idx' (allowed: id, point_scanner_m)");
+	expect_error(MIN "---\nscanner: {pose: [0,0,0,0,0,0]}\n",
+	             "t.yaml:4:1: a second YAML document: the scene is one document");
 	expect_error("scanner:\n  name: x\n", "t.yaml:2:3: scanner: missing required key 'pose'");
 	expect_error("scanner:\n  pose: [1, 2, 3]\n", "t.yaml:2:9: scanner.pose: expected 6 numbers, found 3");
 	expect_error("scanner:\n  pose: [1, 2, x, 4, 5, 6]\n",
