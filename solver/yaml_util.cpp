@@ -1,5 +1,5 @@
 // yaml_util.cpp — libyaml's document loader turned into a YamlNode tree with
-// line numbers, and the typed accessors the configuration readers use.
+// positions, and the typed accessors the configuration readers use.
 #include "yaml_util.hpp"
 
 #include <cerrno>
@@ -13,7 +13,21 @@
 
 namespace lmscal {
 
+void input_fail(const std::string &file, YamlPos at, const std::string &field,
+		const std::string &msg)
+{
+	std::string s = file + ":" + std::to_string(at.line) + ":" + std::to_string(at.col) + ": ";
+	if (!field.empty())
+		s += field + ": ";
+	throw InputError(s + msg);
+}
+
 namespace {
+
+YamlPos pos(const yaml_mark_t &m)
+{
+	return YamlPos{(long)m.line + 1, (long)m.column + 1};
+}
 
 // Aliases share nodes, so a small file can expand exponentially: cap the
 // converted size far above any vehicle file (a few hundred nodes).
@@ -25,10 +39,10 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 	YamlNode out;
 	// Deep nesting only comes from a hostile file; the vehicle file has 4 levels.
 	if (depth > 64)
-		input_fail(file, (long)node->start_mark.line + 1, "", "nesting too deep");
+		input_fail(file, pos(node->start_mark), "", "nesting too deep");
 	if (++*count > kMaxNodes)
-		input_fail(file, (long)node->start_mark.line + 1, "", "document too large (aliases?)");
-	out.line = (long)node->start_mark.line + 1;
+		input_fail(file, pos(node->start_mark), "", "document too large (aliases?)");
+	out.line = pos(node->start_mark);
 	switch (node->type) {
 	case YAML_SCALAR_NODE:
 		out.kind = YamlNode::Scalar;
@@ -48,7 +62,7 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 		     p < node->data.mapping.pairs.top; ++p) {
 			yaml_node_t *k = yaml_document_get_node(doc, p->key);
 			yaml_node_t *v = yaml_document_get_node(doc, p->value);
-			long kline = (long)k->start_mark.line + 1;
+			YamlPos kline = pos(k->start_mark);
 			if (k->type != YAML_SCALAR_NODE)
 				input_fail(file, kline, "", "mapping key is not a plain string");
 			std::string key((const char *)k->data.scalar.value, k->data.scalar.length);
@@ -56,7 +70,7 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 				if (out.map[i].first == key)
 					input_fail(file, kline, key,
 						   "duplicate key (first at line " +
-						   std::to_string(out.key_lines[i]) + ")");
+						   std::to_string(out.key_lines[i].line) + ")");
 			out.map.emplace_back(key, convert(file, doc, v, depth + 1, count));
 			out.key_lines.push_back(kline);
 		}
@@ -83,7 +97,7 @@ YamlNode yaml_load_file(const std::string &path)
 	yaml_parser_set_input_file(&parser, f);
 	if (!yaml_parser_load(&parser, &doc)) {
 		std::string msg = parser.problem ? parser.problem : "syntax error";
-		long line = (long)parser.problem_mark.line + 1;
+		YamlPos line = pos(parser.problem_mark);
 		yaml_parser_delete(&parser);
 		std::fclose(f);
 		input_fail(path, line, "", "YAML: " + msg);

@@ -1,6 +1,7 @@
 // yaml_util.hpp — a YAML file loaded into a small tree that remembers the
-// line of every node, so that the solver's configuration readers can report
-// `FILE:LINE: field: message`.  Anchors/aliases and tags are not supported
+// position of every node, so that the solver's configuration readers report
+// `FILE:LINE:COL: field: message`, the form of lmscald's configuration and
+// the simulator's scene.  Anchors/aliases and tags are not supported
 // (a vehicle file has no use for them); duplicate mapping keys are errors.
 #pragma once
 
@@ -9,16 +10,31 @@
 #include <utility>
 #include <vector>
 
+#include "error.hpp"
+
 namespace lmscal {
+
+// A node's position, 1-based.  It converts to its line, so code that keeps
+// or prints lines needs nothing else; input_fail() given a YamlPos (below)
+// names the column too.
+struct YamlPos {
+	long line = 0;
+	long col = 0;
+	operator long() const { return line; }
+};
+
+// "FILE:LINE:COL: field: message"; the field part is left out when empty.
+[[noreturn]] void input_fail(const std::string &file, YamlPos at, const std::string &field,
+			     const std::string &msg);
 
 struct YamlNode {
 	enum Kind { Scalar, Sequence, Mapping } kind = Scalar;
-	long line = 0;                  // 1-based
+	YamlPos line;                   // where the node starts
 	std::string scalar;             // Scalar only
 	bool quoted = false;            // Scalar written in quotes
 	std::vector<YamlNode> items;    // Sequence
 	std::vector<std::pair<std::string, YamlNode>> map; // Mapping, in file order
-	std::vector<long> key_lines;    // Mapping: line of each key
+	std::vector<YamlPos> key_lines; // Mapping: position of each key
 };
 
 // Loads path; throws InputError on syntax errors, duplicate keys or an empty

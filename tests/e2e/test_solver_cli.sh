@@ -215,7 +215,7 @@ expect_err "warning: $T/dup.csv:3: id: point 'X9' measured at $T/dup.csv:2 and $
 sed 's/^heading: horizontal/heading: horizontal\nheadnig: platform/' etc/vehicle.yaml >"$T/badkey.yaml"
 run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
-expect_err "badkey.yaml:11: headnig: unknown key"
+expect_err "badkey.yaml:11:1: headnig: unknown key"
 
 sed 's/^edge_a: \[C2, C1\]/edge_a: [C1, C2]/' etc/vehicle.yaml >"$T/reversed.yaml"
 run 1 "roof roles reversed" solve --vehicle "$T/reversed.yaml" --scanner rear \
