@@ -51,15 +51,22 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 #   proto/      the protocol, nothing of ours beyond itself
 #   daemon/     the protocol and itself
 #   tests/sim/  the protocol and itself (it plays the device, not the daemon)
-#   solver/     itself and the protocol (it reads recorded scan telegrams)
+#   solver/     in layers, each using only those before it:
+#     core/     mathematics on structs: no I/O, no formatting
+#     io/       bytes in, structs out (files, the store, recordings via proto)
+#     report/   text, JSON and HTML from result structs, never from paths
+#     cmd/      the subcommands, their option parser and exit codes
 #   tests/      what they test: C tests the daemon with the simulator as its
 #               counterpart, C++ tests the solver
 INC_PROTO  := -Iproto
 INC_DAEMON := -Iproto -Idaemon
 INC_SIM    := -Iproto -Itests/sim
-INC_SOLVER := -Isolver -Iproto
+INC_SOLVER_CORE   := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_IO     := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_REPORT := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_CMD    := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
 INC_TEST_C := -Iproto -Idaemon -Itests/sim
-INC_TEST_CXX := -Isolver -Iproto
+INC_TEST_CXX := $(INC_SOLVER_CMD)
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
 C_LIBS       := $(call pc_libs,$(PKGS_C)) -lm
@@ -71,7 +78,7 @@ ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
 PROTO_SRC  := $(wildcard proto/*.c)
 DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
 SIM_SRC    := $(filter-out tests/sim/main.c,$(wildcard tests/sim/*.c))
-SOLVER_SRC := $(filter-out solver/main.cpp,$(wildcard solver/*.cpp))
+SOLVER_SRC := $(filter-out solver/cmd/main.cpp,$(wildcard solver/*/*.cpp))
 UNIT_C     := $(wildcard tests/unit/test_*.c)
 UNIT_CXX   := $(wildcard tests/unit/test_*.cpp)
 BENCH_C    := $(wildcard tests/bench/bench_*.c)
@@ -101,7 +108,10 @@ all: $(BINS)
 $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
 $(BUILDDIR)/obj/tests/sim/%.o: INC = $(INC_SIM)
-$(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
+$(BUILDDIR)/obj/solver/core/%.o:   INC = $(INC_SOLVER_CORE)
+$(BUILDDIR)/obj/solver/io/%.o:     INC = $(INC_SOLVER_IO)
+$(BUILDDIR)/obj/solver/report/%.o: INC = $(INC_SOLVER_REPORT)
+$(BUILDDIR)/obj/solver/cmd/%.o:    INC = $(INC_SOLVER_CMD)
 $(call obj,$(UNIT_C) $(BENCH_C)):     INC = $(INC_TEST_C)
 $(call obj,$(UNIT_CXX) $(BENCH_CXX)): INC = $(INC_TEST_CXX)
 
@@ -125,7 +135,7 @@ $(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(BUILDDIR)/lms511-sim: $(call obj,tests/sim/main.c) $(LIBSIM) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
-$(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
+$(BUILDDIR)/lmscal: $(call obj,solver/cmd/main.cpp) $(LIBSOLVER) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
 # Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
@@ -167,9 +177,12 @@ check-layers:
 		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
 		'daemon|proto daemon|$(LAYER_C) $(INC_DAEMON)' \
 		'tests/sim|proto tests/sim|$(LAYER_C) $(INC_SIM)' \
-		'solver|solver proto|$(LAYER_CXX) $(INC_SOLVER)' \
+		'solver/core|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
+		'solver/io|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
+		'solver/report|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
+		'solver/cmd|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CMD)' \
 		'C tests|proto daemon tests/sim|$(LAYER_C) $(INC_TEST_C)' \
-		'C++ tests|solver proto|$(LAYER_CXX) $(INC_TEST_CXX)'
+		'C++ tests|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug
 # information makes the sanitized Eigen code several times slower to build.

@@ -15,7 +15,7 @@
 set -u
 T=$(mktemp -d /tmp/lmscal-layers.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT INT TERM
-modules="proto daemon tests/sim solver"
+modules="proto daemon tests/sim solver/core solver/io solver/report solver/cmd"
 bad=0
 checks=0
 for spec in "$@"; do
