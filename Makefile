@@ -52,16 +52,23 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 #   common/     the YAML schema walker, nothing of ours beyond itself
 #   daemon/     the protocol, common and itself
 #   sim/        the protocol, common and itself (it plays the device, not the daemon)
-#   solver/     itself and the protocol (it reads recorded scan telegrams)
+#   solver/     in layers, each using only those before it:
+#     core/     mathematics on structs: no I/O, no formatting
+#     io/       bytes in, structs out (files, the store, recordings via proto)
+#     report/   text, JSON and HTML from result structs, never from paths
+#     cmd/      the subcommands, their option parser and exit codes
 #   tests/      what they test: C tests the daemon with the simulator as its
 #               counterpart, C++ tests the solver
 INC_PROTO  := -Iproto
 INC_COMMON := -Icommon
 INC_DAEMON := -Iproto -Icommon -Idaemon
 INC_SIM    := -Iproto -Icommon -Isim
-INC_SOLVER := -Isolver -Iproto
+INC_SOLVER_CORE   := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_IO     := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_REPORT := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_CMD    := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
 INC_TEST_C := -Iproto -Icommon -Idaemon -Isim -Itests/support
-INC_TEST_CXX := -Isolver -Iproto
+INC_TEST_CXX := $(INC_SOLVER_CMD)
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
 C_LIBS       := $(call pc_libs,$(PKGS_C)) -lm
@@ -77,7 +84,7 @@ SIM_SRC    := $(filter-out sim/main.c,$(wildcard sim/*.c))
 # Test harnesses that drive daemon modules with simulated data (scoring,
 # research fitters): linked into C tests and benches, never into a program.
 SUPPORT_SRC := $(wildcard tests/support/*.c)
-SOLVER_SRC := $(filter-out solver/main.cpp,$(wildcard solver/*.cpp))
+SOLVER_SRC := $(filter-out solver/cmd/main.cpp,$(wildcard solver/*/*.cpp))
 UNIT_C     := $(wildcard tests/unit/test_*.c)
 UNIT_CXX   := $(wildcard tests/unit/test_*.cpp)
 BENCH_C    := $(wildcard tests/bench/bench_*.c)
@@ -109,8 +116,11 @@ all: $(BINS)
 $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
 $(BUILDDIR)/obj/common/%.o:    INC = $(INC_COMMON)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
-$(BUILDDIR)/obj/sim/%.o: INC = $(INC_SIM)
-$(BUILDDIR)/obj/solver/%.o:    INC = $(INC_SOLVER)
+$(BUILDDIR)/obj/sim/%.o:       INC = $(INC_SIM)
+$(BUILDDIR)/obj/solver/core/%.o:   INC = $(INC_SOLVER_CORE)
+$(BUILDDIR)/obj/solver/io/%.o:     INC = $(INC_SOLVER_IO)
+$(BUILDDIR)/obj/solver/report/%.o: INC = $(INC_SOLVER_REPORT)
+$(BUILDDIR)/obj/solver/cmd/%.o:    INC = $(INC_SOLVER_CMD)
 $(call obj,$(UNIT_C) $(BENCH_C) $(SUPPORT_SRC)):     INC = $(INC_TEST_C)
 $(call obj,$(UNIT_CXX) $(BENCH_CXX)): INC = $(INC_TEST_CXX)
 
@@ -136,7 +146,7 @@ $(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBCOMMON) $(LIBPR
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(BUILDDIR)/lms511-sim: $(call obj,sim/main.c) $(LIBSIM) $(LIBCOMMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
-$(BUILDDIR)/lmscal: $(call obj,solver/main.cpp) $(LIBSOLVER) $(LIBPROTO)
+$(BUILDDIR)/lmscal: $(call obj,solver/cmd/main.cpp) $(LIBSOLVER) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
 # Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
@@ -179,9 +189,12 @@ check-layers:
 		'common|common|$(LAYER_C) $(INC_COMMON)' \
 		'daemon|proto common daemon|$(LAYER_C) $(INC_DAEMON)' \
 		'sim|proto common sim|$(LAYER_C) $(INC_SIM)' \
-		'solver|solver proto|$(LAYER_CXX) $(INC_SOLVER)' \
+		'solver/core|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
+		'solver/io|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
+		'solver/report|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
+		'solver/cmd|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CMD)' \
 		'C tests|proto common daemon sim|$(LAYER_C) $(INC_TEST_C)' \
-		'C++ tests|solver proto|$(LAYER_CXX) $(INC_TEST_CXX)'
+		'C++ tests|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug
 # information makes the sanitized Eigen code several times slower to build.
