@@ -123,7 +123,8 @@ static std::string vehicle_error(const std::string &text)
 	std::string p = temp_file(text);
 	std::string e = error_of([&] { vehicle_load(p); });
 	unlink(p.c_str());
-	// Every message starts with the file name and a line.
+	// Every message starts with the file name and a line (and a column where the
+	// node is known: FILE:LINE:COL).
 	assert_contains(e, (p + ":").c_str());
 	return e;
 }
@@ -132,24 +133,24 @@ static void test_vehicle_errors(void **state)
 {
 	(void)state;
 	std::string base = kMinimalVehicle;
-	assert_contains(vehicle_error("heading: platform\nbogus: 1\n" + base), ":2: bogus: unknown key");
-	assert_contains(vehicle_error("heading: sideways\n" + base), ":1: heading: 'sideways'");
-	assert_contains(vehicle_error("antenna_height_m: 0.3x\n" + base), ":1: antenna_height_m: '0.3x' is not");
-	assert_contains(vehicle_error("heading: platform\nheading: horizontal\n" + base), ":2: heading: duplicate key");
+	assert_contains(vehicle_error("heading: platform\nbogus: 1\n" + base), ":2:1: bogus: unknown key");
+	assert_contains(vehicle_error("heading: sideways\n" + base), ":1:10: heading: 'sideways'");
+	assert_contains(vehicle_error("antenna_height_m: 0.3x\n" + base), ":1:19: antenna_height_m: '0.3x' is not");
+	assert_contains(vehicle_error("heading: platform\nheading: horizontal\n" + base), ":2:1: heading: duplicate key");
 	assert_contains(vehicle_error("heading: platform\n"), "scanners: missing");
-	assert_contains(vehicle_error("scanners:\n  - name: rear\n"), ":2: scanners[0].feature_id: missing");
+	assert_contains(vehicle_error("scanners:\n  - name: rear\n"), ":2:5: scanners[0].feature_id: missing");
 	assert_contains(vehicle_error("scanners:\n  - name: Rear\n    feature_id: x\n"), "is not [a-z0-9_-]+");
 	assert_contains(vehicle_error(base + "  - name: rear\n    feature_id: \"301\"\n"),
 			":4: scanners[1].name: duplicate scanner 'rear'");
-	assert_contains(vehicle_error("precision:\n  ts_sigma_m: -1\n" + base), ":2: precision.ts_sigma_m: must be > 0");
+	assert_contains(vehicle_error("precision:\n  ts_sigma_m: -1\n" + base), ":2:15: precision.ts_sigma_m: must be > 0");
 	assert_contains(vehicle_error("precision:\n  covariance: maybe\n" + base), "precision.covariance");
-	assert_contains(vehicle_error("edge_a: [C2]\n" + base), ":1: edge_a: expected [FRONT_ID, REAR_ID]");
+	assert_contains(vehicle_error("edge_a: [C2]\n" + base), ":1:9: edge_a: expected [FRONT_ID, REAR_ID]");
 	assert_contains(vehicle_error("edge_a: [C2, C3]\n" + base), "roof point 'C3' has two roles");
 	assert_contains(vehicle_error("scanners:\n  - name: rear\n    feature_id: C1\n"), "also a roof point");
 	assert_contains(vehicle_error(base + "    empirical_range:\n      x_m: [2.49, 0.01]\n"),
 			"empirical_range.y_m: missing");
 	assert_contains(vehicle_error(base + "    empirical_range:\n      x_m: [2.49]\n"),
-			":5: scanners[0].empirical_range.x_m: expected a list of 2 numbers");
+			":5:12: scanners[0].empirical_range.x_m: expected a list of 2 numbers");
 	assert_contains(vehicle_error("scanners: [\n"), "YAML:");
 	assert_contains(error_of([] { vehicle_load("/nonexistent/vehicle.yaml"); }),
 			"/nonexistent/vehicle.yaml:0: cannot open");
