@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // cloud.cpp — `lmscal cloud` (recordings -> one PLY in the vehicle frame)
 // and `lmscal ground` (the parked-van ground consistency check), plus the
 // streaming recording reader and the fused beam tables they share.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // cloud.hpp — the `lmscal cloud` and `lmscal ground` subcommands.
 //
 // cmd_cloud turns raw device->host CoLa-B recordings of one or more scanners

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // cmd_plan.cpp — `lmscal plan`: reads the vehicle file, the approximate
 // pose (--pose, a stored version, or the empirical range's centre) and the
 // planned spheres, runs the pre-analysis of plan.hpp and prints it as text

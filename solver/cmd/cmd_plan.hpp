@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // cmd_plan.hpp — `lmscal plan` (pre-analysis, plan.hpp); main.cpp dispatches here.
 #pragma once
 

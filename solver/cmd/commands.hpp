@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // commands.hpp — the solver's version-store side: saving a solve as an
 // immutable version, the HTML report, and the subcommands that read the
 // store (history, show, diff, export, repeat).  main.cpp dispatches here.

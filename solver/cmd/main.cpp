@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // main.cpp — the `lmscal` command line: `solve` here, the store's
 // subcommands (history, show, diff, export, repeat) and the point-cloud ones
 // (cloud, ground) dispatched to their modules.  Exit codes: 0 accepted,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // adjust.cpp — weighted Gauss-Newton for the scanner -> TS transform,
 // started from the umeyama closed form; residual statistics and data
 // snooping.  Dense matrices: a calibration has a handful of points.

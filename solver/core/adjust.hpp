@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // adjust.hpp — the scanner -> TS adjustment (docs/method.md §7): closed form by
 // Eigen::umeyama, then Gauss-Newton on (x, y, z, α, β, γ[, scale]) of the
 // docs/method.md §3 model p_T = t + m·R3(γ)R2(β)R1(α)·p_S with analytic Jacobian.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // error.hpp — the solver's input error: a message already formatted as
 // `FILE:LINE: field: message` (LINE 0 when the problem is the whole file).
 // Thrown by the readers and by the computation for refused geometry; main

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // frames.cpp — the rotation convention of docs/method.md §3: elementary rotations,
 // their product R3(γ)·R2(β)·R1(α), the angles back from a matrix, and angle
 // wrapping.  Nothing here knows about scanners or vehicles.

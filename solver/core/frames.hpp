@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // frames.hpp — rotation convention of docs/method.md §3 and angle helpers.
 // R = R3(γ)·R2(β)·R1(α) with R1(α) = AngleAxis(−α, X), etc.  Angles are
 // recovered from R by the formulas of §3, never by eulerAngles().

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ground.cpp — RANSAC ground line per scanner, equal-weight plane fits and
 // the scanner-level consensus that decides the common ground plane.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ground.hpp — the ground consistency check of a parked van: each scanner's
 // ground line found robustly among its lowest points (RANSAC, then least
 // squares on the inliers), a common ground plane from the scanners that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // match.cpp — exhaustive search over injective assignments with pruning on
 // the running sum of squared distance mismatches.  A calibration has 2–6
 // spheres; the search is capped so that a log full of fixes cannot stall it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // match.hpp — which logged sphere is which TS point.  Distances between
 // points are frame-invariant (docs/method.md §7), so every injective assignment
 // of the smaller set into the larger is scored by the RMS mismatch of all

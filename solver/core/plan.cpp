@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // plan.cpp — the pre-analysis model (plan.hpp): the daemon's fix model at a
 // planned sphere position, the solver's covariance for a planned set, the
 // weakest parameter explained, and the placement search.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // plan.hpp — pre-analysis of a calibration (`lmscal plan`): before the data
 // exist, the standard deviations a solve would report for planned sphere
 // positions, the fix each sphere would give and how long it takes to lock,

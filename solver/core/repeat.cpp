@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // repeat.cpp — repeatability statistics (docs/method.md §8), the runs CSV reader
 // and the `repeat` subcommand.
 #include "repeat.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // repeat.hpp — repeatability of calibrations (docs/method.md §8): parameter sets
 // of n runs compared as differences from the first, their n − 1 standard
 // deviations and the adopted mean, angles unwrapped onto one branch first.

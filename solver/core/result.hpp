@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // result.hpp — what one solve produces: the data shared by the solver's
 // computation (solve.cpp), its JSON output, the version store and the
 // reports.  Plain data; units in names (metres, degrees, millimetres).

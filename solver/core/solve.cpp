@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // solve.cpp — the solve pipeline: inputs -> common points -> vehicle frame ->
 // scanner -> TS adjustment -> extrinsics with propagated sigmas -> checks.
 // Sigma propagation is linear: the Jacobian of each output with respect to

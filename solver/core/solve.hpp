@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // solve.hpp — one `lmscal solve`: inputs read and checked, common points
 // assembled (from --points or from the results log with matching), the
 // vehicle frame (docs/method.md §6), the scanner -> TS adjustment and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // stats.cpp — chi-square via the regularised lower incomplete gamma
 // function P(a, x): power series below a + 1, Lentz continued fraction for
 // Q = 1 − P above; the quantile by bisection (monotone, cheap enough).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // stats.hpp — the few distribution functions the solver's checks need:
 // the chi-square CDF and its quantile (σ0 plausibility bounds).
 #pragma once

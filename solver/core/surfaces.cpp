@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // surfaces.cpp — straight segments per scanner (sequential RANSAC in beam
 // order, split at gaps, least squares on the largest run) and their pairing
 // into surfaces seen by two scanners.

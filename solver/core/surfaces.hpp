@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // surfaces.hpp — surfaces seen by two scanners, the second half of
 // `lmscal ground` (docs/cloud.md): after the ground is found, each scanner's
 // remaining points are cut into straight segments (a 2D scanner sees a plane

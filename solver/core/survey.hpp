@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // survey.hpp — total-station files (docs/survey-formats.md, docs/method.md §5),
 // recognised by content, into points of the TS frame (x north, y east, z up):
 // CSV with a named header (cartesian or polar, several dialects, csv.hpp),

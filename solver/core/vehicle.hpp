@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // vehicle.hpp — the vehicle file (vehicle.yaml) and the vehicle frame from
 // the roof points (docs/method.md §6).  The file names the roof point roles, the
 // heading method, the sphere radius, the observation precisions the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // csv.cpp — cartesian and polar survey CSV (see csv.hpp): the header, its
 // synonyms and dialect, quoted fields and the polar reduction of docs/method.md §5.
 #include "csv.hpp"

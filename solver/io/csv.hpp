@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // csv.hpp — survey CSV files with a header that names the columns (never a
 // guessed order): cartesian `id,x,y,z` and its synonyms, or polar (direction,
 // zenith angle, slope distance, reduced with docs/method.md §5).  Delimiter and

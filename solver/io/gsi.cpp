@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // gsi.cpp — the Leica GSI-8/16 reader (see gsi.hpp): words, units, the
 // station state carried from block to block, and the polar reduction.
 #include "gsi.hpp"

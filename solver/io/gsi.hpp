@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // gsi.hpp — Leica GSI-8 and GSI-16 (docs/survey-formats.md): one block per
 // line, words in any order, unknown word indices skipped; a block with a
 // point id (WI 11) and target coordinates (81/82/83) is a point, one with

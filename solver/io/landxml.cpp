@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // landxml.cpp — a minimal XML scanner and the LandXML <CgPoint> reader
 // (see landxml.hpp).
 #include "landxml.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // landxml.hpp — LandXML <CgPoint> survey points (docs/survey-formats.md).
 // Each <CgPoint name="…"> holds "northing easting elevation" (the LandXML 1.2
 // order) unless the file's <CoordinateSystem ogcWktCode="…"> gives its axes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ply.cpp — binary PLY writer with a patched vertex count, and a header
 // parser used to read our own files back.  No knowledge of scanners here.
 #include "ply.hpp"

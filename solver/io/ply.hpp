@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ply.hpp — streaming writer of binary little-endian PLY point clouds with
 // the lmscal vertex layout: float x, y, z (vehicle frame, metres), float
 // intensity, uchar scanner, uint scan, uchar echo — 22 bytes per vertex.

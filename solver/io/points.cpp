@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // points.cpp — reading the --points CSV (scanner frame) with the survey
 // module's cartesian CSV parser.
 #include "points.hpp"

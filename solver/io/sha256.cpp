@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // sha256.cpp — SHA-256 as specified in FIPS 180-4 §6.2: 64-byte blocks,
 // big-endian words, message padded with 0x80, zeros and the bit length.
 #include "sha256.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // sha256.hpp — SHA-256 (FIPS 180-4) of byte strings and files, so that every
 // stored solver version records exactly which inputs it was computed from.
 // Not for anything security-sensitive beyond that identification.

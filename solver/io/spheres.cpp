@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // spheres.cpp — results log reader (nlohmann-json per line) and the merge of
 // duplicate fixes.
 #include "spheres.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // spheres.hpp — the daemon's results log (JSON Lines, docs/design.md) read for
 // one scanner: its sphere fixes, last record per id, then fixes of the same
 // sphere under several ids (a reconnection or restart renumbers) merged.

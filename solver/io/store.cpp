@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // store.cpp — writing and reading the version store (docs/store.md) and the
 // `history`, `show` and `diff` subcommands.
 //

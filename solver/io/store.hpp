@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // store.hpp — the version store of solver results (docs/store.md):
 // DIR/<scanner>/v<NNNN>.json, one immutable file per solve, and
 // DIR/<scanner>/current naming the accepted version.  Readers here; the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // survey.cpp — a survey file recognised by content and handed to its reader
 // (csv, gsi, landxml), and the merge of repeated ids (see survey.hpp).
 #include "survey.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // textio.cpp — byte checks, line splitting and strict numbers for the
 // solver's text inputs (see textio.hpp).
 #include "textio.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // textio.hpp — what every text reader of the solver's inputs shares: the
 // checks on the bytes (size, NUL and control bytes), a UTF-8 BOM and the
 // three line ends, strict decimal numbers, and escaping of file bytes quoted

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // vehicle.cpp — reading vehicle.yaml into a VehicleConfig, and the vehicle
 // frame of docs/method.md §6 from the roof points.
 #include "vehicle.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // yaml_util.cpp — libyaml's document loader turned into a YamlNode tree with
 // positions, and the typed accessors the configuration readers use.
 #include "yaml_util.hpp"

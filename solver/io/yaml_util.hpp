@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // yaml_util.hpp — a YAML file loaded into a small tree that remembers the
 // position of every node, so that the solver's configuration readers report
 // `FILE:LINE:COL: field: message`, the form of lmscald's configuration and

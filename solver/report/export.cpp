@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS 2 forms, and
 // the `export` subcommand.  The conversion to roll-pitch-yaw is explained in
 // export.hpp and docs/store.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // export.hpp — a stored version's extrinsics (scanner -> vehicle) in the
 // formats other software reads: YAML, JSON, a 4×4 homogeneous matrix, a URDF
 // <robot> with the two links and their fixed joint, and a ROS 2

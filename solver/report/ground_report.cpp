@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ground_report.cpp — the fused ground profile drawing and the ground check's
 // HTML page.  The heights of 7 mm range noise and of a 10 mm offset vanish on
 // a drawing metres wide, so the profile is drawn with its own vertical scale

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // ground_report.hpp — the drawing of the fused ground profile per scanner,
 // for the HTML pages: `lmscal ground --report` (the whole ground check on
 // one page) and `lmscal solve --report --recording` (one scanner's ground

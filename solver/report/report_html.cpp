@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // report_html.cpp — the HTML reports: one page, inline CSS and inline SVG,
 // nothing fetched from elsewhere, so the file can be mailed or archived with
 // the version it describes.  Drawings are in the vehicle frame: the roof

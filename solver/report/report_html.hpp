@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // report_html.hpp — self-contained HTML reports (inline CSS and SVG, no
 // external resources): one solve (report_html_write in commands.hpp), and a
 // repeatability study.  The page and SVG helpers in namespace html are the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // report_text.cpp — fixed-width text tables of a SolveResult.
 #include "report_text.hpp"
 

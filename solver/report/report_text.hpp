@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // report_text.hpp — the human-readable report of one solve, printed by
 // `lmscal solve` without --json: the paper's tables 2, 4 and 5 side by side
 // (vehicle -> TS, scanner -> TS, scanner -> vehicle) with sigmas, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-2-Clause
 // result.cpp — the JSON form of a SolveResult: the contract of
 // `lmscal solve --json` (docs/design.md) plus the fields the version store keeps
 // (inputs with their SHA-256, points, roof points, settings, version chain).
