@@ -416,7 +416,12 @@ static void test_split_with_frame_faults(void **state)
 	int scans = 0, have = 0, dups = 0, jumps = 0;
 	uint16_t prev = 0;
 	while (scans < 150) {
-		if (next_scan(c, 3000) != 1)
+		/* A false header in the garbage promises up to 8 KiB that the
+		 * deframer waits for before it resynchronises, and the simulator
+		 * drops scans while its queue is full; in 1..64-byte writes on a
+		 * loaded machine (sanitizers, parallel tests) a gap of seconds has
+		 * been seen, so the bound is generous: it only catches a dead stream. */
+		if (next_scan(c, 15000) != 1)
 			fail_msg("stream ended after %d scans", scans);
 		assert_int_equal(lmd_channel(&scan, "DIST1")->count, 1141);
 		if (have) {
