@@ -29,6 +29,13 @@ need_bin xargs findutils
 need_bin timeout coreutils
 need_bin ps procps
 need_bin valgrind valgrind
+# Test tools: without them the tests that need them skip with a message, so
+# they are installed too, to run what CI runs.
+need_bin unshare util-linux
+need_bin mkfs.ext4 e2fsprogs
+need_bin ip iproute2
+need_bin check_urdf liburdfdom-tools
+need_bin chromium chromium
 
 [ -n "$missing" ] || exit 0
 echo "deps: installing$missing" >&2
