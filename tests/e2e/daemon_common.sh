@@ -26,7 +26,7 @@ start_sim() {
 	[ -n "$SIM_PORT" ] || fail "simulator port unreadable"
 }
 
-# write_config FILE PORT [EXTRA-SCANNER-LINES]
+# write_config FILE PORT [EXTRA-SCANNER-LINES [RESULTS-DIR]]
 write_config() {
 	cat > "$1" <<EOC
 scanners:
@@ -40,7 +40,7 @@ ${3:-}
 sphere:
   radius_m: 0.075
 results:
-  dir: $T/results
+  dir: ${4:-$T/results}
 beep:
   device: stderr
 EOC

@@ -56,23 +56,7 @@ write_cycle_scene() {
 }
 
 # dur_config FILE PORT: the daemon writes per-day files under $RDIR.
-dur_config() {
-	cat > "$1" <<EOC
-scanners:
-  - name: rear
-    host: 127.0.0.1
-    port: $2
-    side: positive
-    connect_timeout_s: 1
-    answer_timeout_s: 1
-sphere:
-  radius_m: 0.075
-results:
-  dir: $RDIR
-beep:
-  device: stderr
-EOC
-}
+dur_config() { write_config "$1" "$2" "" "$RDIR"; }
 
 # dur_start CONFIG: lmscald, its diagnostics appended to $T/daemon.err.
 dur_start() {

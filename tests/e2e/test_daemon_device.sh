@@ -12,25 +12,6 @@
 set -u
 . tests/e2e/daemon_common.sh
 
-demo_config() {   # FILE PORT EXTRA
-	cat > "$1" <<EOC
-scanners:
-  - name: rear
-    host: 127.0.0.1
-    port: $2
-    side: positive
-    connect_timeout_s: 1
-    answer_timeout_s: 1
-$3
-sphere:
-  radius_m: 0.075
-results:
-  dir: $T/results
-beep:
-  device: stderr
-EOC
-}
-
 # The demo's three spheres pass one after the other in 40 s of scene
 # time: 20 s of wall time at --speed 2 (a speed-up also multiplies the
 # scan rate).  LOCKS is how many spheres must lock.
@@ -42,7 +23,7 @@ run_demo() {   # NAME SCENE EXTRA-SCANNER-LINES LOCKS
 	PIDS="$PIDS $SIM_PID"
 	wait_for 5 grep -q '^port [0-9][0-9]*$' "$T/sim$SIM_N.out" || fail "$1: simulator printed no port"
 	SIM_PORT=$(sed -n 's/^port \([0-9][0-9]*\)$/\1/p' "$T/sim$SIM_N.out" | head -n 1)
-	demo_config "$T/$1.yaml" "$SIM_PORT" "$3"
+	write_config "$T/$1.yaml" "$SIM_PORT" "$3"
 	if [ -n "${NOTIFY:-}" ]; then
 		NOTIFY_SOCKET=$NOTIFY "$LMSCALD" -c "$T/$1.yaml" -o "$T/$1.jsonl" > "$T/daemon.out" 2> "$T/daemon.err" &
 	else
