@@ -21,6 +21,13 @@ else
 	missing="$missing libyaml-dev libcmocka-dev libeigen3-dev libsystemd-dev nlohmann-json3-dev"
 fi
 need_bin clang clang
+# The fuzzer and sanitizer runtimes are only a Recommends of clang in Debian 12.
+need_fuzz_rt() {
+	command -v clang >/dev/null 2>&1 || { missing="$missing $1"; return 0; }
+	ls "$(clang -print-resource-dir 2>/dev/null)"/lib/linux/libclang_rt.fuzzer-*.a \
+		>/dev/null 2>&1 || missing="$missing $1"
+}
+need_fuzz_rt libclang-rt-14-dev
 need_bin python3 python3
 need_bin systemd-analyze systemd
 # the test runner (tools/run-tests.sh) and the e2e scripts
