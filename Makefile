@@ -3,6 +3,7 @@
 #
 #   make            all binaries            make test     every test tier
 #   make check      tests under ASan/UBSan  make bench    performance figures
+#   make check-solver  the same, the solver sanitized too (slow: Eigen)
 #   make fuzz       libFuzzer, bounded      make demo     simulator -> daemon -> solver
 #   make install    PREFIX, DESTDIR         make deps     Debian build dependencies
 #   make check-layers  the include paths enforce the direction of use
@@ -107,7 +108,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run unit e2e check check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
@@ -198,11 +199,24 @@ check-layers:
 
 # Line tables (-g1) are all a sanitizer report needs, and full debug
 # information makes the sanitized Eigen code several times slower to build.
+# The sanitizer pass.  make check: the C programs (daemon, simulator, the
+# protocol: what faces the network and runs unattended) and their unit tests
+# under ASan+UBSan, every end-to-end script against them, with the solver of
+# the regular build; then the fuzzers.  make check-solver: the same with the
+# solver and its tests sanitized too.  Eigen code compiles about three times
+# slower under the sanitizers (49 s instead of 13 s for core/solve.cpp), which
+# is why the solver's pass is separate and not part of CI.
+UNIT_C_BINS := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
+SAN_MAKE := $(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined
 check: deps
-	@TEST_JOBS_PER_CORE=1 $(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined \
-		CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
+	@$(MAKE) --no-print-directory $(BUILDDIR)/lmscal
+	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(SAN_MAKE) CFLAGS="-O1 -g1" check-c-run
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
+check-c-run: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
+	@tools/run-tests.sh $(BUILDDIR) $(UNIT_C_BINS)
+check-solver: deps
+	@TEST_JOBS_PER_CORE=1 $(SAN_MAKE) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
 
 bench: deps
 	@$(MAKE) --no-print-directory bench-run

@@ -13,10 +13,12 @@
 #
 # Set before sourcing, or any time after:
 #   SHOW_ON_FAIL  files whose last lines fail() prints (default: $T/err)
-# Environment: BUILDDIR (default build), LMSCAL_CAPTURES (the recordings).
+# Environment: BUILDDIR (default build), LMSCAL_CAPTURES (the recordings),
+# LMSCAL_SOLVER (the lmscal binary, default $BUILDDIR/lmscal).
 BUILDDIR=${BUILDDIR:-build}
 LMSCALD=$BUILDDIR/lmscald
-LMSCAL=$BUILDDIR/lmscal
+# make check runs the sanitized daemon and simulator with the regular solver.
+LMSCAL=${LMSCAL_SOLVER:-$BUILDDIR/lmscal}
 SIM=$BUILDDIR/lms511-sim
 CAPTURES=${LMSCAL_CAPTURES:-tests/data/captures}
 SCENES=tests/data/scenes

@@ -8,7 +8,7 @@
 # Needs python3 for the JSON checks.
 set -u
 BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+LMSCAL=${LMSCAL_SOLVER:-$BUILDDIR/lmscal}
 VEH=etc/demo/vehicle.yaml
 T=$(mktemp -d /tmp/test_plan_cli.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT INT TERM

@@ -9,7 +9,7 @@
 # Skips with a message when Chromium (Debian package `chromium`) is absent.
 # Only file:// URLs; no network; every step bounded by timeout.
 BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+LMSCAL=${LMSCAL_SOLVER:-$BUILDDIR/lmscal}
 DATA=tests/data/solver
 fail() { echo "FAIL: $*"; exit 1; }
 ok() { echo "ok: $*"; }

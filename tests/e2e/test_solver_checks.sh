@@ -6,7 +6,7 @@
 # nominal edge disagrees with the survey by 2 cm is flagged, exit 3).
 # No network; every command bounded by timeout; the temp dir always removed.
 BUILDDIR=${BUILDDIR:-build}
-LMSCAL=$BUILDDIR/lmscal
+LMSCAL=${LMSCAL_SOLVER:-$BUILDDIR/lmscal}
 DATA=tests/data/solver
 T=$(mktemp -d /tmp/lmscal-checks-e2e.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT
