@@ -207,16 +207,18 @@ check-layers:
 # slower under the sanitizers (49 s instead of 13 s for core/solve.cpp), which
 # is why the solver's pass is separate and not part of CI.
 UNIT_C_BINS := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
-SAN_MAKE := $(MAKE) --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined
+# $(MAKE) itself stays on the recipe lines: only there does make see the
+# recursion and hand the sub-make its -j.
+SAN_ARGS := --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined
 check: deps
 	@$(MAKE) --no-print-directory $(BUILDDIR)/lmscal
-	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(SAN_MAKE) CFLAGS="-O1 -g1" check-c-run
+	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(MAKE) $(SAN_ARGS) CFLAGS="-O1 -g1" check-c-run
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
 check-c-run: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_C_BINS)
 check-solver: deps
-	@TEST_JOBS_PER_CORE=1 $(SAN_MAKE) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
+	@TEST_JOBS_PER_CORE=1 $(MAKE) $(SAN_ARGS) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
 
 bench: deps
 	@$(MAKE) --no-print-directory bench-run
