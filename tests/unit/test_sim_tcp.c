@@ -410,17 +410,21 @@ static void test_stall(void **state)
 static void test_split_with_frame_faults(void **state)
 {
 	(void)state;
-	start_sim("split,garbage=0.3,badcrc=0.1,skip=0.1,dup=0.1", "4");
+	/* At real-time speed: in 1..64-byte writes a sanitized simulator on a
+	 * loaded machine cannot send four times the device's rate, drops most
+	 * scans on its full queue, and reaches the end of its 60 s of scene
+	 * (15 s at --speed 4) before 150 scans have gone through. */
+	start_sim("split,garbage=0.3,badcrc=0.1,skip=0.1,dup=0.1", "1");
 	struct client *c = connect_client();
 	handshake(c);
 	int scans = 0, have = 0, dups = 0, jumps = 0;
 	uint16_t prev = 0;
-	while (scans < 150) {
+	/* 100 scans: each fault below is then missing with a chance of at
+	 * most 0.9^100 ≈ 3e-5. */
+	while (scans < 100) {
 		/* A false header in the garbage promises up to 8 KiB that the
-		 * deframer waits for before it resynchronises, and the simulator
-		 * drops scans while its queue is full; in 1..64-byte writes on a
-		 * loaded machine (sanitizers, parallel tests) a gap of seconds has
-		 * been seen, so the bound is generous: it only catches a dead stream. */
+		 * deframer waits for before it resynchronises, so the bound is
+		 * generous: it only catches a dead stream. */
 		if (next_scan(c, 15000) != 1)
 			fail_msg("stream ended after %d scans", scans);
 		assert_int_equal(lmd_channel(&scan, "DIST1")->count, 1141);
