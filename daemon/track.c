@@ -156,6 +156,7 @@ void track_params_default(struct track_params *p)
 	 * LMS511 recording).  Between s_max_good and this, a sphere (or a
 	 * 0.05 m pole, S = 0.056 m) is reported as "poor: arc too short". */
 	p->s_max_lock_m = 0.066;
+	p->spot_mrad = 5.0;         /* docs/method.md §4: LMS511 beam spot */
 }
 
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
@@ -289,7 +290,117 @@ struct profile_stats {
 	int    n;
 	double chi2_dof;          /* with the mean-range noise plus TRACK_PROFILE_SYS_M */
 	double sagitta_sigmas;
+	/* In: sphere radius and spot half-width (rad; 0: not wanted).  Out:
+	 * the shift of (xc, zc, r') the footprint model predicts (spot_shift). */
+	double radius_m, spot_half_rad;
+	double spot_dp[3];
 };
+
+/*
+ * Mixed pixels.  A beam is a cone: with a spot of divergence w its return
+ * is a range average over a footprint w·D wide, in the scan plane and
+ * across it.  Inside the arc that average is the axis range to second
+ * order; near a silhouette the footprint is partly off the sphere, and out
+ * of the plane it meets the sphere's cuts at S ± w·D/2, whose radii differ
+ * by (S/r')·w·D — at S = 60 mm, 1.3 m and 5 mrad, ±4 mm.  The rays on the
+ * pole side miss first, so the beams next to each silhouette read near by
+ * millimetres; the mean ranges keep that while their noise averages away.
+ * The shift it gives the fused fit is computed from the fitted sphere
+ * itself: each profile beam's footprint is sampled by TRACK_SPOT_RAYS rays
+ * of equal area (a centre ray and rings of 6, 12 and 18 at the radii that
+ * halve their annuli), cast at the sphere (xc, S, zc) of radius R; the
+ * mean of the hits, each weighted by its brightness, less the axis range
+ * is the beam's bias, propagated through the weighted fit's normal
+ * equations.  Brightness: TRACK_SPOT_W_FLOOR plus the rest times the
+ * cosine of the incidence (a matte target; the law lms511-sim gives its
+ * surfaces).  The far background takes no part in this echo; a near one
+ * would blend into the edge beams with the other sign, so the shift sizes
+ * an uncertainty, added in quadrature to the fix's sigmas (make_fix), and
+ * is not subtracted.  The lock's standard-error test stays on the
+ * statistical part: this term does not shrink with scans.  Measured
+ * (bench_rooms, 5 mrad spot): RMS(error/σ) 1.38 / 1.33 / 1.08 without
+ * the term, 0.82 / 0.85 / 0.81 with it; with pure Lambert (floor 0) 0.6.
+ */
+#define TRACK_SPOT_RAYS 37
+#define TRACK_SPOT_W_FLOOR 0.3
+
+/* Range along unit d from the origin to the ball (c, R), or 0 for a miss;
+ * *cos_inc the cosine of the incidence there (sqrt(q)/R). */
+static double ray_ball(const double d[3], const double c[3], double R, double *cos_inc)
+{
+	double b = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
+	double q = b * b - (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) + R * R;
+	if (!(q >= 0.0 && b > 0.0))
+		return 0.0;
+	*cos_inc = sqrt(q) / R;
+	return b - sqrt(q);
+}
+
+/* Mean footprint range less the axis range of the beam at telegram angle
+ * th_rad on the ball (c, R); 0 when the axis misses it. */
+static double spot_bias(double th_rad, const double c[3], double R, double half_rad)
+{
+	static const int ring_n[4] = {1, 6, 12, 18};
+	static const double ring_area[4] = {0.5, 4.0, 13.0, 28.0}; /* radius² × TRACK_SPOT_RAYS */
+	double d0[3] = {-cos(th_rad), 0.0, -sin(th_rad)};
+	double u[3] = {sin(th_rad), 0.0, -cos(th_rad)};
+	double ci;
+	double t0 = ray_ball(d0, c, R, &ci);
+	if (!(t0 > 0.0))
+		return 0.0;
+	double sum = 0.0, wsum = 0.0;
+	for (int k = 0; k < 4; k++) {
+		double rr = k ? sqrt(ring_area[k] / TRACK_SPOT_RAYS) * half_rad : 0.0;
+		for (int j = 0; j < ring_n[k]; j++) {
+			double phi = 2.0 * M_PI * j / ring_n[k] + (k & 1 ? 0.0 : M_PI / ring_n[k]);
+			double a = rr * cos(phi), b = rr * sin(phi);
+			double d[3] = {d0[0] + a * u[0], b, d0[2] + a * u[2]};
+			double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+			for (int m = 0; m < 3; m++)
+				d[m] /= len;
+			double t = ray_ball(d, c, R, &ci);
+			if (t > 0.0) {
+				double w = TRACK_SPOT_W_FLOOR + (1.0 - TRACK_SPOT_W_FLOOR) * ci;
+				sum += w * t;
+				wsum += w;
+			}
+		}
+	}
+	return wsum > 0.0 ? sum / wsum - t0 : 0.0;
+}
+
+/* The fused fit's shift from the beams' footprint biases: δq = H⁻¹·Σ wᵢ
+ * (uᵢ, vᵢ, 1)·cosψᵢ·bᵢ, with cfit_beam's weights and normal matrix at q
+ * (circlefit.c).  th holds the beams' telegram angles. */
+static void spot_shift(const double *x, const double *z, const double *th, int n, const double q[3],
+                       double R, double half_rad, double dp[3])
+{
+	dp[0] = dp[1] = dp[2] = 0.0;
+	if (!(half_rad > 0.0) || !(q[2] > 0.0) || q[2] > R)
+		return;
+	double c[3] = {q[0], sqrt(R * R - q[2] * q[2]), q[1]};
+	double H[3][3] = {{0}}, g[3] = {0, 0, 0};
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - q[0], dz = z[i] - q[1];
+		double rho = hypot(dx, dz), pr = hypot(x[i], z[i]);
+		if (!(rho > 0.0) || !(pr > 0.0))
+			return;
+		double uu = dx / rho, vv = dz / rho;
+		double cs = (x[i] * uu + z[i] * vv) / pr;
+		double w = 1.0 / (cs * cs + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
+		double J[3] = {uu, vv, 1.0};
+		double bd = cs * spot_bias(th[i], c, R, half_rad); /* radial residual change */
+		for (int a = 0; a < 3; a++) {
+			g[a] += w * J[a] * bd;
+			for (int b = 0; b < 3; b++)
+				H[a][b] += w * J[a] * J[b];
+		}
+	}
+	double s[3];
+	if (cfit_solve3(H, g, s) == 0)
+		for (int a = 0; a < 3; a++)
+			dp[a] = s[a];
+}
 
 static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
                        struct profile_stats *ps)
@@ -302,7 +413,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 			max_arc = s->prof_in_arc[k];
 	if (max_arc < 2)
 		return -1;
-	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS];
+	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS], th[TRACK_PROFILE_BEAMS];
 	double var_sum = 0.0, cnt_sum = 0.0;
 	int n = 0;
 	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
@@ -315,6 +426,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		double theta_deg = ((double)s->prof_start_1e4deg +
 		                    (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
 		detect_beam_to_xz(m, theta_deg, &x[n], &z[n]);
+		th[n] = theta_deg * (M_PI / 180.0);
 		n++;
 	}
 	if (n < CFIT_MIN_POINTS)
@@ -349,6 +461,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		double r = bf.c.r, h = 0.5 * c;
 		double pred = h < r ? r - sqrt(r * r - h * h) : r;
 		ps->sagitta_sigmas = fabs(depth - pred) / (2.0 * sqrt(se2));
+		spot_shift(x, z, th, n, out, ps->radius_m, ps->spot_half_rad, ps->spot_dp);
 	}
 	return 0;
 }
@@ -553,7 +666,8 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 	if (geometry && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
 		REFUSE(TRACK_REFUSE_POINTS);
 
-	struct profile_stats ps = {0, 0.0, 0.0};
+	struct profile_stats ps;
+	memset(&ps, 0, sizeof ps);
 	double pp[3], psig[3];
 	if (from_profile && profile_fit(s, pp, psig, &ps) == 0) {
 		ev->chi2_dof = ps.chi2_dof;
@@ -586,6 +700,15 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	struct track_evidence evd;
 	lock_evidence(t, s, pos, from_profile, &evd);
 	double R = p->radius_m, r = pos[2];
+	/* the mixed-pixel term (profile_stats), in quadrature */
+	struct profile_stats ps;
+	memset(&ps, 0, sizeof ps);
+	ps.radius_m = R;
+	ps.spot_half_rad = 0.5e-3 * p->spot_mrad;
+	double pp[3], psig[3];
+	if (from_profile && ps.spot_half_rad > 0.0 && profile_fit(s, pp, psig, &ps) == 0)
+		for (int k = 0; k < 3; k++)
+			sig[k] = hypot(sig[k], ps.spot_dp[k]);
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = sig[2];
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so

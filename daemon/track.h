@@ -21,6 +21,7 @@ struct track_params {
 	double s_max_good_m;
 	int    min_points_good;   /* mean points per scan for a good fix */
 	double s_max_lock_m;      /* no lock beyond: round clutter, not a placement */
+	double spot_mrad;         /* full beam divergence: sizes the mixed-pixel term of the sigmas */
 };
 void track_params_default(struct track_params *p);
 

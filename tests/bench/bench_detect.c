@@ -47,6 +47,15 @@ static double now_s(void)
 	return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+/* CPU time of this thread: on a shared machine the wall clock counts the
+ * other processes' time slices too. */
+static double cpu_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;
@@ -74,19 +83,30 @@ static void bench_throughput(void)
 	track_params_default(&tp);
 	track_init(&trk, &tp, 1);
 	struct track_event ev[TRACK_MAX_EVENTS];
-	const int N = 200000;
+	/* Several passes, each from a fresh tracker and detector state (so
+	 * each includes the locking phase); the best pass is the one least
+	 * disturbed by other load, and the figure compared with the target. */
+	const int N = 100000, PASSES = 5;
+	double best_wall = INFINITY, best_cpu = INFINITY;
 	long fits = 0, events = 0;
-	double t0 = now_s();
-	for (int k = 0; k < N; k++) {
-		fits += detect_scan(&dp, &scans[k & 63], &work, &det);
-		events += track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+	int locked = 0;
+	for (int pass = 0; pass < PASSES; pass++) {
+		detect_work_init(&work);
+		track_init(&trk, &tp, 1);
+		fits = events = 0;
+		double t0 = now_s(), c0 = cpu_s();
+		for (int k = 0; k < N; k++) {
+			fits += detect_scan(&dp, &scans[k & 63], &work, &det);
+			events += track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+		}
+		best_cpu = fmin(best_cpu, cpu_s() - c0);
+		best_wall = fmin(best_wall, now_s() - t0);
+		track_count(&trk, &locked);
 	}
-	double dt = now_s() - t0;
-	int locked;
-	track_count(&trk, &locked);
 	printf("throughput: detect_scan + track_scan, 1141 beams, 3 spheres + wall + ground\n");
-	printf("  %.0f scans/s, %.2f us/scan (%d scans, %.2f fits/scan, %ld events, %d locked)\n", N / dt,
-	       dt / N * 1e6, N, (double)fits / N, events, locked);
+	printf("  %.0f scans/s CPU time (%.2f us/scan), %.0f scans/s wall clock; best of %d passes of %d scans "
+	       "(%.2f fits/scan, %ld events, %d locked)\n",
+	       N / best_cpu, best_cpu / N * 1e6, N / best_wall, PASSES, N, (double)fits / N, events, locked);
 	printf("  target: 50000 scans/s including decode (20 us/scan; decode: bench_proto)\n");
 }
 
@@ -344,9 +364,11 @@ static void bench_fused(double dist, int lines, int seeds)
 	       sqrt(sg[2] / got) * 1e3, mean_rb * 1e3, se_rb * 1e3, mean_rb / s2r);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
 	bench_throughput();
+	if (argc > 1 && !strcmp(argv[1], "--throughput"))
+		return 0;
 	printf("per-line circle fit (trimmed arc of a sphere cut at S = 30 mm, range noise along the beam):\n");
 	printf("  targets: trimmed centre RMSE <= 1.1 x KCR; radius bias (median over lines) <= 0.2 s2/R "
 	       "(s2/R = %.3f mm at 7 mm)\n",

@@ -41,6 +41,9 @@ int main(void)
 	const char *dir = getenv("LMSCAL_CAPTURES");
 	if (!dir || !*dir)
 		dir = "tests/data/captures";
+	/* BENCH_ROOMS_VERBOSE=1: every fix's error against its sigmas */
+	const char *vb = getenv("BENCH_ROOMS_VERBOSE");
+	int verbose = vb && *vb && *vb != '0';
 	int all_ok = 1;
 	long scans_total = 0;
 	double secs_total = 0.0;
@@ -109,6 +112,12 @@ int main(void)
 					}
 					nz++;
 					out_tol += bad;
+					if (verbose)
+						printf("      %s seed %d: err/sigma %+.2f %+.2f %+.2f  err %+.2f %+.2f %+.2f mm  sigma %.2f %.2f %.2f mm\n",
+						       run.obj[i].what, seed, s->err_m[0] / s->sigma_m[0],
+						       s->err_m[1] / s->sigma_m[1], s->err_m[2] / s->sigma_m[2],
+						       s->err_m[0] * 1e3, s->err_m[1] * 1e3, s->err_m[2] * 1e3,
+						       s->sigma_m[0] * 1e3, s->sigma_m[1] * 1e3, s->sigma_m[2] * 1e3);
 					if (bad && seed == 1)
 						printf("    off: %s err %.2f %.2f %.2f mm sigma %.2f %.2f %.2f\n",
 						       run.obj[i].what, s->err_m[0] * 1e3, s->err_m[1] * 1e3,

@@ -9,6 +9,8 @@
  *    (LMS511, thin beam and 5 mrad spot): every sphere with >= 10 visible
  *    beams gets exactly one lock, its last fix within 1.5 mm in x and z
  *    and 5 mm in y, and no false lock;
+ *  - with the 5 mrad spot the fixes' sigmas stay honest (RMS(error/σ)
+ *    over 20 fixes within the χ² band of a unit normal);
  *  - a hidden side is reported (fix.occluded), a sphere in place from the
  *    first scan is locked as standing;
  *  - poles and legs of sphere-like radius standing from the start lock at
@@ -159,6 +161,45 @@ static void test_lms511_mixed_pixels(void **state)
 	}
 }
 
+/* Honest sigmas with mixed pixels: the free-standing spheres of the
+ * LMS511 room (0.8–2.2 m, S 10–60 mm) with the 5 mrad spot, 4 seeds.
+ * The spot biases the beams next to each silhouette by millimetres, which
+ * averaging over scans does not remove (at S = 60 mm the fix came out 5σ
+ * off without the footprint term of track.c).  Every fix within 4σ per
+ * axis, and over the 20 fixes RMS(error/σ) in [0.54, 1.5] per axis (the
+ * 0.1 % and 99.9 % points of sqrt(χ²₂₀/20)): neither optimistic nor
+ * inflated beyond what the bias explains. */
+static void test_mixed_pixel_sigmas(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	double z2[3] = {0, 0, 0};
+	int n = 0;
+	for (uint64_t seed = 1; seed <= 4; seed++) {
+		run_set(&lms_run, 0, SIM_ROOMS_SET_FREE, 5.0, seed, &res);
+		assert_spheres(&lms_run, &res, 0);
+		for (int i = 0; i < lms_run.n; i++) {
+			const struct sim_rooms_sphere_result *s = &res.sph[i];
+			if (lms_run.obj[i].kind != SIM_INJECT_SPHERE || s->locks != 1)
+				continue;
+			for (int k = 0; k < 3; k++) {
+				double z = s->err_m[k] / s->sigma_m[k];
+				if (!(fabs(z) <= 4.0))
+					fail_msg("%s seed %d axis %d: error %.2f mm = %.1f sigma", lms_run.obj[i].what,
+					         (int)seed, k, s->err_m[k] * 1e3, z);
+				z2[k] += z * z;
+			}
+			n++;
+		}
+	}
+	assert_int_equal(n, 20);
+	for (int k = 0; k < 3; k++) {
+		double rz = sqrt(z2[k] / n);
+		if (rz < 0.54 || rz > 1.5)
+			fail_msg("axis %d: RMS(error/sigma) %.2f over %d fixes", k, rz, n);
+	}
+}
+
 static void test_tim_placements(void **state)
 {
 	(void)state;
@@ -189,6 +230,7 @@ int main(void)
 		cmocka_unit_test(test_rooms_alone),
 		cmocka_unit_test(test_lms511_placements),
 		cmocka_unit_test(test_lms511_mixed_pixels),
+		cmocka_unit_test(test_mixed_pixel_sigmas),
 		cmocka_unit_test(test_tim_placements),
 		cmocka_unit_test(test_standing_poles),
 	};

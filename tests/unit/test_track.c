@@ -419,6 +419,9 @@ static void test_accuracy_over_seeds(void **state)
 		for (int seed = 0; seed < SEEDS; seed++) {
 			setup_params(&dp, &tp, 0.007);
 			tp.side = cases[c].side;
+			/* scangen's beams are thin: no mixed-pixel term in the
+			 * sigmas (test_rooms checks it with a spot) */
+			tp.spot_mrad = 0.0;
 			track_init(&trk, &tp, 1);
 			struct scangen_scene sc;
 			scangen_scene_lms511(&sc);
