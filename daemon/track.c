@@ -573,9 +573,20 @@ static int profile_usable(const struct tracker *t, const struct track_slot *s, d
                           double sig[3])
 {
 	const struct track_estimate *e = &s->est;
-	double d = t->p.assoc_dist_m;
-	return profile_fit(s, pos, sig, NULL) == 0 && hypot(pos[0] - e->med[0], pos[1] - e->med[1]) <= d &&
-	       fabs(pos[2] - e->med[2]) <= d;
+	if (profile_fit(s, pos, sig, NULL) < 0)
+		return 0;
+	/* Compared in the association metric (apex range and the centre
+	 * across the beam, assoc_dist2): on a partly hidden arc the per-line
+	 * centre and r' slide together along the beam and their medians come
+	 * out centimetres off (r' 23 mm low on a 12-beam half arc at 11 mm),
+	 * while the apex and the across position stay where they are. */
+	double rm = hypot(e->med[0], e->med[1]);
+	if (!(rm > 0.0))
+		return 0;
+	double ux = e->med[0] / rm, uz = e->med[1] / rm;
+	double across = (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
+	double along = (hypot(pos[0], pos[1]) - pos[2]) - (rm - e->med[2]);
+	return hypot(across, along) <= t->p.assoc_dist_m;
 }
 
 /* The fused position (profile fit when usable, else the per-line mean)
@@ -917,7 +928,57 @@ static double assoc_dist2(const struct track_slot *s, const struct detect_fit *f
 	return across * across + along * along;
 }
 
-/* Greedy nearest-first association of fits to live tracks. */
+/*
+ * A fit far from every track's centre may still be the same arc: a
+ * partly hidden sphere shows a piece of its circle whose per-line centre
+ * and r' slide along one direction by centimetres (measured: 9 beams at
+ * 3.9 mm, 12 at 11 mm), and those fits opened new tracks that split the
+ * sphere's duty between them.  The beams say more than the centre: a fit
+ * whose beams lie on a track's profile and read what they usually read
+ * (within TRACK_PROFILE_PRESENT_SIGMAS, as profile_present) is that
+ * object.  Returns the number of agreeing beams, 0 for no match: at least
+ * TRACK_PROFILE_PRESENT_FRAC of the fit's beams that are core beams of the
+ * profile must agree, and at least CFIT_MIN_POINTS.
+ */
+#define TRACK_MATCH_MIN_SCANS 3u   /* a profile beam's mean from at least this many scans */
+#define TRACK_MATCH_MAX_SPREAD 2.0 /* its spread at most this many σ_r */
+static int profile_match(const struct track_slot *s, const struct detect_result *r,
+                         const struct detect_fit *f)
+{
+	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
+	    r->step_1e4deg != s->prof_step_1e4deg)
+		return 0;
+	uint32_t max_arc = 0;
+	for (int k = s->prof_lo; k <= s->prof_hi; k++)
+		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	if (max_arc < TRACK_MATCH_MIN_SCANS)
+		return 0;
+	int n = 0, ok = 0;
+	for (int beam = f->first_beam; beam <= f->last_beam; beam++) {
+		int k = beam - s->prof_base;
+		if (k < 0 || k >= TRACK_PROFILE_BEAMS || beam >= r->n_beams)
+			continue;
+		uint32_t c = s->prof_cnt[k];
+		if (c < TRACK_MATCH_MIN_SCANS || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
+			continue;
+		n++;
+		double rng = r->range_m[beam];
+		double m = s->prof_sum[k] / c;
+		/* A static surface's beam spreads by σ_r; one that spreads more
+		 * saw something move (a leg, a hand) and vouches for nothing.  A
+		 * spread from a few scans may be small by chance: at least σ_r. */
+		double sd = sqrt(fmax(s->prof_sq[k] / c - m * m, 0.0));
+		if (sd > TRACK_MATCH_MAX_SPREAD * r->sigma_r_m)
+			continue;
+		sd = fmax(sd, r->sigma_r_m);
+		ok += rng > 0.0 && fabs(rng - m) <= TRACK_PROFILE_PRESENT_SIGMAS * sd + TRACK_PROFILE_CLIP_M;
+	}
+	return ok >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * n ? ok : 0;
+}
+
+/* Greedy nearest-first association of fits to live tracks; then the fits
+ * left over join the free track whose profile they match best. */
 static void associate(const struct tracker *t, const struct detect_result *r, int match[DETECT_MAX_FITS])
 {
 	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
@@ -947,6 +1008,25 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 			break;
 		match[bf] = bt;
 		taken[bt] = 1;
+	}
+	for (int i = 0; i < nf; i++) {
+		if (match[i] >= 0)
+			continue;
+		int best = 0, bt = -1;
+		for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+			const struct track_slot *s = &t->slot[j];
+			if (!s->used || taken[j])
+				continue;
+			int ok = profile_match(s, r, &r->fit[i]);
+			if (ok > best) {
+				best = ok;
+				bt = j;
+			}
+		}
+		if (bt >= 0) {
+			match[i] = bt;
+			taken[bt] = 1;
+		}
 	}
 }
 

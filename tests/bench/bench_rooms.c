@@ -148,6 +148,52 @@ int main(void)
 		printf("  RMS(error/sigma) x %.2f y %.2f z %.2f over %d fixes (target <= 1.2)\n",
 		       sqrt(z2[0] / nz), sqrt(z2[1] / nz), sqrt(z2[2] / nz), nz);
 	}
+	/* The partly hidden spheres missed above, held longer: half an arc
+	 * carries half the information, and the lock waits for the fused
+	 * centre's 1 mm standard error. */
+	printf("partly hidden spheres held longer (every sphere with >= 10 visible beams, %d seeds):\n", SEEDS);
+	static const struct { int rec, set; double spot, dur; } hold[] = {
+		{0, SIM_ROOMS_SET_OCCLUDED, 5.0, 72.0},
+		{1, SIM_ROOMS_SET_CLUTTER, 0.0, 240.0},
+		{1, SIM_ROOMS_SET_CLUTTER, 5.0, 240.0},
+		{1, SIM_ROOMS_SET_OCCLUDED, 0.0, 240.0},
+	};
+	for (size_t h = 0; h < sizeof hold / sizeof hold[0]; h++) {
+		char path[1024], err[256];
+		snprintf(path, sizeof path, "%s/%s", dir, rec[hold[h].rec].file);
+		struct sim_rooms_run run;
+		memset(&run, 0, sizeof run);
+		run.n_scans = sim_rooms_load(path, scans, SIM_ROOMS_MAX_SCANS, &run.period_s, err, sizeof err);
+		if (run.n_scans < 0) {
+			printf("  %s\n", err);
+			return 1;
+		}
+		run.scans = scans;
+		run.duration_s = hold[h].dur;
+		run.sigma_r_m = rec[hold[h].rec].sigma_r_m;
+		run.spot_mrad = hold[h].spot;
+		int n_sph = 0, one = 0, in_tol = 0, fl = 0;
+		for (int seed = 1; seed <= SEEDS; seed++) {
+			sim_rooms_setup(hold[h].rec, hold[h].set, &run);
+			run.seed = (uint64_t)(seed * 1000 + hold[h].set * 10 + hold[h].rec);
+			struct sim_rooms_result res;
+			if (sim_rooms_run(&run, &res) < 0)
+				return 1;
+			fl += res.false_locks;
+			for (int i = 0; i < run.n; i++) {
+				const struct sim_rooms_sphere_result *sr = &res.sph[i];
+				if (run.obj[i].kind != SIM_INJECT_SPHERE || sr->visible_beams < 10)
+					continue;
+				n_sph++;
+				one += sr->locks == 1;
+				in_tol += sr->locks == 1 && fabs(sr->err_m[0]) <= 0.0015 &&
+				          fabs(sr->err_m[1]) <= 0.005 && fabs(sr->err_m[2]) <= 0.0015;
+			}
+		}
+		printf("  %s, %s, %s, %.0f s: spheres %d, one lock %d, within 1.5/5/1.5 mm %d; false locks %d\n",
+		       rec[hold[h].rec].file, sim_rooms_set_name(hold[h].set),
+		       hold[h].spot > 0 ? "5 mrad spot" : "thin beam", hold[h].dur, n_sph, one, in_tol, fl);
+	}
 	printf("detect + track on injected real scans: %.0f scans/s (one thread, wall clock) "
 	       "(the 50 000 scans/s target is bench_detect's synthetic scene; real rooms carry more candidates)\n",
 	       secs_total > 0 ? scans_total / secs_total : 0.0);

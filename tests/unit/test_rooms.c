@@ -200,6 +200,30 @@ static void test_mixed_pixel_sigmas(void **state)
 	}
 }
 
+/* Partly hidden spheres held longer.  Behind the pole with the 5 mrad
+ * spot (9 of 23 beams on the fitted arc at 3.9 mm) and beside the TiM
+ * room's object (11 of 25 at 11 mm) the per-line centres slide along the
+ * beam by centimetres; they once split the sphere over two tracks, neither
+ * fitted often enough for the duty test.  Joined by their beams (track.c,
+ * profile_match) the sphere is one track that passes every evidence test,
+ * and it locks once the fused centre's standard error reaches 1 mm: the
+ * information of half an arc, measured 1.5 mm in z after 24 s on the
+ * LMS511 and 2.1 mm after 40 s on the TiM, so held 72 s and 240 s here. */
+static void test_partly_hidden_long_hold(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	struct sim_rooms_run lms_long = lms_run, tim_long = tim_run;
+	lms_long.duration_s = 72.0;
+	tim_long.duration_s = 240.0;
+	for (uint64_t seed = 1; seed <= 2; seed++) {
+		run_set(&lms_long, 0, SIM_ROOMS_SET_OCCLUDED, 5.0, seed, &res);
+		assert_spheres(&lms_long, &res, -1);
+		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 0.0, seed, &res);
+		assert_spheres(&tim_long, &res, -1);
+	}
+}
+
 static void test_tim_placements(void **state)
 {
 	(void)state;
@@ -231,6 +255,7 @@ int main(void)
 		cmocka_unit_test(test_lms511_placements),
 		cmocka_unit_test(test_lms511_mixed_pixels),
 		cmocka_unit_test(test_mixed_pixel_sigmas),
+		cmocka_unit_test(test_partly_hidden_long_hold),
 		cmocka_unit_test(test_tim_placements),
 		cmocka_unit_test(test_standing_poles),
 	};
