@@ -322,6 +322,9 @@ struct profile_stats {
  * the term, 0.82 / 0.85 / 0.81 with it; with pure Lambert (floor 0) 0.6.
  */
 #define TRACK_SPOT_RAYS 37
+/* Reuse the term while the fix moves less than this (it changes by a
+ * fraction of itself per millimetre of geometry). */
+#define TRACK_SPOT_REUSE_M 2e-4
 #define TRACK_SPOT_W_FLOOR 0.3
 
 /* Range along unit d from the origin to the ball (c, R), or 0 for a miss;
@@ -702,7 +705,7 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 	return why;
 }
 
-static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
+static void make_fix(const struct tracker *t, struct track_slot *s, struct track_fix *f)
 {
 	const struct track_params *p = &t->p;
 	const struct track_estimate *e = &s->est;
@@ -712,14 +715,24 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	lock_evidence(t, s, pos, from_profile, &evd);
 	double R = p->radius_m, r = pos[2];
 	/* the mixed-pixel term (profile_stats), in quadrature */
-	struct profile_stats ps;
-	memset(&ps, 0, sizeof ps);
-	ps.radius_m = R;
-	ps.spot_half_rad = 0.5e-3 * p->spot_mrad;
-	double pp[3], psig[3];
-	if (from_profile && ps.spot_half_rad > 0.0 && profile_fit(s, pp, psig, &ps) == 0)
-		for (int k = 0; k < 3; k++)
-			sig[k] = hypot(sig[k], ps.spot_dp[k]);
+	if (from_profile && p->spot_mrad > 0.0) {
+		int fresh = s->spot_valid;
+		for (int k = 0; k < 3 && fresh; k++)
+			fresh = fabs(pos[k] - s->spot_at[k]) <= TRACK_SPOT_REUSE_M;
+		if (!fresh) {
+			struct profile_stats ps;
+			memset(&ps, 0, sizeof ps);
+			ps.radius_m = R;
+			ps.spot_half_rad = 0.5e-3 * p->spot_mrad;
+			double pp[3], psig[3];
+			s->spot_valid = profile_fit(s, pp, psig, &ps) == 0;
+			memcpy(s->spot_at, pos, sizeof s->spot_at);
+			memcpy(s->spot_dp, ps.spot_dp, sizeof s->spot_dp);
+		}
+		if (s->spot_valid)
+			for (int k = 0; k < 3; k++)
+				sig[k] = hypot(sig[k], s->spot_dp[k]);
+	}
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = sig[2];
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so

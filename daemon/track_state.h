@@ -78,6 +78,13 @@ struct track_slot {
 	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];   /* valid ranges summed */
 	uint32_t prof_in_arc[TRACK_PROFILE_BEAMS]; /* scans with the beam on the fitted arc */
 	uint32_t since_eval;
+	/* The footprint term of the sigmas (track.c, spot_shift) and the
+	 * fused (xc, zc, r') it was computed at: it depends on the geometry
+	 * only, so it is reused while the fix stays within a fraction of a
+	 * millimetre. */
+	int      spot_valid;
+	double   spot_at[3];
+	double   spot_dp[3];
 	struct track_estimate est;
 	struct track_fix last_fix;        /* as last emitted */
 };
