@@ -27,6 +27,11 @@
  * Tighter costs iterations (the IRLS weights move a little every step)
  * and buys nothing: 1e-7 of a 0.1 m arc is 10 nm. */
 #define GEO_STEP_TOL   1e-7
+/* The weighted fit's statistical error is millimetres per line and a
+ * tenth of one fused: a relative step of 1e-5 (2 µm on an arc of 0.2 m
+ * span plus radius) stops 2 of its ~6.4 iterations earlier (4.5, measured
+ * on bench_detect's scene), about a tenth of detect + track's time. */
+#define GEO_STEP_TOL_WEIGHTED 1e-5
 /* The algebraic start is close: begin nearly Gauss–Newton. */
 #define GEO_LAMBDA0    1e-6
 /* An algebraic "circle" bigger than this many times the RMS spread of its
@@ -370,6 +375,7 @@ static int geo_lm(struct geo_pts *gp, double sigma_r, const struct cfit_circle *
 	p[1] = init->yc;
 	p[2] = init->r;
 	double lambda = GEO_LAMBDA0;
+	double step_tol = gp->inv_s2 > 0.0 ? GEO_STEP_TOL_WEIGHTED : GEO_STEP_TOL;
 	struct geo_sums t;
 	if (geo_eval(gp, p, NULL, s, NULL) < 0) {
 		set_why(why, "point at the centre");
@@ -397,7 +403,7 @@ static int geo_lm(struct geo_pts *gp, double sigma_r, const struct cfit_circle *
 			p[2] = q[2];
 			*s = t;
 			lambda = fmax(lambda * 0.1, 1e-12);
-			if (step_n <= GEO_STEP_TOL * (span + p[2]))
+			if (step_n <= step_tol * (span + p[2]))
 				break;
 		} else {
 			lambda *= 10.0;
@@ -412,7 +418,7 @@ static int geo_lm(struct geo_pts *gp, double sigma_r, const struct cfit_circle *
 	/* Unweighted, LM stops when F no longer decreases in floating point,
 	 * which leaves the gradient at ~1e-9 of F; a few plain Gauss–Newton
 	 * steps, kept while they shrink, take the solution to rounding.  (The
-	 * weighted fit stops at GEO_STEP_TOL: its statistical error is
+	 * weighted fit stops at GEO_STEP_TOL_WEIGHTED: its statistical error is
 	 * millimetres.) */
 	double last_n = INFINITY;
 	for (int k = 0; k < GEO_POLISH_STEPS && gp->inv_s2 == 0.0; k++) {
