@@ -170,6 +170,7 @@ void track_init(struct tracker *t, const struct track_params *p, uint32_t first_
 		t->slot[i].used = 0;
 	t->n_fits_dropped = 0;
 	t->n_events_deferred = 0;
+	t->n_merged = 0;
 	t->sigma_r_m = 0.0;
 	memset(t->n_refused, 0, sizeof t->n_refused);
 }
@@ -564,6 +565,16 @@ static int profile_present(const struct track_slot *s, const struct detect_resul
 	return core >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * core;
 }
 
+static int side_occluded(uint32_t n_occl, uint32_t n_all)
+{
+	return n_occl > TRACK_SIDE_SHARE * n_all;
+}
+
+static int track_is_occluded(const struct track_slot *s)
+{
+	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
+}
+
 /* The profile fit, when it exists and agrees with the per-line median to
  * within the association distance (otherwise something other than the
  * sphere is in the profile and the per-line robust mean is used).
@@ -579,15 +590,17 @@ static int profile_usable(const struct tracker *t, const struct track_slot *s, d
 	if (profile_fit(s, pos, sig, NULL) < 0)
 		return 0;
 	/* Compared in the association metric (apex range and the centre
-	 * across the beam, assoc_dist2): on a partly hidden arc the per-line
-	 * centre and r' slide together along the beam and their medians come
-	 * out centimetres off (r' 23 mm low on a 12-beam half arc at 11 mm),
-	 * while the apex and the across position stay where they are. */
+	 * across the beam, assoc_dist2): the per-line centre and r' slide
+	 * together along the beam.  On a partly hidden arc they slide along
+	 * the normal of the visible piece, across the beam too, and their
+	 * medians come out centimetres off (r' 23 mm low, the centre 28 mm
+	 * across on a 12-beam half arc at 11 mm): there the apex range alone
+	 * is compared. */
 	double rm = hypot(e->med[0], e->med[1]);
 	if (!(rm > 0.0))
 		return 0;
 	double ux = e->med[0] / rm, uz = e->med[1] / rm;
-	double across = (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
+	double across = track_is_occluded(s) ? 0.0 : (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
 	double along = (hypot(pos[0], pos[1]) - pos[2]) - (rm - e->med[2]);
 	return hypot(across, along) <= t->p.assoc_dist_m;
 }
@@ -605,16 +618,6 @@ static int fused(const struct tracker *t, const struct track_slot *s, double pos
 		sig[k] = e->std[k] / sqn;
 	}
 	return 0;
-}
-
-static int side_occluded(uint32_t n_occl, uint32_t n_all)
-{
-	return n_occl > TRACK_SIDE_SHARE * n_all;
-}
-
-static int track_is_occluded(const struct track_slot *s)
-{
-	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
 }
 
 static int track_is_standing(const struct track_slot *s)
@@ -1043,6 +1046,98 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 	}
 }
 
+/* Largest prof_in_arc over the fitted extent: the scale of "core" beams. */
+static uint32_t profile_max_arc(const struct track_slot *s)
+{
+	uint32_t max_arc = 0;
+	for (int k = s->prof_lo; k <= s->prof_hi; k++)
+		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	return max_arc;
+}
+
+/*
+ * Two tracks of one object.  A fit that opened a track before the first
+ * one's profile could vouch for it (its first TRACK_MATCH_MIN_SCANS scans)
+ * leaves two tracks on one partly hidden sphere, each fed by the fits
+ * nearest its centre and neither passing the duty test (measured: 0.57
+ * and 0.29 on the TiM).  Both profiles sum the same beams in the same
+ * scans, so they say it: the younger track b is the older a's when at
+ * least TRACK_PROFILE_PRESENT_FRAC of b's core beams are core beams of a
+ * whose means agree as profile_match asks of one scan, and at least
+ * CFIT_MIN_POINTS.
+ */
+static int profiles_same(const struct track_slot *a, const struct track_slot *b, double sigma_m)
+{
+	if (!a->prof_ok || !b->prof_ok || a->prof_start_1e4deg != b->prof_start_1e4deg ||
+	    a->prof_step_1e4deg != b->prof_step_1e4deg)
+		return 0;
+	/* the fitted extents must overlap by a fit's worth of beams (cheap) */
+	int lo = b->prof_base + b->prof_lo, hi = b->prof_base + b->prof_hi;
+	if (a->prof_base + a->prof_lo > lo)
+		lo = a->prof_base + a->prof_lo;
+	if (a->prof_base + a->prof_hi < hi)
+		hi = a->prof_base + a->prof_hi;
+	if (hi - lo + 1 < CFIT_MIN_POINTS)
+		return 0;
+	uint32_t ma = profile_max_arc(a), mb = profile_max_arc(b);
+	if (ma < TRACK_MATCH_MIN_SCANS || mb < TRACK_MATCH_MIN_SCANS)
+		return 0;
+	int n = 0, ok = 0;
+	int k0 = b->prof_lo > 0 ? b->prof_lo : 0;
+	int k1 = b->prof_hi < TRACK_PROFILE_BEAMS - 1 ? b->prof_hi : TRACK_PROFILE_BEAMS - 1;
+	for (int kb = k0; kb <= k1; kb++) {
+		uint32_t cb = b->prof_cnt[kb];
+		if (cb < TRACK_MATCH_MIN_SCANS || b->prof_in_arc[kb] < TRACK_PROFILE_MIN_ARC * mb)
+			continue;
+		n++;
+		int ka = b->prof_base + kb - a->prof_base;
+		if (ka < 0 || ka >= TRACK_PROFILE_BEAMS)
+			continue;
+		uint32_t ca = a->prof_cnt[ka];
+		if (ca < TRACK_MATCH_MIN_SCANS || a->prof_in_arc[ka] < TRACK_PROFILE_MIN_ARC * ma)
+			continue;
+		double m = a->prof_sum[ka] / ca;
+		double sd = sqrt(fmax(a->prof_sq[ka] / ca - m * m, 0.0));
+		if (sd > TRACK_MATCH_MAX_SPREAD * sigma_m)
+			continue;
+		sd = fmax(sd, sigma_m);
+		ok += fabs(b->prof_sum[kb] / cb - m) <= TRACK_PROFILE_PRESENT_SIGMAS * sd + TRACK_PROFILE_CLIP_M;
+	}
+	return ok >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * n;
+}
+
+/* Folds the evidence counters of b into a and frees b.  The ring of b is
+ * not carried over: a's robust estimate stands on its own fits, and its
+ * profile already holds every scan. */
+static void slot_merge(struct track_slot *a, struct track_slot *b)
+{
+	a->n_all += b->n_all;
+	uint64_t span = (a->last_scan > b->last_scan ? a->last_scan : b->last_scan) - a->first_scan + 1;
+	if (a->n_all > span)
+		a->n_all = (uint32_t)span; /* both fitted in one scan: one fit a scan */
+	a->sum_points += b->sum_points;
+	a->sum_rms += b->sum_rms;
+	a->sum_var_x += b->sum_var_x;
+	a->sum_var_z += b->sum_var_z;
+	a->sum_var_r += b->sum_var_r;
+	a->n_fg += b->n_fg;
+	a->n_occl += b->n_occl;
+	a->n_free_first += b->n_free_first;
+	a->n_free_last += b->n_free_last;
+	a->sum_free_first += b->sum_free_first;
+	a->sum_free_last += b->sum_free_last;
+	a->n_occl_first += b->n_occl_first;
+	a->n_occl_last += b->n_occl_last;
+	a->sum_occl_first += b->sum_occl_first;
+	a->sum_occl_last += b->sum_occl_last;
+	if (b->last_scan > a->last_scan)
+		a->last_scan = b->last_scan;
+	if (b->last_seen_s > a->last_seen_s)
+		a->last_seen_s = b->last_seen_s;
+	b->used = 0;
+}
+
 static int fit_usable(const struct detect_fit *f)
 {
 	return isfinite(f->xc_m) && isfinite(f->zc_m) && isfinite(f->r_m) && f->r_m > 0.0;
@@ -1078,6 +1173,22 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		profile_add(s, r, NULL);
 		s->last_seen_s = now_s;
 		s->last_scan = scan_no;
+	}
+	/* an unlocked track fitted this scan that duplicates an older one */
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *b = &t->slot[j];
+		if (!b->used || b->locked || !seen[j])
+			continue;
+		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
+			struct track_slot *a = &t->slot[i];
+			if (i == j || !a->used || a->first_scan > b->first_scan ||
+			    (a->first_scan == b->first_scan && a->id > b->id) || !profiles_same(a, b, r->sigma_r_m))
+				continue;
+			slot_merge(a, b);
+			seen[i] = 1;
+			t->n_merged++;
+			break;
+		}
 	}
 
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {

@@ -98,6 +98,7 @@ struct tracker {
 	double   sigma_r_m;               /* range noise of the last scan (detect_result) */
 	uint64_t n_refused[TRACK_N_REFUSALS]; /* lock refusals by test */
 	uint64_t n_events_deferred;       /* ev_cap too small: retried next scan */
+	uint64_t n_merged;                /* tracks found to be an older one's (track.c, profiles_same) */
 };
 
 #endif

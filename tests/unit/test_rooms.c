@@ -205,10 +205,13 @@ static void test_mixed_pixel_sigmas(void **state)
  * room's object (11 of 25 at 11 mm) the per-line centres slide along the
  * beam by centimetres; they once split the sphere over two tracks, neither
  * fitted often enough for the duty test.  Joined by their beams (track.c,
- * profile_match) the sphere is one track that passes every evidence test,
+ * profile_match, and profiles_same for a second track opened before the
+ * first could vouch for a fit) the sphere is one track that passes every
+ * evidence test,
  * and it locks once the fused centre's standard error reaches 1 mm: the
  * information of half an arc, measured 1.5 mm in z after 24 s on the
- * LMS511 and 2.1 mm after 40 s on the TiM, so held 72 s and 240 s here. */
+ * LMS511 and 2.1 mm after 40 s on the TiM, so held 72 s and 240 s here
+ * (4 seeds; the TiM with a thin beam and with the 5 mrad spot). */
 static void test_partly_hidden_long_hold(void **state)
 {
 	(void)state;
@@ -216,10 +219,12 @@ static void test_partly_hidden_long_hold(void **state)
 	struct sim_rooms_run lms_long = lms_run, tim_long = tim_run;
 	lms_long.duration_s = 72.0;
 	tim_long.duration_s = 240.0;
-	for (uint64_t seed = 1; seed <= 2; seed++) {
+	for (uint64_t seed = 1; seed <= 4; seed++) {
 		run_set(&lms_long, 0, SIM_ROOMS_SET_OCCLUDED, 5.0, seed, &res);
 		assert_spheres(&lms_long, &res, -1);
 		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 0.0, seed, &res);
+		assert_spheres(&tim_long, &res, -1);
+		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 5.0, seed, &res);
 		assert_spheres(&tim_long, &res, -1);
 	}
 }
