@@ -81,6 +81,11 @@
 #define TRACK_PROFILE_MARGIN 4
 /* Median and MAD from at most this many ring samples (scattered, below):
  * they only place the trimming window, which is then applied to all. */
+/* Joining by beams (profile_match, profiles_same, profile_extend): a
+ * profile beam's mean from at least TRACK_MATCH_MIN_SCANS scans, its
+ * spread at most TRACK_MATCH_MAX_SPREAD times that of a static surface. */
+#define TRACK_MATCH_MIN_SCANS 3u
+#define TRACK_MATCH_MAX_SPREAD 2.0
 #define TRACK_ROBUST_SUBSAMPLE 128
 #define TRACK_ROBUST_PRIME 7919
 
@@ -406,6 +411,69 @@ static void spot_shift(const double *x, const double *z, const double *th, int n
 			dp[a] = s[a];
 }
 
+/* Scanner-frame point and telegram angle (rad) of profile beam k at
+ * mean range m. */
+static void profile_point(const struct track_slot *s, int k, double m, double *x, double *z,
+                          double *th_rad)
+{
+	double theta_deg = ((double)s->prof_start_1e4deg + (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
+	detect_beam_to_xz(m, theta_deg, x, z);
+	*th_rad = theta_deg * (M_PI / 180.0);
+}
+
+static int side_occluded(uint32_t n_occl, uint32_t n_all);
+
+/*
+ * Beside a nearer object the detector trims one beam more than at a
+ * silhouette (the spot may mix the two surfaces there), and on a partly
+ * hidden arc those beams are a large share of what is left: with 9 of
+ * 12 visible beams behind a pole the centre's bound is 1.28 mm in z after
+ * 22 s, with 11 of them 0.82 mm.  Such a beam is not at grazing incidence,
+ * so once it is measured it is as good as any: it is taken when its mean
+ * range lies on the circle fitted without it, within TRACK_EXTEND_SIGMAS
+ * of its own noise and of the circle's extrapolation there (a mixed
+ * reading is millimetres off), its spread is that of a static surface
+ * and it was seen in most scans.  Outwards from the fitted arc by at most
+ * TRACK_EXTEND_BEAMS, stopping at the first that fails.  Returns how many.
+ */
+#define TRACK_EXTEND_BEAMS 2
+#define TRACK_EXTEND_SIGMAS 3.0
+static int profile_extend(const struct track_slot *s, const struct cfit_beam_fit *bf, int kend,
+                          int dir, double sd_pool, double cnt_mean)
+{
+	int added = 0;
+	for (int step = 1; step <= TRACK_EXTEND_BEAMS; step++) {
+		int k = kend + dir * step;
+		if (k < 0 || k >= TRACK_PROFILE_BEAMS)
+			break;
+		uint32_t c = s->prof_cnt[k];
+		if (c < 2 || c < TRACK_PROFILE_MIN_ARC * cnt_mean)
+			break;
+		double m = s->prof_sum[k] / c;
+		double sd = sqrt(fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1));
+		if (sd > TRACK_MATCH_MAX_SPREAD * sd_pool)
+			break;
+		double x, zz, th;
+		profile_point(s, k, 1.0, &x, &zz, &th); /* unit beam direction */
+		double cx = bf->c.xc, cz = bf->c.yc, r = bf->c.r;
+		double b = x * cx + zz * cz, q = b * b - (cx * cx + cz * cz) + r * r;
+		if (!(q > 0.0) || !(b > 0.0))
+			break;
+		double sq = sqrt(q), pred = b - sq;
+		/* ∂pred/∂(xc, zc, r) and the variance of the extrapolation */
+		double g[3] = {x - (b * x - cx) / sq, zz - (b * zz - cz) / sq, -r / sq};
+		double var = 0.0;
+		for (int a = 0; a < 3; a++)
+			for (int e = 0; e < 3; e++)
+				var += g[a] * bf->cov[a][e] * g[e];
+		var += sd * sd / c;
+		if (fabs(m - pred) > TRACK_EXTEND_SIGMAS * sqrt(fmax(var, 0.0)))
+			break;
+		added++;
+	}
+	return added;
+}
+
 static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
                        struct profile_stats *ps)
 {
@@ -419,7 +487,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		return -1;
 	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS], th[TRACK_PROFILE_BEAMS];
 	double var_sum = 0.0, cnt_sum = 0.0;
-	int n = 0;
+	int n = 0, kmin = -1, kmax = -1;
 	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
 		uint32_t c = s->prof_cnt[k];
 		if (c < 2 || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
@@ -427,10 +495,10 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		double m = s->prof_sum[k] / c;
 		var_sum += fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1);
 		cnt_sum += c;
-		double theta_deg = ((double)s->prof_start_1e4deg +
-		                    (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
-		detect_beam_to_xz(m, theta_deg, &x[n], &z[n]);
-		th[n] = theta_deg * (M_PI / 180.0);
+		profile_point(s, k, m, &x[n], &z[n], &th[n]);
+		if (kmin < 0)
+			kmin = k;
+		kmax = k;
 		n++;
 	}
 	if (n < CFIT_MIN_POINTS)
@@ -444,6 +512,34 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 	if (cfit_hyper(x, z, n, &init, NULL) < 0 ||
 	    cfit_beam(x, z, n, sigma_mean, &init, 0, &bf, NULL) < 0)
 		return -1;
+	/* the beams the detector trimmed next to an occluder, when they agree */
+	int lo_add = 0, hi_add = 0;
+	double sd_pool = sqrt(var_sum / n), cnt_mean = cnt_sum / n;
+	if (side_occluded(s->n_occl_first, s->n_all))
+		lo_add = profile_extend(s, &bf, kmin, -1, sd_pool, cnt_mean);
+	if (side_occluded(s->n_occl_last, s->n_all))
+		hi_add = profile_extend(s, &bf, kmax, +1, sd_pool, cnt_mean);
+	if (lo_add + hi_add > 0) {
+		double x2[TRACK_PROFILE_BEAMS], z2[TRACK_PROFILE_BEAMS], th2[TRACK_PROFILE_BEAMS];
+		int n2 = 0;
+		for (int k = kmin - lo_add; k < kmin; k++, n2++)
+			profile_point(s, k, s->prof_sum[k] / s->prof_cnt[k], &x2[n2], &z2[n2], &th2[n2]);
+		for (int i = 0; i < n; i++, n2++) {
+			x2[n2] = x[i];
+			z2[n2] = z[i];
+			th2[n2] = th[i];
+		}
+		for (int k = kmax + 1; k <= kmax + hi_add; k++, n2++)
+			profile_point(s, k, s->prof_sum[k] / s->prof_cnt[k], &x2[n2], &z2[n2], &th2[n2]);
+		struct cfit_beam_fit bf2;
+		if (cfit_beam(x2, z2, n2, sigma_mean, &bf.c, 0, &bf2, NULL) == 0) {
+			bf = bf2;
+			n = n2;
+			memcpy(x, x2, n2 * sizeof x[0]);
+			memcpy(z, z2, n2 * sizeof z[0]);
+			memcpy(th, th2, n2 * sizeof th[0]);
+		}
+	}
 	out[0] = bf.c.xc;
 	out[1] = bf.c.yc;
 	out[2] = bf.c.r;
@@ -956,8 +1052,6 @@ static double assoc_dist2(const struct track_slot *s, const struct detect_fit *f
  * TRACK_PROFILE_PRESENT_FRAC of the fit's beams that are core beams of the
  * profile must agree, and at least CFIT_MIN_POINTS.
  */
-#define TRACK_MATCH_MIN_SCANS 3u   /* a profile beam's mean from at least this many scans */
-#define TRACK_MATCH_MAX_SPREAD 2.0 /* its spread at most this many σ_r */
 static int profile_match(const struct track_slot *s, const struct detect_result *r,
                          const struct detect_fit *f)
 {

@@ -147,13 +147,14 @@ static void test_lms511_placements(void **state)
 
 /* Mixed pixels: the 5 mrad spot of the LMS511 over the same rooms.  The
  * sphere behind the pole then shows 12 beams of which 9 survive the end
- * trimming, too few for the per-line fits to hold (a measured limit, see
- * bench_rooms); the others are as with a thin beam. */
+ * trimming; with the two beside the pole taken back into the fused fit
+ * once they agree with it (track.c, profile_extend) it locks within the
+ * 24 s too. */
 static void test_lms511_mixed_pixels(void **state)
 {
 	(void)state;
 	static const int sets[] = {SIM_ROOMS_SET_FREE, SIM_ROOMS_SET_WALL, SIM_ROOMS_SET_CLUTTER,
-	                           SIM_ROOMS_SET_STANDING};
+	                           SIM_ROOMS_SET_OCCLUDED, SIM_ROOMS_SET_STANDING};
 	struct sim_rooms_result res;
 	for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
 		run_set(&lms_run, 0, sets[k], 5.0, 3, &res);
