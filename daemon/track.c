@@ -81,6 +81,11 @@
 #define TRACK_PROFILE_MARGIN 4
 /* Median and MAD from at most this many ring samples (scattered, below):
  * they only place the trimming window, which is then applied to all. */
+/* Joining by beams (profile_match, profiles_same, profile_extend): a
+ * profile beam's mean from at least TRACK_MATCH_MIN_SCANS scans, its
+ * spread at most TRACK_MATCH_MAX_SPREAD times that of a static surface. */
+#define TRACK_MATCH_MIN_SCANS 3u
+#define TRACK_MATCH_MAX_SPREAD 2.0
 #define TRACK_ROBUST_SUBSAMPLE 128
 #define TRACK_ROBUST_PRIME 7919
 
@@ -156,6 +161,7 @@ void track_params_default(struct track_params *p)
 	 * LMS511 recording).  Between s_max_good and this, a sphere (or a
 	 * 0.05 m pole, S = 0.056 m) is reported as "poor: arc too short". */
 	p->s_max_lock_m = 0.066;
+	p->spot_mrad = 5.0;         /* docs/method.md §4: LMS511 beam spot */
 }
 
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
@@ -169,6 +175,7 @@ void track_init(struct tracker *t, const struct track_params *p, uint32_t first_
 		t->slot[i].used = 0;
 	t->n_fits_dropped = 0;
 	t->n_events_deferred = 0;
+	t->n_merged = 0;
 	t->sigma_r_m = 0.0;
 	memset(t->n_refused, 0, sizeof t->n_refused);
 }
@@ -289,7 +296,183 @@ struct profile_stats {
 	int    n;
 	double chi2_dof;          /* with the mean-range noise plus TRACK_PROFILE_SYS_M */
 	double sagitta_sigmas;
+	/* In: sphere radius and spot half-width (rad; 0: not wanted).  Out:
+	 * the shift of (xc, zc, r') the footprint model predicts (spot_shift). */
+	double radius_m, spot_half_rad;
+	double spot_dp[3];
 };
+
+/*
+ * Mixed pixels.  A beam is a cone: with a spot of divergence w its return
+ * is a range average over a footprint w·D wide, in the scan plane and
+ * across it.  Inside the arc that average is the axis range to second
+ * order; near a silhouette the footprint is partly off the sphere, and out
+ * of the plane it meets the sphere's cuts at S ± w·D/2, whose radii differ
+ * by (S/r')·w·D — at S = 60 mm, 1.3 m and 5 mrad, ±4 mm.  The rays on the
+ * pole side miss first, so the beams next to each silhouette read near by
+ * millimetres; the mean ranges keep that while their noise averages away.
+ * The shift it gives the fused fit is computed from the fitted sphere
+ * itself: each profile beam's footprint is sampled by TRACK_SPOT_RAYS rays
+ * of equal area (a centre ray and rings of 6, 12 and 18 at the radii that
+ * halve their annuli), cast at the sphere (xc, S, zc) of radius R; the
+ * mean of the hits, each weighted by its brightness, less the axis range
+ * is the beam's bias, propagated through the weighted fit's normal
+ * equations.  Brightness: TRACK_SPOT_W_FLOOR plus the rest times the
+ * cosine of the incidence (a matte target; the law lms511-sim gives its
+ * surfaces).  The far background takes no part in this echo; a near one
+ * would blend into the edge beams with the other sign, so the shift sizes
+ * an uncertainty, added in quadrature to the fix's sigmas (make_fix), and
+ * is not subtracted.  The lock's standard-error test stays on the
+ * statistical part: this term does not shrink with scans.  Measured
+ * (bench_rooms, 5 mrad spot): RMS(error/σ) 1.38 / 1.33 / 1.08 without
+ * the term, 0.82 / 0.85 / 0.81 with it; with pure Lambert (floor 0) 0.6.
+ */
+#define TRACK_SPOT_RAYS 37
+/* Reuse the term while the fix moves less than this (it changes by a
+ * fraction of itself per millimetre of geometry). */
+#define TRACK_SPOT_REUSE_M 2e-4
+#define TRACK_SPOT_W_FLOOR 0.3
+
+/* Range along unit d from the origin to the ball (c, R), or 0 for a miss;
+ * *cos_inc the cosine of the incidence there (sqrt(q)/R). */
+static double ray_ball(const double d[3], const double c[3], double R, double *cos_inc)
+{
+	double b = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
+	double q = b * b - (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) + R * R;
+	if (!(q >= 0.0 && b > 0.0))
+		return 0.0;
+	*cos_inc = sqrt(q) / R;
+	return b - sqrt(q);
+}
+
+/* Mean footprint range less the axis range of the beam at telegram angle
+ * th_rad on the ball (c, R); 0 when the axis misses it. */
+static double spot_bias(double th_rad, const double c[3], double R, double half_rad)
+{
+	static const int ring_n[4] = {1, 6, 12, 18};
+	static const double ring_area[4] = {0.5, 4.0, 13.0, 28.0}; /* radius² × TRACK_SPOT_RAYS */
+	double d0[3] = {-cos(th_rad), 0.0, -sin(th_rad)};
+	double u[3] = {sin(th_rad), 0.0, -cos(th_rad)};
+	double ci;
+	double t0 = ray_ball(d0, c, R, &ci);
+	if (!(t0 > 0.0))
+		return 0.0;
+	double sum = 0.0, wsum = 0.0;
+	for (int k = 0; k < 4; k++) {
+		double rr = k ? sqrt(ring_area[k] / TRACK_SPOT_RAYS) * half_rad : 0.0;
+		for (int j = 0; j < ring_n[k]; j++) {
+			double phi = 2.0 * M_PI * j / ring_n[k] + (k & 1 ? 0.0 : M_PI / ring_n[k]);
+			double a = rr * cos(phi), b = rr * sin(phi);
+			double d[3] = {d0[0] + a * u[0], b, d0[2] + a * u[2]};
+			double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+			for (int m = 0; m < 3; m++)
+				d[m] /= len;
+			double t = ray_ball(d, c, R, &ci);
+			if (t > 0.0) {
+				double w = TRACK_SPOT_W_FLOOR + (1.0 - TRACK_SPOT_W_FLOOR) * ci;
+				sum += w * t;
+				wsum += w;
+			}
+		}
+	}
+	return wsum > 0.0 ? sum / wsum - t0 : 0.0;
+}
+
+/* The fused fit's shift from the beams' footprint biases: δq = H⁻¹·Σ wᵢ
+ * (uᵢ, vᵢ, 1)·cosψᵢ·bᵢ, with cfit_beam's weights and normal matrix at q
+ * (circlefit.c).  th holds the beams' telegram angles. */
+static void spot_shift(const double *x, const double *z, const double *th, int n, const double q[3],
+                       double R, double half_rad, double dp[3])
+{
+	dp[0] = dp[1] = dp[2] = 0.0;
+	if (!(half_rad > 0.0) || !(q[2] > 0.0) || q[2] > R)
+		return;
+	double c[3] = {q[0], sqrt(R * R - q[2] * q[2]), q[1]};
+	double H[3][3] = {{0}}, g[3] = {0, 0, 0};
+	for (int i = 0; i < n; i++) {
+		double dx = x[i] - q[0], dz = z[i] - q[1];
+		double rho = hypot(dx, dz), pr = hypot(x[i], z[i]);
+		if (!(rho > 0.0) || !(pr > 0.0))
+			return;
+		double uu = dx / rho, vv = dz / rho;
+		double cs = (x[i] * uu + z[i] * vv) / pr;
+		double w = 1.0 / (cs * cs + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
+		double J[3] = {uu, vv, 1.0};
+		double bd = cs * spot_bias(th[i], c, R, half_rad); /* radial residual change */
+		for (int a = 0; a < 3; a++) {
+			g[a] += w * J[a] * bd;
+			for (int b = 0; b < 3; b++)
+				H[a][b] += w * J[a] * J[b];
+		}
+	}
+	double s[3];
+	if (cfit_solve3(H, g, s) == 0)
+		for (int a = 0; a < 3; a++)
+			dp[a] = s[a];
+}
+
+/* Scanner-frame point and telegram angle (rad) of profile beam k at
+ * mean range m. */
+static void profile_point(const struct track_slot *s, int k, double m, double *x, double *z,
+                          double *th_rad)
+{
+	double theta_deg = ((double)s->prof_start_1e4deg + (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
+	detect_beam_to_xz(m, theta_deg, x, z);
+	*th_rad = theta_deg * (M_PI / 180.0);
+}
+
+static int side_occluded(uint32_t n_occl, uint32_t n_all);
+
+/*
+ * Beside a nearer object the detector trims one beam more than at a
+ * silhouette (the spot may mix the two surfaces there), and on a partly
+ * hidden arc those beams are a large share of what is left: with 9 of
+ * 12 visible beams behind a pole the centre's bound is 1.28 mm in z after
+ * 22 s, with 11 of them 0.82 mm.  Such a beam is not at grazing incidence,
+ * so once it is measured it is as good as any: it is taken when its mean
+ * range lies on the circle fitted without it, within TRACK_EXTEND_SIGMAS
+ * of its own noise and of the circle's extrapolation there (a mixed
+ * reading is millimetres off), its spread is that of a static surface
+ * and it was seen in most scans.  Outwards from the fitted arc by at most
+ * TRACK_EXTEND_BEAMS, stopping at the first that fails.  Returns how many.
+ */
+#define TRACK_EXTEND_BEAMS 2
+#define TRACK_EXTEND_SIGMAS 3.0
+static int profile_extend(const struct track_slot *s, const struct cfit_beam_fit *bf, int kend,
+                          int dir, double sd_pool, double cnt_mean)
+{
+	int added = 0;
+	for (int step = 1; step <= TRACK_EXTEND_BEAMS; step++) {
+		int k = kend + dir * step;
+		if (k < 0 || k >= TRACK_PROFILE_BEAMS)
+			break;
+		uint32_t c = s->prof_cnt[k];
+		if (c < 2 || c < TRACK_PROFILE_MIN_ARC * cnt_mean)
+			break;
+		double m = s->prof_sum[k] / c;
+		double sd = sqrt(fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1));
+		if (sd > TRACK_MATCH_MAX_SPREAD * sd_pool)
+			break;
+		double x, zz, th;
+		profile_point(s, k, 1.0, &x, &zz, &th); /* unit beam direction */
+		double cx = bf->c.xc, cz = bf->c.yc, r = bf->c.r;
+		double b = x * cx + zz * cz, q = b * b - (cx * cx + cz * cz) + r * r;
+		if (!(q > 0.0) || !(b > 0.0))
+			break;
+		double sq = sqrt(q), pred = b - sq;
+		/* ∂pred/∂(xc, zc, r) and the variance of the extrapolation */
+		double g[3] = {x - (b * x - cx) / sq, zz - (b * zz - cz) / sq, -r / sq};
+		double var = 0.0;
+		for (int a = 0; a < 3; a++)
+			for (int e = 0; e < 3; e++)
+				var += g[a] * bf->cov[a][e] * g[e];
+		var += sd * sd / c;
+		if (fabs(m - pred) > TRACK_EXTEND_SIGMAS * sqrt(fmax(var, 0.0)))
+			break;
+		added++;
+	}
+	return added;
+}
 
 static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
                        struct profile_stats *ps)
@@ -302,9 +485,9 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 			max_arc = s->prof_in_arc[k];
 	if (max_arc < 2)
 		return -1;
-	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS];
+	double x[TRACK_PROFILE_BEAMS], z[TRACK_PROFILE_BEAMS], th[TRACK_PROFILE_BEAMS];
 	double var_sum = 0.0, cnt_sum = 0.0;
-	int n = 0;
+	int n = 0, kmin = -1, kmax = -1;
 	for (int k = 0; k < TRACK_PROFILE_BEAMS; k++) {
 		uint32_t c = s->prof_cnt[k];
 		if (c < 2 || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
@@ -312,9 +495,10 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		double m = s->prof_sum[k] / c;
 		var_sum += fmax(s->prof_sq[k] - c * m * m, 0.0) / (c - 1);
 		cnt_sum += c;
-		double theta_deg = ((double)s->prof_start_1e4deg +
-		                    (double)(s->prof_base + k) * s->prof_step_1e4deg) * 1e-4;
-		detect_beam_to_xz(m, theta_deg, &x[n], &z[n]);
+		profile_point(s, k, m, &x[n], &z[n], &th[n]);
+		if (kmin < 0)
+			kmin = k;
+		kmax = k;
 		n++;
 	}
 	if (n < CFIT_MIN_POINTS)
@@ -328,6 +512,34 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 	if (cfit_hyper(x, z, n, &init, NULL) < 0 ||
 	    cfit_beam(x, z, n, sigma_mean, &init, 0, &bf, NULL) < 0)
 		return -1;
+	/* the beams the detector trimmed next to an occluder, when they agree */
+	int lo_add = 0, hi_add = 0;
+	double sd_pool = sqrt(var_sum / n), cnt_mean = cnt_sum / n;
+	if (side_occluded(s->n_occl_first, s->n_all))
+		lo_add = profile_extend(s, &bf, kmin, -1, sd_pool, cnt_mean);
+	if (side_occluded(s->n_occl_last, s->n_all))
+		hi_add = profile_extend(s, &bf, kmax, +1, sd_pool, cnt_mean);
+	if (lo_add + hi_add > 0) {
+		double x2[TRACK_PROFILE_BEAMS], z2[TRACK_PROFILE_BEAMS], th2[TRACK_PROFILE_BEAMS];
+		int n2 = 0;
+		for (int k = kmin - lo_add; k < kmin; k++, n2++)
+			profile_point(s, k, s->prof_sum[k] / s->prof_cnt[k], &x2[n2], &z2[n2], &th2[n2]);
+		for (int i = 0; i < n; i++, n2++) {
+			x2[n2] = x[i];
+			z2[n2] = z[i];
+			th2[n2] = th[i];
+		}
+		for (int k = kmax + 1; k <= kmax + hi_add; k++, n2++)
+			profile_point(s, k, s->prof_sum[k] / s->prof_cnt[k], &x2[n2], &z2[n2], &th2[n2]);
+		struct cfit_beam_fit bf2;
+		if (cfit_beam(x2, z2, n2, sigma_mean, &bf.c, 0, &bf2, NULL) == 0) {
+			bf = bf2;
+			n = n2;
+			memcpy(x, x2, n2 * sizeof x[0]);
+			memcpy(z, z2, n2 * sizeof z[0]);
+			memcpy(th, th2, n2 * sizeof th[0]);
+		}
+	}
 	out[0] = bf.c.xc;
 	out[1] = bf.c.yc;
 	out[2] = bf.c.r;
@@ -349,6 +561,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 		double r = bf.c.r, h = 0.5 * c;
 		double pred = h < r ? r - sqrt(r * r - h * h) : r;
 		ps->sagitta_sigmas = fabs(depth - pred) / (2.0 * sqrt(se2));
+		spot_shift(x, z, th, n, out, ps->radius_m, ps->spot_half_rad, ps->spot_dp);
 	}
 	return 0;
 }
@@ -448,6 +661,16 @@ static int profile_present(const struct track_slot *s, const struct detect_resul
 	return core >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * core;
 }
 
+static int side_occluded(uint32_t n_occl, uint32_t n_all)
+{
+	return n_occl > TRACK_SIDE_SHARE * n_all;
+}
+
+static int track_is_occluded(const struct track_slot *s)
+{
+	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
+}
+
 /* The profile fit, when it exists and agrees with the per-line median to
  * within the association distance (otherwise something other than the
  * sphere is in the profile and the per-line robust mean is used).
@@ -460,9 +683,22 @@ static int profile_usable(const struct tracker *t, const struct track_slot *s, d
                           double sig[3])
 {
 	const struct track_estimate *e = &s->est;
-	double d = t->p.assoc_dist_m;
-	return profile_fit(s, pos, sig, NULL) == 0 && hypot(pos[0] - e->med[0], pos[1] - e->med[1]) <= d &&
-	       fabs(pos[2] - e->med[2]) <= d;
+	if (profile_fit(s, pos, sig, NULL) < 0)
+		return 0;
+	/* Compared in the association metric (apex range and the centre
+	 * across the beam, assoc_dist2): the per-line centre and r' slide
+	 * together along the beam.  On a partly hidden arc they slide along
+	 * the normal of the visible piece, across the beam too, and their
+	 * medians come out centimetres off (r' 23 mm low, the centre 28 mm
+	 * across on a 12-beam half arc at 11 mm): there the apex range alone
+	 * is compared. */
+	double rm = hypot(e->med[0], e->med[1]);
+	if (!(rm > 0.0))
+		return 0;
+	double ux = e->med[0] / rm, uz = e->med[1] / rm;
+	double across = track_is_occluded(s) ? 0.0 : (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
+	double along = (hypot(pos[0], pos[1]) - pos[2]) - (rm - e->med[2]);
+	return hypot(across, along) <= t->p.assoc_dist_m;
 }
 
 /* The fused position (profile fit when usable, else the per-line mean)
@@ -478,16 +714,6 @@ static int fused(const struct tracker *t, const struct track_slot *s, double pos
 		sig[k] = e->std[k] / sqn;
 	}
 	return 0;
-}
-
-static int side_occluded(uint32_t n_occl, uint32_t n_all)
-{
-	return n_occl > TRACK_SIDE_SHARE * n_all;
-}
-
-static int track_is_occluded(const struct track_slot *s)
-{
-	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
 }
 
 static int track_is_standing(const struct track_slot *s)
@@ -553,7 +779,8 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 	if (geometry && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
 		REFUSE(TRACK_REFUSE_POINTS);
 
-	struct profile_stats ps = {0, 0.0, 0.0};
+	struct profile_stats ps;
+	memset(&ps, 0, sizeof ps);
 	double pp[3], psig[3];
 	if (from_profile && profile_fit(s, pp, psig, &ps) == 0) {
 		ev->chi2_dof = ps.chi2_dof;
@@ -577,7 +804,7 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 	return why;
 }
 
-static void make_fix(const struct tracker *t, const struct track_slot *s, struct track_fix *f)
+static void make_fix(const struct tracker *t, struct track_slot *s, struct track_fix *f)
 {
 	const struct track_params *p = &t->p;
 	const struct track_estimate *e = &s->est;
@@ -586,6 +813,25 @@ static void make_fix(const struct tracker *t, const struct track_slot *s, struct
 	struct track_evidence evd;
 	lock_evidence(t, s, pos, from_profile, &evd);
 	double R = p->radius_m, r = pos[2];
+	/* the mixed-pixel term (profile_stats), in quadrature */
+	if (from_profile && p->spot_mrad > 0.0) {
+		int fresh = s->spot_valid;
+		for (int k = 0; k < 3 && fresh; k++)
+			fresh = fabs(pos[k] - s->spot_at[k]) <= TRACK_SPOT_REUSE_M;
+		if (!fresh) {
+			struct profile_stats ps;
+			memset(&ps, 0, sizeof ps);
+			ps.radius_m = R;
+			ps.spot_half_rad = 0.5e-3 * p->spot_mrad;
+			double pp[3], psig[3];
+			s->spot_valid = profile_fit(s, pp, psig, &ps) == 0;
+			memcpy(s->spot_at, pos, sizeof s->spot_at);
+			memcpy(s->spot_dp, ps.spot_dp, sizeof s->spot_dp);
+		}
+		if (s->spot_valid)
+			for (int k = 0; k < 3; k++)
+				sig[k] = hypot(sig[k], s->spot_dp[k]);
+	}
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = sig[2];
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
@@ -794,7 +1040,55 @@ static double assoc_dist2(const struct track_slot *s, const struct detect_fit *f
 	return across * across + along * along;
 }
 
-/* Greedy nearest-first association of fits to live tracks. */
+/*
+ * A fit far from every track's centre may still be the same arc: a
+ * partly hidden sphere shows a piece of its circle whose per-line centre
+ * and r' slide along one direction by centimetres (measured: 9 beams at
+ * 3.9 mm, 12 at 11 mm), and those fits opened new tracks that split the
+ * sphere's duty between them.  The beams say more than the centre: a fit
+ * whose beams lie on a track's profile and read what they usually read
+ * (within TRACK_PROFILE_PRESENT_SIGMAS, as profile_present) is that
+ * object.  Returns the number of agreeing beams, 0 for no match: at least
+ * TRACK_PROFILE_PRESENT_FRAC of the fit's beams that are core beams of the
+ * profile must agree, and at least CFIT_MIN_POINTS.
+ */
+static int profile_match(const struct track_slot *s, const struct detect_result *r,
+                         const struct detect_fit *f)
+{
+	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
+	    r->step_1e4deg != s->prof_step_1e4deg)
+		return 0;
+	uint32_t max_arc = 0;
+	for (int k = s->prof_lo; k <= s->prof_hi; k++)
+		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	if (max_arc < TRACK_MATCH_MIN_SCANS)
+		return 0;
+	int n = 0, ok = 0;
+	for (int beam = f->first_beam; beam <= f->last_beam; beam++) {
+		int k = beam - s->prof_base;
+		if (k < 0 || k >= TRACK_PROFILE_BEAMS || beam >= r->n_beams)
+			continue;
+		uint32_t c = s->prof_cnt[k];
+		if (c < TRACK_MATCH_MIN_SCANS || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
+			continue;
+		n++;
+		double rng = r->range_m[beam];
+		double m = s->prof_sum[k] / c;
+		/* A static surface's beam spreads by σ_r; one that spreads more
+		 * saw something move (a leg, a hand) and vouches for nothing.  A
+		 * spread from a few scans may be small by chance: at least σ_r. */
+		double sd = sqrt(fmax(s->prof_sq[k] / c - m * m, 0.0));
+		if (sd > TRACK_MATCH_MAX_SPREAD * r->sigma_r_m)
+			continue;
+		sd = fmax(sd, r->sigma_r_m);
+		ok += rng > 0.0 && fabs(rng - m) <= TRACK_PROFILE_PRESENT_SIGMAS * sd + TRACK_PROFILE_CLIP_M;
+	}
+	return ok >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * n ? ok : 0;
+}
+
+/* Greedy nearest-first association of fits to live tracks; then the fits
+ * left over join the free track whose profile they match best. */
 static void associate(const struct tracker *t, const struct detect_result *r, int match[DETECT_MAX_FITS])
 {
 	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
@@ -825,6 +1119,117 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 		match[bf] = bt;
 		taken[bt] = 1;
 	}
+	for (int i = 0; i < nf; i++) {
+		if (match[i] >= 0)
+			continue;
+		int best = 0, bt = -1;
+		for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+			const struct track_slot *s = &t->slot[j];
+			if (!s->used || taken[j])
+				continue;
+			int ok = profile_match(s, r, &r->fit[i]);
+			if (ok > best) {
+				best = ok;
+				bt = j;
+			}
+		}
+		if (bt >= 0) {
+			match[i] = bt;
+			taken[bt] = 1;
+		}
+	}
+}
+
+/* Largest prof_in_arc over the fitted extent: the scale of "core" beams. */
+static uint32_t profile_max_arc(const struct track_slot *s)
+{
+	uint32_t max_arc = 0;
+	for (int k = s->prof_lo; k <= s->prof_hi; k++)
+		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	return max_arc;
+}
+
+/*
+ * Two tracks of one object.  A fit that opened a track before the first
+ * one's profile could vouch for it (its first TRACK_MATCH_MIN_SCANS scans)
+ * leaves two tracks on one partly hidden sphere, each fed by the fits
+ * nearest its centre and neither passing the duty test (measured: 0.57
+ * and 0.29 on the TiM).  Both profiles sum the same beams in the same
+ * scans, so they say it: the younger track b is the older a's when at
+ * least TRACK_PROFILE_PRESENT_FRAC of b's core beams are core beams of a
+ * whose means agree as profile_match asks of one scan, and at least
+ * CFIT_MIN_POINTS.
+ */
+static int profiles_same(const struct track_slot *a, const struct track_slot *b, double sigma_m)
+{
+	if (!a->prof_ok || !b->prof_ok || a->prof_start_1e4deg != b->prof_start_1e4deg ||
+	    a->prof_step_1e4deg != b->prof_step_1e4deg)
+		return 0;
+	/* the fitted extents must overlap by a fit's worth of beams (cheap) */
+	int lo = b->prof_base + b->prof_lo, hi = b->prof_base + b->prof_hi;
+	if (a->prof_base + a->prof_lo > lo)
+		lo = a->prof_base + a->prof_lo;
+	if (a->prof_base + a->prof_hi < hi)
+		hi = a->prof_base + a->prof_hi;
+	if (hi - lo + 1 < CFIT_MIN_POINTS)
+		return 0;
+	uint32_t ma = profile_max_arc(a), mb = profile_max_arc(b);
+	if (ma < TRACK_MATCH_MIN_SCANS || mb < TRACK_MATCH_MIN_SCANS)
+		return 0;
+	int n = 0, ok = 0;
+	int k0 = b->prof_lo > 0 ? b->prof_lo : 0;
+	int k1 = b->prof_hi < TRACK_PROFILE_BEAMS - 1 ? b->prof_hi : TRACK_PROFILE_BEAMS - 1;
+	for (int kb = k0; kb <= k1; kb++) {
+		uint32_t cb = b->prof_cnt[kb];
+		if (cb < TRACK_MATCH_MIN_SCANS || b->prof_in_arc[kb] < TRACK_PROFILE_MIN_ARC * mb)
+			continue;
+		n++;
+		int ka = b->prof_base + kb - a->prof_base;
+		if (ka < 0 || ka >= TRACK_PROFILE_BEAMS)
+			continue;
+		uint32_t ca = a->prof_cnt[ka];
+		if (ca < TRACK_MATCH_MIN_SCANS || a->prof_in_arc[ka] < TRACK_PROFILE_MIN_ARC * ma)
+			continue;
+		double m = a->prof_sum[ka] / ca;
+		double sd = sqrt(fmax(a->prof_sq[ka] / ca - m * m, 0.0));
+		if (sd > TRACK_MATCH_MAX_SPREAD * sigma_m)
+			continue;
+		sd = fmax(sd, sigma_m);
+		ok += fabs(b->prof_sum[kb] / cb - m) <= TRACK_PROFILE_PRESENT_SIGMAS * sd + TRACK_PROFILE_CLIP_M;
+	}
+	return ok >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * n;
+}
+
+/* Folds the evidence counters of b into a and frees b.  The ring of b is
+ * not carried over: a's robust estimate stands on its own fits, and its
+ * profile already holds every scan. */
+static void slot_merge(struct track_slot *a, struct track_slot *b)
+{
+	a->n_all += b->n_all;
+	uint64_t span = (a->last_scan > b->last_scan ? a->last_scan : b->last_scan) - a->first_scan + 1;
+	if (a->n_all > span)
+		a->n_all = (uint32_t)span; /* both fitted in one scan: one fit a scan */
+	a->sum_points += b->sum_points;
+	a->sum_rms += b->sum_rms;
+	a->sum_var_x += b->sum_var_x;
+	a->sum_var_z += b->sum_var_z;
+	a->sum_var_r += b->sum_var_r;
+	a->n_fg += b->n_fg;
+	a->n_occl += b->n_occl;
+	a->n_free_first += b->n_free_first;
+	a->n_free_last += b->n_free_last;
+	a->sum_free_first += b->sum_free_first;
+	a->sum_free_last += b->sum_free_last;
+	a->n_occl_first += b->n_occl_first;
+	a->n_occl_last += b->n_occl_last;
+	a->sum_occl_first += b->sum_occl_first;
+	a->sum_occl_last += b->sum_occl_last;
+	if (b->last_scan > a->last_scan)
+		a->last_scan = b->last_scan;
+	if (b->last_seen_s > a->last_seen_s)
+		a->last_seen_s = b->last_seen_s;
+	b->used = 0;
 }
 
 static int fit_usable(const struct detect_fit *f)
@@ -862,6 +1267,22 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		profile_add(s, r, NULL);
 		s->last_seen_s = now_s;
 		s->last_scan = scan_no;
+	}
+	/* an unlocked track fitted this scan that duplicates an older one */
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *b = &t->slot[j];
+		if (!b->used || b->locked || !seen[j])
+			continue;
+		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
+			struct track_slot *a = &t->slot[i];
+			if (i == j || !a->used || a->first_scan > b->first_scan ||
+			    (a->first_scan == b->first_scan && a->id > b->id) || !profiles_same(a, b, r->sigma_r_m))
+				continue;
+			slot_merge(a, b);
+			seen[i] = 1;
+			t->n_merged++;
+			break;
+		}
 	}
 
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {

@@ -9,6 +9,8 @@
  *    (LMS511, thin beam and 5 mrad spot): every sphere with >= 10 visible
  *    beams gets exactly one lock, its last fix within 1.5 mm in x and z
  *    and 5 mm in y, and no false lock;
+ *  - with the 5 mrad spot the fixes' sigmas stay honest (RMS(error/σ)
+ *    over 20 fixes within the χ² band of a unit normal);
  *  - a hidden side is reported (fix.occluded), a sphere in place from the
  *    first scan is locked as standing;
  *  - poles and legs of sphere-like radius standing from the start lock at
@@ -145,17 +147,86 @@ static void test_lms511_placements(void **state)
 
 /* Mixed pixels: the 5 mrad spot of the LMS511 over the same rooms.  The
  * sphere behind the pole then shows 12 beams of which 9 survive the end
- * trimming, too few for the per-line fits to hold (a measured limit, see
- * bench_rooms); the others are as with a thin beam. */
+ * trimming; with the two beside the pole taken back into the fused fit
+ * once they agree with it (track.c, profile_extend) it locks within the
+ * 24 s too. */
 static void test_lms511_mixed_pixels(void **state)
 {
 	(void)state;
 	static const int sets[] = {SIM_ROOMS_SET_FREE, SIM_ROOMS_SET_WALL, SIM_ROOMS_SET_CLUTTER,
-	                           SIM_ROOMS_SET_STANDING};
+	                           SIM_ROOMS_SET_OCCLUDED, SIM_ROOMS_SET_STANDING};
 	struct sim_rooms_result res;
 	for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
 		run_set(&lms_run, 0, sets[k], 5.0, 3, &res);
 		assert_spheres(&lms_run, &res, -1);
+	}
+}
+
+/* Honest sigmas with mixed pixels: the free-standing spheres of the
+ * LMS511 room (0.8–2.2 m, S 10–60 mm) with the 5 mrad spot, 4 seeds.
+ * The spot biases the beams next to each silhouette by millimetres, which
+ * averaging over scans does not remove (at S = 60 mm the fix came out 5σ
+ * off without the footprint term of track.c).  Every fix within 4σ per
+ * axis, and over the 20 fixes RMS(error/σ) in [0.54, 1.5] per axis (the
+ * 0.1 % and 99.9 % points of sqrt(χ²₂₀/20)): neither optimistic nor
+ * inflated beyond what the bias explains. */
+static void test_mixed_pixel_sigmas(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	double z2[3] = {0, 0, 0};
+	int n = 0;
+	for (uint64_t seed = 1; seed <= 4; seed++) {
+		run_set(&lms_run, 0, SIM_ROOMS_SET_FREE, 5.0, seed, &res);
+		assert_spheres(&lms_run, &res, 0);
+		for (int i = 0; i < lms_run.n; i++) {
+			const struct sim_rooms_sphere_result *s = &res.sph[i];
+			if (lms_run.obj[i].kind != SIM_INJECT_SPHERE || s->locks != 1)
+				continue;
+			for (int k = 0; k < 3; k++) {
+				double z = s->err_m[k] / s->sigma_m[k];
+				if (!(fabs(z) <= 4.0))
+					fail_msg("%s seed %d axis %d: error %.2f mm = %.1f sigma", lms_run.obj[i].what,
+					         (int)seed, k, s->err_m[k] * 1e3, z);
+				z2[k] += z * z;
+			}
+			n++;
+		}
+	}
+	assert_int_equal(n, 20);
+	for (int k = 0; k < 3; k++) {
+		double rz = sqrt(z2[k] / n);
+		if (rz < 0.54 || rz > 1.5)
+			fail_msg("axis %d: RMS(error/sigma) %.2f over %d fixes", k, rz, n);
+	}
+}
+
+/* Partly hidden spheres held longer.  Behind the pole with the 5 mrad
+ * spot (9 of 23 beams on the fitted arc at 3.9 mm) and beside the TiM
+ * room's object (11 of 25 at 11 mm) the per-line centres slide along the
+ * beam by centimetres; they once split the sphere over two tracks, neither
+ * fitted often enough for the duty test.  Joined by their beams (track.c,
+ * profile_match, and profiles_same for a second track opened before the
+ * first could vouch for a fit) the sphere is one track that passes every
+ * evidence test,
+ * and it locks once the fused centre's standard error reaches 1 mm: the
+ * information of half an arc, measured 1.5 mm in z after 24 s on the
+ * LMS511 and 2.1 mm after 40 s on the TiM, so held 72 s and 240 s here
+ * (4 seeds; the TiM with a thin beam and with the 5 mrad spot). */
+static void test_partly_hidden_long_hold(void **state)
+{
+	(void)state;
+	struct sim_rooms_result res;
+	struct sim_rooms_run lms_long = lms_run, tim_long = tim_run;
+	lms_long.duration_s = 72.0;
+	tim_long.duration_s = 240.0;
+	for (uint64_t seed = 1; seed <= 4; seed++) {
+		run_set(&lms_long, 0, SIM_ROOMS_SET_OCCLUDED, 5.0, seed, &res);
+		assert_spheres(&lms_long, &res, -1);
+		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 0.0, seed, &res);
+		assert_spheres(&tim_long, &res, -1);
+		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 5.0, seed, &res);
+		assert_spheres(&tim_long, &res, -1);
 	}
 }
 
@@ -189,6 +260,8 @@ int main(void)
 		cmocka_unit_test(test_rooms_alone),
 		cmocka_unit_test(test_lms511_placements),
 		cmocka_unit_test(test_lms511_mixed_pixels),
+		cmocka_unit_test(test_mixed_pixel_sigmas),
+		cmocka_unit_test(test_partly_hidden_long_hold),
 		cmocka_unit_test(test_tim_placements),
 		cmocka_unit_test(test_standing_poles),
 	};
