@@ -10,7 +10,11 @@
 set -u
 . tests/e2e/daemon_common.sh
 
-scene "$T/scene.yaml" scanner.echoes=2 scanner.spot_mrad=5
+# The spheres are put in place 0.5 s into the stream, as an operator does:
+# present from the first scan they would be "standing" and need twice the
+# dwell, which a sanitized simulator on a loaded machine, raycasting the
+# spot at 50 Hz, does not always give within the run.
+scene "$T/scene.yaml" scanner.echoes=2 scanner.spot_mrad=5 S1.appear_s=0.5 S2.appear_s=0.5 S3.appear_s=0.5
 printf '  - {name: glass, point: [0, 0, -1.0], normal: [0, 0, 1], transmit: true}\n' >> "$T/scene.yaml"
 "$SIM" --scene "$T/scene.yaml" --capture "$T/one.bin" --scans 1 > /dev/null 2> "$T/err" ||
 	fail "glass scene refused by the simulator"
