@@ -307,6 +307,14 @@ static char *path_in(const char *name)
 	return p[k];
 }
 
+/* The fixed file NAME in the test's directory, opened as the results log. */
+static char *open_log(const char *name)
+{
+	char *f = path_in(name);
+	assert_int_equal(results_init(&R, NULL, f), 0);
+	return f;
+}
+
 /* Whole file into a static buffer; returns its length. */
 static char filebuf[1 << 20];
 static size_t slurp(const char *path)
@@ -551,8 +559,7 @@ static void test_sphere_golden(void **state)
 static void test_event_records(void **state)
 {
 	(void)state;
-	char *f = path_in("fixed.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("fixed.jsonl");
 	struct timespec t = ts(T0_SEC, 5000);
 	char host[64], members[256];
 	results_json_escape(host, sizeof host, "van \"7\"");
@@ -599,8 +606,7 @@ static void test_event_records(void **state)
 static void test_nonfinite_written_as_null(void **state)
 {
 	(void)state;
-	char *f = path_in("nan.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("nan.jsonl");
 	struct track_event ev = paper_event();
 	ev.fix.x_m = NAN;
 	ev.fix.sigma_y_m = INFINITY;
@@ -622,8 +628,7 @@ static void test_nonfinite_written_as_null(void **state)
 static void test_unknown_kind_refused(void **state)
 {
 	(void)state;
-	char *f = path_in("kind.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("kind.jsonl");
 	struct track_event ev = paper_event();
 	ev.kind = (enum track_event_kind)7;
 	struct timespec t = ts(T0_SEC, 0);
@@ -718,8 +723,7 @@ static void test_one_write_per_record(void **state)
 static void test_short_write_completed(void **state)
 {
 	(void)state;
-	char *f = path_in("short.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("short.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	hook.n_calls = 0;
@@ -736,8 +740,7 @@ static void test_short_write_completed(void **state)
 static void test_short_write_then_error(void **state)
 {
 	(void)state;
-	char *f = path_in("torn.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("torn.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), 0);
@@ -829,8 +832,7 @@ static void make_disk_full(void)
 static void test_dev_full_queues_in_order(void **state)
 {
 	(void)state;
-	char *f = path_in("full.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("full.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), 0);
@@ -881,8 +883,7 @@ static void test_dev_full_queues_in_order(void **state)
 static void test_vanished_descriptor_reopens(void **state)
 {
 	(void)state;
-	char *f = path_in("ebadf.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("ebadf.jsonl");
 	struct timespec t = ts(T0_SEC, 0);
 	assert_int_equal(results_event(&R, &t, "start", NULL, NULL), 0);
 	close(R.fd);                                 /* the disk went away */
@@ -913,8 +914,7 @@ static void test_vanished_descriptor_reopens(void **state)
 static void test_failed_sync_rewrites(void **state)
 {
 	(void)state;
-	char *f = path_in("sync.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("sync.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	hook.sync_fail = EIO;
@@ -935,8 +935,7 @@ static void test_failed_sync_rewrites(void **state)
 static void test_eviction_spares_spheres(void **state)
 {
 	(void)state;
-	char *f = path_in("evict.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("evict.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	make_disk_full();
@@ -969,8 +968,7 @@ static void test_eviction_spares_spheres(void **state)
 static void test_eviction_superseded_then_oldest(void **state)
 {
 	(void)state;
-	char *f = path_in("evict2.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("evict2.jsonl");
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	make_disk_full();
@@ -1007,9 +1005,8 @@ static void test_eviction_superseded_then_oldest(void **state)
 static void test_fini_reports_unwritten(void **state)
 {
 	(void)state;
-	char *f = path_in("lost.jsonl");
+	open_log("lost.jsonl");
 	char *errf = path_in("stderr.txt");
-	assert_int_equal(results_init(&R, NULL, f), 0);
 	struct track_event ev = paper_event();
 	struct timespec t = ts(T0_SEC, 123456000);
 	make_disk_full();
@@ -1138,8 +1135,7 @@ static void test_init_errors(void **state)
 static void test_typed_records_golden(void **state)
 {
 	(void)state;
-	char *f = path_in("typed.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("typed.jsonl");
 	struct timespec t = ts(T0_SEC, 5000);
 	assert_int_equal(results_start(&R, &t, "0.1.0", "live", "/etc/a \"b\".yaml", 3), 0);
 	assert_int_equal(results_connected(&R, &t, "rear", "lms-rear.van", 2112), 0);
@@ -1196,8 +1192,7 @@ static void test_typed_records_golden(void **state)
 static void test_event_members_not_utf8(void **state)
 {
 	(void)state;
-	char *f = path_in("members.jsonl");
-	assert_int_equal(results_init(&R, NULL, f), 0);
+	char *f = open_log("members.jsonl");
 	struct timespec t = ts(T0_SEC, 0);
 	/* Escaped for control bytes only, as an older caller does. */
 	assert_int_equal(results_event(&R, &t, "device", "rear", "\"firmware\":\"a\xc3\x28\xe2\x82\xac\""), 0);
