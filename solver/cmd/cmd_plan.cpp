@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli.hpp"
 #include "error.hpp"
 #include "plan.hpp"
 #include "report_html.hpp"
@@ -32,8 +33,6 @@ namespace {
 
 using json = nlohmann::json;
 
-constexpr int kPlanExitOk = 0;
-constexpr int kPlanExitInput = 1;
 // The TS frame of the default roof: levelled, axes along the vehicle's, its
 // origin at the station (vehicle frame), 6 m to the side of the van.
 const double kDefaultStation[3] = {0.0, -6.0, 0.0};
@@ -228,51 +227,46 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 
 int cmd_plan(int argc, char **argv)
 {
-	static const char *const value_opts[] = {
-		"--vehicle", "--scanner", "--pose", "--store", "--spheres", "--ts-sigma-mm", "--station",
-		"--seconds", "--range-noise-mm", "--frequency-hz", "--resolution-deg", "--side", "--count",
-		"--ground-z-m", "--lever-m"};
-	std::map<std::string, std::string> opt;
-	bool want_json = false;
-	for (int i = 0; i < argc; ++i) {
-		const std::string a = argv[i];
-		if (a == "--help" || a == "-h") {
-			std::fputs(kPlanHelp, stdout);
-			return kPlanExitOk;
-		}
-		if (a == "--json") {
-			want_json = true;
-			continue;
-		}
-		bool known = false;
-		for (const char *o : value_opts)
-			known = known || a == o;
-		if (!known) {
-			std::fprintf(stderr, "lmscal plan: unknown argument '%s' (see lmscal plan --help)\n", a.c_str());
-			return kPlanExitInput;
-		}
-		if (i + 1 >= argc) {
-			std::fprintf(stderr, "lmscal plan: %s needs a value\n", a.c_str());
-			return kPlanExitInput;
-		}
-		if (opt.count(a)) {
-			std::fprintf(stderr, "lmscal plan: %s given twice\n", a.c_str());
-			return kPlanExitInput;
-		}
-		opt[a] = argv[++i];
+	CliArgs args;
+	try {
+		args = cli_parse(argc, argv,
+				 {"--vehicle", "--scanner", "--pose", "--store", "--spheres", "--ts-sigma-mm",
+				  "--station", "--seconds", "--range-noise-mm", "--frequency-hz",
+				  "--resolution-deg", "--side", "--count", "--ground-z-m", "--lever-m"},
+				 {"--json", "--help"});
+	} catch (const CliError &e) {
+		if (e.kind == CliError::Unknown)
+			std::fprintf(stderr, "lmscal plan: unknown argument '%s' (see lmscal plan --help)\n",
+				     e.word.c_str());
+		else
+			std::fprintf(stderr, "lmscal plan: %s\n", e.what());
+		return kExitUsage;
 	}
+	for (const std::string &w : args.positional) {
+		if (w != "-h") {
+			std::fprintf(stderr, "lmscal plan: unknown argument '%s' (see lmscal plan --help)\n", w.c_str());
+			return kExitUsage;
+		}
+		args.flags.insert("--help");
+	}
+	if (args.has("--help")) {
+		std::fputs(kPlanHelp, stdout);
+		return kExitOk;
+	}
+	std::map<std::string, std::string> opt = args.opts;
+	const bool want_json = args.has("--json");
 	if (!opt.count("--vehicle") || !opt.count("--scanner")) {
 		std::fprintf(stderr, "lmscal plan: --vehicle and --scanner are required (see lmscal plan --help)\n");
-		return kPlanExitInput;
+		return kExitUsage;
 	}
 	if (opt.count("--pose") && opt.count("--store")) {
 		std::fprintf(stderr, "lmscal plan: give one of --pose and --store\n");
-		return kPlanExitInput;
+		return kExitUsage;
 	}
 	if (opt.count("--station") && opt.count("--store")) {
 		std::fprintf(stderr, "lmscal plan: --station places the default roof; with --store the stored "
 				     "survey's roof points are used\n");
-		return kPlanExitInput;
+		return kExitUsage;
 	}
 	try {
 		const std::string vpath = opt["--vehicle"], scanner = opt["--scanner"];
@@ -396,12 +390,12 @@ int cmd_plan(int argc, char **argv)
 		}
 	} catch (const InputError &e) {
 		std::fprintf(stderr, "lmscal plan: %s\n", e.what());
-		return kPlanExitInput;
+		return kExitError;
 	} catch (const std::runtime_error &e) {
 		std::fprintf(stderr, "lmscal plan: %s\n", e.what());
-		return kPlanExitInput;
+		return kExitError;
 	}
-	return kPlanExitOk;
+	return kExitOk;
 }
 
 std::string plan_report_section(const std::string &vehicle_path, const std::string &spheres_log,

@@ -1,14 +1,24 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// commands.hpp — the solver's version-store side: saving a solve as an
-// immutable version, the HTML report, and the subcommands that read the
-// store (history, show, diff, export, repeat).  main.cpp dispatches here.
+// commands.hpp — the subcommands main.cpp dispatches to, one file each in
+// this directory (cmd_<name>.cpp).  Each takes the arguments after its own
+// word and returns the exit code (cli.hpp).
 #pragma once
-#include <string>
-#include "result.hpp"
+
+#include "cli.hpp"
+
 namespace lmscal {
-// Saves r as a new immutable version in dir; sets r.version / r.supersedes; updates `current` when !r.flagged. Throws std::runtime_error with a message.
-void store_save(const std::string &dir, SolveResult &r);
-void report_html_write(const std::string &path, const SolveResult &r);   // throws on I/O error
-int cmd_history(int argc, char **argv); int cmd_show(int argc, char **argv); int cmd_diff(int argc, char **argv);
-int cmd_export(int argc, char **argv); int cmd_repeat(int argc, char **argv);   // argv after the subcommand word; return the exit code
-}
+
+// The usage of lmscal and its exit codes, for --help.
+extern const char kLmscalHelp[];
+
+int cmd_solve(int argc, char **argv);
+int cmd_history(int argc, char **argv);
+int cmd_show(int argc, char **argv);
+int cmd_diff(int argc, char **argv);
+int cmd_export(int argc, char **argv);
+int cmd_repeat(int argc, char **argv);
+int cmd_plan(int argc, char **argv);
+int cmd_cloud(int argc, char **argv);
+int cmd_ground(int argc, char **argv);
+
+}  // namespace lmscal

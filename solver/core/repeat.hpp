@@ -2,14 +2,12 @@
 // repeat.hpp — repeatability of calibrations (docs/method.md §8): parameter sets
 // of n runs compared as differences from the first, their n − 1 standard
 // deviations and the adopted mean, angles unwrapped onto one branch first.
-// Runs come from stored versions or from a CSV file `run,x,y,z,alpha,beta,gamma`.
+// The runs come from stored versions or from a CSV file (repeat_csv.hpp).
 #pragma once
 
 #include <array>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "result.hpp"
 
@@ -34,12 +32,7 @@ struct RepeatSummary {
 
 // Needs at least 2 runs; throws std::invalid_argument otherwise.
 RepeatSummary repeat_compute(const std::vector<RepeatRun> &runs);
-// Reads the CSV (header required, columns in any order); throws InputError
-// "FILE:LINE: field: message".
-std::vector<RepeatRun> repeat_read_csv(const std::string &path);
-// {"runs":[…], "differences":[…], "std":{…}, "mean":{…}} (docs/store.md).
-nlohmann::json repeat_json(const RepeatSummary &s);
-// The human-readable table.
-std::string repeat_text(const RepeatSummary &s);
+// x, y, z, α, β, γ of p in the order of Params6.
+Params6 repeat_params(const Pose &p);
 
 }  // namespace lmscal

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// store.cpp — writing and reading the version store (docs/store.md) and the
-// `history`, `show` and `diff` subcommands.
+// store.cpp — writing and reading the version store (docs/store.md).
 //
 // Durability: a version is written to a temporary file in the scanner's
 // directory, fsynced, then given its final name with link(2) (or renameat2
@@ -9,7 +8,6 @@
 // Two solvers saving at once serialise on an flock and, should that be
 // unavailable (NFS without locks), still cannot take the same number: the
 // loser of the link gets EEXIST and tries the next one.
-#include "commands.hpp"
 #include "store.hpp"
 
 #include <algorithm>
@@ -30,8 +28,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "frames.hpp"
-#include "report_text.hpp"
 
 namespace lmscal {
 
@@ -171,25 +167,6 @@ int version_of_name(const char *name)
 	if (errno || std::strcmp(end, ".json") != 0 || v <= 0 || v > 99999999)
 		return 0;
 	return (int)v;
-}
-
-// "1.2345"-style fixed formatting.
-std::string fmt(double v, int decimals)
-{
-	if (!std::isfinite(v))
-		return "-";
-	char b[64];
-	std::snprintf(b, sizeof b, "%.*f", decimals, v);
-	return b;
-}
-
-std::string fmt_signed(double v, int decimals)
-{
-	if (!std::isfinite(v))
-		return "-";
-	char b[64];
-	std::snprintf(b, sizeof b, "%+.*f", decimals, v);
-	return b;
 }
 
 }  // namespace
@@ -336,42 +313,6 @@ int store_resolve(const std::string &dir, const std::string &scanner, const std:
 	return cur;
 }
 
-CliArgs cli_parse(int argc, char **argv, const std::set<std::string> &value_opts,
-		  const std::set<std::string> &flag_opts)
-{
-	CliArgs a;
-	for (int i = 0; i < argc; i++) {
-		const std::string w = argv[i];
-		if (w.size() > 2 && w.compare(0, 2, "--") == 0) {
-			std::string name = w, value;
-			bool inline_value = false;
-			const size_t eq = w.find('=');
-			if (eq != std::string::npos) {
-				name = w.substr(0, eq);
-				value = w.substr(eq + 1);
-				inline_value = true;
-			}
-			if (value_opts.count(name)) {
-				if (!inline_value) {
-					if (i + 1 >= argc)
-						throw std::invalid_argument(name + " needs a value");
-					value = argv[++i];
-				}
-				if (a.opts.count(name))
-					throw std::invalid_argument(name + " given twice");
-				a.opts[name] = value;
-			} else if (flag_opts.count(name) && !inline_value) {
-				a.flags.insert(name);
-			} else {
-				throw std::invalid_argument("unknown option " + w);
-			}
-		} else {
-			a.positional.push_back(w);
-		}
-	}
-	return a;
-}
-
 void store_save(const std::string &dir, SolveResult &r)
 {
 	const std::string sdir = store_scanner_dir(dir, r.scanner);
@@ -427,258 +368,6 @@ void store_save(const std::string &dir, SolveResult &r)
 	}
 	r.version = out.version;
 	r.supersedes = out.supersedes;
-}
-
-// ---- subcommands ---------------------------------------------------------
-
-namespace {
-
-struct StoreCmd {
-	std::string dir, scanner;
-	CliArgs args;
-};
-
-// Common options; throws std::invalid_argument on bad usage.
-StoreCmd store_cmd_args(int argc, char **argv, std::set<std::string> value_opts,
-			std::set<std::string> flag_opts)
-{
-	value_opts.insert("--store");
-	value_opts.insert("--scanner");
-	StoreCmd c;
-	c.args = cli_parse(argc, argv, value_opts, flag_opts);
-	c.dir = c.args.get("--store");
-	c.scanner = c.args.get("--scanner");
-	if (c.dir.empty())
-		throw std::invalid_argument("--store DIR is required");
-	if (c.scanner.empty())
-		throw std::invalid_argument("--scanner NAME is required");
-	if (!store_scanner_name_ok(c.scanner))
-		throw std::invalid_argument("--scanner '" + c.scanner + "': not of [a-z0-9_-]+");
-	return c;
-}
-
-const char *const kParamNames[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
-
-void pose_values(const Pose &p, double v[6])
-{
-	v[0] = p.x_m;
-	v[1] = p.y_m;
-	v[2] = p.z_m;
-	v[3] = p.alpha_deg;
-	v[4] = p.beta_deg;
-	v[5] = p.gamma_deg;
-}
-
-std::string pose_row(const Pose &p, bool sigma)
-{
-	double v[6];
-	pose_values(p, v);
-	std::string s;
-	char b[64];
-	for (int i = 0; i < 6; i++) {
-		if (!sigma)
-			std::snprintf(b, sizeof b, " %10s", fmt(i < 3 ? v[i] : wrap360(v[i]), 4).c_str());
-		else if (i < 3)   // sigmas of translations in mm read better
-			std::snprintf(b, sizeof b, " %10s", (fmt(v[i] * 1000.0, 2) + "mm").c_str());
-		else
-			std::snprintf(b, sizeof b, " %10s", fmt(v[i], 4).c_str());
-		s += b;
-	}
-	return s;
-}
-
-void print_show(const StoreCmd &c, const SolveResult &r, int current)
-{
-	std::printf("scanner %s, version %s%s, %s\n", r.scanner.c_str(),
-		    store_version_label(r.version).c_str(), r.version == current ? " (current)" : "",
-		    r.flagged ? "FLAGGED" : "accepted");
-	std::printf("time %s, software %s, supersedes %s\n", r.time_utc.c_str(),
-		    r.software_version.c_str(), store_version_label(r.supersedes).c_str());
-	std::printf("stored in %s/%s\n", store_scanner_dir(c.dir, c.scanner).c_str(),
-		    store_version_file(r.version).c_str());
-	if (!r.inputs.empty()) {
-		std::printf("inputs:\n");
-		for (const InputFile &f : r.inputs)
-			std::printf("  %-8s %s  sha256 %s\n", f.role.c_str(), f.path.c_str(), f.sha256.c_str());
-	}
-	std::printf("\n%-20s %10s %10s %10s %10s %10s %10s\n", "transform", "x_m", "y_m", "z_m",
-		    "alpha_deg", "beta_deg", "gamma_deg");
-	const struct {
-		const char *name;
-		const PoseEstimate *p;
-	} rows[] = {{"vehicle -> TS", &r.vehicle_to_ts},
-		    {"scanner -> TS", &r.scanner_to_ts},
-		    {"scanner -> vehicle", &r.extrinsics}};
-	for (const auto &row : rows) {
-		std::printf("%-20s%s\n", row.name, pose_row(row.p->value, false).c_str());
-		std::printf("%-20s%s\n", "  sigma", pose_row(row.p->sigma, true).c_str());
-	}
-	std::printf("\nresiduals (observed - fitted, TS frame, mm):\n");
-	std::printf("  %-10s %8s %8s %8s %8s %7s\n", "id", "dx", "dy", "dz", "norm", "w");
-	for (const Residual &e : r.residuals)
-		std::printf("  %-10s %8s %8s %8s %8s %7s\n", e.id.c_str(), fmt(e.dx_mm, 1).c_str(),
-			    fmt(e.dy_mm, 1).c_str(), fmt(e.dz_mm, 1).c_str(), fmt(e.norm_mm, 1).c_str(),
-			    fmt(e.standardised, 2).c_str());
-	std::printf("rms %s mm, sigma0 %s, redundancy %d, scale %s (%s)\n", fmt(r.rms_mm, 2).c_str(),
-		    fmt(r.sigma0, 3).c_str(), r.redundancy, fmt(r.scale, 6).c_str(),
-		    r.scale_estimated ? "estimated" : "fixed");
-	const std::string ev = report_text_evidence(r);
-	if (!ev.empty())
-		std::printf("\n%s", ev.c_str());
-	if (!r.checks.empty())
-		std::printf("\nchecks:\n%s", report_text_checks(r).c_str());
-}
-
-int report_error(const std::exception &e, bool usage, const char *cmd)
-{
-	std::fprintf(stderr, "lmscal %s: %s\n", cmd, e.what());
-	if (usage)
-		std::fprintf(stderr, "usage: lmscal %s --store DIR --scanner NAME %s\n", cmd,
-			     std::strcmp(cmd, "history") == 0 ? "" :
-			     std::strcmp(cmd, "show") == 0   ? "[V] [--json]" :
-							       "V1 V2 [--json]");
-	return usage ? kExitUsage : kExitError;
-}
-
-}  // namespace
-
-int cmd_history(int argc, char **argv)
-{
-	StoreCmd c;
-	try {
-		c = store_cmd_args(argc, argv, {}, {});
-		if (!c.args.positional.empty())
-			throw std::invalid_argument("unexpected argument '" + c.args.positional[0] + "'");
-	} catch (const std::invalid_argument &e) {
-		return report_error(e, true, "history");
-	}
-	try {
-		const std::vector<int> versions = store_versions(c.dir, c.scanner);
-		const int current = store_current(c.dir, c.scanner);
-		if (versions.empty())
-			throw std::runtime_error(store_scanner_dir(c.dir, c.scanner) + ": no versions stored");
-		std::printf("%-7s %-27s %-8s %10s %10s %10s %10s %10s %10s  %s\n", "version",
-			    "time", "status", "x_m", "y_m", "z_m", "alpha_deg", "beta_deg", "gamma_deg",
-			    "supersedes");
-		int bad_files = 0;
-		for (int v : versions) {
-			SolveResult r;
-			try {
-				r = store_load(c.dir, c.scanner, v);
-			} catch (const std::runtime_error &e) {
-				std::fprintf(stderr, "lmscal history: %s\n", e.what());
-				bad_files++;
-				continue;
-			}
-			std::string sup = store_version_label(r.supersedes);
-			if (v == current)
-				sup += std::string(sup.size() < 10 ? 10 - sup.size() : 0, ' ') + " current";
-			std::printf("%-7s %-27s %-8s%s  %s\n", store_version_label(v).c_str(),
-				    r.time_utc.c_str(), r.flagged ? "flagged" : "accepted",
-				    pose_row(r.extrinsics.value, false).c_str(), sup.c_str());
-		}
-		if (current != 0 && !std::binary_search(versions.begin(), versions.end(), current))
-			throw std::runtime_error(store_scanner_dir(c.dir, c.scanner) + "/current: names " +
-						 store_version_label(current) + ", which does not exist");
-		if (bad_files)
-			throw std::runtime_error(std::to_string(bad_files) + " unreadable version file(s)");
-	} catch (const std::runtime_error &e) {
-		return report_error(e, false, "history");
-	}
-	return 0;
-}
-
-int cmd_show(int argc, char **argv)
-{
-	StoreCmd c;
-	try {
-		c = store_cmd_args(argc, argv, {}, {"--json"});
-		if (c.args.positional.size() > 1)
-			throw std::invalid_argument("at most one version");
-		if (!c.args.positional.empty())
-			store_parse_version(c.args.positional[0]);
-	} catch (const std::invalid_argument &e) {
-		return report_error(e, true, "show");
-	}
-	try {
-		const int v = store_resolve(c.dir, c.scanner,
-					    c.args.positional.empty() ? nullptr : &c.args.positional[0]);
-		// Parse even for --json: a damaged file is reported, not echoed.
-		const SolveResult r = store_load(c.dir, c.scanner, v);
-		if (c.args.has("--json")) {
-			const std::string text = store_read_text(c.dir, c.scanner, v);
-			std::fwrite(text.data(), 1, text.size(), stdout);
-		} else {
-			print_show(c, r, store_current(c.dir, c.scanner));
-		}
-	} catch (const std::runtime_error &e) {
-		return report_error(e, false, "show");
-	}
-	return 0;
-}
-
-int cmd_diff(int argc, char **argv)
-{
-	StoreCmd c;
-	int v1 = 0, v2 = 0;
-	try {
-		c = store_cmd_args(argc, argv, {}, {"--json"});
-		if (c.args.positional.size() != 2)
-			throw std::invalid_argument("needs two versions");
-		v1 = store_parse_version(c.args.positional[0]);
-		v2 = store_parse_version(c.args.positional[1]);
-	} catch (const std::invalid_argument &e) {
-		return report_error(e, true, "diff");
-	}
-	try {
-		const SolveResult a = store_load(c.dir, c.scanner, v1);
-		const SolveResult b = store_load(c.dir, c.scanner, v2);
-		double va[6], vb[6], sa[6], sb[6];
-		pose_values(a.extrinsics.value, va);
-		pose_values(b.extrinsics.value, vb);
-		pose_values(a.extrinsics.sigma, sa);
-		pose_values(b.extrinsics.sigma, sb);
-		double d[6], s[6];
-		for (int i = 0; i < 6; i++) {
-			// Translations in mm; angles as the shorter way round.
-			d[i] = i < 3 ? (vb[i] - va[i]) * 1000.0 : wrap180(vb[i] - va[i]);
-			s[i] = std::sqrt(sa[i] * sa[i] + sb[i] * sb[i]) * (i < 3 ? 1000.0 : 1.0);
-		}
-		if (c.args.has("--json")) {
-			nlohmann::json j;
-			j["scanner"] = c.scanner;
-			j["from"] = v1;
-			j["to"] = v2;
-			nlohmann::json dj, sj;
-			for (int i = 0; i < 6; i++) {
-				const std::string k = std::string(kParamNames[i]) + (i < 3 ? "_mm" : "_deg");
-				dj[k] = d[i];
-				sj[k] = std::isfinite(s[i]) ? nlohmann::json(s[i]) : nlohmann::json(nullptr);
-			}
-			j["differences"] = dj;
-			j["sigma"] = sj;
-			std::printf("%s\n", j.dump().c_str());
-			return 0;
-		}
-		std::printf("%s: scanner -> vehicle, %s (%s) -> %s (%s)\n", c.scanner.c_str(),
-			    store_version_label(v1).c_str(), a.flagged ? "flagged" : "accepted",
-			    store_version_label(v2).c_str(), b.flagged ? "flagged" : "accepted");
-		std::printf("%-6s %12s %12s %12s %12s %8s\n", "param", store_version_label(v1).c_str(),
-			    store_version_label(v2).c_str(), "difference", "sigma", "ratio");
-		for (int i = 0; i < 6; i++) {
-			const bool lin = i < 3;
-			const std::string unit = lin ? " mm" : " deg";
-			std::printf("%-6s %12s %12s %12s %12s %8s\n", kParamNames[i],
-				    (fmt(lin ? va[i] : wrap360(va[i]), 4) + (lin ? " m" : "")).c_str(),
-				    (fmt(lin ? vb[i] : wrap360(vb[i]), 4) + (lin ? " m" : "")).c_str(),
-				    (fmt_signed(d[i], lin ? 2 : 4) + unit).c_str(),
-				    (fmt(s[i], lin ? 2 : 4) + unit).c_str(),
-				    s[i] > 0 ? fmt(std::fabs(d[i]) / s[i], 2).c_str() : "-");
-		}
-	} catch (const std::runtime_error &e) {
-		return report_error(e, false, "diff");
-	}
-	return 0;
 }
 
 }  // namespace lmscal

@@ -1,13 +1,10 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // store.hpp — the version store of solver results (docs/store.md):
 // DIR/<scanner>/v<NNNN>.json, one immutable file per solve, and
-// DIR/<scanner>/current naming the accepted version.  Readers here; the
-// writer is store_save (commands.hpp).  Also the small command-line parser
-// shared by the store's subcommands.
+// DIR/<scanner>/current naming the accepted version: its writer and its
+// readers.
 #pragma once
 
-#include <map>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -36,30 +33,11 @@ int store_parse_version(const std::string &arg);
 // The version an optional argument names, or `current` when absent.
 int store_resolve(const std::string &dir, const std::string &scanner, const std::string *arg);
 
-// Command-line arguments: "--name value" options, "--flag" switches and
-// positional words, in any order.  Throws std::invalid_argument on an unknown
-// option, a missing value or a repeated option.
-struct CliArgs {
-	std::map<std::string, std::string> opts;
-	std::set<std::string> flags;
-	std::vector<std::string> positional;
-	bool has(const std::string &o) const { return opts.count(o) || flags.count(o); }
-	std::string get(const std::string &o, const std::string &def = "") const
-	{
-		auto it = opts.find(o);
-		return it == opts.end() ? def : it->second;
-	}
-};
-CliArgs cli_parse(int argc, char **argv, const std::set<std::string> &value_opts,
-		  const std::set<std::string> &flag_opts);
+// Saves r as a new immutable version in dir; sets r.version / r.supersedes;
+// updates `current` when !r.flagged.  Throws std::runtime_error with a message.
+void store_save(const std::string &dir, SolveResult &r);
 
 // "v0003" for 3, "-" for 0.
 std::string store_version_label(int version);
 
-}  // namespace lmscal
-
-namespace lmscal {
-// Exit codes of the store's subcommands: bad input or I/O, and bad usage.
-constexpr int kExitError = 1;
-constexpr int kExitUsage = 2;
 }  // namespace lmscal

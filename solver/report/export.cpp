@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS 2 forms, and
-// the `export` subcommand.  The conversion to roll-pitch-yaw is explained in
+// export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS 2 forms.
+// The conversion to roll-pitch-yaw is explained in
 // export.hpp and docs/store.md.
 #include "export.hpp"
 
@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "commands.hpp"
 #include "frames.hpp"
 #include "store.hpp"
 
@@ -248,50 +247,6 @@ std::string export_text(const SolveResult &r, ExportFormat f, const std::string 
 		return ros_text(r, parent_frame, child_frame);
 	}
 	throw std::invalid_argument("unknown export format");
-}
-
-int cmd_export(int argc, char **argv)
-{
-	static const char kUsage[] =
-		"usage: lmscal export --store DIR --scanner NAME [V] [--format yaml|json|matrix|urdf|ros]\n"
-		"                     [--parent FRAME] [--child FRAME]\n";
-	CliArgs a;
-	ExportFormat fmt = ExportFormat::Yaml;
-	std::string dir, scanner;
-	try {
-		a = cli_parse(argc, argv, {"--store", "--scanner", "--format", "--parent", "--child"}, {});
-		dir = a.get("--store");
-		scanner = a.get("--scanner");
-		if (dir.empty() || scanner.empty())
-			throw std::invalid_argument("--store DIR and --scanner NAME are required");
-		if (!store_scanner_name_ok(scanner))
-			throw std::invalid_argument("--scanner '" + scanner + "': not of [a-z0-9_-]+");
-		if (a.positional.size() > 1)
-			throw std::invalid_argument("at most one version");
-		if (!a.positional.empty())
-			store_parse_version(a.positional[0]);
-		if (a.has("--format"))
-			fmt = export_format_parse(a.get("--format"));
-	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
-		return kExitUsage;
-	}
-	try {
-		const int v = store_resolve(dir, scanner, a.positional.empty() ? nullptr : &a.positional[0]);
-		const SolveResult r = store_load(dir, scanner, v);
-		const std::string text = export_text(r, fmt, a.get("--parent", "vehicle"), a.get("--child", scanner));
-		if (r.flagged)
-			std::fprintf(stderr, "lmscal export: warning: %s of %s is flagged (failed checks)\n",
-				     store_version_label(v).c_str(), scanner.c_str());
-		std::fwrite(text.data(), 1, text.size(), stdout);
-	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
-		return kExitUsage;
-	} catch (const std::runtime_error &e) {
-		std::fprintf(stderr, "lmscal export: %s\n", e.what());
-		return kExitError;
-	}
-	return 0;
 }
 
 }  // namespace lmscal

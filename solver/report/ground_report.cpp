@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "cloud.hpp"
+#include "recording.hpp"
 #include "export.hpp"
 #include "report_html.hpp"
 

@@ -16,7 +16,6 @@
 
 #include <Eigen/Dense>
 
-#include "commands.hpp"
 #include "export.hpp"
 #include "frames.hpp"
 #include "store.hpp"

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // report_html.hpp — self-contained HTML reports (inline CSS and SVG, no
-// external resources): one solve (report_html_write in commands.hpp), and a
-// repeatability study.  The page and SVG helpers in namespace html are the
+// external resources): one solve, and a repeatability study.  The page and SVG helpers in namespace html are the
 // ones every report page uses (ground_report.cpp too), so all pages look alike.
 #pragma once
 
@@ -19,6 +18,8 @@ namespace lmscal {
 // extra_html: further sections (complete HTML, e.g. the ground profile of
 // ground_report.hpp) placed after the drawings.
 std::string report_html_solve(const SolveResult &r, const std::string &extra_html = std::string());
+// The page for one solve written to path; throws std::runtime_error on I/O error.
+void report_html_write(const std::string &path, const SolveResult &r);
 // report_html_write with extra sections; throws std::runtime_error on I/O error.
 void report_html_solve_write(const std::string &path, const SolveResult &r,
 			     const std::string &extra_html);

@@ -21,8 +21,9 @@
 #include <unistd.h>
 #include <vector>
 
-#include "cloud.hpp"
+#include "commands.hpp"
 #include "ply.hpp"
+#include "recording.hpp"
 
 using namespace lmscal;
 

@@ -4,7 +4,8 @@
 # solves of the paper's data saved as immutable versions, `current` moving
 # only for accepted results, a flagged solve kept but not current, eight
 # concurrent solvers getting distinct numbers, history/show/diff/export/repeat
-# on what was stored, the HTML report, and a damaged store reported by name.
+# on what was stored, the HTML report, a damaged store reported by name, and
+# bad usage exiting 1 in every subcommand.
 # No network; every command bounded by timeout; the temp dir always removed.
 . tests/e2e/lib.sh
 need_built "$LMSCAL"
@@ -144,4 +145,16 @@ grep -q "v0005.json: not JSON" "$T/dmg" || fail "torn message: $(cat "$T/dmg")"
 run history --store "$S" --scanner rear >"$T/hist2" 2>/dev/null
 [ "$(grep -c '^v00' "$T/hist2")" -eq 10 ] || fail "history does not list the 10 intact versions"
 ok "damage named"
+
+# Bad usage exits 1 in every subcommand (lmscal(1), EXIT STATUS), with a message.
+for args in "history --store $S" "show --store $S --scanner rear 1 2" "diff --store $S --scanner rear 1" \
+	"export --store $S --scanner rear --format pdf" "repeat --store $S --scanner rear 1" \
+	"repeat --runs x.csv --store $S" "history --bogus" "solve --vehicle" "solve --bogus" \
+	"plan --bogus" "cloud --bogus" "ground --bogus"; do
+	# shellcheck disable=SC2086
+	run $args >/dev/null 2>"$T/use"; rc=$?
+	[ $rc -eq 1 ] || fail "lmscal $args: exit $rc, want 1"
+	[ -s "$T/use" ] || fail "lmscal $args: no message"
+done
+ok "usage errors exit 1"
 echo "PASS: test_solver_store.sh"

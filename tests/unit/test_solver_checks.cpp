@@ -14,12 +14,12 @@
 
 #include <unistd.h>
 
+#include "adjust.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "frames.hpp"
 #include "ground_report.hpp"
 #include "solve.hpp"
-#include "adjust.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
 

@@ -16,12 +16,13 @@
 #include <unistd.h>
 #include <vector>
 
-#include "cloud.hpp"
-#include "run_command.hpp"
 #include "commands.hpp"
 #include "frames.hpp"
 #include "ply.hpp"
+#include "recording.hpp"
+#include "run_command.hpp"
 #include "solver_fixture.hpp"
+#include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>

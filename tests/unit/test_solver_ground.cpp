@@ -21,12 +21,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cloud.hpp"
-#include "run_command.hpp"
 #include "commands.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
+#include "recording.hpp"
+#include "run_command.hpp"
 #include "solver_fixture.hpp"
+#include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>

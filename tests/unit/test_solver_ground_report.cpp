@@ -17,10 +17,10 @@
 #include <unistd.h>
 #include <vector>
 
-#include "cloud.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
 #include "ground_report.hpp"
+#include "recording.hpp"
 #include "report_html.hpp"
 #include "solver_fixture.hpp"
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <unistd.h>
 
-#include "error.hpp"
 #include "csv.hpp"
+#include "error.hpp"
 #include "frames.hpp"
 #include "gsi.hpp"
 #include "landxml.hpp"

@@ -16,8 +16,10 @@
 #include "commands.hpp"
 #include "error.hpp"
 #include "repeat.hpp"
-#include "solver_fixture.hpp"
+#include "repeat_csv.hpp"
+#include "repeat_report.hpp"
 #include "run_command.hpp"
+#include "solver_fixture.hpp"
 #include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().

@@ -23,8 +23,8 @@
 
 #include "commands.hpp"
 #include "frames.hpp"
-#include "solver_fixture.hpp"
 #include "run_command.hpp"
+#include "solver_fixture.hpp"
 #include "store.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().

@@ -1,23 +1,17 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// cloud.hpp — the `lmscal cloud` and `lmscal ground` subcommands.
-//
-// cmd_cloud turns raw device->host CoLa-B recordings of one or more scanners
-// into a single binary PLY point cloud in the vehicle frame; cmd_ground checks,
-// on a parked van, that every scanner's view of the ground agrees with the
-// common ground plane (height offset and tilt).  Both take argv after the
-// subcommand word and return the process exit code (0 ok, 1 bad input,
-// 3 ground check flagged a scanner).
-//
-// Below the two entry points: the pieces they are built from, exposed for
-// the unit tests and the benchmark (recording reader, beam tables, the polar
-// mapping of docs/method.md §2).  The telegram decoding is proto/lmd.c's; nothing
-// here knows byte offsets.
+// recording.hpp — the scanner's raw device->host CoLa-B recordings read as
+// decoded scans, and what `lmscal cloud`, `lmscal ground` and the solve
+// report build on them: the streaming recording reader, the fused beam
+// tables, the polar mapping of docs/method.md §2, the bounded point sample,
+// and the poses they map with (from the command line or the version store).
+// The telegram decoding is proto/lmd.c's; nothing here knows byte offsets.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,11 +31,6 @@ extern "C" {
 #pragma GCC diagnostic pop
 
 namespace lmscal {
-
-int cmd_cloud(int argc, char **argv);
-int cmd_ground(int argc, char **argv);
-
-// ---- building blocks ------------------------------------------------------
 
 // docs/method.md §2: a beam with telegram angle θ and range r is the scanner-frame
 // point (−r·cos θ, 0, −r·sin θ).  The one place this mapping is written.
@@ -164,5 +153,31 @@ constexpr std::size_t kGroundMaxPoints = 200000;
 int cloud_sample_recording(const std::string &path, const Pose &vehicle_T_scanner,
                            std::size_t max_points, std::vector<Eigen::Vector3d> *points,
                            RecordingStats *stats, std::string *err);
+
+// Uniform sample of at most cap points of an unbounded stream (reservoir).
+class Reservoir {
+public:
+	explicit Reservoir(std::size_t cap) : cap_(cap), rng_(0x67726f756e64ull) {}
+	void add(const Eigen::Vector3d &p)
+	{
+		++seen_;
+		if (pts_.size() < cap_) {
+			pts_.push_back(p);
+			return;
+		}
+		std::uniform_int_distribution<std::uint64_t> u(0, seen_ - 1);
+		std::uint64_t k = u(rng_);
+		if (k < cap_)
+			pts_[std::size_t(k)] = p;
+	}
+	std::vector<Eigen::Vector3d> &points() { return pts_; }
+	std::uint64_t seen() const { return seen_; }
+
+private:
+	std::size_t cap_;
+	std::mt19937_64 rng_;
+	std::uint64_t seen_ = 0;
+	std::vector<Eigen::Vector3d> pts_;
+};
 
 }  // namespace lmscal

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// cloud_args.hpp — what `lmscal cloud` and `lmscal ground` share: their
+// usage, the options both take (--store, --pose, --scans, --echo and the
+// NAME[@V]=RECORDING words), the poses of the named recordings, a progress
+// line and the per-recording counters.
+#pragma once
+
+#include <cinttypes>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "recording.hpp"
+#include "result.hpp"
+
+namespace lmscal {
+
+extern const char kCloudUsage[];
+extern const char kGroundUsage[];
+
+struct Source {
+	std::string name;
+	int version = 0;          // store version, 0 = current
+	std::string path;
+	Pose pose;
+	std::string pose_from;    // "pose" or "store vNNNN"
+};
+
+struct Common {
+	std::string store;
+	std::vector<std::pair<std::string, std::string>> poses;   // name, text
+	std::vector<Source> sources;
+	bool have_range = false;
+	std::uint64_t first = 0, last = UINT64_MAX;   // inclusive, extended scan counter
+	unsigned echo_mask = kEchoAll;
+	unsigned decimate = 1;
+};
+
+// "lmscal CMD: MSG" on stderr.
+void fail_msg(const char *cmd, const std::string &msg);
+// Decimal digits only, at most max: 0, else -1.
+int parse_uint(const std::string &s, std::uint64_t max, std::uint64_t *out);
+// A finite number: 0, else -1.
+int parse_double(const std::string &s, double *out);
+
+// A command's own option: extra(opt, value) returns 1 when it took the
+// option (value consumed), 2 for a flag, 0 when unknown, -1 on a bad value
+// (after printing why).  value is null when opt is the last word.
+using CloudExtraOption = std::function<int(const std::string &opt, const char *value)>;
+// Parses the options both commands share and resolves every source's pose;
+// unknown words are errors.  0, or -1 after printing why.
+int parse_common(int argc, char **argv, const char *cmd, Common *c, const CloudExtraOption &extra);
+
+// A progress line on a terminal, redrawn at most 5 times a second.
+class Progress {
+public:
+	explicit Progress(const char *cmd) : cmd_(cmd), tty_(isatty(STDERR_FILENO) == 1) {}
+	~Progress() { done(); }
+	// force: draw even within 0.2 s of the last line (the final figures).
+	void update(const std::string &name, std::uint64_t scans, std::uint64_t points,
+	            std::uint64_t bytes, std::uint64_t total, bool force = false)
+	{
+		if (!tty_)
+			return;
+		timespec now;
+		clock_gettime(CLOCK_MONOTONIC, &now);
+		double t = double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
+		if (shown_ && !force && t - last_ < 0.2)
+			return;
+		last_ = t;
+		shown_ = true;
+		int pct = total ? int(100.0 * double(bytes) / double(total)) : 0;
+		std::fprintf(stderr, "\rlmscal %s: %s %3d%%  %" PRIu64 " scans  %" PRIu64 " points\x1b[K",
+		             cmd_, name.c_str(), pct, scans, points);
+		std::fflush(stderr);
+	}
+	void done()
+	{
+		if (tty_ && shown_) {
+			std::fputc('\n', stderr);
+			shown_ = false;
+		}
+	}
+
+private:
+	const char *cmd_;
+	bool tty_;
+	bool shown_ = false;
+	double last_ = 0;
+};
+
+// Bytes in the file, 0 when unknown (the progress line's 100 %).
+std::uint64_t file_size(const std::string &path);
+// Keeps only printable ASCII so a file name cannot break a PLY header line.
+std::string printable(const std::string &s);
+// "x,y,z,alpha,beta,gamma" with 6 decimals.
+std::string pose_text(const Pose &p);
+// Warnings for what the reader skipped in s's recording.
+void warn_stats(const char *cmd, const Source &s, const RecordingStats &st);
+// The counters of one recording for the JSON output.
+nlohmann::json stats_json(const Source &s, const RecordingStats &st);
+
+}  // namespace lmscal

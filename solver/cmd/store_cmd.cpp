@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// store_cmd.cpp — helpers of the store's reading subcommands.
+#include "store_cmd.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "frames.hpp"
+#include "store.hpp"
+
+namespace lmscal {
+
+// "1.2345"-style fixed formatting.
+std::string fmt(double v, int decimals)
+{
+	if (!std::isfinite(v))
+		return "-";
+	char b[64];
+	std::snprintf(b, sizeof b, "%.*f", decimals, v);
+	return b;
+}
+
+std::string fmt_signed(double v, int decimals)
+{
+	if (!std::isfinite(v))
+		return "-";
+	char b[64];
+	std::snprintf(b, sizeof b, "%+.*f", decimals, v);
+	return b;
+}
+
+// Common options; throws std::invalid_argument on bad usage.
+StoreCmd store_cmd_args(int argc, char **argv, std::set<std::string> value_opts,
+			std::set<std::string> flag_opts)
+{
+	value_opts.insert("--store");
+	value_opts.insert("--scanner");
+	StoreCmd c;
+	c.args = cli_parse(argc, argv, value_opts, flag_opts);
+	c.dir = c.args.get("--store");
+	c.scanner = c.args.get("--scanner");
+	if (c.dir.empty())
+		throw std::invalid_argument("--store DIR is required");
+	if (c.scanner.empty())
+		throw std::invalid_argument("--scanner NAME is required");
+	if (!store_scanner_name_ok(c.scanner))
+		throw std::invalid_argument("--scanner '" + c.scanner + "': not of [a-z0-9_-]+");
+	return c;
+}
+
+const char *const kStoreParamNames[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+
+void pose_values(const Pose &p, double v[6])
+{
+	v[0] = p.x_m;
+	v[1] = p.y_m;
+	v[2] = p.z_m;
+	v[3] = p.alpha_deg;
+	v[4] = p.beta_deg;
+	v[5] = p.gamma_deg;
+}
+
+std::string pose_row(const Pose &p, bool sigma)
+{
+	double v[6];
+	pose_values(p, v);
+	std::string s;
+	char b[64];
+	for (int i = 0; i < 6; i++) {
+		if (!sigma)
+			std::snprintf(b, sizeof b, " %10s", fmt(i < 3 ? v[i] : wrap360(v[i]), 4).c_str());
+		else if (i < 3)   // sigmas of translations in mm read better
+			std::snprintf(b, sizeof b, " %10s", (fmt(v[i] * 1000.0, 2) + "mm").c_str());
+		else
+			std::snprintf(b, sizeof b, " %10s", fmt(v[i], 4).c_str());
+		s += b;
+	}
+	return s;
+}
+
+int report_error(const std::exception &e, bool usage, const char *cmd)
+{
+	std::fprintf(stderr, "lmscal %s: %s\n", cmd, e.what());
+	if (usage)
+		std::fprintf(stderr, "usage: lmscal %s --store DIR --scanner NAME %s\n", cmd,
+			     std::strcmp(cmd, "history") == 0 ? "" :
+			     std::strcmp(cmd, "show") == 0   ? "[V] [--json]" :
+							       "V1 V2 [--json]");
+	return usage ? kExitUsage : kExitError;
+}
+
+}  // namespace lmscal
