@@ -15,6 +15,7 @@
 #include "report_text.hpp"
 #include "result.hpp"
 #include "solve.hpp"
+#include "solve_inputs.hpp"
 #include "store.hpp"
 
 namespace lmscal {

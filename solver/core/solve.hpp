@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// solve.hpp — one `lmscal solve`: inputs read and checked, common points
-// assembled (from --points or from the results log with matching), the
-// vehicle frame (docs/method.md §6), the scanner -> TS adjustment and the
-// extrinsics (docs/method.md §7) with propagated standard deviations, and the
-// checks (empirical range, σ0 plausibility, outliers, roof geometry).
+// solve.hpp — the computation of one `lmscal solve` (its inputs are read by
+// solve_inputs.hpp): the vehicle frame (docs/method.md §6), the scanner -> TS
+// adjustment and the extrinsics (docs/method.md §7) with propagated standard
+// deviations, and the checks (empirical range, σ0 plausibility, outliers, roof geometry).
 #pragma once
 
 #include <string>
@@ -16,18 +15,6 @@
 #include "vehicle.hpp"
 
 namespace lmscal {
-
-struct SolveOptions {
-	std::string vehicle_path;
-	std::string scanner;
-	std::vector<std::string> survey_paths;
-	std::string spheres_path;    // exactly one of spheres_path, points_path
-	std::string points_path;
-	std::string match;           // --match value, empty when not given
-	bool estimate_scale = false;
-	CsvDialect csv;              // --csv-delimiter / --csv-decimal, for the survey CSV files
-	std::string store_dir;       // --store: the empirical range from its history
-};
 
 // One common point, known in both frames with its covariances (m²).
 struct CommonObs {
@@ -47,16 +34,6 @@ struct CommonObs {
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
 			  bool estimate_scale, const EmpiricalWindow *window = nullptr);
-
-// The extrinsics of the store's accepted versions of sc, oldest first, that
-// were solved against sc's current vehicle-file window (vehicle.hpp).
-// Unreadable versions are skipped with a warning.
-std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
-				std::vector<std::string> *warnings);
-
-// The whole command from files.  Warnings (skipped log lines, merged fixes)
-// are appended to warnings.  Throws InputError on bad input.
-SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings);
 
 // σ0 bounds used by the check: two-sided 99 % chi-square interval for redundancy r.
 void sigma0_bounds(int redundancy, double *lo, double *hi);

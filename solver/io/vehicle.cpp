@@ -9,6 +9,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "repeat.hpp"
+#include "survey.hpp"
 #include "yaml_util.hpp"
 
 namespace lmscal {
@@ -106,7 +107,12 @@ ScannerConfig read_scanner(const std::string &file, const YamlNode &n, const std
 
 VehicleConfig vehicle_load(const std::string &path)
 {
-	YamlNode root = yaml_load_file(path);
+	return vehicle_parse(path, read_text_file(path));
+}
+
+VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
+{
+	YamlNode root = yaml_load_text(path, text);
 	VehicleConfig c;
 	c.path = path;
 	yaml_check_keys(path, root, "", {"edge_a", "edge_b", "front_antenna", "rear_antenna",

@@ -84,45 +84,37 @@ YamlNode convert(const std::string &file, yaml_document_t *doc, yaml_node_t *nod
 
 }  // namespace
 
-YamlNode yaml_load_file(const std::string &path)
+YamlNode yaml_load_text(const std::string &name, const std::string &text)
 {
-	FILE *f = std::fopen(path.c_str(), "rb");
-	if (!f)
-		input_fail(path, 0, "", std::string("cannot open: ") + std::strerror(errno));
 	yaml_parser_t parser;
 	yaml_document_t doc;
-	if (!yaml_parser_initialize(&parser)) {
-		std::fclose(f);
+	if (!yaml_parser_initialize(&parser))
 		throw std::runtime_error("libyaml: out of memory");
-	}
-	yaml_parser_set_input_file(&parser, f);
+	yaml_parser_set_input_string(&parser, reinterpret_cast<const unsigned char *>(text.data()),
+				     text.size());
 	if (!yaml_parser_load(&parser, &doc)) {
 		std::string msg = parser.problem ? parser.problem : "syntax error";
 		YamlPos line = pos(parser.problem_mark);
 		yaml_parser_delete(&parser);
-		std::fclose(f);
-		input_fail(path, line, "", "YAML: " + msg);
+		input_fail(name, line, "", "YAML: " + msg);
 	}
 	yaml_node_t *root = yaml_document_get_root_node(&doc);
 	if (!root) {
 		yaml_document_delete(&doc);
 		yaml_parser_delete(&parser);
-		std::fclose(f);
-		input_fail(path, 0, "", "empty document");
+		input_fail(name, 0, "", "empty document");
 	}
 	YamlNode out;
 	try {
 		long count = 0;
-		out = convert(path, &doc, root, 0, &count);
+		out = convert(name, &doc, root, 0, &count);
 	} catch (...) {
 		yaml_document_delete(&doc);
 		yaml_parser_delete(&parser);
-		std::fclose(f);
 		throw;
 	}
 	yaml_document_delete(&doc);
 	yaml_parser_delete(&parser);
-	std::fclose(f);
 	return out;
 }
 

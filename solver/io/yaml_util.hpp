@@ -38,9 +38,9 @@ struct YamlNode {
 	std::vector<YamlPos> key_lines; // Mapping: position of each key
 };
 
-// Loads path; throws InputError on syntax errors, duplicate keys or an empty
-// document.
-YamlNode yaml_load_file(const std::string &path);
+// Loads the YAML document text (name is used in messages); throws
+// InputError on syntax errors, duplicate keys or an empty document.
+YamlNode yaml_load_text(const std::string &name, const std::string &text);
 
 // Typed access with errors naming file, line and the dotted field path.
 double yaml_number(const std::string &file, const YamlNode &n, const std::string &field);

@@ -13,6 +13,7 @@
 
 #include "frames.hpp"
 #include "solve.hpp"
+#include "solve_inputs.hpp"
 
 using namespace lmscal;
 

@@ -20,6 +20,7 @@
 #include "frames.hpp"
 #include "ground_report.hpp"
 #include "solve.hpp"
+#include "solve_inputs.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
 

@@ -6,17 +6,31 @@
 // common points, the truth lies inside the reported 3σ in ≥ 99 % of 1000
 // runs for every extrinsic parameter; and the invariance property: the TS
 // frame translated by up to 1e7 m and rotated about the vertical leaves the
-// extrinsics and their sigmas where they were.
+// extrinsics and their sigmas where they were.  Each input is hashed from
+// the bytes that were parsed (a results log served by a FIFO).
 #include <algorithm>
+#include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <mutex>
 #include <random>
+#include <sstream>
 #include <string>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "error.hpp"
 #include "frames.hpp"
+#include "sha256.hpp"
 #include "solve.hpp"
+#include "solve_inputs.hpp"
 #include "survey.hpp"
 #include "vehicle.hpp"
 
@@ -502,6 +516,105 @@ static void test_unusable_points(void **state)
 	}
 }
 
+// The stored hash of an input is of the bytes the solve parsed.  While the
+// daemon appends to the day's log, reading the file a second time to hash it
+// would describe records the solve never saw.  The log here is a FIFO: a
+// writer hands over the whole log once; should the solve open it again, the
+// writer answers that open with a single further record, whose hash is not
+// the log's.  The writer gives the solve up to 10 s to finish before it
+// looks for a second reader; the test takes that long only when it fails.
+static void test_log_hashed_as_parsed(void **state)
+{
+	(void)state;
+	std::ifstream in("tests/data/solver/paper_spheres.jsonl", std::ios::binary);
+	std::ostringstream ss;
+	ss << in.rdbuf();
+	const std::string log = ss.str();
+	assert_true(log.size() > 100);
+	const std::string later = log.substr(0, log.find('\n') + 1);
+	char dir[] = "/tmp/lmscal-solve-fifo.XXXXXX";
+	assert_non_null(mkdtemp(dir));
+	const std::string fifo = std::string(dir) + "/lmscald-2026-01-01.jsonl";
+	assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
+
+	std::mutex mu;
+	std::condition_variable cv;
+	bool solved = false;
+	bool second_open = false;
+	std::thread writer([&] {
+		const int fd = open(fifo.c_str(), O_WRONLY | O_CLOEXEC);   // until the solve opens it
+		if (fd >= 0) {
+			size_t off = 0;
+			while (off < log.size()) {
+				const ssize_t n = write(fd, log.data() + off, log.size() - off);
+				if (n <= 0)
+					break;
+				off += (size_t)n;
+			}
+			close(fd);
+		}
+		std::unique_lock<std::mutex> lk(mu);
+		if (cv.wait_for(lk, std::chrono::seconds(10), [&] { return solved; }))
+			return;
+		// Not finished: the solve may be blocked opening the log once more.
+		const int fd2 = open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+		if (fd2 >= 0) {
+			second_open = true;
+			if (write(fd2, later.data(), later.size()) < 0)
+				std::fprintf(stderr, "write to the FIFO: %s\n", std::strerror(errno));
+			close(fd2);
+		}
+	});
+	SolveOptions o = paper_options("etc/vehicle.yaml");
+	o.points_path.clear();
+	o.spheres_path = fifo;
+	std::vector<std::string> warn;
+	SolveResult r;
+	std::string err;
+	try {
+		r = solve_from_files(o, &warn);
+	} catch (const std::exception &e) {
+		err = e.what();
+	}
+	{
+		std::lock_guard<std::mutex> lk(mu);
+		solved = true;
+	}
+	cv.notify_all();
+	writer.join();
+	unlink(fifo.c_str());
+	rmdir(dir);
+	if (!err.empty()) {
+		print_error("solve: %s\n", err.c_str());
+		fail();
+	}
+	assert_false(second_open);
+	int logs = 0;
+	for (const InputFile &f : r.inputs)
+		if (f.role == "spheres") {
+			logs++;
+			assert_string_equal(f.path.c_str(), fifo.c_str());
+			assert_string_equal(f.sha256.c_str(), sha256_hex(log).c_str());
+		}
+	assert_int_equal(logs, 1);
+	// The fixes of the log were used: the three spheres and the feature point.
+	assert_true(r.points.size() >= 4);
+}
+
+// Every input's hash is that of its file's bytes.
+static void test_inputs_hashed(void **state)
+{
+	(void)state;
+	std::vector<std::string> warn;
+	const SolveResult r = solve_from_files(paper_options("etc/vehicle.yaml"), &warn);
+	assert_int_equal(r.inputs.size(), 3);
+	const char *const roles[3] = {"vehicle", "survey", "points"};
+	for (size_t i = 0; i < 3; i++) {
+		assert_string_equal(r.inputs[i].role.c_str(), roles[i]);
+		assert_string_equal(r.inputs[i].sha256.c_str(), sha256_file_hex(r.inputs[i].path).c_str());
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -514,6 +627,8 @@ int main(void)
 		cmocka_unit_test(test_paper_on_grid),
 		cmocka_unit_test(test_dialects_solve_alike),
 		cmocka_unit_test(test_unusable_points),
+		cmocka_unit_test(test_log_hashed_as_parsed),
+		cmocka_unit_test(test_inputs_hashed),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

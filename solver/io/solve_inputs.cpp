@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// solve_inputs.cpp — `lmscal solve` from its input files: each file read
+// once into a buffer that is both hashed (the version's `inputs`) and
+// parsed, the common points assembled from the --points file or the results
+// log (with matching), the store's history for the empirical range, and the
+// computation of solve.cpp.
+#include "solve_inputs.hpp"
+
+#include <algorithm>
+#include <ctime>
+#include <map>
+#include <set>
+#include <utility>
+
+#include "error.hpp"
+#include "match.hpp"
+#include "sha256.hpp"
+#include "spheres.hpp"
+#include "store.hpp"
+#include "textio.hpp"
+
+namespace lmscal {
+
+namespace {
+
+std::string now_rfc3339()
+{
+	std::time_t t = std::time(nullptr);
+	std::tm tm;
+	gmtime_r(&t, &tm);
+	char buf[32];
+	std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	return buf;
+}
+
+}  // namespace
+
+std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
+				std::vector<std::string> *warnings)
+{
+	std::vector<Pose> out;
+	std::vector<int> versions;
+	try {
+		versions = store_versions(dir, sc.name);
+	} catch (const std::exception &e) {
+		if (warnings)
+			warnings->push_back(std::string("store history not used: ") + e.what());
+		return out;
+	}
+	for (int v : versions) {
+		SolveResult h;
+		try {
+			h = store_load(dir, sc.name, v);
+		} catch (const std::exception &e) {
+			if (warnings)
+				warnings->push_back(std::string("store history: ") + e.what() + "; skipped");
+			continue;
+		}
+		if (h.flagged)
+			continue;
+		bool same = true;
+		for (int k = 0; k < 6 && same; ++k) {
+			const std::string key = std::string("empirical_range.") + kPoseParamNames[k];
+			auto c = h.settings.find(key + ".centre"), t = h.settings.find(key + ".tolerance");
+			same = sc.range[k].set ? c != h.settings.end() && t != h.settings.end() &&
+						 c->second == sc.range[k].centre && t->second == sc.range[k].tolerance
+					       : c == h.settings.end();
+		}
+		if (same)
+			out.push_back(h.extrinsics.value);
+	}
+	return out;
+}
+
+SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings)
+{
+	// Each file is read once: the bytes parsed are the bytes hashed, even
+	// while the daemon appends to the day's results log.
+	std::vector<InputFile> inputs;
+	auto read_input = [&](const std::string &role, const std::string &path, size_t max_bytes) {
+		std::string bytes = read_text_file(path, max_bytes);
+		inputs.push_back({role, path, sha256_hex(bytes)});
+		return bytes;
+	};
+	const VehicleConfig veh = vehicle_parse(opt.vehicle_path, read_input("vehicle", opt.vehicle_path, 0));
+	const ScannerConfig *sc = veh.scanner(opt.scanner);
+	if (!sc) {
+		std::string known;
+		for (const auto &s : veh.scanners)
+			known += (known.empty() ? "" : ", ") + s.name;
+		throw InputError(opt.vehicle_path + ":0: scanners: no scanner '" + opt.scanner +
+				 "' (known: " + known + ")");
+	}
+	if (opt.survey_paths.empty())
+		throw InputError("usage: at least one --survey FILE is needed");
+	if (opt.spheres_path.empty() == opt.points_path.empty())
+		throw InputError("usage: give exactly one of --spheres LOG and --points FILE");
+
+	std::vector<std::vector<SurveyPoint>> files;
+	for (const auto &p : opt.survey_paths)
+		files.push_back(survey_parse(p, read_input("survey", p, kMaxInputBytes), veh.sphere_radius_m,
+					     nullptr, opt.csv));
+	const std::map<std::string, SurveyPoint> survey =
+		survey_merge(files, survey_repeat_tolerance_m(veh.ts_sigma_m), warnings);
+	std::string survey_names;
+	for (const auto &p : opt.survey_paths)
+		survey_names += (survey_names.empty() ? "" : ", ") + p;
+	// A point the files hold but cannot give (a value not measured, repeats
+	// that disagree) is an error only where the calibration needs it.
+	std::set<std::string> used_ids;
+	auto usable = [&](std::map<std::string, SurveyPoint>::const_iterator it,
+			  const std::string &role) -> const SurveyPoint & {
+		if (!it->second.unusable.empty())
+			throw InputError(it->second.unusable + " (needed as " + role + ")");
+		used_ids.insert(it->first);
+		return it->second;
+	};
+
+	const auto roof_ids = veh.roof_ids();
+	static const char *const roles[6] = {"edge_a[0]", "edge_a[1]", "edge_b[0]", "edge_b[1]",
+					     "front_antenna", "rear_antenna"};
+	Eigen::Vector3d roof[6];
+	for (int i = 0; i < 6; ++i) {
+		auto it = survey.find(roof_ids[i]);
+		if (it == survey.end())
+			throw InputError(survey_names + ":0: " + roles[i] + ": roof point '" + roof_ids[i] +
+					 "' is not in the survey");
+		roof[i] = usable(it, std::string("the roof point ") + roles[i]).xyz_m;
+	}
+	try {
+		vehicle_frame_from_roof(roof, veh.antenna_height_m, veh.heading);
+	} catch (const InputError &e) {
+		// Name where the roof points and their roles come from.
+		throw InputError(survey_names + ":0: " + e.what() + " (roles from " + opt.vehicle_path + ")");
+	}
+	auto feat = survey.find(sc->feature_id);
+	if (feat == survey.end())
+		throw InputError(survey_names + ":0: feature_id: feature point '" + sc->feature_id +
+				 "' of scanner " + sc->name + " is not in the survey");
+	usable(feat, "the feature point of scanner " + sc->name);
+
+	const Eigen::Matrix3d cov_T = veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
+	std::vector<std::pair<std::string, std::string>> explicit_match;
+	if (!opt.match.empty())
+		explicit_match = match_parse_option(opt.match);
+
+	std::vector<CommonObs> obs;
+	CommonObs fo;
+	fo.id = sc->feature_id;
+	fo.source = "feature point (" + opt.vehicle_path + ")";
+	fo.p_S = sc->feature_xyz_m;
+	fo.p_T = feat->second.xyz_m;
+	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
+	fo.cov_T = cov_T;
+	fo.evidence.kind = "feature";
+	fo.evidence.source = opt.vehicle_path + ":" + std::to_string(sc->line) + " (scanner " + sc->name +
+			     ", feature_xyz_m)";
+
+	SolveResult r;
+	auto ts_point = [&](const std::string &id, const std::string &where) -> const SurveyPoint & {
+		auto it = survey.find(id);
+		if (it == survey.end())
+			throw InputError(where + ": TS point '" + id + "' is not in the survey (" +
+					 survey_names + ")");
+		return usable(it, "a common point (" + where + ")");
+	};
+	if (!opt.points_path.empty()) {
+		const auto pts = xyz_csv_parse(opt.points_path,
+					       read_input("points", opt.points_path, kMaxInputBytes));
+		std::map<std::string, std::string> point_to_ts;   // points id -> TS id
+		for (const auto &m : explicit_match)
+			point_to_ts[m.second] = m.first;
+		std::set<std::string> seen;
+		for (const auto &p : pts) {
+			const std::string where = opt.points_path + ":" + std::to_string(p.line);
+			if (p.id == sc->feature_id) {
+				// The file's own value and precision: its points are one table.
+				fo.p_S = p.xyz_m;
+				fo.source = where;
+				fo.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
+				fo.evidence.kind = "points";
+				fo.evidence.source = where;
+				continue;
+			}
+			std::string ts_id = p.id;
+			if (!explicit_match.empty()) {
+				auto it = point_to_ts.find(p.id);
+				if (it == point_to_ts.end())
+					continue;   // only the listed pairs are used
+				ts_id = it->second;
+			}
+			if (!seen.insert(ts_id).second)
+				throw InputError(where + ": id: TS point '" + ts_id + "' used twice");
+			CommonObs o;
+			o.id = ts_id;
+			o.source = where;
+			o.p_S = p.xyz_m;
+			o.p_T = ts_point(ts_id, where + ": id").xyz_m;
+			o.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
+			o.cov_T = cov_T;
+			o.evidence.kind = "points";
+			o.evidence.source = where;
+			obs.push_back(o);
+		}
+		for (const auto &m : explicit_match) {
+			bool found = false;
+			for (const auto &p : pts)
+				found = found || p.id == m.second;
+			if (!found)
+				throw InputError("--match: point '" + m.second + "' is not in " + opt.points_path);
+		}
+	} else {
+		auto fixes = spheres_merge(spheres_parse(opt.spheres_path, read_input("spheres", opt.spheres_path, 0),
+							 sc->name, warnings),
+					   warnings);
+		if (fixes.empty())
+			throw InputError(opt.spheres_path + ":0: scanner: no usable sphere fixes of scanner '" +
+					 sc->name + "'");
+		auto sphere_obs = [&](const SphereFix &f, const std::string &ts_id) {
+			CommonObs o;
+			o.id = ts_id;
+			o.source = opt.spheres_path + ":" + std::to_string(f.line) + " sphere " + f.id;
+			o.p_S = f.xyz_m;
+			o.cov_S = Eigen::Matrix3d::Zero();
+			for (int a = 0; a < 3; ++a) {
+				const double s = std::max(f.sigma_m(a), veh.sphere_sigma_floor_m);
+				o.cov_S(a, a) = s * s;
+			}
+			o.p_T = ts_point(ts_id, "--spheres").xyz_m;
+			o.cov_T = cov_T;
+			PointEvidence &e = o.evidence;
+			e.kind = "sphere";
+			e.source = opt.spheres_path + ":" + std::to_string(f.line);
+			e.fix_id = f.id;
+			e.merged_ids = f.ids.empty() ? std::vector<std::string>{f.id} : f.ids;
+			e.scanner = sc->name;
+			e.state = f.state;
+			e.quality = f.quality;
+			e.time = f.time;
+			e.scans = f.scans;
+			e.first_scan = f.first_scan;
+			e.last_scan = f.last_scan;
+			e.points_per_scan = f.points;
+			e.rms_m = f.rms_m;
+			for (int a = 0; a < 3; ++a)
+				e.sigma_m[a] = f.sigma_m(a);
+			return o;
+		};
+		if (!explicit_match.empty()) {
+			std::set<const SphereFix *> used;
+			for (const auto &m : explicit_match) {
+				const SphereFix *hit = nullptr;
+				for (const auto &f : fixes)
+					for (const auto &id : f.ids)
+						if (id == m.second)
+							hit = &f;
+				if (!hit)
+					throw InputError("--match: sphere '" + m.second + "' is not among the fixes of scanner '" +
+							 sc->name + "' in " + opt.spheres_path);
+				if (!used.insert(hit).second)
+					throw InputError("--match: sphere '" + m.second +
+							 "' is the same fix as another entry (merged ids)");
+				obs.push_back(sphere_obs(*hit, m.first));
+			}
+		} else {
+			std::set<std::string> excluded(roof_ids.begin(), roof_ids.end());
+			for (const auto &s : veh.scanners)
+				excluded.insert(s.feature_id);
+			std::vector<std::string> cand_ids, sph_ids;
+			std::vector<Eigen::Vector3d> cand_T, sph_S;
+			for (const auto &kv : survey)
+				if (!excluded.count(kv.first) && kv.second.unusable.empty()) {
+					cand_ids.push_back(kv.first);
+					cand_T.push_back(kv.second.xyz_m);
+				}
+			for (const auto &f : fixes) {
+				sph_ids.push_back(f.id);
+				sph_S.push_back(f.xyz_m);
+			}
+			MatchResult mr = match_spheres(fo.p_S, fo.p_T, sph_ids, sph_S, cand_ids, cand_T,
+						       veh.match_tolerance_m);
+			for (const auto &pr : mr.pairs)
+				obs.push_back(sphere_obs(fixes[pr.first], cand_ids[pr.second]));
+		}
+	}
+	obs.insert(obs.begin(), fo);
+	for (const auto &kv : survey)
+		if (!kv.second.unusable.empty() && !used_ids.count(kv.first) && warnings)
+			warnings->push_back(kv.second.unusable + " (point not used)");
+	std::vector<Pose> history;
+	if (!opt.store_dir.empty())
+		history = store_history(opt.store_dir, *sc, warnings);
+	const EmpiricalWindow window = empirical_window(*sc, history);
+	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
+	if (!opt.store_dir.empty() && window.source != "store history")
+		for (Check &c : r.checks)
+			if (c.name == "empirical_range")
+				c.basis += " (the store has " + std::to_string(history.size()) + " of the " +
+					   std::to_string(kWindowMinVersions) + " accepted versions its own window needs)";
+	r.time_utc = now_rfc3339();
+	r.inputs = std::move(inputs);
+	return r;
+}
+
+}  // namespace lmscal
