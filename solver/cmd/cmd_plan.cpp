@@ -22,10 +22,12 @@
 #include "error.hpp"
 #include "plan.hpp"
 #include "report_html.hpp"
-#include "spheres.hpp"
+#include "resultslog.hpp"
 #include "store.hpp"
 #include "survey.hpp"
+#include "survey_read.hpp"
 #include "vehicle.hpp"
+#include "vehicle_read.hpp"
 
 namespace lmscal {
 

@@ -14,6 +14,7 @@
 #include "report_html.hpp"
 #include "report_text.hpp"
 #include "result.hpp"
+#include "result_json.hpp"
 #include "solve.hpp"
 #include "solve_inputs.hpp"
 #include "store.hpp"

@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 namespace lmscal {
 
 // Six parameters of a transform source -> target (docs/method.md §3):
@@ -104,9 +102,5 @@ struct SolveResult {
 	int supersedes = 0;            // previous accepted version, 0 = none
 };
 
-// JSON of the contract (docs/design.md, lmscal --json) plus the store's fields.
-nlohmann::json to_json(const SolveResult &r);
-SolveResult result_from_json(const nlohmann::json &j);   // throws on bad input
-nlohmann::json pose_json(const PoseEstimate &p);
 
 }  // namespace lmscal

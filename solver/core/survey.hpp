@@ -5,15 +5,9 @@
 // Leica GSI-8/GSI-16 (coordinates or polar blocks, gsi.hpp) and LandXML
 // <CgPoint> (landxml.hpp).
 //
-// A reader returns every record as the file has it, repeats included, and a
-// point it cannot use (a value written as dashes, a polar block without its
-// distance) as a record with `unusable` saying why: that is an error only
-// if the calibration needs the point.  survey_merge() then joins repeated ids
-// of all files: within the TS precision they become their mean (with a
-// note), further apart the point is unusable, naming both places.
+// The points and the CSV dialect; the readers are in io/survey_read.hpp.
 #pragma once
 
-#include <map>
 #include <string>
 #include <vector>
 
@@ -38,36 +32,5 @@ struct CsvDialect {
 	char delimiter = 0;
 	enum class Decimal { Detect, Point, Comma } decimal = Decimal::Detect;
 };
-
-// Reads one file of any format; throws InputError naming file, line and field.
-std::vector<SurveyPoint> survey_read(const std::string &path, double sphere_radius_m,
-				     SurveyFormat *format_out = nullptr,
-				     const CsvDialect &dialect = CsvDialect());
-// The same from a string (tests); name is used in messages.
-std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string &text,
-				      double sphere_radius_m, SurveyFormat *format_out = nullptr,
-				      const CsvDialect &dialect = CsvDialect());
-
-// Cartesian CSV only (the --points file), same header rules; an id repeated
-// with coordinates more than 1e-6 m apart is an error, an identical repeat
-// is kept once.
-std::vector<SurveyPoint> xyz_csv_parse(const std::string &name, const std::string &text,
-				       const CsvDialect &dialect = CsvDialect());
-
-// The tolerance for two measurements of one point with σ per axis each:
-// 99 % of their distances are below it (√2·σ·√χ²₃(0.99) ≈ 4.76·σ).
-double survey_repeat_tolerance_m(double ts_sigma_m);
-
-// Joins the files' records by id.  Usable records of one id within
-// same_tol_m of each other become their mean (a note in *notes when they were
-// not identical); further apart, the point is kept with `unusable` naming
-// both places and their distance.  Unusable records are dropped when the id
-// has a usable one.
-std::map<std::string, SurveyPoint> survey_merge(const std::vector<std::vector<SurveyPoint>> &files,
-						double same_tol_m, std::vector<std::string> *notes);
-
-// Reads a whole file into a string, refusing files over max_bytes (0: no
-// limit); throws InputError naming it.
-std::string read_text_file(const std::string &path, size_t max_bytes = 0);
 
 }  // namespace lmscal

@@ -108,10 +108,6 @@ struct VehicleConfig {
 	const ScannerConfig *scanner(const std::string &name) const;
 };
 
-// Reads and validates path; throws InputError (`FILE:LINE: field: message`).
-VehicleConfig vehicle_load(const std::string &path);
-// The same from the file's bytes; path is used in messages.
-VehicleConfig vehicle_parse(const std::string &path, const std::string &text);
 
 // Names of the six pose parameters as used in the file and messages.
 extern const char *const kPoseParamNames[6];

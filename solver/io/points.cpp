@@ -2,6 +2,7 @@
 // points.cpp — reading the --points CSV (scanner frame) with the survey
 // module's cartesian CSV parser.
 #include "points.hpp"
+#include "survey_read.hpp"
 
 #include "textio.hpp"
 

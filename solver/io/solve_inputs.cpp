@@ -14,10 +14,12 @@
 
 #include "error.hpp"
 #include "match.hpp"
+#include "resultslog.hpp"
 #include "sha256.hpp"
-#include "spheres.hpp"
 #include "store.hpp"
+#include "survey_read.hpp"
 #include "textio.hpp"
+#include "vehicle_read.hpp"
 
 namespace lmscal {
 

@@ -8,6 +8,7 @@
 // Two solvers saving at once serialise on an flock and, should that be
 // unavailable (NFS without locks), still cannot take the same number: the
 // loser of the link gets EEXIST and tries the next one.
+#include "result_json.hpp"
 #include "store.hpp"
 
 #include <algorithm>

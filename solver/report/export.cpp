@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "frames.hpp"
+#include "result_json.hpp"
 #include "store.hpp"
 
 namespace lmscal {

@@ -23,6 +23,7 @@
 #include "solve_inputs.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
+#include "vehicle_read.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>

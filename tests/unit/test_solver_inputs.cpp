@@ -21,10 +21,12 @@
 #include "gsi.hpp"
 #include "landxml.hpp"
 #include "match.hpp"
-#include "spheres.hpp"
+#include "resultslog.hpp"
 #include "survey.hpp"
+#include "survey_read.hpp"
 #include "textio.hpp"
 #include "vehicle.hpp"
+#include "vehicle_read.hpp"
 
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
 #include <stdarg.h>

@@ -32,6 +32,7 @@
 #include "solve.hpp"
 #include "solve_inputs.hpp"
 #include "survey.hpp"
+#include "survey_read.hpp"
 #include "vehicle.hpp"
 
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
@@ -588,7 +589,6 @@ static void test_log_hashed_as_parsed(void **state)
 		print_error("solve: %s\n", err.c_str());
 		fail();
 	}
-	assert_false(second_open);
 	int logs = 0;
 	for (const InputFile &f : r.inputs)
 		if (f.role == "spheres") {
@@ -597,6 +597,7 @@ static void test_log_hashed_as_parsed(void **state)
 			assert_string_equal(f.sha256.c_str(), sha256_hex(log).c_str());
 		}
 	assert_int_equal(logs, 1);
+	assert_false(second_open);
 	// The fixes of the log were used: the three spheres and the feature point.
 	assert_true(r.points.size() >= 4);
 }

@@ -23,6 +23,7 @@
 
 #include "commands.hpp"
 #include "frames.hpp"
+#include "result_json.hpp"
 #include "run_command.hpp"
 #include "solver_fixture.hpp"
 #include "store.hpp"

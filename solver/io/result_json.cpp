@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// result.cpp — the JSON form of a SolveResult: the contract of
+// result_json.cpp — the JSON form of a SolveResult: the contract of
 // `lmscal solve --json` (docs/design.md) plus the fields the version store keeps
 // (inputs with their SHA-256, points, roof points, settings, version chain).
 // result_from_json is the strict inverse: every missing or mistyped field is
 // an error naming its path, so a damaged store file is never half-read.
-#include "result.hpp"
+#include "result_json.hpp"
 
 #include <cmath>
 #include <limits>

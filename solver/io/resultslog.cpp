@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// spheres.cpp — results log reader (nlohmann-json per line) and the merge of
+// resultslog.cpp — results log reader (nlohmann-json per line) and the merge of
 // duplicate fixes.
-#include "spheres.hpp"
+#include "resultslog.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 
 #include "error.hpp"
 #include "survey.hpp"
+#include "survey_read.hpp"
 
 namespace lmscal {
 

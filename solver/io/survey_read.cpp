@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// survey.cpp — a survey file recognised by content and handed to its reader
-// (csv, gsi, landxml), and the merge of repeated ids (see survey.hpp).
-#include "survey.hpp"
+// survey_read.cpp — a survey file recognised by content and handed to its
+// reader (csv, gsi, landxml), and the merge of repeated ids.
+#include "survey_read.hpp"
 
 #include <cerrno>
 #include <cmath>

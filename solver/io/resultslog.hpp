@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// spheres.hpp — the daemon's results log (JSON Lines, docs/design.md) read for
+// resultslog.hpp — the daemon's results log (JSON Lines, docs/design.md) read for
 // one scanner: its sphere fixes, last record per id, then fixes of the same
 // sphere under several ids (a reconnection or restart renumbers) merged.
 //

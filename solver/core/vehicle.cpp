@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// vehicle.cpp — the vehicle frame of docs/method.md §6 from the roof points,
+// the roof as measured, the vehicle-frame drawing of a result and the
+// empirical window of a scanner.
+#include "vehicle.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "error.hpp"
+#include "frames.hpp"
+#include "repeat.hpp"
+
+namespace lmscal {
+
+const char *const kPoseParamNames[6] = {"x_m", "y_m", "z_m", "alpha_deg", "beta_deg", "gamma_deg"};
+
+std::vector<std::string> VehicleConfig::roof_ids() const
+{
+	return {edge_a[0], edge_a[1], edge_b[0], edge_b[1], front_antenna, rear_antenna};
+}
+
+const ScannerConfig *VehicleConfig::scanner(const std::string &name) const
+{
+	for (const auto &s : scanners)
+		if (s.name == name)
+			return &s;
+	return nullptr;
+}
+
+namespace {
+
+double hdist(const Eigen::Vector3d &p, const Eigen::Vector3d &q)
+{
+	return std::hypot(q.x() - p.x(), q.y() - p.y());
+}
+
+// Slope angle from p to q: rise over horizontal run.
+double slope(const Eigen::Vector3d &p, const Eigen::Vector3d &q, const char *what)
+{
+	double h = hdist(p, q);
+	if (h < 1e-3)
+		throw InputError(std::string("roof points: ") + what +
+				 " has no horizontal length (points coincide in plan)");
+	return std::atan((q.z() - p.z()) / h);
+}
+
+}  // namespace
+
+VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,
+				     Heading heading)
+{
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	const Eigen::Vector3d &front = roof_T[4], &rear = roof_T[5];
+	const double beta = 0.5 * (slope(a0, a1, "edge a") + slope(b0, b1, "edge b"));
+	// Short edges a -> b: rear ends (a1 -> b1) and front ends (a0 -> b0).
+	const double s = 0.5 * (slope(a1, b1, "rear short edge") + slope(a0, b0, "front short edge"));
+	const double sa = std::sin(s) / std::cos(beta);
+	if (std::fabs(sa) > 1)
+		throw InputError("roof points: platform roll has no solution (|sin s / cos beta| > 1)");
+	const double alpha = -std::asin(sa);
+	const Eigen::Vector3d b = rear - front;
+	if (std::hypot(b.x(), b.y()) < 1e-3)
+		throw InputError("roof points: front and rear antenna coincide in plan");
+	const double gamma_h = -std::atan2(b.y(), b.x());
+	double gamma = gamma_h;
+	if (heading == Heading::Platform) {
+		const Eigen::Vector3d y0(std::sin(beta) * std::sin(alpha), std::cos(alpha),
+					 -std::cos(beta) * std::sin(alpha));
+		const double A = b.x() * y0.x() + b.y() * y0.y();
+		const double B = b.x() * y0.y() - b.y() * y0.x();
+		const double C = b.z() * y0.z();
+		const double rho = std::hypot(A, B);
+		const double q = -C / rho;
+		if (!(rho > 0) || std::fabs(q) > 1)
+			throw InputError("roof points: antenna line cannot lie in the platform's x-z plane "
+					 "(no heading root); check the roof point roles");
+		const double phi = std::atan2(B, A), d = std::acos(q);
+		const double g1 = phi + d, g2 = phi - d;
+		const double e1 = std::fabs(wrap180(rad2deg(g1 - gamma_h)));
+		const double e2 = std::fabs(wrap180(rad2deg(g2 - gamma_h)));
+		gamma = e1 <= e2 ? g1 : g2;
+		gamma = gamma_h + deg2rad(wrap180(rad2deg(gamma - gamma_h)));
+	}
+	VehicleFrame f;
+	f.R_TC = rotation_from_angles(alpha, beta, gamma);
+	// The roles must describe the van as §6 assumes, or the frame is silently
+	// mirrored or reversed: edges front -> rear along the antenna line, b on +Y.
+	const Eigen::Vector3d xv = f.R_TC.col(0), yv = f.R_TC.col(1);
+	if ((a1 - a0).dot(xv) <= 0 || (b1 - b0).dot(xv) <= 0)
+		throw InputError("roof points: edge_a/edge_b do not run front -> rear along the antenna line "
+				 "(front_antenna -> rear_antenna); check the roof point roles");
+	if ((b0 - a0).dot(yv) <= 0 || (b1 - a1).dot(yv) <= 0)
+		throw InputError("roof points: edge_b is not on the +Y side of edge_a; swap edge_a and edge_b "
+				 "(and check front/rear)");
+	f.O = front - antenna_height_m * f.R_TC.col(2);
+	f.angles_rad = Eigen::Vector3d(alpha, beta, gamma);
+	return f;
+}
+
+}  // namespace lmscal
+
+namespace lmscal {
+
+RoofMeasured roof_measure(const Eigen::Vector3d roof_T[6])
+{
+	RoofMeasured m;
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	m.edge_a_m = (a1 - a0).norm();
+	m.edge_b_m = (b1 - b0).norm();
+	m.front_width_m = (b0 - a0).norm();
+	m.rear_width_m = (b1 - a1).norm();
+	// The quadrilateral a0 -> a1 -> b1 -> b0: the angle at each corner
+	// between its two sides.
+	const Eigen::Vector3d *q[4] = {&a0, &a1, &b1, &b0};
+	for (int i = 0; i < 4; ++i) {
+		const Eigen::Vector3d u = *q[(i + 1) % 4] - *q[i], w = *q[(i + 3) % 4] - *q[i];
+		m.corner_angle_deg[i] = rad2deg(std::atan2(u.cross(w).norm(), u.dot(w)));
+	}
+	Eigen::Vector3d c = (a0 + a1 + b0 + b1) / 4;
+	Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+	for (int i = 0; i < 4; ++i)
+		M += (*q[i] - c) * (*q[i] - c).transpose();
+	Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
+	Eigen::Vector3d n = es.eigenvectors().col(0);   // smallest eigenvalue: the plane's normal
+	if (n.z() < 0)
+		n = -n;
+	m.front_antenna_above_m = n.dot(roof_T[4] - c);
+	m.rear_antenna_above_m = n.dot(roof_T[5] - c);
+	return m;
+}
+
+namespace {
+
+Eigen::Matrix3d rotation_of(const Pose &p)
+{
+	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
+}
+
+}  // namespace
+
+VehicleScene vehicle_scene(const SolveResult &r)
+{
+	VehicleScene s;
+	const Eigen::Matrix3d R_vt = rotation_of(r.vehicle_to_ts.value);
+	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m, r.vehicle_to_ts.value.z_m);
+	// p_vehicle = R_vtᵀ·(p_ts − t_vt), the inverse of vehicle -> TS.
+	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return Eigen::Vector3d(R_vt.transpose() * (p_ts - t_vt)); };
+	for (const auto &kv : r.roof_ts)
+		if (kv.second.size() == 3)
+			s.roof.push_back({kv.first, to_vehicle(Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]))});
+	for (const CommonPoint &c : r.points) {
+		s.common.push_back({c.id, to_vehicle(Eigen::Vector3d(c.ts[0], c.ts[1], c.ts[2]))});
+		Eigen::Vector3d d_ts = Eigen::Vector3d::Zero();
+		for (const Residual &e : r.residuals)
+			if (e.id == c.id)
+				d_ts = Eigen::Vector3d(e.dx_mm, e.dy_mm, e.dz_mm) / 1000.0;
+		s.residual_m.push_back(R_vt.transpose() * d_ts);
+	}
+	s.scanner_origin = Eigen::Vector3d(r.extrinsics.value.x_m, r.extrinsics.value.y_m, r.extrinsics.value.z_m);
+	s.scanner_axes = rotation_of(r.extrinsics.value);
+	auto it = r.settings.find("sphere_radius_m");
+	if (it != r.settings.end() && std::isfinite(it->second) && it->second > 0)
+		s.sphere_radius_m = it->second;
+	return s;
+}
+
+// 3 mm and 0.03°: below that the history's scatter is not the method's
+// repeatability but a re-solve of the same data or rounding.
+const double kWindowMinHalfWidth[6] = {0.003, 0.003, 0.003, 0.03, 0.03, 0.03};
+
+EmpiricalWindow empirical_window(const ScannerConfig &sc, const std::vector<Pose> &history)
+{
+	EmpiricalWindow w;
+	if ((int)history.size() >= kWindowMinVersions) {
+		std::vector<RepeatRun> runs;
+		const size_t first = history.size() > (size_t)kWindowMaxVersions ? history.size() - kWindowMaxVersions : 0;
+		for (size_t i = first; i < history.size(); ++i)
+			runs.push_back({"", history[i]});
+		const RepeatSummary s = repeat_compute(runs);
+		const double mean[6] = {s.mean.x_m, s.mean.y_m, s.mean.z_m, s.mean.alpha_deg, s.mean.beta_deg,
+					s.mean.gamma_deg};
+		w.set = true;
+		w.source = "store history";
+		w.versions = (int)runs.size();
+		for (int k = 0; k < 6; ++k) {
+			// repeat_compute gives translations' spread in mm.
+			w.spread[k] = k < 3 ? s.std_dev[k] / 1000 : s.std_dev[k];
+			w.centre[k] = mean[k];
+			w.half_width[k] = std::max(kWindowK * w.spread[k], kWindowMinHalfWidth[k]);
+		}
+		return w;
+	}
+	bool all = true;
+	for (int k = 0; k < 6; ++k)
+		all = all && sc.range[k].set;
+	if (!all)
+		return w;
+	w.set = true;
+	w.source = "vehicle file";
+	for (int k = 0; k < 6; ++k) {
+		w.centre[k] = sc.range[k].centre;
+		w.half_width[k] = sc.range[k].tolerance;
+	}
+	return w;
+}
+
+}  // namespace lmscal

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// result_json.hpp — the JSON form of a SolveResult (result.hpp): the
+// contract of `lmscal solve --json` (docs/design.md) and the version store's
+// file format.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "result.hpp"
+
+namespace lmscal {
+
+// JSON of the contract (docs/design.md, lmscal --json) plus the store's fields.
+nlohmann::json to_json(const SolveResult &r);
+SolveResult result_from_json(const nlohmann::json &j);   // throws on bad input
+nlohmann::json pose_json(const PoseEstimate &p);
+
+}  // namespace lmscal
