@@ -55,6 +55,7 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 #   solver/     in layers, each using only those before it:
 #     core/     mathematics on structs: no I/O, no formatting
 #     io/       bytes in, structs out (files, the store, recordings via proto)
+#               and the store's JSON back out
 #     report/   text, JSON and HTML from result structs, never from paths
 #     cmd/      the subcommands, their option parser and exit codes
 #   tests/      what they test: C tests the daemon with the simulator as its
@@ -63,9 +64,9 @@ INC_PROTO  := -Iproto
 INC_COMMON := -Icommon
 INC_DAEMON := -Iproto -Icommon -Idaemon
 INC_SIM    := -Iproto -Icommon -Isim
-INC_SOLVER_CORE   := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
-INC_SOLVER_IO     := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
-INC_SOLVER_REPORT := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_SOLVER_CORE   := -Isolver/core
+INC_SOLVER_IO     := -Isolver/core -Isolver/io -Iproto
+INC_SOLVER_REPORT := -Isolver/core -Isolver/io -Isolver/report -Iproto
 INC_SOLVER_CMD    := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
 INC_TEST_C := -Iproto -Icommon -Idaemon -Isim -Itests/support
 INC_TEST_CXX := $(INC_SOLVER_CMD)
@@ -189,9 +190,9 @@ check-layers:
 		'common|common|$(LAYER_C) $(INC_COMMON)' \
 		'daemon|proto common daemon|$(LAYER_C) $(INC_DAEMON)' \
 		'sim|proto common sim|$(LAYER_C) $(INC_SIM)' \
-		'solver/core|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
-		'solver/io|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
-		'solver/report|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
+		'solver/core|solver/core|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
+		'solver/io|solver/core solver/io proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
+		'solver/report|solver/core solver/io solver/report proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
 		'solver/cmd|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CMD)' \
 		'C tests|proto common daemon sim|$(LAYER_C) $(INC_TEST_C)' \
 		'C++ tests|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
