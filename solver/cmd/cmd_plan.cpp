@@ -22,6 +22,7 @@
 #include "error.hpp"
 #include "plan.hpp"
 #include "report_html.hpp"
+#include "result_json.hpp"
 #include "resultslog.hpp"
 #include "store.hpp"
 #include "survey.hpp"
@@ -168,12 +169,6 @@ std::vector<PlannedSphere> read_planned(const std::string &path, int side)
 				throw InputError(path + ":" + std::to_string(out[i].line) + ": id: '" + out[i].id +
 						 "' repeated");
 	return out;
-}
-
-json sigma_json(const Pose &s)
-{
-	return json{{"x", s.x_m}, {"y", s.y_m}, {"z", s.z_m},
-		    {"alpha", s.alpha_deg}, {"beta", s.beta_deg}, {"gamma", s.gamma_deg}};
 }
 
 json sphere_json(const PlanSetup &setup, const PlannedSphere &s, const FixPrediction &f, bool used)

@@ -192,6 +192,18 @@ PoseEstimate pose_from_json(const json &j, const std::string &path)
 
 }  // namespace
 
+json sigma_json(const Pose &sigma)
+{
+	json s;
+	s["x"] = num_or_null(sigma.x_m);
+	s["y"] = num_or_null(sigma.y_m);
+	s["z"] = num_or_null(sigma.z_m);
+	s["alpha"] = num_or_null(sigma.alpha_deg);
+	s["beta"] = num_or_null(sigma.beta_deg);
+	s["gamma"] = num_or_null(sigma.gamma_deg);
+	return s;
+}
+
 json pose_json(const PoseEstimate &p)
 {
 	json j;
@@ -201,14 +213,7 @@ json pose_json(const PoseEstimate &p)
 	j["alpha"] = wrap360(p.value.alpha_deg);
 	j["beta"] = wrap360(p.value.beta_deg);
 	j["gamma"] = wrap360(p.value.gamma_deg);
-	json s;
-	s["x"] = num_or_null(p.sigma.x_m);
-	s["y"] = num_or_null(p.sigma.y_m);
-	s["z"] = num_or_null(p.sigma.z_m);
-	s["alpha"] = num_or_null(p.sigma.alpha_deg);
-	s["beta"] = num_or_null(p.sigma.beta_deg);
-	s["gamma"] = num_or_null(p.sigma.gamma_deg);
-	j["sigma"] = s;
+	j["sigma"] = sigma_json(p.sigma);
 	return j;
 }
 

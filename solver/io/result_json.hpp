@@ -14,5 +14,8 @@ namespace lmscal {
 nlohmann::json to_json(const SolveResult &r);
 SolveResult result_from_json(const nlohmann::json &j);   // throws on bad input
 nlohmann::json pose_json(const PoseEstimate &p);
+// {x, y, z, alpha, beta, gamma} of standard deviations (m, degrees); null
+// where undefined (no redundancy).
+nlohmann::json sigma_json(const Pose &sigma);
 
 }  // namespace lmscal
