@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <exception>
 
+#include "ground_report.hpp"
 #include "store.hpp"
 
 namespace lmscal {
@@ -275,6 +276,19 @@ nlohmann::json stats_json(const Source &s, const RecordingStats &st)
 	                      {"bad_scans", st.bad_scans},
 	                      {"skipped_bytes", st.skipped_bytes},
 	                      {"trailing_bytes", st.trailing_bytes}};
+}
+
+int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
+                                          const Pose &vehicle_T_scanner, double range_noise_mm,
+                                          std::string *html, std::string *err,
+                                          const Pose *vehicle_to_ts, double max_tilt_deg)
+{
+	std::vector<Eigen::Vector3d> pts;
+	RecordingStats st;
+	if (cloud_sample_recording(recording, vehicle_T_scanner, kGroundMaxPoints, &pts, &st, err) != 0)
+		return -1;
+	return ground_profile_section(pts, recording, st.scans, name, vehicle_T_scanner, range_noise_mm, html,
+	                              err, vehicle_to_ts, max_tilt_deg);
 }
 
 }  // namespace lmscal

@@ -2,7 +2,8 @@
 // cloud_args.hpp — what `lmscal cloud` and `lmscal ground` share: their
 // usage, the options both take (--store, --pose, --scans, --echo and the
 // NAME[@V]=RECORDING words), the poses of the named recordings, a progress
-// line and the per-recording counters.
+// line, the per-recording counters, and the ground section of the solve
+// report from a recording.
 #pragma once
 
 #include <cinttypes>
@@ -107,5 +108,13 @@ std::string pose_text(const Pose &p);
 void warn_stats(const char *cmd, const Source &s, const RecordingStats &st);
 // The counters of one recording for the JSON output.
 nlohmann::json stats_json(const Source &s, const RecordingStats &st);
+
+// The ground section of the solve report (ground_report.hpp) from a
+// recording: its bounded vehicle-frame sample, fitted and drawn.  0, or -1
+// with *err naming the recording (unreadable, no scans, no ground).
+int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
+                                          const Pose &vehicle_T_scanner, double range_noise_mm,
+                                          std::string *html, std::string *err,
+                                          const Pose *vehicle_to_ts = nullptr, double max_tilt_deg = 0.2);
 
 }  // namespace lmscal

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cloud_args.hpp"
 #include "cmd_plan.hpp"
 #include "error.hpp"
 #include "ground_report.hpp"

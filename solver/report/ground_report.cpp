@@ -10,7 +10,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "recording.hpp"
 #include "export.hpp"
 #include "report_html.hpp"
 
@@ -500,15 +499,11 @@ void report_html_ground_write(const std::string &path, const GroundReport &rep, 
 	write_file(path, report_html_ground(rep, lim, profiles, inputs, surfaces, max_surface_mm));
 }
 
-int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
-                                          const Pose &vehicle_T_scanner, double range_noise_mm,
-                                          std::string *html_out, std::string *err,
-                                          const Pose *vehicle_to_ts, double max_tilt_deg)
+int ground_profile_section(const std::vector<Eigen::Vector3d> &pts, const std::string &recording,
+                           std::uint64_t scans, const std::string &name, const Pose &vehicle_T_scanner,
+                           double range_noise_mm, std::string *html_out, std::string *err,
+                           const Pose *vehicle_to_ts, double max_tilt_deg)
 {
-	std::vector<Eigen::Vector3d> pts;
-	RecordingStats st;
-	if (cloud_sample_recording(recording, vehicle_T_scanner, kGroundMaxPoints, &pts, &st, err) != 0)
-		return -1;
 	GroundFitOptions fit;
 	fit.inlier_m = 3.0 * range_noise_mm * 1e-3;
 	GroundScanner g;
@@ -518,8 +513,6 @@ int ground_profile_section_from_recording(const std::string &recording, const st
 		*err = recording + ": no ground found: " + e;
 		return -1;
 	}
-	pts.clear();
-	pts.shrink_to_fit();
 	GroundProfile p = ground_profile_make(g, true);
 	p.have_origin = true;
 	p.origin_vehicle = Eigen::Vector3d(vehicle_T_scanner.x_m, vehicle_T_scanner.y_m, vehicle_T_scanner.z_m);
@@ -538,7 +531,7 @@ int ground_profile_section_from_recording(const std::string &recording, const st
 	level.d_m = level.normal.dot(g.line.centroid);
 	const double tilt_deg = std::asin(std::min(1.0, std::fabs(g.line.direction.z()))) * 180.0 / kPiR;
 	std::string h = "<h2>Ground profile (recording)</h2>\n";
-	h += "<p>The ground seen in <code>" + html_escape(recording) + "</code> (" + std::to_string(st.scans) +
+	h += "<p>The ground seen in <code>" + html_escape(recording) + "</code> (" + std::to_string(scans) +
 	     " scans), mapped with the extrinsics above. One scanner's ground line fixes no plane: the "
 	     "figures are against the vehicle's XY plane, which the ground matches only when the van "
 	     "stands level.</p>\n";

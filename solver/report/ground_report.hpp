@@ -84,10 +84,12 @@ void report_html_ground_write(const std::string &path, const GroundReport &rep,
 // line's tilt against the horizontal the levelled total station defines:
 // within max_tilt_deg the extrinsics and a level ground agree; beyond it
 // either the ground slopes along the scan line or the tilt is off.
-// 0, or -1 with *err naming the recording (unreadable, no scans, no ground).
-int ground_profile_section_from_recording(const std::string &recording, const std::string &name,
-                                          const Pose &vehicle_T_scanner, double range_noise_mm,
-                                          std::string *html, std::string *err,
-                                          const Pose *vehicle_to_ts = nullptr, double max_tilt_deg = 0.2);
+// points_vehicle: the recording's vehicle-frame sample (io/recording.hpp,
+// cloud_sample_recording), from `scans` scans; recording names it.  0, or -1
+// with *err naming the recording (no ground line).
+int ground_profile_section(const std::vector<Eigen::Vector3d> &points_vehicle, const std::string &recording,
+                           std::uint64_t scans, const std::string &name, const Pose &vehicle_T_scanner,
+                           double range_noise_mm, std::string *html, std::string *err,
+                           const Pose *vehicle_to_ts = nullptr, double max_tilt_deg = 0.2);
 
 }  // namespace lmscal

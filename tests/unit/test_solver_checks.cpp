@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "adjust.hpp"
+#include "cloud_args.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "frames.hpp"

@@ -17,6 +17,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "cloud_args.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
 #include "ground_report.hpp"
