@@ -94,8 +94,19 @@ int parse_common(int argc, char **argv, const char *cmd, Common *c, const CloudE
 {
 	std::string err;
 	for (int i = 0; i < argc; ++i) {
-		std::string a = argv[i];
+		const std::string word = argv[i];
+		std::string a = word;
+		// "--name=value" is "--name value", as for the other subcommands.
+		const std::size_t inline_eq = a.size() > 2 && a.compare(0, 2, "--") == 0 ? a.find('=') : std::string::npos;
+		const bool has_inline = inline_eq != std::string::npos;
+		const std::string inline_value = has_inline ? a.substr(inline_eq + 1) : std::string();
+		if (has_inline)
+			a = a.substr(0, inline_eq);
 		auto value = [&](std::string *v) {
+			if (has_inline) {
+				*v = inline_value;
+				return 0;
+			}
 			if (i + 1 >= argc) {
 				fail_msg(cmd, a + ": missing value");
 				return -1;
@@ -134,11 +145,11 @@ int parse_common(int argc, char **argv, const char *cmd, Common *c, const CloudE
 				return -1;
 			}
 		} else if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
-			int r = extra(a, i + 1 < argc ? argv[i + 1] : nullptr);
-			if (r == 1)
+			int r = extra(a, has_inline ? inline_value.c_str() : i + 1 < argc ? argv[i + 1] : nullptr);
+			if (r == 1 && !has_inline)
 				++i;
-			else if (r == 0) {
-				fail_msg(cmd, "unknown option " + a);
+			else if (r == 0 || (r == 2 && has_inline)) {
+				fail_msg(cmd, "unknown option " + word);
 				return -1;
 			} else if (r < 0)
 				return -1;

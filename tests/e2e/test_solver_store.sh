@@ -157,4 +157,13 @@ for args in "history --store $S" "show --store $S --scanner rear 1 2" "diff --st
 	[ -s "$T/use" ] || fail "lmscal $args: no message"
 done
 ok "usage errors exit 1"
+
+# An option's value may follow an '=' in every subcommand.
+run export --store "$S" --scanner rear v3 --format json >"$T/sp" || fail "export, spaced: exit $?"
+run export --store="$S" --scanner=rear v3 --format=json >"$T/eq" || fail "export --name=value: exit $?"
+cmp -s "$T/sp" "$T/eq" || fail "export --name=value differs from --name value"
+run solve --vehicle=etc/vehicle.yaml --scanner=rear --survey=$DATA/paper_survey.csv \
+	--points=$DATA/paper_points.csv --json >"$T/eqsolve" || fail "solve --name=value: exit $?"
+grep -q '"scanner": "rear"' "$T/eqsolve" || fail "solve --name=value: no result"
+ok "--name=value"
 echo "PASS: test_solver_store.sh"
