@@ -108,8 +108,6 @@ struct VehicleConfig {
 	const ScannerConfig *scanner(const std::string &name) const;
 };
 
-// Reads and validates path; throws InputError (`FILE:LINE: field: message`).
-VehicleConfig vehicle_load(const std::string &path);
 
 // Names of the six pose parameters as used in the file and messages.
 extern const char *const kPoseParamNames[6];

@@ -14,14 +14,17 @@
 
 #include <unistd.h>
 
+#include "adjust.hpp"
+#include "cloud_args.hpp"
 #include "commands.hpp"
 #include "error.hpp"
 #include "frames.hpp"
 #include "ground_report.hpp"
 #include "solve.hpp"
-#include "adjust.hpp"
+#include "solve_inputs.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
+#include "vehicle_read.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
 #include <stdarg.h>
