@@ -53,6 +53,9 @@ void print_show(const StoreCmd &c, const SolveResult &r, int current)
 	std::printf("rms %s mm, sigma0 %s, redundancy %d, scale %s (%s)\n", fmt(r.rms_mm, 2).c_str(),
 		    fmt(r.sigma0, 3).c_str(), r.redundancy, fmt(r.scale, 6).c_str(),
 		    r.scale_estimated ? "estimated" : "fixed");
+	const std::string notes = report_text_input_notes(r);
+	if (!notes.empty())
+		std::printf("\n%s", notes.c_str());
 	const std::string ev = report_text_evidence(r);
 	if (!ev.empty())
 		std::printf("\n%s", ev.c_str());

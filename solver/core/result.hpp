@@ -95,6 +95,10 @@ struct SolveResult {
 	std::vector<Check> checks;
 	bool flagged = false;          // any check failed
 	std::vector<InputFile> inputs;
+	// What reading the inputs noted without refusing them: repeated survey
+	// points merged to their mean, unusable points the solve did not need,
+	// skipped records.  Kept with the version so that it can say so later.
+	std::vector<std::string> input_notes;
 	std::vector<CommonPoint> points;
 	std::map<std::string, std::vector<double>> roof_ts; // roof id -> TS xyz, m
 	std::map<std::string, double> settings;  // observation precisions assumed, …

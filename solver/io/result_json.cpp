@@ -265,6 +265,8 @@ json to_json(const SolveResult &r)
 	for (const InputFile &f : r.inputs)
 		inputs.push_back({{"role", f.role}, {"path", f.path}, {"sha256", f.sha256}});
 	j["inputs"] = inputs;
+	if (!r.input_notes.empty())
+		j["input_notes"] = r.input_notes;
 
 	json points = json::array();
 	for (const CommonPoint &p : r.points) {
@@ -365,6 +367,17 @@ SolveResult result_from_json(const json &j)
 		f.path = get_str(inputs[i], p, "path");
 		f.sha256 = get_str(inputs[i], p, "sha256");
 		r.inputs.push_back(f);
+	}
+	// Added later: versions written before it have none.
+	if (j.contains("input_notes")) {
+		const json &notes = j["input_notes"];
+		if (!notes.is_array())
+			bad("input_notes", "not an array");
+		for (size_t i = 0; i < notes.size(); i++) {
+			if (!notes[i].is_string())
+				bad("input_notes[" + std::to_string(i) + "]", "not a string");
+			r.input_notes.push_back(notes[i].get<std::string>());
+		}
 	}
 
 	const json &points = member(j, "", "points");

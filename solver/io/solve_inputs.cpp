@@ -301,6 +301,8 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 					   std::to_string(kWindowMinVersions) + " accepted versions its own window needs)";
 	r.time_utc = now_rfc3339();
 	r.inputs = std::move(inputs);
+	if (warnings)
+		r.input_notes = *warnings;
 	return r;
 }
 

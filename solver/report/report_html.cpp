@@ -549,6 +549,12 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 			     "</td><td class=\"l\"><code>" + html_escape(f.sha256) + "</code></td></tr>\n";
 		h += "</table>\n";
 	}
+	if (!r.input_notes.empty()) {
+		h += "<h2>Notes on the inputs</h2>\n<ul>\n";
+		for (const auto &n : r.input_notes)
+			h += "<li>" + html_escape(n) + "</li>\n";
+		h += "</ul>\n";
+	}
 	if (!r.settings.empty()) {
 		h += "<h2>Settings</h2>\n<table>\n";
 		for (const auto &kv : r.settings)

@@ -79,6 +79,16 @@ std::string report_text_checks(const SolveResult &r)
 	return out.str();
 }
 
+std::string report_text_input_notes(const SolveResult &r)
+{
+	if (r.input_notes.empty())
+		return "";
+	std::string s = "notes on the inputs:\n";
+	for (const auto &n : r.input_notes)
+		s += "  " + n + "\n";
+	return s;
+}
+
 void report_text_write(std::ostream &out, const SolveResult &r)
 {
 	out << "lmscal solve: scanner " << r.scanner;
@@ -140,6 +150,9 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 			      r.sigma0, r.redundancy);
 		out << buf;
 	}
+	const std::string notes = report_text_input_notes(r);
+	if (!notes.empty())
+		out << "\n" << notes;
 	out << "\n" << report_text_evidence(r);
 	out << "\nchecks\n" << report_text_checks(r);
 	out << "\nresult: " << (r.flagged ? "FLAGGED (exit 3)" : "accepted") << "\n";

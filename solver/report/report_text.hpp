@@ -19,5 +19,8 @@ void report_text_write(std::ostream &out, const SolveResult &r);
 // and every quantity compared.
 std::string report_text_evidence(const SolveResult &r);
 std::string report_text_checks(const SolveResult &r);
+// What reading the inputs noted (merged repeats, unused unusable points),
+// headed, or empty when nothing was noted.
+std::string report_text_input_notes(const SolveResult &r);
 
 }  // namespace lmscal

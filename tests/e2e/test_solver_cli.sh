@@ -202,6 +202,22 @@ printf 'id,x,y,z\n201,4.2684,1.3639,-0.6090\n' >"$T/dup.csv"
 run 0 "the same id 1.2 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
 expect_err "point '201' measured 2 times ($D/paper_survey.csv:10, $T/dup.csv:2), at most 1.2 mm apart; their mean is used"
+# The note is part of the result: in the report, the stored version, show.
+grep -q "^notes on the inputs:" "$T/out" && grep -q "^  survey: point '201' measured 2 times" "$T/out" &&
+	ok "  the merge is noted in the report" || { bad "  report lacks the merge note"; cat "$T/out"; }
+run 0 "the same, stored with an HTML report" solve --vehicle etc/vehicle.yaml --scanner rear \
+	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv \
+	--store "$T/notes" --report "$T/notes.html"
+python3 -c '
+import json, sys
+n = json.load(open(sys.argv[1]))["input_notes"]
+sys.exit(0 if len(n) == 1 and "point \x27201\x27 measured 2 times" in n[0] else 1)' "$T/notes/rear/v0001.json" &&
+	ok "  input_notes in the stored version" || bad "  input_notes missing from $T/notes/rear/v0001.json"
+grep -q "<h2>Notes on the inputs</h2>" "$T/notes.html" && grep -q "point &#39;201&#39; measured 2 times\|point '201' measured 2 times" "$T/notes.html" &&
+	ok "  and in the HTML report" || bad "  the HTML report lacks the merge note"
+run 0 "show the stored version" show --store "$T/notes" --scanner rear
+grep -q "^  survey: point '201' measured 2 times" "$T/out" && ok "  show prints the note" ||
+	{ bad "  show lacks the merge note"; cat "$T/out"; }
 printf 'id,x,y,z\n201,4.2684,1.3639,-0.6278\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
 run 1 "the same id 20 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
