@@ -67,6 +67,7 @@ struct PointEvidence {
 	std::vector<std::string> merged_ids;  // every id merged into this fix, fix_id first
 	std::string scanner, state, quality;
 	std::string time;              // RFC 3339, the record used
+	std::string first_time;        // RFC 3339, the first record of the id (its lock); "" = not recorded
 	long scans = 0, first_scan = 0, last_scan = 0;   // scans fused, device scan counters
 	double points_per_scan = 0, rms_m = 0;
 	double sigma_m[3] = {0, 0, 0}; // the daemon's standard errors of the centre

@@ -118,6 +118,8 @@ json evidence_json(const PointEvidence &e)
 		j["state"] = e.state;
 		j["quality"] = e.quality;
 		j["time"] = e.time;
+		if (!e.first_time.empty())
+			j["first_time"] = e.first_time;
 		j["scans"] = e.scans;
 		j["first_scan"] = e.first_scan;
 		j["last_scan"] = e.last_scan;
@@ -159,6 +161,9 @@ PointEvidence evidence_from_json(const json &j, const std::string &path)
 	e.state = get_str(j, path, "state");
 	e.quality = get_str(j, path, "quality");
 	e.time = get_str(j, path, "time");
+	// Added later: versions written before it have none.
+	if (j.contains("first_time"))
+		e.first_time = get_str(j, path, "first_time");
 	e.scans = get_long(j, path, "scans");
 	e.first_scan = get_long(j, path, "first_scan");
 	e.last_scan = get_long(j, path, "last_scan");

@@ -155,8 +155,13 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 		} catch (const NullField &nf) {
 			f.null_field = nf.key;
 		}
-		if (!by_id.count(f.id))
+		auto known = by_id.find(f.id);
+		if (known == by_id.end()) {
 			order.push_back(f.id);
+			f.first_time = f.time;
+		} else {
+			f.first_time = known->second.first_time;
+		}
 		by_id[f.id] = f;   // the last record per id is the answer
 	}
 	std::vector<SphereFix> out;

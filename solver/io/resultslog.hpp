@@ -27,6 +27,7 @@ struct SphereFix {
 	double r_m = 0, s_m = 0, rms_m = 0, points = 0;
 	long scans = 0, first_scan = 0, last_scan = 0;
 	std::string quality, state, time;
+	std::string first_time;             // time of the id's first record (its lock)
 	long line = 0;
 	std::string null_field;             // a field written as null: the fix is not usable
 };

@@ -239,6 +239,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			e.state = f.state;
 			e.quality = f.quality;
 			e.time = f.time;
+			e.first_time = f.first_time;
 			e.scans = f.scans;
 			e.first_scan = f.first_scan;
 			e.last_scan = f.last_scan;

@@ -18,6 +18,7 @@
 
 #include "export.hpp"
 #include "frames.hpp"
+#include "report_text.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
 
@@ -469,7 +470,7 @@ std::string evidence_table(const SolveResult &r)
 			     std::to_string(e.last_scan) + "</td><td>" + fx(e.points_per_scan, 1) + "</td><td>" +
 			     fx(e.rms_m * 1000, 1) + "</td><td>" + sig3(e.sigma_m) + "</td><td>" + sig3(e.sigma_used_m) +
 			     "</td><td class=\"l" + (e.quality == "poor" ? " fail" : "") + "\">" + html_escape(e.quality) +
-			     ", " + html_escape(e.state) + "</td><td class=\"l\">" + html_escape(e.time) + "</td>";
+			     ", " + html_escape(e.state) + "</td><td class=\"l\">" + html_escape(evidence_time_span(e)) + "</td>";
 		} else {
 			h += std::string("<td class=\"l\">") + (e.kind == "points" ? "points file" : "vehicle file") +
 			     " <code>" + html_escape(e.source) + "</code></td><td class=\"l\">–</td><td>–</td><td>–</td>"

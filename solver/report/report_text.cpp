@@ -20,6 +20,13 @@ std::string fmt(const char *f, double a, double b)
 
 }  // namespace
 
+std::string evidence_time_span(const PointEvidence &e)
+{
+	if (e.first_time.empty() || e.first_time == e.time)
+		return e.time;
+	return e.first_time + " to " + e.time;
+}
+
 std::string report_text_evidence(const SolveResult &r)
 {
 	std::ostringstream out;
@@ -34,14 +41,15 @@ std::string report_text_evidence(const SolveResult &r)
 				for (const auto &m : e.merged_ids)
 					merged += " #" + m;
 			}
-			if (e.kind == "sphere")
+			if (e.kind == "sphere") {
+				const std::string when = evidence_time_span(e);
 				std::snprintf(buf, sizeof buf,
 					      "%-12s fix %s #%s%s (%s), %ld scans (%ld-%ld), %.1f points/scan, RMS %.1f mm, "
 					      "sigma %.2f %.2f %.2f mm, %s, %s\n",
 					      c.id.c_str(), e.scanner.c_str(), e.fix_id.c_str(), merged.c_str(), e.source.c_str(), e.scans,
 					      e.first_scan, e.last_scan, e.points_per_scan, e.rms_m * 1e3, e.sigma_m[0] * 1e3,
-					      e.sigma_m[1] * 1e3, e.sigma_m[2] * 1e3, e.quality.c_str(), e.time.c_str());
-			else if (!e.kind.empty())
+					      e.sigma_m[1] * 1e3, e.sigma_m[2] * 1e3, e.quality.c_str(), when.c_str());
+			} else if (!e.kind.empty())
 				std::snprintf(buf, sizeof buf, "%-12s %s %s, sigma %.1f mm\n", c.id.c_str(),
 					      e.kind == "points" ? "points file" : "vehicle file", e.source.c_str(),
 					      e.sigma_used_m[0] * 1e3);

@@ -18,6 +18,9 @@ void report_text_write(std::ostream &out, const SolveResult &r);
 // it came from (the fix or the file line), and the checks with their limits
 // and every quantity compared.
 std::string report_text_evidence(const SolveResult &r);
+// When a logged fix was seen: its first record (the lock) to the record used,
+// or the one time when they are the same or the first was not recorded.
+std::string evidence_time_span(const PointEvidence &e);
 std::string report_text_checks(const SolveResult &r);
 // What reading the inputs noted (merged repeats, unused unusable points),
 // headed, or empty when nothing was noted.

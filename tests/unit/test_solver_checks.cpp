@@ -20,6 +20,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "ground_report.hpp"
+#include "report_text.hpp"
 #include "solve.hpp"
 #include "solve_inputs.hpp"
 #include "store.hpp"
@@ -389,6 +390,7 @@ static void test_evidence_from_files(void **state)
 	assert_true(r.points[0].evidence.source.find("etc/vehicle.yaml:") == 0);
 	assert_true(r.points[0].evidence.sigma_used_m[0] == 0.001);
 	int merged = 0;
+	bool saw_first = false;
 	for (size_t i = 1; i < r.points.size(); ++i) {
 		const PointEvidence &e = r.points[i].evidence;
 		assert_string_equal(e.kind.c_str(), "sphere");
@@ -400,8 +402,21 @@ static void test_evidence_from_files(void **state)
 		assert_true(e.sigma_used_m[0] >= 0.001);
 		assert_string_equal(e.merged_ids.front().c_str(), e.fix_id.c_str());
 		merged += e.merged_ids.size() > 1;
+		// Sphere 1 locked at 09:01:00, its last record (final) is of 09:01:30;
+		// the others have one record each.
+		if (e.fix_id == "1") {
+			assert_string_equal(e.first_time.c_str(), "2026-12-14T09:01:00.000000Z");
+			assert_string_equal(e.time.c_str(), "2026-12-14T09:01:30.000000Z");
+			assert_string_equal(evidence_time_span(e).c_str(),
+					    "2026-12-14T09:01:00.000000Z to 2026-12-14T09:01:30.000000Z");
+			saw_first = true;
+		} else {
+			assert_string_equal(e.first_time.c_str(), e.time.c_str());
+			assert_string_equal(evidence_time_span(e).c_str(), e.time.c_str());
+		}
 	}
 	assert_int_equal(merged, 1);   // ids 2 and 3 are one sphere (a reconnection)
+	assert_true(saw_first);
 
 	SolveOptions p = o;
 	p.spheres_path.clear();

@@ -164,6 +164,7 @@ static void assert_results_equal(const SolveResult &a, const SolveResult &b)
 		assert_string_equal(ea.state.c_str(), eb.state.c_str());
 		assert_string_equal(ea.quality.c_str(), eb.quality.c_str());
 		assert_string_equal(ea.time.c_str(), eb.time.c_str());
+		assert_string_equal(ea.first_time.c_str(), eb.first_time.c_str());
 		assert_int_equal(ea.scans, eb.scans);
 		assert_int_equal(ea.first_scan, eb.first_scan);
 		assert_int_equal(ea.last_scan, eb.last_scan);
@@ -216,6 +217,8 @@ static SolveResult fixture_with_evidence(void)
 		e.state = "final";
 		e.quality = i == 1 ? "good" : "poor";
 		e.time = "2026-12-14T20:07:55.123456Z";
+		// empty: a version written before first_time was kept
+		e.first_time = i == 1 ? "2026-12-14T20:07:45.000001Z" : "";
 		e.scans = 250 + i;
 		e.first_scan = 54098;
 		e.last_scan = 54347 + i;
