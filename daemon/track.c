@@ -626,6 +626,25 @@ static void profile_start(struct track_slot *s, const struct detect_result *r, c
 	s->prof_hi = f->last_beam - s->prof_base;
 }
 
+/* The profile's beams that exist in the table: prof_lo..prof_hi clamped. */
+static void profile_span(const struct track_slot *s, int *k0, int *k1)
+{
+	*k0 = s->prof_lo > 0 ? s->prof_lo : 0;
+	*k1 = s->prof_hi < TRACK_PROFILE_BEAMS - 1 ? s->prof_hi : TRACK_PROFILE_BEAMS - 1;
+}
+
+/* The most arcs any beam of the profile took part in. */
+static uint32_t profile_max_arc(const struct track_slot *s)
+{
+	uint32_t max_arc = 0;
+	int k0, k1;
+	profile_span(s, &k0, &k1);
+	for (int k = k0; k <= k1; k++)
+		if (s->prof_in_arc[k] > max_arc)
+			max_arc = s->prof_in_arc[k];
+	return max_arc;
+}
+
 /* A sphere can be in view while its fit fails (the per-line gates reject
  * a noisy arc now and then).  Leaving those scans out would select the
  * profile by the noise: measured, the mean ranges of a 6 m sphere came out
@@ -637,13 +656,10 @@ static int profile_present(const struct track_slot *s, const struct detect_resul
 	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
 	    r->step_1e4deg != s->prof_step_1e4deg)
 		return 0;
-	uint32_t max_arc = 0;
-	for (int k = s->prof_lo; k <= s->prof_hi; k++)
-		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
-			max_arc = s->prof_in_arc[k];
+	uint32_t max_arc = profile_max_arc(s);
 	int core = 0, ok = 0;
-	int k0 = s->prof_lo > 0 ? s->prof_lo : 0;
-	int k1 = s->prof_hi < TRACK_PROFILE_BEAMS - 1 ? s->prof_hi : TRACK_PROFILE_BEAMS - 1;
+	int k0, k1;
+	profile_span(s, &k0, &k1);
 	for (int k = k0; k <= k1; k++) {
 		uint32_t c = s->prof_cnt[k];
 		if (c < TRACK_PROFILE_CLIP_AFTER || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
@@ -1141,15 +1157,6 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 }
 
 /* Largest prof_in_arc over the fitted extent: the scale of "core" beams. */
-static uint32_t profile_max_arc(const struct track_slot *s)
-{
-	uint32_t max_arc = 0;
-	for (int k = s->prof_lo; k <= s->prof_hi; k++)
-		if (k >= 0 && k < TRACK_PROFILE_BEAMS && s->prof_in_arc[k] > max_arc)
-			max_arc = s->prof_in_arc[k];
-	return max_arc;
-}
-
 /*
  * Two tracks of one object.  A fit that opened a track before the first
  * one's profile could vouch for it (its first TRACK_MATCH_MIN_SCANS scans)
@@ -1178,8 +1185,8 @@ static int profiles_same(const struct track_slot *a, const struct track_slot *b,
 	if (ma < TRACK_MATCH_MIN_SCANS || mb < TRACK_MATCH_MIN_SCANS)
 		return 0;
 	int n = 0, ok = 0;
-	int k0 = b->prof_lo > 0 ? b->prof_lo : 0;
-	int k1 = b->prof_hi < TRACK_PROFILE_BEAMS - 1 ? b->prof_hi : TRACK_PROFILE_BEAMS - 1;
+	int k0, k1;
+	profile_span(b, &k0, &k1);
 	for (int kb = k0; kb <= k1; kb++) {
 		uint32_t cb = b->prof_cnt[kb];
 		if (cb < TRACK_MATCH_MIN_SCANS || b->prof_in_arc[kb] < TRACK_PROFILE_MIN_ARC * mb)
