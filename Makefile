@@ -198,15 +198,15 @@ check-layers:
 		'C tests|proto common daemon sim|$(LAYER_C) $(INC_TEST_C)' \
 		'C++ tests|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
-# Line tables (-g1) are all a sanitizer report needs, and full debug
-# information makes the sanitized Eigen code several times slower to build.
 # The sanitizer pass.  make check: the C programs (daemon, simulator, the
 # protocol: what faces the network and runs unattended) and their unit tests
 # under ASan+UBSan, every end-to-end script against them, with the solver of
 # the regular build; then the fuzzers.  make check-solver: the same with the
 # solver and its tests sanitized too.  Eigen code compiles about three times
 # slower under the sanitizers (49 s instead of 13 s for core/solve.cpp), which
-# is why the solver's pass is separate and not part of CI.
+# is why the solver's pass is separate and not part of CI.  Line tables
+# (-g1) are all a sanitizer report needs; full debug information makes the
+# sanitized Eigen code several times slower still.
 UNIT_C_BINS := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
 # $(MAKE) itself stays on the recipe lines: only there does make see the
 # recursion and hand the sub-make its -j.
