@@ -1282,20 +1282,34 @@ static int beep_asked(void)
 	return (int)B.n_played + B.q_n;
 }
 
+/* The results log in dir or file with the beeper B in stderr mode, where
+ * patterns queue and print only when beep_tick runs. */
+static void open_beeping_log(const char *dir, const char *file)
+{
+	char err[128];
+	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
+	assert_int_equal(results_init(&R, dir, file), 0);
+	results_set_beep(&R, &B);
+}
+
+/* The paper's fix as a lock, still tracked. */
+static struct track_event locked_event(void)
+{
+	struct track_event ev = paper_event();
+	ev.kind = TRACK_LOCKED;
+	ev.end = TRACK_END_NONE;
+	return ev;
+}
+
 /* A sphere that stood in view since the stream began: its standing cue
  * follows the lock cue, both only once the record is durable, also when
  * the record waited in the queue. */
 static void test_standing_cue_after_lock(void **state)
 {
 	(void)state;
-	char err[128];
-	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
-	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
-	results_set_beep(&R, &B);
-	struct track_event ev = paper_event();
+	open_beeping_log(tmpdir, NULL);
+	struct track_event ev = locked_event();
 	struct timespec t = ts(T0_SEC, 0);
-	ev.kind = TRACK_LOCKED;
-	ev.end = TRACK_END_NONE;
 	ev.fix.quality = TRACK_GOOD;
 	ev.fix.standing = 1;
 	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
@@ -1319,15 +1333,9 @@ static void test_standing_cue_after_lock(void **state)
 static void test_lock_tone_only_when_durable(void **state)
 {
 	(void)state;
-	char err[128];
-	/* stderr mode: patterns queue, and print only when beep_tick runs */
-	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
-	assert_int_equal(results_init(&R, tmpdir, NULL), 0);
-	results_set_beep(&R, &B);
-	struct track_event ev = paper_event();
+	open_beeping_log(tmpdir, NULL);
+	struct track_event ev = locked_event();
 	struct timespec t = ts(T0_SEC, 0);
-	ev.kind = TRACK_LOCKED;
-	ev.end = TRACK_END_NONE;
 	/* Written: its lock tone. */
 	assert_int_equal(results_sphere(&R, &t, "rear", 1, &ev), 0);
 	assert_int_equal(beep_asked(), 1);
@@ -1371,14 +1379,9 @@ static void test_lock_tone_only_when_durable(void **state)
 static void test_superseded_lock_passes_its_tone_on(void **state)
 {
 	(void)state;
-	char err[128];
-	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
-	assert_int_equal(results_init(&R, NULL, "/dev/full"), 0);
-	results_set_beep(&R, &B);
-	struct track_event ev = paper_event();
+	open_beeping_log(NULL, "/dev/full");
+	struct track_event ev = locked_event();
 	struct timespec t = ts(T0_SEC, 0);
-	ev.kind = TRACK_LOCKED;
-	ev.end = TRACK_END_NONE;
 	assert_int_equal(results_sphere(&R, &t, "rear", 7, &ev), -1);
 	ev.kind = TRACK_UPDATE;
 	for (int i = 0; i < RESULTS_QUEUE_LEN; i++)
