@@ -53,6 +53,30 @@ ok() { echo "ok: $*"; }
 # skip REASON: the script cannot run here (a missing tool); exit 0.
 skip() { echo "SKIP: $*"; exit 0; }
 
+# For scripts that go on after a failed check to report them all: bad()
+# counts a failure, checks_end exits 1 if any.  fail() is for what leaves
+# nothing to check.
+fails=0
+bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
+checks_end() {
+	[ "$fails" -eq 0 ] || { echo "$E2E_NAME: $fails failure(s)"; exit 1; }
+}
+# run_lmscal EXPECTED_RC NAME ARGS...: lmscal ARGS within RUN_TIMEOUT_S
+# (default 60) s, stdout to $T/out, stderr to $T/err; bad() unless it exits
+# EXPECTED_RC.
+run_lmscal() {
+	want=$1; name=$2; shift 2
+	timeout "${RUN_TIMEOUT_S:-60}" "$LMSCAL" "$@" >"$T/out" 2>"$T/err"
+	rc=$?
+	if [ "$rc" -eq "$want" ]; then ok "$name (exit $rc)"; else
+		bad "$name: exit $rc, wanted $want"; sed 's/^/    /' "$T/err"; fi
+}
+# expect_err TEXT: bad() unless the last run_lmscal's stderr has TEXT.
+expect_err() {
+	if grep -q -- "$1" "$T/err"; then ok "  message has '$1'"; else
+		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
+}
+
 # need_built BINARY...: fail unless each binary was built.
 need_built() {
 	for b in "$@"; do [ -x "$b" ] || fail "$b not built"; done

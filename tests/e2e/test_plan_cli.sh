@@ -7,28 +7,12 @@
 # with messages naming file and line for bad input and refused geometry.
 # Needs python3 for the JSON checks.
 set -u
-BUILDDIR=${BUILDDIR:-build}
-LMSCAL=${LMSCAL_SOLVER:-$BUILDDIR/lmscal}
+. tests/e2e/lib.sh
+need_built "$LMSCAL"
 VEH=etc/demo/vehicle.yaml
-T=$(mktemp -d /tmp/test_plan_cli.XXXXXX) || exit 1
-trap 'rm -rf "$T"' EXIT INT TERM
-fails=0
-ok() { echo "ok   $*"; }
-bad() { echo "FAIL $*"; fails=$((fails + 1)); }
-run() {
-	want=$1; name=$2; shift 2
-	timeout 60 "$LMSCAL" "$@" >"$T/out" 2>"$T/err"
-	rc=$?
-	if [ "$rc" -eq "$want" ]; then ok "$name (exit $rc)"; else
-		bad "$name: exit $rc, wanted $want"; sed 's/^/    /' "$T/err"; fi
-}
-expect_err() {
-	if grep -q -- "$1" "$T/err"; then ok "  message has '$1'"; else
-		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
-}
 
 printf 'id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n' > "$T/demo.csv"
-run 0 "plan, demo geometry, --json" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" \
+run_lmscal 0 "plan, demo geometry, --json" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" \
 	--seconds 12 --json
 cp "$T/out" "$T/demo.json"
 python3 - "$T/demo.json" <<'PY' && ok "  contract keys, alpha weakest, all spheres used" || bad "  demo JSON"
@@ -44,16 +28,16 @@ for s in j["spheres"]:
     assert s["quality"] == "good", s
 PY
 
-run 0 "plan, text" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" --seconds 12
+run_lmscal 0 "plan, text" plan --vehicle "$VEH" --scanner rear --spheres "$T/demo.csv" --seconds 12
 grep -q '^weakest: alpha' "$T/out" && ok "  weakest line" || bad "  no weakest line"
 
 # The demo's spheres stand lower (0.26 m) than a stand reaches; the same
 # positions on 0.5 m stands are a reachable hand placement to beat.
 printf 'id,x,y,z\n1,-1.65,0.033,-0.56\n2,1.54,0.029,-0.56\n3,2.24,0.021,-0.56\n' > "$T/hand.csv"
-run 0 "plan, hand placement on 0.5 m stands" plan --vehicle "$VEH" --scanner rear --spheres "$T/hand.csv" \
+run_lmscal 0 "plan, hand placement on 0.5 m stands" plan --vehicle "$VEH" --scanner rear --spheres "$T/hand.csv" \
 	--seconds 12 --json
 cp "$T/out" "$T/hand.json"
-run 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --json
+run_lmscal 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --json
 python3 - "$T/out" "$T/hand.json" <<'PY' && ok "  reachable, no worse than the hand placement" || bad "  recommendation"
 import json, sys
 j = json.load(open(sys.argv[1])); d = json.load(open(sys.argv[2]))
@@ -76,23 +60,23 @@ printf 'id,x,y,z\n201,0,-0.063,0\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n2
 "$BUILDDIR/lms511-sim" --scene etc/demo/scene.yaml --survey "$T/survey.csv" --seed 3 >/dev/null 2>&1
 if "$LMSCAL" solve --vehicle "$T/vehicle.yaml" --scanner rear --survey "$T/survey.csv" --points "$T/pts.csv" \
 	--store "$T/store" --json >/dev/null 2>"$T/err"; then
-	run 0 "plan, --store" plan --vehicle "$T/vehicle.yaml" --scanner rear --store "$T/store" --spheres "$T/demo.csv" --json
-	run 1 "plan, --store and --station" plan --vehicle "$VEH" --scanner rear --store "$T/store" --station 1,2,3
+	run_lmscal 0 "plan, --store" plan --vehicle "$T/vehicle.yaml" --scanner rear --store "$T/store" --spheres "$T/demo.csv" --json
+	run_lmscal 1 "plan, --store and --station" plan --vehicle "$VEH" --scanner rear --store "$T/store" --station 1,2,3
 else
 	bad "solve for the store test"; sed 's/^/    /' "$T/err"
 fi
 
 printf 'id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,oops,-0.84\n' > "$T/bad.csv"
-run 1 "bad sphere file" plan --vehicle "$VEH" --scanner rear --spheres "$T/bad.csv"
+run_lmscal 1 "bad sphere file" plan --vehicle "$VEH" --scanner rear --spheres "$T/bad.csv"
 expect_err "bad.csv:3: y"
 printf 'id,x,y,z\n1,-1.0,-0.063,0\n2,1.0,-0.063,0\n' > "$T/line.csv"
-run 1 "collinear plan refused" plan --vehicle "$VEH" --scanner rear --spheres "$T/line.csv"
+run_lmscal 1 "collinear plan refused" plan --vehicle "$VEH" --scanner rear --spheres "$T/line.csv"
 expect_err "collinear"
-run 1 "unknown scanner" plan --vehicle "$VEH" --scanner front
+run_lmscal 1 "unknown scanner" plan --vehicle "$VEH" --scanner front
 expect_err "no scanner 'front'"
-run 1 "bad --ts-sigma-mm" plan --vehicle "$VEH" --scanner rear --ts-sigma-mm -1 --spheres "$T/demo.csv"
+run_lmscal 1 "bad --ts-sigma-mm" plan --vehicle "$VEH" --scanner rear --ts-sigma-mm -1 --spheres "$T/demo.csv"
 expect_err "ts-sigma-mm"
-run 1 "--pose and --store" plan --vehicle "$VEH" --scanner rear --pose 0,0,0,0,0,0 --store "$T/store"
+run_lmscal 1 "--pose and --store" plan --vehicle "$VEH" --scanner rear --pose 0,0,0,0,0,0 --store "$T/store"
 
-[ "$fails" -eq 0 ] || { echo "test_plan_cli: $fails failure(s)"; exit 1; }
+checks_end
 echo "test_plan_cli: all passed"

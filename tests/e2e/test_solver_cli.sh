@@ -10,23 +10,9 @@ set -u
 . tests/e2e/lib.sh
 need_built "$LMSCAL"
 D=tests/data/solver
-# This script goes on after a failed check (bad) to report them all; fail()
-# is for what leaves nothing to check.
-fails=0
-bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# run EXPECTED_RC NAME ARGS... : stdout to $T/out, stderr to $T/err
-run() {
-	want=$1; name=$2; shift 2
-	timeout 20 "$LMSCAL" "$@" >"$T/out" 2>"$T/err"
-	rc=$?
-	if [ "$rc" -eq "$want" ]; then ok "$name (exit $rc)"; else
-		bad "$name: exit $rc, wanted $want"; sed 's/^/    /' "$T/err"; fi
-}
-expect_err() {
-	if grep -q -- "$1" "$T/err"; then ok "  message has '$1'"; else
-		bad "  stderr lacks '$1':"; sed 's/^/    /' "$T/err"; fi
-}
+# Goes on after a failed check (bad) to report them all; each lmscal run
+# within 20 s.
+RUN_TIMEOUT_S=20
 
 # check_json FILE EXPECTED... : python compares the --json object with docs/method.md §9.
 check_json() {
@@ -95,23 +81,23 @@ PY
 [ -x "$LMSCAL" ] || { echo "FAIL $LMSCAL not built"; exit 1; }
 command -v python3 >/dev/null || { echo "FAIL python3 needed"; exit 1; }
 
-run 0 "help" --help
+run_lmscal 0 "help" --help
 grep -q "3  computed but flagged" "$T/out" && ok "  help documents exit 3" || bad "  help lacks the exit codes"
 
-run 0 "paper, --points, heading horizontal" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, --points, heading horizontal" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
 check_json "$T/out" horizontal && ok "  docs/method.md §9 values" || bad "  docs/method.md §9 values"
 
 sed 's/^heading: horizontal.*/heading: platform/' etc/vehicle.yaml >"$T/platform.yaml"
-run 0 "paper, --points, heading platform" solve --vehicle "$T/platform.yaml" --scanner rear \
+run_lmscal 0 "paper, --points, heading platform" solve --vehicle "$T/platform.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --json
 check_json "$T/out" platform && ok "  docs/method.md §9 platform rows" || bad "  docs/method.md §9 platform rows"
 
-run 0 "paper, --scale" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, --scale" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --scale --json
 check_json "$T/out" scale && ok "  free-scale table" || bad "  free-scale table"
 
-run 0 "paper, GSI-16 survey" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, GSI-16 survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.gsi --points $D/paper_points.csv --json
 check_json "$T/out" horizontal && ok "  GSI gives the same values" || bad "  GSI values"
 
@@ -120,36 +106,36 @@ check_json "$T/out" horizontal && ok "  GSI gives the same values" || bad "  GSI
 for f in paper_survey_gsi8.gsi paper_survey_gsi16.gsi paper_survey_polar16.gsi paper_survey_polar8.gsi \
 	paper_survey_semicolon.csv paper_survey.xml paper_survey_grid_gsi16.gsi paper_survey_grid_polar16.gsi \
 	paper_survey_grid_semicolon.csv paper_survey_grid.xml; do
-	run 0 "paper, $f" solve --vehicle etc/vehicle.yaml --scanner rear \
+	run_lmscal 0 "paper, $f" solve --vehicle etc/vehicle.yaml --scanner rear \
 		--survey $D/$f --points $D/paper_points.csv --json
 	check_json "$T/out" extrinsics && ok "  $f gives the same values" || bad "  $f values"
 done
-run 0 "paper, forced ';' and decimal comma" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, forced ';' and decimal comma" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --json \
 	--csv-delimiter semicolon --csv-decimal comma
 check_json "$T/out" horizontal && ok "  forced dialect gives the same values" || bad "  forced dialect values"
-run 1 "forced decimal point on a decimal-comma file" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "forced decimal point on a decimal-comma file" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey_semicolon.csv --points $D/paper_points.csv --csv-decimal point
 expect_err "paper_survey_semicolon.csv:2: Northing: '2,6420' has a ','"
-run 1 "bad --csv-delimiter" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "bad --csv-delimiter" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --csv-delimiter pipe
 expect_err "csv-delimiter takes comma, semicolon or tab"
 
-run 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, text report" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 grep -q "scanner -> vehicle" "$T/out" && grep -q "^204 .* 11\.5 " "$T/out" && grep -q "result: accepted" "$T/out" \
 	&& ok "  text report tables" || { bad "  text report"; cat "$T/out"; }
 
-run 0 "paper, --store and --report" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, --store and --report" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --store "$T/store" --report "$T/report.html"
 grep -q "stored as version 1" "$T/out" && [ -s "$T/report.html" ] && ok "  version 1 stored, report written" \
 	|| { bad "  store/report"; cat "$T/out"; }
-run 3 "flagged result stored" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 3 "flagged result stored" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --store "$T/store" --match 202=203,203=202,204=204
 grep -q "stored as version 2" "$T/out" && grep -q "not made current" "$T/out" && ok "  version 2 stored, flagged" \
 	|| { bad "  flagged store"; cat "$T/out"; }
 
-run 0 "paper, --spheres with automatic matching" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, --spheres with automatic matching" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --json
 check_json "$T/out" spheres && ok "  matched 202-204" || bad "  matching"
 expect_err "paper_spheres.jsonl:10: torn or unparseable last line skipped"
@@ -159,39 +145,39 @@ expect_err "fixes 2 and 3 are the same sphere; merged"
 # sphere 2/3 unusable the other fixes still solve, 203's place left empty.
 sed 's/"id":3,"state":"final","x":1.5447,/"id":3,"state":"final","x":null,/; s/"id":2,"state":"update","x":1.5443,/"id":2,"state":"update","x":null,/' \
 	$D/paper_spheres.jsonl >"$T/null.jsonl"
-run 0 "a null in two sphere records" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "a null in two sphere records" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres "$T/null.jsonl" --match 204=4,202=1 --json
 expect_err "null.jsonl:5: x: null; sphere 2 not usable, skipped"
 expect_err "null.jsonl:8: x: null; sphere 3 not usable, skipped"
 
-run 0 "paper, --spheres with --match" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "paper, --spheres with --match" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 204=4,202=1,203=3 --json
 check_json "$T/out" spheres && ok "  explicit match" || bad "  explicit match"
 
-run 1 "--match naming an unknown sphere" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "--match naming an unknown sphere" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres $D/paper_spheres.jsonl --match 202=9
 expect_err "sphere '9' is not among the fixes"
 
 # A 6 cm blunder on sphere 204's survey: computed, then flagged.
 sed 's/^204,4.1458,/204,4.2058,/' $D/paper_survey.csv >"$T/blunder.csv"
-run 3 "blunder flagged" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 3 "blunder flagged" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/blunder.csv" --points $D/paper_points.csv
 expect_err "flagged:"
 
 # Outside the empirical range: the rear range applied to a shifted scanner.
 sed 's/x_m: \[2.488, 0.03\]/x_m: [2.40, 0.01]/' etc/vehicle.yaml >"$T/range.yaml"
-run 3 "outside the empirical range" solve --vehicle "$T/range.yaml" --scanner rear \
+run_lmscal 3 "outside the empirical range" solve --vehicle "$T/range.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "empirical_range: outside the empirical range of scanner rear (vehicle file): x_m 2.4884 outside 2.4000 ± 0.0100"
 
 # Bad inputs: exit 1, message naming the file and line.
 sed 's/^203,4.1660,2.9205/203,4.1660,2.92x5/' $D/paper_survey.csv >"$T/badnum.csv"
-run 1 "bad number in the survey" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "bad number in the survey" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/badnum.csv" --points $D/paper_points.csv
 expect_err "badnum.csv:12: y: '2.92x5' is not a decimal number"
 
 printf 'id,east,north\n' >"$T/header.csv"
-run 1 "bad survey header" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "bad survey header" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/header.csv" --points $D/paper_points.csv
 expect_err "header.csv:1: header:"
 
@@ -199,13 +185,13 @@ expect_err "header.csv:1: header:"
 # point with a note; further apart an error where the point is needed (201
 # is the feature point), a warning where it is not.
 printf 'id,x,y,z\n201,4.2684,1.3639,-0.6090\n' >"$T/dup.csv"
-run 0 "the same id 1.2 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "the same id 1.2 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
 expect_err "point '201' measured 2 times ($D/paper_survey.csv:10, $T/dup.csv:2), at most 1.2 mm apart; their mean is used"
 # The note is part of the result: in the report, the stored version, show.
 grep -q "^notes on the inputs:" "$T/out" && grep -q "^  survey: point '201' measured 2 times" "$T/out" &&
 	ok "  the merge is noted in the report" || { bad "  report lacks the merge note"; cat "$T/out"; }
-run 0 "the same, stored with an HTML report" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "the same, stored with an HTML report" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv \
 	--store "$T/notes" --report "$T/notes.html"
 python3 -c '
@@ -215,42 +201,42 @@ sys.exit(0 if len(n) == 1 and "point \x27201\x27 measured 2 times" in n[0] else 
 	ok "  input_notes in the stored version" || bad "  input_notes missing from $T/notes/rear/v0001.json"
 grep -q "<h2>Notes on the inputs</h2>" "$T/notes.html" && grep -q "point &#39;201&#39; measured 2 times\|point '201' measured 2 times" "$T/notes.html" &&
 	ok "  and in the HTML report" || bad "  the HTML report lacks the merge note"
-run 0 "show the stored version" show --store "$T/notes" --scanner rear
+run_lmscal 0 "show the stored version" show --store "$T/notes" --scanner rear
 grep -q "^  survey: point '201' measured 2 times" "$T/out" && ok "  show prints the note" ||
 	{ bad "  show lacks the merge note"; cat "$T/out"; }
 printf 'id,x,y,z\n201,4.2684,1.3639,-0.6278\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
-run 1 "the same id 20 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "the same id 20 mm apart in two surveys" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
 expect_err "dup.csv:2: id: point '201' measured at $D/paper_survey.csv:10 and $T/dup.csv:2, 20.0 mm apart"
 expect_err "(needed as the feature point of scanner rear)"
 printf 'id,x,y,z\nX9,1,2,3\nX9,1,2,3.5\n' >"$T/dup.csv"
-run 0 "an unused id twice, 500 mm apart" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "an unused id twice, 500 mm apart" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --survey "$T/dup.csv" --points $D/paper_points.csv
 expect_err "warning: $T/dup.csv:3: id: point 'X9' measured at $T/dup.csv:2 and $T/dup.csv:3, 500.0 mm apart"
 
 sed 's/^heading: horizontal/heading: horizontal\nheadnig: platform/' etc/vehicle.yaml >"$T/badkey.yaml"
-run 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \
+run_lmscal 1 "unknown key in vehicle.yaml" solve --vehicle "$T/badkey.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "badkey.yaml:11:1: headnig: unknown key"
 
 sed 's/^edge_a: \[C2, C1\]/edge_a: [C1, C2]/' etc/vehicle.yaml >"$T/reversed.yaml"
-run 1 "roof roles reversed" solve --vehicle "$T/reversed.yaml" --scanner rear \
+run_lmscal 1 "roof roles reversed" solve --vehicle "$T/reversed.yaml" --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "paper_survey.csv:0: roof points: edge_a/edge_b do not run front -> rear"
 
-run 1 "unknown scanner" solve --vehicle etc/vehicle.yaml --scanner front \
+run_lmscal 1 "unknown scanner" solve --vehicle etc/vehicle.yaml --scanner front \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv
 expect_err "no scanner 'front' (known: rear, left, right)"
 
 head -n 5 $D/paper_points.csv >"$T/two.csv"
-run 1 "two common points" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "two common points" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points "$T/two.csv"
 expect_err "at least 3 needed"
 
 printf 'id,x,y,z\n201,0,-0.063,0\n202,1,0,0\n203,2,0,0\n204,3,0,0.001\n' >"$T/line.csv"
 printf 'id,x,y,z\n201,0,0,0\n202,1,0,0\n203,2,0,0\n204,3,0,0.001\n' >"$T/linets.csv"
 grep '^C' $D/paper_survey.csv >>"$T/linets.csv"
-run 1 "collinear common points" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "collinear common points" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey "$T/linets.csv" --points "$T/line.csv"
 expect_err "nearly collinear"
 
@@ -258,23 +244,23 @@ expect_err "nearly collinear"
 head -n 9 $D/paper_spheres.jsonl >"$T/mid.jsonl"
 printf '{"event":"sphere",}\n' >>"$T/mid.jsonl"
 sed -n 9p $D/paper_spheres.jsonl >>"$T/mid.jsonl"
-run 1 "unparseable line inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "unparseable line inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres "$T/mid.jsonl"
 expect_err "mid.jsonl:10: not a JSON object"
 # ... a torn write that a restarted daemon fenced off is skipped with a warning.
 head -n 9 $D/paper_spheres.jsonl >"$T/fenced.jsonl"
 printf '{"event":"sphere",\n' >>"$T/fenced.jsonl"
 sed -n '10,$p' $D/paper_spheres.jsonl >>"$T/fenced.jsonl"
-run 0 "torn line fenced off inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 0 "torn line fenced off inside the log" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --spheres "$T/fenced.jsonl"
 expect_err "fenced.jsonl:10: torn line (an interrupted write) skipped"
 
-run 1 "--points and --spheres together" solve --vehicle etc/vehicle.yaml --scanner rear \
+run_lmscal 1 "--points and --spheres together" solve --vehicle etc/vehicle.yaml --scanner rear \
 	--survey $D/paper_survey.csv --points $D/paper_points.csv --spheres $D/paper_spheres.jsonl
 expect_err "exactly one of --spheres LOG and --points FILE"
 
-run 1 "unknown option" solve --vehicle etc/vehicle.yaml --scanner rear --bogus
+run_lmscal 1 "unknown option" solve --vehicle etc/vehicle.yaml --scanner rear --bogus
 expect_err "unknown argument '--bogus'"
 
-if [ "$fails" -ne 0 ]; then echo "test_solver_cli: $fails failure(s)"; exit 1; fi
+checks_end
 echo "test_solver_cli: all passed"
