@@ -140,6 +140,32 @@ wait_socket() { wait_for "$1" test -S "$2"; }
 # wait_dead SECONDS PID
 wait_dead() { wait_for "$1" dead "$2"; }
 
+# start_notify SECONDS: a datagram socket at $T/notify.sock that stands in
+# for systemd's $NOTIFY_SOCKET for SECONDS s (needs python3); each assignment
+# it receives goes to $T/notify.log as one line "TIME ASSIGNMENT", TIME in
+# seconds since the epoch.
+start_notify() {
+	cat > "$T/notify.py" <<'EOP'
+import socket, sys, time
+path, out, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(path)
+s.settimeout(0.2)
+end = time.time() + seconds
+with open(out, "w") as f:
+    while time.time() < end:
+        try:
+            m = s.recv(4096).decode("utf-8", "replace")
+        except socket.timeout:
+            continue
+        for line in m.split("\n"):
+            f.write("%.3f %s\n" % (time.time(), line))
+        f.flush()
+EOP
+	spawn python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" "$1"
+	wait_socket 5 "$T/notify.sock" || fail "notify socket not created"
+}
+
 # ---- the shared scene ----------------------------------------------------
 # scene OUT [EDIT...]: tests/data/scenes/three_spheres.yaml, written to OUT
 # with small edits, so that every script states only how its scene differs:

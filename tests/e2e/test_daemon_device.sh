@@ -83,23 +83,7 @@ grep -q '^  start_deg: 40$' "$T/narrow.yaml" && grep -q '^  rssi: none$' "$T/nar
 # STATUS= (a datagram socket in place of systemd's, when python3 is there)
 NOTIFY=""
 if command -v python3 >/dev/null 2>&1; then
-	cat > "$T/notify.py" <<'EOP'
-import socket, sys, time
-s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-s.bind(sys.argv[1])
-s.settimeout(0.2)
-end = time.time() + float(sys.argv[3])
-with open(sys.argv[2], "w") as f:
-    while time.time() < end:
-        try:
-            f.write(s.recv(4096).decode("utf-8", "replace") + "\n")
-            f.flush()
-        except socket.timeout:
-            pass
-EOP
-	python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 60 &
-	PIDS="$PIDS $!"
-	wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
+	start_notify 60
 	NOTIFY=$T/notify.sock
 fi
 run_demo narrow "$T/narrow.yaml" "" 3

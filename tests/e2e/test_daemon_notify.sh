@@ -10,25 +10,7 @@ set -u
 . tests/e2e/daemon_common.sh
 need_cmd python3
 
-cat > "$T/notify.py" <<'EOP'
-import os, socket, sys, time
-path, out, seconds = sys.argv[1], sys.argv[2], float(sys.argv[3])
-s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-s.bind(path)
-s.settimeout(0.2)
-end = time.time() + seconds
-with open(out, "w") as f:
-    while time.time() < end:
-        try:
-            m = s.recv(4096).decode("utf-8", "replace")
-        except socket.timeout:
-            continue
-        for line in m.split("\n"):
-            f.write("%.3f %s\n" % (time.time(), line))
-        f.flush()
-EOP
-spawn python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 30
-wait_socket 5 "$T/notify.sock" || fail "notify socket not created"
+start_notify 30
 
 write_scene 1000
 start_sim

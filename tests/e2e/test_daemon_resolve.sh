@@ -43,25 +43,7 @@ EOP
 python3 "$T/silent_dns.py" "$T/dns.count" 60 &
 PIDS="$PIDS $!"
 
-cat > "$T/notify.py" <<'EOP'
-import socket, sys, time
-s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-s.bind(sys.argv[1])
-s.settimeout(0.2)
-end = time.time() + float(sys.argv[3])
-with open(sys.argv[2], "w") as f:
-    while time.time() < end:
-        try:
-            m = s.recv(4096).decode("utf-8", "replace")
-        except socket.timeout:
-            continue
-        for line in m.split("\n"):
-            f.write("%.3f %s\n" % (time.time(), line))
-        f.flush()
-EOP
-python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" 60 &
-PIDS="$PIDS $!"
-wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
+start_notify 60
 
 write_scene 1000
 start_sim

@@ -9,23 +9,7 @@ DUR_TMPFS_SIZE=512k
 . tests/e2e/durable_lib.sh
 command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 0; }
 # STATUS= lines, to see the held records named there.
-cat > "$T/notify.py" <<'EOP'
-import socket, sys, time
-s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-s.bind(sys.argv[1])
-s.settimeout(0.2)
-end = time.time() + 120
-with open(sys.argv[2], "w") as f:
-    while time.time() < end:
-        try:
-            f.write(s.recv(4096).decode("utf-8", "replace") + "\n")
-            f.flush()
-        except socket.timeout:
-            pass
-EOP
-python3 "$T/notify.py" "$T/notify.sock" "$T/notify.log" &
-PIDS="$PIDS $!"
-wait_for 5 test -S "$T/notify.sock" || fail "notify socket not created"
+start_notify 120
 write_cycle_scene 30 4
 start_sim
 dur_config "$T/cfg.yaml" "$SIM_PORT"
