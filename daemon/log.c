@@ -22,9 +22,7 @@ static int log_level = LOG_INFO;
 void log_set_level(int max_prio) { log_level = max_prio; }
 int  log_get_level(void) { return log_level; }
 
-/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlong
- * forms, no surrogates, at most U+10FFFF), 0 when it is not one. */
-static size_t utf8_seq_len(const unsigned char *s)
+size_t log_utf8_len(const unsigned char *s)
 {
 	unsigned c = s[0];
 	size_t len;
@@ -63,7 +61,7 @@ size_t log_sanitize(char *dst, size_t cap, const char *src)
 		char tmp[4];
 		size_t k = 1;
 		unsigned c = *s;
-		size_t u = c >= 0x80 ? utf8_seq_len(s) : 0;
+		size_t u = c >= 0x80 ? log_utf8_len(s) : 0;
 		if (u > 1) {
 			/* well-formed UTF-8 goes through whole: a journal shows it as text */
 			if (n + u >= cap)

@@ -23,6 +23,10 @@ int  log_get_level(void);
  * UTF-8 as \xNN, cut to fit cap, NUL-terminated.  Returns the length
  * written. */
 size_t log_sanitize(char *dst, size_t cap, const char *src);
+/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlong
+ * forms, no surrogates, at most U+10FFFF), 0 when it is not one.  The
+ * journal's sanitiser and the results log's JSON escaper both use it. */
+size_t log_utf8_len(const unsigned char *s);
 
 /* Writes one diagnostic line with a single write(2).  Control bytes in the
  * text (strings from a scanner, say) are escaped: no message can make a

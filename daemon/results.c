@@ -138,37 +138,6 @@ void results_format_time(const struct timespec *ts, char *buf, size_t cap)
 
 /* ---- JSON strings ------------------------------------------------------ */
 
-/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlong
- * forms, no surrogates, at most U+10FFFF), or 0 when it is not one. */
-static int utf8_seq_len(const unsigned char *s)
-{
-	unsigned c = s[0];
-	unsigned lo = 0x80, hi = 0xBF;
-	int n;
-	if (c >= 0xC2 && c <= 0xDF)
-		n = 2;
-	else if (c >= 0xE0 && c <= 0xEF) {
-		n = 3;
-		if (c == 0xE0)
-			lo = 0xA0;
-		else if (c == 0xED)
-			hi = 0x9F;
-	} else if (c >= 0xF0 && c <= 0xF4) {
-		n = 4;
-		if (c == 0xF0)
-			lo = 0x90;
-		else if (c == 0xF4)
-			hi = 0x8F;
-	} else
-		return 0;
-	if (s[1] < lo || s[1] > hi)
-		return 0;
-	for (int i = 2; i < n; i++)
-		if (s[i] < 0x80 || s[i] > 0xBF)
-			return 0;
-	return n;
-}
-
 int results_json_escape(char *dst, size_t cap, const char *src)
 {
 	static const char hex[] = "0123456789abcdef";
@@ -206,7 +175,7 @@ int results_json_escape(char *dst, size_t cap, const char *src)
 		} else if (c < 0x80) {
 			tmp[0] = (char)c;
 		} else {
-			int len = utf8_seq_len(s);
+			int len = (int)log_utf8_len(s);
 			if (len > 0) {
 				memcpy(tmp, s, (size_t)len);
 				k = adv = (size_t)len;
@@ -911,7 +880,7 @@ int results_event(struct results *r, const struct timespec *now_realtime,
 		 * they become U+FFFD, as in every string written here. */
 		out_add(&o, ",");
 		for (const unsigned char *m = (const unsigned char *)members; *m && !o.overflow;) {
-			int len = *m < 0x80 ? 1 : utf8_seq_len(m);
+			int len = *m < 0x80 ? 1 : (int)log_utf8_len(m);
 			if (len > 0) {
 				out_add(&o, "%.*s", len, (const char *)m);
 				m += len;
