@@ -37,22 +37,10 @@ constexpr double kShadowMargin_deg = 1.0;
 constexpr int kStarts = 3;
 constexpr int kMaxPasses = 8;
 
-double pose_sigma(const Pose &p, int k)
-{
-	switch (k) {
-	case 0: return p.x_m;
-	case 1: return p.y_m;
-	case 2: return p.z_m;
-	case 3: return p.alpha_deg;
-	case 4: return p.beta_deg;
-	default: return p.gamma_deg;
-	}
-}
-
 // σ in metres: translations as they are, angles as the shift at lever_m.
 double weighed(const Pose &sigma, int k, double lever_m)
 {
-	return k < 3 ? pose_sigma(sigma, k) : deg2rad(pose_sigma(sigma, k)) * lever_m;
+	return k < 3 ? pose_param(sigma, k) : deg2rad(pose_param(sigma, k)) * lever_m;
 }
 
 Eigen::Matrix3d R_VS_of(const Pose &e)
@@ -292,7 +280,7 @@ double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs,
 	veh.a_posteriori = false;
 	try {
 		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, o2, false);
-		const double s = pose_sigma(r.extrinsics.sigma, k);
+		const double s = pose_param(r.extrinsics.sigma, k);
 		return sig > 0 ? std::min(1.0, s * s / (sig * sig)) : 0.0;
 	} catch (const InputError &) {
 		return -1;
@@ -303,7 +291,7 @@ std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, c
 {
 	const int k = pr.weakest;
 	char buf[600];
-	const double sig = pose_sigma(pr.sigma, k);
+	const double sig = pose_param(pr.sigma, k);
 	if (k >= 3) {
 		std::vector<Eigen::Vector3d> pts;
 		for (const auto &o : obs)

@@ -18,6 +18,19 @@ struct Pose {
 	double alpha_deg = 0, beta_deg = 0, gamma_deg = 0;
 };
 
+// Parameter k of p in the order x, y, z, alpha, beta, gamma (k >= 5: gamma).
+inline double pose_param(const Pose &p, int k)
+{
+	switch (k) {
+	case 0: return p.x_m;
+	case 1: return p.y_m;
+	case 2: return p.z_m;
+	case 3: return p.alpha_deg;
+	case 4: return p.beta_deg;
+	default: return p.gamma_deg;
+	}
+}
+
 struct PoseEstimate {
 	Pose value;
 	Pose sigma;            // standard deviations, same units

@@ -90,18 +90,6 @@ Pose to_sigma(const Eigen::MatrixXd &cov6)
 	return p;
 }
 
-double pose_get(const Pose &p, int k)
-{
-	switch (k) {
-	case 0: return p.x_m;
-	case 1: return p.y_m;
-	case 2: return p.z_m;
-	case 3: return p.alpha_deg;
-	case 4: return p.beta_deg;
-	default: return p.gamma_deg;
-	}
-}
-
 Check range_check(const ScannerConfig &sc, const EmpiricalWindow &w, const Pose &ext)
 {
 	Check c;
@@ -120,7 +108,7 @@ Check range_check(const ScannerConfig &sc, const EmpiricalWindow &w, const Pose 
 	c.basis = buf;
 	std::string bad;
 	for (int k = 0; k < 6; ++k) {
-		const double v = pose_get(ext, k);
+		const double v = pose_param(ext, k);
 		// Angles on the branch of the centre, so 0.5° reads 360.5° beside 360 ± 1.
 		const double d = k < 3 ? v - w.centre[k] : wrap180(v - w.centre[k]);
 		CheckItem it;

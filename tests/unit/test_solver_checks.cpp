@@ -63,12 +63,6 @@ Pose truth_pose()
 	return p;
 }
 
-double pose_param(const Pose &p, int k)
-{
-	const double v[6] = {p.x_m, p.y_m, p.z_m, p.alpha_deg, p.beta_deg, p.gamma_deg};
-	return v[k];
-}
-
 // One simulated calibration: TS coordinates of roof and common points with
 // N(0, ts_sigma) per axis, scanner-frame points with N(0, sigma_S) (the
 // feature point with feature_sigma when the scanner side is a sphere log),
