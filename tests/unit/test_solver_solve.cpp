@@ -235,12 +235,6 @@ static Pose truth_pose(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 	return p;
 }
 
-static double pose_param(const Pose &p, int k)
-{
-	const double v[6] = {p.x_m, p.y_m, p.z_m, p.alpha_deg, p.beta_deg, p.gamma_deg};
-	return v[k];
-}
-
 static VehicleConfig platform_vehicle(double ts_sigma)
 {
 	VehicleConfig v;
