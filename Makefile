@@ -42,7 +42,9 @@ PKGS_C    := yaml-0.1 libsystemd
 PKGS_TEST := cmocka
 PKGS_CXX  := yaml-0.1 eigen3 nlohmann_json
 
-pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
+# Third-party headers are system headers (-isystem): their warnings are not ours
+# to fix, and a precompiled header keeps that only when they are marked so.
+pc_cflags = $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null))
 pc_libs   = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
 
 ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
@@ -131,7 +133,33 @@ $(BUILDDIR)/obj/%.o: %.c
 	$(CC) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
 $(BUILDDIR)/obj/%.o: %.cpp
 	@mkdir -p $(@D)
-	$(CXX) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
+	$(CXX) $(INC) $(if $(PCH_HDR),-include $(PCH_HDR)) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
+
+# Precompiled headers for the solver: Eigen and nlohmann-json take two to
+# three seconds to parse in every translation unit, more than most of our
+# files take to compile, and the solver has sixty of them.  Built once per
+# build directory with the very flags of the objects (a precompiled header
+# is only used with the flags it was made with); core gets one without the
+# JSON library, which it must not use.  make PCH= builds without them: every
+# source includes what it uses, the precompiled header only saves the
+# parsing.  -Winvalid-pch says so when one is made but cannot be used.
+PCH ?= yes
+ifneq ($(PCH),)
+PCH_CORE := $(BUILDDIR)/pch/precompiled-core.hpp
+PCH_ALL  := $(BUILDDIR)/pch/precompiled.hpp
+$(BUILDDIR)/obj/solver/%.o: PCH_HDR = $(PCH_ALL)
+$(BUILDDIR)/obj/solver/core/%.o: PCH_HDR = $(PCH_CORE)
+$(call obj,$(UNIT_CXX) $(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
+$(call obj,$(filter solver/core/%,$(SOLVER_SRC))): $(PCH_CORE).gch
+$(call obj,$(filter-out solver/core/%,$(SOLVER_SRC)) solver/cmd/main.cpp $(UNIT_CXX) $(BENCH_CXX)): $(PCH_ALL).gch
+ALL_CXXFLAGS += -Winvalid-pch
+endif
+$(BUILDDIR)/pch/%.hpp: solver/%.hpp
+	@mkdir -p $(@D)
+	cp $< $@
+$(BUILDDIR)/pch/precompiled.hpp.gch: $(BUILDDIR)/pch/precompiled-core.hpp
+$(BUILDDIR)/pch/%.hpp.gch: $(BUILDDIR)/pch/%.hpp
+	$(CXX) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -x c++-header $< -o $@
 
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
 $(LIBCOMMON): $(call obj,$(COMMON_SRC))
@@ -173,12 +201,15 @@ $(BUILDDIR)/fuzz/%: tests/fuzz/%.c $(PROTO_SRC)
 	$(CLANG) -g -O1 $(INC_PROTO) -D_GNU_SOURCE $(CPPFLAGS) -fsanitize=fuzzer,address,undefined $^ -o $@
 
 # ---- top-level jobs: install what is missing first, then re-enter make so that
-# ---- pkg-config sees the freshly installed packages.
+# ---- pkg-config sees the freshly installed packages.  They build on every
+# ---- processor unless make was given a -j of its own: the solver's build is
+# ---- seven minutes of compiler time.
+JOBS = $(if $(filter -j% --jobs% --jobserver%,$(MAKEFLAGS)),,-j$(shell nproc 2>/dev/null || echo 2))
 deps:
 	@tools/deps.sh
 
 test: deps
-	@$(MAKE) --no-print-directory test-run
+	@$(MAKE) --no-print-directory $(JOBS) test-run
 test-run: all $(UNIT_BINS) $(BUILDDIR)/bench/bench_inject check-layers
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
 
@@ -212,22 +243,22 @@ UNIT_C_BINS := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
 # recursion and hand the sub-make its -j.
 SAN_ARGS := --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined
 check: deps
-	@$(MAKE) --no-print-directory $(BUILDDIR)/lmscal
-	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(MAKE) $(SAN_ARGS) CFLAGS="-O1 -g1" check-c-run
+	@$(MAKE) --no-print-directory $(JOBS) $(BUILDDIR)/lmscal
+	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(MAKE) $(JOBS) $(SAN_ARGS) CFLAGS="-O1 -g1" check-c-run
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
 check-c-run: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_C_BINS)
 check-solver: deps
-	@TEST_JOBS_PER_CORE=1 $(MAKE) $(SAN_ARGS) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
+	@TEST_JOBS_PER_CORE=1 $(MAKE) $(JOBS) $(SAN_ARGS) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
 
 bench: deps
-	@$(MAKE) --no-print-directory bench-run
+	@$(MAKE) --no-print-directory $(JOBS) bench-run
 bench-run: all $(BENCH_BINS)
 	@tools/run-bench.sh $(BUILDDIR) $(BENCH_BINS)
 
 fuzz: deps
-	@$(MAKE) --no-print-directory fuzz-run
+	@$(MAKE) --no-print-directory $(JOBS) fuzz-run
 fuzz-run: $(FUZZ_BINS)
 	@set -e; for f in $(FUZZ_BINS); do \
 		n=$$(basename $$f); mkdir -p $(BUILDDIR)/fuzz/corpus-$$n; \
@@ -239,7 +270,7 @@ fuzz-run: $(FUZZ_BINS)
 	done
 
 demo: deps
-	@$(MAKE) --no-print-directory demo-run
+	@$(MAKE) --no-print-directory $(JOBS) demo-run
 demo-run: all
 	@tools/demo.sh $(BUILDDIR)
 
@@ -291,4 +322,4 @@ uninstall:
 clean:
 	rm -rf $(BUILDDIR)
 
--include $(shell find $(BUILDDIR)/obj -name '*.d' 2>/dev/null)
+-include $(shell find $(BUILDDIR)/obj $(BUILDDIR)/pch -name '*.d' 2>/dev/null)

@@ -2,10 +2,14 @@
 # SPDX-License-Identifier: BSD-2-Clause
 # check-layers.sh — proves that the per-directory include paths of the
 # Makefile enforce the direction of use.  For every module context it
-# compiles a one-line file that includes one header of each module: a header
-# the context may use must compile, any other must fail with "not found".
-# A failure of the wrong kind (the header is found but does not compile) is
-# reported too, so the check cannot pass by accident.
+# preprocesses a one-line file that includes one header of each module: a
+# header the context may use must be found with everything it includes, any
+# other must fail with "not found", as a compiler of that context fails.
+# Preprocessing is where an include is resolved; it answers the question in
+# a tenth of the time a full parse of Eigen and nlohmann-json takes.
+# A failure of the wrong kind (the header is found but cannot be read) is
+# reported too, so the check cannot pass by accident.  Whether each header
+# compiles is the build's question: every one is included by a source.
 #
 #   check-layers.sh 'CONTEXT|ALLOWED-DIRS|COMPILER AND FLAGS' ...
 #
@@ -28,12 +32,12 @@ for spec in "$@"; do
 		case "$cc" in *++*) ext=cpp ;; *) ext=c ;; esac
 		printf '#include "%s"\n' "$h" > "$T/probe.$ext"
 		# shellcheck disable=SC2086
-		$cc -fsyntax-only "$T/probe.$ext" > "$T/err" 2>&1; rc=$?
+		$cc -E -o /dev/null "$T/probe.$ext" > "$T/err" 2>&1; rc=$?
 		checks=$((checks + 1))
 		case " $allowed " in
 		*" $m "*)
 			if [ $rc -ne 0 ]; then
-				echo "check-layers: $ctx may use $m, but \"$h\" does not compile there:"
+				echo "check-layers: $ctx may use $m, but \"$h\" cannot be included there:"
 				sed 's/^/    /' "$T/err" | head -n 5; bad=$((bad + 1))
 			fi ;;
 		*)

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // adjust.cpp — weighted Gauss-Newton for the scanner -> TS transform,
-// started from the umeyama closed form; residual statistics and data
-// snooping.  Dense matrices: a calibration has a handful of points.
+// started from Umeyama's closed form; residual statistics and data
+// snooping.  The weights are block diagonal, so the normal equations are
+// sums of small fixed-size terms over the points.
 #include "adjust.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <Eigen/Geometry>
 
 #include "error.hpp"
 #include "frames.hpp"
@@ -67,12 +67,12 @@ Eigen::Vector3d adjust_model(const Eigen::Matrix<double, 7, 1> &th, const Eigen:
 	return th.head<3>() + th(6) * rotation_from_angles(th(3), th(4), th(5)) * p_S;
 }
 
-Eigen::MatrixXd adjust_jacobian(const Eigen::Matrix<double, 7, 1> &th, const Eigen::Vector3d &p_S,
-				int nparams)
+AdjustJacobian adjust_jacobian(const Eigen::Matrix<double, 7, 1> &th, const Eigen::Vector3d &p_S,
+			       int nparams)
 {
 	const double a = th(3), b = th(4), g = th(5), m = th(6);
 	const Eigen::Matrix3d r1 = R1(a), r2 = R2(b), r3 = R3(g);
-	Eigen::MatrixXd J(3, nparams);
+	AdjustJacobian J(3, nparams);
 	J.block<3, 3>(0, 0).setIdentity();
 	J.col(3) = m * (r3 * r2 * dR1(a)) * p_S;
 	J.col(4) = m * (r3 * dR2(b) * r1) * p_S;
@@ -124,42 +124,55 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 		qcov_T[i] = in.cov_T[i] / (L * L);
 	}
 
-	// Closed form start.
-	Eigen::Matrix3Xd src(3, n), dst(3, n);
+	// Closed form start (Umeyama 1991) on the centred sets: the rotation
+	// from the SVD of their cross-covariance, with the sign that keeps it a
+	// rotation, the scale from its singular values; the translation between
+	// two centred sets is zero.
+	Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+	double var_S = 0;
 	for (size_t i = 0; i < n; ++i) {
-		src.col(i) = q_S[i];
-		dst.col(i) = q_T[i];
+		cross += q_T[i] * q_S[i].transpose();
+		var_S += q_S[i].squaredNorm();
 	}
-	Eigen::Matrix4d T = Eigen::umeyama(src, dst, in.estimate_scale);
-	Eigen::Matrix3d cR = T.block<3, 3>(0, 0);
-	double m0 = in.estimate_scale ? std::cbrt(cR.determinant()) : 1.0;
+	Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross, Eigen::ComputeFullU | Eigen::ComputeFullV);
+	Eigen::Vector3d sign(1, 1, 1);
+	if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0)
+		sign(2) = -1;
+	const Eigen::Matrix3d R0 = svd.matrixU() * sign.asDiagonal() * svd.matrixV().transpose();
+	const double m0 = in.estimate_scale ? svd.singularValues().dot(sign) / var_S : 1.0;
 	if (!(m0 > 0) || !std::isfinite(m0))
 		throw InputError("common points: closed-form fit failed (scale " + std::to_string(m0) + ")");
-	Eigen::Matrix3d R0 = cR / m0;
 	Eigen::Vector3d ang = angles_from_rotation(R0);
 	if (std::fabs(std::cos(ang(1))) < 1e-6)
 		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
 				 "of docs/method.md §3 is singular");
 	Eigen::Matrix<double, 7, 1> th;
-	th << T(0, 3), T(1, 3), T(2, 3), ang(0), ang(1), ang(2), m0;
+	th << 0, 0, 0, ang(0), ang(1), ang(2), m0;
 
+	// The weight matrix is block diagonal (one 3x3 block per point), so the
+	// normal equations are sums over points of UxU terms, and every matrix
+	// here has a fixed upper size: no dense 3n x 3n products.
 	AdjustResult out;
-	Eigen::MatrixXd A(3 * n, u), P = Eigen::MatrixXd::Zero(3 * n, 3 * n),
-		Qll = Eigen::MatrixXd::Zero(3 * n, 3 * n);
-	Eigen::VectorXd v(3 * n);
-	Eigen::MatrixXd N;
+	std::vector<AdjustJacobian> A(n);
+	std::vector<Eigen::Vector3d> v(n);
+	std::vector<Eigen::Matrix3d> Qll(n), P(n);
+	AdjustNormal N;
+	AdjustVector b;
 	const std::vector<Eigen::Vector3d> *lS = &q_S, *lT = &q_T;
 	const std::vector<Eigen::Matrix3d> *lcS = &qcov_S, *lcT = &qcov_T;
 	auto linearise = [&]() {
 		const Eigen::Matrix3d R = rotation_from_angles(th(3), th(4), th(5));
+		N = AdjustNormal::Zero(u, u);
+		b = AdjustVector::Zero(u);
 		for (size_t i = 0; i < n; ++i) {
-			A.block(3 * i, 0, 3, u) = adjust_jacobian(th, (*lS)[i], u);
-			v.segment<3>(3 * i) = (*lT)[i] - adjust_model(th, (*lS)[i]);
-			Eigen::Matrix3d S = (*lcT)[i] + th(6) * th(6) * R * (*lcS)[i] * R.transpose();
-			Qll.block<3, 3>(3 * i, 3 * i) = S;
-			P.block<3, 3>(3 * i, 3 * i) = S.inverse();
+			A[i] = adjust_jacobian(th, (*lS)[i], u);
+			v[i] = (*lT)[i] - adjust_model(th, (*lS)[i]);
+			Qll[i] = (*lcT)[i] + th(6) * th(6) * R * (*lcS)[i] * R.transpose();
+			P[i] = Qll[i].inverse();
+			const AdjustJacobian PA = P[i] * A[i];
+			N.noalias() += A[i].transpose() * PA;
+			b.noalias() += PA.transpose() * v[i];
 		}
-		N = A.transpose() * P * A;
 	};
 	// Relative criterion: every coordinate is of order one here, so a step
 	// below kStepRel (in units of L for the translation, radians for the
@@ -168,10 +181,10 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 	bool converged = false;
 	for (int it = 0; it < 50; ++it) {
 		linearise();
-		Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
+		Eigen::LDLT<AdjustNormal> ldlt(N);
 		if (ldlt.info() != Eigen::Success)
 			throw InputError("scanner -> TS: normal equations singular (degenerate geometry)");
-		Eigen::VectorXd dx = ldlt.solve(A.transpose() * P * v);
+		const AdjustVector dx = ldlt.solve(b);
 		if (!dx.allFinite())
 			throw InputError("scanner -> TS: normal equations singular (degenerate geometry)");
 		th.head(u) += dx;
@@ -203,28 +216,38 @@ AdjustResult adjust_scanner_to_ts(const AdjustInput &in)
 		throw InputError("scanner -> TS: beta is at ±90°, where the angle parameterisation "
 				 "of docs/method.md §3 is singular");
 
-	Eigen::MatrixXd Ninv = N.inverse();
+	// N⁻¹ column by column from its LDLT (N is symmetric positive definite:
+	// the iteration's factorisation succeeded).
+	AdjustNormal Ninv(u, u);
+	{
+		const Eigen::LDLT<AdjustNormal> ldlt(N);
+		for (int k = 0; k < u; ++k)
+			Ninv.col(k) = ldlt.solve(AdjustVector::Unit(u, k));
+	}
 	out.params = th;
 	out.R_TS = rotation_from_angles(th(3), th(4), th(5));
 	out.t_TS = th.head<3>();
 	out.scale = th(6);
 	out.redundancy = (int)(3 * n) - u;
-	out.vtpv = v.dot(P * v);
+	out.vtpv = 0;
+	for (size_t i = 0; i < n; ++i)
+		out.vtpv += v[i].dot(P[i] * v[i]);
 	out.sigma0 = out.redundancy > 0 ? std::sqrt(out.vtpv / out.redundancy) : 0.0;
-	out.cov = in.a_posteriori ? Eigen::MatrixXd(out.sigma0 * out.sigma0 * Ninv) : Ninv;
+	out.cov = in.a_posteriori ? Eigen::MatrixXd(out.sigma0 * out.sigma0 * Ninv) : Eigen::MatrixXd(Ninv);
 
 	// Data snooping: w_j = (Pv)_j / sqrt((P Qvv P)_jj), a priori σ0 = 1.
-	const Eigen::MatrixXd Qvv = Qll - A * Ninv * A.transpose();
-	const Eigen::VectorXd Pv = P * v;
-	const Eigen::MatrixXd PQP = P * Qvv * P;
+	// Qvv = Qll − A N⁻¹ Aᵀ; with P block diagonal only its diagonal blocks
+	// enter (P Qvv P)_jj.
 	for (size_t i = 0; i < n; ++i) {
-		out.v_T.push_back(v.segment<3>(3 * i));
+		out.v_T.push_back(v[i]);
+		const Eigen::Matrix3d Qvv = Qll[i] - A[i] * Ninv * A[i].transpose();
+		const Eigen::Matrix3d PQP = P[i] * Qvv * P[i];
+		const Eigen::Vector3d Pv = P[i] * v[i];
 		Eigen::Vector3d w;
 		for (int k = 0; k < 3; ++k) {
-			const int j = (int)(3 * i) + k;
-			const double d = PQP(j, j);
+			const double d = PQP(k, k);
 			// A coordinate with no redundancy (d ≈ 0) cannot be tested.
-			w(k) = d > 1e-12 * P(j, j) ? Pv(j) / std::sqrt(d) : 0.0;
+			w(k) = d > 1e-12 * P[i](k, k) ? Pv(k) / std::sqrt(d) : 0.0;
 		}
 		out.w.push_back(w);
 	}

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// adjust.hpp — the scanner -> TS adjustment (docs/method.md §7): closed form by
-// Eigen::umeyama, then Gauss-Newton on (x, y, z, α, β, γ[, scale]) of the
+// adjust.hpp — the scanner -> TS adjustment (docs/method.md §7): Umeyama's
+// closed form, then Gauss-Newton on (x, y, z, α, β, γ[, scale]) of the
 // docs/method.md §3 model p_T = t + m·R3(γ)R2(β)R1(α)·p_S with analytic Jacobian.
 //
 // Both sides are observations: point i has covariance Σ_T,i in the TS frame
@@ -47,11 +47,17 @@ struct AdjustResult {
 // fit that does not converge.
 AdjustResult adjust_scanner_to_ts(const AdjustInput &in);
 
+// U = 6 or 7 parameters: sizes known at run time, bounded at compile time,
+// which keeps the matrices on the stack and the products small.
+typedef Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 7> AdjustJacobian;
+typedef Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 7, 7> AdjustNormal;
+typedef Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 7, 1> AdjustVector;
+
 // The model's prediction and its 3xU Jacobian at params (exposed for the
-// derivative test).  U = 6 or 7.
+// derivative test).
 Eigen::Vector3d adjust_model(const Eigen::Matrix<double, 7, 1> &params, const Eigen::Vector3d &p_S);
-Eigen::MatrixXd adjust_jacobian(const Eigen::Matrix<double, 7, 1> &params, const Eigen::Vector3d &p_S,
-				int nparams);
+AdjustJacobian adjust_jacobian(const Eigen::Matrix<double, 7, 1> &params, const Eigen::Vector3d &p_S,
+			       int nparams);
 
 // Baarda's critical value for one coordinate (α0 = 0.001, two-sided).
 constexpr double kBaardaCritical = 3.29;
