@@ -25,7 +25,10 @@ CC        ?= cc
 CXX       ?= c++
 CLANG     ?= clang
 CFLAGS    ?= -O2 -g
-CXXFLAGS  ?= -O2 -g
+# Line tables for the solver (backtraces, profilers): full debug information
+# of its Eigen code takes half again the build time.  To step through it in
+# a debugger, build with CXXFLAGS='-O0 -g'.
+CXXFLAGS  ?= -O2 -g1
 PKG_CONFIG ?= pkg-config
 FUZZ_SECONDS ?= 60
 VERSION   := $(shell cat VERSION 2>/dev/null || echo 0.0.0)
@@ -105,13 +108,14 @@ LIBSUPPORT := $(BUILDDIR)/lib/libsupport.a
 LIBSOLVER := $(BUILDDIR)/lib/libsolver.a
 
 BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(BUILDDIR)/lmscal
-UNIT_BINS  := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C)) \
-              $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX))
+UNIT_C_BINS   := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
+UNIT_CXX_BINS := $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX))
+UNIT_BINS     := $(UNIT_C_BINS) $(UNIT_CXX_BINS)
 BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run test-without-solver test-with-solver unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
@@ -133,33 +137,53 @@ $(BUILDDIR)/obj/%.o: %.c
 	$(CC) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
 $(BUILDDIR)/obj/%.o: %.cpp
 	@mkdir -p $(@D)
-	$(CXX) $(INC) $(if $(PCH_HDR),-include $(PCH_HDR)) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -c $< -o $@
+	$(CXX) $(INC) $(if $(PCH_HDR),-include $(PCH_HDR)) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) $(OPT_LAST) -MMD -MP -c $< -o $@
+
+# The solver's unit tests are compiled without optimisation (OPT_LAST comes
+# after the user's flags): they exercise the library, which is compiled as
+# shipped, and their own code is set-up and checks, which optimising only
+# makes slower to build (half the build time of the tests).  make
+# TEST_CXX_OPT= compiles them with the user's flags too.
+TEST_CXX_OPT ?= -O0
+$(call obj,$(UNIT_CXX)): OPT_LAST = $(TEST_CXX_OPT)
 
 # Precompiled headers for the solver: Eigen and nlohmann-json take two to
 # three seconds to parse in every translation unit, more than most of our
 # files take to compile, and the solver has sixty of them.  Built once per
-# build directory with the very flags of the objects (a precompiled header
-# is only used with the flags it was made with); core gets one without the
-# JSON library, which it must not use.  make PCH= builds without them: every
-# source includes what it uses, the precompiled header only saves the
-# parsing.  -Winvalid-pch says so when one is made but cannot be used.
+# set of flags (a precompiled header is only used with the flags it was made
+# with): one for core without the JSON library, which it must not use, one
+# for the other layers and the benchmarks, one for the unit tests.  make
+# PCH= builds without them: every source includes what it uses, the
+# precompiled header only saves the parsing.  -Winvalid-pch says so when one
+# is made but cannot be used.
 PCH ?= yes
 ifneq ($(PCH),)
-PCH_CORE := $(BUILDDIR)/pch/precompiled-core.hpp
-PCH_ALL  := $(BUILDDIR)/pch/precompiled.hpp
+PCH_CORE := $(BUILDDIR)/pch/lib/precompiled-core.hpp
+PCH_ALL  := $(BUILDDIR)/pch/lib/precompiled.hpp
+PCH_TEST := $(BUILDDIR)/pch/test/precompiled.hpp
 $(BUILDDIR)/obj/solver/%.o: PCH_HDR = $(PCH_ALL)
 $(BUILDDIR)/obj/solver/core/%.o: PCH_HDR = $(PCH_CORE)
-$(call obj,$(UNIT_CXX) $(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
+$(call obj,$(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
+$(call obj,$(UNIT_CXX)): PCH_HDR = $(PCH_TEST)
 $(call obj,$(filter solver/core/%,$(SOLVER_SRC))): $(PCH_CORE).gch
-$(call obj,$(filter-out solver/core/%,$(SOLVER_SRC)) solver/cmd/main.cpp $(UNIT_CXX) $(BENCH_CXX)): $(PCH_ALL).gch
+$(call obj,$(filter-out solver/core/%,$(SOLVER_SRC)) solver/cmd/main.cpp $(BENCH_CXX)): $(PCH_ALL).gch
+$(call obj,$(UNIT_CXX)): $(PCH_TEST).gch
+$(BUILDDIR)/pch/test/%: OPT_LAST = $(TEST_CXX_OPT)
 ALL_CXXFLAGS += -Winvalid-pch
 endif
-$(BUILDDIR)/pch/%.hpp: solver/%.hpp
+$(BUILDDIR)/pch/lib/%.hpp: solver/%.hpp
 	@mkdir -p $(@D)
 	cp $< $@
-$(BUILDDIR)/pch/precompiled.hpp.gch: $(BUILDDIR)/pch/precompiled-core.hpp
+$(BUILDDIR)/pch/test/%.hpp: solver/%.hpp
+	@mkdir -p $(@D)
+	cp $< $@
+# The copies are kept: deleted as intermediate files, they would be made
+# again on the next run, newer than their precompiled headers.
+.PRECIOUS: $(BUILDDIR)/pch/lib/%.hpp $(BUILDDIR)/pch/test/%.hpp
+$(BUILDDIR)/pch/lib/precompiled.hpp.gch: $(BUILDDIR)/pch/lib/precompiled-core.hpp
+$(BUILDDIR)/pch/test/precompiled.hpp.gch: $(BUILDDIR)/pch/test/precompiled-core.hpp
 $(BUILDDIR)/pch/%.hpp.gch: $(BUILDDIR)/pch/%.hpp
-	$(CXX) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) -MMD -MP -x c++-header $< -o $@
+	$(CXX) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) $(OPT_LAST) -MMD -MP -x c++-header $< -o $@
 
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
 $(LIBCOMMON): $(call obj,$(COMMON_SRC))
@@ -208,10 +232,21 @@ JOBS = $(if $(filter -j% --jobs% --jobserver%,$(MAKEFLAGS)),,-j$(shell nproc 2>/
 deps:
 	@tools/deps.sh
 
+# make test in two sets that overlap the build (tools/run-tests.sh): the C
+# unit tests and the scripts without the solver start once the daemon and
+# the simulator are linked, while the solver compiles; the solver's unit
+# tests and the scripts that run lmscal follow once it is built.  The first
+# set's runner holds a job slot while its tests mostly wait on real-time
+# simulators, hence one job more than processors when make was given no -j.
 test: deps
-	@$(MAKE) --no-print-directory $(JOBS) test-run
-test-run: all $(UNIT_BINS) $(BUILDDIR)/bench/bench_inject check-layers
-	@tools/run-tests.sh $(BUILDDIR) $(UNIT_BINS)
+	@$(MAKE) --no-print-directory $(TEST_JOBS_MAKE) test-run
+TEST_JOBS_MAKE = $(if $(JOBS),-j$$(( $(shell nproc 2>/dev/null || echo 2) + 1 )))
+test-run: test-without-solver test-with-solver
+	@tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver
+test-without-solver: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
+	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS)
+test-with-solver: all $(UNIT_CXX_BINS) check-layers
+	@tools/run-tests.sh $(BUILDDIR) --scripts with-solver $(UNIT_CXX_BINS)
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))
@@ -238,7 +273,6 @@ check-layers:
 # is why the solver's pass is separate and not part of CI.  Line tables
 # (-g1) are all a sanitizer report needs; full debug information makes the
 # sanitized Eigen code several times slower still.
-UNIT_C_BINS := $(patsubst tests/unit/%.c,$(BUILDDIR)/tests/%,$(UNIT_C))
 # $(MAKE) itself stays on the recipe lines: only there does make see the
 # recursion and hand the sub-make its -j.
 SAN_ARGS := --no-print-directory BUILDDIR=$(BUILDDIR)/san SANITIZE=address,undefined

@@ -1,11 +1,22 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
-# run-tests.sh BUILDDIR UNIT-BINARY... — runs every test tier and prints the
-# totals CI reads: the unit binaries (cmocka) and the end-to-end scripts of
-# tests/e2e/, side by side.  Exits non-zero when anything failed.
+# run-tests.sh BUILDDIR [--scripts SET] UNIT-BINARY... — runs the given unit
+# binaries (cmocka) and the end-to-end scripts of tests/e2e/ side by side and
+# prints their totals.  Exits non-zero when anything failed.
+#   run-tests.sh --summary BUILDDIR SET...  — the totals of earlier runs.
+#
+# SET chooses the scripts: all (the default), without-solver or with-solver.
+# A script that runs lmscal says so in a line of its own, "# needs: lmscal".
+# make test runs the scripts without the solver (and the C unit tests) as soon
+# as the daemon and the simulator are built, while the solver still compiles,
+# and the others once it is built: the daemon's scripts mostly wait on
+# simulators streaming in real time, so they fill the build's wait for the
+# solver rather than adding to it.  In the without-solver set lmscal is not
+# there to run: a script that uses it unmarked fails naming the marker.
 #
 # Parallel and bounded: at most TEST_JOBS tests at once, by default
-# TEST_JOBS_PER_CORE (2) per processor it is given (make's -jN, else nproc):
+# TEST_JOBS_PER_CORE (2) per processor (nproc; make's -j counts compiler
+# jobs, and the two sets may run beside each other):
 # most tests spend their time waiting on simulators that stream in real time
 # (a whole run used about a quarter of a processor per running test), so two
 # per processor keep the processors busy without crowding them.  make check
@@ -55,8 +66,35 @@ if [ "${1:-}" = --one ]; then
 	exit 0
 fi
 
+if [ "${1:-}" = --summary ]; then
+	B=$2; shift 2
+	bad=0; p=0; f=0; ep=0; ef=0
+	for s in "$@"; do
+		if [ -r "$B/test-totals.$s" ] && read -r a b c d w < "$B/test-totals.$s"; then
+			p=$((p + a)); f=$((f + b)); ep=$((ep + c)); ef=$((ef + d))
+		else
+			echo "run-tests: no totals of the $s set"; bad=1
+		fi
+	done
+	echo "unit tests: $p passed, $f failed; e2e scripts: $ep passed, $ef failed (sets: $*)"
+	[ $bad -eq 0 ] && [ $f -eq 0 ] && [ $ef -eq 0 ]
+	exit $?
+fi
+
 BUILDDIR=$1; shift
 export BUILDDIR
+set_name=all
+if [ "${1:-}" = --scripts ]; then
+	set_name=$2; shift 2
+fi
+case $set_name in
+all|with-solver) ;;
+without-solver)
+	LMSCAL_SOLVER="$BUILDDIR/lmscal (not run in this set: mark the script \"# needs: lmscal\")"
+	export LMSCAL_SOLVER ;;
+*) echo "run-tests: --scripts $set_name: want all, without-solver or with-solver"; exit 2 ;;
+esac
+rm -f "$BUILDDIR/test-totals.$set_name"
 
 # The real device recordings: the repository's unmodified copy (checked
 # against the checksums of their README) unless the caller points elsewhere.
@@ -70,14 +108,8 @@ if ! (cd "$LMSCAL_CAPTURES" && sha256sum --quiet -c "$sums"); then
 	exit 1
 fi
 
-cores=""
-for w in ${MAKEFLAGS:-}; do
-	case $w in
-	-j[0-9]*) cores=${w#-j} ;;
-	--jobs=[0-9]*) cores=${w#--jobs=} ;;
-	esac
-done
-case $cores in ''|*[!0-9]*|0) cores=$(nproc 2>/dev/null || echo 2) ;; esac
+cores=$(nproc 2>/dev/null || echo 2)
+case $cores in ''|*[!0-9]*|0) cores=2 ;; esac
 per_core=${TEST_JOBS_PER_CORE:-2}
 case $per_core in ''|*[!0-9]*|0) per_core=2 ;; esac
 jobs=${TEST_JOBS:-$((per_core * cores))}
@@ -86,14 +118,21 @@ case $jobs in ''|*[!0-9]*|0) jobs=$((per_core * cores)) ;; esac
 R=$(mktemp -d /tmp/lmscal-tests.XXXXXX) || exit 1
 trap 'rm -rf "$R"' EXIT
 trap 'exit 1' INT TERM
-times=$BUILDDIR/test-times
+times=$BUILDDIR/test-times.$set_name
 
 # "SECONDS KIND NAME PATH", longest first.  A test without a recorded time
 # is taken as long; among those the order is by name, backwards, which mixes
 # unit binaries and scripts (the slow ones, test_system_*, test_sim_* and
 # test_track, then come early rather than last).
 for t in "$@"; do echo "unit $t"; done > "$R/list"
-for s in tests/e2e/test_*.sh; do [ -e "$s" ] && echo "e2e $s"; done >> "$R/list"
+for s in tests/e2e/test_*.sh; do
+	[ -e "$s" ] || continue
+	if grep -q '^# needs: lmscal$' "$s"; then solver=yes; else solver=no; fi
+	case $set_name/$solver in
+	without-solver/yes|with-solver/no) continue ;;
+	esac
+	echo "e2e $s"
+done >> "$R/list"
 while read -r kind t; do
 	name=$(basename "$t")
 	s=$(awk -v n="$name" '$1 == n { print $2 }' "$times" 2>/dev/null | tail -n 1)
@@ -101,7 +140,7 @@ while read -r kind t; do
 done < "$R/list" | sort -k1,1nr -k3,3r | cut -d' ' -f1,2,4 > "$R/order"
 
 n=$(wc -l < "$R/order")
-echo "run-tests: $n tests, $jobs at a time"
+echo "run-tests ($set_name): $n tests, $jobs at a time"
 t0=$(date +%s)
 cut -d' ' -f2- "$R/order" | xargs -P "$jobs" -L 1 sh "$0" --one "$R"
 wall=$(( $(date +%s) - t0 ))
@@ -126,8 +165,9 @@ while read -r s kind t; do
 done < "$R/order"
 cp "$R/times" "$times" 2>/dev/null
 
-echo "run-tests: $wall s wall for $n tests, $jobs at a time"
+echo "run-tests ($set_name): $wall s wall for $n tests, $jobs at a time"
 echo "unit tests: $pass passed, $fail failed; e2e scripts: $e2e_pass passed, $e2e_fail failed"
+echo "$pass $fail $e2e_pass $e2e_fail $wall" > "$BUILDDIR/test-totals.$set_name"
 if [ -n "$failed" ]; then
 	echo "FAILED:$failed"
 	exit 1

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # bench_plan.sh — `lmscal plan` against the whole chain: for the demo
 # geometry (etc/demo, three spheres 1.8–2.4 m away, 0.8 m below the scanner)
 # and for the placement `lmscal plan` recommends with the same number of

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-2-Clause
 # durable_lib.sh — helpers for the results-log fault tests
 # (tests/e2e/test_results_*.sh): a private mount namespace with a small
 # tmpfs for the results directory, a scene whose spheres come and go one

@@ -97,13 +97,21 @@ alive() { kill -0 "$1" 2>/dev/null; }
 dead() { ! kill -0 "$1" 2>/dev/null || [ "$(ps -o stat= -p "$1" 2>/dev/null | cut -c1)" = Z ]; }
 
 # ---- waiting on events ---------------------------------------------------
-# wait_for SECONDS CMD...: polls CMD every 0.1 s until it succeeds; 1 when
-# the deadline passes first.
+# wait_for SECONDS CMD...: polls CMD until it succeeds; 1 when the deadline
+# passes first.  Every 0.1 s for the first second, then every 0.25 s: each
+# poll forks a few processes over a growing log, and at ten a second the
+# polls of a long wait cost more processor time than the daemon and the
+# simulator they wait on.
 wait_for() {
-	n=$(awk -v s="$1" 'BEGIN { print int(s * 10) }'); shift
-	while [ "$n" -gt 0 ]; do
+	left_cs=$(awk -v s="$1" 'BEGIN { print int(s * 100) }'); shift
+	waited_cs=0
+	while [ "$waited_cs" -lt "$left_cs" ]; do
 		if "$@" > /dev/null 2>&1; then return 0; fi
-		sleep 0.1; n=$((n - 1))
+		if [ "$waited_cs" -lt 100 ]; then
+			sleep 0.1; waited_cs=$((waited_cs + 10))
+		else
+			sleep 0.25; waited_cs=$((waited_cs + 25))
+		fi
 	done
 	return 1
 }

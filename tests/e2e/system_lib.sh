@@ -54,7 +54,10 @@ sys_finals() {
 		grep '"state":"final"' | sed 's/.*"id":\([0-9]*\).*/\1/' | sort -u | wc -l
 }
 sys_wait_finals() { # LOG SCANNER N SECONDS
-	wait_for "$4" sh -c "[ \$(grep '\"event\":\"sphere\"' '$1' | grep '\"scanner\":\"$2\"' | grep '\"state\":\"final\"' | sed 's/.*\"id\":\\([0-9]*\\).*/\\1/' | sort -u | wc -l) -ge $3 ]"
+	wait_for "$4" awk -v sc="\"scanner\":\"$2\"" -v n="$3" '
+		/"event":"sphere"/ && index($0, sc) && /"state":"final"/ {
+			id = $0; sub(/.*"id":/, "", id); sub(/[^0-9].*/, "", id); seen[id] = 1 }
+		END { for (i in seen) k++; exit !(k >= n) }' "$1"
 }
 
 # sys_stop_daemon: SIGTERM and wait (bounded).

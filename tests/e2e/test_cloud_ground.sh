@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_cloud_ground.sh — `lmscal ground` end to end: three simulated
 # scanners of one parked van (tests/data/scenes/ground_*.yaml) pass with
 # their true extrinsics (exit 0), and a deliberately perturbed scanner —

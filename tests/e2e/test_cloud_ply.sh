@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_cloud_ply.sh — `lmscal cloud` end to end with the real binaries:
 # the two real recordings convert with point counts equal to their valid
 # returns (README of the captures) and exactly sized binary PLY files; three

@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_cloud_report.sh — the fused ground profile pages end to end: the
 # three simulated scanners of one parked van (tests/data/scenes/ground_*.yaml)
 # through `lmscal ground --report`, with the true extrinsics and with one

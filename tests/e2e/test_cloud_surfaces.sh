@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_cloud_surfaces.sh — the surfaces seen by two scanners in `lmscal
 # ground`, end to end: two simulated scanners of one parked van
 # (tests/data/scenes/shared_{a,b}.yaml) both see two oblique walls.  With

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_device.sh — lmscald owns the device's output: against
 # lms511-sim with the demo scene it
 #  1. sets 50 Hz / 0.3333°, reads back what the device applied after Run

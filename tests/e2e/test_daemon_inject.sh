@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_inject.sh — real rooms through the whole daemon: the LMS511
 # recording looped to 28 s (4 passes) alone gives no fix at all; with a
 # reference sphere put into it 2 m away, placed 1 s after the stream

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_daemon_resolve.sh — a scanner whose host name never resolves does
 # not stall the others.  In private mount and network namespaces the
 # resolver is pointed at a name server on 127.0.0.1 that takes every query

@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # make install / make uninstall into a staging directory: binaries, the unit
 # with the prefix substituted, the udev rule, the default configuration and
 # vehicle file, the man pages, the documents the man pages name (under the

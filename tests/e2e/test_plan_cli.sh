@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_plan_cli.sh — `lmscal plan` end to end with the demo van
 # (etc/demo/vehicle.yaml): the demo geometry's prediction as contract JSON
 # (alpha weakest, every sphere locked and used), the text report, a

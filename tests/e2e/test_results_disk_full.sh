@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_results_disk_full.sh — the results directory on a tmpfs that fills
 # up under the running daemon.  A lock made while the disk is full is not
 # heard as locked: it gets the "not saved" tone and a crit line, stays

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_results_kill9_loop.sh — lmscald killed with SIGKILL at random
 # moments, again and again, while spheres come and go: every lock that was
 # heard is in a file under the results directory afterwards, every

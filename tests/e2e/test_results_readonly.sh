@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_results_readonly.sh — the file system of the results directory
 # turns read-only under the running daemon, then the daemon is killed with
 # SIGKILL.  The results directory is on an ext4 image mounted

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_results_removed.sh — the day's results file, then the whole results
 # directory, removed under the running daemon (an operator's rm, a
 # cleanup job).  The daemon notices that the path no longer names its open

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: BSD-2-Clause
 # test_sim_vendor.sh — lms511-sim against the scanner vendor's own driver
 # (sick_scan_xd, generic build without ROS), an independent CoLa-B peer:
 # its stock LMS5xx launch completes start-up in one connection, no

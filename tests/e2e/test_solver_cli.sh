@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_solver_cli.sh — `lmscal solve` end to end on the paper's worked
 # example (docs/method.md §9): --points with both headings, the free scale, a
 # Leica GSI-16 survey, the results log with automatic matching (torn last

@@ -1,5 +1,6 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # test_solver_store.sh — the version store through the real `lmscal` binary:
 # solves of the paper's data saved as immutable versions, `current` moving
 # only for accepted results, a flagged solve kept but not current, eight

@@ -1,24 +1,24 @@
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # Whole system under faults: the simulated scanner sends garbage, false
 # starts, bad checksums, truncated, duplicated and skipped scans in small
-# pieces, then drops the connection; a second run stalls its stream.  The
-# daemon must resynchronise and reconnect, lose no fix, and the solver must
-# give the same answer within the tolerance of the simulated noise.
+# pieces, then drops the connection.  The daemon must resynchronise and
+# reconnect, lose no fix, and the solver must give the answer of a clean run
+# within the tolerance of the simulated noise.  (A stalling stream:
+# test_system_stall.sh.)
 . tests/e2e/system_lib.sh
 
-# Run 1: frame-level faults and a dropped connection at 4 s (the scene's
+# Frame-level faults and a dropped connection at 4 s (the scene's
 # second sphere is in view then: its fix is ended and restarted under a new id).
 sys_sim rear "$SYS/rear.yaml" --speed 4 --seed 5 \
 	--faults garbage=0.05,badcrc=0.02,truncate=0.02,dup=0.02,skip=0.02,split,drop=4
 sys_config "$T/faults.yaml"
 sys_daemon "$T/faults.yaml" "$T/faults.jsonl"
-wait_for 60 sh -c "grep -q '\"event\":\"connected\"' '$T/faults.jsonl' && \
-	[ \$(grep -c '\"event\":\"connected\"' '$T/faults.jsonl') -ge 2 ]" ||
+wait_for 60 at_least 2 '"event":"connected"' "$T/faults.jsonl" ||
 	fail "no reconnection after the dropped connection"
 sys_wait_finals "$T/faults.jsonl" rear 3 40 || fail "fewer than 3 final fixes under faults"
 # Wait for the scene to end: its last sphere (x = 2.24 m) leaves at 40 s scene time.
-wait_for 30 sh -c "[ \$(grep '\"state\":\"final\"' '$T/faults.jsonl' | \
-	grep -c '\"x\":2\.2') -ge 1 ]" || fail "the third sphere was never finished"
+wait_for 30 has '"state":"final".*"x":2\.2' "$T/faults.jsonl" || fail "the third sphere was never finished"
 sys_stop_daemon
 sys_log_valid "$T/faults.jsonl"
 grep -q '"event":"gap"' "$T/faults.jsonl" || fail "skipped scans were not logged as gaps"
@@ -31,19 +31,3 @@ for id in $locked; do
 done
 ok "faults: $(echo $locked | wc -w) locked fixes, all final; gaps logged"
 sys_solve rear "$SYS/rear.yaml" "$T/faults.jsonl"
-cp "$T/solve-rear.json" "$T/solve-faults.json"
-
-# Run 2: the stream stalls 3 s into every connection; the scan watchdog must
-# reconnect each time, and the fixes still come together.
-: > "$T/scanners"
-sys_sim rear "$SYS/rear.yaml" --speed 4 --seed 5 --faults stall=3
-sys_config "$T/stall.yaml"
-sys_daemon "$T/stall.yaml" "$T/stall.jsonl"
-wait_for 60 sh -c "[ \$(grep -c '\"event\":\"connected\"' '$T/stall.jsonl') -ge 2 ]" ||
-	fail "the scan watchdog did not reconnect after a stall"
-wait_for 40 sh -c "[ \$(grep '\"state\":\"final\"' '$T/stall.jsonl' | \
-	grep -c '\"x\":2\.2') -ge 1 ]" || fail "stall: the third sphere was never finished"
-sys_stop_daemon
-sys_log_valid "$T/stall.jsonl"
-ok "stall: $(grep -c '"event":"connected"' "$T/stall.jsonl") connections"
-sys_solve rear "$SYS/rear.yaml" "$T/stall.jsonl"

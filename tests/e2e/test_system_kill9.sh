@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # Whole system across a crash: lmscald is killed with SIGKILL while a sphere
 # is locked, then restarted on the same results log.  Every fix logged as
 # locked before the crash must still be in the log and reach the solver, the

@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: BSD-2-Clause
+# needs: lmscal
 # Whole system, three scanners in one daemon: the rear scanner (spheres on
 # the +y side) and two roof-side scanners (spheres on the negative side),
 # each a simulated LMS511 on loopback.  Every scanner's three spheres must be
