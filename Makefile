@@ -115,7 +115,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run test-without-solver test-with-solver unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run test-with-solver unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
@@ -151,8 +151,8 @@ $(call obj,$(UNIT_CXX)): OPT_LAST = $(TEST_CXX_OPT)
 # three seconds to parse in every translation unit, more than most of our
 # files take to compile, and the solver has sixty of them.  Built once per
 # set of flags (a precompiled header is only used with the flags it was made
-# with): one for core without the JSON library, which it must not use, one
-# for the other layers and the benchmarks, one for the unit tests.  make
+# with): one without the JSON library, one with it, and one with it for the
+# unit tests.  make
 # PCH= builds without them: every source includes what it uses, the
 # precompiled header only saves the parsing.  -Winvalid-pch says so when one
 # is made but cannot be used.
@@ -161,12 +161,17 @@ ifneq ($(PCH),)
 PCH_CORE := $(BUILDDIR)/pch/lib/precompiled-core.hpp
 PCH_ALL  := $(BUILDDIR)/pch/lib/precompiled.hpp
 PCH_TEST := $(BUILDDIR)/pch/test/precompiled.hpp
-$(BUILDDIR)/obj/solver/%.o: PCH_HDR = $(PCH_ALL)
-$(BUILDDIR)/obj/solver/core/%.o: PCH_HDR = $(PCH_CORE)
-$(call obj,$(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
+# The one with the JSON library loads in four times the time of the other
+# (0.8 s), so a source gets it only when it includes nlohmann-json, itself
+# or through one of our headers; every other source of the solver (and every
+# source of core, which must not use it) gets the smaller one.
+JSON_SRC := $(shell h=$$(grep -l 'nlohmann/json\.hpp' solver/*/*.hpp | xargs -n 1 basename | paste -s -d '|'); \
+	grep -lE "nlohmann/json\.hpp|\"($$h)\"" solver/*/*.cpp)
+$(BUILDDIR)/obj/solver/%.o: PCH_HDR = $(PCH_CORE)
+$(call obj,$(filter-out solver/core/%,$(JSON_SRC)) $(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
 $(call obj,$(UNIT_CXX)): PCH_HDR = $(PCH_TEST)
-$(call obj,$(filter solver/core/%,$(SOLVER_SRC))): $(PCH_CORE).gch
-$(call obj,$(filter-out solver/core/%,$(SOLVER_SRC)) solver/cmd/main.cpp $(BENCH_CXX)): $(PCH_ALL).gch
+$(call obj,$(SOLVER_SRC) solver/cmd/main.cpp): $(PCH_CORE).gch
+$(call obj,$(filter-out solver/core/%,$(JSON_SRC)) $(BENCH_CXX)): $(PCH_ALL).gch
 $(call obj,$(UNIT_CXX)): $(PCH_TEST).gch
 $(BUILDDIR)/pch/test/%: OPT_LAST = $(TEST_CXX_OPT)
 ALL_CXXFLAGS += -Winvalid-pch
@@ -233,18 +238,21 @@ deps:
 	@tools/deps.sh
 
 # make test in two sets that overlap the build (tools/run-tests.sh): the C
-# unit tests and the scripts without the solver start once the daemon and
-# the simulator are linked, while the solver compiles; the solver's unit
-# tests and the scripts that run lmscal follow once it is built.  The first
-# set's runner holds a job slot while its tests mostly wait on real-time
-# simulators, hence one job more than processors when make was given no -j.
+# unit tests and the scripts without the solver run in the background as
+# soon as the daemon and the simulator are built, while the solver compiles,
+# since they mostly wait on real-time simulators; the solver's unit tests and
+# the scripts that run lmscal follow once it is built.  (As prerequisites of
+# one target the first set would wait for the whole build: make starts the
+# jobs of the next prerequisite before the recipe of a finished one.)
+TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 test: deps
-	@$(MAKE) --no-print-directory $(TEST_JOBS_MAKE) test-run
-TEST_JOBS_MAKE = $(if $(JOBS),-j$$(( $(shell nproc 2>/dev/null || echo 2) + 1 )))
-test-run: test-without-solver test-with-solver
-	@tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver
-test-without-solver: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
-	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS)
+	@$(MAKE) --no-print-directory $(JOBS) test-run
+test-run:
+	@$(MAKE) --no-print-directory $(TEST_C_BINS)
+	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & c=$$!; \
+	$(MAKE) --no-print-directory test-with-solver; s=$$?; \
+	wait $$c; c=$$?; \
+	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver && [ $$s -eq 0 ] && [ $$c -eq 0 ]
 test-with-solver: all $(UNIT_CXX_BINS) check-layers
 	@tools/run-tests.sh $(BUILDDIR) --scripts with-solver $(UNIT_CXX_BINS)
 
@@ -281,7 +289,7 @@ check: deps
 	@TEST_JOBS_PER_CORE=1 LMSCAL_SOLVER=$(abspath $(BUILDDIR)/lmscal) $(MAKE) $(JOBS) $(SAN_ARGS) CFLAGS="-O1 -g1" check-c-run
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
-check-c-run: $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
+check-c-run: $(TEST_C_BINS)
 	@tools/run-tests.sh $(BUILDDIR) $(UNIT_C_BINS)
 check-solver: deps
 	@TEST_JOBS_PER_CORE=1 $(MAKE) $(JOBS) $(SAN_ARGS) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run

@@ -23,8 +23,9 @@
 # asks for one per processor: sanitized code needs several times the CPU.
 # Each test runs under
 # timeout(1) with its output in a file of its own, printed in one piece when
-# it ends, so the outputs of tests running together never mix.  The longest
-# tests of the previous run (BUILDDIR/test-times) start first; on a first run
+# it ends (under a lock in BUILDDIR shared by the two sets), so the outputs
+# of tests running together never mix.  The longest tests of the previous
+# run (BUILDDIR/test-times.SET) start first; on a first run
 # the e2e scripts, which mostly wait on real-time simulators, go first.
 #
 # Test scripts may run together: each uses a temporary directory of its own
@@ -62,7 +63,7 @@ if [ "${1:-}" = --one ]; then
 		echo "=== $kind: $t"
 		cat "$log"
 		echo "=== $kind $verdict: $t ($s s)"
-	} 9>> "$R/.lock"
+	} 9>> "$BUILDDIR/test-output.lock"
 	exit 0
 fi
 

@@ -15,8 +15,11 @@ write_cycle_scene 40 3
 start_sim
 dur_config "$T/cfg.yaml" "$SIM_PORT"
 # Kill moments 0.2–5 s after a start: before the session is up, while a
-# sphere is being locked, between a record and its tone.
-delays=$(awk -v s="$seed" 'BEGIN { srand(s); for (i = 0; i < 10; i++) printf "%.2f ", 0.2 + 4.8 * rand() }')
+# sphere is being locked, between a record and its tone.  The last three
+# rounds last 5–7 s, two sphere windows each, so that locks are heard and
+# killed after even when a busy machine makes the first ones short (draws
+# of short moments alone gave 2 locks in 10 rounds beside a build).
+delays=$(awk -v s="$seed" 'BEGIN { srand(s); for (i = 0; i < 10; i++) printf "%.2f ", i < 7 ? 0.2 + 4.8 * rand() : 5 + 2 * rand() }')
 round=0
 for d in $delays; do
 	round=$((round + 1))
