@@ -253,8 +253,10 @@ test-run:
 	$(MAKE) --no-print-directory test-with-solver; s=$$?; \
 	wait $$c; c=$$?; \
 	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver && [ $$s -eq 0 ] && [ $$c -eq 0 ]
+# Three per processor: by then the build is done and the first set has
+# ended or nearly so.
 test-with-solver: all $(UNIT_CXX_BINS) check-layers
-	@tools/run-tests.sh $(BUILDDIR) --scripts with-solver $(UNIT_CXX_BINS)
+	@TEST_JOBS_PER_CORE=$${TEST_JOBS_PER_CORE:-3} tools/run-tests.sh $(BUILDDIR) --scripts with-solver $(UNIT_CXX_BINS)
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))
