@@ -90,94 +90,71 @@ int parse_double(const std::string &s, double *out)
 	return 0;
 }
 
-int parse_common(int argc, char **argv, const char *cmd, Common *c, const CloudExtraOption &extra)
+const std::set<std::string> kCloudCommonValues = {"--store", "--scans", "--echo"};
+const std::set<std::string> kCloudCommonMulti = {"--pose"};
+
+int cloud_parse_args(int argc, char **argv, const char *cmd, const std::set<std::string> &value_opts,
+                     const std::set<std::string> &flag_opts, CliArgs *a)
+{
+	std::set<std::string> values = kCloudCommonValues, flags = flag_opts;
+	values.insert(value_opts.begin(), value_opts.end());
+	flags.insert("--help");
+	try {
+		*a = cli_parse(argc, argv, values, flags, kCloudCommonMulti);
+	} catch (const CliError &e) {
+		fail_msg(cmd, e.what());
+		return -1;
+	}
+	for (const auto &w : a->positional)
+		if (w == "-h")
+			a->flags.insert("--help");
+	return 0;
+}
+
+int parse_common(const CliArgs &a, const char *cmd, Common *c)
 {
 	std::string err;
-	for (int i = 0; i < argc; ++i) {
-		const std::string word = argv[i];
-		std::string a = word;
-		// "--name=value" is "--name value", as for the other subcommands.
-		const std::size_t inline_eq = a.size() > 2 && a.compare(0, 2, "--") == 0 ? a.find('=') : std::string::npos;
-		const bool has_inline = inline_eq != std::string::npos;
-		const std::string inline_value = has_inline ? a.substr(inline_eq + 1) : std::string();
-		if (has_inline)
-			a = a.substr(0, inline_eq);
-		auto value = [&](std::string *v) {
-			if (has_inline) {
-				*v = inline_value;
-				return 0;
-			}
-			if (i + 1 >= argc) {
-				fail_msg(cmd, a + ": missing value");
-				return -1;
-			}
-			*v = argv[++i];
-			return 0;
-		};
-		std::string v;
-		if (a == "--store") {
-			if (!c->store.empty()) {
-				fail_msg(cmd, "--store given twice");
-				return -1;
-			}
-			if (value(&v) != 0)
-				return -1;
-			c->store = v;
-		} else if (a == "--pose") {
-			if (value(&v) != 0)
-				return -1;
-			std::size_t eq = v.find('=');
-			if (eq == std::string::npos || eq == 0) {
-				fail_msg(cmd, "--pose '" + v + "': want NAME=x,y,z,alpha,beta,gamma");
-				return -1;
-			}
-			c->poses.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-		} else if (a == "--scans") {
-			if (value(&v) != 0 || parse_range(v, c, &err) != 0) {
-				if (!err.empty())
-					fail_msg(cmd, err);
-				return -1;
-			}
-		} else if (a == "--echo") {
-			if (value(&v) != 0 || parse_echo(v, &c->echo_mask, &err) != 0) {
-				if (!err.empty())
-					fail_msg(cmd, err);
-				return -1;
-			}
-		} else if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
-			int r = extra(a, has_inline ? inline_value.c_str() : i + 1 < argc ? argv[i + 1] : nullptr);
-			if (r == 1 && !has_inline)
-				++i;
-			else if (r == 0 || (r == 2 && has_inline)) {
-				fail_msg(cmd, "unknown option " + word);
-				return -1;
-			} else if (r < 0)
-				return -1;
-		} else {
-			std::size_t eq = a.find('=');
-			if (eq == std::string::npos || eq == 0 || eq + 1 == a.size()) {
-				fail_msg(cmd, "'" + a + "': want NAME=RECORDING");
-				return -1;
-			}
-			Source s;
-			s.name = a.substr(0, eq);
-			s.path = a.substr(eq + 1);
-			std::size_t at = s.name.find('@');
-			if (at != std::string::npos) {
-				try {
-					s.version = store_parse_version(s.name.substr(at + 1));
-				} catch (const std::exception &e) {
-					fail_msg(cmd, "'" + a + "': bad version: " + e.what());
-					return -1;
-				}
-				s.name = s.name.substr(0, at);
-			}
-			if (!store_scanner_name_ok(s.name)) {
-				fail_msg(cmd, "'" + s.name + "': scanner names are [a-z0-9_-]+");
-				return -1;
-			}
-			c->sources.push_back(s);
+	c->store = a.get("--store");
+	for (const auto &v : a.all("--pose")) {
+		std::size_t eq = v.find('=');
+		if (eq == std::string::npos || eq == 0) {
+			fail_msg(cmd, "--pose '" + v + "': want NAME=x,y,z,alpha,beta,gamma");
+			return -1;
 		}
+		c->poses.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+	}
+	if (a.opts.count("--scans") && parse_range(a.get("--scans"), c, &err) != 0) {
+		fail_msg(cmd, err);
+		return -1;
+	}
+	if (a.opts.count("--echo") && parse_echo(a.get("--echo"), &c->echo_mask, &err) != 0) {
+		fail_msg(cmd, err);
+		return -1;
+	}
+	for (const auto &w : a.positional) {
+		std::size_t eq = w.find('=');
+		if (eq == std::string::npos || eq == 0 || eq + 1 == w.size()) {
+			fail_msg(cmd, "'" + w + "': want NAME=RECORDING");
+			return -1;
+		}
+		Source s;
+		s.name = w.substr(0, eq);
+		s.path = w.substr(eq + 1);
+		std::size_t at = s.name.find('@');
+		if (at != std::string::npos) {
+			try {
+				s.version = store_parse_version(s.name.substr(at + 1));
+			} catch (const std::exception &e) {
+				fail_msg(cmd, "'" + w + "': bad version: " + e.what());
+				return -1;
+			}
+			s.name = s.name.substr(0, at);
+		}
+		if (!store_scanner_name_ok(s.name)) {
+			fail_msg(cmd, "'" + s.name + "': scanner names are [a-z0-9_-]+");
+			return -1;
+		}
+		c->sources.push_back(s);
 	}
 	if (c->sources.empty()) {
 		fail_msg(cmd, "no NAME=RECORDING given");

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <ctime>
-#include <functional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli.hpp"
 #include "recording.hpp"
 #include "result.hpp"
 
@@ -52,13 +53,14 @@ int parse_uint(const std::string &s, std::uint64_t max, std::uint64_t *out);
 // A finite number: 0, else -1.
 int parse_double(const std::string &s, double *out);
 
-// A command's own option: extra(opt, value) returns 1 when it took the
-// option (value consumed), 2 for a flag, 0 when unknown, -1 on a bad value
-// (after printing why).  value is null when opt is the last word.
-using CloudExtraOption = std::function<int(const std::string &opt, const char *value)>;
-// Parses the options both commands share and resolves every source's pose;
-// unknown words are errors.  0, or -1 after printing why.
-int parse_common(int argc, char **argv, const char *cmd, Common *c, const CloudExtraOption &extra);
+// The command line of cloud or ground through the subcommands' parser
+// (cli.hpp): the shared options, the command's own (value_opts,
+// flag_opts), --help and -h.  0, or -1 after printing why.
+int cloud_parse_args(int argc, char **argv, const char *cmd, const std::set<std::string> &value_opts,
+                     const std::set<std::string> &flag_opts, CliArgs *a);
+// The options both commands share, from the parsed line, and every
+// source's pose.  0, or -1 after printing why.
+int parse_common(const CliArgs &a, const char *cmd, Common *c);
 
 // A progress line on a terminal, redrawn at most 5 times a second.
 class Progress {

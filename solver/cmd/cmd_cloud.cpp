@@ -21,32 +21,26 @@ namespace lmscal {
 int cmd_cloud(int argc, char **argv)
 {
 	Common c;
-	std::string out;
-	auto extra = [&](const std::string &opt, const char *val) -> int {
-		if (opt == "--help" || opt == "-h") {
-			std::fputs(kCloudUsage, stdout);
-			std::exit(kExitOk);
+	CliArgs a;
+	if (cloud_parse_args(argc, argv, "cloud", {"--out", "--decimate"}, {}, &a) != 0) {
+		std::fputs(kCloudUsage, stderr);
+		return kExitUsage;
+	}
+	if (a.has("--help")) {
+		std::fputs(kCloudUsage, stdout);
+		return kExitOk;
+	}
+	const std::string out = a.get("--out");
+	if (a.has("--decimate")) {
+		std::uint64_t n;
+		if (parse_uint(a.get("--decimate"), 1000000, &n) != 0 || n < 1) {
+			fail_msg("cloud", "--decimate: want a whole number >= 1 (keep one scan in N)");
+			std::fputs(kCloudUsage, stderr);
+			return kExitUsage;
 		}
-		if (opt == "--out") {
-			if (!val) {
-				fail_msg("cloud", "--out: missing value");
-				return -1;
-			}
-			out = val;
-			return 1;
-		}
-		if (opt == "--decimate") {
-			std::uint64_t n;
-			if (!val || parse_uint(val, 1000000, &n) != 0 || n < 1) {
-				fail_msg("cloud", "--decimate: want a whole number >= 1 (keep one scan in N)");
-				return -1;
-			}
-			c.decimate = unsigned(n);
-			return 1;
-		}
-		return 0;
-	};
-	if (parse_common(argc, argv, "cloud", &c, extra) != 0) {
+		c.decimate = unsigned(n);
+	}
+	if (parse_common(a, "cloud", &c) != 0) {
 		std::fputs(kCloudUsage, stderr);
 		return kExitUsage;
 	}

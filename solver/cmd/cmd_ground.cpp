@@ -29,43 +29,42 @@ int cmd_ground(int argc, char **argv)
 	GroundLimits lim;
 	SurfaceOptions surf;
 	double noise_mm = 7.0;
-	auto number = [&](const std::string &opt, const char *val, double lo, double *out) -> int {
+	CliArgs a;
+	if (cloud_parse_args(argc, argv, "ground", {"--report", "--max-height-mm", "--max-tilt-deg",
+	                                            "--range-noise-mm", "--max-surface-mm"},
+	                     {"--json"}, &a) != 0) {
+		std::fputs(kGroundUsage, stderr);
+		return kExitUsage;
+	}
+	if (a.has("--help")) {
+		std::fputs(kGroundUsage, stdout);
+		return kExitOk;
+	}
+	json = a.has("--json");
+	if (a.has("--report") && (report_path = a.get("--report")).empty()) {
+		fail_msg("ground", "--report: missing value (FILE.html)");
+		std::fputs(kGroundUsage, stderr);
+		return kExitUsage;
+	}
+	// Each a number above zero.
+	const std::pair<const char *, double *> numbers[] = {
+		{"--max-height-mm", &lim.max_height_mm},
+		{"--max-tilt-deg", &lim.max_tilt_deg},
+		{"--range-noise-mm", &noise_mm},
+		{"--max-surface-mm", &surf.max_surface_mm},
+	};
+	for (const auto &nv : numbers) {
+		if (!a.has(nv.first))
+			continue;
 		double v;
-		if (!val || parse_double(val, &v) != 0 || !(v > lo)) {
-			fail_msg("ground", opt + ": want a number above " + std::string(lo == 0 ? "0" : std::to_string(lo)));
-			return -1;
+		if (parse_double(a.get(nv.first), &v) != 0 || !(v > 0)) {
+			fail_msg("ground", std::string(nv.first) + ": want a number above 0");
+			std::fputs(kGroundUsage, stderr);
+			return kExitUsage;
 		}
-		*out = v;
-		return 1;
-	};
-	auto extra = [&](const std::string &opt, const char *val) -> int {
-		if (opt == "--help" || opt == "-h") {
-			std::fputs(kGroundUsage, stdout);
-			std::exit(kExitOk);
-		}
-		if (opt == "--json") {
-			json = true;
-			return 2;
-		}
-		if (opt == "--report") {
-			if (!val || !*val) {
-				fail_msg("ground", "--report: missing value (FILE.html)");
-				return -1;
-			}
-			report_path = val;
-			return 1;
-		}
-		if (opt == "--max-height-mm")
-			return number(opt, val, 0, &lim.max_height_mm);
-		if (opt == "--max-tilt-deg")
-			return number(opt, val, 0, &lim.max_tilt_deg);
-		if (opt == "--range-noise-mm")
-			return number(opt, val, 0, &noise_mm);
-		if (opt == "--max-surface-mm")
-			return number(opt, val, 0, &surf.max_surface_mm);
-		return 0;
-	};
-	if (parse_common(argc, argv, "ground", &c, extra) != 0) {
+		*nv.second = v;
+	}
+	if (parse_common(a, "ground", &c) != 0) {
 		std::fputs(kGroundUsage, stderr);
 		return kExitUsage;
 	}

@@ -568,6 +568,13 @@ static void test_cloud_errors(void **)
 	assert_int_equal(run_cloud({"--out", out, "--pose", "rear=0,0,0,0,0,0", "--scans", "9:3", rec}), 1);
 	assert_int_equal(run_cloud({"--out", out, "--pose", "rear=0,0,0,0,0,0", "--decimate", "0", rec}), 1);
 	assert_int_equal(run_cloud({"--out", out, "--pose", "rear=0,0,0,0,0,0", "--bogus", rec}), 1);
+	// The subcommands' one parser: a single option given twice, an option
+	// without its value, a flag given a value.
+	assert_int_equal(run_cloud({"--out", out, "--pose", "rear=0,0,0,0,0,0", "--scans", "1:2", "--scans",
+	                            "3:4", rec}),
+	                 1);
+	assert_int_equal(run_cloud({"--pose", "rear=0,0,0,0,0,0", rec, "--out"}), 1);
+	assert_int_equal(run_cloud({"--out", out, "--pose", "rear=0,0,0,0,0,0", "--help=yes", rec}), 1);
 	assert_int_equal(run_cloud({"--out", "/nonexistent/dir/x.ply", "--pose", "rear=0,0,0,0,0,0", rec}), 1);
 	assert_int_equal(run_cloud({"--out", "/dev/null", "--pose", "rear=0,0,0,0,0,0", rec}), 1);
 	// A file without a single scan (the host side of the recording) is refused.
@@ -575,6 +582,10 @@ static void test_cloud_errors(void **)
 	                            "rear=" + captures("lms511-20210302-host.bin")}),
 	                 1);
 	assert_false(exists(out));
+	// "--name=value" as everywhere else, --pose repeatable that way too.
+	assert_int_equal(run_cloud({"--out=" + out, "--pose=rear=0,0,0,0,0,0", "--decimate=50", rec}), 0);
+	assert_true(exists(out));
+	unlink(out.c_str());
 }
 
 // The PLY writer on its own: header count patched, size exact, buffer
