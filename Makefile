@@ -115,7 +115,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run test-with-solver unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
@@ -237,26 +237,30 @@ JOBS = $(if $(filter -j% --jobs% --jobserver%,$(MAKEFLAGS)),,-j$(shell nproc 2>/
 deps:
 	@tools/deps.sh
 
-# make test in two sets that overlap the build (tools/run-tests.sh): the C
-# unit tests and the scripts without the solver run in the background as
-# soon as the daemon and the simulator are built, while the solver compiles,
-# since they mostly wait on real-time simulators; the solver's unit tests and
-# the scripts that run lmscal follow once it is built.  (As prerequisites of
-# one target the first set would wait for the whole build: make starts the
-# jobs of the next prerequisite before the recipe of a finished one.)
+# make test in three sets that overlap the build (tools/run-tests.sh), each
+# started in the background as soon as what it runs is built: the C unit
+# tests and the scripts without the solver once the daemon and the
+# simulator are linked, the scripts that run lmscal once it is linked, the
+# solver's unit tests once they are.  The scripts mostly wait on real-time
+# simulators, so they fill the build's time rather than adding to it.  (As
+# prerequisites of one target the first set would wait for the whole build:
+# make starts the jobs of the next prerequisite before the recipe of a
+# finished one.)  Each sub-make stops the chain on a build error; the sets
+# already running are waited for, so their output is complete.
 TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 test: deps
 	@$(MAKE) --no-print-directory $(JOBS) test-run
 test-run:
 	@$(MAKE) --no-print-directory $(TEST_C_BINS)
-	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & c=$$!; \
-	$(MAKE) --no-print-directory test-with-solver; s=$$?; \
-	wait $$c; c=$$?; \
-	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver && [ $$s -eq 0 ] && [ $$c -eq 0 ]
-# Three per processor: by then the build is done and the first set has
-# ended or nearly so.
-test-with-solver: all $(UNIT_CXX_BINS) check-layers
-	@TEST_JOBS_PER_CORE=$${TEST_JOBS_PER_CORE:-3} tools/run-tests.sh $(BUILDDIR) --scripts with-solver $(UNIT_CXX_BINS)
+	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & c=$$!; s=0; u=0; \
+	if $(MAKE) --no-print-directory all check-layers; then \
+		tools/run-tests.sh $(BUILDDIR) --scripts with-solver & s=$$!; \
+		$(MAKE) --no-print-directory $(UNIT_CXX_BINS) && \
+		tools/run-tests.sh $(BUILDDIR) --scripts none $(UNIT_CXX_BINS); u=$$?; \
+	else u=1; fi; \
+	wait $$c; c=$$?; if [ $$s -ne 0 ]; then wait $$s; s=$$?; fi; \
+	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver none && \
+		[ $$c -eq 0 ] && [ $$s -eq 0 ] && [ $$u -eq 0 ]
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))

@@ -5,14 +5,15 @@
 # prints their totals.  Exits non-zero when anything failed.
 #   run-tests.sh --summary BUILDDIR SET...  — the totals of earlier runs.
 #
-# SET chooses the scripts: all (the default), without-solver or with-solver.
-# A script that runs lmscal says so in a line of its own, "# needs: lmscal".
-# make test runs the scripts without the solver (and the C unit tests) as soon
-# as the daemon and the simulator are built, while the solver still compiles,
-# and the others once it is built: the daemon's scripts mostly wait on
-# simulators streaming in real time, so they fill the build's wait for the
-# solver rather than adding to it.  In the without-solver set lmscal is not
-# there to run: a script that uses it unmarked fails naming the marker.
+# SET chooses the scripts: all (the default), without-solver, with-solver or
+# none (the unit binaries alone).  A script that runs lmscal says so in a
+# line of its own, "# needs: lmscal".  make test runs the scripts without the
+# solver (and the C unit tests) as soon as the daemon and the simulator are
+# built, while the solver still compiles, and the others once lmscal is
+# built: the scripts mostly wait on simulators streaming in real time, so
+# they fill the build's time rather than adding to it.  In the
+# without-solver set lmscal is not there to run: a script that uses it
+# unmarked fails naming the marker.
 #
 # Parallel and bounded: at most TEST_JOBS tests at once, by default
 # TEST_JOBS_PER_CORE (2) per processor (nproc; make's -j counts compiler
@@ -89,11 +90,11 @@ if [ "${1:-}" = --scripts ]; then
 	set_name=$2; shift 2
 fi
 case $set_name in
-all|with-solver) ;;
+all|with-solver|none) ;;
 without-solver)
 	LMSCAL_SOLVER="$BUILDDIR/lmscal (not run in this set: mark the script \"# needs: lmscal\")"
 	export LMSCAL_SOLVER ;;
-*) echo "run-tests: --scripts $set_name: want all, without-solver or with-solver"; exit 2 ;;
+*) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver or none"; exit 2 ;;
 esac
 rm -f "$BUILDDIR/test-totals.$set_name"
 
@@ -130,7 +131,7 @@ for s in tests/e2e/test_*.sh; do
 	[ -e "$s" ] || continue
 	if grep -q '^# needs: lmscal$' "$s"; then solver=yes; else solver=no; fi
 	case $set_name/$solver in
-	without-solver/yes|with-solver/no) continue ;;
+	none/*|without-solver/yes|with-solver/no) continue ;;
 	esac
 	echo "e2e $s"
 done >> "$R/list"
