@@ -252,7 +252,8 @@ test: deps
 	@$(MAKE) --no-print-directory $(JOBS) test-run
 test-run:
 	@$(MAKE) --no-print-directory $(TEST_C_BINS)
-	@tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & c=$$!; s=0; u=0; \
+	@TEST_UNIT_NICE=$${TEST_UNIT_NICE:-10} tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & \
+	c=$$!; s=0; u=0; \
 	if $(MAKE) --no-print-directory all check-layers; then \
 		tools/run-tests.sh $(BUILDDIR) --scripts with-solver & s=$$!; \
 		$(MAKE) --no-print-directory $(UNIT_CXX_BINS) && \

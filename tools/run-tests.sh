@@ -15,6 +15,11 @@
 # without-solver set lmscal is not there to run: a script that uses it
 # unmarked fails naming the marker.
 #
+# TEST_UNIT_NICE: the niceness of the unit binaries.  make test sets it for
+# the set that runs beside the solver's build: those binaries are bound by
+# processor time, not by the clock (the scripts, which stream in real time,
+# keep theirs), and the build they would slow is what the rest waits for.
+#
 # Parallel and bounded: at most TEST_JOBS tests at once, by default
 # TEST_JOBS_PER_CORE (2) per processor (nproc; make's -j counts compiler
 # jobs, and the two sets may run beside each other):
@@ -42,7 +47,7 @@ if [ "${1:-}" = --one ]; then
 	log=$R/$name.log
 	t0=$(date +%s)
 	if [ "$kind" = unit ]; then
-		timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
+		nice -n "${TEST_UNIT_NICE:-0}" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
 	else
 		timeout -k 10 "$E2E_TIMEOUT_S" sh "$t" > "$log" 2>&1; rc=$?
 	fi
