@@ -152,10 +152,9 @@ $(call obj,$(UNIT_CXX)): OPT_LAST = $(TEST_CXX_OPT)
 # files take to compile, and the solver has sixty of them.  Built once per
 # set of flags (a precompiled header is only used with the flags it was made
 # with): one without the JSON library, one with it, and one with it for the
-# unit tests.  make
-# PCH= builds without them: every source includes what it uses, the
-# precompiled header only saves the parsing.  -Winvalid-pch says so when one
-# is made but cannot be used.
+# unit tests.  make PCH= builds without them: every source includes what it
+# uses, the precompiled header only saves the parsing.  -Winvalid-pch says
+# so when one is made but cannot be used.
 PCH ?= yes
 ifneq ($(PCH),)
 PCH_CORE := $(BUILDDIR)/pch/lib/precompiled-core.hpp
@@ -232,7 +231,7 @@ $(BUILDDIR)/fuzz/%: tests/fuzz/%.c $(PROTO_SRC)
 # ---- top-level jobs: install what is missing first, then re-enter make so that
 # ---- pkg-config sees the freshly installed packages.  They build on every
 # ---- processor unless make was given a -j of its own: the solver's build is
-# ---- seven minutes of compiler time.
+# ---- minutes of compiler time.
 JOBS = $(if $(filter -j% --jobs% --jobserver%,$(MAKEFLAGS)),,-j$(shell nproc 2>/dev/null || echo 2))
 deps:
 	@tools/deps.sh
@@ -248,11 +247,16 @@ deps:
 # finished one.)  Each sub-make stops the chain on a build error; the sets
 # already running are waited for, so their output is complete.
 TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
+# make -n runs a recipe line that names $(MAKE); this one then only says
+# what it would run.  (The short flags are MAKEFLAGS' first word.)
+DRY_RUN = $(findstring n,$(filter-out -%,$(firstword $(MAKEFLAGS))))
 test: deps
 	@$(MAKE) --no-print-directory $(JOBS) test-run
 test-run:
 	@$(MAKE) --no-print-directory $(TEST_C_BINS)
-	@TEST_UNIT_NICE=$${TEST_UNIT_NICE:-10} tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & \
+	@if [ -n "$(DRY_RUN)" ]; then \
+		echo "tools/run-tests.sh: the sets without-solver, with-solver and none beside the build"; exit 0; fi; \
+	TEST_UNIT_NICE=$${TEST_UNIT_NICE:-10} tools/run-tests.sh $(BUILDDIR) --scripts without-solver $(UNIT_C_BINS) & \
 	c=$$!; s=0; u=0; \
 	if $(MAKE) --no-print-directory all check-layers; then \
 		tools/run-tests.sh $(BUILDDIR) --scripts with-solver & s=$$!; \
