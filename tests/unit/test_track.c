@@ -117,6 +117,25 @@ static void assert_fix_near(const struct track_fix *f, double x, double y, doubl
 }
 
 /* Low noise: the lock comes on exactly the lock_min_scans-th line. */
+/* A fresh tracker with default parameters and one fit of 14 points, radius
+ * 60 mm, at (0.5, -3.0) m: the set-up of the event tests. */
+static struct detect_fit *one_fit(double fg_frac)
+{
+	struct track_params tp;
+	track_params_default(&tp);
+	track_init(&trk, &tp, 1);
+	memset(&det, 0, sizeof det);
+	det.n_fits = 1;
+	struct detect_fit *f = &det.fit[0];
+	f->xc_m = 0.5;
+	f->zc_m = -3.0;
+	f->r_m = 0.06;
+	f->n_points = 14;
+	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
+	f->fg_frac = fg_frac;
+	return f;
+}
+
 static void test_lock_after_min_scans(void **state)
 {
 	(void)state;
@@ -213,21 +232,10 @@ static void test_updates_and_final(void **state)
 static void test_no_update_without_change(void **state)
 {
 	(void)state;
-	struct track_params tp;
-	track_params_default(&tp);
-	track_init(&trk, &tp, 1);
-	memset(&det, 0, sizeof det);
-	det.n_fits = 1;
-	struct detect_fit *f = &det.fit[0];
-	f->xc_m = 0.5;
-	f->zc_m = -3.0;
-	f->r_m = 0.06;
-	f->n_points = 14;
+	struct detect_fit *f = one_fit(1.0);   /* placed in front of the room */
 	f->rms_m = 0.005;
-	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
 	f->first_beam = 620;
 	f->last_beam = 633;
-	f->fg_frac = 1.0; /* placed in front of the room */
 	struct track_event ev[TRACK_MAX_EVENTS];
 	int locks = 0, updates = 0;
 	for (int k = 0; k < 500; k++) {
@@ -247,7 +255,10 @@ static void test_no_update_without_change(void **state)
 	assert_true(fabs(ev[0].fix.s_m - sqrt(R_SPHERE * R_SPHERE - 0.06 * 0.06)) < 1e-9);
 	assert_int_equal(ev[0].fix.scans, 500);
 	assert_true(fabs(ev[0].fix.points_mean - 14.0) < 1e-12);
-	/* The robust mean ignores a wild fit now and then. */
+	/* The robust mean ignores a wild fit now and then (a fresh tracker, the
+	 * same fit). */
+	struct track_params tp;
+	track_params_default(&tp);
 	track_init(&trk, &tp, 1);
 	for (int k = 0; k < 300; k++) {
 		f->xc_m = 0.5 + ((k % 3) - 1) * 0.001;
@@ -552,14 +563,8 @@ static void test_quality(void **state)
 		assert_int_equal(track_finish(&trk, ev, TRACK_MAX_EVENTS), 0);
 	}
 	/* Unstable: fits that scatter 5× more than their covariance says. */
-	track_params_default(&tp);
-	track_init(&trk, &tp, 1);
-	memset(&det, 0, sizeof det);
-	det.n_fits = 1;
-	struct detect_fit *f = &det.fit[0];
+	struct detect_fit *f = one_fit(1.0);
 	f->r_m = 0.065;
-	f->n_points = 14;
-	f->fg_frac = 1.0;
 	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-6; /* claims 1 mm */
 	scangen_rng_seed(&g, 9);
 	for (int k = 0; k < 2500; k++) {
@@ -578,20 +583,11 @@ static void test_quality(void **state)
 static void test_standing_flag(void **state)
 {
 	(void)state;
-	struct track_params tp;
+	struct track_params tp;   /* one_fit's: the lock is due after lock_min_scans */
 	track_params_default(&tp);
 	struct track_event ev[TRACK_MAX_EVENTS];
 	for (int placed = 0; placed <= 1; placed++) {
-		track_init(&trk, &tp, 1);
-		memset(&det, 0, sizeof det);
-		det.n_fits = 1;
-		struct detect_fit *f = &det.fit[0];
-		f->xc_m = 0.5;
-		f->zc_m = -3.0;
-		f->r_m = 0.06;
-		f->n_points = 14;
-		f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
-		f->fg_frac = placed ? 1.0 : 0.0;
+		struct detect_fit *f = one_fit(placed ? 1.0 : 0.0);
 		int lock_k = -1;
 		for (int k = 0; k < 400; k++) {
 			if (k == 100)
@@ -618,18 +614,7 @@ static void test_standing_flag(void **state)
 static void test_event_capacity(void **state)
 {
 	(void)state;
-	struct track_params tp;
-	track_params_default(&tp);
-	track_init(&trk, &tp, 1);
-	memset(&det, 0, sizeof det);
-	det.n_fits = 1;
-	struct detect_fit *f = &det.fit[0];
-	f->xc_m = 0.5;
-	f->zc_m = -3.0;
-	f->r_m = 0.06;
-	f->n_points = 14;
-	f->fg_frac = 1.0;
-	f->cov[0][0] = f->cov[1][1] = f->cov[2][2] = 1e-5;
+	one_fit(1.0);
 	struct track_event ev[TRACK_MAX_EVENTS];
 	int k = 0;
 	for (; k < 40; k++)
