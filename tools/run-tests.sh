@@ -16,9 +16,12 @@
 # unmarked fails naming the marker.
 #
 # TEST_UNIT_NICE: the niceness of the unit binaries.  make test sets it for
-# the set that runs beside the solver's build: those binaries are bound by
-# processor time, not by the clock (the scripts, which stream in real time,
-# keep theirs), and the build they would slow is what the rest waits for.
+# the set that runs beside the solver's build: most of those binaries are
+# bound by processor time, not by the clock, and the build they would slow
+# is what the rest waits for.  The scripts, which stream in real time, keep
+# their priority, and so does a unit test whose source says "Runs against
+# the clock" (a niced, sanitized test_sim_tcp beside a sanitized build got
+# 29 of its 100 scans before its simulator's scene ended).
 #
 # Parallel and bounded: at most TEST_JOBS tests at once, by default
 # TEST_JOBS_PER_CORE (2) per processor (nproc; make's -j counts compiler
@@ -47,7 +50,9 @@ if [ "${1:-}" = --one ]; then
 	log=$R/$name.log
 	t0=$(date +%s)
 	if [ "$kind" = unit ]; then
-		nice -n "${TEST_UNIT_NICE:-0}" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
+		niceness=${TEST_UNIT_NICE:-0}
+		grep -q 'Runs against the clock' "tests/unit/$name.c" 2>/dev/null && niceness=0
+		nice -n "$niceness" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
 	else
 		timeout -k 10 "$E2E_TIMEOUT_S" sh "$t" > "$log" 2>&1; rc=$?
 	fi

@@ -6,6 +6,9 @@
  * left behind.  getaddrinfo is routed through a hook (it runs in the
  * child) that answers a fixed address, fails, or blocks until a flag file
  * appears; fork, pipes and signals are the real thing.
+ *
+ * Runs against the clock (sockets, threads, timeouts): tools/run-tests.sh
+ * never runs it niced.
  */
 #include <setjmp.h>
 #include <stdarg.h>

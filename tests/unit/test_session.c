@@ -5,6 +5,9 @@
  * model, sim_device.h, or scripted): the request sequence, status bytes,
  * sFA handling, answer timeout, scan watchdog, backoff bounds, orderly
  * stop, mLMPsetscancfg answered asynchronously (sMA).  Time is passed explicitly, so timeouts need no waiting.
+ *
+ * Runs against the clock (sockets, threads, timeouts): tools/run-tests.sh
+ * never runs it niced.
  */
 #include <errno.h>
 #include <netinet/in.h>

@@ -6,6 +6,9 @@
  * socket-level fault (refuse-login, sfa, slowstart, drop, stall, split with
  * frame faults).  Every wait is bounded; the simulator is killed on exit.
  * Finds the binary as $BUILDDIR/lms511-sim (default build/).
+ *
+ * Runs against the clock (sockets, threads, timeouts): tools/run-tests.sh
+ * never runs it niced.
  */
 #include <arpa/inet.h>
 #include <errno.h>
