@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "frames.hpp"
+#include "report_text.hpp"
 #include "store.hpp"
 #include "store_cmd.hpp"
 
@@ -68,11 +69,11 @@ int cmd_diff(int argc, char **argv)
 			const bool lin = i < 3;
 			const std::string unit = lin ? " mm" : " deg";
 			std::printf("%-6s %12s %12s %12s %12s %8s\n", kStoreParamNames[i],
-				    (fmt(lin ? va[i] : wrap360(va[i]), 4) + (lin ? " m" : "")).c_str(),
-				    (fmt(lin ? vb[i] : wrap360(vb[i]), 4) + (lin ? " m" : "")).c_str(),
-				    (fmt_signed(d[i], lin ? 2 : 4) + unit).c_str(),
-				    (fmt(s[i], lin ? 2 : 4) + unit).c_str(),
-				    s[i] > 0 ? fmt(std::fabs(d[i]) / s[i], 2).c_str() : "-");
+				    (fixed_text(lin ? va[i] : wrap360(va[i]), 4) + (lin ? " m" : "")).c_str(),
+				    (fixed_text(lin ? vb[i] : wrap360(vb[i]), 4) + (lin ? " m" : "")).c_str(),
+				    (fixed_text(d[i], lin ? 2 : 4, true) + unit).c_str(),
+				    (fixed_text(s[i], lin ? 2 : 4) + unit).c_str(),
+				    s[i] > 0 ? fixed_text(std::fabs(d[i]) / s[i], 2).c_str() : "-");
 		}
 	} catch (const std::runtime_error &e) {
 		return report_error(e, false, "diff");

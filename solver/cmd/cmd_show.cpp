@@ -47,11 +47,11 @@ void print_show(const StoreCmd &c, const SolveResult &r, int current)
 	std::printf("\nresiduals (observed - fitted, TS frame, mm):\n");
 	std::printf("  %-10s %8s %8s %8s %8s %7s\n", "id", "dx", "dy", "dz", "norm", "w");
 	for (const Residual &e : r.residuals)
-		std::printf("  %-10s %8s %8s %8s %8s %7s\n", e.id.c_str(), fmt(e.dx_mm, 1).c_str(),
-			    fmt(e.dy_mm, 1).c_str(), fmt(e.dz_mm, 1).c_str(), fmt(e.norm_mm, 1).c_str(),
-			    fmt(e.standardised, 2).c_str());
-	std::printf("rms %s mm, sigma0 %s, redundancy %d, scale %s (%s)\n", fmt(r.rms_mm, 2).c_str(),
-		    fmt(r.sigma0, 3).c_str(), r.redundancy, fmt(r.scale, 6).c_str(),
+		std::printf("  %-10s %8s %8s %8s %8s %7s\n", e.id.c_str(), fixed_text(e.dx_mm, 1).c_str(),
+			    fixed_text(e.dy_mm, 1).c_str(), fixed_text(e.dz_mm, 1).c_str(), fixed_text(e.norm_mm, 1).c_str(),
+			    fixed_text(e.standardised, 2).c_str());
+	std::printf("rms %s mm, sigma0 %s, redundancy %d, scale %s (%s)\n", fixed_text(r.rms_mm, 2).c_str(),
+		    fixed_text(r.sigma0, 3).c_str(), r.redundancy, fixed_text(r.scale, 6).c_str(),
 		    r.scale_estimated ? "estimated" : "fixed");
 	const std::string notes = report_text_input_notes(r);
 	if (!notes.empty())

@@ -8,28 +8,10 @@
 #include <stdexcept>
 
 #include "frames.hpp"
+#include "report_text.hpp"
 #include "store.hpp"
 
 namespace lmscal {
-
-// "1.2345"-style fixed formatting.
-std::string fmt(double v, int decimals)
-{
-	if (!std::isfinite(v))
-		return "-";
-	char b[64];
-	std::snprintf(b, sizeof b, "%.*f", decimals, v);
-	return b;
-}
-
-std::string fmt_signed(double v, int decimals)
-{
-	if (!std::isfinite(v))
-		return "-";
-	char b[64];
-	std::snprintf(b, sizeof b, "%+.*f", decimals, v);
-	return b;
-}
 
 // Common options; throws std::invalid_argument on bad usage.
 StoreCmd store_cmd_args(int argc, char **argv, std::set<std::string> value_opts,
@@ -70,11 +52,11 @@ std::string pose_row(const Pose &p, bool sigma)
 	char b[64];
 	for (int i = 0; i < 6; i++) {
 		if (!sigma)
-			std::snprintf(b, sizeof b, " %10s", fmt(i < 3 ? v[i] : wrap360(v[i]), 4).c_str());
+			std::snprintf(b, sizeof b, " %10s", fixed_text(i < 3 ? v[i] : wrap360(v[i]), 4).c_str());
 		else if (i < 3)   // sigmas of translations in mm read better
-			std::snprintf(b, sizeof b, " %10s", (fmt(v[i] * 1000.0, 2) + "mm").c_str());
+			std::snprintf(b, sizeof b, " %10s", (fixed_text(v[i] * 1000.0, 2) + "mm").c_str());
 		else
-			std::snprintf(b, sizeof b, " %10s", fmt(v[i], 4).c_str());
+			std::snprintf(b, sizeof b, " %10s", fixed_text(v[i], 4).c_str());
 		s += b;
 	}
 	return s;

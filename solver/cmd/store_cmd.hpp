@@ -26,9 +26,6 @@ extern const char *const kStoreParamNames[6];
 void pose_values(const Pose &p, double v[6]);
 // The six values (sigma: translations in mm) as fixed-width columns.
 std::string pose_row(const Pose &p, bool sigma);
-// "1.2345"-style fixed formatting, "-" when not finite.
-std::string fmt(double v, int decimals);
-std::string fmt_signed(double v, int decimals);
 // Prints the error (and the usage when usage) and returns the exit code.
 int report_error(const std::exception &e, bool usage, const char *cmd);
 

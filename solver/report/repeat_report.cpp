@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "frames.hpp"
+#include "report_text.hpp"
 
 namespace lmscal {
 
@@ -13,15 +14,6 @@ namespace {
 
 const char *const kParam[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
 const char *const kParamUnit[6] = {"x_mm", "y_mm", "z_mm", "alpha_deg", "beta_deg", "gamma_deg"};
-
-std::string fixed(double v, int decimals, bool sign = false)
-{
-	if (!std::isfinite(v))
-		return "-";
-	char b[64];
-	std::snprintf(b, sizeof b, sign ? "%+.*f" : "%.*f", decimals, v);
-	return b;
-}
 
 }  // namespace
 
@@ -68,9 +60,9 @@ std::string repeat_text(const RepeatSummary &s)
 	for (const RepeatRun &r : s.runs) {
 		const Params6 p = repeat_params(r.pose);
 		std::snprintf(b, sizeof b, "%-12s %10s %10s %10s %10s %10s %10s\n", r.name.c_str(),
-			      fixed(p[0], 4).c_str(), fixed(p[1], 4).c_str(), fixed(p[2], 4).c_str(),
-			      fixed(wrap360(p[3]), 4).c_str(), fixed(wrap360(p[4]), 4).c_str(),
-			      fixed(wrap360(p[5]), 4).c_str());
+			      fixed_text(p[0], 4).c_str(), fixed_text(p[1], 4).c_str(), fixed_text(p[2], 4).c_str(),
+			      fixed_text(wrap360(p[3]), 4).c_str(), fixed_text(wrap360(p[4]), 4).c_str(),
+			      fixed_text(wrap360(p[5]), 4).c_str());
 		out += b;
 	}
 	std::snprintf(b, sizeof b, "\n%-12s %10s %10s %10s %10s %10s %10s\n", "difference", "dx_mm",
@@ -79,21 +71,21 @@ std::string repeat_text(const RepeatSummary &s)
 	for (size_t i = 0; i < s.runs.size(); i++) {
 		const Params6 &d = s.differences[i];
 		std::snprintf(b, sizeof b, "%-12s %10s %10s %10s %10s %10s %10s\n", s.runs[i].name.c_str(),
-			      fixed(d[0], 2, true).c_str(), fixed(d[1], 2, true).c_str(),
-			      fixed(d[2], 2, true).c_str(), fixed(d[3], 4, true).c_str(),
-			      fixed(d[4], 4, true).c_str(), fixed(d[5], 4, true).c_str());
+			      fixed_text(d[0], 2, true).c_str(), fixed_text(d[1], 2, true).c_str(),
+			      fixed_text(d[2], 2, true).c_str(), fixed_text(d[3], 4, true).c_str(),
+			      fixed_text(d[4], 4, true).c_str(), fixed_text(d[5], 4, true).c_str());
 		out += b;
 	}
 	const Params6 &sd = s.std_dev;
 	std::snprintf(b, sizeof b, "%-12s %10s %10s %10s %10s %10s %10s   (mm, deg; n - 1)\n", "std",
-		      fixed(sd[0], 2).c_str(), fixed(sd[1], 2).c_str(), fixed(sd[2], 2).c_str(),
-		      fixed(sd[3], 4).c_str(), fixed(sd[4], 4).c_str(), fixed(sd[5], 4).c_str());
+		      fixed_text(sd[0], 2).c_str(), fixed_text(sd[1], 2).c_str(), fixed_text(sd[2], 2).c_str(),
+		      fixed_text(sd[3], 4).c_str(), fixed_text(sd[4], 4).c_str(), fixed_text(sd[5], 4).c_str());
 	out += "\n";
 	out += b;
 	const Params6 m = repeat_params(s.mean);
 	std::snprintf(b, sizeof b, "%-12s %10s %10s %10s %10s %10s %10s   (m, deg)\n", "mean",
-		      fixed(m[0], 4).c_str(), fixed(m[1], 4).c_str(), fixed(m[2], 4).c_str(),
-		      fixed(m[3], 4).c_str(), fixed(m[4], 4).c_str(), fixed(m[5], 4).c_str());
+		      fixed_text(m[0], 4).c_str(), fixed_text(m[1], 4).c_str(), fixed_text(m[2], 4).c_str(),
+		      fixed_text(m[3], 4).c_str(), fixed_text(m[4], 4).c_str(), fixed_text(m[5], 4).c_str());
 	out += b;
 	return out;
 }

@@ -47,11 +47,7 @@ namespace html {
 
 std::string fx(double v, int decimals)
 {
-	if (!std::isfinite(v))
-		return "–";
-	char b[64];
-	std::snprintf(b, sizeof b, "%.*f", decimals, v);
-	return b;
+	return fixed_text(v, decimals, false, "–");
 }
 
 const char kStyle[] =

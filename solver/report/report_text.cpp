@@ -9,6 +9,15 @@
 
 namespace lmscal {
 
+std::string fixed_text(double v, int decimals, bool sign, const char *missing)
+{
+	if (!std::isfinite(v))
+		return missing;
+	char b[64];
+	std::snprintf(b, sizeof b, sign ? "%+.*f" : "%.*f", decimals, v);
+	return b;
+}
+
 namespace {
 
 std::string fmt(const char *f, double a, double b)

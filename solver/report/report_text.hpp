@@ -25,5 +25,9 @@ std::string report_text_checks(const SolveResult &r);
 // What reading the inputs noted (merged repeats, unused unusable points),
 // headed, or empty when nothing was noted.
 std::string report_text_input_notes(const SolveResult &r);
+// v with a fixed number of decimals (with its sign when sign), missing when
+// v is not finite: the one number formatter of the text, HTML, repeat and
+// store reports.
+std::string fixed_text(double v, int decimals, bool sign = false, const char *missing = "-");
 
 }  // namespace lmscal
