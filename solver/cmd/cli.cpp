@@ -2,6 +2,7 @@
 // cli.cpp — the option parser of the subcommands.
 #include "cli.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace lmscal {
@@ -44,6 +45,14 @@ CliArgs cli_parse(int argc, char **argv, const std::set<std::string> &value_opts
 		}
 	}
 	return a;
+}
+
+int cli_fail(const char *cmd, const char *msg, int code, const char *usage)
+{
+	std::fprintf(stderr, "lmscal %s: %s\n", cmd, msg);
+	if (usage)
+		std::fputs(usage, stderr);
+	return code;
 }
 
 }  // namespace lmscal

@@ -52,4 +52,8 @@ CliArgs cli_parse(int argc, char **argv, const std::set<std::string> &value_opts
 		  const std::set<std::string> &flag_opts,
 		  const std::set<std::string> &multi_opts = {});
 
+// "lmscal CMD: MSG" on stderr, then the usage when one is given; returns
+// code, so that a subcommand ends with `return cli_fail(...)`.
+int cli_fail(const char *cmd, const char *msg, int code, const char *usage = nullptr);
+
 }  // namespace lmscal

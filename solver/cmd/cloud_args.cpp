@@ -61,7 +61,7 @@ const char kGroundUsage[] =
 
 void fail_msg(const char *cmd, const std::string &msg)
 {
-	std::fprintf(stderr, "lmscal %s: %s\n", cmd, msg.c_str());
+	cli_fail(cmd, msg.c_str(), 0);
 }
 
 int parse_uint(const std::string &s, std::uint64_t max, std::uint64_t *out)

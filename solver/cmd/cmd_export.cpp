@@ -34,8 +34,7 @@ int cmd_export(int argc, char **argv)
 		if (a.has("--format"))
 			fmt = export_format_parse(a.get("--format"));
 	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
-		return kExitUsage;
+		return cli_fail("export", e.what(), kExitUsage, kUsage);
 	}
 	try {
 		const int v = store_resolve(dir, scanner, a.positional.empty() ? nullptr : &a.positional[0]);
@@ -46,11 +45,9 @@ int cmd_export(int argc, char **argv)
 				     store_version_label(v).c_str(), scanner.c_str());
 		std::fwrite(text.data(), 1, text.size(), stdout);
 	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal export: %s\n%s", e.what(), kUsage);
-		return kExitUsage;
+		return cli_fail("export", e.what(), kExitUsage, kUsage);
 	} catch (const std::runtime_error &e) {
-		std::fprintf(stderr, "lmscal export: %s\n", e.what());
-		return kExitError;
+		return cli_fail("export", e.what(), kExitError);
 	}
 	return 0;
 }

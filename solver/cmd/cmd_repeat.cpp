@@ -39,8 +39,7 @@ int cmd_repeat(int argc, char **argv)
 			throw std::invalid_argument("unexpected argument '" + a.positional[0] + "'");
 		}
 	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal repeat: %s\n%s", e.what(), kUsage);
-		return kExitUsage;
+		return cli_fail("repeat", e.what(), kExitUsage, kUsage);
 	}
 	try {
 		std::vector<RepeatRun> runs;
@@ -75,11 +74,9 @@ int cmd_repeat(int argc, char **argv)
 		else
 			std::fputs(repeat_text(s).c_str(), stdout);
 	} catch (const std::runtime_error &e) {
-		std::fprintf(stderr, "lmscal repeat: %s\n", e.what());
-		return kExitError;
+		return cli_fail("repeat", e.what(), kExitError);
 	} catch (const std::invalid_argument &e) {
-		std::fprintf(stderr, "lmscal repeat: %s\n", e.what());
-		return kExitError;
+		return cli_fail("repeat", e.what(), kExitError);
 	}
 	return 0;
 }

@@ -64,13 +64,13 @@ std::string pose_row(const Pose &p, bool sigma)
 
 int report_error(const std::exception &e, bool usage, const char *cmd)
 {
-	std::fprintf(stderr, "lmscal %s: %s\n", cmd, e.what());
-	if (usage)
-		std::fprintf(stderr, "usage: lmscal %s --store DIR --scanner NAME %s\n", cmd,
-			     std::strcmp(cmd, "history") == 0 ? "" :
-			     std::strcmp(cmd, "show") == 0   ? "[V] [--json]" :
-							       "V1 V2 [--json]");
-	return usage ? kExitUsage : kExitError;
+	if (!usage)
+		return cli_fail(cmd, e.what(), kExitError);
+	const std::string u = std::string("usage: lmscal ") + cmd + " --store DIR --scanner NAME " +
+			      (std::strcmp(cmd, "history") == 0 ? "" :
+			       std::strcmp(cmd, "show") == 0   ? "[V] [--json]" :
+								 "V1 V2 [--json]") + "\n";
+	return cli_fail(cmd, e.what(), kExitUsage, u.c_str());
 }
 
 }  // namespace lmscal
