@@ -229,6 +229,13 @@ int dist_echo(const struct lmd_channel &c)
 	return 0;
 }
 
+// Echo number of a DISTk channel that echo_mask selects, else 0.
+int selected_echo(const struct lmd_channel &c, unsigned echo_mask)
+{
+	const int echo = dist_echo(c);
+	return echo && (echo_mask & (1u << (echo - 1))) ? echo : 0;
+}
+
 const struct lmd_channel *rssi_for_echo(const lmd_scan &s, int echo)
 {
 	char name[6] = {'R', 'S', 'S', 'I', char('0' + echo), '\0'};
@@ -255,8 +262,8 @@ std::size_t cloud_scan_records(const lmd_scan &s, BeamTable &beams, unsigned ech
 	const float tx = t[0], ty = t[1], tz = t[2];
 	for (unsigned k = 0; k < s.n_ch16 && k < LMD_MAX_CH16; ++k) {
 		const struct lmd_channel &c = s.ch16[k];
-		int echo = dist_echo(c);
-		if (!echo || !(echo_mask & (1u << (echo - 1))))
+		const int echo = selected_echo(c, echo_mask);
+		if (!echo)
 			continue;
 		const unsigned n = std::min<unsigned>(c.count, LMD_MAX_POINTS);
 		const float *dir = beams.directions(c.start_1e4deg, c.step_1e4deg, std::uint16_t(n));
@@ -288,8 +295,8 @@ void cloud_scan_points(const lmd_scan &s, BeamTable &beams, unsigned echo_mask,
 	const Eigen::Vector3d &t = beams.translation_d();
 	for (unsigned k = 0; k < s.n_ch16 && k < LMD_MAX_CH16; ++k) {
 		const struct lmd_channel &c = s.ch16[k];
-		int echo = dist_echo(c);
-		if (!echo || !(echo_mask & (1u << (echo - 1))))
+		const int echo = selected_echo(c, echo_mask);
+		if (!echo)
 			continue;
 		const unsigned n = std::min<unsigned>(c.count, LMD_MAX_POINTS);
 		for (unsigned i = 0; i < n; ++i) {
