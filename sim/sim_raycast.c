@@ -9,6 +9,7 @@
 #include "sim_raycast.h"
 
 #include <math.h>
+#include <stdint.h>
 
 /* Hits closer than this are the beam's own origin (a surface through the
  * scanner), not an echo. */
@@ -188,6 +189,14 @@ int sim_ray_cast_beam(const struct sim_scene *sc, double t_s, double theta_deg,
 #define SPOT_RING1_RADIUS 0.4467
 #define SPOT_RING2_RADIUS 0.8195
 
+static int bits_set(uint32_t v)
+{
+	int n = 0;
+	for (; v; v &= v - 1)
+		n++;
+	return n;
+}
+
 int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, double spot_rad,
                       struct sim_hit *hits, int max)
 {
@@ -201,8 +210,10 @@ int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, 
 	const double d[3] = { -cos(th), 0.0, -sin(th) };
 	const double u[3] = { sin(th), 0.0, -cos(th) };
 	const double v[3] = { 0.0, 1.0, 0.0 };
-	/* each sample ray: its glass panes, then its first opaque surface */
+	/* each sample ray: its glass panes, then its first opaque surface;
+	 * ray_of names the sample each return came from */
 	struct sim_hit sub[SPOT_RAYS * SIM_MAX_ECHOES];
+	int ray_of[SPOT_RAYS * SIM_MAX_ECHOES];
 	int nsub = 0;
 	for (int k = 0; k < SPOT_RAYS; k++) {
 		double a = 0.0, b = 0.0, half = 0.5 * spot_rad;
@@ -232,29 +243,38 @@ int sim_ray_cast_spot(const struct sim_scene *sc, double t_s, double theta_deg, 
 			int i = nsub++;
 			while (i > 0 && sub[i - 1].range_m > h.range_m) {
 				sub[i] = sub[i - 1];
+				ray_of[i] = ray_of[i - 1];
 				i--;
 			}
 			sub[i] = h;
+			ray_of[i] = k;
 			if (!sim_hit_transmits(sc, &h))
 				break;
 		}
 	}
 	/* Merge returns along the beam into echoes; each sample carries 1/19
-	 * of the pulse, weighted by its Lambertian brightness. */
+	 * of the pulse, weighted by its Lambertian brightness.  The echo's
+	 * share of the footprint counts sample rays, not returns: a ray whose
+	 * pane and the surface behind it fall into one echo lights one 1/19
+	 * of the footprint, not two (counted twice, a pane half a metre in
+	 * front of the road gave shares up to 2 and 8-bit RSSI values the
+	 * telegram cannot carry). */
 	int n = 0;
 	for (int i = 0; i < nsub && n < max;) {
 		double first = sub[i].range_m, w_sum = 0.0, wr = 0.0, wc = 0.0;
+		uint32_t rays = 0;
 		int j = i;
 		for (; j < nsub && sub[j].range_m - first <= SIM_ECHO_MERGE_M; j++) {
 			double w = 0.3 + 0.7 * sub[j].cos_incidence;
 			w_sum += w;
 			wr += w * sub[j].range_m;
 			wc += w * sub[j].cos_incidence;
+			rays |= 1u << ray_of[j];
 		}
 		struct sim_hit e = sub[i];   /* the echo is named after its nearest surface */
 		e.range_m = wr / w_sum;
 		e.cos_incidence = wc / w_sum;
-		e.fraction = (double)(j - i) / SPOT_RAYS;
+		e.fraction = (double)bits_set(rays) / SPOT_RAYS;
 		hits[n++] = e;
 		i = j;
 	}

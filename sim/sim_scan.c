@@ -17,6 +17,9 @@
 /* DIST values below 16 mean "no echo / dazzled / reserved" (docs/cola-b.md §3):
  * a real echo that close is reported as 0 too. */
 #define SCAN_MIN_VALID_MM 16
+/* The brightest 8-bit RSSI the recordings show (long 0xFE runs close in):
+ * the receiver saturates there, whatever the footprint model adds up to. */
+#define SCAN_RSSI_SATURATED 254u
 
 void sim_output_default(const struct sim_scene *sc, struct sim_output *o)
 {
@@ -163,6 +166,8 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 					rssi8 = (unsigned)lround(rssi8 * hits[k].fraction);
 					if (rssi8 < 1)
 						rssi8 = 1;
+					if (rssi8 > SCAN_RSSI_SATURATED)
+						rssi8 = SCAN_RSSI_SATURATED; /* the receiver saturates */
 				}
 			}
 			dist[k]->data[i] = (uint16_t)dist_mm;
@@ -189,4 +194,48 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 	fill_time(&s->time, meta->uptime_us);
 	s->has_event = 0;
 	memset(&s->event, 0, sizeof s->event);
+}
+
+/* One channel's values against the width its telegram list gives them. */
+static int check_channel(const struct lmd_channel *c, unsigned max_value, char *why, size_t cap)
+{
+	if (c->count > LMD_MAX_POINTS) {
+		snprintf(why, cap, "channel %.5s: %u values, a telegram carries at most %u", c->content,
+		         (unsigned)c->count, (unsigned)LMD_MAX_POINTS);
+		return -1;
+	}
+	for (unsigned i = 0; i < c->count; i++) {
+		if (c->data[i] <= max_value)
+			continue;
+		snprintf(why, cap, "channel %.5s beam %u (%.4f deg): value %u does not fit its %s channel",
+		         c->content, i, lmd_angle_deg(c, i), (unsigned)c->data[i],
+		         max_value == 0xffu ? "8-bit" : "16-bit");
+		return -1;
+	}
+	return 0;
+}
+
+int sim_scan_check(const struct lmd_scan *s, char *why, size_t why_cap)
+{
+	if (s->n_ch16 > LMD_MAX_CH16 || s->n_ch8 > LMD_MAX_CH8 || s->n_encoders > LMD_MAX_ENCODERS) {
+		snprintf(why, why_cap, "%u 16-bit, %u 8-bit channels and %u encoders: at most %u, %u and %u",
+		         (unsigned)s->n_ch16, (unsigned)s->n_ch8, (unsigned)s->n_encoders,
+		         (unsigned)LMD_MAX_CH16, (unsigned)LMD_MAX_CH8, (unsigned)LMD_MAX_ENCODERS);
+		return -1;
+	}
+	for (unsigned i = 0; i < s->n_ch16; i++)
+		if (check_channel(&s->ch16[i], 0xffffu, why, why_cap) < 0)
+			return -1;
+	for (unsigned i = 0; i < s->n_ch8; i++)
+		if (check_channel(&s->ch8[i], 0xffu, why, why_cap) < 0)
+			return -1;
+	if (s->has_name && strnlen(s->name, LMD_NAME_MAX + 1) > LMD_NAME_MAX) {
+		snprintf(why, why_cap, "device name longer than %u bytes", (unsigned)LMD_NAME_MAX);
+		return -1;
+	}
+	if (s->has_comment && strnlen(s->comment, LMD_COMMENT_MAX + 1) > LMD_COMMENT_MAX) {
+		snprintf(why, why_cap, "comment longer than %u bytes", (unsigned)LMD_COMMENT_MAX);
+		return -1;
+	}
+	return 0;
 }

@@ -8,6 +8,7 @@
 #ifndef LMSCAL_SIM_SCAN_H
 #define LMSCAL_SIM_SCAN_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "cola.h"
@@ -47,6 +48,12 @@ uint32_t sim_output_period_us(const struct sim_output *o);
  * noise (sigma from the scene).  Deterministic for a given rng state. */
 void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, double t_s,
                    const struct sim_scan_meta *meta, struct sim_rng *noise, struct lmd_scan *s);
+
+/* 0 when the telegram struct can be encoded (lmd_encode) as it stands;
+ * otherwise -1 with the first reason in why, naming the channel, the beam
+ * and its angle or the field and its size (an encoder refuses such a scan
+ * rather than truncate it, so the reason is the error the caller reports). */
+int sim_scan_check(const struct lmd_scan *s, char *why, size_t why_cap);
 
 /* The RSSI model: 8-bit value for a hit at range_m with |cos incidence|. */
 unsigned sim_rssi8(double range_m, double cos_incidence);

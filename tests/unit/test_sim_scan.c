@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * test_sim_scan.c — the simulator's ray casting and scan telegrams: exact
- * sphere arcs, ground ranges, second echoes (behind a glass pane too), the pose transform of a roof
+ * sphere arcs, ground ranges, second echoes (behind a glass pane too, and a
+ * pane in the demo scene), the pose transform of a roof
  * scanner, header fields and counter/tick wrap, noise statistics and
- * determinism.  Telegrams are checked through the real proto decoder.
+ * determinism, and a scan the telegram cannot carry named as such.
+ * Telegrams are checked through the real proto decoder.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -556,6 +558,79 @@ static void test_glass_key_strict(void **state)
 	assert_non_null(strstr(err, "planes[].transmit: expected true or false"));
 }
 
+/* The demo scene with a glass pane 0.5 m below the scanner, over the road
+ * and under the spheres' stands.  With the 5 mrad footprint every sample
+ * ray returns from the pane and from what lies behind it; within the
+ * 0.5 m merge distance both are one echo, lit by each ray once.  Every
+ * echo's footprint share stays within (0, 1], every scan encodes and
+ * decodes with its 8-bit RSSI at most 254 (a share of 2 used to give 8-bit
+ * values above 255 and no telegram at all), for one echo and for two. */
+static void test_pane_in_demo_scene(void **state)
+{
+	(void)state;
+	for (int echoes = 1; echoes <= 2; echoes++) {
+		load("etc/demo/scene.yaml");
+		sc.scanner.echoes = echoes;
+		struct sim_plane *pl = &sc.planes[sc.n_planes++];
+		memset(pl, 0, sizeof *pl);
+		snprintf(pl->name, sizeof pl->name, "pane");
+		const double *t = sc.scanner.vehicle_T_scanner.t;
+		pl->point_m[0] = t[0];
+		pl->point_m[1] = t[1];
+		pl->point_m[2] = t[2] - 0.5;
+		pl->normal[2] = 1.0;
+		pl->transmit = 1;
+		unsigned full_pane = 0;
+		for (double th = -5.0; th <= 185.0; th += 0.1667) {
+			struct sim_hit h[SIM_MAX_ECHOES];
+			int n = sim_ray_cast_spot(&sc, 0.0, th, 5e-3, h, SIM_MAX_ECHOES);
+			for (int k = 0; k < n; k++) {
+				assert_true(h[k].fraction > 0.0 && h[k].fraction <= 1.0);
+				full_pane += k == 0 && h[k].kind == SIM_HIT_PLANE && h[k].fraction == 1.0;
+			}
+		}
+		/* the pane lies under the whole downward half of the fan */
+		assert_true(full_pane > 300);
+		start_streaming(3);
+		for (int k = 0; k < 30; k++) {
+			next_decoded();
+			const struct lmd_channel *r1 = lmd_channel(&dec, "RSSI1");
+			assert_non_null(r1);
+			for (unsigned i = 0; i < r1->count; i++)
+				assert_true(r1->data[i] <= 254);
+			assert_int_equal(lmd_channel(&dec, "DIST2") != NULL, echoes == 2);
+		}
+	}
+}
+
+/* A telegram the encoder would refuse is named: the channel, the beam
+ * and its angle, the value and the width it does not fit; too many values
+ * in a channel likewise.  The device reports that reason for a scan it
+ * cannot send. */
+static void test_unencodable_scan_named(void **state)
+{
+	(void)state;
+	load("etc/demo/scene.yaml");
+	start_streaming(4);
+	next_decoded();
+	char why[256] = "";
+	assert_int_equal(sim_scan_check(&dev.scan, why, sizeof why), 0);
+	struct lmd_channel *r1 = NULL;
+	for (unsigned i = 0; i < dev.scan.n_ch8; i++)
+		if (!strcmp(dev.scan.ch8[i].content, "RSSI1"))
+			r1 = &dev.scan.ch8[i];
+	assert_non_null(r1);
+	r1->data[17] = 300;
+	assert_int_equal(sim_scan_check(&dev.scan, why, sizeof why), -1);
+	if (!strstr(why, "channel RSSI1 beam 17 (-2.1661 deg): value 300 does not fit its 8-bit channel"))
+		print_error("why: %s\n", why);
+	assert_non_null(strstr(why, "channel RSSI1 beam 17 (-2.1661 deg): value 300 does not fit its 8-bit channel"));
+	r1->data[17] = 254;
+	dev.scan.ch16[0].count = LMD_MAX_POINTS + 1;
+	assert_int_equal(sim_scan_check(&dev.scan, why, sizeof why), -1);
+	assert_non_null(strstr(why, "channel DIST1: 1142 values, a telegram carries at most 1141"));
+}
+
 static void test_deterministic_by_seed(void **state)
 {
 	(void)state;
@@ -599,6 +674,8 @@ int main(void)
 		cmocka_unit_test(test_spot_mixed_pixels),
 		cmocka_unit_test(test_glass_pane_second_echo),
 		cmocka_unit_test(test_glass_key_strict),
+		cmocka_unit_test(test_pane_in_demo_scene),
+		cmocka_unit_test(test_unencodable_scan_named),
 		cmocka_unit_test(test_deterministic_by_seed),
 		cmocka_unit_test(test_rssi_model),
 	};
