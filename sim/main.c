@@ -109,8 +109,13 @@ static int run_capture(const char *path, unsigned long long scans, uint64_t seed
 	sim_rng_seed(&frng, seed, 2);
 	for (unsigned long long i = 0; i < scans; i++) {
 		ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
-		if (n < 0 || (n > 0 && sim_fault_emit_scan(faults, &frng, frame, (size_t)n, file_sink,
-		                                            f, &fc) < 0)) {
+		if (n < 0) {
+			fprintf(stderr, "lms511-sim: %s: scan %llu cannot be encoded: %s\n", path, i,
+			        dev.error);
+			fclose(f);
+			return EXIT_RUNTIME;
+		}
+		if (n > 0 && sim_fault_emit_scan(faults, &frng, frame, (size_t)n, file_sink, f, &fc) < 0) {
 			fprintf(stderr, "lms511-sim: %s: write failed\n", path);
 			fclose(f);
 			return EXIT_RUNTIME;

@@ -453,6 +453,26 @@ static ssize_t read_input_state(struct sim_device *d, uint8_t *out, size_t cap)
 	return ans_end(&a);
 }
 
+/* The measured scan as one frame in out, or -1 with the reason in
+ * d->error: a scan the telegram cannot carry is an error of its own, not
+ * a short write. */
+static ssize_t frame_scan(struct sim_device *d, uint8_t *out, size_t cap)
+{
+	if (sim_scan_check(&d->scan, d->error, sizeof d->error) < 0)
+		return -1;
+	ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
+	if (n < 0) {
+		snprintf(d->error, sizeof d->error, "telegram longer than %u bytes",
+		         (unsigned)sizeof d->payload);
+		return -1;
+	}
+	ssize_t f = cola_frame_encode(out, cap, d->payload, (size_t)n);
+	if (f < 0)
+		snprintf(d->error, sizeof d->error, "frame of %zd payload bytes larger than the %zu-byte buffer",
+		         n, cap);
+	return f;
+}
+
 static ssize_t poll_scan(struct sim_device *d, uint8_t *out, size_t cap)
 {
 	if (!d->have_scan) {
@@ -464,11 +484,9 @@ static ssize_t poll_scan(struct sim_device *d, uint8_t *out, size_t cap)
 		d->have_scan = 1;
 	}
 	d->scan.is_poll_answer = 1;
-	ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
+	ssize_t n = frame_scan(d, out, cap);
 	d->scan.is_poll_answer = 0;
-	if (n < 0)
-		return -1;
-	return cola_frame_encode(out, cap, d->payload, (size_t)n);
+	return n;
 }
 
 static int name_is(const struct cola_msg *m, const char *name)
@@ -628,10 +646,7 @@ ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, si
 			if (d->fresh_run)
 				d->scan.device_status[0] = 1;
 			d->fresh_run = 0;
-			ssize_t n = lmd_encode(&d->scan, d->payload, sizeof d->payload);
-			if (n < 0)
-				return -1;
-			ret = cola_frame_encode(out, cap, d->payload, (size_t)n);
+			ret = frame_scan(d, out, cap);
 			if (ret < 0)
 				return -1;
 			d->telegram_counter++;

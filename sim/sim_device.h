@@ -46,6 +46,7 @@ struct sim_device {
 	int      have_scan;
 	struct lmd_scan scan;          /* the last scan measured */
 	uint8_t  payload[COLA_MAX_PAYLOAD];
+	char     error[256];           /* why the last -1 of sim_dev_next_scan / a poll */
 };
 
 /* Power-up state for the scene; seed drives the range noise. */
@@ -71,7 +72,8 @@ ssize_t sim_dev_sfa(uint8_t *out, size_t cap, uint16_t code);
 /* Advances one scan period.  If measuring, measures the scan (scan counter
  * +1); if also subscribed, due by the output interval and may_output, the
  * telegram is framed into out (telegram counter +1).  Returns the frame
- * length, 0 when nothing is sent, -1 when out is too small. */
+ * length, 0 when nothing is sent, -1 when the scan cannot be encoded or out
+ * is too small, with the reason in d->error. */
 ssize_t sim_dev_next_scan(struct sim_device *d, int may_output, uint8_t *out, size_t cap);
 
 #endif

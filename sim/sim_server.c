@@ -251,15 +251,18 @@ static void write_client(struct srv *s)
 		s->out_len = s->out_off = 0;
 }
 
-static void run_scans(struct srv *s, double now)
+/* Returns -1 when a scan could not be made into a telegram (the reason is
+ * printed): the device model is wrong, and streaming on without that scan
+ * would only show as a silent stream to the client. */
+static int run_scans(struct srv *s, double now)
 {
 	const struct sim_faults *f = &s->o->faults;
 	if (!s->scene_started) {
 		if (s->cfd < 0 || !sim_dev_streaming(&s->dev))
-			return;
+			return 0;
 		s->scene_started = 1;
 		s->next_scan = now + sim_dev_period_us(&s->dev) * 1e-6 / s->o->speed;
-		return;
+		return 0;
 	}
 	if (s->cfd >= 0 && sim_dev_streaming(&s->dev) && !s->conn_streamed) {
 		s->conn_streamed = 1;
@@ -271,6 +274,11 @@ static void run_scans(struct srv *s, double now)
 		double streamed = s->conn_streamed ? now - s->conn_stream_start : 0.0;
 		int may_output = s->cfd >= 0 && !(f->stall_s > 0 && streamed >= f->stall_s);
 		ssize_t n = sim_dev_next_scan(&s->dev, may_output, s->frame, sizeof s->frame);
+		if (n < 0) {
+			fprintf(stderr, "lms511-sim: scan %llu cannot be sent: %s\n",
+			        (unsigned long long)s->dev.scans_measured, s->dev.error);
+			return -1;
+		}
 		if (n > 0 &&
 		    sim_fault_emit_scan(f, &s->frng, s->frame, (size_t)n, queue, s, &s->fc) < 0)
 			s->dropped_full++;
@@ -278,6 +286,7 @@ static void run_scans(struct srv *s, double now)
 	}
 	if (s->cfd >= 0 && s->conn_streamed && f->drop_s > 0 && now - s->conn_stream_start >= f->drop_s)
 		close_client(s, "fault drop");
+	return 0;
 }
 
 static void print_stats(const struct srv *s)
@@ -320,11 +329,15 @@ int sim_server_run(const struct sim_scene *sc, const struct sim_server_opts *o)
 		return 1;
 	s->t_start = now_s();
 
+	int failed = 0;
 	while (!stop_flag) {
 		double now = now_s();
 		if (o->duration_s > 0 && now - s->t_start >= o->duration_s)
 			break;
-		run_scans(s, now);
+		if (run_scans(s, now) < 0) {
+			failed = 1;
+			break;
+		}
 
 		/* Sleep until the next deadline: scan, end of run, fault timers. */
 		double wake = now + 1.0;
@@ -365,5 +378,5 @@ int sim_server_run(const struct sim_scene *sc, const struct sim_server_opts *o)
 	close_client(s, "simulator stopping");
 	close(s->lfd);
 	print_stats(s);
-	return 0;
+	return failed;
 }
