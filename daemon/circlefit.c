@@ -16,6 +16,7 @@
 #include <math.h>
 #include <string.h>
 #include "circlefit.h"
+#include "lmd.h"
 
 /* Newton on a well-scaled polynomial converges in < 10 steps; the cap only
  * guards against a pathological input oscillating. */
@@ -248,8 +249,9 @@ static inline double beam_weight(double c, double inv_s2)
 	return inv_s2 / (c * c + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
 }
 
-/* Most points one geometric fit takes: a whole LMS511 scan line. */
-#define CFIT_MAX_POINTS 1141
+/* Most points one geometric fit takes: a whole scan line of the longest
+ * telegram (proto/lms5xx.h). */
+#define CFIT_MAX_POINTS LMD_MAX_POINTS
 
 struct geo_sums {
 	double H[3][3];   /* Jᵀ W J */

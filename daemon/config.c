@@ -10,6 +10,7 @@
  */
 #include "config.h"
 #include "cola.h"
+#include "lms5xx.h"
 #include "yamlwalk.h"
 
 #include <errno.h>
@@ -50,11 +51,12 @@ static const struct cfg_key scanner_keys[] = {
 	{ { "port", 0, set_value }, CT_INT,       F(struct cfg_scanner, port), 1, 65535 },
 	{ { "side", 1, set_value }, CT_SIDE,      F(struct cfg_scanner, side), 0, 0 },
 	{ { "scan_config", 0, set_value }, CT_SCANMODE,  F(struct cfg_scanner, scan_mode), 0, 0 },
-	/* LMS5xx: 25…100 Hz, 0.0417°…1° (docs/cola-b.md §4 item 2); the device
-	 * has the final word through the mLMPsetscancfg status byte. */
+	/* Bounds of the number alone; the pair must then be one the device
+	 * accepts (proto/lms5xx.h, checked in parse_scanner), and the device
+	 * still has the final word through the mLMPsetscancfg status byte. */
 	{ { "frequency_hz", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, frequency_hz), 1, 100 },
 	{ { "resolution_deg", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, resolution_deg), 0.04, 1 },
-	{ { "echo", 0, set_value }, CT_INT,       F(struct cfg_scanner, echo), 1, 5 },
+	{ { "echo", 0, set_value }, CT_INT,       F(struct cfg_scanner, echo), 1, LMS5XX_MAX_ECHOES },
 	{ { "connect_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, connect_timeout_s), 0.1, 600 },
 	{ { "answer_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, answer_timeout_s), 0.1, 600 },
 	{ { "boot_timeout_s", 0, set_value }, CT_DOUBLE,    F(struct cfg_scanner, boot_timeout_s), 0, 3600 },
@@ -74,7 +76,7 @@ static const struct cfg_key sphere_keys[] = {
 static const struct cfg_key detection_keys[] = {
 	{ { "min_range_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.min_range_m), 0, 100 },
 	{ { "max_range_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.max_range_m), 0.1, 1000 },
-	{ { "min_points", 0, set_value }, CT_INT,     F(struct cfg, detect.min_points), 3, 1141 },
+	{ { "min_points", 0, set_value }, CT_INT,     F(struct cfg, detect.min_points), 3, LMS5XX_MAX_POINTS },
 	{ { "trim_end_beams", 0, set_value }, CT_INT,     F(struct cfg, detect.trim_end_beams), 0, 100 },
 	{ { "radius_tol_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.radius_tol_m), 0, 1 },
 	{ { "rms_factor", 0, set_value }, CT_DOUBLE,  F(struct cfg, detect.rms_factor), 0.1, 100 },
@@ -89,7 +91,7 @@ static const struct cfg_key tracking_keys[] = {
 	{ { "update_interval_s", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.update_interval_s), 0.01, 3600 },
 	{ { "s_min_good_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.s_min_good_m), 0, 1 },
 	{ { "s_max_good_m", 0, set_value }, CT_DOUBLE,  F(struct cfg, track.s_max_good_m), 0, 1 },
-	{ { "min_points_good", 0, set_value }, CT_INT,     F(struct cfg, track.min_points_good), 1, 1141 },
+	{ { "min_points_good", 0, set_value }, CT_INT,     F(struct cfg, track.min_points_good), 1, LMS5XX_MAX_POINTS },
 	{ { NULL, 0, NULL }, 0, 0, 0, 0, 0 }
 };
 
@@ -379,16 +381,26 @@ static void parse_scanner(struct yw_doc *x, struct cfg *c, int i, const yaml_nod
 	if (mode_n && s->scan_mode == CFG_SCAN_KEEP && (fq_n || rs_n))
 		yw_error(x, fq_n ? fq_n : rs_n, "%s: scan_config: keep contradicts %s", where,
 		         fq_n ? "frequency_hz" : "resolution_deg");
+	else if (s->scan_mode == CFG_SCAN_SET && !lms5xx_config_accepted(s->frequency_hz, s->resolution_deg)) {
+		/* Refused here rather than by the device at every connection, with
+		 * what it would take instead.  Reported at the key that was given
+		 * last in the pair: the one to change, most often. */
+		char modes[256];
+		const yaml_node_t *at = rs_n ? rs_n : fq_n ? fq_n : mode_n;
+		yw_error(x, at ? at : n, "%s: %g Hz at %g° is not a scan configuration of the %s "
+		         "(it accepts %s)", where, s->frequency_hz, s->resolution_deg, lms5xx.family,
+		         lms5xx_modes_text(modes, sizeof modes));
+	}
 }
 
 static void cfg_scanner_defaults(struct cfg_scanner *s)
 {
 	memset(s, 0, sizeof *s);
-	s->port = 2112;
+	s->port = lms5xx.port_cola_b;
 	s->side = 1;
 	s->scan_mode = CFG_SCAN_KEEP;
-	s->frequency_hz = 25.0;
-	s->resolution_deg = 0.1667;
+	s->frequency_hz = lms5xx_mode_hz(lms5xx.default_mode);
+	s->resolution_deg = lms5xx_mode_deg(lms5xx.default_mode);
 	s->echo = 1;
 	s->connect_timeout_s = 5.0;
 	s->answer_timeout_s = 5.0;
@@ -396,7 +408,7 @@ static void cfg_scanner_defaults(struct cfg_scanner *s)
 	s->watchdog_scans = 25;   /* 1 s at 25 Hz: a host or network hiccup of a few periods must not cost a reconnection */
 	s->login_level = 3;
 	s->password_hash = 0xF4724744u;
-	s->range_noise_m = 0.007;
+	s->range_noise_m = lms5xx.range_noise_m;
 }
 
 void cfg_defaults(struct cfg *c)

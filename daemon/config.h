@@ -33,8 +33,8 @@ struct cfg_scanner {
 	uint16_t port;                  /* 2112: CoLa-B host port */
 	int      side;                  /* +1 positive, -1 negative */
 	enum cfg_scan_mode scan_mode;
-	double   frequency_hz;          /* when scan_mode == SET (25) */
-	double   resolution_deg;        /* when scan_mode == SET (0.1667) */
+	double   frequency_hz;          /* when scan_mode == SET (proto/lms5xx.h: 25) */
+	double   resolution_deg;        /* when scan_mode == SET (the pair the device accepts) */
 	int      echo;                  /* 1..5 */
 	double   connect_timeout_s;     /* 5 */
 	double   answer_timeout_s;      /* 5 */
@@ -43,7 +43,7 @@ struct cfg_scanner {
 	int      login_level;           /* 3 = authorised client */
 	uint32_t password_hash;         /* F4724744 for level 3 */
 	char     record[CFG_PATH_MAX + 1]; /* raw device->host recording, "" = off */
-	double   range_noise_m;         /* σ_r, 0.007 for the LMS511 */
+	double   range_noise_m;         /* σ_r, the LMS5xx data sheet's by default */
 };
 
 struct cfg {

@@ -25,6 +25,7 @@
 #include <string.h>
 #include "circlefit.h"
 #include "detect.h"
+#include "lms5xx.h"
 
 /* Borges & Aldon 2004: the breakpoint threshold assumes the worst surface
  * the segmenter must keep whole is inclined λ to the beam; 10° is their
@@ -92,11 +93,11 @@
 void detect_params_default(struct detect_params *p)
 {
 	p->radius_m = 0.075;         /* docs/method.md §1: standard target sphere */
-	p->sigma_r_m = 0.007;        /* LMS511 HR data sheet, 1σ at 1–10 m */
+	p->sigma_r_m = lms5xx.range_noise_m;    /* the data sheet's, until measured */
 	p->measure_noise = 1;
 	p->echo = 1;
 	p->min_range_m = 0.1;        /* nearer: the housing window and dust */
-	p->max_range_m = 80.0;       /* LMS511 working range */
+	p->max_range_m = lms5xx.max_range_m;    /* the working range */
 	p->min_points = 5;
 	p->trim_end_beams = 1;
 	/* Per-line noise on r' is handled by DETECT_RADIUS_SIGMAS; this covers

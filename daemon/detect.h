@@ -15,7 +15,7 @@
 
 struct detect_params {
 	double radius_m;        /* reference sphere radius R (0.075 m) */
-	double sigma_r_m;       /* range noise σ_r assumed until it is measured (LMS511: 0.007 m) */
+	double sigma_r_m;       /* range noise σ_r assumed until it is measured (the LMS5xx data sheet's) */
 	int    measure_noise;   /* 1: σ_r measured from the stream replaces sigma_r_m */
 	int    echo;            /* 1..5: DISTk channel used (first echo by default) */
 	double min_range_m;     /* nearer returns are ignored */

@@ -16,10 +16,11 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
-#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 #include "beep.h"
+#include "cola_a.h"
+#include "lms5xx.h"
 #include "resolve.h"
 #include "results.h"
 
@@ -223,18 +224,14 @@ static void request(struct session *s, ssize_t len, enum cola_kind kind, const c
 	flush_tx(s);
 }
 
-/* The LMS5xx field of view in 1/10000 degree (docs/cola-b.md §4 item 1). */
-#define FOV_START_1E4DEG (-50000)
-#define FOV_STOP_1E4DEG  1850000
-
 void session_wanted_datacfg(struct cola_scandatacfg *c)
 {
 	memset(c, 0, sizeof *c);
 	/* LMS5xx firmware selects echoes with FREchoFilter, not with the mask
 	 * (docs/cola-b.md §2.2): DIST1 on, echoes follow the filter. */
-	c->channel_mask = 0x01;
+	c->channel_mask = lms5xx.channel_mask;
 	c->remission = 1;
-	c->resolution = 0;        /* 8-bit RSSI: the only one LMS5xx supports */
+	c->resolution = lms5xx.rssi_16bit;   /* 8-bit RSSI: the only one LMS5xx supports */
 	c->time = 1;
 	c->output_interval = 1;
 }
@@ -244,16 +241,6 @@ static uint32_t wanted_resolution(const struct session *s)
 	if (s->cfg.scan_mode == CFG_SCAN_KEEP && s->device_cfg_known && s->device_cfg.n_sectors > 0)
 		return s->device_cfg.sector[0].resolution_1e4deg;
 	return (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
-}
-
-/* A CoLa-A request (STX, ASCII, ETX): the probe of a silent port. */
-static ssize_t cola_a_probe(uint8_t *out, size_t cap)
-{
-	static const char probe[] = "\x02sRN DeviceIdent\x03";
-	if (cap < sizeof probe - 1)
-		return -1;
-	memcpy(out, probe, sizeof probe - 1);
-	return (ssize_t)(sizeof probe - 1);
 }
 
 /* Enters st and sends its request. */
@@ -269,7 +256,7 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		        COLA_SAN, "SetAccessMode", now_s);
 		break;
 	case SESSION_PROBE_COLA_A:
-		request(s, cola_a_probe(b, cap), COLA_SRA, "DeviceIdent", now_s);
+		request(s, cola_a_req_ident(b, cap), COLA_SRA, "DeviceIdent", now_s);
 		break;
 	case SESSION_FIRMWARE:
 		request(s, cola_req_read(b, cap, "FirmwareVersion"), COLA_SRA, "FirmwareVersion", now_s);
@@ -288,8 +275,8 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		c.sector[0].resolution_1e4deg = (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
 		/* The LMS5xx field of view; the sector is cut with LMPoutputRange,
 		 * not here (docs/cola-b.md §7). */
-		c.sector[0].start_1e4deg = FOV_START_1E4DEG;
-		c.sector[0].stop_1e4deg = FOV_STOP_1E4DEG;
+		c.sector[0].start_1e4deg = lms5xx.fov_start_1e4deg;
+		c.sector[0].stop_1e4deg = lms5xx.fov_stop_1e4deg;
 		request(s, cola_req_set_scancfg(b, cap, &c), COLA_SAN, "mLMPsetscancfg", now_s);
 		break;
 	}
@@ -300,7 +287,7 @@ static void enter(struct session *s, enum session_state st, double now_s)
 	case SESSION_SETRANGE: {
 		/* The whole field of view: a sector narrowed by a previous
 		 * client would hide spheres without any error. */
-		struct cola_sector r = { wanted_resolution(s), FOV_START_1E4DEG, FOV_STOP_1E4DEG };
+		struct cola_sector r = { wanted_resolution(s), lms5xx.fov_start_1e4deg, lms5xx.fov_stop_1e4deg };
 		request(s, cola_req_set_output_range(b, cap, &r), COLA_SWA, "LMPoutputRange", now_s);
 		break;
 	}
@@ -318,7 +305,7 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		break;
 	case SESSION_ECHO:
 		/* first echo, or all of them so that DIST<echo> is in the telegram */
-		request(s, cola_req_set_echo_filter(b, cap, s->cfg.echo > 1 ? 1 : 0), COLA_SWA,
+		request(s, cola_req_set_echo_filter(b, cap, lms5xx_echo_filter_for(s->cfg.echo)), COLA_SWA,
 		        "FREchoFilter", now_s);
 		break;
 	case SESSION_STARTMEAS:
@@ -470,10 +457,11 @@ static void check_applied(struct session *s, const struct cola_scancfg *c)
 
 static void check_range(struct session *s, const struct cola_sector *r)
 {
-	if (r->start_1e4deg > FOV_START_1E4DEG || r->stop_1e4deg < FOV_STOP_1E4DEG)
+	if (r->start_1e4deg > lms5xx.fov_start_1e4deg || r->stop_1e4deg < lms5xx.fov_stop_1e4deg)
 		log_msg(LOG_WARNING, TAG, "[%s] the device outputs only %.4f° to %.4f° of the field of view "
-		        "(asked -5° to 185°): spheres outside are not seen", s->cfg.name,
-		        r->start_1e4deg / 1e4, r->stop_1e4deg / 1e4);
+		        "(asked %g° to %g°): spheres outside are not seen", s->cfg.name,
+		        r->start_1e4deg / 1e4, r->stop_1e4deg / 1e4, lms5xx_fov_start_deg(),
+		        lms5xx_fov_stop_deg());
 }
 
 static void check_data(struct session *s, const struct cola_scandatacfg *c)
@@ -523,10 +511,10 @@ static void check_ident(struct session *s, const struct cola_msg *m)
 		        m->args_len);
 		return;
 	}
-	if (strncasecmp(s->ident, "LMS5", 4) != 0)
-		halt_later(s, "%s:%u is a '%s' (DeviceIdent), not an LMS5xx: lmscald drives LMS5xx "
+	if (!lms5xx_ident_matches(s->ident))
+		halt_later(s, "%s:%u is a '%s' (DeviceIdent), not an %s: lmscald drives %s "
 		           "scanners only; point scanners[%s].host/port at an LMS511", s->cfg.host,
-		           s->cfg.port, s->ident, s->cfg.name);
+		           s->cfg.port, s->ident, lms5xx.family, lms5xx.family, s->cfg.name);
 	else
 		log_msg(LOG_INFO, TAG, "[%s] device '%s'", s->cfg.name, s->ident);
 }
@@ -800,35 +788,17 @@ static void device_event(struct session *s, const struct timespec *rt)
 	        d ? d->count : 0, d ? d->start_1e4deg / 1e4 : 0.0, d ? d->step_1e4deg / 1e4 : 0.0);
 }
 
-/* The answer to the CoLa-A probe: STX, "sRA DeviceIdent <len> <name> …",
- * ETX.  Any STX-'s'-…-ETX telegram shows the dialect; the name, when
- * there, says which device it is. */
+/* The answer to the CoLa-A probe: any CoLa-A telegram shows the dialect;
+ * the name, when there, says which device it is (proto/cola_a.h reads
+ * the bytes). */
 static void check_cola_a(struct session *s, const uint8_t *p, size_t n)
 {
-	for (size_t i = 0; i + 1 < n; i++) {
-		if (p[i] != 0x02 || p[i + 1] != 's')
-			continue;
-		const uint8_t *etx = memchr(p + i, 0x03, n - i);
-		if (!etx)
-			return;
-		char text[96], dev[48] = "";
-		size_t len = (size_t)(etx - (p + i + 1));
-		if (len >= sizeof text)
-			len = sizeof text - 1;
-		for (size_t k = 0; k < len; k++) {
-			uint8_t c = p[i + 1 + k];
-			text[k] = c >= 0x20 && c < 0x7f ? (char)c : '?';
-		}
-		text[len] = '\0';
-		/* "sRA DeviceIdent 8 LMS511xx 5 V1.80": skip the length token */
-		char lenstr[8];
-		if (sscanf(text, "sRA DeviceIdent %7s %47s", lenstr, dev) != 2)
-			dev[0] = '\0';
-		halt_later(s, "%s:%u speaks CoLa-A (ASCII)%s%s%s, lmscald speaks CoLa-B: use the device's "
-		           "CoLa-B port (2112) or set its host port to CoLa-B in SOPAS (EIHstCola)", s->cfg.host,
-		           s->cfg.port, dev[0] ? ": a '" : "", dev, dev[0] ? "'" : "");
+	char dev[48];
+	if (!cola_a_find_answer(p, n, dev, sizeof dev))
 		return;
-	}
+	halt_later(s, "%s:%u speaks CoLa-A (ASCII)%s%s%s, lmscald speaks CoLa-B: use the device's "
+	           "CoLa-B port (%u) or set its host port to CoLa-B in SOPAS (EIHstCola)", s->cfg.host,
+	           s->cfg.port, dev[0] ? ": a '" : "", dev, dev[0] ? "'" : "", (unsigned)lms5xx.port_cola_b);
 }
 
 void session_io(struct session *s, short revents, double now_s, const struct timespec *now_rt)

@@ -11,7 +11,7 @@ scanners:                       # contract: one entry per LMS511, 1..8
     side: positive              # contract: sphere centres on +y (housing top) or negative
     # scan_config: keep         # keep what the device has, or "set" the two below
     # frequency_hz: 25          # naming frequency_hz/resolution_deg implies scan_config: set
-    # resolution_deg: 0.1667
+    # resolution_deg: 0.1667    # a pair the LMS5xx accepts (lmscald.yaml(5)); lmscald -n lists them
     # echo: 1                   # DISTk channel used for detection, 1..5 (>1 turns on all echoes)
     # connect_timeout_s: 5
     # answer_timeout_s: 5       # per request

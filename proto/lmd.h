@@ -10,9 +10,10 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <sys/types.h>
+#include "lms5xx.h"
 
-/* The LMS500 operating instructions cap N at 1141 (190° / 0.1667° + 1). */
-#define LMD_MAX_POINTS   1141
+/* Beams per channel: the longest scan line of the LMS5xx. */
+#define LMD_MAX_POINTS   LMS5XX_MAX_POINTS
 /* 16-bit channels: DIST1..5 and RSSI1..5 (16-bit RSSI on TiM) = 10. */
 #define LMD_MAX_CH16     10
 /* 8-bit channels: RSSI1..5 (LMS5xx forces 8-bit RSSI). */

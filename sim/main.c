@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "lms5xx.h"
 #include "sim_device.h"
 #include "sim_fault.h"
 #include "sim_scene.h"
@@ -34,10 +35,10 @@ static void usage(FILE *f)
 	        "       lms511-sim --scene FILE --survey OUT.csv [--seed N] [--truth]\n"
 	        "       lms511-sim --scene FILE --truth\n"
 	        "\n"
-	        "A simulated SICK LMS511 speaking CoLa-B over TCP (default 127.0.0.1:2112).\n"
+	        "A simulated SICK LMS511 speaking CoLa-B over TCP (default 127.0.0.1:%u).\n"
 	        "  --scene FILE     scene YAML (scanner, spheres, planes, poles, roof, total station)\n"
 	        "  --bind ADDR      IPv4 address to listen on (default 127.0.0.1)\n"
-	        "  --port N         TCP port (default 2112; 0 = ephemeral); prints 'port N' on stdout\n"
+	        "  --port N         TCP port (default %u; 0 = ephemeral); prints 'port N' on stdout\n"
 	        "  --duration S     exit after S s of wall time (default 0 = until SIGTERM/SIGINT)\n"
 	        "  --speed K        scene time runs K times faster than wall time (default 1)\n"
 	        "  --seed N         seed of range noise, faults and survey noise (default 1)\n"
@@ -50,7 +51,7 @@ static void usage(FILE *f)
 	        "across reconnections (the scene schema: sim/sim_scene.c, etc/demo/scene.yaml).\n"
 	        "One client at a time; another is served after a disconnect.\n"
 	        "Exit status: 0 ok, 1 I/O failure, 2 bad command line or scene (FILE:LINE:COL).\n"
-	        "\n%s", sim_fault_help);
+	        "\n%s", (unsigned)lms5xx.port_cola_b, (unsigned)lms5xx.port_cola_b, sim_fault_help);
 }
 
 static int parse_double(const char *opt, const char *s, double lo, double hi, double *out)
@@ -177,7 +178,7 @@ int main(int argc, char **argv)
 		{ NULL, 0, NULL, 0 },
 	};
 	const char *scene_path = NULL, *capture = NULL, *survey = NULL, *fault_spec = "";
-	struct sim_server_opts so = { .bind_addr = "127.0.0.1", .port = 2112, .duration_s = 0.0,
+	struct sim_server_opts so = { .bind_addr = "127.0.0.1", .port = lms5xx.port_cola_b, .duration_s = 0.0,
 	                              .speed = 1.0, .seed = 1 };
 	unsigned long long scans = 0, u;
 	int have_scans = 0, truth = 0, c;

@@ -6,6 +6,7 @@
  * methods sFA 00 02, as the recordings show for the real device.
  */
 #include "sim_device.h"
+#include "lms5xx.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -19,10 +20,6 @@
 #define SFA_BUFFER_UNDERFLOW   0x0008
 #define SFA_WRITE_DENIED       0x000A
 #define SFA_UNKNOWN_COMMAND    0x000C
-
-/* The LMS511 field of view in 1/10000 degree (docs/cola-b.md §4 item 1). */
-#define FOV_START_1E4DEG (-50000)
-#define FOV_STOP_1E4DEG  1850000
 
 static const char FIRMWARE[] = "V1.80    ";    /* padded like REC-0302 */
 static const char DEVICE_NAME[] = "LMS511-10100 PRO";
@@ -167,13 +164,8 @@ static void scancfg_of(const struct sim_device *d, uint32_t freq, uint32_t step,
 	c->freq_hz100 = freq;
 	c->n_sectors = 1;
 	c->sector[0].resolution_1e4deg = step;
-	c->sector[0].start_1e4deg = FOV_START_1E4DEG;
-	c->sector[0].stop_1e4deg = FOV_STOP_1E4DEG;
-}
-
-static int freq_ok(uint32_t f)
-{
-	return f == 2500 || f == 3500 || f == 5000 || f == 7500 || f == 10000;
+	c->sector[0].start_1e4deg = lms5xx.fov_start_1e4deg;
+	c->sector[0].stop_1e4deg = lms5xx.fov_stop_1e4deg;
 }
 
 static ssize_t set_access_mode(struct sim_device *d, const struct cola_msg *m, uint8_t *out,
@@ -204,24 +196,10 @@ static ssize_t set_scancfg(struct sim_device *d, const struct cola_msg *m, uint8
 	struct cola_scancfg req, cur;
 	if (cola_parse_scancfg(m->args, m->args_len, NULL, &req) < 0)
 		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
-	uint8_t status = 0;
-	if (req.n_sectors != 1) {
-		status = 4;
-	} else {
-		double res_deg = req.sector[0].resolution_1e4deg / 10000.0;
-		int fok = freq_ok(req.freq_hz100);
-		int rok = sim_resolution_known(res_deg);
-		if (!fok && !rok)
-			status = 3;
-		else if (!fok)
-			status = 1;
-		else if (!sim_pair_supported(req.freq_hz100 / 100.0, res_deg))
-			status = 2;
-		else if (req.sector[0].start_1e4deg < FOV_START_1E4DEG ||
-		         req.sector[0].stop_1e4deg > FOV_STOP_1E4DEG ||
-		         req.sector[0].start_1e4deg >= req.sector[0].stop_1e4deg)
-			status = 4;
-	}
+	/* One sector, as lmscald asks; more is "sector invalid" here. */
+	uint8_t status = req.n_sectors != 1 ? 4 :
+	                 lms5xx_scancfg_status(req.freq_hz100, req.sector[0].resolution_1e4deg,
+	                                       req.sector[0].start_1e4deg, req.sector[0].stop_1e4deg);
 	if (status == 0) {
 		d->pending_freq_hz100 = req.freq_hz100;
 		d->pending_step_1e4deg = req.sector[0].resolution_1e4deg;
@@ -266,7 +244,7 @@ static ssize_t write_output_range(struct sim_device *d, const struct cola_msg *m
 	struct cola_sector s;
 	if (cola_parse_output_range(m->args, m->args_len, &s) < 0)
 		return sim_dev_sfa(out, cap, SFA_BUFFER_UNDERFLOW);
-	if (s.start_1e4deg < FOV_START_1E4DEG || s.stop_1e4deg > FOV_STOP_1E4DEG ||
+	if (s.start_1e4deg < lms5xx.fov_start_1e4deg || s.stop_1e4deg > lms5xx.fov_stop_1e4deg ||
 	    s.start_1e4deg >= s.stop_1e4deg)
 		return sim_dev_sfa(out, cap, SFA_LOCAL_CONDITION);
 	/* The resolution field is informative: the scan core's resolution

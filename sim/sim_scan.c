@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "lms5xx.h"
 #include "sim_raycast.h"
 
 /* DIST values below 16 mean "no echo / dazzled / reserved" (docs/cola-b.md §3):
@@ -26,7 +27,7 @@ void sim_output_default(const struct sim_scene *sc, struct sim_output *o)
 	const struct sim_scanner *s = &sc->scanner;
 	memset(o, 0, sizeof *o);
 	o->freq_hz100 = (uint32_t)lround(s->frequency_hz * 100.0);
-	o->step_1e4deg = sim_step_1e4deg(s->resolution_deg);
+	o->step_1e4deg = lms5xx_step_of_deg(s->resolution_deg);
 	o->start_1e4deg = (int32_t)lround(s->start_deg * 10000.0);
 	o->stop_1e4deg = (int32_t)lround(s->stop_deg * 10000.0);
 	o->echo_filter = SIM_ECHO_ALL;
@@ -120,9 +121,7 @@ void sim_scan_make(const struct sim_scene *sc, const struct sim_output *o, doubl
 	s->outputs[0] = s->outputs[1] = 0;
 	s->reserved = 0;
 	s->scan_freq_hz100 = o->freq_hz100;
-	/* Shot rate f·360°/step in units of 100 Hz: 540 at 25 Hz / 0.1667°. */
-	s->meas_freq_100hz = (uint32_t)lround((double)o->freq_hz100 / 100.0 * 360.0 /
-	                                      ((double)o->step_1e4deg / 10000.0) / 100.0);
+	s->meas_freq_100hz = lms5xx_shot_rate_100hz(o->freq_hz100, o->step_1e4deg);
 	s->n_encoders = 0;
 
 	s->n_ch16 = 0;

@@ -14,11 +14,10 @@
  *     name: rear                    # default "scanner"
  *     pose: [x, y, z, alpha, beta, gamma]   # required; scanner -> vehicle,
  *                                   # p_vehicle = t + R3(γ)R2(β)R1(α) p_scanner
- *     frequency_hz: 25              # 25, 35, 50, 75, 100
- *     resolution_deg: 0.1667        # pair must be one the LMS511 offers:
- *                                   # 25: .1667 .25 .5 1 | 35: .25 .5 | 50: .3333 .5 1
- *                                   # 75: .5 1 | 100: .6667 1
- *     start_deg: -5                 # telegram angles, -5 <= start < stop <= 185
+ *     frequency_hz: 25              # a pair the LMS5xx accepts (proto/lms5xx.c,
+ *     resolution_deg: 0.1667        # listed by the error for another), step exact
+ *                                   # to 1/10000° as on the wire
+ *     start_deg: -5                 # telegram angles, within the field of view
  *     stop_deg: 185
  *     echoes: 1                     # 1..5 DIST channels (echo k = k-th surface)
  *     rssi: 8                       # none | 8 | 16 (bits)
@@ -82,6 +81,7 @@
  *     point_scanner_m: [0, -0.063, 0]
  */
 #include "sim_scene.h"
+#include "lms5xx.h"
 #include "yamlwalk.h"
 
 #include <errno.h>
@@ -263,35 +263,38 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 		return -1;
 	if (v[SC_FREQ] && get_double(c, v[SC_FREQ], "scanner.frequency_hz", &sc->frequency_hz) < 0)
 		return -1;
-	if (!sim_frequency_supported(sc->frequency_hz)) {
+	char modes[256];
+	if (!lms5xx_frequency_known(lms5xx_hz100_of_hz(sc->frequency_hz))) {
 		fail_at(c, v[SC_FREQ] ? v[SC_FREQ] : n,
-		        "scanner.frequency_hz: %g Hz is not one of 25, 35, 50, 75, 100",
-		        sc->frequency_hz);
+		        "scanner.frequency_hz: %g Hz is not one of the %s's (%s)", sc->frequency_hz,
+		        lms5xx.family, lms5xx_modes_text(modes, sizeof modes));
 		return -1;
 	}
 	if (v[SC_RES] && get_double(c, v[SC_RES], "scanner.resolution_deg", &sc->resolution_deg) < 0)
 		return -1;
-	if (!sim_pair_supported(sc->frequency_hz, sc->resolution_deg)) {
+	if (!lms5xx_config_accepted(sc->frequency_hz, sc->resolution_deg)) {
 		fail_at(c, v[SC_RES] ? v[SC_RES] : n,
-		        "scanner.resolution_deg: %g deg is not offered at %g Hz",
-		        sc->resolution_deg, sc->frequency_hz);
+		        "scanner.resolution_deg: %g deg is not offered at %g Hz (the %s offers %s)",
+		        sc->resolution_deg, sc->frequency_hz, lms5xx.family,
+		        lms5xx_modes_text(modes, sizeof modes));
 		return -1;
 	}
 	if (v[SC_START] && get_double(c, v[SC_START], "scanner.start_deg", &sc->start_deg) < 0)
 		return -1;
 	if (v[SC_STOP] && get_double(c, v[SC_STOP], "scanner.stop_deg", &sc->stop_deg) < 0)
 		return -1;
-	if (sc->start_deg < -5.0 || sc->stop_deg > 185.0 || sc->start_deg >= sc->stop_deg) {
+	if (sc->start_deg < lms5xx_fov_start_deg() || sc->stop_deg > lms5xx_fov_stop_deg() ||
+	    sc->start_deg >= sc->stop_deg) {
 		fail_at(c, v[SC_START] ? v[SC_START] : (v[SC_STOP] ? v[SC_STOP] : n),
-		        "scanner: need -5 <= start_deg < stop_deg <= 185 (have %g, %g)",
-		        sc->start_deg, sc->stop_deg);
+		        "scanner: need %g <= start_deg < stop_deg <= %g (have %g, %g)",
+		        lms5xx_fov_start_deg(), lms5xx_fov_stop_deg(), sc->start_deg, sc->stop_deg);
 		return -1;
 	}
 	if (v[SC_ECHOES]) {
-		if (get_uint(c, v[SC_ECHOES], "scanner.echoes", 5, &u) < 0)
+		if (get_uint(c, v[SC_ECHOES], "scanner.echoes", LMS5XX_MAX_ECHOES, &u) < 0)
 			return -1;
 		if (u < 1) {
-			fail_at(c, v[SC_ECHOES], "scanner.echoes: must be 1..5");
+			fail_at(c, v[SC_ECHOES], "scanner.echoes: must be 1..%u", LMS5XX_MAX_ECHOES);
 			return -1;
 		}
 		sc->echoes = (int)u;
@@ -323,8 +326,8 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 			return -1;
 		/* DIST1 is a uint16 in mm with scale 1.0: 65.535 m is the most it
 		 * can carry; beyond that the device would report no echo. */
-		if (sc->max_range_m <= 0.0 || sc->max_range_m > 80.0) {
-			fail_at(c, v[SC_MAXR], "scanner.max_range_m: must be in (0, 80]");
+		if (sc->max_range_m <= 0.0 || sc->max_range_m > lms5xx.max_range_m) {
+			fail_at(c, v[SC_MAXR], "scanner.max_range_m: must be in (0, %g]", lms5xx.max_range_m);
 			return -1;
 		}
 	}
@@ -697,15 +700,15 @@ static void set_defaults(struct sim_scene *s)
 	memset(s, 0, sizeof *s);
 	struct sim_scanner *sc = &s->scanner;
 	snprintf(sc->name, sizeof sc->name, "scanner");
-	sc->frequency_hz = 25.0;
-	sc->resolution_deg = 0.1667;
-	sc->start_deg = -5.0;
-	sc->stop_deg = 185.0;
+	sc->frequency_hz = lms5xx_mode_hz(lms5xx.default_mode);
+	sc->resolution_deg = lms5xx_mode_deg(lms5xx.default_mode);
+	sc->start_deg = lms5xx_fov_start_deg();
+	sc->stop_deg = lms5xx_fov_stop_deg();
 	sc->echoes = 1;
 	sc->rssi = SIM_RSSI_8;
-	sc->sigma_r_m = 0.007;
+	sc->sigma_r_m = lms5xx.range_noise_m;
 	sc->range_scale = 1.0;
-	sc->max_range_m = 80.0;
+	sc->max_range_m = lms5xx.max_range_m;
 	sc->serial_number = 18110550u;
 	sc->device_number = 1;
 	sc->tx_delay_us = 40500;
@@ -808,52 +811,6 @@ int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_
 }
 
 /* ---- LMS511 scan geometry ----------------------------------------------- */
-
-/* Resolutions of the LMS5xx family (docs/cola-b.md §4 item 2). */
-static const double known_res[] = { 1.0 / 6.0, 0.25, 1.0 / 3.0, 0.5, 2.0 / 3.0, 0.75, 1.0 };
-
-static int res_index(double res_deg)
-{
-	for (unsigned i = 0; i < sizeof known_res / sizeof known_res[0]; i++)
-		if (fabs(res_deg - known_res[i]) < 1e-3)
-			return (int)i;
-	return -1;
-}
-
-int sim_resolution_known(double resolution_deg)
-{
-	return res_index(resolution_deg) >= 0;
-}
-
-int sim_frequency_supported(double f)
-{
-	return f == 25.0 || f == 35.0 || f == 50.0 || f == 75.0 || f == 100.0;
-}
-
-int sim_pair_supported(double f, double res_deg)
-{
-	/* Bit i of the mask: known_res[i] is offered at that frequency. */
-	unsigned mask;
-	if (f == 25.0)
-		mask = 1u << 0 | 1u << 1 | 1u << 3 | 1u << 6;
-	else if (f == 35.0)
-		mask = 1u << 1 | 1u << 3;
-	else if (f == 50.0)
-		mask = 1u << 2 | 1u << 3 | 1u << 6;
-	else if (f == 75.0)
-		mask = 1u << 3 | 1u << 6;
-	else if (f == 100.0)
-		mask = 1u << 4 | 1u << 6;
-	else
-		return 0;
-	int i = res_index(res_deg);
-	return i >= 0 && (mask >> i & 1u);
-}
-
-uint16_t sim_step_1e4deg(double resolution_deg)
-{
-	return (uint16_t)lround(resolution_deg * 10000.0);
-}
 
 unsigned sim_beam_count(double start_deg, double stop_deg, double resolution_deg)
 {

@@ -121,13 +121,8 @@ int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_s
 /* Reads and parses a file; same contract (missing file: "path: reason"). */
 int sim_scene_load(const char *path, struct sim_scene *s, char *err, size_t err_cap);
 
-/* Scan step in 1/10000° and number of beams for a resolution and sector,
- * as an LMS511 sends them (0.1667° -> 1667, 190° -> 1141 beams). */
-uint16_t sim_step_1e4deg(double resolution_deg);
+/* Number of beams for a resolution and sector, as an LMS511 sends them
+ * (docs/cola-b.md §4 item 3; the step on the wire is lms5xx_step_of_deg). */
 unsigned sim_beam_count(double start_deg, double stop_deg, double resolution_deg);
-/* 1 when the LMS511 offers this scan frequency / resolution pair. */
-int sim_pair_supported(double frequency_hz, double resolution_deg);
-int sim_frequency_supported(double frequency_hz);
-int sim_resolution_known(double resolution_deg);
 
 #endif

@@ -33,11 +33,16 @@ Set-ups:
                           random jitter, at the height --station-z
                           (default: the lowest point's z)
   --hi-m HI               instrument height when a set-up gives none (1.550)
+  --hr-m HR               reflector height of every target (0)
+  --hr-point ID:HR        reflector height of one point (repeatable); a
+                          station that is also a target seen from other
+                          set-ups gets hr = hi in forced centring
   hi and hr are rounded to millimetres (the resolution of the output).
   A station never observes its own point.
 
 Visibility (default: every set-up sees every point):
-  --visible-from ID:P1,P2,...   set-up ID sees exactly these points
+  --visible-from ID:P1,P2,...   set-up ID sees exactly these points (the
+                                rules below do not apply to it)
   --max-range R                 points further than R m are not seen
   --half-plane M                a set-up sees the points on its side of
                                 the line through the centroid of the
@@ -62,6 +67,9 @@ Outputs:
   --known ID,...     with --known-out FILE: the true coordinates of these
                      points (or stations) as id,x,y,z, a datum for the
                      adjustment
+
+Instrument: --sigma-hz-arcsec (1), --sigma-v-arcsec (1), --sigma-d-mm (1),
+--sigma-d-ppm (1.5), --centring-mm (0); --faces 1|2 (2), --rounds K (1).
 
 Example:
   tools/netsim.py points.csv --auto-setups 2 --faces 2 --rounds 2 \\
@@ -179,6 +187,9 @@ def visible_points(st, pts, order, args, explicit):
         x, y, z = pts[p]
         if p == st.id or math.hypot(x - st.x, y - st.y) < 0.1:
             continue                    # the station's own mark
+        if st.id in explicit:
+            out.append(p)
+            continue
         if args.max_range is not None:
             d = math.sqrt((x - st.x) ** 2 + (y - st.y) ** 2 + (z - st.z) ** 2)
             if d > args.max_range:

@@ -30,6 +30,9 @@ check_bad tests/data/config/bad-range.yaml \
 	"tests/data/config/bad-range.yaml:4:11: scanners[0].port: 99999 out of range [1, 65535]"
 check_bad tests/data/config/bad-range.yaml \
 	"tests/data/config/bad-range.yaml:7:13: sphere.radius_m: -1 out of range [0.005, 1]"
+# a pair the device would refuse at every connection: refused here, with the pairs it takes
+check_bad tests/data/config/bad-scan-mode.yaml \
+	"tests/data/config/bad-scan-mode.yaml:6:21: scanners[0]: 50 Hz at 0.25° is not a scan configuration of the LMS5xx (it accepts 25 Hz: 0.1667 0.25 0.5 1°; 35 Hz: 0.25 0.5°; 50 Hz: 0.3333 0.5 1°; 75 Hz: 0.5 1°; 100 Hz: 0.6667 1°)"
 check_bad "$T/missing.yaml" "$T/missing.yaml:0:0: cannot open: No such file or directory"
 ok "invalid configurations rejected with positions"
 

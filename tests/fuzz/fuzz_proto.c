@@ -7,7 +7,8 @@
  * going through cola_parse, the argument parsers and lmd_decode; and as a
  * bare payload for cola_parse/lmd_decode directly, so the decoders are
  * reached without the fuzzer having to forge an XOR.  Whatever decodes
- * must re-encode to exactly the same bytes.  Invariant violations abort.
+ * must re-encode to exactly the same bytes.  The input is also read as a
+ * CoLa-A answer.  Invariant violations abort.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -15,6 +16,7 @@
 #include <string.h>
 
 #include "cola.h"
+#include "cola_a.h"
 #include "lmd.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -112,5 +114,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
 	/* Bare payload. */
 	payload(data, size);
+
+	/* The same bytes as the answer to the CoLa-A probe: a name, when
+	 * read, is printable and terminated within its buffer. */
+	char dev[16];
+	int found = cola_a_find_answer(data, size, dev, sizeof dev);
+	check(found == 0 || found == 1);
+	check(strnlen(dev, sizeof dev) < sizeof dev);
+	for (const char *c = dev; *c; c++)
+		check(*c >= 0x20 && *c < 0x7f);
 	return 0;
 }

@@ -8,9 +8,10 @@
 #include <string.h>
 
 #include "cfit_range.h"
+#include "lmd.h"
 
-/* Most points one fit takes: a whole LMS511 scan line. */
-#define CFIT_MAX_POINTS 1141
+/* Most points one fit takes: a whole scan line of the longest telegram. */
+#define CFIT_MAX_POINTS LMD_MAX_POINTS
 /* As in circlefit.c's geometric fit: a close start, so nearly Gauss–Newton;
  * a radius beyond this many point spans is a line, not a circle. */
 #define GEO_LAMBDA0 1e-6

@@ -8,6 +8,7 @@
  */
 #include <math.h>
 #include <string.h>
+#include "lms5xx.h"
 #include "scangen.h"
 
 /* docs/cola-b.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
@@ -54,11 +55,11 @@ double scangen_gauss(struct scangen_rng *g)
 void scangen_scene_lms511(struct scangen_scene *sc)
 {
 	memset(sc, 0, sizeof *sc);
-	sc->sigma_r_m = 0.007;
-	sc->max_range_m = 80.0;
-	sc->start_1e4deg = -50000;
-	sc->step_1e4deg = 1667;
-	sc->count = 1141;
+	sc->sigma_r_m = lms5xx.range_noise_m;
+	sc->max_range_m = lms5xx.max_range_m;
+	sc->start_1e4deg = lms5xx.fov_start_1e4deg;
+	sc->step_1e4deg = lms5xx.default_mode->step_1e4deg;
+	sc->count = (uint16_t)lms5xx_points(sc->step_1e4deg);
 	sc->scale = 1.0f;
 	sc->offset = 0.0f;
 	sc->echo = 1;
@@ -145,10 +146,13 @@ void scangen_scan(const struct scangen_scene *sc, struct scangen_rng *g, uint16_
 	out->serial_number = 18110550;
 	out->telegram_counter = counter;
 	out->scan_counter = counter;
-	out->gen_tick_us = (uint32_t)counter * 40000u;
+	/* The header of the default mode, whatever the scene's step: the
+	 * detector reads only the channels' geometry. */
+	const struct lms5xx_mode *m = lms5xx.default_mode;
+	out->gen_tick_us = (uint32_t)counter * (100000000u / m->freq_hz100);   /* one period */
 	out->tx_tick_us = out->gen_tick_us + 40500u;
-	out->scan_freq_hz100 = 2500;
-	out->meas_freq_100hz = 540;
+	out->scan_freq_hz100 = m->freq_hz100;
+	out->meas_freq_100hz = lms5xx_shot_rate_100hz(m->freq_hz100, m->step_1e4deg);
 
 	unsigned n = sc->count < LMD_MAX_POINTS ? sc->count : LMD_MAX_POINTS;
 	struct lmd_channel *d = &out->ch16[0];

@@ -56,8 +56,9 @@ double scangen_uniform(struct scangen_rng *g);
 /* Standard normal. */
 double scangen_gauss(struct scangen_rng *g);
 
-/* An empty LMS511 scene: −5°…+185° at 0.1667° (1141 beams), σ_r 7 mm,
- * 80 m, scale 1, offset 0, DIST1 + RSSI1. */
+/* An empty LMS511 scene: the whole field of view at the default step, the
+ * data sheet's σ_r and working range (proto/lms5xx.h), scale 1, offset 0,
+ * DIST1 + RSSI1. */
 void scangen_scene_lms511(struct scangen_scene *sc);
 /* Returns 0, or -1 when the scene is full or the shape is degenerate. */
 int scangen_add_circle(struct scangen_scene *sc, double x_m, double z_m, double r_m);

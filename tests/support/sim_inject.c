@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "cola.h"
+#include "lms5xx.h"
 #include "sim_inject.h"
 
 /* docs/cola-b.md §3: values below 16 are codes (0 no echo, 1 dazzled). */
@@ -31,7 +32,7 @@
 void sim_inject_init(struct sim_inject *inj, uint64_t seed)
 {
 	memset(inj, 0, sizeof *inj);
-	inj->sigma_r_m = 0.007;
+	inj->sigma_r_m = lms5xx.range_noise_m;
 	scangen_rng_seed(&inj->rng, seed);
 }
 

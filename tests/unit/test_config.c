@@ -14,6 +14,7 @@
 
 #include "cola.h"
 #include "config.h"
+#include "lms5xx.h"
 
 static struct cfg c;
 static struct cfg_errors e;
@@ -349,6 +350,45 @@ static void test_error_count(void **state)
 	assert_non_null(strstr(e.text, "t.yaml:5:11: scanners[0].port: 0 out of range [1, 65535]\n"));
 }
 
+/* A frequency × resolution pair the LMS5xx would refuse is refused when
+ * the file is read, at the key given last, with the pairs it accepts. */
+static void test_scan_mode_refused(void **state)
+{
+	(void)state;
+	char modes[256], want[512];
+	lms5xx_modes_text(modes, sizeof modes);
+	assert_non_null(strstr(modes, "25 Hz: 0.1667 0.25 0.5 1°"));
+	snprintf(want, sizeof want, "t.yaml:7:21: scanners[0]: 50 Hz at 0.25° is not a scan "
+	         "configuration of the LMS5xx (it accepts %s)", modes);
+	expect_error(MIN_SCANNER "    frequency_hz: 50\n    resolution_deg: 0.25\n", want);
+	/* the resolution alone, at the default frequency */
+	snprintf(want, sizeof want, "t.yaml:6:21: scanners[0]: 25 Hz at 0.3333° is not a scan "
+	         "configuration of the LMS5xx (it accepts %s)", modes);
+	expect_error(MIN_SCANNER "    resolution_deg: 0.3333\n", want);
+	/* a frequency within 1..100 Hz that the device does not have */
+	expect_error(MIN_SCANNER "    frequency_hz: 60\n",
+	             "t.yaml:6:19: scanners[0]: 60 Hz at 0.1667° is not a scan configuration");
+	/* near a device rate is not a device rate */
+	expect_error(MIN_SCANNER "    frequency_hz: 25.3\n",
+	             "t.yaml:6:19: scanners[0]: 25.3 Hz at 0.1667° is not a scan configuration");
+	/* every accepted pair loads, as a resolution written to four places */
+	for (size_t i = 0; i < lms5xx.n_modes; i++) {
+		char t[512];
+		snprintf(t, sizeof t, MIN_SCANNER "    frequency_hz: %g\n    resolution_deg: %.4f\n",
+		         lms5xx_mode_hz(&lms5xx.modes[i]), lms5xx_mode_deg(&lms5xx.modes[i]));
+		int rc = load(t);
+		if (rc)
+			print_error("%s", e.text);
+		assert_int_equal(rc, 0);
+		assert_int_equal(c.scanner[0].scan_mode, CFG_SCAN_SET);
+	}
+	/* scan_config: set alone asks for the default mode, which is accepted */
+	assert_int_equal(load(MIN_SCANNER "    scan_config: set\n"), 0);
+	assert_true(c.scanner[0].frequency_hz == 25.0 && c.scanner[0].resolution_deg == 0.1667);
+	/* keep asks nothing of the device: no pair to check */
+	assert_int_equal(load(MIN_SCANNER "    scan_config: keep\n"), 0);
+}
+
 static void test_too_many_scanners(void **state)
 {
 	(void)state;
@@ -395,6 +435,7 @@ int main(void)
 		cmocka_unit_test(test_beep_patterns_good),
 		cmocka_unit_test(test_beep_patterns_errors),
 		cmocka_unit_test(test_error_count),
+		cmocka_unit_test(test_scan_mode_refused),
 		cmocka_unit_test(test_too_many_scanners),
 		cmocka_unit_test(test_files),
 	};

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "lms5xx.h"
 #include "sim_geom.h"
 #include "sim_scene.h"
 
@@ -268,15 +269,9 @@ static void test_beam_geometry(void **state)
 		{ 1.0, 10000, 191 },
 	};
 	for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
-		assert_int_equal(sim_step_1e4deg(t[i].res), t[i].step);
+		assert_int_equal(lms5xx_step_of_deg(t[i].res), t[i].step);
 		assert_int_equal(sim_beam_count(-5, 185, t[i].res), t[i].n);
 	}
-	assert_true(sim_pair_supported(25, 0.1667) && sim_pair_supported(25, 1));
-	assert_true(sim_pair_supported(35, 0.25) && !sim_pair_supported(35, 1));
-	assert_true(sim_pair_supported(50, 0.3333) && !sim_pair_supported(50, 0.25));
-	assert_true(sim_pair_supported(75, 0.5) && !sim_pair_supported(75, 0.25));
-	assert_true(sim_pair_supported(100, 0.6667) && !sim_pair_supported(100, 0.5));
-	assert_true(!sim_pair_supported(30, 0.5));
 	/* docs/method.md §2: θ = 90° is −z, θ = 0° is −x. */
 	double d[3];
 	sim_beam_dir_scanner(90, d);
