@@ -53,14 +53,19 @@ The reference file (all lengths in metres, angles in radians):
   point,ID,X,Y,Z,SX,SY,SZ         marks (GaMa's points shifted back);
                                   fixed points have SX = SY = SZ = 0
   orientation,SETUP_INDEX,ID,OMEGA,S_OMEGA
-  obs,SETUP_INDEX,ID,KIND,RESIDUAL,REDUNDANCY,W
+  obs,SETUP_INDEX,ID,KIND,RESIDUAL,REDUNDANCY,W,GAMA_F,GAMA_W
                                   in the order of the survey file; KIND
                                   hz|v|sd; RESIDUAL = observed - adjusted
                                   of the reading as read (a face II V's
                                   residual is minus that of GaMa's face I
-                                  value); REDUNDANCY = GaMa's f / 100;
-                                  W = GaMa's standardized residual, with
-                                  the sign of RESIDUAL
+                                  value); REDUNDANCY = (Q_vv P)_ii and
+                                  W = (P v)_i / sqrt((P Q_vv P)_ii), from
+                                  Q_vv = C - A S A^T (S GaMa's covariance of
+                                  the unknowns, A the design matrix at its
+                                  adjusted points); GAMA_F, GAMA_W: GaMa's
+                                  f [%] and std-residual (signed like the
+                                  residual), which with a cov-mat refer to
+                                  the whitened observations
   sigma0,VALUE                    a posteriori sigma0 (a priori = 1)
   redundancy,VALUE                degrees of freedom
 SETUP_INDEX counts set-ups from 1 in the order of the file.
