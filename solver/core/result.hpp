@@ -93,6 +93,49 @@ struct CommonPoint {           // for reports
 	PointEvidence evidence;
 };
 
+// The survey adjusted as one network (docs/method.md §5), as reported:
+// angles in degrees, lengths in metres.
+struct NetSetupSummary {
+	std::string id;                // station id, or "(set-up N)"
+	std::string file;
+	long line = 0;
+	double xyz[3] = {0, 0, 0};
+	double sigma_xyz[3] = {0, 0, 0};
+	double orientation_deg = 0, sigma_orientation_deg = 0;
+	bool station_fixed = false, orientation_fixed = false;
+};
+struct NetPointSummary {
+	std::string id;
+	double xyz[3] = {0, 0, 0};
+	double cov[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};   // m²
+	bool fixed = false;
+	int observations = 0;
+};
+struct NetObsSummary {
+	std::string file;
+	long line = 0;
+	int setup = 0;                 // 1-based, into setups
+	std::string point;
+	std::string kind;              // "hz", "v", "sd"
+	double residual = 0;           // observed − adjusted: degrees or m
+	double redundancy = 0, w = 0;
+	double mdb = 0;                // degrees or m; NaN: not detectable
+	double sigma = 0;              // a priori, degrees or m
+	bool rejected = false, face2 = false;
+};
+struct NetworkSummary {
+	bool present = false;
+	double sigma0 = 0;
+	int redundancy = 0;
+	int iterations = 0;
+	double variance_component[3] = {0, 0, 0};   // hz, v, sd; NaN: no redundancy of that kind
+	std::string datum;
+	std::vector<NetSetupSummary> setups;
+	std::vector<NetPointSummary> points;
+	std::vector<NetObsSummary> observations;
+	std::vector<std::string> notes;             // rejections, in words, FILE:LINE first
+};
+
 struct SolveResult {
 	std::string scanner;
 	std::string software_version;
@@ -116,6 +159,7 @@ struct SolveResult {
 	std::vector<CommonPoint> points;
 	std::map<std::string, std::vector<double>> roof_ts; // roof id -> TS xyz, m
 	std::map<std::string, double> settings;  // observation precisions assumed, …
+	NetworkSummary network;        // present when the survey had raw readings
 	int version = 0;               // store version number, 0 = not stored
 	int supersedes = 0;            // previous accepted version, 0 = none
 };

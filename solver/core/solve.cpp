@@ -204,6 +204,56 @@ Check roof_check(const VehicleConfig &veh, const Eigen::Vector3d roof_T[6])
 }  // namespace
 
 
+namespace {
+
+// The survey as one network (docs/method.md §5) makes the TS coordinates
+// of the roof and of the common points correlated.  The fit keeps its
+// estimate (each point weighted by its own 3×3 block); its sigmas come from
+// the linearised estimator θ = θ̂ + G_T·dp_T + G_S·dp_S with G_T = N⁻¹AᵀW
+// and G_S = −G_T·m·R, carried with the joint covariance of roof and common
+// points and the scanner side's own.
+void joint_propagation(const Eigen::MatrixXd &cov_joint, const std::vector<CommonObs> &obs,
+		       const AdjustResult &ar, const Eigen::Matrix<double, 6, 18> &Jv,
+		       const Eigen::Matrix<double, 6, 18> &Jr, const Eigen::Matrix<double, 6, 6> &Js,
+		       Eigen::Matrix<double, 6, 6> *cov_V, Eigen::Matrix<double, 6, 6> *cov_S6,
+		       Eigen::Matrix<double, 6, 6> *cov_E)
+{
+	const Eigen::Index n = (Eigen::Index)obs.size();
+	if (cov_joint.rows() != 18 + 3 * n || cov_joint.cols() != 18 + 3 * n)
+		throw std::logic_error("solve: joint TS covariance of the wrong size");
+	const Eigen::Matrix3d R = rotation_from_angles(ar.params(3), ar.params(4), ar.params(5));
+	const double m = ar.params(6);
+	Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
+	std::vector<Eigen::Matrix<double, 3, 6>> A((size_t)n);
+	std::vector<Eigen::Matrix3d> W((size_t)n);
+	for (Eigen::Index i = 0; i < n; ++i) {
+		const CommonObs &o = obs[(size_t)i];
+		A[(size_t)i] = adjust_jacobian(ar.params, o.p_S, 6).leftCols<6>();
+		W[(size_t)i] = (o.cov_T + m * m * R * o.cov_S * R.transpose()).inverse();
+		N += A[(size_t)i].transpose() * W[(size_t)i] * A[(size_t)i];
+	}
+	const Eigen::Matrix<double, 6, 6> Ninv = N.inverse();
+	Eigen::MatrixXd G_T(6, 3 * n);
+	Eigen::Matrix<double, 6, 6> cov_th_S = Eigen::Matrix<double, 6, 6>::Zero();
+	for (Eigen::Index i = 0; i < n; ++i) {
+		const Eigen::Matrix<double, 6, 3> g = Ninv * A[(size_t)i].transpose() * W[(size_t)i];
+		G_T.middleCols<3>(3 * i) = g;
+		const Eigen::Matrix<double, 6, 3> gs = -m * g * R;
+		cov_th_S += gs * obs[(size_t)i].cov_S * gs.transpose();
+	}
+	// The fit's own scaling (a posteriori: σ0²) applies to both parts.
+	const double scale = ar.cov(0, 0) / Ninv(0, 0);
+	const Eigen::MatrixXd S_TT = cov_joint.bottomRightCorner(3 * n, 3 * n);
+	*cov_S6 = scale * (G_T * S_TT * G_T.transpose() + cov_th_S);
+	*cov_V = Jv * cov_joint.topLeftCorner<18, 18>() * Jv.transpose();
+	Eigen::MatrixXd M(6, 18 + 3 * n);
+	M.leftCols<18>() = Jr;
+	M.rightCols(3 * n) = std::sqrt(scale) * Js * G_T;
+	*cov_E = M * cov_joint * M.transpose() + scale * Js * cov_th_S * Js.transpose();
+}
+
+}  // namespace
+
 void sigma0_bounds(int redundancy, double *lo, double *hi)
 {
 	*lo = std::sqrt(chi2_quantile(kSigma0Alpha / 2, redundancy) / redundancy);
@@ -212,7 +262,7 @@ void sigma0_bounds(int redundancy, double *lo, double *hi)
 
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale, const EmpiricalWindow *window)
+			  bool estimate_scale, const EmpiricalWindow *window, const Eigen::MatrixXd *cov_T_joint)
 {
 	SolveResult r;
 	r.scanner = sc.name;
@@ -267,9 +317,11 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			    (2 * kParamStep);
 	}
 	const double s2 = veh.ts_sigma_m * veh.ts_sigma_m;
-	const Eigen::Matrix<double, 6, 6> cov_S6 = ar.cov.topLeftCorner<6, 6>();
-	const Eigen::Matrix<double, 6, 6> cov_V = s2 * Jv * Jv.transpose();
-	const Eigen::Matrix<double, 6, 6> cov_E = s2 * Jr * Jr.transpose() + Js * cov_S6 * Js.transpose();
+	Eigen::Matrix<double, 6, 6> cov_S6 = ar.cov.topLeftCorner<6, 6>();
+	Eigen::Matrix<double, 6, 6> cov_V = s2 * Jv * Jv.transpose();
+	Eigen::Matrix<double, 6, 6> cov_E = s2 * Jr * Jr.transpose() + Js * cov_S6 * Js.transpose();
+	if (cov_T_joint)
+		joint_propagation(*cov_T_joint, obs, ar, Jv, Jr, Js, &cov_V, &cov_S6, &cov_E);
 
 	v_pose.head<3>() += origin_T;
 	Vec6 th_T = th;

@@ -26,14 +26,17 @@ struct CommonObs {
 };
 
 // The computation alone (no files): roof points in the order of
-// VehicleConfig::roof_ids, each with covariance ts_sigma_m² per axis.
+// VehicleConfig::roof_ids, each with covariance ts_sigma_m² per axis, unless
+// cov_T_joint gives the joint covariance (m², 18 + 3n square: the six roof
+// points, then obs in order) of a survey adjusted as one network.
 // Fills every numeric field of the result, its points, roof_ts, settings,
 // checks and flagged; not inputs, time or version.  The empirical range is
 // checked against window (null: the vehicle file's).  Throws InputError on
 // refused geometry.
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale, const EmpiricalWindow *window = nullptr);
+			  bool estimate_scale, const EmpiricalWindow *window = nullptr,
+			  const Eigen::MatrixXd *cov_T_joint = nullptr);
 
 // σ0 bounds used by the check: two-sided 99 % chi-square interval for redundancy r.
 void sigma0_bounds(int redundancy, double *lo, double *hi);

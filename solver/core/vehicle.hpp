@@ -23,6 +23,12 @@
 //     covariance: a_priori          # or a_posteriori (scaled by sigma0^2)
 //     min_spread_m: 0.05            # refuse near-collinear common points
 //     match_tolerance_m: 0.015      # automatic sphere matching, RMS distance mismatch
+//   instrument:                     # optional: the weights of raw readings (docs/method.md §5)
+//     sigma_hz_arcsec: 1            # direction, one reading
+//     sigma_v_arcsec: 1             # zenith angle (default: sigma_hz_arcsec)
+//     sigma_d_mm: 1                 # distance: sigma_d_mm + sigma_d_ppm·D
+//     sigma_d_ppm: 1.5
+//     centring_mm: 0.5              # target centring, one offset per set-up and point
 //   roof_geometry:                  # optional: nominal roof, checked against the survey
 //     edge_a_m: 0.985               # length of edge a (any key may be left out)
 //     edge_b_m: 0.987
@@ -54,6 +60,7 @@
 
 #include <Eigen/Dense>
 
+#include "network.hpp"
 #include "result.hpp"
 
 namespace lmscal {
@@ -100,6 +107,8 @@ struct VehicleConfig {
 	bool a_posteriori = false;
 	double min_spread_m = 0.05;
 	double match_tolerance_m = 0.015;
+	// The raw readings' weights: from `instrument:`, else from ts_sigma_m.
+	InstrumentModel instrument;
 	RoofGeometry roof_geometry;
 	std::vector<ScannerConfig> scanners;
 

@@ -4,6 +4,7 @@
 #include "csv.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "error.hpp"
@@ -207,8 +208,38 @@ bool parse_station_comment(const std::string &file, long ln, const std::string &
 	return true;
 }
 
+// The set-up of a polar row when the rows are readings of the network:
+// a new one whenever the `setup` value or the station changes.
+struct PolarSetups {
+	RawSurvey *raw = nullptr;
+	std::string key;          // what identifies the current set-up
+	int setup = -1;
+
+	int at(const std::string &file, long ln, const std::string &setup_id, bool known,
+	       const Eigen::Vector3d &station, double hi)
+	{
+		char k[160];
+		std::snprintf(k, sizeof k, "|%d|%.6f|%.6f|%.6f|%.6f", known ? 1 : 0, station.x(), station.y(),
+			      station.z(), hi);
+		const std::string key_now = setup_id + k;
+		if (setup < 0 || key_now != key) {
+			RawSetup su;
+			su.station_id = setup_id;
+			su.file = file;
+			su.line = ln;
+			su.station_known = known;
+			su.station_m = station;
+			su.hi_m = hi;
+			raw->setups.push_back(su);
+			setup = (int)raw->setups.size() - 1;
+			key = key_now;
+		}
+		return setup;
+	}
+};
+
 std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::vector<std::string> &lines,
-					  size_t first, const Header &h, double sphere_radius_m)
+					  size_t first, const Header &h, double sphere_radius_m, RawSurvey *raw)
 {
 	const int cid = h.role(file, kIdWords, "point id");
 	const int chz = h.role(file, {"hz_gon", "hz_deg"}, "horizontal direction");
@@ -218,22 +249,31 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 		input_fail(file, h.line, "header", "polar CSV needs id, hz_gon|hz_deg, v_gon|v_deg, sd_m");
 	const double hz_scale = h.keys[(size_t)chz] == "hz_gon" ? kPi / 200.0 : kPi / 180.0;
 	const double v_scale = h.keys[(size_t)cv].find("gon") != std::string::npos ? kPi / 200.0 : kPi / 180.0;
-	const int cr0 = h.col("r0_m"), csph = h.col("sphere");
+	const int cr0 = h.col("r0_m"), csph = h.col("sphere"), chr = h.col("hr_m");
 	if (cr0 >= 0 && csph >= 0)
 		input_fail(file, h.line, "header", "give either r0_m or sphere, not both");
+	const int csetup = h.col("setup");
+	if (csetup >= 0 && !raw)
+		input_fail(file, h.line, "setup", "a polar CSV with set-ups is read as raw readings only");
 	const int csx = h.col("stn_x"), csy = h.col("stn_y"), csz = h.col("stn_z"), chi = h.col("hi_m");
-	const int nst = (csx >= 0) + (csy >= 0) + (csz >= 0) + (chi >= 0);
-	if (nst != 0 && nst != 4)
+	const int nxyz = (csx >= 0) + (csy >= 0) + (csz >= 0);
+	// With set-ups, the instrument height alone is fine (a free station).
+	if ((nxyz != 0 && (nxyz != 3 || chi < 0)) || (nxyz == 0 && chi >= 0 && csetup < 0))
 		input_fail(file, h.line, "header", "station columns need all of stn_x, stn_y, stn_z, hi_m");
 	Eigen::Vector3d station = Eigen::Vector3d::Zero();
 	double hi = 0;
+	bool station_given = false;
 	for (size_t i = 0; i < first; ++i)
-		parse_station_comment(file, (long)i + 1, lines[i], h.comma, &station, &hi);
+		station_given |= parse_station_comment(file, (long)i + 1, lines[i], h.comma, &station, &hi);
+	PolarSetups setups;
+	setups.raw = raw;
 	std::vector<SurveyPoint> pts;
 	for (size_t i = first; i < lines.size(); ++i) {
 		const long ln = (long)i + 1;
-		if (parse_station_comment(file, ln, lines[i], h.comma, &station, &hi))
+		if (parse_station_comment(file, ln, lines[i], h.comma, &station, &hi)) {
+			station_given = true;
 			continue;
+		}
 		if (is_comment_or_blank(lines[i]))
 			continue;
 		SurveyPoint p;
@@ -242,10 +282,13 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 		const double hz = num(chz) * hz_scale;
 		const double zen = num(cv) * v_scale;
 		const double sd = num(csd);
-		if (sd < 0)
-			input_fail(file, ln, h.name(csd), "negative slope distance");
-		if (zen < 0 || zen > kPi)
-			input_fail(file, ln, h.name(cv), "zenith angle outside 0..180 degrees");
+		if (sd < 0 || (raw && sd == 0))
+			input_fail(file, ln, h.name(csd), raw ? "slope distance not positive" : "negative slope distance");
+		// Face II (zenith beyond 180°) is a reading of the network; a
+		// point reduced on its own takes face I.
+		if (raw ? (zen <= 0 || zen >= 2 * kPi) : (zen < 0 || zen > kPi))
+			input_fail(file, ln, h.name(cv), raw ? "zenith angle outside 0..360 degrees"
+							     : "zenith angle outside 0..180 degrees");
 		double r0 = 0;
 		if (cr0 >= 0)
 			r0 = num(cr0);
@@ -256,14 +299,42 @@ std::vector<SurveyPoint> parse_polar_rows(const std::string &file, const std::ve
 			else if (!(s == "0" || s == "no" || s == "false" || s.empty()))
 				input_fail(file, ln, "sphere", text_quote(f[(size_t)csph]) + " is not 1/0/yes/no");
 		}
+		const double hr = chr >= 0 ? num(chr) : 0.0;
 		Eigen::Vector3d st = station;
 		double h_i = hi;
-		if (nst == 4) {
+		bool known = station_given;
+		if (nxyz == 3) {
 			const double sx = num(csx), sy = num(csy), sz = num(csz);
 			st = Eigen::Vector3d(sx, sy, sz);
-			h_i = num(chi);
+			known = true;
 		}
-		p.xyz_m = polar_to_xyz(st, h_i, hz, zen, sd + r0);
+		if (chi >= 0)
+			h_i = num(chi);
+		if (raw) {
+			std::string setup_id;
+			if (csetup >= 0) {
+				setup_id = f[(size_t)csetup];
+				if (setup_id.empty())
+					input_fail(file, ln, h.name(csetup), "empty set-up id");
+			}
+			const int su = setups.at(file, ln, setup_id, known, st, h_i);
+			const ObsKind kinds[3] = {ObsKind::Hz, ObsKind::V, ObsKind::Sd};
+			const double values[3] = {hz, zen, sd};
+			for (int k = 0; k < 3; ++k) {
+				RawObs o;
+				o.file = file;
+				o.line = ln;
+				o.setup = su;
+				o.point = p.id;
+				o.kind = kinds[k];
+				o.value = k == 0 ? std::fmod(std::fmod(values[k], 2 * kPi) + 2 * kPi, 2 * kPi) : values[k];
+				o.hr_m = hr;
+				o.r0_m = k == 2 ? r0 : 0.0;
+				raw->obs.push_back(o);
+			}
+			continue;
+		}
+		p.xyz_m = polar_to_xyz(st, h_i, hz, zen, sd + r0) - Eigen::Vector3d(0, 0, hr);
 		pts.push_back(std::move(p));
 	}
 	return pts;
@@ -338,7 +409,7 @@ CsvKind csv_kind(const std::vector<std::string> &lines, const CsvDialect &dialec
 }
 
 std::vector<SurveyPoint> csv_parse(const std::string &file, const std::vector<std::string> &lines,
-				   const CsvDialect &dialect, double sphere_radius_m)
+				   const CsvDialect &dialect, double sphere_radius_m, RawSurvey *raw)
 {
 	const size_t at = header_index(lines);
 	if (at == lines.size())
@@ -346,10 +417,10 @@ std::vector<SurveyPoint> csv_parse(const std::string &file, const std::vector<st
 	const Header h = read_header(file, lines, at, dialect);
 	std::vector<SurveyPoint> pts;
 	if (h.col("hz_gon") >= 0 || h.col("hz_deg") >= 0)
-		pts = parse_polar_rows(file, lines, at + 1, h, sphere_radius_m);
+		pts = parse_polar_rows(file, lines, at + 1, h, sphere_radius_m, raw);
 	else
 		pts = parse_xyz_rows(file, lines, at + 1, h);
-	if (pts.empty())
+	if (pts.empty() && (!raw || raw->obs.empty()))
 		input_fail(file, 0, "", "no points after the header");
 	return pts;
 }

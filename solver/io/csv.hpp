@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "network.hpp"
 #include "survey.hpp"
 
 namespace lmscal {
@@ -20,9 +21,12 @@ enum class CsvKind { NotCsv, Cartesian, Polar };
 // announces; NotCsv when it names no id column.
 CsvKind csv_kind(const std::vector<std::string> &lines, const CsvDialect &dialect);
 
-// The records of a cartesian or polar CSV (lines from text_lines).
+// The records of a cartesian or polar CSV (lines from text_lines).  With
+// raw, the rows of a polar CSV are readings of the network (appended to
+// *raw; a new set-up whenever the `setup` value or the station changes)
+// rather than points reduced from their station.
 std::vector<SurveyPoint> csv_parse(const std::string &file, const std::vector<std::string> &lines,
-				   const CsvDialect &dialect, double sphere_radius_m);
+				   const CsvDialect &dialect, double sphere_radius_m, RawSurvey *raw = nullptr);
 
 // One CSV line split into fields (trimmed, quotes removed); throws on an
 // unterminated quote.  Exposed for tests.

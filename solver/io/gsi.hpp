@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "network.hpp"
 #include "survey.hpp"
 
 namespace lmscal {
@@ -17,8 +18,13 @@ namespace lmscal {
 // Whether the first block looks like GSI (a '*' or a GSI-8 word).
 bool gsi_looks_like(const std::string &first_line);
 
-// The records of a GSI file (lines from text_lines).
-std::vector<SurveyPoint> gsi_parse(const std::string &file, const std::vector<std::string> &lines);
+// The records of a GSI file (lines from text_lines).  With raw, polar
+// blocks are readings of the network (appended to *raw, one set-up per
+// station block, code block WI 41/42/43 and at the file's start) rather
+// than points reduced from the station block; blocks with coordinates stay
+// points.
+std::vector<SurveyPoint> gsi_parse(const std::string &file, const std::vector<std::string> &lines,
+				   RawSurvey *raw = nullptr);
 
 // One word split (exposed for tests): word index of 2 or 3 digits, the four
 // info characters, sign and data.

@@ -173,6 +173,128 @@ PointEvidence evidence_from_json(const json &j, const std::string &path)
 	return e;
 }
 
+// The network section (docs/design.md, "The van as one network").
+json network_json(const NetworkSummary &n)
+{
+	json setups = json::array();
+	for (const NetSetupSummary &s : n.setups)
+		setups.push_back({{"id", s.id}, {"file", s.file}, {"line", s.line}, {"x", s.xyz[0]}, {"y", s.xyz[1]},
+				  {"z", s.xyz[2]}, {"orientation_deg", s.orientation_deg},
+				  {"sigma", {{"x", s.sigma_xyz[0]}, {"y", s.sigma_xyz[1]}, {"z", s.sigma_xyz[2]},
+					     {"orientation_deg", s.sigma_orientation_deg}}},
+				  {"station_fixed", s.station_fixed}, {"orientation_fixed", s.orientation_fixed}});
+	json points = json::array();
+	for (const NetPointSummary &p : n.points) {
+		json cov = json::array();
+		for (int a = 0; a < 3; ++a)
+			cov.push_back(json::array({p.cov[a][0], p.cov[a][1], p.cov[a][2]}));
+		points.push_back({{"id", p.id}, {"x", p.xyz[0]}, {"y", p.xyz[1]}, {"z", p.xyz[2]}, {"cov", cov},
+				  {"fixed", p.fixed}, {"observations", p.observations}});
+	}
+	json obs = json::array();
+	for (const NetObsSummary &o : n.observations)
+		obs.push_back({{"file", o.file}, {"line", o.line}, {"setup", o.setup}, {"point", o.point},
+			       {"kind", o.kind}, {"residual", o.residual}, {"redundancy", o.redundancy},
+			       {"w", o.w}, {"mdb", num_or_null(o.mdb)}, {"sigma", o.sigma},
+			       {"rejected", o.rejected}, {"face", o.face2 ? 2 : 1}});
+	return {{"sigma0", num_or_null(n.sigma0)}, {"redundancy", n.redundancy}, {"iterations", n.iterations},
+		{"variance_components", {{"hz", num_or_null(n.variance_component[0])},
+					 {"v", num_or_null(n.variance_component[1])},
+					 {"sd", num_or_null(n.variance_component[2])}}},
+		{"datum", n.datum}, {"setups", setups}, {"points", points}, {"observations", obs},
+		{"rejections", n.notes}};
+}
+
+const json &array_member(const json &j, const std::string &path, const std::string &key)
+{
+	const json &a = member(j, path, key);
+	if (!a.is_array())
+		bad(join(path, key), "not an array");
+	return a;
+}
+
+NetworkSummary network_from_json(const json &j)
+{
+	const std::string path = "network";
+	NetworkSummary n;
+	n.present = true;
+	n.sigma0 = get_num(j, path, "sigma0", true);
+	n.redundancy = get_int(j, path, "redundancy");
+	n.iterations = get_int(j, path, "iterations");
+	const json &vc = member(j, path, "variance_components");
+	n.variance_component[0] = get_num(vc, path + ".variance_components", "hz", true);
+	n.variance_component[1] = get_num(vc, path + ".variance_components", "v", true);
+	n.variance_component[2] = get_num(vc, path + ".variance_components", "sd", true);
+	n.datum = get_str(j, path, "datum");
+	const json &setups = array_member(j, path, "setups");
+	for (size_t i = 0; i < setups.size(); ++i) {
+		const std::string p = path + ".setups[" + std::to_string(i) + "]";
+		const json &e = setups[i];
+		NetSetupSummary s;
+		s.id = get_str(e, p, "id");
+		s.file = get_str(e, p, "file");
+		s.line = get_long(e, p, "line");
+		s.xyz[0] = get_num(e, p, "x");
+		s.xyz[1] = get_num(e, p, "y");
+		s.xyz[2] = get_num(e, p, "z");
+		s.orientation_deg = get_num(e, p, "orientation_deg");
+		const json &sg = member(e, p, "sigma");
+		s.sigma_xyz[0] = get_num(sg, p + ".sigma", "x", true);
+		s.sigma_xyz[1] = get_num(sg, p + ".sigma", "y", true);
+		s.sigma_xyz[2] = get_num(sg, p + ".sigma", "z", true);
+		s.sigma_orientation_deg = get_num(sg, p + ".sigma", "orientation_deg", true);
+		s.station_fixed = get_bool(e, p, "station_fixed");
+		s.orientation_fixed = get_bool(e, p, "orientation_fixed");
+		n.setups.push_back(s);
+	}
+	const json &points = array_member(j, path, "points");
+	for (size_t i = 0; i < points.size(); ++i) {
+		const std::string p = path + ".points[" + std::to_string(i) + "]";
+		const json &e = points[i];
+		NetPointSummary q;
+		q.id = get_str(e, p, "id");
+		q.xyz[0] = get_num(e, p, "x");
+		q.xyz[1] = get_num(e, p, "y");
+		q.xyz[2] = get_num(e, p, "z");
+		const json &cov = array_member(e, p, "cov");
+		if (cov.size() != 3)
+			bad(p + ".cov", "not a 3 x 3 matrix");
+		for (int a = 0; a < 3; ++a)
+			get_xyz(cov[(size_t)a], p + ".cov[" + std::to_string(a) + "]", q.cov[a]);
+		q.fixed = get_bool(e, p, "fixed");
+		q.observations = get_int(e, p, "observations");
+		n.points.push_back(q);
+	}
+	const json &obs = array_member(j, path, "observations");
+	for (size_t i = 0; i < obs.size(); ++i) {
+		const std::string p = path + ".observations[" + std::to_string(i) + "]";
+		const json &e = obs[i];
+		NetObsSummary o;
+		o.file = get_str(e, p, "file");
+		o.line = get_long(e, p, "line");
+		o.setup = get_int(e, p, "setup");
+		o.point = get_str(e, p, "point");
+		o.kind = get_str(e, p, "kind");
+		if (o.kind != "hz" && o.kind != "v" && o.kind != "sd")
+			bad(p + ".kind", "not hz, v or sd");
+		o.residual = get_num(e, p, "residual");
+		o.redundancy = get_num(e, p, "redundancy");
+		o.w = get_num(e, p, "w");
+		o.mdb = get_num(e, p, "mdb", true);
+		o.sigma = get_num(e, p, "sigma");
+		o.rejected = get_bool(e, p, "rejected");
+		o.face2 = get_int(e, p, "face") == 2;
+		n.observations.push_back(o);
+	}
+	const json &rej = array_member(j, path, "rejections");
+	for (size_t i = 0; i < rej.size(); ++i) {
+		if (!rej[i].is_string())
+			bad(path + ".rejections[" + std::to_string(i) + "]", "not a string");
+		n.notes.push_back(rej[i].get<std::string>());
+	}
+	return n;
+}
+
 PoseEstimate pose_from_json(const json &j, const std::string &path)
 {
 	PoseEstimate p;
@@ -291,6 +413,8 @@ json to_json(const SolveResult &r)
 	for (const auto &kv : r.settings)
 		settings[kv.first] = num_or_null(kv.second);
 	j["settings"] = settings;
+	if (r.network.present)
+		j["network"] = network_json(r.network);
 	j["version"] = r.version;
 	j["supersedes"] = r.supersedes;
 	return j;
@@ -415,6 +539,9 @@ SolveResult result_from_json(const json &j)
 	for (auto it = settings.begin(); it != settings.end(); ++it)
 		r.settings[it.key()] = get_num(settings, "settings", it.key(), true);
 
+	// Added with the network adjustment: older versions have none.
+	if (j.contains("network"))
+		r.network = network_from_json(j["network"]);
 	r.version = get_int(j, "", "version");
 	r.supersedes = get_int(j, "", "supersedes");
 	if (r.version < 0)

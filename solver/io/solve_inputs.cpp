@@ -14,6 +14,7 @@
 
 #include "error.hpp"
 #include "match.hpp"
+#include "network.hpp"
 #include "resultslog.hpp"
 #include "sha256.hpp"
 #include "store.hpp"
@@ -33,6 +34,78 @@ std::string now_rfc3339()
 	char buf[32];
 	std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
 	return buf;
+}
+
+// The network of the raw readings: points given as coordinates that the
+// readings observe are its known points; its adjusted points replace
+// or join the survey's (a point's place is its first reading).
+NetworkResult survey_network(const RawSurvey &raw, const VehicleConfig &veh,
+			     std::map<std::string, SurveyPoint> *survey, std::vector<std::string> *warnings)
+{
+	if (warnings)
+		warnings->insert(warnings->end(), raw.notes.begin(), raw.notes.end());
+	std::set<std::string> observed;
+	for (const RawObs &o : raw.obs)
+		observed.insert(o.point);
+	for (const RawSetup &su : raw.setups)
+		observed.insert(su.station_id);
+	std::vector<KnownPoint> known;
+	for (const auto &kv : *survey)
+		if (observed.count(kv.first) && kv.second.unusable.empty())
+			known.push_back({kv.first, kv.second.xyz_m});
+	NetworkOptions no;
+	no.a_posteriori = veh.a_posteriori;
+	NetworkResult net = network_adjust(raw, veh.instrument, known, no);
+	if (warnings)
+		for (const std::string &n : net.notes)
+			warnings->push_back("survey network: " + n);
+	std::map<std::string, const RawObs *> first;
+	for (const RawObs &o : raw.obs)
+		first.emplace(o.point, &o);
+	for (const RawSetup &su : raw.setups)
+		if (!su.station_id.empty() && !first.count(su.station_id) && !su.station_known)
+			first.emplace(su.station_id, nullptr);
+	for (const NetPoint &p : net.points) {
+		if (p.fixed || p.id.empty() || p.id[0] == '(')
+			continue;   // known already, or a set-up's unnamed station
+		SurveyPoint sp;
+		sp.id = p.id;
+		sp.xyz_m = p.xyz_m;
+		auto it = first.find(p.id);
+		if (it != first.end() && it->second) {
+			sp.file = it->second->file;
+			sp.line = it->second->line;
+		}
+		(*survey)[p.id] = sp;
+	}
+	return net;
+}
+
+// The joint covariance of the named points (m², 3n square): the network's
+// for its points (zero for the known ones, which are its datum), ts_sigma
+// per axis and independent for a point given only as coordinates.
+Eigen::MatrixXd survey_joint_covariance(const NetworkResult &net, const std::vector<std::string> &ids,
+					double ts_sigma_m)
+{
+	const Eigen::Index n = (Eigen::Index)ids.size();
+	std::vector<std::string> in_net;
+	std::vector<Eigen::Index> at;
+	Eigen::MatrixXd c = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+	for (Eigen::Index i = 0; i < n; ++i) {
+		if (net.point_index(ids[(size_t)i]) >= 0) {
+			in_net.push_back(ids[(size_t)i]);
+			at.push_back(i);
+		} else {
+			c.block<3, 3>(3 * i, 3 * i) = ts_sigma_m * ts_sigma_m * Eigen::Matrix3d::Identity();
+		}
+	}
+	if (!in_net.empty()) {
+		const Eigen::MatrixXd q = net.covariance(in_net);
+		for (size_t a = 0; a < at.size(); ++a)
+			for (size_t b = 0; b < at.size(); ++b)
+				c.block<3, 3>(3 * at[a], 3 * at[b]) = q.block<3, 3>(3 * (Eigen::Index)a, 3 * (Eigen::Index)b);
+	}
+	return c;
 }
 
 }  // namespace
@@ -99,11 +172,29 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		throw InputError("usage: give exactly one of --spheres LOG and --points FILE");
 
 	std::vector<std::vector<SurveyPoint>> files;
-	for (const auto &p : opt.survey_paths)
+	RawSurvey raw;
+	for (const auto &p : opt.survey_paths) {
+		RawSurvey one;
 		files.push_back(survey_parse(p, read_input("survey", p, kMaxInputBytes), veh.sphere_radius_m,
-					     nullptr, opt.csv));
-	const std::map<std::string, SurveyPoint> survey =
+					     nullptr, opt.csv, &one));
+		raw.append(one);
+	}
+	std::map<std::string, SurveyPoint> survey =
 		survey_merge(files, survey_repeat_tolerance_m(veh.ts_sigma_m), warnings);
+	// Raw readings are adjusted as one network (docs/method.md §5); its
+	// points join those given as coordinates, which hold its datum when
+	// the readings observe them.
+	const bool networked = !raw.empty();
+	NetworkResult net;
+	if (networked) {
+		net = survey_network(raw, veh, &survey, warnings);
+	}
+	auto ts_cov = [&](const std::string &id) -> Eigen::Matrix3d {
+		const int k = networked ? net.point_index(id) : -1;
+		if (k >= 0)
+			return net.points[(size_t)k].cov;
+		return veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
+	};
 	std::string survey_names;
 	for (const auto &p : opt.survey_paths)
 		survey_names += (survey_names.empty() ? "" : ", ") + p;
@@ -141,7 +232,6 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 				 "' of scanner " + sc->name + " is not in the survey");
 	usable(feat, "the feature point of scanner " + sc->name);
 
-	const Eigen::Matrix3d cov_T = veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
 	std::vector<std::pair<std::string, std::string>> explicit_match;
 	if (!opt.match.empty())
 		explicit_match = match_parse_option(opt.match);
@@ -153,7 +243,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 	fo.p_S = sc->feature_xyz_m;
 	fo.p_T = feat->second.xyz_m;
 	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
-	fo.cov_T = cov_T;
+	fo.cov_T = ts_cov(fo.id);
 	fo.evidence.kind = "feature";
 	fo.evidence.source = opt.vehicle_path + ":" + std::to_string(sc->line) + " (scanner " + sc->name +
 			     ", feature_xyz_m)";
@@ -199,7 +289,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			o.p_S = p.xyz_m;
 			o.p_T = ts_point(ts_id, where + ": id").xyz_m;
 			o.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
-			o.cov_T = cov_T;
+			o.cov_T = ts_cov(ts_id);
 			o.evidence.kind = "points";
 			o.evidence.source = where;
 			obs.push_back(o);
@@ -229,7 +319,7 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 				o.cov_S(a, a) = s * s;
 			}
 			o.p_T = ts_point(ts_id, "--spheres").xyz_m;
-			o.cov_T = cov_T;
+			o.cov_T = ts_cov(ts_id);
 			PointEvidence &e = o.evidence;
 			e.kind = "sphere";
 			e.source = opt.spheres_path + ":" + std::to_string(f.line);
@@ -294,7 +384,16 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 	if (!opt.store_dir.empty())
 		history = store_history(opt.store_dir, *sc, warnings);
 	const EmpiricalWindow window = empirical_window(*sc, history);
-	r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
+	if (networked) {
+		std::vector<std::string> ids(roof_ids.begin(), roof_ids.end());
+		for (const CommonObs &o : obs)
+			ids.push_back(o.id);
+		const Eigen::MatrixXd joint = survey_joint_covariance(net, ids, veh.ts_sigma_m);
+		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window, &joint);
+		r.network = network_summary(raw, net);
+	} else {
+		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
+	}
 	if (!opt.store_dir.empty() && window.source != "store history")
 		for (Check &c : r.checks)
 			if (c.name == "empirical_range")

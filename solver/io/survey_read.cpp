@@ -60,7 +60,7 @@ std::string read_text_file(const std::string &path, size_t max_bytes)
 
 std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string &raw,
 				      double sphere_radius_m, SurveyFormat *format_out,
-				      const CsvDialect &dialect)
+				      const CsvDialect &dialect, RawSurvey *readings)
 {
 	const std::string text = text_checked(name, raw, kMaxInputBytes);
 	if (landxml_looks_like(text)) {
@@ -77,7 +77,7 @@ std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string
 	if (gsi_looks_like(lines[first])) {
 		if (format_out)
 			*format_out = SurveyFormat::Gsi;
-		return gsi_parse(name, lines);
+		return gsi_parse(name, lines, readings);
 	}
 	const CsvKind kind = csv_kind(lines, dialect);
 	if (kind == CsvKind::NotCsv) {
@@ -90,7 +90,7 @@ std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string
 	}
 	if (format_out)
 		*format_out = kind == CsvKind::Polar ? SurveyFormat::PolarCsv : SurveyFormat::Csv;
-	return csv_parse(name, lines, dialect, sphere_radius_m);
+	return csv_parse(name, lines, dialect, sphere_radius_m, readings);
 }
 
 std::vector<SurveyPoint> survey_read(const std::string &path, double sphere_radius_m,

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "network.hpp"
 #include "survey.hpp"
 
 namespace lmscal {
@@ -23,10 +24,13 @@ namespace lmscal {
 std::vector<SurveyPoint> survey_read(const std::string &path, double sphere_radius_m,
 				     SurveyFormat *format_out = nullptr,
 				     const CsvDialect &dialect = CsvDialect());
-// The same from a string (tests); name is used in messages.
+// The same from a string (tests); name is used in messages.  With raw, the
+// polar readings (GSI polar blocks, polar CSV rows) are appended to *raw as
+// readings of the network instead of being reduced to points; the points
+// returned are those given as coordinates (docs/survey-formats.md).
 std::vector<SurveyPoint> survey_parse(const std::string &name, const std::string &text,
 				      double sphere_radius_m, SurveyFormat *format_out = nullptr,
-				      const CsvDialect &dialect = CsvDialect());
+				      const CsvDialect &dialect = CsvDialect(), RawSurvey *raw = nullptr);
 
 // Cartesian CSV only (the --points file), same header rules; an id repeated
 // with coordinates more than 1e-6 m apart is an error, an identical repeat

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "error.hpp"
+#include "frames.hpp"
 #include "survey_read.hpp"
 #include "yaml_util.hpp"
 
@@ -91,6 +92,44 @@ VehicleConfig vehicle_load(const std::string &path)
 	return vehicle_parse(path, read_text_file(path));
 }
 
+namespace {
+
+// The total station's data-sheet precision (docs/method.md §5): the
+// weights of raw readings.  σ_Hz and σ_D are needed; σ_V is σ_Hz unless
+// given, the ppm part and the target centring 0 unless given.
+void read_instrument(const std::string &path, const YamlNode &v, VehicleConfig *c)
+{
+	yaml_check_keys(path, v, "instrument",
+			{"sigma_hz_arcsec", "sigma_v_arcsec", "sigma_d_mm", "sigma_d_ppm", "centring_mm"});
+	InstrumentModel &m = c->instrument;
+	m.from_instrument = true;
+	const double arcsec = kPi / (180.0 * 3600.0);
+	const YamlNode *p = yaml_get(v, "sigma_hz_arcsec");
+	if (!p)
+		input_fail(path, v.line, "instrument.sigma_hz_arcsec", "missing (the direction's sigma)");
+	m.sigma_hz_rad = positive(path, *p, "instrument.sigma_hz_arcsec") * arcsec;
+	m.sigma_v_rad = m.sigma_hz_rad;
+	if ((p = yaml_get(v, "sigma_v_arcsec")))
+		m.sigma_v_rad = positive(path, *p, "instrument.sigma_v_arcsec") * arcsec;
+	if (!(p = yaml_get(v, "sigma_d_mm")))
+		input_fail(path, v.line, "instrument.sigma_d_mm", "missing (the distance's sigma, a in a + b·D)");
+	m.sigma_d_m = positive(path, *p, "instrument.sigma_d_mm") * 1e-3;
+	auto non_negative = [&](const char *key) {
+		const YamlNode *q = yaml_get(v, key);
+		if (!q)
+			return 0.0;
+		const std::string field = std::string("instrument.") + key;
+		const double x = yaml_number(path, *q, field);
+		if (!(x >= 0) || x > 1e3)
+			input_fail(path, q->line, field, "must be between 0 and 1000");
+		return x;
+	};
+	m.sigma_d_ppm = non_negative("sigma_d_ppm");
+	m.centring_m = non_negative("centring_mm") * 1e-3;
+}
+
+}  // namespace
+
 VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 {
 	YamlNode root = yaml_load_text(path, text);
@@ -98,7 +137,7 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 	c.path = path;
 	yaml_check_keys(path, root, "", {"edge_a", "edge_b", "front_antenna", "rear_antenna",
 					 "antenna_height_m", "heading", "sphere", "precision",
-					 "roof_geometry", "scanners"});
+					 "instrument", "roof_geometry", "scanners"});
 	const YamlNode *v;
 	if ((v = yaml_get(root, "edge_a")))
 		read_edge(path, *v, "edge_a", c.edge_a);
@@ -155,6 +194,9 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 					   "'" + s + "' is not a_priori or a_posteriori");
 		}
 	}
+	if ((v = yaml_get(root, "instrument")))
+		read_instrument(path, *v, &c);
+	c.instrument.ts_sigma_m = c.ts_sigma_m;
 	if ((v = yaml_get(root, "roof_geometry"))) {
 		yaml_check_keys(path, *v, "roof_geometry",
 				{"edge_a_m", "edge_b_m", "front_width_m", "rear_width_m",

@@ -1,0 +1,614 @@
+// SPDX-License-Identifier: BSD-2-Clause
+// test_solver_network.cpp — the survey as one network (docs/method.md §5):
+// the observation equations' derivatives, exact recovery of a noise-free
+// network of free set-ups in both faces, the covariance against the spread
+// of 300 simulated surveys (with target centring), data snooping naming
+// the blunders' FILE:LINE, the messages of a network that is not
+// determined, the GSI and polar CSV readers of raw readings, a single
+// known station equal to the point-by-point reduction, and the calibration
+// fed the network's joint covariance: its sigmas against the spread of 150
+// simulated calibrations, and the gain over coordinates at 1 mm per axis.
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "error.hpp"
+#include "frames.hpp"
+#include "network.hpp"
+#include "solve.hpp"
+#include "stats.hpp"
+#include "survey_read.hpp"
+#include "vehicle.hpp"
+
+// cmocka last: its macros (fail, …) must not meet the C++ headers.
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace lmscal;
+
+static void assert_near(double a, double b, double tol, const char *what)
+{
+	if (!(std::fabs(a - b) <= tol)) {
+		print_error("%s: %.12g != %.12g (tol %g)\n", what, a, b, tol);
+		fail();
+	}
+}
+
+static void assert_contains(const std::string &s, const std::string &frag)
+{
+	if (s.find(frag) == std::string::npos) {
+		print_error("'%s' does not contain '%s'\n", s.c_str(), frag.c_str());
+		fail();
+	}
+}
+
+template <typename F> static std::string error_of(F f)
+{
+	try {
+		f();
+	} catch (const std::exception &e) {
+		return e.what();
+	}
+	return "(no error)";
+}
+
+// ---- a van in a depot hall, TS frame of the first set-up (x north, y
+// east, z up): six roof marks on a platform 2.4 m up, the scanner's feature
+// point and eight sphere centres around the van.
+
+static const char *const kRoofIds[6] = {"C2", "C1", "C4", "C5", "C3", "C6"};
+static const double kRoofV[6][3] = {{-0.02, -0.49, 0}, {0.96, -0.49, 0}, {-0.02, 0.48, 0},
+				    {0.96, 0.48, 0}, {0, 0, 0.317}, {2.235, 0, -0.198}};
+
+struct Scene {
+	std::vector<std::string> ids;
+	std::vector<Eigen::Vector3d> xyz;
+	Eigen::Matrix3d R_TC;           // vehicle -> TS
+	Eigen::Vector3d O;
+	Eigen::Matrix3d R_CS;           // scanner -> vehicle
+	Eigen::Vector3d t_CS;
+	std::vector<Eigen::Vector3d> p_S;   // feature + spheres in the scanner frame
+};
+
+static Scene make_scene(void)
+{
+	Scene s;
+	s.R_TC = rotation_from_angles(deg2rad(0.3), deg2rad(-0.2), deg2rad(35));
+	s.O = Eigen::Vector3d(7.0, 5.0, 1.1);
+	s.R_CS = rotation_from_angles(deg2rad(358.42), deg2rad(0.51), deg2rad(268.9));
+	s.t_CS = Eigen::Vector3d(2.49, 0, -0.68);
+	for (int i = 0; i < 6; ++i) {
+		s.ids.push_back(kRoofIds[i]);
+		s.xyz.push_back(s.O + s.R_TC * Eigen::Vector3d(kRoofV[i][0], kRoofV[i][1], kRoofV[i][2]));
+	}
+	s.p_S.emplace_back(0, -0.063, 0);
+	const double xs[8] = {-2.8, -2.0, -1.2, -0.6, 0.7, 1.3, 2.1, 2.9};
+	const double zs[8] = {-0.9, -1.5, -0.7, -1.3, -1.2, -0.6, -1.4, -0.8};
+	for (int i = 0; i < 8; ++i)
+		s.p_S.emplace_back(xs[i], 0.03, zs[i]);
+	for (size_t i = 0; i < s.p_S.size(); ++i) {
+		s.ids.push_back(std::to_string(201 + i));
+		s.xyz.push_back(s.O + s.R_TC * (s.t_CS + s.R_CS * s.p_S[i]));
+	}
+	return s;
+}
+
+struct Setup {
+	std::string id;
+	Eigen::Vector3d mark;
+	double hi, omega;
+};
+
+// Three set-ups around the van: the first the datum (origin, ω 0), the
+// others free; one stands on a mark the first observes ("S3").
+static std::vector<Setup> make_setups(void)
+{
+	return {{"S1", Eigen::Vector3d(0, 0, 0), 1.52, 0.0},
+		{"S2", Eigen::Vector3d(13.5, 10.8, 0.05), 1.47, deg2rad(217.3)},
+		{"S3", Eigen::Vector3d(12.0, -1.5, -0.02), 1.61, deg2rad(81.9)}};
+}
+
+struct Sim {
+	double sigma_angle_rad = deg2rad(1.0 / 3600), sigma_d_m = 0.001, ppm = 1.5, centring_m = 0.0005;
+	int faces = 2, rounds = 2;
+	bool noise = true;
+};
+
+static InstrumentModel instrument_of(const Sim &m)
+{
+	InstrumentModel im;
+	im.from_instrument = true;
+	im.sigma_hz_rad = im.sigma_v_rad = m.sigma_angle_rad;
+	im.sigma_d_m = m.sigma_d_m;
+	im.sigma_d_ppm = m.ppm;
+	im.centring_m = m.centring_m;
+	return im;
+}
+
+// The readings of every set-up to every point (and S1 to S3's mark),
+// rounds of face I then face II, one block (line) per target.
+static RawSurvey simulate(const Scene &sc, const std::vector<Setup> &su, const Sim &m, std::mt19937 &rng)
+{
+	std::normal_distribution<double> g(0, 1);
+	auto n = [&](double s) { return m.noise ? s * g(rng) : 0.0; };
+	RawSurvey sv;
+	long line = 0;
+	for (size_t s = 0; s < su.size(); ++s) {
+		RawSetup rs;
+		rs.station_id = su[s].id;
+		rs.file = "t.gsi";
+		rs.line = ++line;
+		rs.hi_m = su[s].hi;
+		sv.setups.push_back(rs);
+		std::vector<std::string> ids = sc.ids;
+		std::vector<Eigen::Vector3d> xyz = sc.xyz;
+		if (s == 0) {
+			ids.push_back("S3");
+			xyz.push_back(su[2].mark);
+		}
+		std::vector<Eigen::Vector3d> centring(ids.size());
+		for (auto &c : centring)
+			c = Eigen::Vector3d(n(m.centring_m), n(m.centring_m), n(m.centring_m));
+		const Eigen::Vector3d I = su[s].mark + Eigen::Vector3d(0, 0, su[s].hi);
+		for (int r = 0; r < m.rounds; ++r)
+			for (int f = 0; f < m.faces; ++f)
+				for (size_t k = 0; k < ids.size(); ++k) {
+					const size_t p = f ? ids.size() - 1 - k : k;
+					const Eigen::Vector3d d = xyz[p] + centring[p] - I;
+					const double az = std::atan2(d.y(), d.x());
+					const double zen = std::atan2(d.head<2>().norm(), d.z());
+					const double sd = d.norm();
+					++line;
+					RawObs o;
+					o.file = "t.gsi";
+					o.line = line;
+					o.setup = (int)s;
+					o.point = ids[p];
+					o.kind = ObsKind::Hz;
+					double hz = az - su[s].omega + (f ? kPi : 0) + n(m.sigma_angle_rad);
+					o.value = std::fmod(std::fmod(hz, 2 * kPi) + 2 * kPi, 2 * kPi);
+					sv.obs.push_back(o);
+					o.kind = ObsKind::V;
+					o.value = (f ? 2 * kPi - zen : zen) + n(m.sigma_angle_rad);
+					sv.obs.push_back(o);
+					o.kind = ObsKind::Sd;
+					o.value = sd + n(m.sigma_d_m + m.ppm * 1e-6 * sd);
+					sv.obs.push_back(o);
+				}
+	}
+	return sv;
+}
+
+// ---- the observation equations
+
+static void test_derivatives(void **state)
+{
+	(void)state;
+	const Eigen::Vector3d I(1.0, -2.0, 1.5), T(5.3, 3.1, 2.7);
+	const double om = 0.7, h = 1e-6;
+	for (int face = 0; face < 2; ++face)
+		for (ObsKind k : {ObsKind::Hz, ObsKind::V, ObsKind::Sd}) {
+			Eigen::RowVector3d dT;
+			double dom;
+			network_predict(k, face == 1, I, T, om, &dT, &dom);
+			for (int a = 0; a < 3; ++a) {
+				Eigen::Vector3d tp = T, tm = T;
+				tp(a) += h;
+				tm(a) -= h;
+				double num = network_predict(k, face == 1, I, tp, om, nullptr, nullptr) -
+					     network_predict(k, face == 1, I, tm, om, nullptr, nullptr);
+				if (k != ObsKind::Sd)
+					num = std::remainder(num, 2 * kPi);
+				assert_near(num / (2 * h), dT(a), 1e-7, obs_kind_name(k));
+			}
+			const double num = std::remainder(network_predict(k, face == 1, I, T, om + h, nullptr, nullptr) -
+							  network_predict(k, face == 1, I, T, om - h, nullptr, nullptr),
+							  2 * kPi);
+			assert_near(num / (2 * h), dom, 1e-7, "orientation");
+		}
+	// Face II reads 180° further and the zenith angle's complement to 360°.
+	const double hz1 = network_predict(ObsKind::Hz, false, I, T, om, nullptr, nullptr);
+	const double hz2 = network_predict(ObsKind::Hz, true, I, T, om, nullptr, nullptr);
+	assert_near(std::remainder(hz2 - hz1 - kPi, 2 * kPi), 0, 1e-12, "face II Hz");
+	const double v1 = network_predict(ObsKind::V, false, I, T, om, nullptr, nullptr);
+	const double v2 = network_predict(ObsKind::V, true, I, T, om, nullptr, nullptr);
+	assert_near(v1 + v2, 2 * kPi, 1e-12, "face II V");
+}
+
+// ---- the adjustment
+
+static void test_exact_network(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	const std::vector<Setup> su = make_setups();
+	Sim m;
+	m.noise = false;
+	std::mt19937 rng(1);
+	const RawSurvey sv = simulate(sc, su, m, rng);
+	const NetworkResult net = network_adjust(sv, instrument_of(m), {}, NetworkOptions());
+	for (size_t i = 0; i < sc.ids.size(); ++i) {
+		const int k = net.point_index(sc.ids[i]);
+		assert_true(k >= 0);
+		assert_near((net.points[(size_t)k].xyz_m - sc.xyz[i]).norm(), 0, 1e-8, sc.ids[i].c_str());
+	}
+	for (size_t s = 0; s < su.size(); ++s) {
+		assert_near((net.setups[s].station_m - su[s].mark).norm(), 0, 1e-8, "station");
+		assert_near(std::remainder(net.setups[s].orientation_rad - su[s].omega, 2 * kPi), 0, 1e-10,
+			    "orientation");
+	}
+	assert_true(net.sigma0 < 1e-5);
+	// Every reading, less the coordinates of 15 points, S3 and the free
+	// station S2, and the orientations of S2 and S3.
+	const int nobs = (int)sv.obs.size();
+	const int unknowns = 3 * (15 + 2) + 2;   // points + free stations S2, S3 + their ω
+	assert_int_equal(net.redundancy, nobs - unknowns);
+	for (const NetObsResult &o : net.obs) {
+		assert_false(o.rejected);
+		assert_true(o.redundancy > 0 && o.redundancy < 1);
+	}
+}
+
+// The reported covariance against the spread of simulated surveys: the
+// Mahalanobis distance of a point's error is χ²(3), so its mean is 3 and
+// 99 % of runs lie below χ²₃(0.99) = 11.34.
+static void test_network_coverage(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	const std::vector<Setup> su = make_setups();
+	Sim m;
+	std::mt19937 rng(7);
+	const int runs = 300;
+	const std::vector<std::string> probe = {"C1", "C3", "C6", "201", "209", "S3"};
+	std::vector<double> d2sum(probe.size(), 0.0);
+	std::vector<int> inside(probe.size(), 0);
+	double s0sum = 0, joint_d2 = 0;
+	const double q99 = chi2_quantile(0.99, 3);
+	for (int run = 0; run < runs; ++run) {
+		const RawSurvey sv = simulate(sc, su, m, rng);
+		NetworkOptions no;
+		no.snooping = false;
+		const NetworkResult net = network_adjust(sv, instrument_of(m), {}, no);
+		s0sum += net.sigma0 * net.sigma0;
+		Eigen::VectorXd e(3 * (Eigen::Index)probe.size());
+		for (size_t i = 0; i < probe.size(); ++i) {
+			const int k = net.point_index(probe[i]);
+			Eigen::Vector3d truth = probe[i] == "S3" ? su[2].mark : Eigen::Vector3d::Zero();
+			for (size_t j = 0; j < sc.ids.size(); ++j)
+				if (sc.ids[j] == probe[i])
+					truth = sc.xyz[j];
+			const Eigen::Vector3d err = net.points[(size_t)k].xyz_m - truth;
+			e.segment<3>(3 * (Eigen::Index)i) = err;
+			const double d2 = err.dot(net.points[(size_t)k].cov.inverse() * err);
+			d2sum[i] += d2;
+			inside[i] += d2 <= q99;
+		}
+		// The joint covariance: the points' errors are correlated (through
+		// the free stations), and χ²(18) with the full matrix.
+		joint_d2 += e.dot(net.covariance(probe).inverse() * e);
+	}
+	for (size_t i = 0; i < probe.size(); ++i) {
+		print_message("point %s: mean d² %.3f (3), inside χ²₃(0.99) %d/%d\n", probe[i].c_str(),
+			      d2sum[i] / runs, inside[i], runs);
+		// se of the mean of χ²(3) over 300 runs: √(6/300) = 0.14; 4 se.
+		assert_near(d2sum[i] / runs, 3.0, 0.57, probe[i].c_str());
+		assert_true(inside[i] >= 290);
+	}
+	print_message("joint d² over 6 points %.2f (18), mean σ0² %.3f (1)\n", joint_d2 / runs, s0sum / runs);
+	assert_near(joint_d2 / runs, 18.0, 4 * std::sqrt(36.0 / runs), "joint");
+	assert_near(s0sum / runs, 1.0, 0.05, "sigma0²");
+}
+
+static void test_blunders_rejected(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	const std::vector<Setup> su = make_setups();
+	Sim m;
+	std::mt19937 rng(11);
+	RawSurvey sv = simulate(sc, su, m, rng);
+	// 5 mm on a distance of set-up 2, 20″ on a direction of set-up 3.
+	size_t bd = 0, bh = 0;
+	for (size_t i = 0; i < sv.obs.size(); ++i) {
+		if (!bd && sv.obs[i].setup == 1 && sv.obs[i].point == "203" && sv.obs[i].kind == ObsKind::Sd)
+			bd = i;
+		if (!bh && sv.obs[i].setup == 2 && sv.obs[i].point == "C5" && sv.obs[i].kind == ObsKind::Hz)
+			bh = i;
+	}
+	sv.obs[bd].value += 0.005;
+	sv.obs[bh].value += deg2rad(20.0 / 3600);
+	const NetworkResult net = network_adjust(sv, instrument_of(m), {}, NetworkOptions());
+	assert_true(net.obs[bd].rejected);
+	assert_true(net.obs[bh].rejected);
+	int rejected = 0;
+	for (const NetObsResult &o : net.obs)
+		rejected += o.rejected;
+	std::string notes;
+	for (const std::string &n : net.notes)
+		notes += n + "\n";
+	print_message("%s", notes.c_str());
+	assert_true(rejected <= 3);   // the two, and at most one false alarm (α0 0.001, ~700 readings)
+	assert_contains(notes, "t.gsi:" + std::to_string(sv.obs[bd].line) + ": sd of point 203");
+	assert_contains(notes, "t.gsi:" + std::to_string(sv.obs[bh].line) + ": hz of point C5");
+	// The rejected readings' residuals show the blunders, against the other
+	// readings of their set-up and point: those share the target's centring
+	// (0.5 mm is 8″ at 13 m), which the blunder's own residual carries too.
+	auto relative = [&](size_t b) {
+		double sum = 0;
+		int n = 0;
+		for (size_t i = 0; i < sv.obs.size(); ++i)
+			if (i != b && sv.obs[i].setup == sv.obs[b].setup && sv.obs[i].point == sv.obs[b].point &&
+			    sv.obs[i].kind == sv.obs[b].kind) {
+				sum += net.obs[i].residual;
+				++n;
+			}
+		return net.obs[b].residual - sum / n;
+	};
+	assert_near(relative(bd), 0.005, 0.0015, "distance blunder");
+	assert_near(rad2deg(relative(bh)) * 3600, 20.0, 4.0, "direction blunder");
+	// Their MDB: a few sigma, of the order of the reading's own.
+	assert_true(net.obs[bd].mdb > 0.002 && net.obs[bd].mdb < 0.02);
+	assert_near(net.sigma0, 1.0, 0.15, "sigma0 after snooping");
+}
+
+static void test_not_determined(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	std::vector<Setup> su = make_setups();
+	su.resize(2);
+	Sim m;
+	m.noise = false;
+	std::mt19937 rng(3);
+	RawSurvey sv = simulate(sc, su, m, rng);
+	// Set-up 2 keeps its readings to one point only.
+	RawSurvey one;
+	one.setups = sv.setups;
+	for (const RawObs &o : sv.obs)
+		if (o.setup == 0 || o.point == "C1")
+			one.obs.push_back(o);
+	const std::string e = error_of([&] { network_adjust(one, instrument_of(m), {}, NetworkOptions()); });
+	assert_contains(e, "t.gsi:" + std::to_string(sv.setups[1].line) + ": set-up: the network is not determined");
+	assert_contains(e, "station S2");
+	// A point seen by one direction only, without a distance.
+	RawSurvey dir = sv;
+	RawObs o = sv.obs[0];
+	o.point = "X9";
+	o.line = 999;
+	o.kind = ObsKind::Hz;
+	dir.obs.push_back(o);
+	assert_contains(error_of([&] { network_adjust(dir, instrument_of(m), {}, NetworkOptions()); }),
+			"t.gsi:999: point X9: the network is not determined");
+}
+
+// ---- the readers
+
+// GSI-16 as a two-face network export writes it: a code block per set-up
+// (WI 41, the station in 42, its instrument height in 43 without a unit),
+// then the targets in face I and back in face II.
+static const char kGsiNet[] =
+	"*410001+0000000000000021 42....+00000000000000S1 43....+0000000000001520\n"
+	"*110002+00000000000000P1 21.322+0000000005000000 22.322+0000000009500000 31..08+0000000001000000 87..10+0000000000000000\n"
+	"*110003+00000000000000P2 21.322+0000000015000000 22.322+0000000010500000 31..08+0000000001200000 87..10+0000000000000000\n"
+	"*110004+00000000000000P2 21.322+0000000035000000 22.322+0000000029500000 31..08+0000000001200000 87..10+0000000000000000\n"
+	"*110005+00000000000000P1 21.322+0000000025000000 22.322+0000000030500000 31..08+0000000001000000 87..10+0000000000000000\n"
+	"*410006+0000000000000021 42....+00000000000000S2 43....+0000000000001480\n"
+	"*110007+00000000000000P1 21.322+0000000010000000 22.322+0000000009800000 31..08+0000000000800000 87..10+0000000000000150\n"
+	"*110008+00000000000000S1 21.322+0000000020000000 22.322+0000000010100000 31..08+0000000001500000\n";
+
+static void test_gsi_raw_readings(void **state)
+{
+	(void)state;
+	RawSurvey raw;
+	const auto pts = survey_parse("net.gsi", kGsiNet, 0.075, nullptr, CsvDialect(), &raw);
+	assert_int_equal(pts.size(), 0);
+	assert_int_equal(raw.setups.size(), 2);
+	assert_string_equal(raw.setups[0].station_id.c_str(), "S1");
+	assert_near(raw.setups[0].hi_m, 1.520, 1e-12, "WI 43");
+	assert_false(raw.setups[0].station_known);
+	assert_int_equal(raw.setups[1].line, 6);
+	assert_near(raw.setups[1].hi_m, 1.480, 1e-12, "WI 43");
+	assert_int_equal(raw.obs.size(), 18);
+	// Face II as read: 295 gon, not refused.
+	const RawObs &v2 = raw.obs[7];
+	assert_int_equal(v2.line, 4);
+	assert_true(v2.kind == ObsKind::V);
+	assert_near(v2.value, 295.0 * kPi / 200, 1e-12, "face II V");
+	assert_true(network_face2(v2.value));
+	// The reflector height stays set until changed; the last block reads S1
+	// (the first set-up's station) from S2.
+	assert_near(raw.obs[12].hr_m, 0.150, 1e-12, "WI 87");
+	assert_int_equal(raw.obs.back().setup, 1);
+	assert_string_equal(raw.obs.back().point.c_str(), "S1");
+	// Read point by point (no network), face II is still refused there: the
+	// reduction takes face I only.
+	assert_contains(error_of([] { survey_parse("net.gsi", kGsiNet, 0.075); }),
+			"net.gsi:4: zenith angle (WI 22): zenith angle outside 0..180 degrees");
+}
+
+static void test_polar_csv_setups(void **state)
+{
+	(void)state;
+	RawSurvey raw;
+	const std::string csv = "setup,id,hz_gon,v_gon,sd_m,hi_m,hr_m\n"
+				"A,P1,10,95,10,1.5,0\n"
+				"A,P1,210,305,10,1.5,0\n"
+				"B,P1,50,97,9,1.6,0.1\n"
+				"A,P2,20,96,8,1.5,0\n";
+	survey_parse("p.csv", csv, 0.075, nullptr, CsvDialect(), &raw);
+	assert_int_equal(raw.setups.size(), 3);   // A, B, then A again: a new set-up
+	assert_string_equal(raw.setups[1].station_id.c_str(), "B");
+	assert_near(raw.setups[1].hi_m, 1.6, 1e-12, "hi_m");
+	assert_int_equal(raw.obs.size(), 12);
+	assert_near(raw.obs[4].value, 305 * kPi / 200, 1e-12, "face II");
+	assert_near(raw.obs[6].hr_m, 0.1, 1e-12, "hr_m");
+	assert_contains(error_of([] { survey_parse("p.csv", "setup,id,hz_gon,v_gon,sd_m\nA,P1,10,95,10\n", 0.075); }),
+			"p.csv:1: setup: a polar CSV with set-ups is read as raw readings only");
+	assert_contains(error_of([&] {
+		RawSurvey r;
+		survey_parse("p.csv", "setup,id,hz_gon,v_gon,sd_m\n,P1,10,95,10\n", 0.075, nullptr, CsvDialect(), &r);
+	}), "p.csv:2: setup: empty set-up id");
+}
+
+// One known station: the network is the point-by-point reduction, with
+// ts_sigma per axis when no instrument block is given.
+static void test_single_station_is_reduction(void **state)
+{
+	(void)state;
+	const std::string csv = "# station 100 200 50 1.55\n"
+				"id,hz_gon,v_gon,sd_m,sphere\n"
+				"P1,12.3456,95.4321,12.345,0\n"
+				"P2,112.3456,101.2345,7.654,1\n"
+				"P3,312.0001,99.9999,15.001,0\n";
+	const auto reduced = survey_parse("s.csv", csv, 0.075);
+	RawSurvey raw;
+	survey_parse("s.csv", csv, 0.075, nullptr, CsvDialect(), &raw);
+	assert_int_equal(raw.setups.size(), 1);
+	assert_true(raw.setups[0].station_known);
+	InstrumentModel im;
+	im.ts_sigma_m = 0.002;
+	const NetworkResult net = network_adjust(raw, im, {}, NetworkOptions());
+	assert_int_equal(net.redundancy, 0);
+	for (const SurveyPoint &p : reduced) {
+		const int k = net.point_index(p.id);
+		assert_true(k >= 0);
+		assert_near((net.points[(size_t)k].xyz_m - p.xyz_m).norm(), 0, 1e-9, p.id.c_str());
+		const Eigen::Matrix3d d = net.points[(size_t)k].cov - 4e-6 * Eigen::Matrix3d::Identity();
+		assert_near(d.cwiseAbs().maxCoeff(), 0, 1e-12, "ts_sigma per axis");
+	}
+}
+
+// ---- into the calibration
+
+static Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
+{
+	const Eigen::Vector3d a = angles_from_rotation(R);
+	Pose p;
+	p.x_m = t(0);
+	p.y_m = t(1);
+	p.z_m = t(2);
+	p.alpha_deg = wrap360(rad2deg(a(0)));
+	p.beta_deg = wrap360(rad2deg(a(1)));
+	p.gamma_deg = wrap360(rad2deg(a(2)));
+	return p;
+}
+
+static void test_calibration_from_network(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	const std::vector<Setup> su = make_setups();
+	Sim m;
+	std::mt19937 rng(5);
+	std::normal_distribution<double> g(0, 1);
+	const double sigma_S = 0.001;
+	VehicleConfig veh;
+	veh.heading = Heading::Platform;
+	ScannerConfig scn;
+	scn.name = "rear";
+	const Pose truth = pose_of(sc.t_CS, sc.R_CS);
+	const int runs = 150;
+	double z2[6] = {0}, sig[6] = {0}, floor_net = 0;
+	int inside[6] = {0};
+	std::vector<std::string> ids(kRoofIds, kRoofIds + 6);
+	for (size_t i = 6; i < sc.ids.size(); ++i)
+		ids.push_back(sc.ids[i]);
+	for (int run = 0; run < runs; ++run) {
+		const RawSurvey sv = simulate(sc, su, m, rng);
+		NetworkOptions no;
+		no.snooping = false;
+		const NetworkResult net = network_adjust(sv, instrument_of(m), {}, no);
+		Eigen::Vector3d roof[6];
+		for (int i = 0; i < 6; ++i)
+			roof[i] = net.points[(size_t)net.point_index(kRoofIds[i])].xyz_m;
+		std::vector<CommonObs> obs;
+		for (size_t i = 6; i < sc.ids.size(); ++i) {
+			CommonObs o;
+			o.id = sc.ids[i];
+			const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
+			o.p_T = p.xyz_m;
+			o.cov_T = p.cov;
+			o.p_S = sc.p_S[i - 6] + Eigen::Vector3d(sigma_S * g(rng), sigma_S * g(rng), sigma_S * g(rng));
+			o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
+			obs.push_back(o);
+		}
+		const Eigen::MatrixXd joint = net.covariance(ids);
+		const SolveResult r = solve_compute(veh, scn, roof, obs, false, nullptr, &joint);
+		for (int k = 3; k < 5; ++k)
+			floor_net = std::max(floor_net, pose_param(r.vehicle_to_ts.sigma, k));
+		for (int k = 0; k < 6; ++k) {
+			double e = pose_param(r.extrinsics.value, k) - pose_param(truth, k);
+			if (k >= 3)
+				e = wrap180(e);
+			const double s = pose_param(r.extrinsics.sigma, k);
+			z2[k] += (e / s) * (e / s);
+			inside[k] += std::fabs(e) <= 3 * s;
+			sig[k] += s / runs;
+		}
+	}
+	for (int k = 0; k < 6; ++k) {
+		print_message("extrinsic %s: mean z² %.3f, inside 3σ %d/%d, σ %.5f %s\n", kPoseParamNames[k],
+			      z2[k] / runs, inside[k], runs, k < 3 ? sig[k] * 1e3 : sig[k], k < 3 ? "mm" : "deg");
+		// se of mean z² over 150 runs: √(2/150) = 0.115; 4 se.
+		assert_near(z2[k] / runs, 1.0, 0.46, kPoseParamNames[k]);
+		assert_true(inside[k] >= runs - 5);
+	}
+	// The same spheres with the survey as coordinates at 1 mm per axis: the
+	// vehicle frame alone then costs about 0.06° in roll and pitch, a floor
+	// no sphere placement lowers.  From the raw readings of three set-ups
+	// it is bounded by the target centring, 0.5 mm shared by the readings
+	// of one set-up, so by 0.5 / √3 ≈ 0.29 of the 1 mm coordinates' floor,
+	// plus the readings' own part: it must fall to 0.4 of it at most, and
+	// no extrinsic angle may be worse.
+	VehicleConfig coord = veh;
+	coord.ts_sigma_m = 0.001;
+	Eigen::Vector3d roof[6];
+	for (int i = 0; i < 6; ++i)
+		roof[i] = sc.xyz[(size_t)i];
+	std::vector<CommonObs> obs;
+	for (size_t i = 6; i < sc.ids.size(); ++i) {
+		CommonObs o;
+		o.id = sc.ids[i];
+		o.p_T = sc.xyz[i];
+		o.cov_T = 1e-6 * Eigen::Matrix3d::Identity();
+		o.p_S = sc.p_S[i - 6];
+		o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
+		obs.push_back(o);
+	}
+	const SolveResult rc = solve_compute(coord, scn, roof, obs, false);
+	double floor_coord = 0;
+	for (int k = 3; k < 5; ++k)
+		floor_coord = std::max(floor_coord, pose_param(rc.vehicle_to_ts.sigma, k));
+	print_message("vehicle frame roll/pitch σ: network %.4f°, coordinates at 1 mm %.4f°\n", floor_net,
+		      floor_coord);
+	assert_true(floor_net <= 0.4 * floor_coord);
+	for (int k = 3; k < 6; ++k) {
+		print_message("extrinsic %s σ: network %.4f°, coordinates at 1 mm %.4f°\n", kPoseParamNames[k], sig[k],
+			      pose_param(rc.extrinsics.sigma, k));
+		assert_true(sig[k] < pose_param(rc.extrinsics.sigma, k));
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_derivatives),
+		cmocka_unit_test(test_exact_network),
+		cmocka_unit_test(test_network_coverage),
+		cmocka_unit_test(test_blunders_rejected),
+		cmocka_unit_test(test_not_determined),
+		cmocka_unit_test(test_gsi_raw_readings),
+		cmocka_unit_test(test_polar_csv_setups),
+		cmocka_unit_test(test_single_station_is_reduction),
+		cmocka_unit_test(test_calibration_from_network),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
