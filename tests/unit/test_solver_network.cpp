@@ -5,11 +5,16 @@
 // of 300 simulated surveys (with target centring), data snooping naming
 // the blunders' FILE:LINE, the messages of a network that is not
 // determined, the GSI and polar CSV readers of raw readings, a single
-// known station equal to the point-by-point reduction, and the calibration
+// known station equal to the point-by-point reduction, the same readings
+// against GNU GaMa's gama-local (tests/data/network), and the calibration
 // fed the network's joint covariance: its sigmas against the spread of 150
 // simulated calibrations, and the gain over coordinates at 1 mm per axis.
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -486,6 +491,159 @@ static void test_single_station_is_reduction(void **state)
 	}
 }
 
+// ---- against an established network adjustment: GNU GaMa's gama-local on
+// the same readings (tests/data/network/README.md): 2 and 3 free set-ups
+// on known floor marks, both faces, two rounds, with and without target
+// centring, and blunders.
+
+struct GamaRef {
+	std::map<std::string, std::array<double, 6>> points;    // x y z sx sy sz
+	std::vector<std::array<double, 3>> omega;               // ω, σ_ω (rad)
+	struct Obs {
+		int setup;
+		std::string id, kind;
+		double residual, redundancy, w;
+	};
+	std::vector<Obs> obs;
+	double sigma0 = 0;
+	int redundancy = 0;
+};
+
+static GamaRef read_ref(const std::string &path)
+{
+	GamaRef r;
+	std::ifstream in(path);
+	assert_true(in.good());
+	std::string line;
+	while (std::getline(in, line)) {
+		if (line.empty() || line[0] == '#')
+			continue;
+		std::vector<std::string> f;
+		std::stringstream ss(line);
+		std::string x;
+		while (std::getline(ss, x, ','))
+			f.push_back(x);
+		if (f[0] == "point")
+			r.points[f[1]] = {std::stod(f[2]), std::stod(f[3]), std::stod(f[4]), std::stod(f[5]),
+					  std::stod(f[6]), std::stod(f[7])};
+		else if (f[0] == "orientation")
+			r.omega.push_back({(double)std::stoi(f[1]), std::stod(f[3]), std::stod(f[4])});
+		else if (f[0] == "obs")
+			r.obs.push_back({std::stoi(f[1]), f[2], f[3], std::stod(f[4]), std::stod(f[5]), std::stod(f[6])});
+		else if (f[0] == "sigma0")
+			r.sigma0 = std::stod(f[1]);
+		else if (f[0] == "redundancy")
+			r.redundancy = std::stoi(f[1]);
+	}
+	return r;
+}
+
+static NetworkResult adjust_case(const std::string &survey, const std::string &known_csv, double centring_mm,
+				 bool snooping, RawSurvey *raw)
+{
+	const std::string D = "tests/data/network/";
+	survey_parse(D + survey, read_text_file(D + survey), 0.075, nullptr, CsvDialect(), raw);
+	std::vector<KnownPoint> known;
+	for (const SurveyPoint &p : xyz_csv_parse(D + known_csv, read_text_file(D + known_csv)))
+		known.push_back({p.id, p.xyz_m});
+	InstrumentModel im;
+	im.from_instrument = true;
+	im.sigma_hz_rad = im.sigma_v_rad = deg2rad(1.0 / 3600);
+	im.sigma_d_m = 0.001;
+	im.sigma_d_ppm = 1.5;
+	im.centring_m = centring_mm * 1e-3;
+	NetworkOptions no;
+	no.snooping = snooping;
+	return network_adjust(*raw, im, known, no);
+}
+
+static void test_against_gama(void **state)
+{
+	(void)state;
+	const struct {
+		const char *survey, *known, *ref;
+		double centring_mm;
+	} cases[] = {
+		{"case1.gsi", "case1.known.csv", "case1.ref.csv", 0},
+		{"case1.csv", "case1.known.csv", "case1.ref.csv", 0},
+		{"case2.gsi", "case2.known.csv", "case2.ref.csv", 0.5},
+		{"case3.csv", "case3.known.csv", "case3.ref.csv", 0.5},
+		{"case4.gsi", "case4.known.csv", "case4.ref.csv", 0.5},
+	};
+	for (const auto &c : cases) {
+		const GamaRef ref = read_ref(std::string("tests/data/network/") + c.ref);
+		RawSurvey raw;
+		const NetworkResult net = adjust_case(c.survey, c.known, c.centring_mm, false, &raw);
+		double dx = 0, ds = 0, dv = 0, dr = 0, dw = 0;
+		for (const auto &kv : ref.points) {
+			const int k = net.point_index(kv.first);
+			assert_true(k >= 0);
+			const NetPoint &p = net.points[(size_t)k];
+			for (int a = 0; a < 3; ++a) {
+				dx = std::max(dx, std::fabs(p.xyz_m(a) - kv.second[(size_t)a]));
+				const double s = std::sqrt(std::max(0.0, p.cov(a, a))), sr = kv.second[(size_t)a + 3];
+				if (sr > 0)
+					ds = std::max(ds, std::fabs(s / sr - 1));
+				else
+					assert_true(s == 0);
+			}
+		}
+		for (const auto &o : ref.omega) {
+			const NetSetupResult &su = net.setups[(size_t)o[0] - 1];
+			dx = std::max(dx, std::fabs(std::remainder(su.orientation_rad - o[1], 2 * kPi)) * 10.0);   // rad at 10 m
+			ds = std::max(ds, std::fabs(su.sigma_orientation_rad / o[2] - 1));
+		}
+		assert_int_equal(ref.obs.size(), raw.obs.size());
+		for (size_t i = 0; i < raw.obs.size(); ++i) {
+			const GamaRef::Obs &g = ref.obs[i];
+			assert_string_equal(g.id.c_str(), raw.obs[i].point.c_str());
+			assert_string_equal(g.kind.c_str(), obs_kind_name(raw.obs[i].kind));
+			assert_int_equal(g.setup, raw.obs[i].setup + 1);
+			const double scale = raw.obs[i].kind == ObsKind::Sd ? 1.0 : 206264.8;   // m, arc seconds
+			dv = std::max(dv, std::fabs(net.obs[i].residual - g.residual) * scale);
+			dr = std::max(dr, std::fabs(net.obs[i].redundancy - g.redundancy));
+			dw = std::max(dw, std::fabs(net.obs[i].w - g.w));
+		}
+		print_message("%-10s vs gama-local: coordinates %.1e m, sigmas %.2f %%, residuals %.1e (m or \"), "
+			      "redundancy numbers %.1e, w %.1e; sigma0 %.5f / %.5f, redundancy %d / %d\n",
+			      c.survey, dx, 100 * ds, dv, dr, dw, net.sigma0, ref.sigma0, net.redundancy, ref.redundancy);
+		// GaMa's coordinates converged to 0.2 µm; its sigmas and redundancy
+		// numbers moved by 0.08 % and 3e-4 between its last two runs.
+		// GaMa's coordinates converged to 0.2 µm; its sigmas and redundancy
+		// numbers moved by 0.08 % and 3e-4 between its last two runs.
+		assert_true(ds < 0.005);
+		assert_true(dw < 0.05);
+		assert_int_equal(net.redundancy, ref.redundancy);
+		assert_near(net.sigma0, ref.sigma0, 1e-4 * ref.sigma0, "sigma0");
+		if (c.centring_mm == 0) {
+			assert_true(dx < 2e-7);
+			assert_true(dv < 2e-5);   // m or arc seconds
+			assert_true(dr < 1e-4);
+		} else {
+			// With centring the readings of one target are correlated:
+			// the adjusted points agree to 0.05 of their sigma (0.4 mm);
+			// residuals follow them (12 µm is 0.5″ at 5 m), and a
+			// correlated reading's redundancy number is not GaMa's (its
+			// whitened observations, README.md), so neither is compared.
+			assert_true(dx < 2e-5);
+		}
+	}
+	// With data snooping, case 4's two blunders go, named by line: the 20″
+	// direction to 203 from R and the 5 mm distance to C2 from L.
+	RawSurvey raw;
+	const NetworkResult net = adjust_case("case4.gsi", "case4.known.csv", 0.5, true, &raw);
+	std::string notes;
+	for (const std::string &n : net.notes)
+		notes += n + "\n";
+	print_message("%s", notes.c_str());
+	// At most one false alarm besides (α0 = 0.001 per test, 336 readings).
+	assert_true(net.notes.size() >= 2 && net.notes.size() <= 3);
+	assert_contains(net.notes[0], ": hz of point 203 from set-up 2 (station R)");
+	assert_contains(net.notes[1], ": sd of point C2 from set-up 1 (station L)");
+	assert_contains(notes, "tests/data/network/case4.gsi:");
+	assert_near(net.sigma0, 1.0, 0.15, "sigma0 after snooping");
+}
+
 // ---- into the calibration
 
 static Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
@@ -608,6 +766,7 @@ int main(void)
 		cmocka_unit_test(test_gsi_raw_readings),
 		cmocka_unit_test(test_polar_csv_setups),
 		cmocka_unit_test(test_single_station_is_reduction),
+		cmocka_unit_test(test_against_gama),
 		cmocka_unit_test(test_calibration_from_network),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
