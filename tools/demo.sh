@@ -2,7 +2,8 @@
 # make demo: the whole calibration on one machine.
 #   lms511-sim (etc/demo/scene.yaml, time sped up) -> lmscald over TCP on
 #   loopback -> results log; the simulated total-station survey; lmscal solve;
-#   the recovered extrinsics next to the scene's truth.
+#   the recovered extrinsics next to the scene's truth; then the same van
+#   surveyed as raw readings from two free set-ups and solved again.
 # Exits 0 only when every parameter is within the tolerance the simulated
 # noise implies (4 reported sigmas plus a rounding floor).
 set -u
@@ -78,8 +79,32 @@ say "recovered extrinsics against the scene's truth"
 "$BUILDDIR/lms511-sim" --scene "$SCENE" --truth >"$OUT/truth.json" || exit 1
 python3 tools/compare-extrinsics.py "$OUT/solve.json" "$OUT/truth.json"
 cmp=$?
+
+# The survey as a surveyor measures it: raw readings from two free set-ups
+# either side of the van, both faces, two rounds, tied to three control
+# marks on the floor (tools/netsim.py from the scene's exact marks).
+say "the same van surveyed from two free set-ups in two faces (raw readings, one network)"
+awk '/^total_station:/{ts=1} ts && /^  sigma_m:/{sub(/sigma_m: .*/, "sigma_m: 0"); ts=0} {print}' \
+	"$SCENE" >"$OUT/scene-exact.yaml"
+"$BUILDDIR/lms511-sim" --scene "$OUT/scene-exact.yaml" --survey "$OUT/marks.csv" || exit 1
+printf 'K1,-0.5,-2.0,-1.74\nK2,8.0,1.4,-1.74\nK3,0.0,5.0,-1.74\n' >>"$OUT/marks.csv"
+python3 tools/netsim.py "$OUT/marks.csv" --setup L:3.0,-3.6,-1.74:1.6 --setup R:2.5,6.2,-1.74:1.6 \
+	--faces 2 --rounds 2 --sigma-hz-arcsec 1 --sigma-v-arcsec 1 --sigma-d-mm 1 --sigma-d-ppm 1.5 \
+	--centring-mm 0.5 --seed 7 --gsi "$OUT/survey-raw.gsi" --known K1,K2,K3 \
+	--known-out "$OUT/control.csv" || exit 1
+echo "$(grep -c '^\*11' "$OUT/survey-raw.gsi") observation blocks in $OUT/survey-raw.gsi, control marks in $OUT/control.csv"
+"$BUILDDIR/lmscal" solve --vehicle etc/demo/vehicle.yaml --scanner rear \
+	--survey "$OUT/survey-raw.gsi" --survey "$OUT/control.csv" --spheres "$OUT/results.jsonl" \
+	--report "$OUT/report-raw.html" | sed -n '/^survey network/,/^$/p'
+rc_raw=${PIPESTATUS[0]}
+"$BUILDDIR/lmscal" solve --vehicle etc/demo/vehicle.yaml --scanner rear \
+	--survey "$OUT/survey-raw.gsi" --survey "$OUT/control.csv" --spheres "$OUT/results.jsonl" \
+	--json >"$OUT/solve-raw.json"
+[ $rc_raw -eq 0 ] || echo "demo: lmscal solve (raw survey) exited $rc_raw"
+python3 tools/compare-extrinsics.py "$OUT/solve-raw.json" "$OUT/truth.json"
+cmp_raw=$?
 echo
-echo "report: $OUT/report.html   store: $OUT/store   log: $OUT/results.jsonl"
-[ $rc -eq 0 ] && [ $cmp -eq 0 ] && { echo "demo: OK"; exit 0; }
+echo "report: $OUT/report.html (raw survey: $OUT/report-raw.html)   store: $OUT/store   log: $OUT/results.jsonl"
+[ $rc -eq 0 ] && [ $cmp -eq 0 ] && [ $rc_raw -eq 0 ] && [ $cmp_raw -eq 0 ] && { echo "demo: OK"; exit 0; }
 echo "demo: FAILED"
 exit 1

@@ -19,6 +19,16 @@ precision:
   feature_sigma_m: 0.001
   covariance: a_priori
 
+# The total station of the raw survey (the demo's second solve, docs/method.md
+# §5): one reading's precision as the data sheet states it, and the target's
+# centring on its tribrach.  Used only for raw readings.
+instrument:
+  sigma_hz_arcsec: 1
+  sigma_v_arcsec: 1
+  sigma_d_mm: 1
+  sigma_d_ppm: 1.5
+  centring_mm: 0.5
+
 # The scene's roof (etc/demo/scene.yaml, vehicle frame): edges, widths and
 # the antenna marks above the corners' plane, checked on every solve.
 roof_geometry:

@@ -7,6 +7,8 @@
 #include "solve_inputs.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <ctime>
 #include <map>
 #include <set>
@@ -79,6 +81,46 @@ NetworkResult survey_network(const RawSurvey &raw, const VehicleConfig &veh,
 		(*survey)[p.id] = sp;
 	}
 	return net;
+}
+
+// The network's σ0 against its 99 % interval: outside, the instrument
+// block does not describe the survey (or a blunder is left).
+Check network_check(const NetworkResult &net, bool from_instrument)
+{
+	Check c;
+	c.name = "survey_sigma0";
+	c.basis = "two-sided 99% chi-square interval of the network's sigma0";
+	CheckItem it;
+	it.name = "survey sigma0";
+	it.value = net.sigma0;
+	if (net.redundancy <= 0) {
+		c.ok = true;
+		c.message = "survey network without redundancy: its sigma0 cannot be checked";
+		it.value = std::numeric_limits<double>::quiet_NaN();
+		it.ok = true;
+		c.items.push_back(it);
+		return c;
+	}
+	double lo, hi;
+	sigma0_bounds(net.redundancy, &lo, &hi);
+	// Weights derived from ts_sigma_m are an upper bound of a real
+	// instrument's scatter: only a σ0 above the interval says something.
+	c.ok = net.sigma0 <= hi && (net.sigma0 >= lo || !from_instrument);
+	char buf[400];
+	std::snprintf(buf, sizeof buf, "survey network sigma0 %.3f %s the 99%% interval [%.3f, %.3f] for redundancy %d%s",
+		      net.sigma0, net.sigma0 >= lo && net.sigma0 <= hi ? "inside" : "outside", lo, hi, net.redundancy,
+		      net.sigma0 > hi ? (from_instrument ? ": readings scatter more than the instrument block says"
+							 : ": readings scatter more than ts_sigma_m allows")
+		      : net.sigma0 >= lo ? ""
+		      : from_instrument ? ": readings scatter less than the instrument block says"
+					: " (weights from ts_sigma_m: give the vehicle file an instrument: block for the "
+					  "readings' own precision)");
+	c.message = buf;
+	it.lo = lo;
+	it.hi = hi;
+	it.ok = c.ok;
+	c.items.push_back(it);
+	return c;
 }
 
 // The joint covariance of the named points (m², 3n square): the network's
@@ -391,6 +433,8 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		const Eigen::MatrixXd joint = survey_joint_covariance(net, ids, veh.ts_sigma_m);
 		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window, &joint);
 		r.network = network_summary(raw, net);
+		r.checks.push_back(network_check(net, veh.instrument.from_instrument));
+		r.flagged = r.flagged || !r.checks.back().ok;
 	} else {
 		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
 	}

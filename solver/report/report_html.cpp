@@ -18,6 +18,7 @@
 
 #include "export.hpp"
 #include "frames.hpp"
+#include "report_network.hpp"
 #include "report_text.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
@@ -525,6 +526,7 @@ std::string report_html_solve(const SolveResult &r, const std::string &extra_htm
 	h += "<p>Grey: roof points; orange: antennas; blue circles: common points (sphere centres and "
 	     "the feature point, as the TS saw them) drawn at the sphere radius; red/green/blue: the "
 	     "scanner's x, y, z axes from the extrinsics; magenta: residual vectors, exaggerated.</p>\n";
+	h += report_network_html(r.network);
 	h += extra_html;
 
 	if (!r.points.empty()) {

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include "report_network.hpp"
+
 namespace lmscal {
 
 std::string fixed_text(double v, int decimals, bool sign, const char *missing)
@@ -167,6 +169,9 @@ void report_text_write(std::ostream &out, const SolveResult &r)
 			      r.sigma0, r.redundancy);
 		out << buf;
 	}
+	const std::string network = report_network_text(r.network);
+	if (!network.empty())
+		out << "\n" << network;
 	const std::string notes = report_text_input_notes(r);
 	if (!notes.empty())
 		out << "\n" << notes;
