@@ -19,10 +19,16 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "error.hpp"
 #include "frames.hpp"
 #include "network.hpp"
+#include "report_network.hpp"
+#include "report_text.hpp"
+#include "result_json.hpp"
 #include "solve.hpp"
+#include "solve_inputs.hpp"
 #include "stats.hpp"
 #include "survey_read.hpp"
 #include "vehicle.hpp"
@@ -644,8 +650,6 @@ static void test_against_gama(void **state)
 	assert_near(net.sigma0, 1.0, 0.15, "sigma0 after snooping");
 }
 
-// ---- into the calibration
-
 static Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 {
 	const Eigen::Vector3d a = angles_from_rotation(R);
@@ -658,6 +662,91 @@ static Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 	p.gamma_deg = wrap360(rad2deg(a(2)));
 	return p;
 }
+
+// ---- the whole command from files: the demo van's raw survey (case 2)
+// and the same readings with a 5 mm and a 20″ blunder (case 4, the same
+// noise), the scanner's side from the scene's truth.
+
+static std::string write_temp(const std::string &text)
+{
+	char path[] = "/tmp/test_solver_network_XXXXXX";
+	const int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	assert_int_equal(write(fd, text.data(), text.size()), (ssize_t)text.size());
+	close(fd);
+	return path;
+}
+
+static SolveResult solve_case(const std::string &survey, const std::string &points_csv)
+{
+	SolveOptions o;
+	o.vehicle_path = "etc/demo/vehicle.yaml";
+	o.scanner = "rear";
+	o.survey_paths = {"tests/data/network/" + survey, "tests/data/network/case2.known.csv"};
+	o.points_path = points_csv;
+	std::vector<std::string> warn;
+	return solve_from_files(o, &warn);
+}
+
+static void test_solve_from_raw_files(void **state)
+{
+	(void)state;
+	// The demo scene's truth (etc/demo/scene.yaml, lms511-sim --truth).
+	const Eigen::Vector3d O_v(1.6987, 1.3792, 0.0001), t_CS(2.4884, 0, -0.6819);
+	const Eigen::Matrix3d R_v = rotation_from_angles(deg2rad(359.5842), deg2rad(1.5698), deg2rad(0.4917));
+	const Eigen::Matrix3d R_CS = rotation_from_angles(deg2rad(358.4226), deg2rad(0.5101), deg2rad(268.7934));
+	std::string pts = "id,x,y,z\n";
+	for (const SurveyPoint &p : xyz_csv_parse("points.csv", read_text_file("tests/data/network/points.csv"))) {
+		if (p.id != "202" && p.id != "203" && p.id != "204")
+			continue;
+		const Eigen::Vector3d s = R_CS.transpose() * (R_v.transpose() * (p.xyz_m - O_v) - t_CS);
+		char buf[160];
+		std::snprintf(buf, sizeof buf, "%s,%.7f,%.7f,%.7f\n", p.id.c_str(), s.x(), s.y(), s.z());
+		pts += buf;
+	}
+	const std::string points_csv = write_temp(pts);
+	const SolveResult clean = solve_case("case2.gsi", points_csv);
+	const SolveResult blunder = solve_case("case4.gsi", points_csv);
+	unlink(points_csv.c_str());
+	assert_true(clean.network.present);
+	assert_int_equal(clean.network.setups.size(), 2);
+	// The blunders are rejected, named, and leave the extrinsics within 1σ
+	// of the survey without them.
+	int rejected = 0;
+	for (const NetObsSummary &o : blunder.network.observations)
+		rejected += o.rejected;
+	assert_true(rejected >= 2);
+	assert_contains(blunder.network.notes[0], "tests/data/network/case4.gsi:78: hz of point 203");
+	assert_contains(blunder.network.notes[1], "tests/data/network/case4.gsi:3: sd of point C2");
+	const Pose truth = pose_of(t_CS, R_CS);
+	for (int k = 0; k < 6; ++k) {
+		const double s = pose_param(clean.extrinsics.sigma, k);
+		const double moved = wrap180(pose_param(blunder.extrinsics.value, k) - pose_param(clean.extrinsics.value, k));
+		const double err = wrap180(pose_param(clean.extrinsics.value, k) - pose_param(truth, k));
+		print_message("%s: error %.4f (σ %.4f), moved by the blunders %.4f\n", kPoseParamNames[k], err, s, moved);
+		assert_true(std::fabs(moved) < s);
+		// The scanner side is exact here: the error is the survey's alone.
+		assert_true(std::fabs(err) < 4 * s);
+	}
+	// The JSON keeps the network, and reads back as written.
+	const nlohmann::json j = to_json(blunder);
+	assert_true(j.contains("network"));
+	assert_int_equal(j["network"]["observations"].size(), blunder.network.observations.size());
+	assert_true(j["network"]["observations"][0].contains("mdb"));
+	const SolveResult back = result_from_json(j);
+	assert_true(back.network.present);
+	assert_int_equal(back.network.redundancy, blunder.network.redundancy);
+	assert_near(back.network.observations[5].w, blunder.network.observations[5].w, 1e-12, "w read back");
+	assert_string_equal(back.network.notes[1].c_str(), blunder.network.notes[1].c_str());
+	// The text report names the rejections; the check of σ0 is there.
+	std::ostringstream text;
+	report_text_write(text, blunder);
+	assert_contains(text.str(), "rejected: tests/data/network/case4.gsi:78: hz of point 203");
+	assert_contains(text.str(), "survey_sigma0");
+	assert_contains(report_network_html(blunder.network), "hz (rejected)");
+}
+
+// ---- into the calibration
 
 static void test_calibration_from_network(void **state)
 {
@@ -767,6 +856,7 @@ int main(void)
 		cmocka_unit_test(test_polar_csv_setups),
 		cmocka_unit_test(test_single_station_is_reduction),
 		cmocka_unit_test(test_against_gama),
+		cmocka_unit_test(test_solve_from_raw_files),
 		cmocka_unit_test(test_calibration_from_network),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
