@@ -2,6 +2,7 @@
 # lmscal — top-level build. Plain GNU make, out of tree into $(BUILDDIR).
 #
 #   make            all binaries            make test     every test tier
+#   make unit       the unit tests alone    make e2e      the end-to-end scripts alone
 #   make check      tests under ASan/UBSan  make bench    performance figures
 #   make check-solver  the same, the solver sanitized too (slow: Eigen)
 #   make fuzz       libFuzzer, bounded      make demo     simulator -> daemon -> solver
@@ -115,7 +116,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run unit e2e check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run unit unit-run e2e e2e-run check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall clean
 all: $(BINS)
 
@@ -266,6 +267,17 @@ test-run:
 	wait $$c; c=$$?; if [ $$s -ne 0 ]; then wait $$s; s=$$?; fi; \
 	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver none && \
 		[ $$c -eq 0 ] && [ $$s -eq 0 ] && [ $$u -eq 0 ]
+
+# One tier alone, with the same runner (and so the same SKIP lines and
+# totals): the C and C++ unit tests, or every end-to-end script.
+unit: deps
+	@$(MAKE) --no-print-directory $(JOBS) unit-run
+unit-run: $(UNIT_BINS)
+	@tools/run-tests.sh $(BUILDDIR) --scripts none $(UNIT_BINS)
+e2e: deps
+	@$(MAKE) --no-print-directory $(JOBS) e2e-run
+e2e-run: all $(BUILDDIR)/bench/bench_inject
+	@tools/run-tests.sh $(BUILDDIR) --scripts all
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))

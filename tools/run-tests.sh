@@ -5,6 +5,16 @@
 # prints their totals.  Exits non-zero when anything failed.
 #   run-tests.sh --summary BUILDDIR SET...  — the totals of earlier runs.
 #
+# A skip is counted apart, never as a pass: a test that cannot run here
+# exits 77 (automake's code) after a line "SKIP: reason" (tests/e2e/lib.sh:
+# skip, skip_part for a part of a script, whose pass then counts as a
+# skip; skip_optional, "SKIP (optional): ", for one that does not apply by
+# design), and cmocka's skipped cases count likewise.  Each is listed as
+# "SKIP name: reason" after the tests, and the totals read "N passed, M
+# skipped, K failed".  Skips alone do not fail the run; with
+# LMSCAL_REQUIRE_ALL=1 (CI, as root, runs everything) a skip that is not
+# optional is a failure.
+#
 # SET chooses the scripts: all (the default), without-solver, with-solver or
 # none (the unit binaries alone).  A script that runs lmscal says so in a
 # line of its own, "# needs: lmscal".  make test runs the scripts without the
@@ -58,37 +68,70 @@ if [ "${1:-}" = --one ]; then
 	fi
 	s=$(( $(date +%s) - t0 ))
 	[ $rc -eq 124 ] && echo "killed after the time limit of this kind of test" >> "$log"
+	# The reasons of its skips, one "SKIP name: reason" line each; "(optional)"
+	# after SKIP marks the ones LMSCAL_REQUIRE_ALL=1 accepts.
+	sed -n "s/^SKIP\( (optional)\)\{0,1\}: \(.*\)/SKIP\1 $name: \2/p" "$log" > "$R/$name.skip"
+	sed -n "s/^\[  SKIPPED \] \([a-zA-Z_][a-zA-Z0-9_]*\)\$/SKIP $name: \1 (skipped by the test)/p" "$log" |
+		sort -u >> "$R/$name.skip"
+	sk=0
 	if [ "$kind" = unit ]; then
 		p=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END {print s+0}')
 		f=$(sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END {print s+0}')
-		# a crash or a time-out counts as one failed test when cmocka said nothing
-		if [ $rc -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
+		sk=$(sed -n 's/^\[  SKIPPED \] \([0-9]*\) test.*/\1/p' "$log" | awk '{s+=$1} END {print s+0}')
+		if [ $rc -eq 77 ] && [ "$f" -eq 0 ]; then
+			# the whole binary: it could not run its cases here
+			p=0; [ "$sk" -gt 0 ] || sk=1
+		elif [ $rc -ne 0 ] && [ "$f" -eq 0 ]; then
+			# a crash or a time-out counts as one failed test when cmocka said nothing
+			f=1
+		fi
 	else
 		p=0; f=0
-		if [ $rc -eq 0 ]; then p=1; else f=1; fi
+		if [ $rc -eq 77 ]; then sk=1
+		elif [ $rc -ne 0 ]; then f=1
+		elif [ -s "$R/$name.skip" ]; then
+			# passed, but a part of it did not run
+			sk=1; sed -i 's/$/ (the rest passed)/' "$R/$name.skip"
+		else p=1; fi
 	fi
-	echo "$kind $name $rc $p $f $s" > "$R/$name.res"
-	[ $rc -eq 0 ] && verdict=PASS || verdict="FAIL (exit $rc)"
+	if [ "$sk" -gt 0 ] && [ ! -s "$R/$name.skip" ]; then
+		echo "SKIP $name: exit $rc, no reason given" > "$R/$name.skip"
+	fi
+	verdict=PASS
+	if [ "$f" -gt 0 ]; then
+		verdict="FAIL (exit $rc)"
+	elif [ "$sk" -gt 0 ]; then
+		verdict=SKIP
+		if [ "${LMSCAL_REQUIRE_ALL:-}" = 1 ] && grep -qv '^SKIP (optional) ' "$R/$name.skip"; then
+			verdict="FAIL (a skip, and LMSCAL_REQUIRE_ALL=1 requires it to run)"
+			f=$sk; sk=0
+			sed -i '/^SKIP (optional) /!s/^SKIP \([^:]*\): /FAIL \1: skipped, under LMSCAL_REQUIRE_ALL=1: /' "$R/$name.skip"
+		fi
+	fi
+	echo "$kind $name $rc $p $f $sk $s" > "$R/$name.res"
 	{
 		flock 9
 		echo "=== $kind: $t"
 		cat "$log"
 		echo "=== $kind $verdict: $t ($s s)"
+		sed 's/^/    /' "$R/$name.skip"
 	} 9>> "$BUILDDIR/test-output.lock"
 	exit 0
 fi
 
 if [ "${1:-}" = --summary ]; then
 	B=$2; shift 2
-	bad=0; p=0; f=0; ep=0; ef=0
+	bad=0; p=0; f=0; ep=0; ef=0; k=0; ek=0
 	for s in "$@"; do
-		if [ -r "$B/test-totals.$s" ] && read -r a b c d w < "$B/test-totals.$s"; then
+		if [ -r "$B/test-totals.$s" ] && read -r a b c d w x y < "$B/test-totals.$s"; then
 			p=$((p + a)); f=$((f + b)); ep=$((ep + c)); ef=$((ef + d))
+			k=$((k + ${x:-0})); ek=$((ek + ${y:-0}))
+			cat "$B/test-skips.$s" 2>/dev/null
 		else
 			echo "run-tests: no totals of the $s set"; bad=1
 		fi
 	done
-	echo "unit tests: $p passed, $f failed; e2e scripts: $ep passed, $ef failed (sets: $*)"
+	echo "unit tests: $p passed, $k skipped, $f failed; e2e scripts: $ep passed, $ek skipped, $ef failed (sets: $*)"
 	[ $bad -eq 0 ] && [ $f -eq 0 ] && [ $ef -eq 0 ]
 	exit $?
 fi
@@ -106,7 +149,7 @@ without-solver)
 	export LMSCAL_SOLVER ;;
 *) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver or none"; exit 2 ;;
 esac
-rm -f "$BUILDDIR/test-totals.$set_name"
+rm -f "$BUILDDIR/test-totals.$set_name" "$BUILDDIR/test-skips.$set_name"
 
 # The real device recordings: the repository's unmodified copy (checked
 # against the checksums of their README) unless the caller points elsewhere.
@@ -157,8 +200,9 @@ t0=$(date +%s)
 cut -d' ' -f2- "$R/order" | xargs -P "$jobs" -L 1 sh "$0" --one "$R"
 wall=$(( $(date +%s) - t0 ))
 
-pass=0; fail=0; e2e_pass=0; e2e_fail=0; failed=""
+pass=0; fail=0; skip=0; e2e_pass=0; e2e_fail=0; e2e_skip=0; failed=""
 : > "$R/times"
+: > "$R/skips"
 while read -r s kind t; do
 	name=$(basename "$t")
 	if [ ! -f "$R/$name.res" ]; then
@@ -166,20 +210,25 @@ while read -r s kind t; do
 		[ "$kind" = unit ] && fail=$((fail + 1)) || e2e_fail=$((e2e_fail + 1))
 		continue
 	fi
-	read -r kind name rc p f secs < "$R/$name.res"
+	read -r kind name rc p f k secs < "$R/$name.res"
 	echo "$name $secs" >> "$R/times"
 	if [ "$kind" = unit ]; then
-		pass=$((pass + p)); fail=$((fail + f))
+		pass=$((pass + p)); fail=$((fail + f)); skip=$((skip + k))
 	else
-		e2e_pass=$((e2e_pass + p)); e2e_fail=$((e2e_fail + f))
+		e2e_pass=$((e2e_pass + p)); e2e_fail=$((e2e_fail + f)); e2e_skip=$((e2e_skip + k))
 	fi
-	[ "$rc" -eq 0 ] || failed="$failed $name"
+	[ "$f" -eq 0 ] || failed="$failed $name"
+	if [ "$k" -ne 0 ] || grep -q '^FAIL ' "$R/$name.skip" 2>/dev/null; then
+		cat "$R/$name.skip" >> "$R/skips"
+	fi
 done < "$R/order"
 cp "$R/times" "$times" 2>/dev/null
+cp "$R/skips" "$BUILDDIR/test-skips.$set_name" 2>/dev/null
 
 echo "run-tests ($set_name): $wall s wall for $n tests, $jobs at a time"
-echo "unit tests: $pass passed, $fail failed; e2e scripts: $e2e_pass passed, $e2e_fail failed"
-echo "$pass $fail $e2e_pass $e2e_fail $wall" > "$BUILDDIR/test-totals.$set_name"
+cat "$R/skips"
+echo "unit tests: $pass passed, $skip skipped, $fail failed; e2e scripts: $e2e_pass passed, $e2e_skip skipped, $e2e_fail failed"
+echo "$pass $fail $e2e_pass $e2e_fail $wall $skip $e2e_skip" > "$BUILDDIR/test-totals.$set_name"
 if [ -n "$failed" ]; then
 	echo "FAILED:$failed"
 	exit 1

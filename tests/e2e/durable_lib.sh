@@ -11,12 +11,13 @@
 # tone.  So the set of heard locks is a subset of the "saved" lines, and
 # the check is that every "saved" id is in a file as a locked record.
 #
-# Sourced after setting DUR_TMPFS_SIZE (e.g. 512k).  Needs root; skips with
-# a message otherwise.
+# Sourced after setting DUR_TMPFS_SIZE (e.g. 512k).  Needs root; skips
+# (exit 77, with the reason) otherwise.
 set -u
 if [ -z "${LMSCAL_IN_NS:-}" ]; then
-	[ "$(id -u)" -eq 0 ] || { echo "SKIP: needs root for unshare -m and tmpfs"; exit 0; }
-	unshare -m true 2>/dev/null || { echo "SKIP: unshare -m not permitted here"; exit 0; }
+	# lib.sh, with its skip(), is sourced only inside the namespace
+	[ "$(id -u)" -eq 0 ] || { echo "SKIP: needs root for unshare -m and tmpfs"; exit 77; }
+	unshare -m true 2>/dev/null || { echo "SKIP: unshare -m not permitted here"; exit 77; }
 	LMSCAL_IN_NS=1 exec unshare -m sh "$0" "$@"
 fi
 . tests/e2e/daemon_common.sh
@@ -27,14 +28,14 @@ mkdir -p "$MNT"
 if [ -n "${DUR_EXT4:-}" ]; then
 	# An ext4 image on a loop device, errors=remount-ro: the kernel turns
 	# it read-only under the daemon's open file on the first error.
-	command -v mkfs.ext4 >/dev/null 2>&1 || { echo "SKIP: mkfs.ext4 not installed"; exit 0; }
+	need_cmd mkfs.ext4
 	IMG=$T/ext4.img
 	truncate -s 16M "$IMG" && mkfs.ext4 -q -F "$IMG" || fail "cannot make an ext4 image"
 	mount -o loop,errors=remount-ro "$IMG" "$MNT" 2>/dev/null ||
-		{ echo "SKIP: cannot mount a loop device here"; exit 0; }
+		skip "cannot mount a loop device here"
 else
 	mount -t tmpfs -o "size=${DUR_TMPFS_SIZE:-1m},mode=0755" tmpfs "$MNT" ||
-		{ echo "SKIP: cannot mount a tmpfs"; exit 0; }
+		skip "cannot mount a tmpfs"
 fi
 # Unmounted before the temp dir is removed (the EXIT trap of
 # daemon_common.sh removes it; the namespace ends with this shell anyway).

@@ -6,7 +6,7 @@
 #
 # It gives each script a temporary directory of its own ($T, removed on exit
 # unless KEEP is set), background processes that the EXIT trap always stops
-# by their own pids, one fail() / ok() / skip(), and waits on events — a line
+# by their own pids, one fail() / ok() / skip() / skip_part(), and waits on events — a line
 # in a log, a notify message, a file — each bounded by a deadline, instead of
 # fixed sleeps.  Scripts may run side by side (tools/run-tests.sh does): $T is
 # unique and every listening socket uses port 0.
@@ -50,8 +50,18 @@ fail() {
 	exit 1
 }
 ok() { echo "ok: $*"; }
-# skip REASON: the script cannot run here (a missing tool); exit 0.
-skip() { echo "SKIP: $*"; exit 0; }
+# skip REASON: the script cannot run here (a missing tool, no root): says
+# why and exits 77, automake's code for a skip, which tools/run-tests.sh
+# counts as skipped, never as passed.
+skip() { echo "SKIP: $*"; exit 77; }
+# skip_part REASON: one part of the script cannot run here; the rest goes
+# on.  The "SKIP: " line is what the runner reads: a script that passes
+# with one is counted as skipped, with the reason.
+skip_part() { echo "SKIP: $*"; }
+# skip_optional REASON: the script does not apply here by design (a
+# sanitized build, a tool that is not part of the project): a skip that
+# LMSCAL_REQUIRE_ALL=1 (CI) accepts too.  The others fail there.
+skip_optional() { echo "SKIP (optional): $*"; exit 77; }
 
 # For scripts that go on after a failed check to report them all: bad()
 # counts a failure, checks_end exits 1 if any.  fail() is for what leaves

@@ -79,13 +79,13 @@ if [ "$(id -u)" -eq 0 ] && unshare -m true 2>/dev/null; then
 		timeout 10 '$LMSCALD' -n -c '$T/c3.yaml' 2> '$T/err'; echo \$? > '$T/rc'
 		timeout 10 '$LMSCALD' -c '$T/c3.yaml' 2> '$T/err2'; echo \$? >> '$T/rc'"
 	if [ "$(cat "$T/rc")" = skip ]; then
-		echo "SKIP: read-only results dir (no read-only bind mount here)"
+		skip_part "read-only results dir (no read-only bind mount here)"
 	else
 		[ "$(tr '\n' ' ' < "$T/rc")" = "1 1 " ] || { cat "$T/err" "$T/err2"; fail "read-only results dir: exits $(tr '\n' ' ' < "$T/rc"), want 1 1"; }
 		grep -q 'Read-only file system' "$T/err" || { cat "$T/err"; fail "-n: EROFS not named"; }
 		ok "-n refuses a read-only results dir, as the start does"
 	fi
 else
-	echo "SKIP: read-only results dir (needs root and unshare -m)"
+	skip_part "read-only results dir (needs root and unshare -m)"
 fi
 echo PASS

@@ -7,7 +7,7 @@
 set -u
 . tests/e2e/daemon_common.sh
 need_cmd valgrind
-case "$BUILDDIR" in *san*) skip "sanitizer build (valgrind cannot run it)" ;; esac
+case "$BUILDDIR" in *san*) skip_optional "sanitizer build (valgrind cannot run it)" ;; esac
 
 # the shared scene; S3 leaves at 2 s, so a track also ends during the run
 scene "$T/scene.yaml" S3.leave_s=2

@@ -8,13 +8,14 @@
 # time, and WATCHDOG=1 must keep coming at least once per WATCHDOG_USEC
 # (measured on a datagram socket standing in for $NOTIFY_SOCKET).
 # Needs root (unshare, mount) and python3 (the silent name server and the
-# notify socket); skipped with a message otherwise.
+# notify socket); skipped (exit 77, with the reason) otherwise.
 set -u
 if [ -z "${LMSCAL_IN_NS:-}" ]; then
-	[ "$(id -u)" -eq 0 ] || { echo "SKIP: needs root for unshare -m -n"; exit 0; }
-	command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 0; }
-	command -v ip >/dev/null 2>&1 || { echo "SKIP: ip (iproute2) not installed"; exit 0; }
-	unshare -m -n true 2>/dev/null || { echo "SKIP: unshare -m -n not permitted here"; exit 0; }
+	# lib.sh, with its skip(), is sourced only inside the namespaces
+	[ "$(id -u)" -eq 0 ] || { echo "SKIP: needs root for unshare -m -n"; exit 77; }
+	command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 77; }
+	command -v ip >/dev/null 2>&1 || { echo "SKIP: ip (iproute2) not installed"; exit 77; }
+	unshare -m -n true 2>/dev/null || { echo "SKIP: unshare -m -n not permitted here"; exit 77; }
 	LMSCAL_IN_NS=1 exec unshare -m -n sh "$0" "$@"
 fi
 . tests/e2e/daemon_common.sh

@@ -28,8 +28,7 @@ echo "ok: restarted without a start limit, every ${rs} s at most"
 
 if ! timeout 60 systemd-analyze security --offline=yes "$tmp/lmscald.service" > "$tmp/sec" 2>&1; then
 	if grep -q "unrecognized option\|Unknown option" "$tmp/sec"; then
-		echo "SKIP: this systemd-analyze has no --offline"
-		exit 0
+		skip "this systemd-analyze has no --offline"
 	fi
 fi
 line=$(grep "Overall exposure level" "$tmp/sec")

@@ -9,7 +9,7 @@
 . tests/e2e/lib.sh
 # make check runs the scripts with a sanitized daemon and simulator and the
 # regular build's solver: its build directory has no solver to install.
-[ "$LMSCAL" = "$BUILDDIR/lmscal" ] || skip "the solver is not built in $BUILDDIR (make check): make test installs"
+[ "$LMSCAL" = "$BUILDDIR/lmscal" ] || skip_optional "the solver is not built in $BUILDDIR (make check): make test installs"
 D=$T/stage
 mkdir "$D" || fail "no staging directory"
 M="make --no-print-directory BUILDDIR=$BUILDDIR DESTDIR=$D PREFIX=/opt/lmscal SYSCONFDIR=/opt/lmscal/etc"

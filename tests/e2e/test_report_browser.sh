@@ -21,8 +21,8 @@ for c in chromium chromium-browser; do
 	command -v "$c" >/dev/null 2>&1 && { CHROMIUM=$c; break; }
 done
 if [ -z "$CHROMIUM" ]; then
-	echo "SKIP: test_report_browser.sh: chromium not installed (Debian package chromium)"
-	exit 0
+	echo "SKIP: chromium not installed (Debian package chromium)"
+	exit 77
 fi
 T=$(mktemp -d /tmp/lmscal-browser-e2e.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT

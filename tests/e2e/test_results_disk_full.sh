@@ -8,7 +8,7 @@
 # SIGKILL: every lock that was heard is in the log afterwards.
 DUR_TMPFS_SIZE=512k
 . tests/e2e/durable_lib.sh
-command -v python3 >/dev/null 2>&1 || { echo "SKIP: python3 not installed"; exit 0; }
+need_cmd python3
 # STATUS= lines, to see the held records named there.
 start_notify 120
 write_cycle_scene 30 4

@@ -18,7 +18,7 @@ dur_start "$T/cfg.yaml"
 wait_for 15 at_least 2 'locked: saved in' "$T/daemon.err" || fail "no locks saved"
 
 dev=$(basename "$(findmnt -n -o SOURCE "$MNT")")
-[ -w "/sys/fs/ext4/$dev/trigger_fs_error" ] || { echo "SKIP: no ext4 trigger_fs_error in this kernel"; exit 0; }
+[ -w "/sys/fs/ext4/$dev/trigger_fs_error" ] || skip "no ext4 trigger_fs_error in this kernel"
 echo "lmscal test: read-only from here" > "/sys/fs/ext4/$dev/trigger_fs_error"
 n0=$(n_saved)
 wait_for 30 has 'locked but NOT SAVED' "$T/daemon.err" || fail "a lock on a read-only disk was not reported"

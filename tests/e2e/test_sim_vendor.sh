@@ -7,14 +7,16 @@
 # not part of this project: the test skips unless LMSCAL_SICK_SCAN_XD
 # names a directory holding its sick_generic_caller and
 # LMSCAL_SICK_SCAN_XD_SRC its source tree (for launch/sick_lms_5xx.launch).
+# Its skip is optional (not a failure under LMSCAL_REQUIRE_ALL=1): the
+# driver is not part of this project, nor of CI.
 set -u
 BUILDDIR=${BUILDDIR:-build}
 SIM=$BUILDDIR/lms511-sim
 XD=${LMSCAL_SICK_SCAN_XD:-}
 XD_SRC=${LMSCAL_SICK_SCAN_XD_SRC:-}
 if [ -z "$XD" ] || [ ! -x "$XD/sick_generic_caller" ] || [ ! -f "$XD_SRC/launch/sick_lms_5xx.launch" ]; then
-	echo "SKIP: the vendor's driver is not installed (LMSCAL_SICK_SCAN_XD, LMSCAL_SICK_SCAN_XD_SRC)"
-	exit 0
+	echo "SKIP (optional): the vendor's driver is not installed (LMSCAL_SICK_SCAN_XD, LMSCAL_SICK_SCAN_XD_SRC)"
+	exit 77
 fi
 [ -x "$SIM" ] || { echo "FAIL: $SIM not built"; exit 1; }
 T=$(mktemp -d /tmp/lmscal-vendor.XXXXXX) || exit 1

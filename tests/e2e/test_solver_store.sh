@@ -105,7 +105,7 @@ if command -v check_urdf >/dev/null 2>&1; then
 	check_urdf "$T/urdf" >"$T/urdf.check" 2>&1 || fail "check_urdf refuses the export: $(cat "$T/urdf.check")"
 	grep -q 'child(1):  rear' "$T/urdf.check" || fail "check_urdf: $(cat "$T/urdf.check")"
 else
-	echo "SKIP: check_urdf not installed (Debian package liburdfdom-tools)"
+	skip_part "check_urdf not installed (Debian package liburdfdom-tools)"
 fi
 grep -q 'flagged' "$T/urdf.err" || fail "exporting a flagged version gives no warning"
 run export --store "$S" --scanner rear --format yaml | grep -q '^version: 11$' || fail "yaml version"
