@@ -128,9 +128,10 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 		case TRACK_FINAL:
 			p->st.fixes++;
 			log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu64 " final (%s), %s: x %.4f y %.4f z %.4f m, %u scans",
-			        p->name, id, ev->end == TRACK_END_ABSENT ? "left" : "stopped",
+			        p->name, id,
+			        ev->end == TRACK_END_ABSENT ? "left" : ev->end == TRACK_END_MOVED ? "moved" : "stopped",
 			        track_quality_str(f->quality), f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
-			if (ev->end == TRACK_END_ABSENT && p->ctx->beep)
+			if ((ev->end == TRACK_END_ABSENT || ev->end == TRACK_END_MOVED) && p->ctx->beep)
 				beep_play(p->ctx->beep, BEEP_LOST, mono_s);
 			break;
 		}

@@ -759,6 +759,7 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 		switch (ev->end) {
 		case TRACK_END_ABSENT:   end = "absent"; break;
 		case TRACK_END_SHUTDOWN: end = "shutdown"; break;
+		case TRACK_END_MOVED:    end = "moved"; break;
 		case TRACK_END_NONE:     break;
 		default:
 			log_msg(LOG_ERR, TAG, "sphere %" PRIu64 ": unknown end %d, \"end\" left out",

@@ -3,6 +3,10 @@
  * track.c — per-scan circle fits -> sphere tracks -> fixes (track.h,
  * docs/method.md §4).
  *
+ * Change detection (change_test, below): a locked track holds each scan
+ * back from its fix for TRACK_HOLD_SCANS scans and tests it against the
+ * fused profile; a move ends the fix with the scans before it ("moved").
+ *
  * Association: each scan's fits join the nearest live track within
  * assoc_dist_m (greedy by distance, one fit per track per scan; distance
  * measured on the arc's apex range and the centre across the beam, see
@@ -33,6 +37,7 @@
  * logging and beeping (the daemon).
  */
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #include "circlefit.h"
 #include "track.h"
@@ -176,6 +181,7 @@ void track_init(struct tracker *t, const struct track_params *p, uint32_t first_
 	t->n_fits_dropped = 0;
 	t->n_events_deferred = 0;
 	t->n_merged = 0;
+	t->n_moved = 0;
 	t->sigma_r_m = 0.0;
 	memset(t->n_refused, 0, sizeof t->n_refused);
 }
@@ -566,18 +572,43 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 	return 0;
 }
 
-/* Adds the scan's ranges on the track's beams to the profile.  f is the
- * fit that joined the track this scan (its beams count as "on the arc"),
- * or NULL when the sphere is present without a fit.  A range more than
+/* Adds one range to profile beam k (rng 0: no return there); on_arc: the
+ * beam is on the fitted arc this scan.  A range more than
  * TRACK_PROFILE_CLIP_SIGMAS from its beam's mean (once the beam has
  * TRACK_PROFILE_CLIP_AFTER ranges) is skipped: something passed through. */
-static void profile_add(struct track_slot *s, const struct detect_result *r, const struct detect_fit *f)
+static void profile_add_beam(struct track_slot *s, int k, double rng, int on_arc)
 {
-	if (!s->prof_ok || r->start_1e4deg != s->prof_start_1e4deg ||
-	    r->step_1e4deg != s->prof_step_1e4deg) {
-		s->prof_ok = 0; /* beams no longer see the same points */
+	if (on_arc)
+		s->prof_in_arc[k]++;
+	if (!(rng > 0.0))
 		return;
+	uint32_t c = s->prof_cnt[k];
+	if (c >= TRACK_PROFILE_CLIP_AFTER) {
+		/* |rng − m| > K·sd + c0, without the square root */
+		double m = s->prof_sum[k] / c;
+		double var = fmax(s->prof_sq[k] / c - m * m, 0.0);
+		double e = fabs(rng - m) - TRACK_PROFILE_CLIP_M;
+		if (e > 0.0 && e * e > TRACK_PROFILE_CLIP_SIGMAS * TRACK_PROFILE_CLIP_SIGMAS * var)
+			return;
 	}
+	s->prof_sum[k] += rng;
+	s->prof_sq[k] += rng * rng;
+	s->prof_cnt[k]++;
+}
+
+/* Whether the scan's beams are the profile's (same telegram geometry). */
+static int profile_geometry_same(const struct track_slot *s, const struct detect_result *r)
+{
+	return s->prof_ok && r->start_1e4deg == s->prof_start_1e4deg && r->step_1e4deg == s->prof_step_1e4deg;
+}
+
+/* Widens the fitted extent by the fit f (NULL: none) and gives the
+ * profile beams a scan adds to: only those near where the arc has been
+ * (the others never qualify), that exist in the telegram.  k1 < k0 when
+ * there are none. */
+static void profile_window(struct track_slot *s, const struct detect_result *r, const struct detect_fit *f,
+                           int *k0, int *k1)
+{
 	if (f) {
 		int lo = f->first_beam - s->prof_base, hi = f->last_beam - s->prof_base;
 		if (lo < s->prof_lo)
@@ -585,33 +616,33 @@ static void profile_add(struct track_slot *s, const struct detect_result *r, con
 		if (hi > s->prof_hi)
 			s->prof_hi = hi;
 	}
-	/* Only beams near where the arc has been: the others never qualify. */
-	int k0 = s->prof_lo - TRACK_PROFILE_MARGIN, k1 = s->prof_hi + TRACK_PROFILE_MARGIN;
-	if (k0 < 0)
-		k0 = 0;
-	if (k1 > TRACK_PROFILE_BEAMS - 1)
-		k1 = TRACK_PROFILE_BEAMS - 1;
+	int a = s->prof_lo - TRACK_PROFILE_MARGIN, b = s->prof_hi + TRACK_PROFILE_MARGIN;
+	if (a < 0)
+		a = 0;
+	if (b > TRACK_PROFILE_BEAMS - 1)
+		b = TRACK_PROFILE_BEAMS - 1;
+	if (a < -s->prof_base)
+		a = -s->prof_base;
+	if (b > r->n_beams - 1 - s->prof_base)
+		b = r->n_beams - 1 - s->prof_base;
+	*k0 = a;
+	*k1 = b;
+}
+
+/* Adds the scan's ranges on the track's beams to the profile.  f is the
+ * fit that joined the track this scan (its beams count as "on the arc"),
+ * or NULL when the sphere is present without a fit. */
+static void profile_add(struct track_slot *s, const struct detect_result *r, const struct detect_fit *f)
+{
+	if (!profile_geometry_same(s, r)) {
+		s->prof_ok = 0; /* beams no longer see the same points */
+		return;
+	}
+	int k0, k1;
+	profile_window(s, r, f, &k0, &k1);
 	for (int k = k0; k <= k1; k++) {
 		int beam = s->prof_base + k;
-		if (beam < 0 || beam >= r->n_beams)
-			continue;
-		if (f && beam >= f->first_beam && beam <= f->last_beam)
-			s->prof_in_arc[k]++;
-		double rng = r->range_m[beam];
-		if (!(rng > 0.0))
-			continue;
-		uint32_t c = s->prof_cnt[k];
-		if (c >= TRACK_PROFILE_CLIP_AFTER) {
-			/* |rng − m| > K·sd + c0, without the square root */
-			double m = s->prof_sum[k] / c;
-			double var = fmax(s->prof_sq[k] / c - m * m, 0.0);
-			double e = fabs(rng - m) - TRACK_PROFILE_CLIP_M;
-			if (e > 0.0 && e * e > TRACK_PROFILE_CLIP_SIGMAS * TRACK_PROFILE_CLIP_SIGMAS * var)
-				continue;
-		}
-		s->prof_sum[k] += rng;
-		s->prof_sq[k] += rng * rng;
-		s->prof_cnt[k]++;
+		profile_add_beam(s, k, r->range_m[beam], f && beam >= f->first_beam && beam <= f->last_beam);
 	}
 }
 
@@ -734,7 +765,7 @@ static int fused(const struct tracker *t, const struct track_slot *s, double pos
 
 static int track_is_standing(const struct track_slot *s)
 {
-	return s->n_all > 0 && s->n_fg < TRACK_FG_MIN_SHARE * s->n_all;
+	return !s->born_moved && s->n_all > 0 && s->n_fg < TRACK_FG_MIN_SHARE * s->n_all;
 }
 
 /* Runs the lock tests (see the top of this file) in order of cost and
@@ -848,6 +879,9 @@ static void make_fix(const struct tracker *t, struct track_slot *s, struct track
 			for (int k = 0; k < 3; k++)
 				sig[k] = hypot(sig[k], s->spot_dp[k]);
 	}
+	/* the circle the change test takes its range gradients at */
+	s->chg_ref_ok = from_profile;
+	memcpy(s->chg_ref, pos, sizeof s->chg_ref);
 	double S = r < R ? sqrt(R * R - r * r) : 0.0;
 	double sigma_r = sig[2];
 	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
@@ -889,14 +923,33 @@ static void make_fix(const struct tracker *t, struct track_slot *s, struct track
 		f->quality = TRACK_GOOD;
 }
 
-static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, double now_s,
-                     const struct detect_result *r, const struct detect_fit *f)
+/* What a fit gives its track (slot_add), kept in the form a held scan
+ * stores it. */
+static void held_from_fit(const struct track_slot *s, const struct detect_fit *f, struct track_held *h)
 {
-	double rel[3] = {f->xc_m - s->x0_m, f->zc_m - s->z0_m, f->r_m - s->r0_m};
-	/* Every fit's ranges go into the profile: choosing scans by how their
-	 * own fit came out would select on the noise and bias the mean ranges
-	 * (measured: +0.5 mm in z at 4.5 m with a 3-scale window). */
-	profile_add(s, r, f);
+	h->has_fit = 1;
+	h->rel[0] = f->xc_m - s->x0_m;
+	h->rel[1] = f->zc_m - s->z0_m;
+	h->rel[2] = f->r_m - s->r0_m;
+	h->n_points = (int16_t)f->n_points;
+	h->rms_m = (float)f->rms_m;
+	h->var[0] = (float)f->cov[0][0];
+	h->var[1] = (float)f->cov[1][1];
+	h->var[2] = (float)f->cov[2][2];
+	h->fg_frac = (float)f->fg_frac;
+	h->occl_first = f->occl_first != 0;
+	h->occl_last = f->occl_last != 0;
+	h->seg_first = (int16_t)f->seg_first_beam;
+	h->seg_last = (int16_t)f->seg_last_beam;
+	h->arc_lo = (int16_t)(f->first_beam - s->prof_base);
+	h->arc_hi = (int16_t)(f->last_beam - s->prof_base);
+}
+
+/* Fuses one fit into the track: the ring (or the running sums beyond
+ * it) and the evidence counters. */
+static void fuse_fit(struct tracker *t, struct track_slot *s, const struct track_held *h)
+{
+	const double *rel = h->rel;
 	if (s->n_ring < TRACK_MAX_SAMPLES) {
 		s->dx[s->n_ring] = (float)rel[0];
 		s->dz[s->n_ring] = (float)rel[1];
@@ -916,30 +969,138 @@ static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, 
 		}
 	}
 	s->n_all++;
-	s->sum_points += f->n_points;
-	s->sum_rms += f->rms_m;
-	s->sum_var_x += f->cov[0][0];
-	s->sum_var_z += f->cov[1][1];
-	s->sum_var_r += f->cov[2][2];
-	s->n_fg += f->fg_frac >= TRACK_FG_MIN_FRAC;
-	s->n_occl += f->occl_first || f->occl_last;
-	if (f->occl_first) {
+	s->sum_points += h->n_points;
+	s->sum_rms += h->rms_m;
+	s->sum_var_x += h->var[0];
+	s->sum_var_z += h->var[1];
+	s->sum_var_r += h->var[2];
+	s->n_fg += h->fg_frac >= TRACK_FG_MIN_FRAC;
+	s->n_occl += h->occl_first || h->occl_last;
+	if (h->occl_first) {
 		s->n_occl_first++;
-		s->sum_occl_first += f->seg_first_beam;
+		s->sum_occl_first += h->seg_first;
 	} else {
 		s->n_free_first++;
-		s->sum_free_first += f->seg_first_beam;
+		s->sum_free_first += h->seg_first;
 	}
-	if (f->occl_last) {
+	if (h->occl_last) {
 		s->n_occl_last++;
-		s->sum_occl_last += f->seg_last_beam;
+		s->sum_occl_last += h->seg_last;
 	} else {
 		s->n_free_last++;
-		s->sum_free_last += f->seg_last_beam;
+		s->sum_free_last += h->seg_last;
+	}
+	s->since_eval++;
+}
+
+/* Fuses the oldest held scan into the track. */
+static void hold_commit_oldest(struct tracker *t, struct track_slot *s)
+{
+	const struct track_held *h = &s->hold[s->hold_tail];
+	const float *rng = &s->hold_rng[h->pos % TRACK_HOLD_FLOATS];
+	for (int j = 0; j < h->n; j++) {
+		int k = h->k0 + j;
+		profile_add_beam(s, k, rng[j], h->has_fit && k >= h->arc_lo && k <= h->arc_hi);
+	}
+	if (h->has_fit)
+		fuse_fit(t, s, h);
+	s->last_scan = h->scan_no;
+	s->hold_tail = (s->hold_tail + 1) % TRACK_HOLD_SCANS;
+	if (--s->n_hold == 0)
+		s->hold_wr = 0;
+}
+
+/* Forgets the held scans from scan_no on (they came after a move). */
+static void hold_drop_from(struct track_slot *s, uint64_t scan_no)
+{
+	while (s->n_hold > 0) {
+		const struct track_held *h = &s->hold[(s->hold_tail + s->n_hold - 1) % TRACK_HOLD_SCANS];
+		if (h->scan_no < scan_no)
+			break;
+		s->n_hold--;
+		s->hold_wr = h->pos;
+	}
+	if (s->n_hold == 0)
+		s->hold_wr = 0;
+}
+
+/* The held scans before the current run of inconsistent ones go into the
+ * fix, those of the run are dropped: what a fix ends with. */
+static void hold_settle(struct tracker *t, struct track_slot *s)
+{
+	if (s->chg_alarm)
+		hold_drop_from(s, s->chg_from_scan);
+	else if (s->chg_run > 0)
+		hold_drop_from(s, s->chg_run_scan);
+	while (s->n_hold > 0)
+		hold_commit_oldest(t, s);
+}
+
+/* Room for n ranges that do not wrap around hold_rng: *pos, or -1. */
+static int hold_alloc(struct track_slot *s, int n, uint64_t *pos)
+{
+	uint64_t wr = s->hold_wr;
+	if (wr % TRACK_HOLD_FLOATS + (uint64_t)n > TRACK_HOLD_FLOATS)
+		wr += TRACK_HOLD_FLOATS - wr % TRACK_HOLD_FLOATS;
+	uint64_t tail = s->n_hold ? s->hold[s->hold_tail].pos : wr;
+	if (wr + (uint64_t)n - tail > TRACK_HOLD_FLOATS)
+		return -1;
+	*pos = wr;
+	s->hold_wr = wr + (uint64_t)n;
+	return 0;
+}
+
+/* Holds back a locked track's scan (f its fit, NULL when present without
+ * one): the oldest held scan is fused when there is no room. */
+static void hold_push(struct tracker *t, struct track_slot *s, uint64_t scan_no,
+                      const struct detect_result *r, const struct detect_fit *f)
+{
+	int k0, k1;
+	profile_window(s, r, f, &k0, &k1);
+	int n = k1 >= k0 ? k1 - k0 + 1 : 0;
+	uint64_t pos = 0;
+	while (s->n_hold == TRACK_HOLD_SCANS || hold_alloc(s, n, &pos) < 0)
+		hold_commit_oldest(t, s);
+	struct track_held *h = &s->hold[(s->hold_tail + s->n_hold) % TRACK_HOLD_SCANS];
+	memset(h, 0, sizeof *h);
+	if (f)
+		held_from_fit(s, f, h);
+	h->scan_no = scan_no;
+	h->pos = pos;
+	h->k0 = (int16_t)k0;
+	h->n = (int16_t)n;
+	float *dst = &s->hold_rng[pos % TRACK_HOLD_FLOATS];
+	for (int j = 0; j < n; j++)
+		dst[j] = r->range_m[s->prof_base + k0 + j];
+	s->n_hold++;
+}
+
+/* A scan of the track: f the fit that joined it, or NULL when the sphere
+ * is present without a fit (profile_present).  Every fit's ranges go into
+ * the profile: choosing scans by how their own fit came out would select
+ * on the noise and bias the mean ranges (measured: +0.5 mm in z at 4.5 m
+ * with a 3-scale window).  A locked track holds the scan back
+ * (hold_push); a change of the telegram geometry ends the profile. */
+static void slot_add(struct tracker *t, struct track_slot *s, uint64_t scan_no, double now_s,
+                     const struct detect_result *r, const struct detect_fit *f)
+{
+	s->last_seen_s = now_s;
+	s->seen_scan = scan_no;
+	if (s->chg_alarm)
+		return; /* moved: ends as soon as its FINAL finds room */
+	if (s->locked && profile_geometry_same(s, r)) {
+		hold_push(t, s, scan_no, r, f);
+		return;
+	}
+	while (s->n_hold > 0)
+		hold_commit_oldest(t, s);
+	profile_add(s, r, f);
+	if (f) {
+		struct track_held h;
+		held_from_fit(s, f, &h);
+		fuse_fit(t, s, &h);
 	}
 	s->last_scan = scan_no;
-	s->last_seen_s = now_s;
-	s->since_eval++;
 }
 
 static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double now_s,
@@ -959,7 +1120,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 		 * tracks are never dropped. */
 		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
 			struct track_slot *c = &t->slot[i];
-			if (c->locked || c->last_scan == scan_no)
+			if (c->locked || c->seen_scan == scan_no)
 				continue;
 			if (!s || c->n_all < s->n_all ||
 			    (c->n_all == s->n_all && c->last_seen_s < s->last_seen_s))
@@ -970,7 +1131,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 			return NULL;
 		}
 	}
-	memset(s, 0, sizeof *s);
+	memset(s, 0, offsetof(struct track_slot, hold_rng));
 	s->used = 1;
 	s->id = t->next_id++;
 	s->x0_m = f->xc_m;
@@ -1234,9 +1395,361 @@ static void slot_merge(struct track_slot *a, struct track_slot *b)
 	a->sum_occl_last += b->sum_occl_last;
 	if (b->last_scan > a->last_scan)
 		a->last_scan = b->last_scan;
+	if (b->seen_scan > a->seen_scan)
+		a->seen_scan = b->seen_scan;
 	if (b->last_seen_s > a->last_seen_s)
 		a->last_seen_s = b->last_seen_s;
 	b->used = 0;
+}
+
+/*
+ * Change detection: a fix fuses the scans of one position of the sphere.
+ * A locked track tests every scan's ranges on its core beams (those of
+ * the profile fit) against the profile's mean ranges.  Linearised at the
+ * last fix's circle, the deviations e_k = range_k − mean_k give the scan's
+ * displacement of (xc, zc, r') from the fused circle by weighted least
+ * squares: g = Σ w_k·J_k·e_k, H = Σ w_k·J_k·J_kᵀ, J_k the gradient of the
+ * beam's range on the circle, w_k = 1/σ_k² with σ_k the beam's own scatter
+ * (at least σ_r).  That is the scan's own circle fit taken at the fused
+ * circle, free of the per-line fit's bias and heavy tails; its covariance
+ * H⁻¹ plus the fused means' share, H⁻¹/c for means of c scans, makes
+ *     T₁ = gᵀ·H⁻¹·g / (1 + 1/c)
+ * χ²(3) for a sphere that stands still.  A move shows in two ways:
+ *   - a jump: TRACK_CHANGE_PERSIST consecutive scans with T₁ beyond
+ *     TRACK_CHANGE_CHI2_SCAN (one wild scan, a hand through the beam, does
+ *     not split a track);
+ *   - a small or slow move: the same statistic over the sums of the last
+ *     TRACK_CHANGE_WINDOW tested scans, T_W = Gᵀ·H_W⁻¹·G / (1 + W/c) (the
+ *     fused means are common to the W scans), beyond
+ *     TRACK_CHANGE_CHI2_WINDOW; a scan beyond the per-scan threshold
+ *     enters the sums scaled down to it, so that a burst of wild scans does
+ *     not carry the window.  A drift keeps the fused means lagging behind
+ *     the sphere, so it shows as a growing offset and is caught.
+ * A beam whose range left its mean by more than TRACK_CHANGE_GONE_RADII
+ * sphere radii does not see the sphere (something in front, or the
+ * background behind where it stood) and takes no part; a scan with fewer
+ * than half the core beams left is not tested (a person walking past; a
+ * sphere taken away ends "absent" as before).  The deviations are clipped
+ * at TRACK_CHANGE_CLIP_SIGMAS, so a single bad beam cannot carry the test.
+ * Found, the change point is the start of the window suffix with the
+ * largest statistic (the maximum-likelihood split for a shift of the
+ * mean); the held scans from there on are dropped, the older ones fused,
+ * and the fix ends "moved".  The scans after it open a new track, which
+ * locks on its own evidence.
+ * Thresholds: χ²(3) exceeds 16.27 with probability 1e-3 and 30.7 with 1e-6.
+ * Measured over 60 s of a standing sphere at 1–4 m, 4 seeds each (scangen,
+ * σ_r 7 mm): the largest T_W 13–27, runs of T₁ beyond its threshold at
+ * most 1 scan long; with 7 mm noise a nudge of 5 mm is found within 1–14
+ * scans at 1–3 m, one of 20 mm or more within 2 (test_move, bench_detect).
+ * Only beams at an incidence cosine of at least TRACK_CHANGE_MIN_COS on
+ * the fused circle take part: nearer the silhouette the spot mixes the
+ * sphere with what lies behind it, and a person walking there moved the
+ * end beams by centimetres (measured in the clutter scene: T₁ 45–76 over
+ * three scans with the beams down to 0.25; without them no move was found).
+ */
+#define TRACK_CHANGE_GONE_RADII 2.0
+#define TRACK_CHANGE_CLIP_SIGMAS 4.0
+#define TRACK_CHANGE_MIN_COS 0.5
+#define TRACK_CHANGE_HUBER_ITER 4
+#define TRACK_CHANGE_CHI2_SCAN 16.27
+#define TRACK_CHANGE_PERSIST 3u
+#define TRACK_CHANGE_CHI2_WINDOW 30.7
+
+/* H = L·D·Lᵀ for the symmetric 3×3 H in upper-triangle form (h00 h01 h02
+ * h11 h12 h22) and y = L⁻¹·g: then gᵀ·H⁻¹·g = Σ yᵢ²/dᵢ and H⁻¹·g = L⁻ᵀ·D⁻¹·y.
+ * No square root: this runs three times a scan for each locked track.
+ * Returns -1 when H is not positive definite. */
+static int ldl3(const double h[6], const double g[3], double d[3], double l[3], double y[3])
+{
+	d[0] = h[0];
+	if (!(d[0] > 0.0))
+		return -1;
+	l[0] = h[1] / d[0];                         /* l10 */
+	l[1] = h[2] / d[0];                         /* l20 */
+	d[1] = h[3] - l[0] * l[0] * d[0];
+	if (!(d[1] > 0.0))
+		return -1;
+	l[2] = (h[4] - l[1] * l[0] * d[0]) / d[1];  /* l21 */
+	d[2] = h[5] - l[1] * l[1] * d[0] - l[2] * l[2] * d[1];
+	if (!(d[2] > 0.0) || !isfinite(d[2]))
+		return -1;
+	y[0] = g[0];
+	y[1] = g[1] - l[0] * y[0];
+	y[2] = g[2] - l[1] * y[0] - l[2] * y[1];
+	return 0;
+}
+
+/* gᵀ·H⁻¹·g; -1 when H is not positive definite. */
+static double quad_form(const double g[3], const double h[6])
+{
+	double d[3], l[3], y[3];
+	if (ldl3(h, g, d, l, y) < 0)
+		return -1.0;
+	return y[0] * y[0] / d[0] + y[1] * y[1] / d[1] + y[2] * y[2] / d[2];
+}
+
+/* How change_sums treats a deviation beyond TRACK_CHANGE_CLIP_SIGMAS
+ * from the displacement dq. */
+enum change_mode { CHANGE_PLAIN, CHANGE_HUBER, CHANGE_EXCLUDE };
+
+/* Normal equations of the beams' deviations e (gradients J, weights w,
+ * 1/count ic) for a displacement: g = Σ w·J·e, h = Σ w·J·Jᵀ (upper
+ * triangle), *inv_c = Σ ic.  Returns the beams used. */
+static int change_sums(int n, const double *e, const double (*J)[3], const double *w, const double *ic,
+                       const double dq[3], enum change_mode mode, double g[3], double h[6], double *inv_c)
+{
+	int used = 0;
+	memset(g, 0, 3 * sizeof g[0]);
+	memset(h, 0, 6 * sizeof h[0]);
+	*inv_c = 0.0;
+	for (int i = 0; i < n; i++) {
+		const double *j = J[i];
+		double ei = e[i];
+		if (mode != CHANGE_PLAIN) {
+			double pred = j[0] * dq[0] + j[1] * dq[1] + j[2] * dq[2], d = ei - pred;
+			if (d * d * w[i] > TRACK_CHANGE_CLIP_SIGMAS * TRACK_CHANGE_CLIP_SIGMAS) {
+				if (mode == CHANGE_EXCLUDE)
+					continue;
+				ei = pred + (d > 0.0 ? 1.0 : -1.0) * TRACK_CHANGE_CLIP_SIGMAS / sqrt(w[i]);
+			}
+		}
+		double wi = w[i];
+		for (int a = 0; a < 3; a++)
+			g[a] += wi * j[a] * ei;
+		h[0] += wi * j[0] * j[0];
+		h[1] += wi * j[0] * j[1];
+		h[2] += wi * j[0] * j[2];
+		h[3] += wi * j[1] * j[1];
+		h[4] += wi * j[1] * j[2];
+		h[5] += wi * j[2] * j[2];
+		*inv_c += ic[i];
+		used++;
+	}
+	return used;
+}
+
+/* The displacement H⁻¹·g; -1 when H is not positive definite. */
+static int change_solve(const double g[3], const double h[6], double dq[3])
+{
+	double d[3], l[3], y[3];
+	if (ldl3(h, g, d, l, y) < 0)
+		return -1;
+	dq[2] = y[2] / d[2];
+	dq[1] = y[1] / d[1] - l[2] * dq[2];
+	dq[0] = y[0] / d[0] - l[0] * dq[1] - l[1] * dq[2];
+	return 0;
+}
+
+/* Beams farther than TRACK_CHANGE_CLIP_SIGMAS from the displacement dq. */
+static int change_outside(int n, const double *e, const double (*J)[3], const double *w, const double dq[3])
+{
+	int out = 0;
+	for (int i = 0; i < n; i++) {
+		double d = e[i] - (J[i][0] * dq[0] + J[i][1] * dq[1] + J[i][2] * dq[2]);
+		out += d * d * w[i] > TRACK_CHANGE_CLIP_SIGMAS * TRACK_CHANGE_CLIP_SIGMAS;
+	}
+	return out;
+}
+
+/* The scan's deviation from the profile (see above) into *out and its T₁
+ * into *t1: 1; 0 when
+ * the scan cannot be tested; 2 when it is out of consistency without a
+ * displacement to show for it. */
+static int change_scan(const struct tracker *t, struct track_slot *s, const struct detect_result *r,
+                       struct track_tested *out, double *t1)
+{
+	if (!s->chg_ref_ok || !profile_geometry_same(s, r) || !(s->chg_ref[2] > 0.0))
+		return 0;
+	uint32_t max_arc = profile_max_arc(s);
+	int k0, k1;
+	profile_span(s, &k0, &k1);
+	if (k0 < -s->prof_base)
+		k0 = -s->prof_base;
+	if (k1 > r->n_beams - 1 - s->prof_base)
+		k1 = r->n_beams - 1 - s->prof_base;
+	if (k1 < k0)
+		return 0;
+	const double cx = s->chg_ref[0], cz = s->chg_ref[1], rr = s->chg_ref[2];
+	const double c2 = cx * cx + cz * cz - rr * rr;
+	const double gone = TRACK_CHANGE_GONE_RADII * t->p.radius_m;
+	const double var_floor = fmax(r->sigma_r_m * r->sigma_r_m, 1e-12);
+	/* incidence cosine sqrt(q)/r' at least TRACK_CHANGE_MIN_COS */
+	const double min_q = TRACK_CHANGE_MIN_COS * TRACK_CHANGE_MIN_COS * rr * rr;
+	/* beam directions by rotation from the first (kept while the span
+	 * starts there): exact to 1e-13 over the 128 beams of a profile */
+	if (k0 != s->chg_k0 || !s->chg_rot_ok) {
+		double th, step = s->prof_step_1e4deg * 1e-4 * (M_PI / 180.0);
+		profile_point(s, k0, 1.0, &s->chg_u0[0], &s->chg_u0[1], &th);
+		s->chg_rot[0] = cos(step);
+		s->chg_rot[1] = sin(step);
+		s->chg_k0 = k0;
+		s->chg_rot_ok = 1;
+	}
+	const double cs = s->chg_rot[0], sn = s->chg_rot[1];
+	double ux = s->chg_u0[0], uz = s->chg_u0[1];
+	/* the usable beams' deviations, gradients and weights */
+	double ev[TRACK_PROFILE_BEAMS], jv[TRACK_PROFILE_BEAMS][3], wv[TRACK_PROFILE_BEAMS];
+	double icv[TRACK_PROFILE_BEAMS];
+	int core = 0, n = 0;
+	for (int k = k0; k <= k1; k++) {
+		if (k > k0) {
+			double nx = ux * cs - uz * sn;
+			uz = uz * cs + ux * sn;
+			ux = nx;
+		}
+		uint32_t c = s->prof_cnt[k];
+		if (c < TRACK_PROFILE_CLIP_AFTER || s->prof_in_arc[k] < TRACK_PROFILE_MIN_ARC * max_arc)
+			continue;
+		double b = ux * cx + uz * cz, q = b * b - c2;
+		if (!(b > 0.0) || !(q > 0.0))
+			continue;
+		if (q < min_q)
+			continue;
+		core++;
+		double rng = r->range_m[s->prof_base + k];
+		if (!(rng > 0.0))
+			continue;
+		double ic = 1.0 / c, m = s->prof_sum[k] * ic, e = rng - m;
+		if (fabs(e) > gone)
+			continue;
+		double var = s->prof_sq[k] * ic - m * m;
+		if (var < var_floor)
+			var = var_floor;
+		double isq = 1.0 / sqrt(q);
+		ev[n] = e;
+		wv[n] = 1.0 / var;
+		jv[n][0] = ux - (b * ux - cx) * isq;
+		jv[n][1] = uz - (b * uz - cz) * isq;
+		jv[n][2] = -rr * isq;
+		icv[n] = ic;
+		n++;
+	}
+	/* The displacement by least squares over all beams; when it leaves a
+	 * beam farther off than TRACK_CHANGE_CLIP_SIGMAS (a standing sphere:
+	 * 0.2 % of the scans), by Huber's M-estimate instead (deviations from
+	 * the fitted displacement clipped there, a few iterations: each moves
+	 * it by up to the clip), then again without the beams it leaves
+	 * farther off than the clip.  A displaced sphere moves all its beams
+	 * smoothly; an occluder's edge creeping over an end beam, a mixed
+	 * pixel or a hand steps one or two beams, which the displacement
+	 * cannot explain and the last pass leaves out (measured on the LMS511
+	 * room: the recorded object in front of a sphere at 0.7 m covers one
+	 * end beam more in some scans, T₁ 38 with it, 3 without).  When that
+	 * leaves fewer than half the core beams, the ranges near the sphere
+	 * changed in no way a displacement explains: out of consistency. */
+	if (n < CFIT_MIN_POINTS || 2 * n < core)
+		return 0;
+	double g[3], h[6], dq[3] = {0, 0, 0}, inv_c = 0.0;
+	int used = change_sums(n, ev, jv, wv, icv, dq, CHANGE_PLAIN, g, h, &inv_c);
+	if (change_solve(g, h, dq) < 0)
+		return 0;
+	if (change_outside(n, ev, jv, wv, dq) > 0) {
+		memset(dq, 0, sizeof dq);
+		for (int it = 0; it < TRACK_CHANGE_HUBER_ITER; it++) {
+			change_sums(n, ev, jv, wv, icv, dq, CHANGE_HUBER, g, h, &inv_c);
+			if (change_solve(g, h, dq) < 0)
+				return 0;
+		}
+		used = change_sums(n, ev, jv, wv, icv, dq, CHANGE_EXCLUDE, g, h, &inv_c);
+		if (used < CFIT_MIN_POINTS || 2 * used < core)
+			return 2;
+		if (change_solve(g, h, dq) < 0)
+			return 0;
+	}
+	for (int a = 0; a < 3; a++)
+		out->g[a] = (float)g[a];
+	for (int a = 0; a < 6; a++)
+		out->h[a] = (float)h[a];
+	out->inv_c = (float)(inv_c / used);
+	/* gᵀ·H⁻¹·g = g·dq */
+	*t1 = (g[0] * dq[0] + g[1] * dq[1] + g[2] * dq[2]) / (1.0 + out->inv_c);
+	return 1;
+}
+
+/* The change point: the first scan of the window suffix with the largest
+ * statistic (newest scans first, sums grown one scan at a time). */
+static uint64_t change_point(const struct track_slot *s)
+{
+	double g[3] = {0, 0, 0}, h[6] = {0, 0, 0, 0, 0, 0}, inv_c = 0.0, best = -1.0;
+	uint64_t at = 0;
+	for (uint32_t i = 0; i < s->n_win; i++) {
+		const struct track_tested *w =
+			&s->win[(s->win_head + TRACK_CHANGE_WINDOW - 1 - i) % TRACK_CHANGE_WINDOW];
+		for (int a = 0; a < 3; a++)
+			g[a] += w->g[a];
+		for (int a = 0; a < 6; a++)
+			h[a] += w->h[a];
+		inv_c += w->inv_c;
+		double q = quad_form(g, h) / (1.0 + inv_c);
+		if (q > best) {
+			best = q;
+			at = w->scan_no;
+		}
+	}
+	return at;
+}
+
+/* Tests the scan on a locked track; 1 when the sphere moved (s->chg_alarm
+ * set, with the change point). */
+static int change_test(const struct tracker *t, struct track_slot *s, uint64_t scan_no,
+                       const struct detect_result *r)
+{
+	struct track_tested tt;
+	double t1;
+	int tested = change_scan(t, s, r, &tt, &t1);
+	if (tested == 0)
+		return 0;
+	if (tested == 2) {
+		/* out of consistency, with no displacement for the window */
+		if (s->chg_run++ == 0)
+			s->chg_run_scan = scan_no;
+		if (s->chg_run < TRACK_CHANGE_PERSIST)
+			return 0;
+		s->chg_from_scan = s->chg_run_scan;
+		s->chg_alarm = 1;
+		return 1;
+	}
+	tt.scan_no = scan_no;
+	/* A scan beyond the per-scan threshold enters the window as if at
+	 * it: a jump is the persistence rule's to find, and two wild scans (a
+	 * hand through the beams) must not carry the window. */
+	if (t1 > TRACK_CHANGE_CHI2_SCAN)
+		for (int a = 0; a < 3; a++)
+			tt.g[a] = (float)(tt.g[a] * sqrt(TRACK_CHANGE_CHI2_SCAN / t1));
+	/* the window's sums, kept running: the oldest scan out, this one in */
+	if (s->n_win == TRACK_CHANGE_WINDOW) {
+		const struct track_tested *old = &s->win[s->win_head];
+		for (int a = 0; a < 3; a++)
+			s->win_g[a] -= old->g[a];
+		for (int a = 0; a < 6; a++)
+			s->win_h[a] -= old->h[a];
+		s->win_ic -= old->inv_c;
+	} else {
+		s->n_win++;
+	}
+	for (int a = 0; a < 3; a++)
+		s->win_g[a] += tt.g[a];
+	for (int a = 0; a < 6; a++)
+		s->win_h[a] += tt.h[a];
+	s->win_ic += tt.inv_c;
+	s->win[s->win_head] = tt;
+	s->win_head = (s->win_head + 1) % TRACK_CHANGE_WINDOW;
+	if (t1 > TRACK_CHANGE_CHI2_SCAN) {
+		if (s->chg_run++ == 0)
+			s->chg_run_scan = scan_no;
+	} else {
+		s->chg_run = 0;
+	}
+	int moved = s->chg_run >= TRACK_CHANGE_PERSIST;
+	if (!moved && s->n_win == TRACK_CHANGE_WINDOW) {
+		double tw = quad_form(s->win_g, s->win_h);
+		moved = tw / (1.0 + s->win_ic) > TRACK_CHANGE_CHI2_WINDOW;
+	}
+	if (!moved)
+		return 0;
+	s->chg_from_scan = change_point(s);
+	s->chg_alarm = 1;
+	return 1;
 }
 
 static int fit_usable(const struct detect_fit *f)
@@ -1252,8 +1765,33 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
 	if (nf < 0)
 		nf = 0;
-	associate(t, r, match);
 	t->sigma_r_m = r->sigma_r_m;
+	/* Moves first (change_test): this scan's fits must not join a track
+	 * whose sphere has left its place. */
+	double moved_xz[TRACK_MAX_TRACKS][2];
+	int n_moved = 0;
+	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
+		struct track_slot *s = &t->slot[j];
+		if (!s->used || !s->locked)
+			continue;
+		if (!s->chg_alarm && !change_test(t, s, scan_no, r))
+			continue;
+		if (n_ev >= ev_cap) {
+			t->n_events_deferred++;
+			continue; /* the alarm stays; FINAL next scan */
+		}
+		moved_xz[n_moved][0] = s->chg_ref[0];
+		moved_xz[n_moved][1] = s->chg_ref[1];
+		n_moved++;
+		hold_settle(t, s);
+		estimate(t, s);
+		struct track_fix f;
+		make_fix(t, s, &f);
+		emit(ev, &n_ev, TRACK_FINAL, TRACK_END_MOVED, &f);
+		s->used = 0;
+		t->n_moved++;
+	}
+	associate(t, r, match);
 	int seen[TRACK_MAX_TRACKS] = {0};
 	for (int i = 0; i < nf; i++) {
 		if (!fit_usable(&r->fit[i]))
@@ -1263,17 +1801,21 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 			seen[match[i]] = 1;
 		} else {
 			struct track_slot *s = slot_open(t, scan_no, now_s, r, &r->fit[i]);
-			if (s)
-				seen[s - t->slot] = 1;
+			if (!s)
+				continue;
+			seen[s - t->slot] = 1;
+			/* where a sphere just moved from: that sphere, placed */
+			for (int m = 0; m < n_moved; m++)
+				if (hypot(r->fit[i].xc_m - moved_xz[m][0], r->fit[i].zc_m - moved_xz[m][1]) <=
+				    TRACK_CHANGE_GONE_RADII * t->p.radius_m)
+					s->born_moved = 1;
 		}
 	}
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *s = &t->slot[j];
 		if (!s->used || seen[j] || !profile_present(s, r))
 			continue;
-		profile_add(s, r, NULL);
-		s->last_seen_s = now_s;
-		s->last_scan = scan_no;
+		slot_add(t, s, scan_no, now_s, r, NULL);
 	}
 	/* an unlocked track fitted this scan that duplicates an older one */
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
@@ -1304,6 +1846,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 					t->n_events_deferred++;
 					continue; /* keep the track; FINAL next scan */
 				}
+				hold_settle(t, s);
 				estimate(t, s);
 				struct track_fix f;
 				make_fix(t, s, &f);
@@ -1361,6 +1904,7 @@ int track_finish(struct tracker *t, struct track_event *ev, int ev_cap)
 				t->n_events_deferred++;
 				continue; /* stays alive: a second call ends it */
 			}
+			hold_settle(t, s);
 			estimate(t, s);
 			struct track_fix f;
 			make_fix(t, s, &f);

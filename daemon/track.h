@@ -35,7 +35,10 @@ enum track_quality {
 	TRACK_POOR_UNSTABLE,       /* per-scan centres scatter too much */
 };
 
-enum track_end { TRACK_END_NONE = 0, TRACK_END_ABSENT, TRACK_END_SHUTDOWN };
+/* Why a fix ended: the sphere unseen for absent_s; the daemon stopped or
+ * the stream restarted; the sphere left the position the fix fused
+ * (track.c, change_test: the fix is from the scans before the move). */
+enum track_end { TRACK_END_NONE = 0, TRACK_END_ABSENT, TRACK_END_SHUTDOWN, TRACK_END_MOVED };
 
 /* The tests a track must pass before it locks (track.c, lock_evidence),
  * and what they measured.  The first failing test is refused_by. */

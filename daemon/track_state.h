@@ -25,6 +25,43 @@
  * plus room for the arc to drift by a few beams. */
 #define TRACK_PROFILE_BEAMS (DETECT_MAX_ARC_BEAMS + 24)
 
+/* Change detection (track.c, change_test): each scan of a locked track is
+ * held back from its fix for TRACK_HOLD_SCANS scans (0.64 s at 25 Hz), so
+ * that a move found within that delay leaves the fix as it was before the
+ * move.  The window test sums the last TRACK_CHANGE_WINDOW tested scans;
+ * it is no longer than the hold, so the scans it finds after a change are
+ * all still held. */
+#define TRACK_HOLD_SCANS 16
+#define TRACK_CHANGE_WINDOW TRACK_HOLD_SCANS
+/* Ranges of the held scans, over the profile beams each covers (the fitted
+ * extent and TRACK_PROFILE_MARGIN each side): room for 16 scans of 48
+ * beams, an arc at 1.3 m at 0.1667° (a nearer sphere holds fewer scans;
+ * its test has more beams per scan and decides sooner). */
+#define TRACK_HOLD_FLOATS (TRACK_HOLD_SCANS * 48)
+
+/* One scan held back from a locked track's fix: what slot_add and
+ * profile_add take from it, the ranges in the slot's hold_rng. */
+struct track_held {
+	uint64_t scan_no;
+	uint64_t pos;           /* first range, counted over hold_rng's reuse */
+	int16_t  k0, n;         /* profile beams k0 .. k0+n−1 */
+	int16_t  arc_lo, arc_hi; /* profile beams on the fitted arc (with a fit) */
+	int16_t  seg_first, seg_last; /* segment ends, beam indices */
+	int16_t  n_points;
+	uint8_t  has_fit, occl_first, occl_last;
+	double   rel[3];        /* fit − anchor (xc, zc, r'), m */
+	float    rms_m, var[3], fg_frac;
+};
+
+/* One tested scan in the change window: the gradient and normal matrix of
+ * its ranges' deviation from the profile (track.c, change_scan). */
+struct track_tested {
+	uint64_t scan_no;
+	float    g[3];
+	float    h[6];          /* upper triangle: 00 01 02 11 12 22 */
+	float    inv_c;         /* mean 1/(scans in a profile mean) */
+};
+
 /* A robust estimate of one track (track.c: median-anchored trimmed mean). */
 struct track_estimate {
 	int    valid;
@@ -87,6 +124,27 @@ struct track_slot {
 	double   spot_dp[3];
 	struct track_estimate est;
 	struct track_fix last_fix;        /* as last emitted */
+	/* Change detection (track.c, change_test). */
+	uint64_t seen_scan;               /* last scan with a fit or present (last_scan: last fused) */
+	int      born_moved;              /* opened where a track ended "moved": placed, not standing */
+	int      chg_ref_ok;
+	double   chg_ref[3];              /* (xc, zc, r') the range gradients are taken at: the last fix */
+	uint32_t chg_run;                 /* consecutive tested scans out of consistency */
+	uint64_t chg_run_scan;            /* the first of them */
+	int      chg_alarm;               /* a move found, FINAL not yet emitted (no room) */
+	uint64_t chg_from_scan;           /* its change point: the first scan after the move */
+	int      chg_rot_ok, chg_k0;
+	double   chg_u0[2];               /* unit direction of profile beam chg_k0 */
+	double   chg_rot[2];              /* cos, sin of the beam step */
+	uint32_t n_win, win_head;
+	struct track_tested win[TRACK_CHANGE_WINDOW];
+	double   win_g[3], win_h[6], win_ic; /* the window's sums */
+	uint32_t n_hold, hold_tail;
+	uint64_t hold_wr;
+	struct track_held hold[TRACK_HOLD_SCANS];
+	/* Last: slot_open clears the slot up to here; the held ranges are
+	 * written before they are read. */
+	float    hold_rng[TRACK_HOLD_FLOATS];
 };
 
 struct tracker {
@@ -99,6 +157,7 @@ struct tracker {
 	uint64_t n_refused[TRACK_N_REFUSALS]; /* lock refusals by test */
 	uint64_t n_events_deferred;       /* ev_cap too small: retried next scan */
 	uint64_t n_merged;                /* tracks found to be an older one's (track.c, profiles_same) */
+	uint64_t n_moved;                 /* fixes ended by a move (track.c, change_test) */
 };
 
 #endif
