@@ -1439,8 +1439,9 @@ static void slot_merge(struct track_slot *a, struct track_slot *b)
  * Thresholds: χ²(3) exceeds 16.27 with probability 1e-3 and 30.7 with 1e-6.
  * Measured over 60 s of a standing sphere at 1–4 m, 4 seeds each (scangen,
  * σ_r 7 mm): the largest T_W 13–27, runs of T₁ beyond its threshold at
- * most 1 scan long; with 7 mm noise a nudge of 5 mm is found within 1–14
- * scans at 1–3 m, one of 20 mm or more within 2 (test_move, bench_detect).
+ * most 1 scan long; with 7 mm noise a nudge of 5 mm is found after 4–13
+ * scans (median over seeds, at most 15) at 1–3 m, one of 20 mm or more
+ * after 2–3 (bench_detect).
  * Only beams at an incidence cosine of at least TRACK_CHANGE_MIN_COS on
  * the fused circle take part: nearer the silhouette the spot mixes the
  * sphere with what lies behind it, and a person walking there moved the

@@ -16,7 +16,10 @@
  *      is cfit_range started from it, plain and with either correction;
  *      each fitter's statistics are over its own successful fits;
  *   3. the final estimator (the tracker's fused fix): radius bias and the
- *      statistical error per axis after 10 s at 25 Hz (target ≤ 1 mm).
+ *      statistical error per axis after 10 s at 25 Hz (target ≤ 1 mm);
+ *   4. change detection (track.c, change_test): the delay in scans from a
+ *      nudge of a locked sphere to the end of its fix ("moved"), and how
+ *      far the fixes lie from where they were fused (target ≤ 3σ).
  * Scans come from tests/support/scangen.c.
  */
 #include <math.h>
@@ -364,6 +367,101 @@ static void bench_fused(double dist, int lines, int seeds)
 	       sqrt(sg[2] / got) * 1e3, mean_rb * 1e3, se_rb * 1e3, mean_rb / s2r);
 }
 
+/* ---- 4. change detection ------------------------------------------- */
+
+/* A sphere at range D, 10° off −z, nudged by d_m along (or across) the
+ * beam at scan NUDGE: the scan of the "moved" FINAL less NUDGE (-1: not
+ * found within 4 s), and in *worst the largest |error|/σ of the fixes
+ * emitted from the nudge on against the position nearer each (either
+ * side of the nudge); the fixes before it are the still sphere's, whose
+ * honesty bench_fused and test_track judge. */
+#define BENCH_NUDGE_SCAN 150
+static int bench_nudge_once(double D, double d_m, int across, uint64_t seed, double *worst)
+{
+	struct detect_params dp;
+	struct track_params tp;
+	detect_params_default(&dp);
+	track_params_default(&tp);
+	tp.spot_mrad = 0.0;   /* scangen's beams are thin */
+	track_init(&trk, &tp, 1);
+	double a = 10.0 * M_PI / 180.0, bx = sin(a), bz = -cos(a);
+	double ux = across ? -bz : bx, uz = across ? bx : bz;
+	struct scangen_scene room;
+	scangen_scene_lms511(&room);
+	scangen_add_line(&room, -8, -(D + 1.5), 8, -(D + 1.5));
+	detect_work_init(&work);
+	for (int k = 0; k < 2; k++) {
+		scangen_scan(&room, NULL, (uint16_t)k, &one);
+		detect_scan(&dp, &one, &work, &det);
+	}
+	struct scangen_rng g;
+	scangen_rng_seed(&g, seed);
+	struct track_event ev[TRACK_MAX_EVENTS];
+	int delay = -1;
+	*worst = 0.0;
+	for (int k = 2; k < BENCH_NUDGE_SCAN + 100 && (delay < 0 || k < BENCH_NUDGE_SCAN + 50); k++) {
+		double o = k >= BENCH_NUDGE_SCAN ? d_m : 0.0;
+		struct scangen_scene sc = room;
+		scangen_add_sphere(&sc, D * bx + o * ux, D * bz + o * uz, R_SPHERE, 0.03);
+		scangen_scan(&sc, &g, (uint16_t)k, &one);
+		detect_scan(&dp, &one, &work, &det);
+		int n = track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+		for (int i = 0; i < n; i++) {
+			const struct track_fix *f = &ev[i].fix;
+			double best = INFINITY;
+			for (int side = 0; side <= 1; side++) {
+				double tx = D * bx + side * d_m * ux, tz = D * bz + side * d_m * uz;
+				double e = fmax(fmax(fabs(f->x_m - tx) / f->sigma_x_m, fabs(f->y_m - 0.03) / f->sigma_y_m),
+				                fabs(f->z_m - tz) / f->sigma_z_m);
+				best = fmin(best, e);
+			}
+			if (k >= BENCH_NUDGE_SCAN)
+				*worst = fmax(*worst, best);
+			if (ev[i].kind == TRACK_FINAL && ev[i].end == TRACK_END_MOVED && delay < 0)
+				delay = k - BENCH_NUDGE_SCAN;
+		}
+	}
+	return delay;
+}
+
+static void bench_nudges(int seeds)
+{
+	static const double nudge_mm[] = {5, 10, 20, 50};
+	printf("change detection: scans from a nudge (after 6 s at 25 Hz) to the fix ending \"moved\", "
+	       "median / max over %d seeds (7 mm noise, thin beam; -: not found within 4 s)\n", seeds);
+	printf("  target: a nudge of 20 mm or more found; no fix beyond 3 sigma of where it was fused\n");
+	printf("  range  dir   ");
+	for (unsigned j = 0; j < sizeof nudge_mm / sizeof *nudge_mm; j++)
+		printf("  %4.0f mm", nudge_mm[j]);
+	printf("   worst |error|/sigma after the nudge\n");
+	for (double D = 1.0; D <= 3.0; D += 1.0)
+		for (int across = 0; across <= 1; across++) {
+			printf("  %3.0f m  %-6s", D, across ? "across" : "along");
+			double worst = 0.0;
+			for (unsigned j = 0; j < sizeof nudge_mm / sizeof *nudge_mm; j++) {
+				double d[64];
+				int found = 0, max = -1;
+				for (int s = 0; s < seeds && s < 64; s++) {
+					double w;
+					int k = bench_nudge_once(D, nudge_mm[j] * 1e-3, across, 500 + (uint64_t)s, &w);
+					worst = fmax(worst, w);
+					if (k < 0)
+						continue;
+					d[found++] = k;
+					if (k > max)
+						max = k;
+				}
+				if (found < seeds) {
+					printf("  %2d/%d -", found, seeds);
+					continue;
+				}
+				qsort(d, found, sizeof d[0], cmp_double);
+				printf("  %3.0f/%-3d", d[found / 2], max);
+			}
+			printf("   %.2f\n", worst);
+		}
+}
+
 int main(int argc, char **argv)
 {
 	bench_throughput();
@@ -383,5 +481,6 @@ int main(int argc, char **argv)
 	for (double d = 2.0; d <= 5.0; d += 1.0)
 		bench_fused(d, 250, 40);
 	bench_fused(5.0, 750, 40);
+	bench_nudges(10);
 	return 0;
 }
