@@ -8,6 +8,7 @@
  */
 #include "session.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <netdb.h>
@@ -26,26 +27,153 @@
 
 #define TAG "session"
 
-static const char *const state_names[] = {
-	[SESSION_IDLE] = "idle", [SESSION_CONNECTING] = "connecting",
-	[SESSION_LOGIN] = "login", [SESSION_PROBE_COLA_A] = "probe-cola-a",
-	[SESSION_FIRMWARE] = "firmware", [SESSION_IDENT] = "deviceident",
-	[SESSION_SERIAL] = "serial", [SESSION_SETCFG] = "setscancfg",
-	[SESSION_READCFG] = "scancfg", [SESSION_SETRANGE] = "outputrange",
-	[SESSION_SETDATA] = "scandatacfg", [SESSION_ECHO] = "echofilter",
-	[SESSION_STARTMEAS] = "startmeas", [SESSION_RUN] = "run",
-	[SESSION_READBACK] = "scancfg-readback", [SESSION_READRANGE] = "outputrange-readback",
-	[SESSION_READDATA] = "scandatacfg-readback",
-	[SESSION_SUBSCRIBE] = "subscribe", [SESSION_STREAMING] = "streaming",
-	[SESSION_STOPPING] = "stopping", [SESSION_STOP_LOGIN] = "stop-login",
-	[SESSION_STOP_MEAS] = "stopmeas", [SESSION_HALTED] = "halted",
-	[SESSION_STOPPED] = "stopped",
+/* ---- the states, one row each ------------------------------------------- */
+
+/* What entering a state sends. */
+enum state_req {
+	REQ_NONE,         /* nothing: the state waits (backoff, connect, scans, halted, stopped) */
+	REQ_LOGIN,        /* sMN SetAccessMode at the configured level */
+	REQ_PROBE,        /* sRN DeviceIdent in CoLa-A (cola_a.h) */
+	REQ_READ,         /* sRN <var> */
+	REQ_METHOD,       /* sMN <var>, without arguments */
+	REQ_SETCFG,       /* sMN mLMPsetscancfg: the configured frequency and resolution */
+	REQ_SETRANGE,     /* sWN LMPoutputRange: the whole field of view */
+	REQ_SETDATA,      /* sWN LMDscandatacfg: session_wanted_datacfg() */
+	REQ_ECHO,         /* sWN FREchoFilter: first echo, or all of them */
+	REQ_SUBSCRIBE,    /* sEN LMDscandata 1 */
+	REQ_UNSUBSCRIBE,  /* sEN LMDscandata 0 */
 };
+
+/* What passing the state's deadline means. */
+enum state_wait {
+	WAIT_NONE,        /* there is no deadline: halted, stopped */
+	WAIT_BACKOFF,     /* the backoff is over: connect */
+	WAIT_CONNECT,     /* the connect timed out: fail */
+	WAIT_ANSWER,      /* the request went unanswered: fail */
+	WAIT_SCANS,       /* the stream's watchdog: fail */
+	WAIT_STOP,        /* a step of the orderly stop: close */
+};
+
+/* What an sMA (accepted, completed later: docs/cola-b.md §2.1) means. */
+enum state_method {
+	NOT_A_METHOD,     /* an unexpected answer */
+	METHOD_WAIT,      /* its sAN follows: wait for it */
+	METHOD_AT_RUN,    /* the device applies it at Run: move on (mLMPsetscancfg) */
+};
+
+struct state_row {
+	const char *name;              /* in the journal and STATUS= */
+	enum state_req req;
+	const char *var;               /* what the request names, and so its answer */
+	enum cola_kind answer;         /* the kind of that answer */
+	int optional;                  /* 0: an sFA fails the session; else it does without,
+	                                * logging the sFA at this syslog priority */
+	enum state_method method;
+	enum state_wait wait;
+	int probe_if_silent;           /* a port that sent nothing back by the deadline
+	                                * is probed in CoLa-A rather than failed */
+	enum session_state next;       /* after the answer (states without a request: none) */
+	enum session_state next_keep;  /* instead, with scan_config: keep; SESSION_IDLE: next */
+	/* Reads the answer: 0 moves on, -1 stays (fail_later or halt_later said why). */
+	int (*on_answer)(struct session *s, const struct cola_msg *m);
+	void (*on_refused)(struct session *s);   /* after an optional request's sFA */
+};
+
+static int answer_login(struct session *s, const struct cola_msg *m);
+static int answer_probe(struct session *s, const struct cola_msg *m);
+static int answer_firmware(struct session *s, const struct cola_msg *m);
+static int answer_ident(struct session *s, const struct cola_msg *m);
+static int answer_serial(struct session *s, const struct cola_msg *m);
+static int answer_setcfg(struct session *s, const struct cola_msg *m);
+static int answer_scancfg(struct session *s, const struct cola_msg *m);
+static int answer_readback(struct session *s, const struct cola_msg *m);
+static int answer_range(struct session *s, const struct cola_msg *m);
+static int answer_data(struct session *s, const struct cola_msg *m);
+static int answer_startmeas(struct session *s, const struct cola_msg *m);
+static int answer_run(struct session *s, const struct cola_msg *m);
+static int answer_subscribe(struct session *s, const struct cola_msg *m);
+static void report_applied(struct session *s);
+
+/* The order of session.h's diagram; every state is here (checked below
+ * and by row()).  The device applies a new scan configuration at Run (sAN
+ * or sMA alike): reading it before would report the old one, so it is
+ * read after Run. */
+static const struct state_row rows[] = {
+	[SESSION_IDLE] = { .name = "idle", .wait = WAIT_BACKOFF },
+	[SESSION_CONNECTING] = { .name = "connecting", .wait = WAIT_CONNECT },
+	[SESSION_LOGIN] = { .name = "login", .req = REQ_LOGIN, .var = "SetAccessMode",
+		.answer = COLA_SAN, .method = METHOD_WAIT, .wait = WAIT_ANSWER, .probe_if_silent = 1,
+		.next = SESSION_FIRMWARE, .on_answer = answer_login },
+	[SESSION_PROBE_COLA_A] = { .name = "probe-cola-a", .req = REQ_PROBE, .var = "DeviceIdent",
+		.answer = COLA_SRA, .wait = WAIT_ANSWER, .on_answer = answer_probe },
+	[SESSION_FIRMWARE] = { .name = "firmware", .req = REQ_READ, .var = "FirmwareVersion",
+		.answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER, .next = SESSION_IDENT,
+		.on_answer = answer_firmware },
+	[SESSION_IDENT] = { .name = "deviceident", .req = REQ_READ, .var = "DeviceIdent",
+		.answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER, .next = SESSION_SERIAL,
+		.on_answer = answer_ident },
+	[SESSION_SERIAL] = { .name = "serial", .req = REQ_READ, .var = "SerialNumber",
+		.answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER, .next = SESSION_SETCFG,
+		.next_keep = SESSION_READCFG, .on_answer = answer_serial },
+	[SESSION_SETCFG] = { .name = "setscancfg", .req = REQ_SETCFG, .var = "mLMPsetscancfg",
+		.answer = COLA_SAN, .method = METHOD_AT_RUN, .wait = WAIT_ANSWER,
+		.next = SESSION_SETRANGE, .on_answer = answer_setcfg },
+	[SESSION_READCFG] = { .name = "scancfg", .req = REQ_READ, .var = "LMPscancfg",
+		.answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER, .next = SESSION_SETRANGE,
+		.on_answer = answer_scancfg },
+	[SESSION_SETRANGE] = { .name = "outputrange", .req = REQ_SETRANGE, .var = "LMPoutputRange",
+		.answer = COLA_SWA, .wait = WAIT_ANSWER, .next = SESSION_SETDATA },
+	[SESSION_SETDATA] = { .name = "scandatacfg", .req = REQ_SETDATA, .var = "LMDscandatacfg",
+		.answer = COLA_SWA, .wait = WAIT_ANSWER, .next = SESSION_ECHO },
+	/* without it the telegram may lack DIST<echo>: worth a warning */
+	[SESSION_ECHO] = { .name = "echofilter", .req = REQ_ECHO, .var = "FREchoFilter",
+		.answer = COLA_SWA, .optional = LOG_WARNING, .wait = WAIT_ANSWER,
+		.next = SESSION_STARTMEAS },
+	[SESSION_STARTMEAS] = { .name = "startmeas", .req = REQ_METHOD, .var = "LMCstartmeas",
+		.answer = COLA_SAN, .method = METHOD_WAIT, .wait = WAIT_ANSWER, .next = SESSION_RUN,
+		.on_answer = answer_startmeas },
+	[SESSION_RUN] = { .name = "run", .req = REQ_METHOD, .var = "Run", .answer = COLA_SAN,
+		.method = METHOD_WAIT, .wait = WAIT_ANSWER, .next = SESSION_READBACK,
+		.on_answer = answer_run },
+	[SESSION_READBACK] = { .name = "scancfg-readback", .req = REQ_READ, .var = "LMPscancfg",
+		.answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER, .next = SESSION_READRANGE,
+		.on_answer = answer_readback },
+	[SESSION_READRANGE] = { .name = "outputrange-readback", .req = REQ_READ,
+		.var = "LMPoutputRange", .answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER,
+		.next = SESSION_READDATA, .on_answer = answer_range },
+	/* the last read-back: what the device applied is reported either way */
+	[SESSION_READDATA] = { .name = "scandatacfg-readback", .req = REQ_READ,
+		.var = "LMDscandatacfg", .answer = COLA_SRA, .optional = LOG_INFO, .wait = WAIT_ANSWER,
+		.next = SESSION_SUBSCRIBE, .on_answer = answer_data, .on_refused = report_applied },
+	[SESSION_SUBSCRIBE] = { .name = "subscribe", .req = REQ_SUBSCRIBE, .var = "LMDscandata",
+		.answer = COLA_SEA, .wait = WAIT_ANSWER, .next = SESSION_STREAMING,
+		.on_answer = answer_subscribe },
+	[SESSION_STREAMING] = { .name = "streaming", .wait = WAIT_SCANS },
+	/* the orderly stop: whatever the answer, the stop goes on (stop_next) */
+	[SESSION_STOPPING] = { .name = "stopping", .req = REQ_UNSUBSCRIBE, .var = "LMDscandata",
+		.answer = COLA_SEA, .wait = WAIT_STOP, .next = SESSION_STOP_LOGIN },
+	[SESSION_STOP_LOGIN] = { .name = "stop-login", .req = REQ_LOGIN, .var = "SetAccessMode",
+		.answer = COLA_SAN, .method = METHOD_WAIT, .wait = WAIT_STOP, .next = SESSION_STOP_MEAS },
+	[SESSION_STOP_MEAS] = { .name = "stopmeas", .req = REQ_METHOD, .var = "LMCstopmeas",
+		.answer = COLA_SAN, .method = METHOD_WAIT, .wait = WAIT_STOP, .next = SESSION_STOPPED },
+	[SESSION_HALTED] = { .name = "halted", .wait = WAIT_NONE },
+	[SESSION_STOPPED] = { .name = "stopped", .wait = WAIT_NONE },
+};
+_Static_assert(sizeof rows / sizeof rows[0] == SESSION_N_STATES,
+               "one row per state of enum session_state, the last one included");
+
+/* The row of a state the session is in: a state without one is a
+ * programmer's error, not the device's. */
+static const struct state_row *row(enum session_state st)
+{
+	assert((unsigned)st < SESSION_N_STATES && rows[st].name != NULL);
+	return &rows[st];
+}
 
 const char *session_state_name(enum session_state st)
 {
-	if ((unsigned)st < sizeof state_names / sizeof state_names[0] && state_names[st])
-		return state_names[st];
+	if ((unsigned)st < SESSION_N_STATES && rows[st].name)
+		return rows[st].name;
 	return "?";
 }
 
@@ -243,31 +371,22 @@ static uint32_t wanted_resolution(const struct session *s)
 	return (uint32_t)(s->cfg.resolution_deg * 10000.0 + 0.5);
 }
 
-/* Enters st and sends its request. */
-static void enter(struct session *s, enum session_state st, double now_s)
+/* The request of the row into b; its length, or -1. */
+static ssize_t build_request(const struct session *s, const struct state_row *r, uint8_t *b,
+                             size_t cap)
 {
-	set_state(s, st, now_s);
-	uint8_t *b = s->tx;
-	size_t cap = sizeof s->tx;
-	switch (st) {
-	case SESSION_LOGIN:
-	case SESSION_STOP_LOGIN:
-		request(s, cola_req_set_access_mode(b, cap, (int8_t)s->cfg.login_level, s->cfg.password_hash),
-		        COLA_SAN, "SetAccessMode", now_s);
+	switch (r->req) {
+	case REQ_NONE:
 		break;
-	case SESSION_PROBE_COLA_A:
-		request(s, cola_a_req_ident(b, cap), COLA_SRA, "DeviceIdent", now_s);
-		break;
-	case SESSION_FIRMWARE:
-		request(s, cola_req_read(b, cap, "FirmwareVersion"), COLA_SRA, "FirmwareVersion", now_s);
-		break;
-	case SESSION_IDENT:
-		request(s, cola_req_read(b, cap, "DeviceIdent"), COLA_SRA, "DeviceIdent", now_s);
-		break;
-	case SESSION_SERIAL:
-		request(s, cola_req_read(b, cap, "SerialNumber"), COLA_SRA, "SerialNumber", now_s);
-		break;
-	case SESSION_SETCFG: {
+	case REQ_LOGIN:
+		return cola_req_set_access_mode(b, cap, (int8_t)s->cfg.login_level, s->cfg.password_hash);
+	case REQ_PROBE:
+		return cola_a_req_ident(b, cap);
+	case REQ_READ:
+		return cola_req_read(b, cap, r->var);
+	case REQ_METHOD:
+		return cola_req_method(b, cap, r->var);
+	case REQ_SETCFG: {
 		struct cola_scancfg c;
 		memset(&c, 0, sizeof c);
 		c.freq_hz100 = (uint32_t)(s->cfg.frequency_hz * 100.0 + 0.5);
@@ -277,100 +396,58 @@ static void enter(struct session *s, enum session_state st, double now_s)
 		 * not here (docs/cola-b.md §7). */
 		c.sector[0].start_1e4deg = lms5xx.fov_start_1e4deg;
 		c.sector[0].stop_1e4deg = lms5xx.fov_stop_1e4deg;
-		request(s, cola_req_set_scancfg(b, cap, &c), COLA_SAN, "mLMPsetscancfg", now_s);
-		break;
+		return cola_req_set_scancfg(b, cap, &c);
 	}
-	case SESSION_READCFG:
-	case SESSION_READBACK:
-		request(s, cola_req_read(b, cap, "LMPscancfg"), COLA_SRA, "LMPscancfg", now_s);
-		break;
-	case SESSION_SETRANGE: {
+	case REQ_SETRANGE: {
 		/* The whole field of view: a sector narrowed by a previous
 		 * client would hide spheres without any error. */
-		struct cola_sector r = { wanted_resolution(s), lms5xx.fov_start_1e4deg, lms5xx.fov_stop_1e4deg };
-		request(s, cola_req_set_output_range(b, cap, &r), COLA_SWA, "LMPoutputRange", now_s);
-		break;
+		struct cola_sector sec = { wanted_resolution(s), lms5xx.fov_start_1e4deg, lms5xx.fov_stop_1e4deg };
+		return cola_req_set_output_range(b, cap, &sec);
 	}
-	case SESSION_READRANGE:
-		request(s, cola_req_read(b, cap, "LMPoutputRange"), COLA_SRA, "LMPoutputRange", now_s);
-		break;
-	case SESSION_SETDATA: {
+	case REQ_SETDATA: {
 		struct cola_scandatacfg c;
 		session_wanted_datacfg(&c);
-		request(s, cola_req_set_scandatacfg(b, cap, &c), COLA_SWA, "LMDscandatacfg", now_s);
-		break;
+		return cola_req_set_scandatacfg(b, cap, &c);
 	}
-	case SESSION_READDATA:
-		request(s, cola_req_read(b, cap, "LMDscandatacfg"), COLA_SRA, "LMDscandatacfg", now_s);
-		break;
-	case SESSION_ECHO:
+	case REQ_ECHO:
 		/* first echo, or all of them so that DIST<echo> is in the telegram */
-		request(s, cola_req_set_echo_filter(b, cap, lms5xx_echo_filter_for(s->cfg.echo)), COLA_SWA,
-		        "FREchoFilter", now_s);
-		break;
-	case SESSION_STARTMEAS:
-		request(s, cola_req_method(b, cap, "LMCstartmeas"), COLA_SAN, "LMCstartmeas", now_s);
-		break;
-	case SESSION_STOP_MEAS:
-		request(s, cola_req_method(b, cap, "LMCstopmeas"), COLA_SAN, "LMCstopmeas", now_s);
-		break;
-	case SESSION_RUN:
-		request(s, cola_req_method(b, cap, "Run"), COLA_SAN, "Run", now_s);
-		break;
-	case SESSION_SUBSCRIBE:
-		request(s, cola_req_scandata_events(b, cap, 1), COLA_SEA, "LMDscandata", now_s);
-		break;
-	case SESSION_STREAMING:
+		return cola_req_set_echo_filter(b, cap, lms5xx_echo_filter_for(s->cfg.echo));
+	case REQ_SUBSCRIBE:
+		return cola_req_scandata_events(b, cap, 1);
+	case REQ_UNSUBSCRIBE:
+		return cola_req_scandata_events(b, cap, 0);
+	}
+	return -1;
+}
+
+/* Enters st and sends its request. */
+static void enter(struct session *s, enum session_state st, double now_s)
+{
+	const struct state_row *r = row(st);
+	set_state(s, st, now_s);
+	if (r->req != REQ_NONE) {
+		request(s, build_request(s, r, s->tx, sizeof s->tx), r->answer, r->var, now_s);
+	} else if (r->wait == WAIT_SCANS) {
 		s->expect_name[0] = '\0';
 		s->expect_kind = COLA_UNKNOWN;
 		s->scans_seen = s->pipe->st.scans;
 		/* First scan: the device needs up to a period after sEA (REC:
 		 * 223 ms); allow the answer timeout on top of the watchdog. */
 		s->deadline_s = now_s + s->cfg.answer_timeout_s + s->cfg.watchdog_scans * s->pipe->period_s;
-		break;
-	default:
-		break;
 	}
 }
 
 static enum session_state next_state(const struct session *s, enum session_state st)
 {
-	switch (st) {
-	case SESSION_LOGIN:     return SESSION_FIRMWARE;
-	case SESSION_FIRMWARE:  return SESSION_IDENT;
-	case SESSION_IDENT:     return SESSION_SERIAL;
-	case SESSION_SERIAL:    return s->cfg.scan_mode == CFG_SCAN_SET ? SESSION_SETCFG : SESSION_READCFG;
-	/* The device applies a new scan config at Run (sAN or sMA alike):
-	 * reading it now would report the old one; it is read after Run. */
-	case SESSION_SETCFG:    return SESSION_SETRANGE;
-	case SESSION_READCFG:   return SESSION_SETRANGE;
-	case SESSION_SETRANGE:  return SESSION_SETDATA;
-	case SESSION_SETDATA:   return SESSION_ECHO;
-	case SESSION_ECHO:      return SESSION_STARTMEAS;
-	case SESSION_STARTMEAS: return SESSION_RUN;
-	case SESSION_RUN:       return SESSION_READBACK;
-	case SESSION_READBACK:  return SESSION_READRANGE;
-	case SESSION_READRANGE: return SESSION_READDATA;
-	case SESSION_READDATA:  return SESSION_SUBSCRIBE;
-	case SESSION_SUBSCRIBE: return SESSION_STREAMING;
-	case SESSION_STOPPING:  return SESSION_STOP_LOGIN;
-	case SESSION_STOP_LOGIN: return SESSION_STOP_MEAS;
-	case SESSION_STOP_MEAS: return SESSION_STOPPED;
-	default:                return st;
-	}
-}
-
-/* Requests the session can do without: an sFA moves on. */
-static int optional_state(enum session_state st)
-{
-	return st == SESSION_FIRMWARE || st == SESSION_IDENT || st == SESSION_SERIAL ||
-	       st == SESSION_READCFG || st == SESSION_READBACK || st == SESSION_READRANGE ||
-	       st == SESSION_READDATA || st == SESSION_ECHO;
+	const struct state_row *r = row(st);
+	if (r->next_keep != SESSION_IDLE && s->cfg.scan_mode != CFG_SCAN_SET)
+		return r->next_keep;
+	return r->next;
 }
 
 static int stop_state(enum session_state st)
 {
-	return st == SESSION_STOPPING || st == SESSION_STOP_LOGIN || st == SESSION_STOP_MEAS;
+	return row(st)->wait == WAIT_STOP;
 }
 
 static void close_stopped(struct session *s, double now_s)
@@ -519,20 +596,156 @@ static void check_ident(struct session *s, const struct cola_msg *m)
 		log_msg(LOG_INFO, TAG, "[%s] device '%s'", s->cfg.name, s->ident);
 }
 
-static int is_method(enum session_state st)
+/* ---- the answers, one reader per row ------------------------------------ */
+
+static uint8_t status_byte(const struct cola_msg *m)
 {
-	return st == SESSION_LOGIN || st == SESSION_SETCFG || st == SESSION_STARTMEAS ||
-	       st == SESSION_RUN || st == SESSION_STOP_LOGIN || st == SESSION_STOP_MEAS;
+	return m->args_len > 0 ? m->args[0] : 0xff;
 }
 
-/* The pipe's callback: one answer telegram. */
+static int answer_login(struct session *s, const struct cola_msg *m)
+{
+	uint8_t st8 = status_byte(m);
+	if (st8 != 1) {
+		fail_later(s, "login at level %d refused (status %u)", s->cfg.login_level, st8);
+		return -1;
+	}
+	return 0;
+}
+
+static int answer_probe(struct session *s, const struct cola_msg *m)
+{
+	(void)m;
+	/* a CoLa-B answer to a CoLa-A probe cannot be: this is something
+	 * else that frames like CoLa-B */
+	fail_later(s, "CoLa-B answer to a CoLa-A probe");
+	return -1;
+}
+
+static void read_flexstr(const struct cola_msg *m, char *out, size_t cap)
+{
+	struct cola_reader r;
+	cola_reader_init(&r, m->args, m->args_len);
+	if (cola_get_flexstr(&r, out, cap) < 0)
+		out[0] = '\0';
+}
+
+static int answer_firmware(struct session *s, const struct cola_msg *m)
+{
+	read_flexstr(m, s->firmware, sizeof s->firmware);
+	return 0;
+}
+
+static int answer_ident(struct session *s, const struct cola_msg *m)
+{
+	check_ident(s, m);
+	return s->pending_fail[0] ? -1 : 0;
+}
+
+static int answer_serial(struct session *s, const struct cola_msg *m)
+{
+	read_flexstr(m, s->serial, sizeof s->serial);
+	return 0;
+}
+
+static int answer_setcfg(struct session *s, const struct cola_msg *m)
+{
+	if (log_setcfg_answer(s, m) < 0) {
+		fail_later(s, "short mLMPsetscancfg answer");
+		return -1;
+	}
+	return 0;
+}
+
+/* LMPscancfg, before Run (what the device has) or after it (what it
+ * applied). */
+static void read_scancfg(struct session *s, const struct cola_msg *m, int after_run)
+{
+	struct cola_scancfg c;
+	if (cola_parse_scancfg(m->args, m->args_len, NULL, &c) == 0) {
+		s->device_cfg = c;
+		s->device_cfg_known = 1;
+		if (after_run)
+			check_applied(s, &c);
+		else
+			log_scancfg(s, "device scan config", &c);
+	} else {
+		log_msg(LOG_WARNING, TAG, "[%s] LMPscancfg answer of %zu bytes not understood", s->cfg.name,
+		        m->args_len);
+	}
+}
+
+static int answer_scancfg(struct session *s, const struct cola_msg *m)
+{
+	read_scancfg(s, m, 0);
+	return 0;
+}
+
+static int answer_readback(struct session *s, const struct cola_msg *m)
+{
+	read_scancfg(s, m, 1);
+	return 0;
+}
+
+static int answer_range(struct session *s, const struct cola_msg *m)
+{
+	if (cola_parse_output_range(m->args, m->args_len, &s->device_range) == 0) {
+		s->device_range_known = 1;
+		check_range(s, &s->device_range);
+	} else {
+		log_msg(LOG_WARNING, TAG, "[%s] LMPoutputRange answer of %zu bytes not understood",
+		        s->cfg.name, m->args_len);
+	}
+	return 0;
+}
+
+static int answer_data(struct session *s, const struct cola_msg *m)
+{
+	if (cola_parse_scandatacfg(m->args, m->args_len, &s->device_data) == 0) {
+		s->device_data_known = 1;
+		check_data(s, &s->device_data);
+	} else {
+		log_msg(LOG_WARNING, TAG, "[%s] LMDscandatacfg answer of %zu bytes not understood",
+		        s->cfg.name, m->args_len);
+	}
+	report_applied(s);
+	return 0;
+}
+
+static int answer_startmeas(struct session *s, const struct cola_msg *m)
+{
+	uint8_t st8 = status_byte(m);
+	if (st8 != 0) {
+		fail_later(s, "LMCstartmeas refused (status %u)", st8);
+		return -1;
+	}
+	return 0;
+}
+
+static int answer_run(struct session *s, const struct cola_msg *m)
+{
+	uint8_t st8 = status_byte(m);
+	if (st8 != 1)   /* docs/cola-b.md §7: 1 = success; 0 seen in a manual */
+		log_msg(LOG_WARNING, TAG, "[%s] Run answered %u; waiting for scans anyway", s->cfg.name, st8);
+	return 0;
+}
+
+static int answer_subscribe(struct session *s, const struct cola_msg *m)
+{
+	(void)m;
+	log_msg(LOG_INFO, TAG, "[%s] scan stream requested", s->cfg.name);
+	return 0;
+}
+
+/* The pipe's callback: one answer telegram, classified by the row of the
+ * state it came in. */
 static void on_msg(void *user, const struct cola_msg *m, double now_s)
 {
 	struct session *s = user;
 	if (s->pending_fail[0] || s->fd < 0)
 		return;
-	if (s->st == SESSION_STREAMING || s->st < SESSION_LOGIN || s->st == SESSION_HALTED ||
-	    s->st == SESSION_STOPPED) {
+	const struct state_row *r = row(s->st);
+	if (r->req == REQ_NONE) {
 		log_msg(LOG_DEBUG, TAG, "[%s] unsolicited %s %s ignored", s->cfg.name, cola_kind_str(m->kind), m->name);
 		return;
 	}
@@ -542,18 +755,18 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 			log_msg(LOG_WARNING, TAG, "[%s] short late mLMPsetscancfg answer ignored", s->cfg.name);
 		return;
 	}
-	if (stop_state(s->st)) {
+	if (r->wait == WAIT_STOP) {
 		/* Whatever the answer, the stop goes on: nothing is left to
 		 * protect. */
 		stop_next(s, now_s);
 		return;
 	}
 	if (m->kind == COLA_SFA) {
-		if (optional_state(s->st)) {
-			log_msg(s->st == SESSION_ECHO ? LOG_WARNING : LOG_INFO, TAG, "[%s] %s not supported: sFA %u %s",
+		if (r->optional) {
+			log_msg(r->optional, TAG, "[%s] %s not supported: sFA %u %s",
 			        s->cfg.name, s->expect_name, m->error_code, cola_error_name(m->error_code));
-			if (s->st == SESSION_READDATA)
-				report_applied(s);
+			if (r->on_refused)
+				r->on_refused(s);
 			enter(s, next_state(s, s->st), now_s);
 			return;
 		}
@@ -561,8 +774,8 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 		return;
 	}
 	int named = strcmp(m->name, s->expect_name) == 0;
-	if (m->kind == COLA_SMA && named && is_method(s->st)) {
-		if (s->st == SESSION_SETCFG) {
+	if (m->kind == COLA_SMA && named && r->method != NOT_A_METHOD) {
+		if (r->method == METHOD_AT_RUN) {
 			s->setcfg_async = 1;
 			log_msg(LOG_INFO, TAG, "[%s] scan config %.2f Hz / %.4f° accepted (sMA): applied at Run, "
 			        "read back after it", s->cfg.name, s->cfg.frequency_hz, s->cfg.resolution_deg);
@@ -577,101 +790,13 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 	}
 	if (m->kind != s->expect_kind || !named) {
 		fail_later(s, "unexpected answer '%s %s' (%zu argument bytes) to %s %s", cola_kind_str(m->kind),
-		           m->name, m->args_len, s->st == SESSION_PROBE_COLA_A ? "probe" :
+		           m->name, m->args_len, r->req == REQ_PROBE ? "probe" :
 		           cola_kind_str(s->expect_kind == COLA_SAN ? COLA_SMN : s->expect_kind == COLA_SWA ?
 		           COLA_SWN : s->expect_kind == COLA_SEA ? COLA_SEN : COLA_SRN), s->expect_name);
 		return;
 	}
-	uint8_t st8 = m->args_len > 0 ? m->args[0] : 0xff;
-	struct cola_reader r;
-	switch (s->st) {
-	case SESSION_LOGIN:
-		if (st8 != 1) {
-			fail_later(s, "login at level %d refused (status %u)", s->cfg.login_level, st8);
-			return;
-		}
-		break;
-	case SESSION_PROBE_COLA_A:
-		/* a CoLa-B answer to a CoLa-A probe cannot be: this is
-		 * something else that frames like CoLa-B */
-		fail_later(s, "CoLa-B answer to a CoLa-A probe");
+	if (r->on_answer && r->on_answer(s, m) < 0)
 		return;
-	case SESSION_FIRMWARE:
-		cola_reader_init(&r, m->args, m->args_len);
-		if (cola_get_flexstr(&r, s->firmware, sizeof s->firmware) < 0)
-			s->firmware[0] = '\0';
-		break;
-	case SESSION_IDENT:
-		check_ident(s, m);
-		if (s->pending_fail[0])
-			return;
-		break;
-	case SESSION_SERIAL:
-		cola_reader_init(&r, m->args, m->args_len);
-		if (cola_get_flexstr(&r, s->serial, sizeof s->serial) < 0)
-			s->serial[0] = '\0';
-		break;
-	case SESSION_SETCFG:
-		if (log_setcfg_answer(s, m) < 0) {
-			fail_later(s, "short mLMPsetscancfg answer");
-			return;
-		}
-		break;
-	case SESSION_READCFG:
-	case SESSION_READBACK: {
-		struct cola_scancfg c;
-		if (cola_parse_scancfg(m->args, m->args_len, NULL, &c) == 0) {
-			s->device_cfg = c;
-			s->device_cfg_known = 1;
-			if (s->st == SESSION_READBACK)
-				check_applied(s, &c);
-			else
-				log_scancfg(s, "device scan config", &c);
-		} else {
-			log_msg(LOG_WARNING, TAG, "[%s] LMPscancfg answer of %zu bytes not understood", s->cfg.name,
-			        m->args_len);
-		}
-		break;
-	}
-	case SESSION_READRANGE:
-		if (cola_parse_output_range(m->args, m->args_len, &s->device_range) == 0) {
-			s->device_range_known = 1;
-			check_range(s, &s->device_range);
-		} else {
-			log_msg(LOG_WARNING, TAG, "[%s] LMPoutputRange answer of %zu bytes not understood",
-			        s->cfg.name, m->args_len);
-		}
-		break;
-	case SESSION_READDATA:
-		if (cola_parse_scandatacfg(m->args, m->args_len, &s->device_data) == 0) {
-			s->device_data_known = 1;
-			check_data(s, &s->device_data);
-		} else {
-			log_msg(LOG_WARNING, TAG, "[%s] LMDscandatacfg answer of %zu bytes not understood",
-			        s->cfg.name, m->args_len);
-		}
-		report_applied(s);
-		break;
-	case SESSION_SETRANGE:
-	case SESSION_SETDATA:
-	case SESSION_ECHO:
-		break;
-	case SESSION_STARTMEAS:
-		if (st8 != 0) {
-			fail_later(s, "LMCstartmeas refused (status %u)", st8);
-			return;
-		}
-		break;
-	case SESSION_RUN:
-		if (st8 != 1)   /* docs/cola-b.md §7: 1 = success; 0 seen in a manual */
-			log_msg(LOG_WARNING, TAG, "[%s] Run answered %u; waiting for scans anyway", s->cfg.name, st8);
-		break;
-	case SESSION_SUBSCRIBE:
-		log_msg(LOG_INFO, TAG, "[%s] scan stream requested", s->cfg.name);
-		break;
-	default:
-		return;
-	}
 	enter(s, next_state(s, s->st), now_s);
 }
 
@@ -873,48 +998,44 @@ void session_timer(struct session *s, double now_s, const struct timespec *now_r
 {
 	if (s->deadline_s < 0 || now_s < s->deadline_s)
 		return;
-	switch (s->st) {
-	case SESSION_IDLE:
+	const struct state_row *r = row(s->st);
+	switch (r->wait) {
+	case WAIT_BACKOFF:
 		start_connect(s, now_s, now_rt);
 		break;
-	case SESSION_CONNECTING:
+	case WAIT_CONNECT:
 		fail(s, now_s, now_rt, "connect timed out after %.1f s", s->cfg.connect_timeout_s);
 		break;
-	case SESSION_STREAMING:
+	case WAIT_SCANS:
 		if (s->streaming_seen)
 			fail(s, now_s, now_rt, "no scan for %d periods (%.2f s): stream stalled",
 			     s->cfg.watchdog_scans, now_s - s->last_scan_s);
 		else
 			fail(s, now_s, now_rt, "no scan within %.1f s of subscribing", now_s - s->state_since_s);
 		break;
-	case SESSION_STOPPING:
-	case SESSION_STOP_LOGIN:
-	case SESSION_STOP_MEAS:
+	case WAIT_STOP:
 		close_stopped(s, now_s);
 		break;
-	case SESSION_STOPPED:
-	case SESSION_HALTED:
+	case WAIT_NONE:
 		s->deadline_s = -1;
 		break;
-	case SESSION_LOGIN:
-		if (s->rx_bytes == s->rx_at_req) {
+	case WAIT_ANSWER: {
+		if (r->probe_if_silent && s->rx_bytes == s->rx_at_req) {
 			/* Not a CoLa-B frame back: a CoLa-A port does not answer
 			 * CoLa-B at all (docs/cola-b.md §2.4).  Ask once in CoLa-A. */
-			log_msg(LOG_INFO, TAG, "[%s] no answer to SetAccessMode within %.1f s: probing for CoLa-A",
-			        s->cfg.name, s->cfg.answer_timeout_s);
+			log_msg(LOG_INFO, TAG, "[%s] no answer to %s within %.1f s: probing for CoLa-A",
+			        s->cfg.name, s->expect_name, s->cfg.answer_timeout_s);
 			enter(s, SESSION_PROBE_COLA_A, now_s);
 			act_pending(s, now_s, now_rt);
 			break;
 		}
-		/* fall through */
-	default: {
 		char why[96] = "";
 		uint64_t bad = s->pipe->st.bad_frames - s->bad_frames_at_req;
 		uint64_t stray = s->pipe->def.skipped_bytes - s->skipped_at_req;
 		if (bad || stray)
 			snprintf(why, sizeof why, " (received %" PRIu64 " unparsable telegrams, %" PRIu64
 			         " stray bytes: not CoLa-B)", bad, stray);
-		if (s->st == SESSION_PROBE_COLA_A)
+		if (r->req == REQ_PROBE)
 			fail(s, now_s, now_rt, "no answer to SetAccessMode (CoLa-B) nor to a CoLa-A probe within "
 			     "%.1f s each%s", s->cfg.answer_timeout_s, why);
 		else
@@ -944,7 +1065,6 @@ void session_stop(struct session *s, double now_s, const struct timespec *now_rt
 	    s->st != SESSION_HALTED && s->tx_off >= s->tx_len) {
 		/* unsubscribe, then log in again to stop the measurement */
 		enter(s, SESSION_STOPPING, now_s);
-		request(s, cola_req_scandata_events(s->tx, sizeof s->tx, 0), COLA_SEA, "LMDscandata", now_s);
 		s->deadline_s = now_s + SESSION_STOP_WAIT_S;
 		if (!s->pending_fail[0])
 			return;

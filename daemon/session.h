@@ -18,8 +18,11 @@
  * §2.1); the device applies it at Run either way, so the scan
  * configuration is only reported after Run.
  *
- * One request is outstanding at a time, so an sFA is its answer.  Every
- * state's answer is classified: the expected one moves on, sFA moves on
+ * Each state is one row of session.c's table: the request entering it
+ * sends, the answer it expects, whether an sFA may be done without, what
+ * an sMA means, what its deadline means, the next state and the reader of
+ * the answer.  One request is outstanding at a time, so an sFA is its
+ * answer.  Every state's answer is classified: the expected one moves on, sFA moves on
  * where the request is optional and fails otherwise, sMA to a method waits
  * for its sAN, anything else is an error naming what came and what was
  * asked.  Every state has a deadline (connect, answer, scan watchdog,

@@ -740,6 +740,23 @@ static void test_every_state_every_answer(void **state)
 	pump_wait_ms = 20;
 }
 
+/* Every state has its row in session.c's table: a name of its own (a
+ * state left out would be "?", or abort where the session enters it). */
+static void test_every_state_named(void **state)
+{
+	(void)state;
+	for (int a = 0; a < SESSION_N_STATES; a++) {
+		const char *na = session_state_name((enum session_state)a);
+		if (strcmp(na, "?") == 0)
+			print_error("state %d has no row\n", a);
+		assert_string_not_equal(na, "?");
+		for (int b = 0; b < a; b++)
+			assert_string_not_equal(na, session_state_name((enum session_state)b));
+	}
+	assert_string_equal(session_state_name((enum session_state)SESSION_N_STATES), "?");
+	assert_string_equal(session_state_name((enum session_state)-1), "?");
+}
+
 /* A CoLa-A port: the login is not answered, the CoLa-A probe is, and the
  * session halts naming the device and the fix; no reconnect loop. */
 static void test_cola_a_port(void **state)
@@ -989,6 +1006,7 @@ int main(void)
 		cmocka_unit_test(test_answer_timeout),
 		cmocka_unit_test(test_watchdog),
 		cmocka_unit_test(test_backoff_bounds),
+		cmocka_unit_test(test_every_state_named),
 		cmocka_unit_test(test_every_state_every_answer),
 		cmocka_unit_test(test_cola_a_port),
 		cmocka_unit_test(test_device_ident),
