@@ -1131,7 +1131,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 			return NULL;
 		}
 	}
-	memset(s, 0, offsetof(struct track_slot, hold_rng));
+	memset(s, 0, offsetof(struct track_slot, win));
 	s->used = 1;
 	s->id = t->next_id++;
 	s->x0_m = f->xc_m;
@@ -1491,7 +1491,7 @@ static double quad_form(const double g[3], const double h[6])
 
 /* How change_sums treats a deviation beyond TRACK_CHANGE_CLIP_SIGMAS
  * from the displacement dq. */
-enum change_mode { CHANGE_PLAIN, CHANGE_HUBER, CHANGE_EXCLUDE };
+enum change_mode { CHANGE_HUBER, CHANGE_EXCLUDE };
 
 /* Normal equations of the beams' deviations e (gradients J, weights w,
  * 1/count ic) for a displacement: g = Σ w·J·e, h = Σ w·J·Jᵀ (upper
@@ -1506,13 +1506,11 @@ static int change_sums(int n, const double *e, const double (*J)[3], const doubl
 	for (int i = 0; i < n; i++) {
 		const double *j = J[i];
 		double ei = e[i];
-		if (mode != CHANGE_PLAIN) {
-			double pred = j[0] * dq[0] + j[1] * dq[1] + j[2] * dq[2], d = ei - pred;
-			if (d * d * w[i] > TRACK_CHANGE_CLIP_SIGMAS * TRACK_CHANGE_CLIP_SIGMAS) {
-				if (mode == CHANGE_EXCLUDE)
-					continue;
-				ei = pred + (d > 0.0 ? 1.0 : -1.0) * TRACK_CHANGE_CLIP_SIGMAS / sqrt(w[i]);
-			}
+		double pred = j[0] * dq[0] + j[1] * dq[1] + j[2] * dq[2], d = ei - pred;
+		if (d * d * w[i] > TRACK_CHANGE_CLIP_SIGMAS * TRACK_CHANGE_CLIP_SIGMAS) {
+			if (mode == CHANGE_EXCLUDE)
+				continue;
+			ei = pred + (d > 0.0 ? 1.0 : -1.0) * TRACK_CHANGE_CLIP_SIGMAS / sqrt(w[i]);
 		}
 		double wi = w[i];
 		for (int a = 0; a < 3; a++)
@@ -1591,6 +1589,7 @@ static int change_scan(const struct tracker *t, struct track_slot *s, const stru
 	/* the usable beams' deviations, gradients and weights */
 	double ev[TRACK_PROFILE_BEAMS], jv[TRACK_PROFILE_BEAMS][3], wv[TRACK_PROFILE_BEAMS];
 	double icv[TRACK_PROFILE_BEAMS];
+	double g[3] = {0, 0, 0}, h[6] = {0, 0, 0, 0, 0, 0}, inv_c = 0.0;
 	int core = 0, n = 0;
 	for (int k = k0; k <= k1; k++) {
 		if (k > k0) {
@@ -1616,14 +1615,25 @@ static int change_scan(const struct tracker *t, struct track_slot *s, const stru
 		double var = s->prof_sq[k] * ic - m * m;
 		if (var < var_floor)
 			var = var_floor;
-		double isq = 1.0 / sqrt(q);
+		double isq = 1.0 / sqrt(q), w = 1.0 / var;
+		double *J = jv[n];
 		ev[n] = e;
-		wv[n] = 1.0 / var;
-		jv[n][0] = ux - (b * ux - cx) * isq;
-		jv[n][1] = uz - (b * uz - cz) * isq;
-		jv[n][2] = -rr * isq;
+		wv[n] = w;
+		J[0] = ux - (b * ux - cx) * isq;
+		J[1] = uz - (b * uz - cz) * isq;
+		J[2] = -rr * isq;
 		icv[n] = ic;
 		n++;
+		/* the least-squares sums over all beams (change_sums, plain) */
+		for (int a = 0; a < 3; a++)
+			g[a] += w * J[a] * e;
+		h[0] += w * J[0] * J[0];
+		h[1] += w * J[0] * J[1];
+		h[2] += w * J[0] * J[2];
+		h[3] += w * J[1] * J[1];
+		h[4] += w * J[1] * J[2];
+		h[5] += w * J[2] * J[2];
+		inv_c += ic;
 	}
 	/* The displacement by least squares over all beams; when it leaves a
 	 * beam farther off than TRACK_CHANGE_CLIP_SIGMAS (a standing sphere:
@@ -1640,8 +1650,8 @@ static int change_scan(const struct tracker *t, struct track_slot *s, const stru
 	 * changed in no way a displacement explains: out of consistency. */
 	if (n < CFIT_MIN_POINTS || 2 * n < core)
 		return 0;
-	double g[3], h[6], dq[3] = {0, 0, 0}, inv_c = 0.0;
-	int used = change_sums(n, ev, jv, wv, icv, dq, CHANGE_PLAIN, g, h, &inv_c);
+	double dq[3] = {0, 0, 0};
+	int used = n;
 	if (change_solve(g, h, dq) < 0)
 		return 0;
 	if (change_outside(n, ev, jv, wv, dq) > 0) {

@@ -6,9 +6,10 @@
  * Fixed capacity: TRACK_MAX_TRACKS tracks, each with a ring of at most
  * TRACK_MAX_SAMPLES per-scan fits; fits beyond that are folded into running
  * sums (track.c).  Samples are floats relative to the track's first fit,
- * which keeps them exact to ~1e-9 m while the whole tracker stays ~100 KiB
+ * which keeps them exact to ~1e-9 m while the whole tracker stays ~200 KiB
  * (the daemon embeds one per scanner; track_init clears only the used
- * flags, so a slot's pages are touched when a track first opens in it).
+ * flags, so a slot's pages are touched when a track first opens in it, and
+ * the 5 KiB of change detection at its end when it first locks).
  */
 #ifndef LMSCAL_TRACK_STATE_H
 #define LMSCAL_TRACK_STATE_H
@@ -137,13 +138,15 @@ struct track_slot {
 	double   chg_u0[2];               /* unit direction of profile beam chg_k0 */
 	double   chg_rot[2];              /* cos, sin of the beam step */
 	uint32_t n_win, win_head;
-	struct track_tested win[TRACK_CHANGE_WINDOW];
 	double   win_g[3], win_h[6], win_ic; /* the window's sums */
 	uint32_t n_hold, hold_tail;
 	uint64_t hold_wr;
+	/* Last: slot_open clears the slot up to here.  The window, the held
+	 * scans and their ranges are written before they are read (n_win,
+	 * n_hold), and only a locked track writes them: the ~5 KiB stay
+	 * untouched in the slots of tracks that never lock. */
+	struct track_tested win[TRACK_CHANGE_WINDOW];
 	struct track_held hold[TRACK_HOLD_SCANS];
-	/* Last: slot_open clears the slot up to here; the held ranges are
-	 * written before they are read. */
 	float    hold_rng[TRACK_HOLD_FLOATS];
 };
 
