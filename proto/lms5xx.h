@@ -4,7 +4,8 @@
  * the one home of the device's facts.  The daemon checks its configuration
  * and the device's answers against this table, the simulator plays it and
  * the test generator makes scans of it.  (The solver's plan keeps a copy of
- * the defaults: solver/core may not include proto/.)  Data and look-ups
+ * the defaults, since solver/core may not include proto/;
+ * test_solver_plan_device fails when the two differ.)  Data and look-ups
  * only: no I/O, no allocation.
  *
  * A new device variant is a change of this table, not of the daemon, the
