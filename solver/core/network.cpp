@@ -69,6 +69,9 @@ constexpr double kTwoPi = 2 * kPi;
 constexpr double kMdbDelta0 = 4.13;
 constexpr int kMaxIterations = 50;
 constexpr double kConverged = 1e-10;   // m; angles times 10 m
+// A cluster's columns: station (3), orientation, target (3), the
+// instrument's collimation, tilting axis and vertical index.
+constexpr int kCols = 10;
 
 double wrap_pi(double a)
 {
@@ -92,6 +95,13 @@ std::string setup_name(const RawSetup &s, int k)
 		n += " (station " + s.station_id + ")";
 	return n + " at " + s.file + ":" + std::to_string(s.line);
 }
+
+// The instrument's own errors as two faces show them: collimation c and
+// tilting axis i (Hz of face I reads c/sin z + i·cot z too much, face II as
+// much too little) and the vertical index k (both faces' V read k too much).
+struct InstErrors {
+	double c = 0, i = 0, k = 0;
+};
 
 // The readings of one set-up to one point: the unit of the weights.
 struct Cluster {
@@ -118,6 +128,8 @@ struct Net {
 	std::vector<int> core_at;                  // per point (3 wide), -1
 	std::vector<int> omega_at;                 // per set-up, -1
 	std::vector<int> leaf_at;                  // per point, -1
+	InstErrors inst;                           // current estimates
+	int inst_at[3] = {-1, -1, -1};             // c, i, k in the core, -1: held at 0
 	int ncore = 0, nleaf = 0;
 
 	int point(const std::string &id)
@@ -141,32 +153,42 @@ struct Net {
 };
 
 double predict(ObsKind k, bool face2, const Eigen::Vector3d &I, const Eigen::Vector3d &T, double om,
-	       Eigen::RowVector3d *dT, double *dom)
+	       const InstErrors &ie, Eigen::RowVector3d *dT, double *dom, Eigen::RowVector3d *dinst)
 {
 	const Eigen::Vector3d d = T - I;
 	const double h2 = d.x() * d.x() + d.y() * d.y();
 	const double h = std::sqrt(h2);
 	const double s2 = h2 + d.z() * d.z();
 	const double s = std::sqrt(s2);
+	// dz/dT = (d_z·d_xy/h, −h) / s²
+	const Eigen::RowVector3d gz(d.z() * d.x() / (h * s2), d.z() * d.y() / (h * s2), -h / s2);
+	if (dinst)
+		dinst->setZero();
 	switch (k) {
 	case ObsKind::Hz: {
-		if (dT)
-			*dT = Eigen::RowVector3d(-d.y() / h2, d.x() / h2, 0);
+		const double sz = h / s, cz = d.z() / s;   // sin, cos of the zenith angle
+		const double f = face2 ? -1.0 : 1.0;
+		if (dT) {
+			// d(c/sin z + i·cot z)/dz = −(c·cos z + i) / sin² z
+			*dT = Eigen::RowVector3d(-d.y() / h2, d.x() / h2, 0) - f * (ie.c * cz + ie.i) / (sz * sz) * gz;
+		}
 		if (dom)
 			*dom = -1;
-		const double a = std::atan2(d.y(), d.x()) - om + (face2 ? kPi : 0);
+		if (dinst)
+			*dinst = Eigen::RowVector3d(f / sz, f * cz / sz, 0);
+		const double a = std::atan2(d.y(), d.x()) - om + (face2 ? kPi : 0) + f * (ie.c / sz + ie.i * cz / sz);
 		double r = std::fmod(a, kTwoPi);
 		return r < 0 ? r + kTwoPi : r;
 	}
 	case ObsKind::V: {
 		const double z = std::atan2(h, d.z());
-		// dz/dd = (d_z·d_xy/h, −h) / s²
-		Eigen::RowVector3d g(d.z() * d.x() / (h * s2), d.z() * d.y() / (h * s2), -h / s2);
 		if (dT)
-			*dT = face2 ? Eigen::RowVector3d(-g) : g;
+			*dT = face2 ? Eigen::RowVector3d(-gz) : gz;
 		if (dom)
 			*dom = 0;
-		return face2 ? kTwoPi - z : z;
+		if (dinst)
+			*dinst = Eigen::RowVector3d(0, 0, 1);
+		return (face2 ? kTwoPi - z : z) + ie.k;
 	}
 	default:
 		if (dT)
@@ -405,7 +427,7 @@ struct System {
 struct ClusterEq {
 	std::vector<int> rows;                      // reading indices used
 	Eigen::VectorXd l;                          // observed − predicted
-	Eigen::MatrixXd a;                          // rows × 7
+	Eigen::MatrixXd a;                          // rows × kCols
 	Eigen::MatrixXd q;                          // cofactor (rows × rows), m² / rad²
 	Eigen::MatrixXd p;                          // its inverse
 	std::vector<bool> face2;
@@ -419,15 +441,15 @@ ClusterEq cluster_eq(const Net &n, const Cluster &c, double centring_m, const st
 			e.rows.push_back(i);
 	const int m = (int)e.rows.size();
 	e.l.resize(m);
-	e.a = Eigen::MatrixXd::Zero(m, 7);
+	e.a = Eigen::MatrixXd::Zero(m, kCols);
 	e.q = Eigen::MatrixXd::Zero(m, m);
 	Eigen::MatrixXd at(m, 3);
 	for (int r = 0; r < m; ++r) {
 		const RawObs &o = n.sv->obs[(size_t)e.rows[(size_t)r]];
-		Eigen::RowVector3d dT;
+		Eigen::RowVector3d dT, dinst;
 		double dom;
 		double pred = predict(o.kind, face2[(size_t)e.rows[(size_t)r]], n.instrument(o.setup), n.target(o),
-				      n.omega[(size_t)o.setup], &dT, &dom);
+				      n.omega[(size_t)o.setup], n.inst, &dT, &dom, &dinst);
 		if (o.kind == ObsKind::Sd)
 			pred -= o.r0_m;
 		double l = o.value - pred;
@@ -437,6 +459,7 @@ ClusterEq cluster_eq(const Net &n, const Cluster &c, double centring_m, const st
 		e.a.block<1, 3>(r, 0) = -dT;     // the station moves the instrument centre
 		e.a(r, 3) = dom;
 		e.a.block<1, 3>(r, 4) = dT;
+		e.a.block<1, 3>(r, 7) = dinst;
 		at.row(r) = dT;
 		const double s = n.sigma[(size_t)e.rows[(size_t)r]];
 		e.q(r, r) = s * s;
@@ -447,9 +470,9 @@ ClusterEq cluster_eq(const Net &n, const Cluster &c, double centring_m, const st
 	return e;
 }
 
-// Which parameters a cluster's seven columns map to: core offsets (or -1),
-// and whether the target is a leaf.
-void cluster_params(const Net &n, const Cluster &c, int col[7], int *leaf)
+// Which parameters a cluster's columns map to: core offsets (or -1), and
+// whether the target is a leaf.
+void cluster_params(const Net &n, const Cluster &c, int col[kCols], int *leaf)
 {
 	const int st = n.station[(size_t)c.setup];
 	for (int k = 0; k < 3; ++k)
@@ -458,7 +481,12 @@ void cluster_params(const Net &n, const Cluster &c, int col[7], int *leaf)
 	*leaf = n.leaf_at[(size_t)c.point];
 	for (int k = 0; k < 3; ++k)
 		col[4 + k] = n.core_at[(size_t)c.point] >= 0 ? n.core_at[(size_t)c.point] + k : -1;
+	for (int k = 0; k < 3; ++k)
+		col[7 + k] = n.inst_at[k];
 }
+
+// The columns other than the target's: those a leaf couples to the core by.
+constexpr int kCoupling[7] = {0, 1, 2, 3, 7, 8, 9};
 
 System build(const Net &n, const std::vector<ClusterEq> &eqs)
 {
@@ -472,16 +500,16 @@ System build(const Net &n, const std::vector<ClusterEq> &eqs)
 		const ClusterEq &e = eqs[ci];
 		if (e.rows.empty())
 			continue;
-		int col[7], leaf;
+		int col[kCols], leaf;
 		cluster_params(n, n.clusters[ci], col, &leaf);
-		const Eigen::MatrixXd atp = e.a.transpose() * e.p;   // 7 × m
-		const Eigen::MatrixXd nn = atp * e.a;                // 7 × 7
+		const Eigen::MatrixXd atp = e.a.transpose() * e.p;   // kCols × m
+		const Eigen::MatrixXd nn = atp * e.a;                // kCols × kCols
 		const Eigen::VectorXd bb = atp * e.l;
 		sy.vtpv += e.l.dot(e.p * e.l);
-		for (int i = 0; i < 7; ++i) {
+		for (int i = 0; i < kCols; ++i) {
 			if (col[i] >= 0) {
 				sy.bc(col[i]) += bb(i);
-				for (int j = 0; j < 7; ++j)
+				for (int j = 0; j < kCols; ++j)
 					if (col[j] >= 0)
 						sy.ncc(col[i], col[j]) += nn(i, j);
 			}
@@ -489,7 +517,7 @@ System build(const Net &n, const std::vector<ClusterEq> &eqs)
 		if (leaf >= 0) {
 			sy.nll[(size_t)leaf] += nn.block<3, 3>(4, 4);
 			sy.bl[(size_t)leaf] += bb.segment<3>(4);
-			for (int j = 0; j < 4; ++j)
+			for (int j : kCoupling)
 				if (col[j] >= 0)
 					sy.nlc[(size_t)leaf].col(col[j]) += nn.block<3, 1>(4, j);
 		}
@@ -548,21 +576,21 @@ Solution solve_system(const Net &n, const System &sy)
 	return so;
 }
 
-// The covariance of a cluster's seven parameters.
-Eigen::Matrix<double, 7, 7> cluster_qxx(const Net &n, const Cluster &c, const Solution &so)
+// The covariance of a cluster's parameters.
+Eigen::Matrix<double, kCols, kCols> cluster_qxx(const Net &n, const Cluster &c, const Solution &so)
 {
-	int col[7], leaf;
+	int col[kCols], leaf;
 	cluster_params(n, c, col, &leaf);
-	Eigen::Matrix<double, 7, 7> q = Eigen::Matrix<double, 7, 7>::Zero();
-	for (int i = 0; i < 7; ++i)
-		for (int j = 0; j < 7; ++j)
+	Eigen::Matrix<double, kCols, kCols> q = Eigen::Matrix<double, kCols, kCols>::Zero();
+	for (int i = 0; i < kCols; ++i)
+		for (int j = 0; j < kCols; ++j)
 			if (col[i] >= 0 && col[j] >= 0)
 				q(i, j) = so.q_core(col[i], col[j]);
 	if (leaf >= 0) {
 		const Eigen::MatrixXd &g = so.g[(size_t)leaf];
 		const Eigen::MatrixXd gq = g * so.q_core;   // 3 × core
 		q.block<3, 3>(4, 4) = so.n_inv[(size_t)leaf] + gq * g.transpose();
-		for (int j = 0; j < 4; ++j)
+		for (int j : kCoupling)
 			if (col[j] >= 0) {
 				const Eigen::Vector3d x = -gq.col(col[j]);
 				q.block<3, 1>(4, j) = x;
@@ -570,6 +598,58 @@ Eigen::Matrix<double, 7, 7> cluster_qxx(const Net &n, const Cluster &c, const So
 			}
 	}
 	return q;
+}
+
+// Which of the instrument's errors the readings determine (docs/method.md
+// §5.1): the vertical index where a target's zenith angle is read in both
+// faces, the collimation where its direction is, the tilting axis besides
+// only where the sights' steepness varies enough to tell it from the
+// collimation (c/sin z and i·cot z are alike for level sights).  Marks them
+// -2 (to estimate); returns what was left out, in words.
+std::string choose_instrument_errors(Net &n, bool wanted)
+{
+	for (int &a : n.inst_at)
+		a = -1;
+	if (!wanted)
+		return "";
+	bool v_both = false;
+	double s11 = 0, s12 = 0, s22 = 0;
+	int hz_both = 0;
+	for (const Cluster &c : n.clusters) {
+		bool hz[2] = {false, false}, v[2] = {false, false};
+		for (int i : c.obs) {
+			const RawObs &o = n.sv->obs[(size_t)i];
+			const int f = n.face2[(size_t)i] ? 1 : 0;
+			if (o.kind == ObsKind::Hz)
+				hz[f] = true;
+			else if (o.kind == ObsKind::V)
+				v[f] = true;
+		}
+		v_both = v_both || (v[0] && v[1]);
+		if (hz[0] && hz[1]) {
+			const Eigen::Vector3d d = n.xyz[(size_t)c.point] - n.instrument(c.setup);
+			const double sz = d.head<2>().norm() / d.norm(), cz = d.z() / d.norm();
+			const double x1 = 1 / std::max(sz, 1e-3), x2 = cz / std::max(sz, 1e-3);
+			s11 += x1 * x1;
+			s12 += x1 * x2;
+			s22 += x2 * x2;
+			++hz_both;
+		}
+	}
+	std::string note;
+	if (v_both)
+		n.inst_at[2] = -2;
+	if (hz_both) {
+		n.inst_at[0] = -2;
+		// Correlation of the two patterns over the targets read in both faces.
+		const double r2 = s22 > 0 ? s12 * s12 / (s11 * s22) : 1.0;
+		if (r2 < 0.98)
+			n.inst_at[1] = -2;
+		else
+			note = "the tilting-axis error is not estimated: the sights read in both faces are too alike "
+			       "in steepness to tell it from the collimation";
+	}
+	return note;
 }
 
 void assign_parameters(Net &n)
@@ -596,6 +676,8 @@ void assign_parameters(Net &n)
 	for (size_t s = 0; s < n.sv->setups.size(); ++s)
 		if (!n.omega_fixed[s])
 			n.omega_at[s] = n.ncore++;
+	for (int k = 0; k < 3; ++k)
+		n.inst_at[k] = n.inst_at[k] == -2 ? n.ncore++ : -1;
 }
 
 void apply(Net &n, const Solution &so, double *max_step)
@@ -610,6 +692,13 @@ void apply(Net &n, const Solution &so, double *max_step)
 		n.xyz[p] += dx;
 		m = std::max(m, dx.cwiseAbs().maxCoeff());
 	}
+	double *inst[3] = {&n.inst.c, &n.inst.i, &n.inst.k};
+	for (int k = 0; k < 3; ++k)
+		if (n.inst_at[k] >= 0) {
+			const double d = so.xc(n.inst_at[k]);
+			*inst[k] += d;
+			m = std::max(m, std::fabs(d) * 10.0);
+		}
 	for (size_t s = 0; s < n.omega.size(); ++s)
 		if (n.omega_at[s] >= 0) {
 			const double d = so.xc(n.omega_at[s]);
@@ -623,9 +712,16 @@ void apply(Net &n, const Solution &so, double *max_step)
 
 double network_predict(ObsKind k, bool face2, const Eigen::Vector3d &instrument_m,
 		       const Eigen::Vector3d &target_m, double orientation_rad,
-		       Eigen::RowVector3d *d_target, double *d_orientation)
+		       Eigen::RowVector3d *d_target, double *d_orientation, const double *instrument_rad,
+		       Eigen::RowVector3d *d_instrument)
 {
-	return predict(k, face2, instrument_m, target_m, orientation_rad, d_target, d_orientation);
+	InstErrors ie;
+	if (instrument_rad) {
+		ie.c = instrument_rad[0];
+		ie.i = instrument_rad[1];
+		ie.k = instrument_rad[2];
+	}
+	return predict(k, face2, instrument_m, target_m, orientation_rad, ie, d_target, d_orientation, d_instrument);
 }
 
 int NetworkResult::point_index(const std::string &id) const
@@ -830,6 +926,7 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 		}
 	}
 	approximate(n);
+	const std::string inst_note = choose_instrument_errors(n, opt.instrument_errors);
 	assign_parameters(n);
 
 	// A priori sigmas from the rough geometry.
@@ -878,7 +975,7 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 			const ClusterEq &e = eqs[c];
 			if (e.rows.empty())
 				continue;
-			const Eigen::Matrix<double, 7, 7> qx = cluster_qxx(n, n.clusters[c], so);
+			const Eigen::Matrix<double, kCols, kCols> qx = cluster_qxx(n, n.clusters[c], so);
 			const Eigen::MatrixXd qvv = e.q - e.a * qx * e.a.transpose();
 			const Eigen::MatrixXd pqvvp = e.p * qvv * e.p;
 			const Eigen::MatrixXd r = qvv * e.p;
@@ -934,7 +1031,7 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 			// The residual against the final network, for the report.
 			const RawObs &o = sv.obs[i];
 			double pred = predict(o.kind, face2[i], n.instrument(o.setup), n.target(o),
-					      n.omega[(size_t)o.setup], nullptr, nullptr);
+					      n.omega[(size_t)o.setup], n.inst, nullptr, nullptr, nullptr);
 			if (o.kind == ObsKind::Sd)
 				pred -= o.r0_m;
 			res.obs[i].residual = o.kind == ObsKind::Sd ? o.value - pred : wrap_pi(o.value - pred);
@@ -953,6 +1050,18 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 		res.leaves[(size_t)l].g = so.g[(size_t)l];
 	}
 	res.datum = datum;
+	if (!inst_note.empty())
+		res.notes.push_back(inst_note);
+	{
+		const double v[3] = {n.inst.c, n.inst.i, n.inst.k};
+		for (int k = 0; k < 3; ++k) {
+			res.instrument_estimated[k] = n.inst_at[k] >= 0;
+			res.instrument_rad[k] = v[k];
+			res.instrument_sigma_rad[k] =
+				n.inst_at[k] >= 0 ? std::sqrt(std::max(0.0, res.cov_scale * so.q_core(n.inst_at[k], n.inst_at[k])))
+						  : 0.0;
+		}
+	}
 	for (size_t p = 0; p < np; ++p) {
 		NetPoint pt;
 		pt.id = n.ids[p];
@@ -991,6 +1100,11 @@ NetworkSummary network_summary(const RawSurvey &sv, const NetworkResult &net)
 		n.variance_component[k] = net.variance_component[k];
 	n.datum = net.datum;
 	n.notes = net.notes;
+	for (int k = 0; k < 3; ++k) {
+		n.instrument_estimated[k] = net.instrument_estimated[k];
+		n.instrument_deg[k] = rad2deg(net.instrument_rad[k]);
+		n.instrument_sigma_deg[k] = rad2deg(net.instrument_sigma_rad[k]);
+	}
 	for (size_t s = 0; s < sv.setups.size(); ++s) {
 		const RawSetup &su = sv.setups[s];
 		const NetSetupResult &r = net.setups[s];

@@ -12,8 +12,9 @@
 //   instrument centre  I = S + (0, 0, hi)     S the station mark of the set-up
 //   target centre      T = P + (0, 0, hr)     P the point's mark
 //   d = T − I:  azimuth a = atan2(d_y, d_x), zenith z = atan2(|d_xy|, d_z)
-//   Hz = a − ω (face I), a − ω + π (face II), ω the set-up's orientation
-//   V  = z (face I), 2π − z (face II)
+//   Hz = a − ω (face I), a − ω + π (face II), ω the set-up's orientation,
+//        plus ± (c/sin z + i·cot z): collimation c, tilting axis i (+ face I)
+//   V  = z (face I), 2π − z (face II), plus the vertical index k
 //   SD = |d| − r0 (r0: the distance the reading stops short of the centre,
 //        e.g. a sphere's radius measured on its surface)
 // Target centring: one random offset per set-up and point, N(0, c²·I₃),
@@ -89,6 +90,9 @@ struct NetworkOptions {
 	bool snooping = true;         // reject at most one observation per pass
 	double w_critical = 3.29;     // Baarda, α0 = 0.001 two-sided
 	int max_rejections = -1;      // -1: up to a tenth of the observations
+	// Estimate the instrument's collimation, tilting-axis and vertical-index
+	// errors where both faces determine them (docs/method.md §5.1).
+	bool instrument_errors = true;
 };
 
 struct NetObsResult {
@@ -127,6 +131,11 @@ struct NetworkResult {
 	int iterations = 0;
 	std::vector<std::string> notes;         // rejections, datum, in words
 	std::string datum;                      // how the datum was fixed, in words
+	// The instrument's errors: collimation, tilting axis, vertical index
+	// (rad), estimated where both faces determine them, else 0.
+	bool instrument_estimated[3] = {false, false, false};
+	double instrument_rad[3] = {0, 0, 0};
+	double instrument_sigma_rad[3] = {0, 0, 0};
 
 	int point_index(const std::string &id) const;   // -1 when not a point
 	// The joint covariance (m²) of the named points, in order: 3n × 3n
@@ -159,11 +168,13 @@ NetworkResult network_adjust(const RawSurvey &survey, const InstrumentModel &ins
 			     const std::vector<KnownPoint> &known, const NetworkOptions &opt);
 
 // Predicted reading of kind k (face from the reading itself) and its
-// derivatives with respect to the instrument centre, the target centre and
-// ω (exposed for the derivative test).  sd excludes r0.
+// derivatives with respect to the target centre, ω and, given the
+// instrument's errors (collimation, tilting axis, vertical index; rad),
+// with respect to those (exposed for the derivative test).  sd excludes r0.
 double network_predict(ObsKind k, bool face2, const Eigen::Vector3d &instrument_m,
 		       const Eigen::Vector3d &target_m, double orientation_rad,
-		       Eigen::RowVector3d *d_target, double *d_orientation);
+		       Eigen::RowVector3d *d_target, double *d_orientation,
+		       const double *instrument_rad = nullptr, Eigen::RowVector3d *d_instrument = nullptr);
 
 // The result as reported and stored (result.hpp): degrees for angles.
 NetworkSummary network_summary(const RawSurvey &survey, const NetworkResult &net);

@@ -130,6 +130,11 @@ struct NetworkSummary {
 	int iterations = 0;
 	double variance_component[3] = {0, 0, 0};   // hz, v, sd; NaN: no redundancy of that kind
 	std::string datum;
+	// The instrument's collimation, tilting-axis and vertical-index errors
+	// (degrees) where both faces determine them.
+	bool instrument_estimated[3] = {false, false, false};
+	double instrument_deg[3] = {0, 0, 0};
+	double instrument_sigma_deg[3] = {0, 0, 0};
 	std::vector<NetSetupSummary> setups;
 	std::vector<NetPointSummary> points;
 	std::vector<NetObsSummary> observations;

@@ -197,7 +197,14 @@ json network_json(const NetworkSummary &n)
 			       {"kind", o.kind}, {"residual", o.residual}, {"redundancy", o.redundancy},
 			       {"w", o.w}, {"mdb", num_or_null(o.mdb)}, {"sigma", o.sigma},
 			       {"rejected", o.rejected}, {"face", o.face2 ? 2 : 1}});
+	static const char *const inst_keys[3] = {"collimation_deg", "tilting_axis_deg", "vertical_index_deg"};
+	json inst = json::object();
+	for (int k = 0; k < 3; ++k)
+		inst[inst_keys[k]] = n.instrument_estimated[k]
+					     ? json({{"value", n.instrument_deg[k]}, {"sigma", n.instrument_sigma_deg[k]}})
+					     : json(nullptr);
 	return {{"sigma0", num_or_null(n.sigma0)}, {"redundancy", n.redundancy}, {"iterations", n.iterations},
+		{"instrument_errors", inst},
 		{"variance_components", {{"hz", num_or_null(n.variance_component[0])},
 					 {"v", num_or_null(n.variance_component[1])},
 					 {"sd", num_or_null(n.variance_component[2])}}},
@@ -226,6 +233,19 @@ NetworkSummary network_from_json(const json &j)
 	n.variance_component[1] = get_num(vc, path + ".variance_components", "v", true);
 	n.variance_component[2] = get_num(vc, path + ".variance_components", "sd", true);
 	n.datum = get_str(j, path, "datum");
+	{
+		static const char *const inst_keys[3] = {"collimation_deg", "tilting_axis_deg", "vertical_index_deg"};
+		const json &inst = member(j, path, "instrument_errors");
+		for (int k = 0; k < 3; ++k) {
+			const json &e = member(inst, path + ".instrument_errors", inst_keys[k]);
+			if (e.is_null())
+				continue;
+			const std::string p = path + ".instrument_errors." + inst_keys[k];
+			n.instrument_estimated[k] = true;
+			n.instrument_deg[k] = get_num(e, p, "value");
+			n.instrument_sigma_deg[k] = get_num(e, p, "sigma");
+		}
+	}
 	const json &setups = array_member(j, path, "setups");
 	for (size_t i = 0; i < setups.size(); ++i) {
 		const std::string p = path + ".setups[" + std::to_string(i) + "]";

@@ -68,6 +68,22 @@ std::vector<const NetObsSummary *> by_w(const NetworkSummary &n)
 	return v;
 }
 
+// The instrument's errors as both faces showed them, in arc seconds.
+std::string instrument_text(const NetworkSummary &n)
+{
+	static const char *const names[3] = {"collimation", "tilting axis", "vertical index"};
+	std::string s = "instrument errors (from both faces):";
+	bool any = false;
+	for (int k = 0; k < 3; ++k) {
+		if (!n.instrument_estimated[k])
+			continue;
+		s += std::string(any ? "," : "") + " " + names[k] + " " + fixed_text(n.instrument_deg[k] * 3600, 1, true, "-") +
+		     "\" ± " + fixed_text(n.instrument_sigma_deg[k] * 3600, 1, false, "-") + "\"";
+		any = true;
+	}
+	return any ? s : "instrument errors: not estimated (no target read in both faces)";
+}
+
 }  // namespace
 
 std::string report_network_text(const NetworkSummary &n)
@@ -79,6 +95,7 @@ std::string report_network_text(const NetworkSummary &n)
 	s += "variance components: hz " + fixed_text(n.variance_component[0], 3, false, "-") + ", v " +
 	     fixed_text(n.variance_component[1], 3, false, "-") + ", sd " +
 	     fixed_text(n.variance_component[2], 3, false, "-") + " (1 when the instrument block holds)\n";
+	s += instrument_text(n) + "\n";
 	s += "set-up            station x (m)   y (m)       z (m)     sigma (mm)           orientation (deg)\n";
 	for (const NetSetupSummary &u : n.setups) {
 		char buf[240];
@@ -188,7 +205,7 @@ std::string report_network_html(const NetworkSummary &n)
 			html_escape(summary_line(n)) + ". Datum: " + html_escape(n.datum) +
 			". Variance components (1 when the instrument's stated precision holds): directions " +
 			fx(n.variance_component[0], 3) + ", zenith angles " + fx(n.variance_component[1], 3) +
-			", distances " + fx(n.variance_component[2], 3) + ".</p>\n";
+			", distances " + fx(n.variance_component[2], 3) + ". " + html_escape(instrument_text(n)) + ".</p>\n";
 	h += network_plan(n);
 	h += "<p>Orange: set-ups; blue: adjusted points with their horizontal error ellipses; black: known "
 	     "points; grey: rays read; magenta: rays whose every reading was rejected.</p>\n";

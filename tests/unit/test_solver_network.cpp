@@ -130,6 +130,7 @@ struct Sim {
 	double sigma_angle_rad = deg2rad(1.0 / 3600), sigma_d_m = 0.001, ppm = 1.5, centring_m = 0.0005;
 	int faces = 2, rounds = 2;
 	bool noise = true;
+	double collimation_rad = 0, tilting_axis_rad = 0, index_rad = 0;   // the instrument's errors
 };
 
 static InstrumentModel instrument_of(const Sim &m)
@@ -183,11 +184,13 @@ static RawSurvey simulate(const Scene &sc, const std::vector<Setup> &su, const S
 					o.setup = (int)s;
 					o.point = ids[p];
 					o.kind = ObsKind::Hz;
-					double hz = az - su[s].omega + (f ? kPi : 0) + n(m.sigma_angle_rad);
+					const double sgn = f ? -1.0 : 1.0;
+					double hz = az - su[s].omega + (f ? kPi : 0) + n(m.sigma_angle_rad) +
+						    sgn * (m.collimation_rad / std::sin(zen) + m.tilting_axis_rad / std::tan(zen));
 					o.value = std::fmod(std::fmod(hz, 2 * kPi) + 2 * kPi, 2 * kPi);
 					sv.obs.push_back(o);
 					o.kind = ObsKind::V;
-					o.value = (f ? 2 * kPi - zen : zen) + n(m.sigma_angle_rad);
+					o.value = (f ? 2 * kPi - zen : zen) + m.index_rad + n(m.sigma_angle_rad);
 					sv.obs.push_back(o);
 					o.kind = ObsKind::Sd;
 					o.value = sd + n(m.sigma_d_m + m.ppm * 1e-6 * sd);
@@ -204,25 +207,29 @@ static void test_derivatives(void **state)
 	(void)state;
 	const Eigen::Vector3d I(1.0, -2.0, 1.5), T(5.3, 3.1, 2.7);
 	const double om = 0.7, h = 1e-6;
+	// Instrument errors of a few arc seconds, exaggerated a hundredfold so
+	// that their terms in the target derivative show.
+	const double ie[3] = {deg2rad(0.1), deg2rad(-0.2), deg2rad(0.05)};
 	for (int face = 0; face < 2; ++face)
 		for (ObsKind k : {ObsKind::Hz, ObsKind::V, ObsKind::Sd}) {
-			Eigen::RowVector3d dT;
+			Eigen::RowVector3d dT, dI;
 			double dom;
-			network_predict(k, face == 1, I, T, om, &dT, &dom);
+			network_predict(k, face == 1, I, T, om, &dT, &dom, ie, &dI);
+			auto at = [&](const Eigen::Vector3d &t, double o, const double *e) {
+				return network_predict(k, face == 1, I, t, o, nullptr, nullptr, e, nullptr);
+			};
+			auto diff = [&](double a, double b) { return k == ObsKind::Sd ? a - b : std::remainder(a - b, 2 * kPi); };
 			for (int a = 0; a < 3; ++a) {
 				Eigen::Vector3d tp = T, tm = T;
 				tp(a) += h;
 				tm(a) -= h;
-				double num = network_predict(k, face == 1, I, tp, om, nullptr, nullptr) -
-					     network_predict(k, face == 1, I, tm, om, nullptr, nullptr);
-				if (k != ObsKind::Sd)
-					num = std::remainder(num, 2 * kPi);
-				assert_near(num / (2 * h), dT(a), 1e-7, obs_kind_name(k));
+				assert_near(diff(at(tp, om, ie), at(tm, om, ie)) / (2 * h), dT(a), 1e-7, obs_kind_name(k));
+				double ep[3] = {ie[0], ie[1], ie[2]}, em[3] = {ie[0], ie[1], ie[2]};
+				ep[a] += h;
+				em[a] -= h;
+				assert_near(diff(at(T, om, ep), at(T, om, em)) / (2 * h), dI(a), 1e-7, "instrument errors");
 			}
-			const double num = std::remainder(network_predict(k, face == 1, I, T, om + h, nullptr, nullptr) -
-							  network_predict(k, face == 1, I, T, om - h, nullptr, nullptr),
-							  2 * kPi);
-			assert_near(num / (2 * h), dom, 1e-7, "orientation");
+			assert_near(diff(at(T, om + h, ie), at(T, om - h, ie)) / (2 * h), dom, 1e-7, "orientation");
 		}
 	// Face II reads 180° further and the zenith angle's complement to 360°.
 	const double hz1 = network_predict(ObsKind::Hz, false, I, T, om, nullptr, nullptr);
@@ -257,9 +264,14 @@ static void test_exact_network(void **state)
 	}
 	assert_true(net.sigma0 < 1e-5);
 	// Every reading, less the coordinates of 15 points, S3 and the free
-	// station S2, and the orientations of S2 and S3.
+	// station S2, the orientations of S2 and S3, and the instrument's
+	// collimation, tilting axis and vertical index.
 	const int nobs = (int)sv.obs.size();
-	const int unknowns = 3 * (15 + 2) + 2;   // points + free stations S2, S3 + their ω
+	const int unknowns = 3 * (15 + 2) + 2 + 3;
+	for (int k = 0; k < 3; ++k) {
+		assert_true(net.instrument_estimated[k]);
+		assert_near(net.instrument_rad[k], 0, 1e-11, "instrument error");
+	}
 	assert_int_equal(net.redundancy, nobs - unknowns);
 	for (const NetObsResult &o : net.obs) {
 		assert_false(o.rejected);
@@ -400,6 +412,45 @@ static void test_not_determined(void **state)
 			"t.gsi:999: point X9: the network is not determined");
 }
 
+// An instrument with collimation, tilting-axis and vertical-index errors of
+// a few arc seconds (two faces cancel them in the mean, one face does not):
+// estimated within their sigma's bounds; ignored, they fail the survey.
+static void test_instrument_errors(void **state)
+{
+	(void)state;
+	const Scene sc = make_scene();
+	const std::vector<Setup> su = make_setups();
+	Sim m;
+	m.collimation_rad = deg2rad(6.0 / 3600);
+	m.tilting_axis_rad = deg2rad(-12.0 / 3600);
+	m.index_rad = deg2rad(4.0 / 3600);
+	std::mt19937 rng(17);
+	const RawSurvey sv = simulate(sc, su, m, rng);
+	const NetworkResult net = network_adjust(sv, instrument_of(m), {}, NetworkOptions());
+	const double truth[3] = {m.collimation_rad, m.tilting_axis_rad, m.index_rad};
+	for (int k = 0; k < 3; ++k) {
+		print_message("instrument error %d: %.2f″ ± %.2f″ (truth %.2f″)\n", k, rad2deg(net.instrument_rad[k]) * 3600,
+			      rad2deg(net.instrument_sigma_rad[k]) * 3600, rad2deg(truth[k]) * 3600);
+		assert_true(net.instrument_estimated[k]);
+		assert_true(std::fabs(net.instrument_rad[k] - truth[k]) < 4 * net.instrument_sigma_rad[k]);
+	}
+	assert_near(net.sigma0, 1.0, 0.15, "sigma0 with the instrument's errors");
+	// The same readings with a perfect instrument assumed: face I and II
+	// disagree by 2·(c/sin z + i·cot z) and 2k, far beyond 1″.
+	NetworkOptions perfect;
+	perfect.instrument_errors = false;
+	perfect.snooping = false;
+	const NetworkResult bad = network_adjust(sv, instrument_of(m), {}, perfect);
+	print_message("sigma0 with a perfect instrument assumed: %.2f\n", bad.sigma0);
+	assert_true(bad.sigma0 > 2.0);
+	// One face only: nothing to tell them by, so nothing is estimated.
+	Sim one = m;
+	one.faces = 1;
+	const NetworkResult f1 = network_adjust(simulate(sc, su, one, rng), instrument_of(one), {}, NetworkOptions());
+	for (int k = 0; k < 3; ++k)
+		assert_false(f1.instrument_estimated[k]);
+}
+
 // ---- the readers
 
 // GSI-16 as a two-face network export writes it: a code block per set-up
@@ -407,7 +458,7 @@ static void test_not_determined(void **state)
 // then the targets in face I and back in face II.
 static const char kGsiNet[] =
 	"*410001+0000000000000021 42....+00000000000000S1 43....+0000000000001520\n"
-	"*110002+00000000000000P1 21.322+0000000005000000 22.322+0000000009500000 31..08+0000000001000000 87..10+0000000000000000\n"
+	"*110002+00000000000000P1 21.322+0000000005000000 22.322+0000000009500000 31..08+0000000001000000 51..1.+00000008+0000000 87..10+0000000000000000 71....+00000000000-----\n"
 	"*110003+00000000000000P2 21.322+0000000015000000 22.322+0000000010500000 31..08+0000000001200000 87..10+0000000000000000\n"
 	"*110004+00000000000000P2 21.322+0000000035000000 22.322+0000000029500000 31..08+0000000001200000 87..10+0000000000000000\n"
 	"*110005+00000000000000P1 21.322+0000000025000000 22.322+0000000030500000 31..08+0000000001000000 87..10+0000000000000000\n"
@@ -560,6 +611,7 @@ static NetworkResult adjust_case(const std::string &survey, const std::string &k
 	im.centring_m = centring_mm * 1e-3;
 	NetworkOptions no;
 	no.snooping = snooping;
+	no.instrument_errors = false;   // GaMa's model: a perfect instrument
 	return network_adjust(*raw, im, known, no);
 }
 
@@ -851,6 +903,7 @@ int main(void)
 		cmocka_unit_test(test_exact_network),
 		cmocka_unit_test(test_network_coverage),
 		cmocka_unit_test(test_blunders_rejected),
+		cmocka_unit_test(test_instrument_errors),
 		cmocka_unit_test(test_not_determined),
 		cmocka_unit_test(test_gsi_raw_readings),
 		cmocka_unit_test(test_polar_csv_setups),
