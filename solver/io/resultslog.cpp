@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -152,6 +153,10 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 			f.quality = str_field(name, ln, j, "quality");
 			f.state = str_field(name, ln, j, "state");
 			f.time = str_field(name, ln, j, "time");
+			// Only in final records; readers ignore values they do not know.
+			auto e = j.find("end");
+			if (e != j.end() && e->is_string())
+				f.end = e->get<std::string>();
 		} catch (const NullField &nf) {
 			f.null_field = nf.key;
 		}
@@ -193,17 +198,42 @@ std::vector<SphereFix> spheres_read(const std::string &path, const std::string &
 	return spheres_parse(path, read_text_file(path), scanner, warnings);
 }
 
+static std::string fmt_mm(double d_m)
+{
+	char buf[32];
+	std::snprintf(buf, sizeof buf, "%.1f mm", d_m * 1e3);
+	return buf;
+}
+
 std::vector<SphereFix> spheres_merge(const std::vector<SphereFix> &fixes,
 				     std::vector<std::string> *warnings)
 {
+	auto same_place = [](const SphereFix &a, const SphereFix &b) {
+		const double tol = 3 * std::sqrt(a.sigma_m.squaredNorm() + b.sigma_m.squaredNorm()) + kMergeSlack_m;
+		return (a.xyz_m - b.xyz_m).norm() < tol;
+	};
 	std::vector<SphereFix> out;
 	std::vector<Eigen::Vector3d> wsum, wx;   // Σ 1/σ², Σ x/σ² per axis
-	for (const auto &f : fixes) {
+	for (size_t i = 0; i < fixes.size(); ++i) {
+		const SphereFix &f = fixes[i];
+		if (f.end == "moved") {
+			// A sphere nudged by millimetres: its new place, fused from
+			// its own scans, is the one the survey measured afterwards.
+			size_t later = i + 1;
+			while (later < fixes.size() && !same_place(f, fixes[later]))
+				++later;
+			if (later < fixes.size()) {
+				if (warnings)
+					warnings->push_back("spheres: fix " + f.id + " ended 'moved' and fix " +
+							    fixes[later].id + " is its new place " +
+							    fmt_mm((f.xyz_m - fixes[later].xyz_m).norm()) +
+							    " away; fix " + f.id + " not used");
+				continue;
+			}
+		}
 		bool merged = false;
 		for (size_t k = 0; k < out.size() && !merged; ++k) {
-			const double tol = 3 * std::sqrt(out[k].sigma_m.squaredNorm() + f.sigma_m.squaredNorm()) +
-					   kMergeSlack_m;
-			if ((out[k].xyz_m - f.xyz_m).norm() >= tol)
+			if (out[k].end == "moved" || f.end == "moved" || !same_place(out[k], f))
 				continue;
 			for (int a = 0; a < 3; ++a) {
 				// A zero sigma would be infinite weight: floor at 1 µm.

@@ -27,6 +27,7 @@ struct SphereFix {
 	double r_m = 0, s_m = 0, rms_m = 0, points = 0;
 	long scans = 0, first_scan = 0, last_scan = 0;
 	std::string quality, state, time;
+	std::string end;                    // of a final record: absent, shutdown, moved ("" none)
 	std::string first_time;             // time of the id's first record (its lock)
 	long line = 0;
 	std::string null_field;             // a field written as null: the fix is not usable
@@ -42,7 +43,10 @@ std::vector<SphereFix> spheres_parse(const std::string &name, const std::string 
 
 // Merges fixes that are the same sphere: distance < 3·sqrt(σa² + σb²) + 2 mm
 // with σ the 3D standard error (norm of the sigma vector); merged values are
-// inverse-variance weighted per axis.
+// inverse-variance weighted per axis.  A fix that ended `moved` is never
+// merged: it is one position of a sphere that was then moved, and a later
+// fix within that distance (its new position, the one a survey after the
+// move saw) replaces it, with a warning.
 std::vector<SphereFix> spheres_merge(const std::vector<SphereFix> &fixes,
 				     std::vector<std::string> *warnings);
 

@@ -711,6 +711,23 @@ static void test_log_merge(void **state)
 	assert_near(m[0].xyz_m.x(), (4 * 1.0 + 1.0015) / 5, 1e-9);
 	assert_near(m[0].sigma_m.x(), 1 / std::sqrt(1 / 0.0005 / 0.0005 + 1 / 0.001 / 0.001), 1e-12);
 	assert_contains(warn.back(), "merged");
+
+	// A sphere nudged by 4 mm: the daemon ended fix 5 'moved' and locked
+	// fix 6 at the new place.  Within the merge distance, yet two positions:
+	// the later one is used, never their mean.
+	warn.clear();
+	std::string moved = fix_line("rear", 5, 2.0000, 0.03, -1, "final", "good", 0.0005);
+	moved.insert(moved.rfind('}'), ",\"end\":\"moved\"");
+	const std::string nudged = moved + fix_line("rear", 6, 2.0040, 0.03, -1, "final", "good", 0.0005);
+	auto n = spheres_merge(spheres_parse("n.jsonl", nudged, "rear", &warn), &warn);
+	assert_int_equal(n.size(), 1);
+	assert_string_equal(n[0].id.c_str(), "6");
+	assert_near(n[0].xyz_m.x(), 2.0040, 1e-12);
+	assert_contains(warn.back(), "fix 5 ended 'moved' and fix 6 is its new place 4.0 mm away; fix 5 not used");
+	// Moved far (to another place): both fixes stay, unmerged.
+	warn.clear();
+	const std::string far = moved + fix_line("rear", 7, 2.5, 0.03, -1, "final", "good", 0.0005);
+	assert_int_equal(spheres_merge(spheres_parse("f.jsonl", far, "rear", &warn), &warn).size(), 2);
 }
 
 // ---- matching
