@@ -117,7 +117,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
 .PHONY: all deps test test-run unit unit-run e2e e2e-run check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
-        install uninstall clean
+        install uninstall deb clean
 all: $(BINS)
 
 # INC is set per object below; an object outside every listed directory
@@ -383,6 +383,15 @@ uninstall:
 		rm -f $(DESTDIR)$(MANDIR)/man$$sec/$$(basename $$m); done
 	@for d in $(DOCS); do rm -f $(DESTDIR)$(DOCDIR)/$$(basename $$d); done
 	@rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null || true
+
+# ---- Debian packages (debian/, tools/deb.sh) --------------------------------
+# lmscald, lmscal and lms511-sim into $(DEBDIR), built from a copy of the
+# tree with dpkg-buildpackage -us -uc -b $(DEB_OPTIONS) (never into build/).
+# For a van PC: make deb DEB_OPTIONS='-aarm64 -Pcross,nocheck'.
+DEBDIR ?= dist
+DEB_OPTIONS ?=
+deb:
+	@tools/deb.sh $(DEBDIR) $(DEB_OPTIONS)
 
 clean:
 	rm -rf $(BUILDDIR)
