@@ -45,17 +45,26 @@ const char kPlanHelp[] =
 	"                   [--pose x,y,z,alpha,beta,gamma | --store DIR] [--spheres FILE.csv]\n"
 	"                   [--ts-sigma-mm N] [--station x,y,z] [--seconds S] [--range-noise-mm N]\n"
 	"                   [--frequency-hz F] [--resolution-deg D] [--side positive|negative]\n"
-	"                   [--count N] [--ground-z-m Z] [--lever-m L] [--json]\n"
+	"                   [--count N] [--site FILE | --ground-z-m Z] [--lever-m L]\n"
+	"                   [--setups N|x,y,z;...] [--faces 1|2] [--rounds K]\n"
+	"                   [--sigma-hz-arcsec S] [--sigma-v-arcsec S] [--sigma-d-mm A]\n"
+	"                   [--sigma-d-ppm B] [--centring-mm C]\n"
+	"                   [--target-deg D] [--target-mm M] [--json]\n"
 	"\n"
 	"Pre-analysis: the standard deviations `lmscal solve` would report for the\n"
 	"planned sphere centres (--spheres, CSV id,x,y,z in the scanner frame), the\n"
 	"fix sigma and lock time the daemon would give each sphere, and the weakest\n"
 	"parameter with the reason.  Without --spheres it recommends --count (3)\n"
-	"positions on stands 0.5-1.5 m above the ground, 1-4 m away, S 20-35 mm,\n"
-	"inside the scan fan, that minimise the worst predicted sigma (angles\n"
-	"weighed as the shift they make at --lever-m, 10 m).  The pose defaults to\n"
-	"the centre of the scanner's empirical range; --store takes the accepted\n"
-	"version's extrinsics and its surveyed roof points.  See lmscal(1).\n";
+	"positions on stands the site's stand_height_m above its ground (site:\n"
+	"in the vehicle file or --site; a recommendation without a ground is\n"
+	"refused), 1-4 m away, S 20-35 mm, inside the scan fan, that minimise the\n"
+	"worst predicted sigma (angles weighed as the shift they make at\n"
+	"--lever-m, 10 m).  --setups, --faces, --rounds and the instrument\n"
+	"options plan the survey as raw readings adjusted as one network; without\n"
+	"them the TS points are coordinates at ts_sigma_m.  --target-deg and\n"
+	"--target-mm ask for the cheapest procedure that reaches them.  The pose\n"
+	"defaults to the centre of the scanner's empirical range; --store takes\n"
+	"the accepted version's extrinsics and its surveyed roof points.  See lmscal(1).\n";
 
 std::vector<double> parse_list(const std::string &opt, const std::string &v, size_t n)
 {
@@ -171,12 +180,58 @@ std::vector<PlannedSphere> read_planned(const std::string &path, int side)
 	return out;
 }
 
+// --setups: a count of automatic set-ups, or instrument centres x,y,z in
+// the vehicle frame separated by ';'.
+void parse_setups(const std::string &v, PlanSurvey *sv)
+{
+	if (v.find(',') == std::string::npos) {
+		sv->setups = (int)parse_num("--setups", v, 1, 20);
+		if (sv->setups != parse_num("--setups", v, 1, 20))
+			throw InputError("--setups: '" + v + "' is not a whole number");
+		return;
+	}
+	std::stringstream ss(v);
+	std::string item;
+	while (std::getline(ss, item, ';')) {
+		if (item.empty())
+			continue;
+		const auto xyz = parse_list("--setups", item, 3);
+		sv->stations_V.emplace_back(xyz[0], xyz[1], xyz[2]);
+	}
+	if (sv->stations_V.empty() || sv->stations_V.size() > 20)
+		throw InputError("--setups: 1 to 20 positions x,y,z;... expected, got '" + v + "'");
+	sv->setups = (int)sv->stations_V.size();
+}
+
+json survey_json(const PlanSetup &setup)
+{
+	const PlanSurvey &sv = setup.survey;
+	if (!sv.raw)
+		return {{"survey", "coordinates"}, {"ts_sigma_m", setup.veh.ts_sigma_m}};
+	json st = json::array();
+	const VehicleFrame vf = vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m, setup.veh.heading);
+	for (const auto &p : plan_stations(setup)) {
+		const Eigen::Vector3d v = vf.R_TC.transpose() * (p - vf.O);
+		st.push_back({{"x", v(0)}, {"y", v(1)}, {"z", v(2)}});
+	}
+	const double arcsec = 180.0 * 3600.0 / 3.14159265358979323846;
+	json inst;
+	if (sv.inst.from_instrument)
+		inst = {{"sigma_hz_arcsec", sv.inst.sigma_hz_rad * arcsec}, {"sigma_v_arcsec", sv.inst.sigma_v_rad * arcsec},
+			{"sigma_d_mm", sv.inst.sigma_d_m * 1e3}, {"sigma_d_ppm", sv.inst.sigma_d_ppm},
+			{"centring_mm", sv.inst.centring_m * 1e3}};
+	else
+		inst = {{"from_ts_sigma_m", setup.veh.ts_sigma_m}};
+	return {{"survey", "raw"}, {"setups", st}, {"faces", sv.faces}, {"rounds", sv.rounds}, {"instrument", inst}};
+}
+
 json sphere_json(const PlanSetup &setup, const PlannedSphere &s, const FixPrediction &f, bool used)
 {
 	json j{{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}};
 	const Eigen::Vector3d p_V = plan_scanner_to_vehicle(setup, s.p_S);
 	j["vehicle_m"] = {p_V(0), p_V(1), p_V(2)};
-	j["height_m"] = plan_height_above_ground(setup, s.p_S);
+	const double h = plan_height_above_ground(setup, s.p_S);
+	j["height_m"] = std::isfinite(h) ? json(h) : json(nullptr);
 	j["lock_s"] = f.locks ? json(f.lock_s) : json(nullptr);
 	j["sigma"] = f.detected ? json{{"x", f.sigma_m(0)}, {"y", f.sigma_m(1)}, {"z", f.sigma_m(2)}}
 				: json(nullptr);
@@ -191,11 +246,37 @@ json sphere_json(const PlanSetup &setup, const PlannedSphere &s, const FixPredic
 }
 
 void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, const PlanPrediction &pr,
-		bool recommended)
+		bool recommended, const std::string &ground_from)
 {
-	std::printf("lmscal plan: scanner %s, TS %.1f mm per axis, %.0f s per sphere, range noise %.1f mm\n\n",
-		    setup.sc.name.c_str(), setup.veh.ts_sigma_m * 1e3, setup.sensor.dwell_s,
-		    setup.sensor.sigma_r_m * 1e3);
+	std::printf("lmscal plan: scanner %s, %.0f s per sphere, range noise %.1f mm\n", setup.sc.name.c_str(),
+		    setup.sensor.dwell_s, setup.sensor.sigma_r_m * 1e3);
+	if (std::isfinite(setup.ground_z_m))
+		std::printf("ground: vehicle z %.3f m (%s)\n", setup.ground_z_m, ground_from.c_str());
+	else
+		std::printf("ground: not known (no site: block, --site or --ground-z-m); heights above it not shown\n");
+	const PlanSurvey &sv = setup.survey;
+	if (!sv.raw) {
+		std::printf("survey: coordinates, %.1f mm per TS axis (ts_sigma_m)\n\n", setup.veh.ts_sigma_m * 1e3);
+	} else {
+		std::printf("survey: raw readings, %d face%s, %d round%s; ", sv.faces, sv.faces == 1 ? "" : "s",
+			    sv.rounds, sv.rounds == 1 ? "" : "s");
+		if (sv.inst.from_instrument)
+			std::printf("instrument %.1f\" / %.1f\", %.2f mm + %.1f ppm, centring %.2f mm\n",
+				    sv.inst.sigma_hz_rad * 206264.806, sv.inst.sigma_v_rad * 206264.806,
+				    sv.inst.sigma_d_m * 1e3, sv.inst.sigma_d_ppm, sv.inst.centring_m * 1e3);
+		else
+			std::printf("weights from ts_sigma_m %.1f mm\n", setup.veh.ts_sigma_m * 1e3);
+		const VehicleFrame vf =
+			vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m, setup.veh.heading);
+		int k = 0;
+		for (const auto &p : plan_stations(setup)) {
+			const Eigen::Vector3d v = vf.R_TC.transpose() * (p - vf.O);
+			std::printf("  set-up %d: instrument at vehicle (%.2f, %.2f, %.2f) m%s\n", ++k, v(0), v(1), v(2),
+				    sv.stations_V.empty() && !std::isfinite(setup.ground_z_m)
+					    ? " (at the scanner's height: the ground is not known)" : "");
+		}
+		std::printf("\n");
+	}
 	std::printf("%s spheres (scanner frame)\n", recommended ? "recommended" : "planned");
 	std::printf("  id        x (m)    y (m)    z (m)  range   angle  height  beams  lock (s)  "
 		    "fix sigma x/y/z (mm)  quality\n");
@@ -217,7 +298,23 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 	std::printf("  x %.2f mm   y %.2f mm   z %.2f mm   alpha %.3f deg   beta %.3f deg   gamma %.3f deg\n",
 		    pr.sigma.x_m * 1e3, pr.sigma.y_m * 1e3, pr.sigma.z_m * 1e3, pr.sigma.alpha_deg,
 		    pr.sigma.beta_deg, pr.sigma.gamma_deg);
+	std::printf("floor (the vehicle frame alone, no placement lowers it)\n");
+	std::printf("  x %.2f mm   y %.2f mm   z %.2f mm   alpha %.3f deg   beta %.3f deg   gamma %.3f deg\n",
+		    pr.floor.x_m * 1e3, pr.floor.y_m * 1e3, pr.floor.z_m * 1e3, pr.floor.alpha_deg,
+		    pr.floor.beta_deg, pr.floor.gamma_deg);
 	std::printf("\nweakest: %s\n", pr.why.c_str());
+}
+
+// The tilt of the heading bias statement: a van parked on a depot floor or
+// a yard stands within about 2° of level.
+constexpr double kHeadingBiasTiltDeg = 2.0;
+
+void print_heading_bias(const HeadingBias &hb)
+{
+	std::printf("\nheading: horizontal: the heading is the antenna line's bearing, biased once the van stands "
+		    "out of level: %+.3f deg at the roof's tilt (roll %.2f, pitch %.2f deg); at %.0f deg out of level "
+		    "%.3f deg RMS over the tilt's directions, up to %.3f deg, which no sigma shows\n",
+		    hb.measured_deg, hb.roll_deg, hb.pitch_deg, hb.tilt_deg, hb.rms_deg, hb.max_deg);
 }
 
 }  // namespace
@@ -229,7 +326,9 @@ int cmd_plan(int argc, char **argv)
 		args = cli_parse(argc, argv,
 				 {"--vehicle", "--scanner", "--pose", "--store", "--spheres", "--ts-sigma-mm",
 				  "--station", "--seconds", "--range-noise-mm", "--frequency-hz",
-				  "--resolution-deg", "--side", "--count", "--ground-z-m", "--lever-m"},
+				  "--resolution-deg", "--side", "--count", "--ground-z-m", "--lever-m", "--site",
+				  "--setups", "--faces", "--rounds", "--sigma-hz-arcsec", "--sigma-v-arcsec",
+				  "--sigma-d-mm", "--sigma-d-ppm", "--centring-mm", "--target-deg", "--target-mm"},
 				 {"--json", "--help"});
 	} catch (const CliError &e) {
 		if (e.kind == CliError::Unknown)
@@ -288,8 +387,82 @@ int cmd_plan(int argc, char **argv)
 			setup.sensor.frequency_hz = parse_num("--frequency-hz", opt["--frequency-hz"], 1, 1000);
 		if (opt.count("--resolution-deg"))
 			setup.sensor.resolution_deg = parse_num("--resolution-deg", opt["--resolution-deg"], 0.01, 5);
-		if (opt.count("--ground-z-m"))
+		// The ground and the stands: --ground-z-m, else a --site file, else
+		// the vehicle file's site: block; never a default.
+		SiteConfig site = setup.veh.site;
+		std::string ground_from;
+		if (opt.count("--site")) {
+			if (opt.count("--ground-z-m"))
+				throw InputError("give one of --site and --ground-z-m");
+			site = site_load(opt["--site"]);
+		}
+		if (site.ground_set) {
+			setup.ground_z_m = site.ground_z_m;
+			ground_from = site.file + ":" + std::to_string(site.line) +
+				      (opt.count("--site") ? " (--site)" : " (the vehicle file's site: block)");
+		}
+		if (opt.count("--ground-z-m")) {
 			setup.ground_z_m = parse_num("--ground-z-m", opt["--ground-z-m"], -100, 100);
+			ground_from = "--ground-z-m";
+		}
+		PlanReach reach;
+		reach.stand_min_m = site.stand_lo_m;
+		reach.stand_max_m = site.stand_hi_m;
+		// The survey: raw readings as one network once any of its options is given.
+		PlanSurvey &sv = setup.survey;
+		sv.inst = setup.veh.instrument;
+		const char *const survey_opts[] = {"--setups", "--faces", "--rounds", "--sigma-hz-arcsec",
+						   "--sigma-v-arcsec", "--sigma-d-mm", "--sigma-d-ppm", "--centring-mm",
+						   "--target-deg", "--target-mm"};
+		for (const char *o : survey_opts)
+			sv.raw = sv.raw || opt.count(o);
+		if (opt.count("--setups"))
+			parse_setups(opt["--setups"], &sv);
+		if (opt.count("--faces"))
+			sv.faces = (int)parse_num("--faces", opt["--faces"], 1, 2);
+		if (opt.count("--faces") && sv.faces != parse_num("--faces", opt["--faces"], 1, 2))
+			throw InputError("--faces: 1 or 2");
+		if (opt.count("--rounds")) {
+			const double r = parse_num("--rounds", opt["--rounds"], 1, 20);
+			sv.rounds = (int)r;
+			if (sv.rounds != r)
+				throw InputError("--rounds: '" + opt["--rounds"] + "' is not a whole number");
+		}
+		const bool inst_opts = opt.count("--sigma-hz-arcsec") || opt.count("--sigma-v-arcsec") ||
+				       opt.count("--sigma-d-mm") || opt.count("--sigma-d-ppm") ||
+				       opt.count("--centring-mm");
+		if (inst_opts) {
+			const double arcsec = 3.14159265358979323846 / (180.0 * 3600.0);
+			if (!sv.inst.from_instrument &&
+			    (!opt.count("--sigma-hz-arcsec") || !opt.count("--sigma-d-mm")))
+				throw InputError("the vehicle file has no instrument: block: give at least "
+						 "--sigma-hz-arcsec and --sigma-d-mm");
+			if (!sv.inst.from_instrument) {
+				sv.inst.sigma_d_ppm = 0;
+				sv.inst.centring_m = 0;
+			}
+			sv.inst.from_instrument = true;
+			if (opt.count("--sigma-hz-arcsec")) {
+				sv.inst.sigma_hz_rad = parse_num("--sigma-hz-arcsec", opt["--sigma-hz-arcsec"], 0.01, 600) * arcsec;
+				if (!opt.count("--sigma-v-arcsec"))
+					sv.inst.sigma_v_rad = sv.inst.sigma_hz_rad;
+			}
+			if (opt.count("--sigma-v-arcsec"))
+				sv.inst.sigma_v_rad = parse_num("--sigma-v-arcsec", opt["--sigma-v-arcsec"], 0.01, 600) * arcsec;
+			if (opt.count("--sigma-d-mm"))
+				sv.inst.sigma_d_m = parse_num("--sigma-d-mm", opt["--sigma-d-mm"], 0.01, 1000) * 1e-3;
+			if (opt.count("--sigma-d-ppm"))
+				sv.inst.sigma_d_ppm = parse_num("--sigma-d-ppm", opt["--sigma-d-ppm"], 0, 1000);
+			if (opt.count("--centring-mm"))
+				sv.inst.centring_m = parse_num("--centring-mm", opt["--centring-mm"], 0, 1000) * 1e-3;
+		}
+		sv.inst.ts_sigma_m = setup.veh.ts_sigma_m;
+		PlanTarget target;
+		if (opt.count("--target-deg"))
+			target.deg = parse_num("--target-deg", opt["--target-deg"], 1e-6, 90);
+		if (opt.count("--target-mm"))
+			target.mm = parse_num("--target-mm", opt["--target-mm"], 1e-6, 1e4);
+		const bool want_target = opt.count("--target-deg") || opt.count("--target-mm");
 		if (opt.count("--lever-m"))
 			setup.lever_m = parse_num("--lever-m", opt["--lever-m"], 0, 1e4);
 		if (opt.count("--side")) {
@@ -343,18 +516,38 @@ int cmd_plan(int argc, char **argv)
 
 		std::vector<PlannedSphere> spheres;
 		const bool recommend = !opt.count("--spheres");
-		if (!recommend) {
+		if (want_target && !recommend)
+			throw InputError("--target-deg/--target-mm search the placement too: leave out --spheres");
+		PlanSearch search;
+		if (want_target) {
+			search = plan_cheapest(setup, reach, target);
+			sv.setups = search.proc.setups;
+			sv.faces = search.proc.faces;
+			sv.rounds = search.proc.rounds;
+			spheres = search.spheres;
+		} else if (!recommend) {
 			spheres = read_planned(opt["--spheres"], setup.side);
 			for (const auto &p : spheres)
 				if (p.id == sc->feature_id)
 					throw InputError(opt["--spheres"] + ":" + std::to_string(p.line) +
 							 ": id: '" + p.id + "' is the feature point, not a sphere");
 		} else {
-			spheres = plan_recommend(setup, count, PlanReach());
+			spheres = plan_recommend(setup, count, reach);
 		}
-		const PlanPrediction pr = plan_predict(setup, spheres);
+		const PlanPrediction pr = want_target ? search.pred : plan_predict(setup, spheres);
 		if (!pr.ok)
 			throw InputError("planned geometry refused by the solver: " + pr.error);
+		const bool horizontal = setup.veh.heading == Heading::Horizontal;
+		HeadingBias hb;
+		if (horizontal)
+			hb = plan_heading_bias(setup.veh, setup.roof_T, kHeadingBiasTiltDeg);
+		PlanProcedure proc;
+		proc.spheres = 0;
+		for (bool u : pr.used)
+			proc.spheres += u;
+		proc.setups = sv.raw ? (int)plan_stations(setup).size() : 1;
+		proc.faces = sv.faces;
+		proc.rounds = sv.rounds;
 		if (want_json) {
 			json j;
 			j["predicted_sigma"] = sigma_json(pr.sigma);
@@ -364,6 +557,30 @@ int cmd_plan(int argc, char **argv)
 			j["spheres"] = arr;
 			j["weakest"] = kPlanParamNames[pr.weakest];
 			j["weakest_reason"] = pr.why;
+			j["floor"] = sigma_json(pr.floor);
+			j["vehicle_sigma"] = sigma_json(pr.vehicle_sigma);
+			json pj = survey_json(setup);
+			pj["spheres"] = proc.spheres;
+			if (sv.raw)
+				pj["cost_min"] = plan_cost_min(proc);
+			j["procedure"] = pj;
+			if (want_target) {
+				json tj{{"deg", std::isfinite(target.deg) ? json(target.deg) : json(nullptr)},
+					{"mm", std::isfinite(target.mm) ? json(target.mm) : json(nullptr)},
+					{"met", search.met}};
+				json tried = json::array();
+				for (const auto &t : search.tried)
+					tried.push_back({{"spheres", t.proc.spheres}, {"setups", t.proc.setups},
+							 {"faces", t.proc.faces}, {"rounds", t.proc.rounds},
+							 {"cost_min", t.cost_min}, {"met", t.met},
+							 {"sigma", t.ok ? sigma_json(t.sigma) : json(nullptr)}});
+				tj["tried"] = tried;
+				j["target"] = tj;
+			}
+			if (horizontal)
+				j["heading_bias"] = {{"measured_deg", hb.measured_deg}, {"roll_deg", hb.roll_deg},
+						     {"pitch_deg", hb.pitch_deg}, {"tilt_deg", hb.tilt_deg},
+						     {"rms_deg", hb.rms_deg}, {"max_deg", hb.max_deg}};
 			if (recommend) {
 				json rec = json::array();
 				for (const auto &s : spheres)
@@ -380,11 +597,27 @@ int cmd_plan(int argc, char **argv)
 					 {"frequency_hz", setup.sensor.frequency_hz},
 					 {"resolution_deg", setup.sensor.resolution_deg},
 					 {"lever_m", setup.lever_m},
-					 {"ground_z_m", setup.ground_z_m}};
+					 {"ground_z_m", std::isfinite(setup.ground_z_m) ? json(setup.ground_z_m) : json(nullptr)},
+					 {"ground_from", ground_from.empty() ? json(nullptr) : json(ground_from)},
+					 {"stand_height_m", {reach.stand_min_m, reach.stand_max_m}}};
 			std::cout << j.dump(2) << "\n";
 		} else {
-			print_text(setup, spheres, pr, recommend);
+			print_text(setup, spheres, pr, recommend, ground_from);
+			if (want_target) {
+				std::printf("\ntarget:%s%s -> %s with %d spheres, %d set-up%s, %d face%s, %d round%s "
+					    "(%.0f field minutes; %zu procedures tried in cost order)\n",
+					    std::isfinite(target.deg) ? (" " + std::to_string(target.deg) + " deg").c_str() : "",
+					    std::isfinite(target.mm) ? (" " + std::to_string(target.mm) + " mm").c_str() : "",
+					    search.met ? "met" : "NOT met by any procedure tried; the best",
+					    search.proc.spheres, search.proc.setups, search.proc.setups == 1 ? "" : "s",
+					    search.proc.faces, search.proc.faces == 1 ? "" : "s", search.proc.rounds,
+					    search.proc.rounds == 1 ? "" : "s", plan_cost_min(search.proc), search.tried.size());
+			}
+			if (horizontal)
+				print_heading_bias(hb);
 		}
+		if (want_target && !search.met)
+			return kExitFlagged;
 	} catch (const InputError &e) {
 		std::fprintf(stderr, "lmscal plan: %s\n", e.what());
 		return kExitError;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <memory>
 #include <utility>
 
 #include "error.hpp"
@@ -201,6 +203,44 @@ double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p
 	return plan_scanner_to_vehicle(setup, p_S)(2) - setup.ground_z_m;
 }
 
+std::vector<Eigen::Vector3d> plan_stations(const PlanSetup &setup)
+{
+	const VehicleFrame vf = vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m,
+							setup.veh.heading);
+	// Around the roof and the scanner: they are what every set-up must see.
+	Eigen::Vector3d c = t_VS_of(setup.extrinsics);
+	for (int i = 0; i < 6; ++i)
+		c += vf.R_TC.transpose() * (setup.roof_T[i] - vf.O);
+	c /= 7.0;
+	const double z = std::isfinite(setup.ground_z_m) ? setup.ground_z_m + setup.survey.instrument_height_m
+							 : t_VS_of(setup.extrinsics)(2);
+	return plan_survey_stations(setup.survey, vf.R_TC, vf.O, c, z);
+}
+
+namespace {
+
+void survey_points(const PlanSetup &setup, const std::vector<CommonObs> &obs, std::vector<std::string> *ids,
+		   std::vector<Eigen::Vector3d> *xyz)
+{
+	*ids = setup.veh.roof_ids();
+	xyz->assign(setup.roof_T, setup.roof_T + 6);
+	for (const auto &o : obs) {
+		ids->push_back(o.id);
+		xyz->push_back(o.p_T);
+	}
+}
+
+}  // namespace
+
+Eigen::MatrixXd plan_joint_covariance(const PlanSetup &setup, const std::vector<CommonObs> &obs)
+{
+	std::vector<std::string> ids;
+	std::vector<Eigen::Vector3d> xyz;
+	survey_points(setup, obs, &ids, &xyz);
+	const PlanSurvey &sv = setup.survey;
+	return plan_survey_covariance(plan_stations(setup), ids, xyz, sv.faces, sv.rounds, sv.inst);
+}
+
 std::vector<CommonObs> plan_observations(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
 					 const std::vector<FixPrediction> &fixes)
 {
@@ -268,8 +308,11 @@ double spread_across(const std::vector<Eigen::Vector3d> &p, const Eigen::Vector3
 // Share of parameter k's predicted variance that remains when the common
 // points' scanner-side and TS-side covariances are scaled by the factors
 // given (same computation; −1 when it is refused).
-double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs, int k, double sig,
-		      double scale_S, double scale_T)
+// The solve with the common points' covariances scaled (scanner side by
+// scale_S, TS side by scale_T: in the joint covariance their rows and
+// columns, the roof's block kept).  Throws InputError when refused.
+SolveResult solve_scaled(const PlanSetup &setup, const std::vector<CommonObs> &obs, const Eigen::MatrixXd *joint,
+			 double scale_S, double scale_T)
 {
 	std::vector<CommonObs> o2 = obs;
 	for (auto &o : o2) {
@@ -278,8 +321,21 @@ double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs,
 	}
 	VehicleConfig veh = setup.veh;
 	veh.a_posteriori = false;
+	if (!joint)
+		return solve_compute(veh, setup.sc, setup.roof_T, o2, false);
+	Eigen::MatrixXd j = *joint;
+	const Eigen::Index n = j.rows() - 18;
+	const double r = std::sqrt(scale_T);
+	j.bottomRows(n) *= r;
+	j.rightCols(n) *= r;
+	return solve_compute(veh, setup.sc, setup.roof_T, o2, false, nullptr, &j);
+}
+
+double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs, const Eigen::MatrixXd *joint,
+		      int k, double sig, double scale_S, double scale_T)
+{
 	try {
-		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, o2, false);
+		const SolveResult r = solve_scaled(setup, obs, joint, scale_S, scale_T);
 		const double s = pose_param(r.extrinsics.sigma, k);
 		return sig > 0 ? std::min(1.0, s * s / (sig * sig)) : 0.0;
 	} catch (const InputError &) {
@@ -287,7 +343,23 @@ double variance_share(const PlanSetup &setup, const std::vector<CommonObs> &obs,
 	}
 }
 
-std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, const PlanPrediction &pr)
+std::string survey_words(const PlanSetup &setup)
+{
+	char buf[200];
+	if (!setup.survey.raw) {
+		std::snprintf(buf, sizeof buf, "%.1f mm per TS axis", setup.veh.ts_sigma_m * 1e3);
+	} else {
+		const size_t n = setup.survey.stations_V.empty() ? (size_t)setup.survey.setups
+								 : setup.survey.stations_V.size();
+		std::snprintf(buf, sizeof buf, "raw readings from %zu set-up%s, %d face%s, %d round%s", n,
+			      n == 1 ? "" : "s", setup.survey.faces, setup.survey.faces == 1 ? "" : "s",
+			      setup.survey.rounds, setup.survey.rounds == 1 ? "" : "s");
+	}
+	return buf;
+}
+
+std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, const Eigen::MatrixXd *joint,
+		    const PlanPrediction &pr)
 {
 	const int k = pr.weakest;
 	char buf[600];
@@ -329,27 +401,27 @@ std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, c
 			      where.c_str());
 		std::string why = buf;
 		// The vehicle frame's part (roof points only) is a floor no sphere moves.
-		const double roof = variance_share(setup, obs, k, sig, 1e-8, 1e-8);
+		const double roof = variance_share(setup, obs, joint, k, sig, 1e-8, 1e-8);
 		if (roof >= 0) {
 			std::snprintf(buf, sizeof buf,
 				      "; %.0f %% of its variance is the vehicle frame from the roof survey "
-				      "(%.3f deg at %.1f mm per TS axis), which no sphere placement changes",
-				      roof * 100, sig * std::sqrt(roof), setup.veh.ts_sigma_m * 1e3);
+				      "(%.3f deg at %s), which no sphere placement changes",
+				      roof * 100, sig * std::sqrt(roof), survey_words(setup).c_str());
 			why += buf;
 		}
 		return why;
 	}
 	// A translation: how much of its variance the total station alone gives
 	// (the scanner-side covariances nearly removed, same computation).
-	const double share = variance_share(setup, obs, k, sig, 1e-8, 1.0);
+	const double share = variance_share(setup, obs, joint, k, sig, 1e-8, 1.0);
 	if (share < 0)
 		std::snprintf(buf, sizeof buf, "%s (translation) is the weakest: %.1f mm", kPlanParamNames[k], sig * 1e3);
 	else
 		std::snprintf(buf, sizeof buf,
 			      "%s (translation) is the weakest: %.1f mm; %.0f %% of its variance comes from the "
-			      "total station (roof points and common points, %.1f mm per axis), the rest from the "
+			      "total station (roof points and common points, %s), the rest from the "
 			      "scanner-side fixes%s",
-			      kPlanParamNames[k], sig * 1e3, share * 100, setup.veh.ts_sigma_m * 1e3,
+			      kPlanParamNames[k], sig * 1e3, share * 100, survey_words(setup).c_str(),
 			      share > 0.5 ? ": a more precise survey helps more than more spheres" : "");
 	return buf;
 }
@@ -360,20 +432,32 @@ namespace {
 
 // The prediction with the fixes already modelled; the explanation (two more
 // solves) only when asked, so that the placement search stays cheap.
+// joint: the planned survey's covariance when already known (the search's
+// SurveyBlocks), else computed here when the survey is raw.
 PlanPrediction predict_with(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
-			    std::vector<FixPrediction> fixes, bool with_reason)
+			    std::vector<FixPrediction> fixes, bool with_reason, const Eigen::MatrixXd *joint_given = nullptr)
 {
 	PlanPrediction pr;
 	pr.fixes = std::move(fixes);
 	for (const auto &f : pr.fixes)
 		pr.used.push_back(f.locks);
 	std::vector<CommonObs> obs;
+	Eigen::MatrixXd joint;
+	const Eigen::MatrixXd *jp = nullptr;
 	try {
 		obs = plan_observations(setup, spheres, pr.fixes);
+		if (setup.survey.raw) {
+			joint = joint_given ? *joint_given : plan_joint_covariance(setup, obs);
+			jp = &joint;
+			// Each point weighted by its own block, as solve weights adjusted points.
+			for (size_t i = 0; i < obs.size(); ++i)
+				obs[i].cov_T = joint.block<3, 3>(18 + 3 * (Eigen::Index)i, 18 + 3 * (Eigen::Index)i);
+		}
 		VehicleConfig veh = setup.veh;
 		veh.a_posteriori = false;   // noiseless observations: σ0 is 0
-		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, obs, false);
+		const SolveResult r = solve_compute(veh, setup.sc, setup.roof_T, obs, false, nullptr, jp);
 		pr.sigma = r.extrinsics.sigma;
+		pr.vehicle_sigma = r.vehicle_to_ts.sigma;
 	} catch (const InputError &e) {
 		pr.error = e.what();
 		return pr;
@@ -387,8 +471,14 @@ PlanPrediction predict_with(const PlanSetup &setup, const std::vector<PlannedSph
 			pr.weakest = k;
 		}
 	}
-	if (with_reason)
-		pr.why = explain(setup, obs, pr);
+	if (with_reason) {
+		pr.why = explain(setup, obs, jp, pr);
+		try {
+			pr.floor = solve_scaled(setup, obs, jp, 1e-8, 1e-8).extrinsics.sigma;
+		} catch (const InputError &) {
+			pr.floor = Pose{NAN, NAN, NAN, NAN, NAN, NAN};
+		}
+	}
 	return pr;
 }
 
@@ -408,6 +498,7 @@ struct Candidate {
 	PlannedSphere s;
 	FixPrediction f;
 	double half_deg;    // angular half-width of the arc
+	int block = -1;     // its part in the survey's SurveyBlocks
 };
 
 bool compatible(const Candidate &a, const Candidate &b)
@@ -423,6 +514,9 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 {
 	if (count < 2)
 		throw InputError("--count: at least 2 spheres are needed (with the feature point, 3 common points)");
+	if (!std::isfinite(setup.ground_z_m))
+		throw InputError("the recommendation depends on the ground, which is not known: give it as site: "
+				 "ground_z_m in the vehicle file, in a --site file, or with --ground-z-m");
 	const PlanSensor &sn = setup.sensor;
 	std::vector<Candidate> cand;
 	const double a0 = sn.start_deg + reach.fan_margin_deg, a1 = sn.stop_deg - reach.fan_margin_deg;
@@ -445,6 +539,24 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 				cand.push_back(c);
 			}
 		}
+	}
+	// The planned survey's covariance in parts: one network per candidate
+	// here, a small inverse per placement tried below.
+	std::unique_ptr<SurveyBlocks> blocks;
+	if (setup.survey.raw) {
+		std::vector<std::string> ids = setup.veh.roof_ids();
+		std::vector<Eigen::Vector3d> xyz(setup.roof_T, setup.roof_T + 6);
+		ids.push_back(setup.sc.feature_id);
+		xyz.push_back(plan_scanner_to_ts(setup, setup.sc.feature_xyz_m));
+		const PlanSurvey &sv = setup.survey;
+		blocks = std::make_unique<SurveyBlocks>(plan_stations(setup), ids, xyz, sv.faces, sv.rounds, sv.inst);
+		std::vector<Candidate> kept;
+		for (auto &c : cand) {
+			c.block = blocks->add(plan_scanner_to_ts(setup, c.s.p_S));
+			if (c.block >= 0)
+				kept.push_back(c);
+		}
+		cand.swap(kept);
 	}
 	if ((int)cand.size() < count)
 		throw InputError("no placement of " + std::to_string(count) + " spheres: only " +
@@ -473,9 +585,16 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 					return std::numeric_limits<double>::infinity();
 		std::vector<PlannedSphere> sp;
 		std::vector<FixPrediction> fx;
+		std::vector<int> parts;
 		for (size_t i : idx) {
 			sp.push_back(cand[i].s);
 			fx.push_back(cand[i].f);
+			parts.push_back(cand[i].block);
+		}
+		if (blocks) {
+			const Eigen::MatrixXd joint = blocks->joint(parts);
+			const PlanPrediction p = predict_with(setup, sp, std::move(fx), false, &joint);
+			return p.ok ? p.worst : std::numeric_limits<double>::infinity();
 		}
 		const PlanPrediction p = predict_with(setup, sp, std::move(fx), false);
 		return p.ok ? p.worst : std::numeric_limits<double>::infinity();
@@ -528,6 +647,134 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 		out.push_back(s);
 	}
 	return out;
+}
+
+double plan_cost_min(const PlanProcedure &p)
+{
+	const double pointings = (double)p.faces * p.rounds * (7 + p.spheres);
+	return 3.0 * p.spheres + p.setups * (10.0 + 0.5 * pointings);
+}
+
+bool PlanTarget::met_by(const Pose &sigma) const
+{
+	double ang = 0, tr = 0;
+	for (int k = 0; k < 3; ++k) {
+		tr = std::max(tr, pose_param(sigma, k));
+		ang = std::max(ang, pose_param(sigma, k + 3));
+	}
+	if (!std::isfinite(ang) || !std::isfinite(tr))
+		return false;
+	return (!std::isfinite(deg) || ang <= deg) && (!std::isfinite(mm) || tr * 1e3 <= mm);
+}
+
+PlanSearch plan_cheapest(const PlanSetup &setup, const PlanReach &reach, const PlanTarget &target, int max_spheres)
+{
+	const bool given = !setup.survey.stations_V.empty();
+	std::vector<PlanProcedure> all;
+	for (int n = 2; n <= max_spheres; ++n)
+		for (int su = 1; su <= 4; ++su)
+			for (int f = 1; f <= 2; ++f)
+				for (int r = 1; r <= 3; ++r) {
+					if (given && su != (int)setup.survey.stations_V.size())
+						continue;
+					PlanProcedure p;
+					p.spheres = n;
+					p.setups = given ? (int)setup.survey.stations_V.size() : su;
+					p.faces = f;
+					p.rounds = r;
+					all.push_back(p);
+				}
+	if (given && all.empty())
+		throw InputError("--setups: the target search needs 1–4 set-ups");
+	// Cheapest first; ties: fewer spheres, then fewer set-ups (less to carry).
+	std::stable_sort(all.begin(), all.end(), [](const PlanProcedure &a, const PlanProcedure &b) {
+		return plan_cost_min(a) < plan_cost_min(b);
+	});
+	std::map<int, std::vector<PlannedSphere>> placement;
+	PlanSearch out;
+	double best_worst = std::numeric_limits<double>::infinity();
+	for (const PlanProcedure &p : all) {
+		if (!placement.count(p.spheres)) {
+			try {
+				placement[p.spheres] = plan_recommend(setup, p.spheres, reach);
+			} catch (const InputError &) {
+				placement[p.spheres].clear();
+			}
+		}
+		const auto &sp = placement[p.spheres];
+		PlanTried t;
+		t.proc = p;
+		t.cost_min = plan_cost_min(p);
+		if (!sp.empty()) {
+			PlanSetup s2 = setup;
+			s2.survey.raw = true;
+			s2.survey.setups = p.setups;
+			s2.survey.faces = p.faces;
+			s2.survey.rounds = p.rounds;
+			PlanPrediction pr;
+			try {
+				pr = plan_predict(s2, sp);
+			} catch (const InputError &) {
+				pr.ok = false;
+			}
+			t.ok = pr.ok;
+			if (pr.ok) {
+				t.sigma = pr.sigma;
+				t.met = target.met_by(pr.sigma);
+				double w = 0;
+				for (int k = 0; k < 6; ++k)
+					w = std::max(w, k < 3 ? pose_param(pr.sigma, k) * 1e3 / (std::isfinite(target.mm) ? target.mm : 1e9)
+							      : pose_param(pr.sigma, k) / (std::isfinite(target.deg) ? target.deg : 1e9));
+				if (t.met || w < best_worst) {
+					best_worst = std::min(best_worst, w);
+					out.proc = p;
+					out.spheres = sp;
+					out.pred = pr;
+				}
+			}
+		}
+		out.tried.push_back(t);
+		if (t.met) {
+			out.met = true;
+			break;
+		}
+	}
+	if (out.spheres.empty())
+		throw InputError("no procedure of the search gives a solvable geometry");
+	return out;
+}
+
+HeadingBias plan_heading_bias(const VehicleConfig &veh, const Eigen::Vector3d roof_T[6], double tilt_deg)
+{
+	HeadingBias hb;
+	hb.tilt_deg = tilt_deg;
+	const double h = veh.antenna_height_m;
+	const VehicleFrame pf = vehicle_frame_from_roof(roof_T, h, Heading::Platform);
+	const VehicleFrame hf = vehicle_frame_from_roof(roof_T, h, Heading::Horizontal);
+	hb.roll_deg = rad2deg(pf.angles_rad(0));
+	hb.pitch_deg = rad2deg(pf.angles_rad(1));
+	hb.measured_deg = wrap180(rad2deg(hf.angles_rad(2) - pf.angles_rad(2)));
+	// The roof in the vehicle frame, levelled, then tilted by tilt_deg about
+	// a horizontal axis in every direction (10° steps).
+	Eigen::Vector3d roof_V[6];
+	for (int i = 0; i < 6; ++i)
+		roof_V[i] = pf.R_TC.transpose() * (roof_T[i] - pf.O);
+	double ss = 0;
+	int n = 0;
+	for (int d = 0; d < 360; d += 10, ++n) {
+		const double phi = deg2rad(d);
+		const Eigen::Matrix3d R = R3(phi) * R1(deg2rad(tilt_deg)) * R3(-phi);
+		Eigen::Vector3d t[6];
+		for (int i = 0; i < 6; ++i)
+			t[i] = R * roof_V[i];
+		const VehicleFrame a = vehicle_frame_from_roof(t, h, Heading::Platform);
+		const VehicleFrame b = vehicle_frame_from_roof(t, h, Heading::Horizontal);
+		const double e = wrap180(rad2deg(b.angles_rad(2) - a.angles_rad(2)));
+		ss += e * e;
+		hb.max_deg = std::max(hb.max_deg, std::fabs(e));
+	}
+	hb.rms_deg = std::sqrt(ss / n);
+	return hb;
 }
 
 }  // namespace lmscal

@@ -21,6 +21,11 @@
 // at which the tracker's criterion holds (lock_min_scans and the in-plane
 // standard error ≤ lock_sigma_m), on the tracker's evaluation cadence.
 //
+// With a planned survey (PlanSurvey::raw, plan_survey.hpp) the roof points,
+// the feature point and the spheres get the joint covariance the network
+// adjustment of the planned raw readings gives them, instead of ts_sigma_m
+// per axis; solve_compute takes it as a solve of raw readings does.
+//
 // No I/O: cmd_plan.cpp reads the files and prints.
 #pragma once
 
@@ -29,6 +34,7 @@
 
 #include <Eigen/Dense>
 
+#include "plan_survey.hpp"
 #include "result.hpp"
 #include "solve.hpp"
 #include "vehicle.hpp"
@@ -91,8 +97,18 @@ struct PlanSetup {
 	PlanSensor sensor;
 	int side = 1;                     // spheres on +y (1) or −y (−1) of the scan plane
 	double lever_m = 10.0;            // angles weighed as the shift they make at this range
-	double ground_z_m = -1.74;        // vehicle-frame height of the ground (recommendation)
+	double ground_z_m = NAN;          // vehicle-frame height of the ground; NaN: not known
+	PlanSurvey survey;                // how the TS points are surveyed
 };
+
+// The set-ups' instrument centres in the TS frame (automatic ones around
+// the roof and the scanner, at PlanSurvey::instrument_height_m above the
+// ground, or at the scanner's height without a ground).
+std::vector<Eigen::Vector3d> plan_stations(const PlanSetup &setup);
+
+// The joint TS covariance solve_compute takes (the roof points in the order
+// of VehicleConfig::roof_ids, then obs) from the planned survey's network.
+Eigen::MatrixXd plan_joint_covariance(const PlanSetup &setup, const std::vector<CommonObs> &obs);
 
 // The reference van's roof points C1..C6 (order a0 a1 b0 b1 front rear) in
 // the vehicle frame: the platform corners, the antenna marks.
@@ -107,6 +123,10 @@ struct PlanPrediction {
 	int weakest = -1;                 // 0..5 (x y z alpha beta gamma)
 	std::string why;                  // the weakest parameter explained
 	double worst = 0;                 // max(σ_t, σ_angle·lever), m
+	// The extrinsics' σ from the vehicle frame alone (the roof survey; the
+	// common points taken as exact): the floor no sphere placement lowers.
+	Pose floor;
+	Pose vehicle_sigma;               // σ of vehicle -> TS
 };
 
 // Names as in the JSON: x y z alpha beta gamma.
@@ -127,7 +147,7 @@ std::vector<CommonObs> plan_observations(const PlanSetup &setup,
 
 // Where spheres can stand: on the ground on stands, inside the fan.
 struct PlanReach {
-	double stand_min_m = 0.5, stand_max_m = 1.5;    // centre height above the ground
+	double stand_min_m = 0.3, stand_max_m = 1.85;   // centre height above the ground (site:)
 	double range_min_m = 1.0, range_max_m = 4.0;    // scanner -> centre
 	// |y|: 20–50 mm is what the tracker grades good with margin; the search
 	// stays at or below 35 mm because nearer R the short arc's mixed end
@@ -157,5 +177,64 @@ double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p
 // coordinate descent from several starts.  Ids R1..Rn.  Throws InputError
 // when no reachable position gives a usable fix.
 std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, const PlanReach &reach);
+
+// ---- the cheapest procedure for a target ------------------------------------
+
+// One way to do the field day: how many spheres, set-ups, faces and rounds.
+struct PlanProcedure {
+	int spheres = 3, setups = 2, faces = 2, rounds = 1;
+};
+
+// Its cost in field minutes, the order the search tries procedures in (a
+// model, docs/method.md §5.2): 3 per sphere (stand, placing, dwell), 10 per
+// set-up (setting up, levelling), and 0.5 per pointing (one target, one
+// face, one round, one set-up), every set-up reading the six roof points,
+// the feature point and every sphere.
+double plan_cost_min(const PlanProcedure &p);
+
+// What is asked: the worst angular σ (deg) and the worst translation σ
+// (mm) of the extrinsics, each NaN when not asked.
+struct PlanTarget {
+	double deg = NAN, mm = NAN;
+	bool met_by(const Pose &sigma) const;
+};
+
+struct PlanTried {
+	PlanProcedure proc;
+	double cost_min = 0;
+	Pose sigma;
+	bool ok = false, met = false;
+};
+
+struct PlanSearch {
+	bool met = false;                      // a procedure of the search space reaches the target
+	PlanProcedure proc;                    // the cheapest that does (else the best tried)
+	std::vector<PlannedSphere> spheres;    // its placement
+	PlanPrediction pred;
+	std::vector<PlanTried> tried;          // in cost order, up to the one found
+};
+
+// Tries the procedures of 2–max_spheres spheres, 1–4 set-ups (or the
+// set-ups given), 1–2 faces and 1–3 rounds in order of plan_cost_min and
+// returns the first that reaches the target.  The placement for each count
+// is plan_recommend's under setup.survey as given (one search per count);
+// the survey of each procedure is then adjusted in full.
+PlanSearch plan_cheapest(const PlanSetup &setup, const PlanReach &reach, const PlanTarget &target,
+			 int max_spheres = 6);
+
+// ---- heading bias -------------------------------------------------------------
+
+// With heading: horizontal the heading is the antenna line's horizontal
+// bearing (docs/method.md §6), which differs from the platform's exact
+// heading once the van stands out of level and its antennas are not equally
+// high above the platform.  The bias (horizontal − platform) at the roof's
+// own tilt, and over every direction of a tilt of tilt_deg.
+struct HeadingBias {
+	double roll_deg = 0, pitch_deg = 0;    // the roof's tilt as surveyed
+	double measured_deg = 0;               // the bias at that tilt
+	double tilt_deg = 0;
+	double rms_deg = 0, max_deg = 0;       // over the tilt's directions
+};
+HeadingBias plan_heading_bias(const VehicleConfig &veh, const Eigen::Vector3d roof_T[6], double tilt_deg);
 
 }  // namespace lmscal

@@ -37,6 +37,9 @@
 //     antenna_above_corners_m: [0.271, -0.26]   # front, rear antenna above the corners' plane
 //     tolerance_m: 0.01             # lengths and heights
 //     right_angle_tolerance_deg: 1  # the four corner angles against 90°
+//   site:                           # optional: where the van is calibrated (`lmscal plan`)
+//     ground_z_m: -1.74             # the ground's height in the vehicle frame
+//     stand_height_m: [0.3, 1.85]   # sphere centres the stands reach, above the ground
 //   scanners:
 //     - name: rear
 //       feature_id: "201"
@@ -91,6 +94,17 @@ struct RoofGeometry {
 	long line = 0;
 };
 
+// Where the van is calibrated: the ground under it and how high the sphere
+// stands reach (`lmscal plan`).  From the vehicle file's `site:` block or a
+// site file with the same keys at top level.
+struct SiteConfig {
+	bool ground_set = false;       // ground_z_m given
+	double ground_z_m = NAN;       // vehicle frame, m
+	double stand_lo_m = 0.3, stand_hi_m = 1.85;   // centre height above the ground
+	std::string file;              // where it was read, "" when not given
+	long line = 0;
+};
+
 struct VehicleConfig {
 	std::string path;
 	std::string edge_a[2] = {"C2", "C1"};
@@ -110,6 +124,7 @@ struct VehicleConfig {
 	// The raw readings' weights: from `instrument:`, else from ts_sigma_m.
 	InstrumentModel instrument;
 	RoofGeometry roof_geometry;
+	SiteConfig site;
 	std::vector<ScannerConfig> scanners;
 
 	// The six roof ids in the order a0 a1 b0 b1 front rear.

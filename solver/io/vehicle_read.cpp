@@ -128,7 +128,48 @@ void read_instrument(const std::string &path, const YamlNode &v, VehicleConfig *
 	m.centring_m = non_negative("centring_mm") * 1e-3;
 }
 
+// The site's keys (the vehicle file's `site:` block, or a site file's top
+// level; prefix "site." or "" in messages).  Stands: a centre lower than
+// 0.05 m would put the sphere on the ground, higher than 10 m is no stand.
+SiteConfig read_site(const std::string &path, const YamlNode &v, const std::string &prefix)
+{
+	yaml_check_keys(path, v, prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1),
+			{"ground_z_m", "stand_height_m"});
+	SiteConfig s;
+	s.file = path;
+	s.line = v.line;
+	const YamlNode *p;
+	if ((p = yaml_get(v, "ground_z_m"))) {
+		s.ground_z_m = yaml_number(path, *p, prefix + "ground_z_m");
+		if (!std::isfinite(s.ground_z_m) || std::fabs(s.ground_z_m) > 100)
+			input_fail(path, p->line, prefix + "ground_z_m", "implausible (|z| > 100 m)");
+		s.ground_set = true;
+	}
+	if ((p = yaml_get(v, "stand_height_m"))) {
+		const auto lh = number_list(path, *p, prefix + "stand_height_m", 2);
+		if (!(lh[0] >= 0.05) || !(lh[1] <= 10) || !(lh[0] < lh[1]))
+			input_fail(path, p->line, prefix + "stand_height_m",
+				   "expected [lo, hi] with 0.05 <= lo < hi <= 10 (m above the ground)");
+		s.stand_lo_m = lh[0];
+		s.stand_hi_m = lh[1];
+	}
+	return s;
+}
+
 }  // namespace
+
+SiteConfig site_load(const std::string &path)
+{
+	return site_parse(path, read_text_file(path));
+}
+
+SiteConfig site_parse(const std::string &path, const std::string &text)
+{
+	const YamlNode root = yaml_load_text(path, text);
+	if (root.kind != YamlNode::Mapping)
+		input_fail(path, root.line, "", "expected the keys ground_z_m and stand_height_m");
+	return read_site(path, root, "");
+}
 
 VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 {
@@ -137,7 +178,7 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 	c.path = path;
 	yaml_check_keys(path, root, "", {"edge_a", "edge_b", "front_antenna", "rear_antenna",
 					 "antenna_height_m", "heading", "sphere", "precision",
-					 "instrument", "roof_geometry", "scanners"});
+					 "instrument", "roof_geometry", "site", "scanners"});
 	const YamlNode *v;
 	if ((v = yaml_get(root, "edge_a")))
 		read_edge(path, *v, "edge_a", c.edge_a);
@@ -222,6 +263,11 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 			g.tolerance_m = positive(path, *p, "roof_geometry.tolerance_m");
 		if ((p = yaml_get(*v, "right_angle_tolerance_deg")))
 			g.right_angle_tolerance_deg = positive(path, *p, "roof_geometry.right_angle_tolerance_deg");
+	}
+	if ((v = yaml_get(root, "site"))) {
+		if (v->kind != YamlNode::Mapping)
+			input_fail(path, v->line, "site", "expected the keys ground_z_m and stand_height_m");
+		c.site = read_site(path, *v, "site.");
 	}
 	v = yaml_get(root, "scanners");
 	if (!v)

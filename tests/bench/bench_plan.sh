@@ -39,7 +39,8 @@ for b in "$SIM" "$LMSCALD" "$LMSCAL"; do [ -x "$b" ] || die "$b not built"; done
 printf 'id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n' > "$T/demo.csv"
 "$LMSCAL" plan --vehicle "$VEH" --scanner rear --pose "$POSE" --spheres "$T/demo.csv" \
 	--seconds $DWELL --json > "$T/plan-demo.json" || die "lmscal plan (demo geometry) failed"
-"$LMSCAL" plan --vehicle "$VEH" --scanner rear --pose "$POSE" --count 3 \
+printf 'ground_z_m: -1.74   # the demo scene road\n' > "$T/site.yaml"
+"$LMSCAL" plan --vehicle "$VEH" --scanner rear --pose "$POSE" --count 3 --site "$T/site.yaml" \
 	--seconds $DWELL --json > "$T/plan-rec.json" || die "lmscal plan (recommendation) failed"
 
 # Scenes: the demo scene with its spheres replaced by the planned ones (all in

@@ -39,7 +39,10 @@ printf 'id,x,y,z\n1,-1.65,0.033,-0.56\n2,1.54,0.029,-0.56\n3,2.24,0.021,-0.56\n'
 run_lmscal 0 "plan, hand placement on 0.5 m stands" plan --vehicle "$VEH" --scanner rear --spheres "$T/hand.csv" \
 	--seconds 12 --json
 cp "$T/out" "$T/hand.json"
-run_lmscal 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --json
+# The demo scene's road, and stands of 0.5-1.5 m (the vehicle file has no site: block).
+printf 'ground_z_m: -1.74\nstand_height_m: [0.5, 1.5]\n' > "$T/site.yaml"
+run_lmscal 1 "plan, recommendation without a ground" plan --vehicle "$VEH" --scanner rear --seconds 12
+run_lmscal 0 "plan, recommendation" plan --vehicle "$VEH" --scanner rear --seconds 12 --site "$T/site.yaml" --json
 python3 - "$T/out" "$T/hand.json" <<'PY' && ok "  reachable, no worse than the hand placement" || bad "  recommendation"
 import json, sys
 j = json.load(open(sys.argv[1])); d = json.load(open(sys.argv[2]))

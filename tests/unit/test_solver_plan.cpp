@@ -69,6 +69,7 @@ PlanSetup demo_setup()
 	for (int i = 0; i < 6; ++i)
 		s.roof_T[i] = rv[i] - Eigen::Vector3d(0, -6, 0);
 	s.sensor.dwell_s = 12;
+	s.ground_z_m = -1.74;   // the demo scene's road
 	return s;
 }
 
