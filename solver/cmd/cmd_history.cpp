@@ -30,9 +30,9 @@ int cmd_history(int argc, char **argv)
 		const int current = store_current(c.dir, c.scanner);
 		if (versions.empty())
 			throw std::runtime_error(store_scanner_dir(c.dir, c.scanner) + ": no versions stored");
-		std::printf("%-7s %-27s %-8s %10s %10s %10s %10s %10s %10s  %s\n", "version",
+		std::printf("%-7s %-27s %-8s %10s %10s %10s %10s %10s %10s  %-20s %s\n", "version",
 			    "time", "status", "x_m", "y_m", "z_m", "alpha_deg", "beta_deg", "gamma_deg",
-			    "supersedes");
+			    "supersedes", "solve");
 		int bad_files = 0;
 		for (int v : versions) {
 			SolveResult r;
@@ -46,9 +46,11 @@ int cmd_history(int argc, char **argv)
 			std::string sup = store_version_label(r.supersedes);
 			if (v == current)
 				sup += std::string(sup.size() < 10 ? 10 - sup.size() : 0, ' ') + " current";
-			std::printf("%-7s %-27s %-8s%s  %s\n", store_version_label(v).c_str(),
+			// A van's joint solve: the id its scanners' versions share.
+			std::printf("%-7s %-27s %-8s%s  %-20s %s\n", store_version_label(v).c_str(),
 				    r.time_utc.c_str(), r.flagged ? "flagged" : "accepted",
-				    pose_row(r.extrinsics.value, false).c_str(), sup.c_str());
+				    pose_row(r.extrinsics.value, false).c_str(), sup.c_str(),
+				    r.solve_id.empty() ? "-" : r.solve_id.c_str());
 		}
 		if (current != 0 && !std::binary_search(versions.begin(), versions.end(), current))
 			throw std::runtime_error(store_scanner_dir(c.dir, c.scanner) + "/current: names " +

@@ -27,6 +27,16 @@ void print_show(const StoreCmd &c, const SolveResult &r, int current)
 		    r.software_version.c_str(), store_version_label(r.supersedes).c_str());
 	std::printf("stored in %s/%s\n", store_scanner_dir(c.dir, c.scanner).c_str(),
 		    store_version_file(r.version).c_str());
+	if (!r.solve_id.empty()) {
+		// Solved with the van's other scanners: their versions carry the
+		// same id and the joint covariance.
+		std::string with;
+		for (size_t i = 0; i < r.solve_order.size(); i += 6)
+			if (r.solve_order[i].first != r.scanner)
+				with += (with.empty() ? "" : ", ") + r.solve_order[i].first;
+		std::printf("solve %s, with %s (joint covariance stored)\n", r.solve_id.c_str(),
+			    with.empty() ? "no other scanner" : with.c_str());
+	}
 	if (!r.inputs.empty()) {
 		std::printf("inputs:\n");
 		for (const InputFile &f : r.inputs)

@@ -14,6 +14,7 @@
 #include "ground_report.hpp"
 #include "report_html.hpp"
 #include "report_text.hpp"
+#include "report_van.hpp"
 #include "result.hpp"
 #include "result_json.hpp"
 #include "solve.hpp"
@@ -32,6 +33,92 @@ int usage_fail(const std::string &msg)
 {
 	std::fprintf(stderr, "lmscal solve: %s\n", msg.c_str());
 	return kExitUsage;
+}
+
+void print_warnings(const std::vector<std::string> &warnings)
+{
+	for (const auto &w : warnings)
+		std::fprintf(stderr, "lmscal: warning: %s\n", w.c_str());
+}
+
+// Without --scanner: every scanner of the vehicle file with fixes in the
+// log, in one run against one survey (docs/design.md).  Each is stored as
+// its own version with the run's id and the joint covariance.
+int solve_van(const SolveOptions &opt, const std::string &report_path, bool json)
+{
+	std::vector<std::string> warnings;
+	VanSolve v;
+	try {
+		v = solve_van_from_files(opt, &warnings);
+	} catch (const InputError &e) {
+		print_warnings(warnings);
+		std::fprintf(stderr, "lmscal: %s\n", e.what());
+		return kExitError;
+	}
+	print_warnings(warnings);
+	VanReport vr;
+	vr.solve_id = v.solve_id;
+	vr.order = v.order;
+	vr.covariance = v.covariance;
+	std::vector<std::string> extra;
+	for (const SolveResult &r : v.results) {
+		vr.results.push_back(&r);
+		extra.push_back(report_path.empty() ? std::string()
+						    : plan_report_section(opt.vehicle_path, opt.spheres_path, r));
+	}
+	bool flagged = false;
+	try {
+		for (SolveResult &r : v.results) {
+			if (!opt.store_dir.empty())
+				store_save(opt.store_dir, r);
+			flagged = flagged || r.flagged;
+		}
+		if (!report_path.empty())
+			report_html_van_write(report_path, vr, extra);
+	} catch (const std::exception &e) {
+		std::fprintf(stderr, "lmscal: %s\n", e.what());
+		return kExitError;
+	}
+	if (json) {
+		nlohmann::json scanners = nlohmann::json::object();
+		for (const SolveResult &r : v.results) {
+			nlohmann::json one = to_json(r);
+			one.erase("network");   // once, at the top
+			one.erase("solve");
+			scanners[r.scanner] = {{"extrinsics", pose_json(r.extrinsics)}, {"version", r.version},
+					       {"flagged", r.flagged}, {"result", one}};
+		}
+		std::vector<std::vector<double>> m((size_t)v.covariance.rows(),
+						   std::vector<double>((size_t)v.covariance.cols()));
+		for (Eigen::Index i = 0; i < v.covariance.rows(); ++i)
+			for (Eigen::Index j = 0; j < v.covariance.cols(); ++j)
+				m[(size_t)i][(size_t)j] = v.covariance(i, j);
+		nlohmann::json out;
+		if (v.results.size() == 1)
+			out = to_json(v.results.front());   // one scanner: today's keys as well
+		out["solve_id"] = v.solve_id;
+		out["scanners"] = scanners;
+		out["covariance"] = van_covariance_json(v.order, m);
+		if (v.results.front().network.present)
+			out["network"] = to_json(v.results.front())["network"];
+		out["flagged"] = flagged;
+		std::cout << out.dump(2) << "\n";
+	} else {
+		for (const SolveResult &r : v.results) {
+			report_text_write(std::cout, r);
+			std::cout << "\n";
+		}
+		std::cout << report_van_text(vr);
+	}
+	if (flagged) {
+		for (const SolveResult &r : v.results)
+			for (const auto &c : r.checks)
+				if (!c.ok)
+					std::fprintf(stderr, "lmscal: flagged: %s: %s: %s\n", r.scanner.c_str(), c.name.c_str(),
+						     c.message.c_str());
+		return kExitFlagged;
+	}
+	return kExitOk;
 }
 
 }  // namespace
@@ -85,11 +172,16 @@ int cmd_solve(int argc, char **argv)
 	}
 	if (!recording_path.empty() && report_path.empty())
 		return usage_fail("--recording draws into the HTML report: give --report FILE.html too");
-	if (opt.vehicle_path.empty() || opt.scanner.empty())
-		return usage_fail("--vehicle and --scanner are required (see lmscal --help)");
+	if (opt.vehicle_path.empty())
+		return usage_fail("--vehicle is required (see lmscal --help)");
+	opt.store_dir = store_dir;
+	if (opt.scanner.empty()) {
+		if (!recording_path.empty())
+			return usage_fail("--recording draws one scanner's ground: give --scanner NAME too");
+		return solve_van(opt, report_path, json);
+	}
 	std::vector<std::string> warnings;
 	SolveResult r;
-	opt.store_dir = store_dir;
 	try {
 		r = solve_from_files(opt, &warnings);
 	} catch (const InputError &e) {

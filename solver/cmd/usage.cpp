@@ -6,7 +6,7 @@ namespace lmscal {
 
 const char kLmscalHelp[] =
 	"usage:\n"
-	"  lmscal solve --vehicle FILE --scanner NAME --survey FILE [--survey FILE...]\n"
+	"  lmscal solve --vehicle FILE [--scanner NAME] --survey FILE [--survey FILE...]\n"
 	"               (--spheres LOG | --points FILE) [--match TSID=SPHEREID,...] [--scale]\n"
 	"               [--store DIR] [--report FILE.html [--recording FILE]] [--json]\n"
 	"               [--csv-delimiter comma|semicolon|tab] [--csv-decimal point|comma]\n"
@@ -30,7 +30,10 @@ const char kLmscalHelp[] =
 	"ground that recording shows, mapped with the extrinsics just computed.\n"
 	"--csv-delimiter and --csv-decimal force the dialect of the survey CSV files,\n"
 	"otherwise taken from each header line (a decimal comma allowed when the\n"
-	"delimiter is not ',').\n"
+	"delimiter is not ',').  Without --scanner every scanner of the vehicle file\n"
+	"with fixes in the --spheres log is solved in one run against the one survey,\n"
+	"each stored as its own version with the run's id, and their joint covariance\n"
+	"(the correlations through the shared vehicle frame and survey) is reported.\n"
 	"\n"
 	"exit codes:\n"
 	"  0  accepted\n"

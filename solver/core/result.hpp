@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace lmscal {
@@ -165,6 +166,12 @@ struct SolveResult {
 	std::map<std::string, std::vector<double>> roof_ts; // roof id -> TS xyz, m
 	std::map<std::string, double> settings;  // observation precisions assumed, …
 	NetworkSummary network;        // present when the survey had raw readings
+	// Solved with the vehicle's other scanners in one run (lmscal solve
+	// without --scanner): the run's id, and the joint covariance of every
+	// scanner's extrinsics, rows (scanner, parameter) in m and degrees.
+	std::string solve_id;          // "" when solved alone
+	std::vector<std::pair<std::string, std::string>> solve_order;
+	std::vector<std::vector<double>> solve_covariance;
 	int version = 0;               // store version number, 0 = not stored
 	int supersedes = 0;            // previous accepted version, 0 = none
 };

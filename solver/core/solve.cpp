@@ -212,14 +212,14 @@ namespace {
 // the linearised estimator θ = θ̂ + G_T·dp_T + G_S·dp_S with G_T = N⁻¹AᵀW
 // and G_S = −G_T·m·R, carried with the joint covariance of roof and common
 // points and the scanner side's own.
-void joint_propagation(const Eigen::MatrixXd &cov_joint, const std::vector<CommonObs> &obs,
+void joint_propagation(const Eigen::MatrixXd *cov_joint, const std::vector<CommonObs> &obs,
 		       const AdjustResult &ar, const Eigen::Matrix<double, 6, 18> &Jv,
 		       const Eigen::Matrix<double, 6, 18> &Jr, const Eigen::Matrix<double, 6, 6> &Js,
 		       Eigen::Matrix<double, 6, 6> *cov_V, Eigen::Matrix<double, 6, 6> *cov_S6,
-		       Eigen::Matrix<double, 6, 6> *cov_E)
+		       Eigen::Matrix<double, 6, 6> *cov_E, SolveSensitivity *sens)
 {
 	const Eigen::Index n = (Eigen::Index)obs.size();
-	if (cov_joint.rows() != 18 + 3 * n || cov_joint.cols() != 18 + 3 * n)
+	if (cov_joint && (cov_joint->rows() != 18 + 3 * n || cov_joint->cols() != 18 + 3 * n))
 		throw std::logic_error("solve: joint TS covariance of the wrong size");
 	const Eigen::Matrix3d R = rotation_from_angles(ar.params(3), ar.params(4), ar.params(5));
 	const double m = ar.params(6);
@@ -243,16 +243,62 @@ void joint_propagation(const Eigen::MatrixXd &cov_joint, const std::vector<Commo
 	}
 	// The fit's own scaling (a posteriori: σ0²) applies to both parts.
 	const double scale = ar.cov(0, 0) / Ninv(0, 0);
-	const Eigen::MatrixXd S_TT = cov_joint.bottomRightCorner(3 * n, 3 * n);
+	if (sens) {
+		sens->d_roof = Jr;
+		sens->d_points = std::sqrt(scale) * Js * G_T;
+		sens->cov_scanner_side = scale * Js * cov_th_S * Js.transpose();
+	}
+	if (!cov_joint)
+		return;   // the sigmas as the independent model gives them (same values)
+	const Eigen::MatrixXd S_TT = cov_joint->bottomRightCorner(3 * n, 3 * n);
 	*cov_S6 = scale * (G_T * S_TT * G_T.transpose() + cov_th_S);
-	*cov_V = Jv * cov_joint.topLeftCorner<18, 18>() * Jv.transpose();
+	*cov_V = Jv * cov_joint->topLeftCorner<18, 18>() * Jv.transpose();
 	Eigen::MatrixXd M(6, 18 + 3 * n);
 	M.leftCols<18>() = Jr;
 	M.rightCols(3 * n) = std::sqrt(scale) * Js * G_T;
-	*cov_E = M * cov_joint * M.transpose() + scale * Js * cov_th_S * Js.transpose();
+	*cov_E = M * *cov_joint * M.transpose() + scale * Js * cov_th_S * Js.transpose();
 }
 
 }  // namespace
+
+std::vector<std::string> van_point_ids(const std::vector<std::string> &roof_ids,
+				       const std::vector<std::vector<std::string>> &ids)
+{
+	std::vector<std::string> all = roof_ids;
+	std::set<std::string> seen(all.begin(), all.end());
+	for (const auto &one : ids)
+		for (const std::string &id : one)
+			if (seen.insert(id).second)
+				all.push_back(id);
+	return all;
+}
+
+Eigen::MatrixXd van_covariance(const std::vector<SolveSensitivity> &sens,
+			       const std::vector<std::vector<std::string>> &ids,
+			       const std::vector<std::string> &all_ids, const Eigen::MatrixXd &sigma)
+{
+	std::map<std::string, Eigen::Index> at;
+	for (size_t i = 0; i < all_ids.size(); ++i)
+		at[all_ids[i]] = (Eigen::Index)i;
+	const Eigen::Index k = (Eigen::Index)sens.size();
+	Eigen::MatrixXd M = Eigen::MatrixXd::Zero(6 * k, 3 * (Eigen::Index)all_ids.size());
+	Eigen::MatrixXd own = Eigen::MatrixXd::Zero(6 * k, 6 * k);
+	for (Eigen::Index s = 0; s < k; ++s) {
+		const SolveSensitivity &ss = sens[(size_t)s];
+		M.block(6 * s, 0, 6, 18) = ss.d_roof;
+		for (size_t j = 0; j < ids[(size_t)s].size(); ++j)
+			M.block(6 * s, 3 * at.at(ids[(size_t)s][j]), 6, 3) += ss.d_points.middleCols(3 * (Eigen::Index)j, 3);
+		own.block(6 * s, 6 * s, 6, 6) = ss.cov_scanner_side;
+	}
+	Eigen::MatrixXd c = M * sigma * M.transpose() + own;
+	// Angles in degrees, as every sigma lmscal reports.
+	for (Eigen::Index s = 0; s < k; ++s)
+		for (int q = 3; q < 6; ++q) {
+			c.row(6 * s + q) *= 180.0 / kPi;
+			c.col(6 * s + q) *= 180.0 / kPi;
+		}
+	return c;
+}
 
 void sigma0_bounds(int redundancy, double *lo, double *hi)
 {
@@ -262,7 +308,8 @@ void sigma0_bounds(int redundancy, double *lo, double *hi)
 
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 			  const Eigen::Vector3d roof_T[6], const std::vector<CommonObs> &obs,
-			  bool estimate_scale, const EmpiricalWindow *window, const Eigen::MatrixXd *cov_T_joint)
+			  bool estimate_scale, const EmpiricalWindow *window, const Eigen::MatrixXd *cov_T_joint,
+			  SolveSensitivity *sensitivity)
 {
 	SolveResult r;
 	r.scanner = sc.name;
@@ -320,8 +367,9 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	Eigen::Matrix<double, 6, 6> cov_S6 = ar.cov.topLeftCorner<6, 6>();
 	Eigen::Matrix<double, 6, 6> cov_V = s2 * Jv * Jv.transpose();
 	Eigen::Matrix<double, 6, 6> cov_E = s2 * Jr * Jr.transpose() + Js * cov_S6 * Js.transpose();
-	if (cov_T_joint)
-		joint_propagation(*cov_T_joint, obs, ar, Jv, Jr, Js, &cov_V, &cov_S6, &cov_E);
+	if (cov_T_joint || sensitivity)
+		joint_propagation(cov_T_joint, obs, ar, Jv, Jr, Js, &cov_V, &cov_S6, &cov_E,
+				  sensitivity);
 
 	v_pose.head<3>() += origin_T;
 	Vec6 th_T = th;

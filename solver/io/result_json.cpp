@@ -173,6 +173,22 @@ PointEvidence evidence_from_json(const json &j, const std::string &path)
 	return e;
 }
 
+}  // namespace
+
+json van_covariance_json(const std::vector<std::pair<std::string, std::string>> &order,
+			 const std::vector<std::vector<double>> &matrix)
+{
+	json o = json::array();
+	for (const auto &e : order)
+		o.push_back(json::array({e.first, e.second}));
+	json m = json::array();
+	for (const auto &row : matrix)
+		m.push_back(row);
+	return {{"order", o}, {"matrix", m}};
+}
+
+namespace {
+
 // The network section (docs/design.md, "The van as one network").
 json network_json(const NetworkSummary &n)
 {
@@ -435,6 +451,8 @@ json to_json(const SolveResult &r)
 	j["settings"] = settings;
 	if (r.network.present)
 		j["network"] = network_json(r.network);
+	if (!r.solve_id.empty())
+		j["solve"] = {{"id", r.solve_id}, {"covariance", van_covariance_json(r.solve_order, r.solve_covariance)}};
 	j["version"] = r.version;
 	j["supersedes"] = r.supersedes;
 	return j;
@@ -559,9 +577,36 @@ SolveResult result_from_json(const json &j)
 	for (auto it = settings.begin(); it != settings.end(); ++it)
 		r.settings[it.key()] = get_num(settings, "settings", it.key(), true);
 
-	// Added with the network adjustment: older versions have none.
+	// Added with the network adjustment and the van's joint solve: older
+	// versions have neither.
 	if (j.contains("network"))
 		r.network = network_from_json(j["network"]);
+	if (j.contains("solve")) {
+		const json &sv = j["solve"];
+		r.solve_id = get_str(sv, "solve", "id");
+		const json &cov = member(sv, "solve", "covariance");
+		const json &order = array_member(cov, "solve.covariance", "order");
+		const json &matrix = array_member(cov, "solve.covariance", "matrix");
+		if (matrix.size() != order.size())
+			bad("solve.covariance.matrix", "not as many rows as the order has entries");
+		for (size_t i = 0; i < order.size(); ++i) {
+			const std::string p = "solve.covariance.order[" + std::to_string(i) + "]";
+			if (!order[i].is_array() || order[i].size() != 2 || !order[i][0].is_string() || !order[i][1].is_string())
+				bad(p, "not a [scanner, parameter] pair");
+			r.solve_order.push_back({order[i][0].get<std::string>(), order[i][1].get<std::string>()});
+			const json &row = matrix[i];
+			if (!row.is_array() || row.size() != order.size())
+				bad("solve.covariance.matrix[" + std::to_string(i) + "]", "not a row of the order's length");
+			std::vector<double> vals;
+			for (size_t k = 0; k < row.size(); ++k) {
+				if (!row[k].is_number() || !std::isfinite(row[k].get<double>()))
+					bad("solve.covariance.matrix[" + std::to_string(i) + "][" + std::to_string(k) + "]",
+					    "not a finite number");
+				vals.push_back(row[k].get<double>());
+			}
+			r.solve_covariance.push_back(vals);
+		}
+	}
 	r.version = get_int(j, "", "version");
 	r.supersedes = get_int(j, "", "supersedes");
 	if (r.version < 0)

@@ -4,6 +4,10 @@
 // file format.
 #pragma once
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "result.hpp"
@@ -17,5 +21,9 @@ nlohmann::json pose_json(const PoseEstimate &p);
 // {x, y, z, alpha, beta, gamma} of standard deviations (m, degrees); null
 // where undefined (no redundancy).
 nlohmann::json sigma_json(const Pose &sigma);
+// {"order": [[scanner, parameter], …], "matrix": [[…]]}: the joint
+// covariance of several scanners' extrinsics (m, degrees).
+nlohmann::json van_covariance_json(const std::vector<std::pair<std::string, std::string>> &order,
+				   const std::vector<std::vector<double>> &matrix);
 
 }  // namespace lmscal

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "error.hpp"
+#include "frames.hpp"
 #include "match.hpp"
 #include "network.hpp"
 #include "resultslog.hpp"
@@ -189,90 +190,132 @@ std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
 	return out;
 }
 
-SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings)
-{
-	// Each file is read once: the bytes parsed are the bytes hashed, even
-	// while the daemon appends to the day's results log.
+namespace {
+
+// What every scanner of one solve shares: the inputs read once (the bytes
+// parsed are the bytes hashed, even while the daemon appends to the day's
+// results log), the vehicle file, the survey and its network, the roof.
+struct Prepared {
 	std::vector<InputFile> inputs;
-	auto read_input = [&](const std::string &role, const std::string &path, size_t max_bytes) {
+	VehicleConfig veh;
+	std::map<std::string, SurveyPoint> survey;
+	RawSurvey raw;
+	bool networked = false;
+	NetworkResult net;
+	std::string survey_names;
+	Eigen::Vector3d roof[6];
+	std::set<std::string> used_ids;   // points the calibration used
+	std::string log_bytes;            // the results log, read once
+	bool log_read = false;
+
+	std::string read_input(const std::string &role, const std::string &path, size_t max_bytes)
+	{
 		std::string bytes = read_text_file(path, max_bytes);
 		inputs.push_back({role, path, sha256_hex(bytes)});
 		return bytes;
-	};
-	const VehicleConfig veh = vehicle_parse(opt.vehicle_path, read_input("vehicle", opt.vehicle_path, 0));
-	const ScannerConfig *sc = veh.scanner(opt.scanner);
-	if (!sc) {
-		std::string known;
-		for (const auto &s : veh.scanners)
-			known += (known.empty() ? "" : ", ") + s.name;
-		throw InputError(opt.vehicle_path + ":0: scanners: no scanner '" + opt.scanner +
-				 "' (known: " + known + ")");
 	}
-	if (opt.survey_paths.empty())
-		throw InputError("usage: at least one --survey FILE is needed");
-	if (opt.spheres_path.empty() == opt.points_path.empty())
-		throw InputError("usage: give exactly one of --spheres LOG and --points FILE");
-
-	std::vector<std::vector<SurveyPoint>> files;
-	RawSurvey raw;
-	for (const auto &p : opt.survey_paths) {
-		RawSurvey one;
-		files.push_back(survey_parse(p, read_input("survey", p, kMaxInputBytes), veh.sphere_radius_m,
-					     nullptr, opt.csv, &one));
-		raw.append(one);
-	}
-	std::map<std::string, SurveyPoint> survey =
-		survey_merge(files, survey_repeat_tolerance_m(veh.ts_sigma_m), warnings);
-	// Raw readings are adjusted as one network (docs/method.md §5); its
-	// points join those given as coordinates, which hold its datum when
-	// the readings observe them.
-	const bool networked = !raw.empty();
-	NetworkResult net;
-	if (networked) {
-		net = survey_network(raw, veh, &survey, warnings);
-	}
-	auto ts_cov = [&](const std::string &id) -> Eigen::Matrix3d {
+	Eigen::Matrix3d ts_cov(const std::string &id) const
+	{
 		const int k = networked ? net.point_index(id) : -1;
 		if (k >= 0)
 			return net.points[(size_t)k].cov;
 		return veh.ts_sigma_m * veh.ts_sigma_m * Eigen::Matrix3d::Identity();
-	};
-	std::string survey_names;
-	for (const auto &p : opt.survey_paths)
-		survey_names += (survey_names.empty() ? "" : ", ") + p;
+	}
 	// A point the files hold but cannot give (a value not measured, repeats
 	// that disagree) is an error only where the calibration needs it.
-	std::set<std::string> used_ids;
-	auto usable = [&](std::map<std::string, SurveyPoint>::const_iterator it,
-			  const std::string &role) -> const SurveyPoint & {
+	const SurveyPoint &usable(std::map<std::string, SurveyPoint>::const_iterator it, const std::string &role)
+	{
 		if (!it->second.unusable.empty())
 			throw InputError(it->second.unusable + " (needed as " + role + ")");
 		used_ids.insert(it->first);
 		return it->second;
-	};
+	}
+	const SurveyPoint &ts_point(const std::string &id, const std::string &where)
+	{
+		auto it = survey.find(id);
+		if (it == survey.end())
+			throw InputError(where + ": TS point '" + id + "' is not in the survey (" + survey_names + ")");
+		return usable(it, "a common point (" + where + ")");
+	}
+};
+
+void prepare(const SolveOptions &opt, Prepared &p, std::vector<std::string> *warnings)
+{
+	p.veh = vehicle_parse(opt.vehicle_path, p.read_input("vehicle", opt.vehicle_path, 0));
+	const VehicleConfig &veh = p.veh;
+	if (opt.survey_paths.empty())
+		throw InputError("usage: at least one --survey FILE is needed");
+	if (opt.spheres_path.empty() == opt.points_path.empty())
+		throw InputError("usage: give exactly one of --spheres LOG and --points FILE");
+	std::vector<std::vector<SurveyPoint>> files;
+	for (const auto &path : opt.survey_paths) {
+		RawSurvey one;
+		files.push_back(survey_parse(path, p.read_input("survey", path, kMaxInputBytes), veh.sphere_radius_m,
+					     nullptr, opt.csv, &one));
+		p.raw.append(one);
+	}
+	p.survey = survey_merge(files, survey_repeat_tolerance_m(veh.ts_sigma_m), warnings);
+	// Raw readings are adjusted as one network (docs/method.md §5.1); its
+	// points join those given as coordinates, which hold its datum when
+	// the readings observe them.
+	p.networked = !p.raw.empty();
+	if (p.networked)
+		p.net = survey_network(p.raw, veh, &p.survey, warnings);
+	for (const auto &path : opt.survey_paths)
+		p.survey_names += (p.survey_names.empty() ? "" : ", ") + path;
 
 	const auto roof_ids = veh.roof_ids();
 	static const char *const roles[6] = {"edge_a[0]", "edge_a[1]", "edge_b[0]", "edge_b[1]",
 					     "front_antenna", "rear_antenna"};
-	Eigen::Vector3d roof[6];
 	for (int i = 0; i < 6; ++i) {
-		auto it = survey.find(roof_ids[i]);
-		if (it == survey.end())
-			throw InputError(survey_names + ":0: " + roles[i] + ": roof point '" + roof_ids[i] +
+		auto it = p.survey.find(roof_ids[i]);
+		if (it == p.survey.end())
+			throw InputError(p.survey_names + ":0: " + roles[i] + ": roof point '" + roof_ids[i] +
 					 "' is not in the survey");
-		roof[i] = usable(it, std::string("the roof point ") + roles[i]).xyz_m;
+		p.roof[i] = p.usable(it, std::string("the roof point ") + roles[i]).xyz_m;
 	}
 	try {
-		vehicle_frame_from_roof(roof, veh.antenna_height_m, veh.heading);
+		vehicle_frame_from_roof(p.roof, veh.antenna_height_m, veh.heading);
 	} catch (const InputError &e) {
 		// Name where the roof points and their roles come from.
-		throw InputError(survey_names + ":0: " + e.what() + " (roles from " + opt.vehicle_path + ")");
+		throw InputError(p.survey_names + ":0: " + e.what() + " (roles from " + opt.vehicle_path + ")");
 	}
-	auto feat = survey.find(sc->feature_id);
-	if (feat == survey.end())
-		throw InputError(survey_names + ":0: feature_id: feature point '" + sc->feature_id +
-				 "' of scanner " + sc->name + " is not in the survey");
-	usable(feat, "the feature point of scanner " + sc->name);
+}
+
+const ScannerConfig &scanner_of(const Prepared &p, const SolveOptions &opt, const std::string &name)
+{
+	const ScannerConfig *sc = p.veh.scanner(name);
+	if (!sc) {
+		std::string known;
+		for (const auto &s : p.veh.scanners)
+			known += (known.empty() ? "" : ", ") + s.name;
+		throw InputError(opt.vehicle_path + ":0: scanners: no scanner '" + name + "' (known: " + known + ")");
+	}
+	return *sc;
+}
+
+// The usable, merged fixes of scanner sc in the results log (read once).
+std::vector<SphereFix> fixes_of(Prepared &p, const SolveOptions &opt, const ScannerConfig &sc,
+				std::vector<std::string> *warnings)
+{
+	if (!p.log_read) {
+		p.log_bytes = p.read_input("spheres", opt.spheres_path, 0);
+		p.log_read = true;
+	}
+	return spheres_merge(spheres_parse(opt.spheres_path, p.log_bytes, sc.name, warnings), warnings);
+}
+
+// The common points of scanner sc: its feature point, then the points file's
+// rows or its matched sphere fixes.
+std::vector<CommonObs> common_points(Prepared &p, const SolveOptions &opt, const ScannerConfig &sc,
+				     const std::vector<SphereFix> *fixes_in, std::vector<std::string> *warnings)
+{
+	const VehicleConfig &veh = p.veh;
+	auto feat = p.survey.find(sc.feature_id);
+	if (feat == p.survey.end())
+		throw InputError(p.survey_names + ":0: feature_id: feature point '" + sc.feature_id +
+				 "' of scanner " + sc.name + " is not in the survey");
+	p.usable(feat, "the feature point of scanner " + sc.name);
 
 	std::vector<std::pair<std::string, std::string>> explicit_match;
 	if (!opt.match.empty())
@@ -280,45 +323,36 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 
 	std::vector<CommonObs> obs;
 	CommonObs fo;
-	fo.id = sc->feature_id;
+	fo.id = sc.feature_id;
 	fo.source = "feature point (" + opt.vehicle_path + ")";
-	fo.p_S = sc->feature_xyz_m;
+	fo.p_S = sc.feature_xyz_m;
 	fo.p_T = feat->second.xyz_m;
 	fo.cov_S = veh.feature_sigma_m * veh.feature_sigma_m * Eigen::Matrix3d::Identity();
-	fo.cov_T = ts_cov(fo.id);
+	fo.cov_T = p.ts_cov(fo.id);
 	fo.evidence.kind = "feature";
-	fo.evidence.source = opt.vehicle_path + ":" + std::to_string(sc->line) + " (scanner " + sc->name +
+	fo.evidence.source = opt.vehicle_path + ":" + std::to_string(sc.line) + " (scanner " + sc.name +
 			     ", feature_xyz_m)";
-
-	SolveResult r;
-	auto ts_point = [&](const std::string &id, const std::string &where) -> const SurveyPoint & {
-		auto it = survey.find(id);
-		if (it == survey.end())
-			throw InputError(where + ": TS point '" + id + "' is not in the survey (" +
-					 survey_names + ")");
-		return usable(it, "a common point (" + where + ")");
-	};
 	if (!opt.points_path.empty()) {
 		const auto pts = xyz_csv_parse(opt.points_path,
-					       read_input("points", opt.points_path, kMaxInputBytes));
+					       p.read_input("points", opt.points_path, kMaxInputBytes));
 		std::map<std::string, std::string> point_to_ts;   // points id -> TS id
 		for (const auto &m : explicit_match)
 			point_to_ts[m.second] = m.first;
 		std::set<std::string> seen;
-		for (const auto &p : pts) {
-			const std::string where = opt.points_path + ":" + std::to_string(p.line);
-			if (p.id == sc->feature_id) {
+		for (const auto &q : pts) {
+			const std::string where = opt.points_path + ":" + std::to_string(q.line);
+			if (q.id == sc.feature_id) {
 				// The file's own value and precision: its points are one table.
-				fo.p_S = p.xyz_m;
+				fo.p_S = q.xyz_m;
 				fo.source = where;
 				fo.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
 				fo.evidence.kind = "points";
 				fo.evidence.source = where;
 				continue;
 			}
-			std::string ts_id = p.id;
+			std::string ts_id = q.id;
 			if (!explicit_match.empty()) {
-				auto it = point_to_ts.find(p.id);
+				auto it = point_to_ts.find(q.id);
 				if (it == point_to_ts.end())
 					continue;   // only the listed pairs are used
 				ts_id = it->second;
@@ -328,28 +362,26 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			CommonObs o;
 			o.id = ts_id;
 			o.source = where;
-			o.p_S = p.xyz_m;
-			o.p_T = ts_point(ts_id, where + ": id").xyz_m;
+			o.p_S = q.xyz_m;
+			o.p_T = p.ts_point(ts_id, where + ": id").xyz_m;
 			o.cov_S = veh.points_sigma_m * veh.points_sigma_m * Eigen::Matrix3d::Identity();
-			o.cov_T = ts_cov(ts_id);
+			o.cov_T = p.ts_cov(ts_id);
 			o.evidence.kind = "points";
 			o.evidence.source = where;
 			obs.push_back(o);
 		}
 		for (const auto &m : explicit_match) {
 			bool found = false;
-			for (const auto &p : pts)
-				found = found || p.id == m.second;
+			for (const auto &q : pts)
+				found = found || q.id == m.second;
 			if (!found)
 				throw InputError("--match: point '" + m.second + "' is not in " + opt.points_path);
 		}
 	} else {
-		auto fixes = spheres_merge(spheres_parse(opt.spheres_path, read_input("spheres", opt.spheres_path, 0),
-							 sc->name, warnings),
-					   warnings);
+		const std::vector<SphereFix> fixes = fixes_in ? *fixes_in : fixes_of(p, opt, sc, warnings);
 		if (fixes.empty())
 			throw InputError(opt.spheres_path + ":0: scanner: no usable sphere fixes of scanner '" +
-					 sc->name + "'");
+					 sc.name + "'");
 		auto sphere_obs = [&](const SphereFix &f, const std::string &ts_id) {
 			CommonObs o;
 			o.id = ts_id;
@@ -357,17 +389,17 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 			o.p_S = f.xyz_m;
 			o.cov_S = Eigen::Matrix3d::Zero();
 			for (int a = 0; a < 3; ++a) {
-				const double s = std::max(f.sigma_m(a), veh.sphere_sigma_floor_m);
-				o.cov_S(a, a) = s * s;
+				const double sg = std::max(f.sigma_m(a), veh.sphere_sigma_floor_m);
+				o.cov_S(a, a) = sg * sg;
 			}
-			o.p_T = ts_point(ts_id, "--spheres").xyz_m;
-			o.cov_T = ts_cov(ts_id);
+			o.p_T = p.ts_point(ts_id, "--spheres").xyz_m;
+			o.cov_T = p.ts_cov(ts_id);
 			PointEvidence &e = o.evidence;
 			e.kind = "sphere";
 			e.source = opt.spheres_path + ":" + std::to_string(f.line);
 			e.fix_id = f.id;
 			e.merged_ids = f.ids.empty() ? std::vector<std::string>{f.id} : f.ids;
-			e.scanner = sc->name;
+			e.scanner = sc.name;
 			e.state = f.state;
 			e.quality = f.quality;
 			e.time = f.time;
@@ -391,20 +423,22 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 							hit = &f;
 				if (!hit)
 					throw InputError("--match: sphere '" + m.second + "' is not among the fixes of scanner '" +
-							 sc->name + "' in " + opt.spheres_path);
+							 sc.name + "' in " + opt.spheres_path);
 				if (!used.insert(hit).second)
 					throw InputError("--match: sphere '" + m.second +
 							 "' is the same fix as another entry (merged ids)");
 				obs.push_back(sphere_obs(*hit, m.first));
 			}
 		} else {
+			const auto roof_ids = veh.roof_ids();
 			std::set<std::string> excluded(roof_ids.begin(), roof_ids.end());
-			for (const auto &s : veh.scanners)
-				excluded.insert(s.feature_id);
+			for (const auto &o : veh.scanners)
+				excluded.insert(o.feature_id);
 			std::vector<std::string> cand_ids, sph_ids;
 			std::vector<Eigen::Vector3d> cand_T, sph_S;
-			for (const auto &kv : survey)
-				if (!excluded.count(kv.first) && kv.second.unusable.empty()) {
+			for (const auto &kv : p.survey)
+				if (!excluded.count(kv.first) && kv.second.unusable.empty() &&
+				    !(kv.first.size() && kv.first[0] == '(')) {
 					cand_ids.push_back(kv.first);
 					cand_T.push_back(kv.second.xyz_m);
 				}
@@ -419,24 +453,32 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 		}
 	}
 	obs.insert(obs.begin(), fo);
-	for (const auto &kv : survey)
-		if (!kv.second.unusable.empty() && !used_ids.count(kv.first) && warnings)
-			warnings->push_back(kv.second.unusable + " (point not used)");
+	return obs;
+}
+
+// One scanner's computation from the prepared inputs.
+SolveResult solve_scanner(Prepared &p, const SolveOptions &opt, const ScannerConfig &sc,
+			  const std::vector<CommonObs> &obs, std::vector<std::string> *warnings,
+			  SolveSensitivity *sens)
+{
+	const VehicleConfig &veh = p.veh;
 	std::vector<Pose> history;
 	if (!opt.store_dir.empty())
-		history = store_history(opt.store_dir, *sc, warnings);
-	const EmpiricalWindow window = empirical_window(*sc, history);
-	if (networked) {
+		history = store_history(opt.store_dir, sc, warnings);
+	const EmpiricalWindow window = empirical_window(sc, history);
+	SolveResult r;
+	if (p.networked) {
+		const auto roof_ids = veh.roof_ids();
 		std::vector<std::string> ids(roof_ids.begin(), roof_ids.end());
 		for (const CommonObs &o : obs)
 			ids.push_back(o.id);
-		const Eigen::MatrixXd joint = survey_joint_covariance(net, ids, veh.ts_sigma_m);
-		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window, &joint);
-		r.network = network_summary(raw, net);
-		r.checks.push_back(network_check(net, veh.instrument.from_instrument));
+		const Eigen::MatrixXd joint = survey_joint_covariance(p.net, ids, veh.ts_sigma_m);
+		r = solve_compute(veh, sc, p.roof, obs, opt.estimate_scale, &window, &joint, sens);
+		r.network = network_summary(p.raw, p.net);
+		r.checks.push_back(network_check(p.net, veh.instrument.from_instrument));
 		r.flagged = r.flagged || !r.checks.back().ok;
 	} else {
-		r = solve_compute(veh, *sc, roof, obs, opt.estimate_scale, &window);
+		r = solve_compute(veh, sc, p.roof, obs, opt.estimate_scale, &window, nullptr, sens);
 	}
 	if (!opt.store_dir.empty() && window.source != "store history")
 		for (Check &c : r.checks)
@@ -444,10 +486,93 @@ SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *
 				c.basis += " (the store has " + std::to_string(history.size()) + " of the " +
 					   std::to_string(kWindowMinVersions) + " accepted versions its own window needs)";
 	r.time_utc = now_rfc3339();
-	r.inputs = std::move(inputs);
+	return r;
+}
+
+void note_unused(const Prepared &p, std::vector<std::string> *warnings)
+{
+	for (const auto &kv : p.survey)
+		if (!kv.second.unusable.empty() && !p.used_ids.count(kv.first) && warnings)
+			warnings->push_back(kv.second.unusable + " (point not used)");
+}
+
+}  // namespace
+
+SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings)
+{
+	Prepared p;
+	prepare(opt, p, warnings);
+	const ScannerConfig &sc = scanner_of(p, opt, opt.scanner);
+	const std::vector<CommonObs> obs = common_points(p, opt, sc, nullptr, warnings);
+	note_unused(p, warnings);
+	SolveResult r = solve_scanner(p, opt, sc, obs, warnings, nullptr);
+	r.inputs = p.inputs;
 	if (warnings)
 		r.input_notes = *warnings;
 	return r;
+}
+
+VanSolve solve_van_from_files(const SolveOptions &opt, std::vector<std::string> *warnings)
+{
+	if (!opt.points_path.empty())
+		throw InputError("usage: --points holds one scanner's points: give --scanner NAME, or --spheres LOG "
+				 "to solve every scanner of the vehicle file");
+	Prepared p;
+	prepare(opt, p, warnings);
+	VanSolve v;
+	std::vector<SolveSensitivity> sens;
+	std::vector<std::vector<std::string>> ids;
+	for (const ScannerConfig &sc : p.veh.scanners) {
+		const std::vector<SphereFix> fixes = fixes_of(p, opt, sc, warnings);
+		if (fixes.empty()) {
+			if (warnings)
+				warnings->push_back(opt.spheres_path + ": scanner " + sc.name +
+						    " has no usable sphere fixes: not solved");
+			continue;
+		}
+		const std::vector<CommonObs> obs = common_points(p, opt, sc, &fixes, warnings);
+		SolveSensitivity s;
+		v.results.push_back(solve_scanner(p, opt, sc, obs, warnings, &s));
+		sens.push_back(s);
+		std::vector<std::string> one;
+		for (const CommonObs &o : obs)
+			one.push_back(o.id);
+		ids.push_back(one);
+	}
+	if (v.results.empty())
+		throw InputError(opt.spheres_path + ":0: scanner: no scanner of " + opt.vehicle_path +
+				 " has usable sphere fixes");
+	note_unused(p, warnings);
+	// The joint covariance of every scanner's extrinsics through the roof
+	// and the common points (solve.hpp).
+	const auto roof_ids = p.veh.roof_ids();
+	const std::vector<std::string> all = van_point_ids(std::vector<std::string>(roof_ids.begin(), roof_ids.end()), ids);
+	const Eigen::Index np = 3 * (Eigen::Index)all.size();
+	const Eigen::MatrixXd sigma = p.networked ? survey_joint_covariance(p.net, all, p.veh.ts_sigma_m)
+						  : Eigen::MatrixXd(p.veh.ts_sigma_m * p.veh.ts_sigma_m *
+								    Eigen::MatrixXd::Identity(np, np));
+	v.covariance = van_covariance(sens, ids, all, sigma);
+	for (const SolveResult &r : v.results)
+		for (int q = 0; q < 6; ++q)
+			v.order.push_back({r.scanner, kPoseParamNames[q]});
+	// One id for the solve: when, and the bytes it read.
+	std::string all_hashes;
+	for (const InputFile &f : p.inputs)
+		all_hashes += f.sha256;
+	v.solve_id = now_rfc3339() + "/" + sha256_hex(all_hashes).substr(0, 12);
+	for (SolveResult &r : v.results) {
+		r.inputs = p.inputs;
+		if (warnings)
+			r.input_notes = *warnings;
+		r.solve_id = v.solve_id;
+		r.solve_order = v.order;
+		const Eigen::Index n = v.covariance.rows();
+		r.solve_covariance.assign((size_t)n, std::vector<double>((size_t)n, 0.0));
+		for (Eigen::Index i = 0; i < n; ++i)
+			for (Eigen::Index j = 0; j < n; ++j)
+				r.solve_covariance[(size_t)i][(size_t)j] = v.covariance(i, j);
+	}
+	return v;
 }
 
 }  // namespace lmscal

@@ -33,6 +33,19 @@ struct SolveOptions {
 std::vector<Pose> store_history(const std::string &dir, const ScannerConfig &sc,
 				std::vector<std::string> *warnings);
 
+// Every scanner of the vehicle file with usable fixes in the --spheres log,
+// solved in one run against one survey (docs/design.md): each scanner's
+// result as a single solve gives it, and the joint covariance of all their
+// extrinsics (order: (scanner, parameter), m and degrees) through the
+// shared vehicle frame and survey.
+struct VanSolve {
+	std::vector<SolveResult> results;
+	std::vector<std::pair<std::string, std::string>> order;
+	Eigen::MatrixXd covariance;
+	std::string solve_id;
+};
+VanSolve solve_van_from_files(const SolveOptions &opt, std::vector<std::string> *warnings);
+
 // The whole command from files.  Warnings (skipped log lines, merged fixes)
 // are appended to warnings.  Throws InputError on bad input.
 SolveResult solve_from_files(const SolveOptions &opt, std::vector<std::string> *warnings);

@@ -19,6 +19,7 @@
 #include "export.hpp"
 #include "frames.hpp"
 #include "report_network.hpp"
+#include "report_van.hpp"
 #include "report_text.hpp"
 #include "store.hpp"
 #include "vehicle.hpp"
@@ -573,6 +574,39 @@ void report_html_write(const std::string &path, const SolveResult &r)
 void report_html_solve_write(const std::string &path, const SolveResult &r, const std::string &extra_html)
 {
 	write_file(path, report_html_solve(r, extra_html));
+}
+
+std::string report_html_van(const VanReport &v, const std::vector<std::string> &extra_html)
+{
+	std::string h = page_head("lmscal: the van's scanners, solve " + v.solve_id);
+	h += "<h1>Extrinsic calibration of the van's scanners</h1>\n";
+	h += report_van_html(v);
+	for (size_t i = 0; i < v.results.size(); ++i) {
+		// Each scanner's page without its head and the network, which is
+		// shown once below; its headings one level down.
+		SolveResult one = *v.results[i];
+		one.network.present = false;
+		std::string page = report_html_solve(one, i < extra_html.size() ? extra_html[i] : std::string());
+		const size_t b = page.find("<h1>"), e = page.rfind("</body>");
+		page = page.substr(b, e - b);
+		for (const char *tag : {"h2", "h1"}) {
+			const std::string t(tag), down = tag[1] == '1' ? "h2" : "h3";
+			for (size_t at = 0; (at = page.find("<" + t + ">", at)) != std::string::npos;)
+				page.replace(at, t.size() + 2, "<" + down + ">");
+			for (size_t at = 0; (at = page.find("</" + t + ">", at)) != std::string::npos;)
+				page.replace(at, t.size() + 3, "</" + down + ">");
+		}
+		h += "<hr/>\n" + page;
+	}
+	if (!v.results.empty())
+		h += "<hr/>\n" + report_network_html(v.results.front()->network);
+	h += "</body>\n</html>\n";
+	return h;
+}
+
+void report_html_van_write(const std::string &path, const VanReport &v, const std::vector<std::string> &extra_html)
+{
+	write_file(path, report_html_van(v, extra_html));
 }
 
 // ---- repeatability ---------------------------------------------------------

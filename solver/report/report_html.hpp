@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "repeat.hpp"
+#include "report_van.hpp"
 #include "result.hpp"
 
 namespace lmscal {
@@ -23,6 +24,11 @@ void report_html_write(const std::string &path, const SolveResult &r);
 // report_html_write with extra sections; throws std::runtime_error on I/O error.
 void report_html_solve_write(const std::string &path, const SolveResult &r,
 			     const std::string &extra_html);
+// One page for the scanners of a van solved together (report_van.hpp): the
+// correlations, then each scanner's sections (extra_html per scanner, as
+// for one), the survey network once.
+std::string report_html_van(const VanReport &v, const std::vector<std::string> &extra_html);
+void report_html_van_write(const std::string &path, const VanReport &v, const std::vector<std::string> &extra_html);
 // The page for repeated runs against their mean.
 std::string report_html_repeat(const RepeatSummary &s, const std::string &title);
 // Writes a repeatability page; throws std::runtime_error on I/O error.
