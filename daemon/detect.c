@@ -312,10 +312,11 @@ static int points_and_segments(const struct detect_params *p, double sigma_m,
 
 /* How the segment [a, b] (point indices) ends on one side: 1 when the
  * adjacent beam returns from a nearer surface (the arc goes on behind an
- * occluding object), 0 for a silhouette (the neighbour is farther, has no
- * return, or the field ends).  A segment that is nearer on neither side is
- * seen past occluders on both: the far rim of an arc, a piece of wall
- * between two legs; it is not a candidate (detect_scan). */
+ * occluding object), 0 otherwise (the neighbour is farther, has no return,
+ * or the field ends: detect_scan tells the last apart).  A segment that is
+ * nearer on neither side is seen past occluders on both: the far rim of an
+ * arc, a piece of wall between two legs; it is not a candidate, nor is one
+ * bounded by an occluder or the field's edge on both sides (detect_scan). */
 static int occluded_before(const struct detect_work *w, int a)
 {
 	return a > 0 && w->beam[a - 1] == w->beam[a] - 1 && w->r_m[a - 1] < w->r_m[a];
@@ -450,11 +451,14 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 			continue;
 		int a0 = w->seg_start[s], b0 = a0 + len - 1;
 		int occ_a = occluded_before(w, a0), occ_b = occluded_after(w, n, b0);
-		if (occ_a && occ_b)
+		int edge_a = w->beam[a0] == 0, edge_b = w->beam[b0] == (int)count - 1;
+		/* no silhouette on either side: nothing says where it ends */
+		if ((occ_a || edge_a) && (occ_b || edge_b))
 			continue;
 		/* Next to an occluder the end beam may mix the two surfaces
-		 * over the spot: one more beam off that end. */
-		int a = a0 + trim + occ_a, b = b0 - trim - occ_b;
+		 * over the spot: one more beam off that end.  At the field's
+		 * edge the end beam is a whole one on the object: none. */
+		int a = a0 + (edge_a ? 0 : trim + occ_a), b = b0 - (edge_b ? 0 : trim + occ_b);
 		if (b - a + 1 < need || b - a + 1 > DETECT_MAX_ARC_BEAMS)
 			continue;
 		if (!size_ok(p, sigma, w, a, b, len))
@@ -473,6 +477,8 @@ int detect_scan(const struct detect_params *p, const struct lmd_scan *scan,
 		f->seg_last_beam = w->beam[b0];
 		f->occl_first = occ_a;
 		f->occl_last = occ_b;
+		f->edge_first = edge_a;
+		f->edge_last = edge_b;
 		f->fg_frac = foreground_fraction(w, a, b, tol);
 		out->n_fits++;
 	}

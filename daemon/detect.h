@@ -42,10 +42,13 @@ struct detect_fit {
 	int    first_beam, last_beam; /* beam indices of the arc, inclusive */
 	double cov[3][3];       /* covariance of (xc, zc, r), m² */
 	/* The segment before trimming, and how each end is bounded: 0 by a
-	 * silhouette (a farther return, no return, or the field's edge), 1 by
-	 * a nearer object hiding the rest of the arc. */
+	 * silhouette (a farther return or no return), 1 by a nearer object
+	 * hiding the rest of the arc; edge_*: 1 when the segment ends at the
+	 * telegram's first / last beam, where the field of view cuts the arc
+	 * (a known boundary, like an occluder's; that end is not trimmed). */
 	int    seg_first_beam, seg_last_beam;
 	int    occl_first, occl_last;
+	int    edge_first, edge_last;
 	/* Arc beams nearer than the background model by more than its
 	 * tolerance (detect.c): 1 for an object placed in front of a scene
 	 * seen before, 0 for one that stood there since the stream began. */

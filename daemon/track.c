@@ -105,17 +105,34 @@
  * a sphere that a person walks past.
  *
  * edges — a circle of radius r' at range D is seen over 2·asin(r'/D): its
- * silhouette ends at the tangent beams.  The mean end beam of the segments
- * must lie within TRACK_EDGE_TOL_BEAMS of the fused circle's tangent beam
- * on every side that is a silhouette (half a beam of rounding, the spot's
- * widening by half its divergence: 0.9 beam at 5 mrad on 0.1667°, and the
- * end pixel that breaks from the segment or not), and no farther out on a
- * side hidden by a nearer object.  A piece of a larger shape ends where
- * that shape ends, not at a tangent.
+ * silhouette ends at the tangent beams.  A piece of a larger shape ends
+ * where that shape ends, not at a tangent.  The arc's measured end on each
+ * side is the outermost beam of the fused profile (on the fitted arc in at
+ * least TRACK_PROFILE_MIN_ARC of the scans of the most frequent beam, as
+ * the profile fit takes them) less the beams the detector trims there:
+ * the segments' typical end.  Not their mean: with range noise above the
+ * σ_r the segmenter measured on the scene (7 mm on a sphere in a 3.6 mm
+ * room) a near sphere's 50–60 beams break somewhere in most scans, the
+ * fit keeps one piece, and the mean end came out 6–9 beams inside the
+ * tangent at 0.8 m while the profile's stayed within one (bench_rooms).
+ * Where that end is expected follows from the fused circle and the beam
+ * (edge_bounds): the first beam whose return is the sphere lies between
+ * the tangent less the spot's in-plane half-width (a footprint that
+ * reaches the sphere while its axis misses; TRACK_PIXEL_BEAMS for the end
+ * pixel that mixes with a near background and joins or not) and the
+ * tangent plus one beam of rounding plus the half-width plus the shrink of
+ * the cut the footprint's far rays meet at S + w·D/2; each widened by
+ * TRACK_EDGE_SIGMAS standard errors of the fused tangent.  At 5 mrad on
+ * 0.1667° the half-width is 0.86 beam and the shrink 0.64 beam at
+ * S = 45 mm, at any range (both scale with D).  A side hidden by a nearer
+ * object, or cut by the field of view's edge (a known boundary like an
+ * occluder's), must not end beyond the outer bound; the field's edge
+ * then is the measured end.
  *
  * points — the beep policy: an arc shows at least TRACK_MIN_POINT_SHARE of
- * the beams a sphere spans at that range (after the trimmed end beams),
- * unless a nearer object hides part of it.
+ * the beams a sphere spans at that range (after the trimmed end beams;
+ * where the field's edge cuts it, of those inside the field), unless a
+ * nearer object hides part of it.
  *
  * profile — the per-beam mean ranges lie on the fitted circle within their
  * noise: χ²/dof of the fused profile fit <= TRACK_PROFILE_CHI2_MAX, with
@@ -138,7 +155,10 @@
  * says so (fix.standing).
  */
 #define TRACK_MIN_DUTY 0.6
-#define TRACK_EDGE_TOL_BEAMS 2.0
+#define TRACK_EDGE_SIGMAS 3.0
+#define TRACK_PIXEL_BEAMS 1.0
+/* detect.c's default trim_end_beams, one more beside an occluder */
+#define TRACK_TRIM_BEAMS 1
 #define TRACK_MIN_POINT_SHARE 0.75
 #define TRACK_PROFILE_CHI2_MAX 3.0
 #define TRACK_PROFILE_SYS_M 0.001
@@ -306,6 +326,8 @@ struct profile_stats {
 	 * the shift of (xc, zc, r') the footprint model predicts (spot_shift). */
 	double radius_m, spot_half_rad;
 	double spot_dp[3];
+	int    k_first, k_last;   /* outermost profile beams of the fit, before profile_extend */
+	int    n_arc;             /* profile beams of the fit, before profile_extend */
 };
 
 /*
@@ -519,7 +541,7 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 	    cfit_beam(x, z, n, sigma_mean, &init, 0, &bf, NULL) < 0)
 		return -1;
 	/* the beams the detector trimmed next to an occluder, when they agree */
-	int lo_add = 0, hi_add = 0;
+	int lo_add = 0, hi_add = 0, n_arc = n;
 	double sd_pool = sqrt(var_sum / n), cnt_mean = cnt_sum / n;
 	if (side_occluded(s->n_occl_first, s->n_all))
 		lo_add = profile_extend(s, &bf, kmin, -1, sd_pool, cnt_mean);
@@ -554,6 +576,9 @@ static int profile_fit(const struct track_slot *s, double out[3], double sig[3],
 	if (ps) {
 		double se2 = sigma_mean * sigma_mean + TRACK_PROFILE_SYS_M * TRACK_PROFILE_SYS_M;
 		ps->n = n;
+		ps->k_first = kmin;
+		ps->k_last = kmax;
+		ps->n_arc = n_arc;
 		ps->chi2_dof = n > 3 ? bf.chi2 * sigma_mean * sigma_mean / se2 / (n - 3) : 0.0;
 		/* Depth below the chord of the end points, against the circle's
 		 * sagitta r' − sqrt(r'² − c²/4) for that chord. */
@@ -652,6 +677,7 @@ static void profile_start(struct track_slot *s, const struct detect_result *r, c
 	s->prof_ok = 1;
 	s->prof_start_1e4deg = r->start_1e4deg;
 	s->prof_step_1e4deg = r->step_1e4deg;
+	s->prof_n_beams = r->n_beams;
 	s->prof_base = f->first_beam - (TRACK_PROFILE_BEAMS - n) / 2;
 	s->prof_lo = f->first_beam - s->prof_base;
 	s->prof_hi = f->last_beam - s->prof_base;
@@ -718,6 +744,13 @@ static int track_is_occluded(const struct track_slot *s)
 	return side_occluded(s->n_occl_first, s->n_all) || side_occluded(s->n_occl_last, s->n_all);
 }
 
+/* Part of the arc out of view: behind a nearer object or beyond the field. */
+static int track_is_partial(const struct track_slot *s)
+{
+	return track_is_occluded(s) || side_occluded(s->n_fov_first, s->n_all) ||
+	       side_occluded(s->n_fov_last, s->n_all);
+}
+
 /* The profile fit, when it exists and agrees with the per-line median to
  * within the association distance (otherwise something other than the
  * sphere is in the profile and the per-line robust mean is used).
@@ -737,13 +770,13 @@ static int profile_usable(const struct tracker *t, const struct track_slot *s, d
 	 * together along the beam.  On a partly hidden arc they slide along
 	 * the normal of the visible piece, across the beam too, and their
 	 * medians come out centimetres off (r' 23 mm low, the centre 28 mm
-	 * across on a 12-beam half arc at 11 mm): there the apex range alone
-	 * is compared. */
+	 * across on a 12-beam half arc at 11 mm), and on one the field's edge
+	 * cuts: there the apex range alone is compared. */
 	double rm = hypot(e->med[0], e->med[1]);
 	if (!(rm > 0.0))
 		return 0;
 	double ux = e->med[0] / rm, uz = e->med[1] / rm;
-	double across = track_is_occluded(s) ? 0.0 : (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
+	double across = track_is_partial(s) ? 0.0 : (pos[0] - e->med[0]) * uz - (pos[1] - e->med[1]) * ux;
 	double along = (hypot(pos[0], pos[1]) - pos[2]) - (rm - e->med[2]);
 	return hypot(across, along) <= t->p.assoc_dist_m;
 }
@@ -768,11 +801,37 @@ static int track_is_standing(const struct track_slot *s)
 	return !s->born_moved && s->n_all > 0 && s->n_fg < TRACK_FG_MIN_SHARE * s->n_all;
 }
 
+/* How far (beams) the segments' end may lie outside (*out_b) and inside
+ * (*in_b) the tangent beam of the fused circle (xc, zc, r') = pos with
+ * standard errors sig, at a beam pitch of pitch_rad (see "edges" at the
+ * top of this file); *shrink_b: the beams inside the tangent whose
+ * footprint's far rays miss the sphere (mixed pixels). */
+static void edge_bounds(const struct track_params *p, const double pos[3], const double sig[3],
+                        double pitch_rad, double *out_b, double *in_b, double *shrink_b)
+{
+	double D = hypot(pos[0], pos[1]), r = pos[2], R = p->radius_m;
+	double Dp = D * pitch_rad;                 /* metres per beam at the sphere */
+	double hw = 0.5e-3 * (p->spot_mrad > 0.0 ? p->spot_mrad : 0.0);
+	double h_in = hw / pitch_rad;              /* the footprint's in-plane half-width */
+	double S = r < R ? sqrt(R * R - r * r) : 0.0, dS = hw * D;
+	/* the cuts the footprint's rays nearest and farthest from the centre meet */
+	double r_big = S > dS ? sqrt(R * R - (S - dS) * (S - dS)) : R;
+	double r_small = S + dS < R ? sqrt(R * R - (S + dS) * (S + dS)) : 0.0;
+	/* standard error of the tangent: the centre across the beam and r' */
+	double sa2 = D > 0.0 ? (pos[1] * pos[1] * sig[0] * sig[0] + pos[0] * pos[0] * sig[1] * sig[1]) / (D * D) : 0.0;
+	double g = D > r ? D / sqrt(D * D - r * r) : 1.0;
+	double st = Dp > 0.0 ? sqrt(sa2 + g * g * sig[2] * sig[2]) / Dp : 0.0;
+	double slack = TRACK_EDGE_SIGMAS * st;
+	*shrink_b = Dp > 0.0 ? fmax(r - r_small, 0.0) / Dp : 0.0;
+	*out_b = h_in + (Dp > 0.0 ? fmax(r_big - r, 0.0) / Dp : 0.0) + TRACK_PIXEL_BEAMS + slack;
+	*in_b = 1.0 + h_in + (Dp > 0.0 ? fmax(r - r_small, 0.0) / Dp : 0.0) + TRACK_PIXEL_BEAMS + slack;
+}
+
 /* Runs the lock tests (see the top of this file) in order of cost and
  * fills ev; returns the first that fails, TRACK_OK when all pass.
- * pos is the fused (xc, zc, r'). */
+ * pos is the fused (xc, zc, r'), sig its standard errors. */
 static enum track_refusal lock_evidence(const struct tracker *t, const struct track_slot *s,
-                                        const double pos[3], int from_profile,
+                                        const double pos[3], const double sig[3], int from_profile,
                                         struct track_evidence *ev)
 {
 	memset(ev, 0, sizeof *ev);
@@ -788,6 +847,10 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 	 * telegram's beams: n_beams 0) leave nothing to judge the arc's shape
 	 * by; the daemon's results always carry it. */
 	int geometry = s->prof_step_1e4deg != 0 && s->prof_ok;
+	struct profile_stats ps;
+	memset(&ps, 0, sizeof ps);
+	double pp[3], psig[3];
+	int have_ps = from_profile && profile_fit(s, pp, psig, &ps) == 0;
 	/* tangent beams of the fused circle */
 	double D = hypot(pos[0], pos[1]), r = pos[2];
 	double step = s->prof_step_1e4deg ? s->prof_step_1e4deg : 1.0;
@@ -800,36 +863,43 @@ static enum track_refusal lock_evidence(const struct tracker *t, const struct tr
 		bc -= turn;
 	double half = r > 0.0 && r < D ? asin(r / D) * (180.0 / M_PI) * 1e4 / step : 0.0;
 	double lo = bc - half, hi = bc + half;
-	double tol = TRACK_EDGE_TOL_BEAMS;
-	int edges_ok = 1;
-	if (side_occluded(s->n_occl_first, s->n_all)) {
-		ev->edge_first_beams = s->sum_occl_first / s->n_occl_first - lo;
-		edges_ok &= ev->edge_first_beams >= -tol;   /* hidden: inside the silhouette */
-	} else if (s->n_free_first) {
-		ev->edge_first_beams = s->sum_free_first / s->n_free_first - lo;
-		edges_ok &= fabs(ev->edge_first_beams) <= tol;
+	int occ_first = side_occluded(s->n_occl_first, s->n_all);
+	int occ_last = side_occluded(s->n_occl_last, s->n_all);
+	int fov_first = side_occluded(s->n_fov_first, s->n_all);
+	int fov_last = side_occluded(s->n_fov_last, s->n_all);
+	double shrink_b = 0.0;
+	if (geometry && have_ps) {
+		double out_b, in_b;
+		edge_bounds(&t->p, pos, sig, step * 1e-4 * (M_PI / 180.0), &out_b, &in_b, &shrink_b);
+		/* the segments' end: the profile's outermost arc beam less the trim */
+		double e_first = fov_first ? 0.0 : s->prof_base + ps.k_first - TRACK_TRIM_BEAMS - occ_first;
+		double e_last = fov_last ? s->prof_n_beams - 1.0 : s->prof_base + ps.k_last + TRACK_TRIM_BEAMS + occ_last;
+		ev->edge_first_beams = e_first - lo;
+		ev->edge_last_beams = e_last - hi;
+		int edges_ok = ev->edge_first_beams >= -out_b && -ev->edge_last_beams >= -out_b;
+		/* a silhouette: not inside by more than the footprint and rounding */
+		if (!occ_first && !fov_first)
+			edges_ok &= ev->edge_first_beams <= in_b;
+		if (!occ_last && !fov_last)
+			edges_ok &= -ev->edge_last_beams <= in_b;
+		if (!edges_ok)
+			REFUSE(TRACK_REFUSE_EDGES);
 	}
-	if (side_occluded(s->n_occl_last, s->n_all)) {
-		ev->edge_last_beams = s->sum_occl_last / s->n_occl_last - hi;
-		edges_ok &= ev->edge_last_beams <= tol;
-	} else if (s->n_free_last) {
-		ev->edge_last_beams = s->sum_free_last / s->n_free_last - hi;
-		edges_ok &= fabs(ev->edge_last_beams) <= tol;
-	}
-	if (geometry && !edges_ok)
-		REFUSE(TRACK_REFUSE_EDGES);
-	/* visible beams after the trimmed ends against the span (beep policy) */
-	double span_beams = 2.0 * half + 1.0;
-	/* less the end beam the detector trims on each side (detect.c default) */
-	double trimmed = span_beams - 2.0;
-	ev->points_ratio = trimmed > 0.0 && s->n_all ? (s->sum_points / s->n_all) / trimmed : 0.0;
-	if (geometry && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
+	/* Visible beams after the trimmed ends against the span (beep
+	 * policy), the span clipped at the field's edge where it cuts the arc.
+	 * Visible: the beams of the fused profile, not the mean per-scan fit,
+	 * which the segment breaks of a noisy near sphere shorten (see edges);
+	 * the span less the mixed pixels at each silhouette (edge_bounds:
+	 * 1.3 beams a side at S = 60 mm and 5 mrad). */
+	double first_b = fov_first ? fmax(lo, 0.0) : lo;
+	double last_b = fov_last ? fmin(hi, s->prof_n_beams - 1.0) : hi;
+	double trimmed = last_b - first_b + 1.0 - (fov_first ? 0 : TRACK_TRIM_BEAMS + shrink_b) -
+	                 (fov_last ? 0 : TRACK_TRIM_BEAMS + shrink_b);
+	ev->points_ratio = trimmed > 0.0 && have_ps ? ps.n_arc / trimmed : 0.0;
+	if (geometry && have_ps && !track_is_occluded(s) && ev->points_ratio < TRACK_MIN_POINT_SHARE)
 		REFUSE(TRACK_REFUSE_POINTS);
 
-	struct profile_stats ps;
-	memset(&ps, 0, sizeof ps);
-	double pp[3], psig[3];
-	if (from_profile && profile_fit(s, pp, psig, &ps) == 0) {
+	if (have_ps) {
 		ev->chi2_dof = ps.chi2_dof;
 		ev->sagitta_sigmas = ps.sagitta_sigmas;
 		if (ps.chi2_dof > TRACK_PROFILE_CHI2_MAX)
@@ -858,7 +928,7 @@ static void make_fix(const struct tracker *t, struct track_slot *s, struct track
 	double pos[3], sig[3];
 	int from_profile = fused(t, s, pos, sig);
 	struct track_evidence evd;
-	lock_evidence(t, s, pos, from_profile, &evd);
+	lock_evidence(t, s, pos, sig, from_profile, &evd);
 	double R = p->radius_m, r = pos[2];
 	/* the mixed-pixel term (profile_stats), in quadrature */
 	if (from_profile && p->spot_mrad > 0.0) {
@@ -939,8 +1009,8 @@ static void held_from_fit(const struct track_slot *s, const struct detect_fit *f
 	h->fg_frac = (float)f->fg_frac;
 	h->occl_first = f->occl_first != 0;
 	h->occl_last = f->occl_last != 0;
-	h->seg_first = (int16_t)f->seg_first_beam;
-	h->seg_last = (int16_t)f->seg_last_beam;
+	h->fov_first = f->edge_first != 0;
+	h->fov_last = f->edge_last != 0;
 	h->arc_lo = (int16_t)(f->first_beam - s->prof_base);
 	h->arc_hi = (int16_t)(f->last_beam - s->prof_base);
 }
@@ -976,20 +1046,10 @@ static void fuse_fit(struct tracker *t, struct track_slot *s, const struct track
 	s->sum_var_r += h->var[2];
 	s->n_fg += h->fg_frac >= TRACK_FG_MIN_FRAC;
 	s->n_occl += h->occl_first || h->occl_last;
-	if (h->occl_first) {
-		s->n_occl_first++;
-		s->sum_occl_first += h->seg_first;
-	} else {
-		s->n_free_first++;
-		s->sum_free_first += h->seg_first;
-	}
-	if (h->occl_last) {
-		s->n_occl_last++;
-		s->sum_occl_last += h->seg_last;
-	} else {
-		s->n_free_last++;
-		s->sum_free_last += h->seg_last;
-	}
+	s->n_occl_first += h->occl_first;
+	s->n_occl_last += h->occl_last;
+	s->n_fov_first += h->fov_first;
+	s->n_fov_last += h->fov_last;
 	s->since_eval++;
 }
 
@@ -1167,7 +1227,7 @@ static int lockable(struct tracker *t, const struct track_slot *s)
 	if (!(sig[0] <= lim && sig[1] <= lim))
 		return 0;
 	struct track_evidence ev;
-	enum track_refusal why = lock_evidence(t, s, pos, from_profile, &ev);
+	enum track_refusal why = lock_evidence(t, s, pos, sig, from_profile, &ev);
 	if (why != TRACK_OK) {
 		t->n_refused[why]++;
 		return 0;
@@ -1265,7 +1325,11 @@ static int profile_match(const struct track_slot *s, const struct detect_result 
 }
 
 /* Greedy nearest-first association of fits to live tracks; then the fits
- * left over join the free track whose profile they match best. */
+ * left over join the free track whose profile they match best.  A fit
+ * that matches best the profile of a track already fitted this scan is a
+ * piece of that track's arc (a noisy near sphere's segments break in
+ * most scans, see "edges"): TRACK_FRAGMENT, it opens no track of its own. */
+#define TRACK_FRAGMENT (-2)
 static void associate(const struct tracker *t, const struct detect_result *r, int match[DETECT_MAX_FITS])
 {
 	int nf = r->n_fits < DETECT_MAX_FITS ? r->n_fits : DETECT_MAX_FITS;
@@ -1302,7 +1366,7 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 		int best = 0, bt = -1;
 		for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 			const struct track_slot *s = &t->slot[j];
-			if (!s->used || taken[j])
+			if (!s->used)
 				continue;
 			int ok = profile_match(s, r, &r->fit[i]);
 			if (ok > best) {
@@ -1310,7 +1374,9 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 				bt = j;
 			}
 		}
-		if (bt >= 0) {
+		if (bt >= 0 && taken[bt]) {
+			match[i] = TRACK_FRAGMENT;
+		} else if (bt >= 0) {
 			match[i] = bt;
 			taken[bt] = 1;
 		}
@@ -1385,14 +1451,10 @@ static void slot_merge(struct track_slot *a, struct track_slot *b)
 	a->sum_var_r += b->sum_var_r;
 	a->n_fg += b->n_fg;
 	a->n_occl += b->n_occl;
-	a->n_free_first += b->n_free_first;
-	a->n_free_last += b->n_free_last;
-	a->sum_free_first += b->sum_free_first;
-	a->sum_free_last += b->sum_free_last;
 	a->n_occl_first += b->n_occl_first;
 	a->n_occl_last += b->n_occl_last;
-	a->sum_occl_first += b->sum_occl_first;
-	a->sum_occl_last += b->sum_occl_last;
+	a->n_fov_first += b->n_fov_first;
+	a->n_fov_last += b->n_fov_last;
 	if (b->last_scan > a->last_scan)
 		a->last_scan = b->last_scan;
 	if (b->seen_scan > a->seen_scan)
@@ -1810,7 +1872,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		if (match[i] >= 0) {
 			slot_add(t, &t->slot[match[i]], scan_no, now_s, r, &r->fit[i]);
 			seen[match[i]] = 1;
-		} else {
+		} else if (match[i] != TRACK_FRAGMENT) {
 			struct track_slot *s = slot_open(t, scan_no, now_s, r, &r->fit[i]);
 			if (!s)
 				continue;
@@ -1828,16 +1890,24 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 			continue;
 		slot_add(t, s, scan_no, now_s, r, NULL);
 	}
-	/* an unlocked track fitted this scan that duplicates an older one */
+	/* An unlocked track fitted this scan that duplicates an older one, or
+	 * a locked one of any age: a track of arc pieces that opened before
+	 * the whole arc's track (which then locked) is dropped, its scans
+	 * being in the locked track's profile already. */
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *b = &t->slot[j];
 		if (!b->used || b->locked || !seen[j])
 			continue;
 		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
 			struct track_slot *a = &t->slot[i];
-			if (i == j || !a->used || a->first_scan > b->first_scan ||
-			    (a->first_scan == b->first_scan && a->id > b->id) || !profiles_same(a, b, r->sigma_r_m))
+			int older = a->first_scan < b->first_scan || (a->first_scan == b->first_scan && a->id < b->id);
+			if (i == j || !a->used || (!older && !a->locked) || !profiles_same(a, b, r->sigma_r_m))
 				continue;
+			if (a->locked && !older) {
+				b->used = 0;
+				t->n_merged++;
+				break;
+			}
 			slot_merge(a, b);
 			seen[i] = 1;
 			t->n_merged++;

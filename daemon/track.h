@@ -56,9 +56,9 @@ enum track_refusal {
 
 struct track_evidence {
 	double duty;               /* fitted scans / scans since the track began */
-	double edge_first_beams;   /* mean segment end − predicted tangent beam */
+	double edge_first_beams;   /* measured arc end (profile) − predicted tangent beam */
 	double edge_last_beams;
-	double points_ratio;       /* mean visible beams / beams a sphere spans there */
+	double points_ratio;       /* profile beams / beams a sphere shows there */
 	double chi2_dof;           /* fused profile fit, per-beam mean-range noise */
 	double sagitta_sigmas;     /* |measured − predicted| sagitta / its σ */
 	double radius_ratio;       /* per-scan r' spread / its predicted σ */

@@ -47,9 +47,8 @@ struct track_held {
 	uint64_t pos;           /* first range, counted over hold_rng's reuse */
 	int16_t  k0, n;         /* profile beams k0 .. k0+n−1 */
 	int16_t  arc_lo, arc_hi; /* profile beams on the fitted arc (with a fit) */
-	int16_t  seg_first, seg_last; /* segment ends, beam indices */
 	int16_t  n_points;
-	uint8_t  has_fit, occl_first, occl_last;
+	uint8_t  has_fit, occl_first, occl_last, fov_first, fov_last;
 	double   rel[3];        /* fit − anchor (xc, zc, r'), m */
 	float    rms_m, var[3], fg_frac;
 };
@@ -99,10 +98,8 @@ struct track_slot {
 	int      standing_at_lock;        /* track_is_standing when it locked: kept, since a
 	                                   * sphere left for long becomes background */
 	uint32_t n_occl;                  /* fits with an end hidden by a nearer object */
-	uint32_t n_free_first, n_free_last; /* fits whose first / last end is a silhouette */
-	double   sum_free_first, sum_free_last; /* their segment end beams */
-	uint32_t n_occl_first, n_occl_last;
-	double   sum_occl_first, sum_occl_last;
+	uint32_t n_occl_first, n_occl_last; /* fits whose first / last end is hidden */
+	uint32_t n_fov_first, n_fov_last; /* fits whose first / last end is the field's edge */
 	/* Ranges summed per beam over the track's scans (the scene is static,
 	 * so beam k sees the same surface point every scan), for every beam in
 	 * the fits' windows, on the arc or not. */
@@ -110,6 +107,7 @@ struct track_slot {
 	int32_t  prof_start_1e4deg;
 	uint16_t prof_step_1e4deg;
 	int      prof_base;               /* beam index of prof_*[0] */
+	int      prof_n_beams;            /* beams in the telegram */
 	int      prof_lo, prof_hi;        /* extent of the fitted arcs, profile indices */
 	double   prof_sum[TRACK_PROFILE_BEAMS];
 	double   prof_sq[TRACK_PROFILE_BEAMS];
