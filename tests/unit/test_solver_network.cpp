@@ -44,33 +44,10 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "solver_asserts.hpp"
+
 using namespace lmscal;
 
-static void assert_near(double a, double b, double tol, const char *what)
-{
-	if (!(std::fabs(a - b) <= tol)) {
-		print_error("%s: %.12g != %.12g (tol %g)\n", what, a, b, tol);
-		fail();
-	}
-}
-
-static void assert_contains(const std::string &s, const std::string &frag)
-{
-	if (s.find(frag) == std::string::npos) {
-		print_error("'%s' does not contain '%s'\n", s.c_str(), frag.c_str());
-		fail();
-	}
-}
-
-template <typename F> static std::string error_of(F f)
-{
-	try {
-		f();
-	} catch (const std::exception &e) {
-		return e.what();
-	}
-	return "(no error)";
-}
 
 // ---- the observation equations
 
@@ -574,32 +551,9 @@ static void test_against_gama(void **state)
 	assert_near(net.sigma0, 1.0, 0.15, "sigma0 after snooping");
 }
 
-static Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
-{
-	const Eigen::Vector3d a = angles_from_rotation(R);
-	Pose p;
-	p.x_m = t(0);
-	p.y_m = t(1);
-	p.z_m = t(2);
-	p.alpha_deg = wrap360(rad2deg(a(0)));
-	p.beta_deg = wrap360(rad2deg(a(1)));
-	p.gamma_deg = wrap360(rad2deg(a(2)));
-	return p;
-}
-
 // ---- the whole command from files: the demo van's raw survey (case 2)
 // and the same readings with a 5 mm and a 20″ blunder (case 4, the same
 // noise), the scanner's side from the scene's truth.
-
-static std::string write_temp(const std::string &text)
-{
-	char path[] = "/tmp/test_solver_network_XXXXXX";
-	const int fd = mkstemp(path);
-	assert_true(fd >= 0);
-	assert_int_equal(write(fd, text.data(), text.size()), (ssize_t)text.size());
-	close(fd);
-	return path;
-}
 
 static SolveResult solve_case(const std::string &survey, const std::string &points_csv)
 {

@@ -33,13 +33,7 @@ extern "C" {
 #include <cmocka.h>
 }
 
-static void assert_near(double a, double b, double tol, const char *what)
-{
-	if (!(std::fabs(a - b) <= tol)) {
-		print_error("%s: %.12g != %.12g (tol %g)\n", what, a, b, tol);
-		fail();
-	}
-}
+#include "solver_asserts.hpp"
 
 // A second and third scanner on the van (left and right, looking sideways),
 // each with its feature point and five spheres, in the scene's TS frame.
@@ -86,16 +80,6 @@ static std::vector<Mounted> van(Scene &sc)
 	v.push_back(mount(sc, "left", 301, 0.0, Eigen::Vector3d(1.1, 0.9, -0.4)));
 	v.push_back(mount(sc, "right", 401, 180.0, Eigen::Vector3d(1.1, -0.9, -0.4)));
 	return v;
-}
-
-static std::string write_temp(const std::string &text)
-{
-	char path[] = "/tmp/test_solver_van_XXXXXX";
-	const int fd = mkstemp(path);
-	assert_true(fd >= 0);
-	assert_int_equal(write(fd, text.data(), text.size()), (ssize_t)text.size());
-	close(fd);
-	return path;
 }
 
 // The files a crew brings back: the vehicle file naming the three scanners,
