@@ -13,7 +13,9 @@
  *    field): one lock, its fix within 3σ per axis of the truth (the cut
  *    side bounds nothing: a fix pulled towards the visible side would show);
  *  - 2, 3 and 5 spheres in view from the first scan: each locks once, as
- *    standing.
+ *    standing (before the arc ends were taken from the profile, the
+ *    0.9 m sphere of the pair was refused by "edges" in one seed of two:
+ *    "only one of two standing spheres locks").
  * Counts and tolerances, no timings.
  */
 #include <setjmp.h>
