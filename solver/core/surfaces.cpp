@@ -15,6 +15,8 @@
 #include <cmath>
 #include <random>
 
+#include "frames.hpp"
+
 namespace lmscal {
 
 namespace {
@@ -331,6 +333,47 @@ void surfaces_check(const std::vector<SurfaceScanner> &sc, const GroundPlane &gr
 			}
 		}
 	}
+}
+
+
+namespace {
+
+// Where a segment of a scanner at pose p0 lies when the pose is p0 + d
+// (x, y, z in m, angles in degrees): it moves rigidly with the scanner.
+void moved_segment(const Pose &p0, const double d[6], const SurfaceSegment &seg, Eigen::Vector3d *c,
+                   Eigen::Vector3d *u)
+{
+	const Eigen::Matrix3d R0 = rotation_from_angles(deg2rad(p0.alpha_deg), deg2rad(p0.beta_deg), deg2rad(p0.gamma_deg));
+	const Eigen::Matrix3d R1 = rotation_from_angles(deg2rad(p0.alpha_deg + d[3]), deg2rad(p0.beta_deg + d[4]),
+	                                                deg2rad(p0.gamma_deg + d[5]));
+	const Eigen::Vector3d t0(p0.x_m, p0.y_m, p0.z_m), t1 = t0 + Eigen::Vector3d(d[0], d[1], d[2]);
+	*c = t1 + R1 * (R0.transpose() * (seg.centroid - t0));
+	*u = R1 * (R0.transpose() * seg.direction);
+}
+
+}  // namespace
+
+double surface_offset_sigma_m(const SharedSurface &s, const Pose &pose_a, const Pose &pose_b,
+                              const Eigen::Matrix<double, 12, 12> &cov12)
+{
+	auto offset = [&](const double *da, const double *db) {
+		Eigen::Vector3d ca, ua, cb, ub;
+		moved_segment(pose_a, da, s.seg_a, &ca, &ua);
+		moved_segment(pose_b, db, s.seg_b, &cb, &ub);
+		Eigen::Vector3d n = ua.cross(ub).normalized();
+		if (n.dot(s.pair.normal) < 0)
+			n = -n;
+		return (cb - ca).dot(n);
+	};
+	Eigen::Matrix<double, 1, 12> J;
+	for (int k = 0; k < 12; ++k) {
+		double dp[12] = {0}, dm[12] = {0};
+		const double h = k % 6 < 3 ? 1e-5 : 1e-4;   // m, degrees
+		dp[k] = h;
+		dm[k] = -h;
+		J(k) = (offset(dp, dp + 6) - offset(dm, dm + 6)) / (2 * h);
+	}
+	return std::sqrt(std::max(0.0, (J * cov12 * J.transpose())(0, 0)));
 }
 
 }  // namespace lmscal

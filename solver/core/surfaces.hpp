@@ -18,6 +18,8 @@
 
 #include <Eigen/Dense>
 
+#include "result.hpp"
+
 #include "ground.hpp"
 
 namespace lmscal {
@@ -113,6 +115,15 @@ struct SurfaceReport {
 	std::vector<std::string> flagged;         // "a+b" per flagged surface
 	bool ok() const { return flagged.empty(); }
 };
+
+// The standard deviation (m) of a shared surface's offset that the two
+// scanners' extrinsics carry: cov12 is the joint covariance of (pose_a,
+// pose_b), x, y, z in m and α, β, γ in degrees, the cross blocks those of a
+// van solved in one run (zero for two separate solves).  Each segment moves
+// rigidly with its scanner's pose; the offset is re-measured along the
+// normal the two moved lines span (central differences).
+double surface_offset_sigma_m(const SharedSurface &s, const Pose &pose_a, const Pose &pose_b,
+                              const Eigen::Matrix<double, 12, 12> &cov12);
 
 // The check: segments per scanner off `ground`, every pair of scanners'
 // segments matched (each segment used once per scanner pair, closest

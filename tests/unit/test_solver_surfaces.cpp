@@ -349,13 +349,60 @@ static void test_check(void **)
 	assert_true(rep.surfaces.empty() && rep.ok());
 }
 
+// The offset's sigma from the scanners' extrinsic covariance: b's position
+// uncertain by 2 mm per axis moves the offset by 2 mm (only the normal
+// component counts); the same uncertain shift of both scanners (a van's
+// joint solve, correlation 1) moves neither against the other; a 0.1°
+// heading error of b turns its line about b's scanner.
+static void test_offset_sigma(void **)
+{
+	const WallPair w = wall_pair();
+	SharedSurface s;
+	s.seg_a = exact_segment(w.cross_point - 1.0 * w.u_a, w.cross_point + 2.0 * w.u_a, w.scan_a, w.origin_a);
+	s.seg_b = exact_segment(w.cross_point - 1.5 * w.u_b, w.cross_point + 1.0 * w.u_b, w.scan_b, w.origin_b);
+	SurfaceOptions opt;
+	assert_int_equal(surface_pair(s.seg_a, s.seg_b, w.origin_a, opt, &s.pair), 0);
+	Pose pa, pb;
+	pa.x_m = w.origin_a.x();
+	pa.y_m = w.origin_a.y();
+	pa.z_m = w.origin_a.z();
+	pb.x_m = w.origin_b.x();
+	pb.y_m = w.origin_b.y();
+	pb.z_m = w.origin_b.z();
+	pb.gamma_deg = 30;
+	Eigen::Matrix<double, 12, 12> c = Eigen::Matrix<double, 12, 12>::Zero();
+	c.block<3, 3>(6, 6) = 4e-6 * Eigen::Matrix3d::Identity();
+	assert_true(std::fabs(surface_offset_sigma_m(s, pa, pb, c) - 0.002) < 1e-7);
+	c.block<3, 3>(0, 0) = 4e-6 * Eigen::Matrix3d::Identity();
+	c.block<3, 3>(0, 6) = c.block<3, 3>(6, 0) = 4e-6 * Eigen::Matrix3d::Identity();
+	assert_true(surface_offset_sigma_m(s, pa, pb, c) < 1e-7);
+	// Independent instead: √2 · 2 mm.
+	c.block<3, 3>(0, 6).setZero();
+	c.block<3, 3>(6, 0).setZero();
+	assert_true(std::fabs(surface_offset_sigma_m(s, pa, pb, c) - 0.002 * std::sqrt(2.0)) < 1e-7);
+	// Heading of b uncertain by 0.1°: against b's segment turned by 0.01°
+	// about b's origin and measured again by surface_pair.
+	Eigen::Matrix<double, 12, 12> g = Eigen::Matrix<double, 12, 12>::Zero();
+	g(11, 11) = 0.01;
+	const Eigen::Matrix3d Rz = Eigen::AngleAxisd(0.01 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+	SurfaceSegment turned = s.seg_b;
+	turned.centroid = w.origin_b + Rz * (s.seg_b.centroid - w.origin_b);
+	turned.direction = Rz * s.seg_b.direction;
+	SurfacePair tp;
+	assert_int_equal(surface_pair(s.seg_a, turned, w.origin_a, opt, &tp), 0);
+	const double expect = std::fabs(tp.offset_m - s.pair.offset_m) / 0.01 * 0.1;
+	print_message("heading 0.1 deg: sigma %.4f mm (re-measured %.4f mm)\n",
+		      1e3 * surface_offset_sigma_m(s, pa, pb, g), 1e3 * expect);
+	assert_true(std::fabs(surface_offset_sigma_m(s, pa, pb, g) - expect) < 1e-3 * expect);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 	    cmocka_unit_test(test_segments_exact),  cmocka_unit_test(test_segments_gap_and_limits),
 	    cmocka_unit_test(test_segments_noisy),  cmocka_unit_test(test_pair_offset),
 	    cmocka_unit_test(test_pair_gates),      cmocka_unit_test(test_pair_noise),
-	    cmocka_unit_test(test_check),
+	    cmocka_unit_test(test_check),           cmocka_unit_test(test_offset_sigma),
 	};
 	return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
