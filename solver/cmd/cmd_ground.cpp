@@ -4,6 +4,7 @@
 // the surfaces the scanners share (docs/cloud.md).
 #include "commands.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -17,9 +18,63 @@
 #include "ground.hpp"
 #include "ground_report.hpp"
 #include "recording.hpp"
+#include "report_text.hpp"
+#include "result.hpp"
+#include "store.hpp"
 #include "surfaces.hpp"
 
 namespace lmscal {
+
+namespace {
+
+// The joint covariance (m, degrees) of two scanners' extrinsics for the
+// sigma of a surface they share: from the store when both came from it —
+// the stored joint covariance when one van solve made both versions, else
+// each version's own sigmas, independent.  False when either pose was given
+// on the command line (no covariance known).
+bool pair_covariance(const Common &c, std::size_t a, std::size_t b, Eigen::Matrix<double, 12, 12> *cov,
+                     std::string *basis)
+{
+	const Source *src[2] = {&c.sources[a], &c.sources[b]};
+	SolveResult r[2];
+	for (int k = 0; k < 2; ++k) {
+		const std::string &from = src[k]->pose_from;
+		if (from.compare(0, 6, "store ") != 0)
+			return false;
+		try {
+			r[k] = store_load(c.store, src[k]->name, store_parse_version(from.substr(6)));
+		} catch (const std::exception &) {
+			return false;
+		}
+	}
+	cov->setZero();
+	if (!r[0].solve_id.empty() && r[0].solve_id == r[1].solve_id) {
+		int at[2] = {-1, -1};
+		for (size_t i = 0; i < r[0].solve_order.size(); i += 6)
+			for (int k = 0; k < 2; ++k)
+				if (r[0].solve_order[i].first == src[k]->name)
+					at[k] = (int)i;
+		if (at[0] >= 0 && at[1] >= 0) {
+			for (int p = 0; p < 2; ++p)
+				for (int q = 0; q < 2; ++q)
+					for (int i = 0; i < 6; ++i)
+						for (int j = 0; j < 6; ++j)
+							(*cov)(6 * p + i, 6 * q + j) =
+								r[0].solve_covariance[(size_t)(at[p] + i)][(size_t)(at[q] + j)];
+			*basis = "joint solve " + r[0].solve_id;
+			return true;
+		}
+	}
+	for (int k = 0; k < 2; ++k)
+		for (int i = 0; i < 6; ++i) {
+			const double sg = pose_param(r[k].extrinsics.sigma, i);
+			(*cov)(6 * k + i, 6 * k + i) = std::isfinite(sg) ? sg * sg : 0.0;
+		}
+	*basis = "separate solves, independent";
+	return true;
+}
+
+}  // namespace
 
 int cmd_ground(int argc, char **argv)
 {
@@ -145,6 +200,16 @@ int cmd_ground(int argc, char **argv)
 	SurfaceReport srep;
 	surfaces_check(surf_in, rep.plane, surf, &srep);
 	const bool all_ok = rep.ok() && srep.ok();
+	// What the extrinsics' uncertainty makes of each shared surface's offset.
+	std::vector<double> sigma_mm(srep.surfaces.size(), -1.0);
+	std::vector<std::string> sigma_basis(srep.surfaces.size(), "poses given, no covariance");
+	for (size_t k = 0; k < srep.surfaces.size(); ++k) {
+		const SharedSurface &s = srep.surfaces[k];
+		Eigen::Matrix<double, 12, 12> cov;
+		if (pair_covariance(c, s.a, s.b, &cov, &sigma_basis[k]))
+			sigma_mm[k] = 1e3 * surface_offset_sigma_m(s, c.sources[s.a].pose, c.sources[s.b].pose, cov);
+	}
+	auto offset_sigma = [&](const SharedSurface &s) { return sigma_mm[(size_t)(&s - srep.surfaces.data())]; };
 	if (!report_path.empty()) {
 		std::vector<GroundProfile> profiles;
 		std::vector<GroundReportInput> report_inputs;
@@ -186,6 +251,9 @@ int cmd_ground(int argc, char **argv)
 			jsurf.push_back({{"scanners", {s.name_a, s.name_b}},
 			                 {"points", {s.seg_a.points, s.seg_b.points}},
 			                 {"offset_mm", s.offset_mm},
+			                 {"offset_sigma_mm", offset_sigma(s) >= 0 ? nlohmann::json(offset_sigma(s))
+			                                                        : nlohmann::json(nullptr)},
+			                 {"offset_sigma_basis", sigma_basis[(size_t)(&s - srep.surfaces.data())]},
 			                 {"angle_deg", s.angle_deg},
 			                 {"noise_mm", s.noise_mm},
 			                 {"normal", {s.pair.normal.x(), s.pair.normal.y(), s.pair.normal.z()}},
@@ -233,12 +301,17 @@ int cmd_ground(int argc, char **argv)
 				segs += (i ? ", " : "") + scanners[i].name + " " + std::to_string(srep.segments[i]);
 			std::printf("shared surfaces: none found (segments off the ground: %s)\n", segs.c_str());
 		} else {
-			std::printf("%-24s %9s %9s %10s %9s %8s  %s\n", "shared surface", "points_a", "points_b",
-			            "offset_mm", "angle_deg", "noise_mm", "verdict");
+			std::printf("%-24s %9s %9s %10s %9s %8s %9s  %s\n", "shared surface", "points_a", "points_b",
+			            "offset_mm", "angle_deg", "noise_mm", "sigma_mm", "verdict");
 			for (const SharedSurface &s : srep.surfaces)
-				std::printf("%-24s %9zu %9zu %+10.2f %9.1f %8.2f  %s\n", (s.name_a + "+" + s.name_b).c_str(),
+				std::printf("%-24s %9zu %9zu %+10.2f %9.1f %8.2f %9s  %s\n", (s.name_a + "+" + s.name_b).c_str(),
 				            s.seg_a.points, s.seg_b.points, s.offset_mm, s.angle_deg, s.noise_mm,
+				            offset_sigma(s) >= 0 ? fixed_text(offset_sigma(s), 2, false, "-").c_str() : "-",
 				            s.ok ? "ok" : "FLAGGED");
+			// Where each sigma_mm comes from: the extrinsics' covariance.
+			for (size_t k = 0; k < srep.surfaces.size(); ++k)
+				if (k == 0 || sigma_basis[k] != sigma_basis[k - 1])
+					std::printf("sigma_mm: the offset's sigma from the extrinsics, %s\n", sigma_basis[k].c_str());
 		}
 		std::printf("limit: |surface offset| <= %.2f mm\n", surf.max_surface_mm);
 	}

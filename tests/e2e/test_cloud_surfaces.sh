@@ -61,7 +61,9 @@ check_json "$T/out" 'j["ok"]' 'j["surfaces_flagged"] == []' 'len(j["surfaces"]) 
 	'all(abs(s["offset_mm"]) < 4 * s["noise_mm"] + 0.05 for s in j["surfaces"])' \
 	'all(60 < s["angle_deg"] < 90 for s in j["surfaces"])' \
 	'sorted(round(abs(s["normal"][1]), 2) for s in j["surfaces"]) == [0.5, 0.71]' \
-	'j["limits"]["max_surface_mm"] == 10' || fail "truth: surfaces wrong"
+	'j["limits"]["max_surface_mm"] == 10' \
+	'all(s["offset_sigma_mm"] is None and s["offset_sigma_basis"].startswith("poses given") for s in j["surfaces"])' \
+	|| fail "truth: surfaces wrong"
 timeout 60 "$LMSCAL" ground --pose a="$A" --pose b="$B" $RECS > "$T/out" 2> "$T/err" || fail "truth text: exit $?"
 [ "$(grep -c '^a+b .* ok$' "$T/out")" -eq 2 ] || fail "truth text: want two 'a+b ... ok' lines"
 ok "true extrinsics: both walls seen by a and b, offsets at the noise level (exit 0)"
