@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "beep.h"
+#include "cue.h"
 #include "config.h"
 #include "log.h"
 #include "notify.h"
@@ -40,7 +41,6 @@
 
 /* Big state lives here, not on the stack (peak RSS target 4 MiB). */
 static struct cfg cfg_live, cfg_new;
-static struct pipe pipes[CFG_MAX_SCANNERS];
 static struct session sessions[CFG_MAX_SCANNERS];
 static int slot_used[CFG_MAX_SCANNERS];
 static struct results results;
@@ -191,15 +191,14 @@ static int run_replay(const struct opts *o)
 	}
 	start_event("replay", &cfg_live);
 	ctx.results = &results;
-	ctx.beep = NULL;    /* a replay runs at full speed: no tones */
-	results_set_beep(&results, NULL);
+	cue_set_beep(NULL);    /* a replay runs at full speed: no tones */
 	ctx.next_id = results_max_id(&results) + 1;
 
 	struct detect_params dp;
 	struct track_params tp;
 	cfg_detect_params(&cfg_live, sc, &dp);
 	cfg_track_params(&cfg_live, sc, &tp);
-	struct pipe *p = &pipes[0];
+	struct pipe *p = pipe_slot(0);
 	pipe_init(p, sc->name, &dp, &tp, &ctx, NULL, NULL);
 	struct timespec rt0;
 	rt_now(&rt0);
@@ -213,13 +212,14 @@ static int run_replay(const struct opts *o)
 		fprintf(stderr, "lmscald: %s: read error: %s\n", o->replay, strerror(err));
 		return 1;
 	}
+	const struct pipe_stats *st = pipe_stats(p);
 	printf("{\"frames\":%" PRIu64 ",\"bad_frames\":%" PRIu64 ",\"scans\":%" PRIu64
 	       ",\"gaps\":%" PRIu64 ",\"fixes\":%" PRIu64 "}\n",
-	       p->st.frames, p->st.bad_frames, p->st.scans, p->st.gaps, p->st.fixes);
+	       st->frames, st->bad_frames, st->scans, st->gaps, st->fixes);
 	fflush(stdout);
 	log_msg(LOG_INFO, TAG, "replay %s as %s: %" PRIu64 " lost scans, %" PRIu64 " duplicates, %" PRIu64
 	        " other events, %" PRIu64 " fits, %" PRIu64 " locks",
-	        o->replay, sc->name, p->st.lost_scans, p->st.duplicates, p->st.other_ssn, p->st.fits, p->st.locks);
+	        o->replay, sc->name, st->lost_scans, st->duplicates, st->other_ssn, st->fits, st->locks);
 	return 0;
 }
 
@@ -229,7 +229,7 @@ static void start_beeper(const struct cfg *c)
 {
 	char err[256];
 	beep_ok = 0;
-	ctx.beep = NULL;
+	cue_set_beep(NULL);
 	if (beep_init(&beeper, c->beep_device, 0, err, sizeof err) < 0) {
 		/* Tones are for the operator; acquisition goes on without them. */
 		log_msg(LOG_ERR, TAG, "beeper %s: %s; running without tones", c->beep_device, err);
@@ -237,8 +237,7 @@ static void start_beeper(const struct cfg *c)
 	}
 	cfg_apply_beep_patterns(c, &beeper);
 	beep_ok = 1;
-	ctx.beep = &beeper;
-	results_set_beep(&results, &beeper);
+	cue_set_beep(&beeper);
 }
 
 static void stop_beeper(void)
@@ -246,8 +245,7 @@ static void stop_beeper(void)
 	if (beep_ok)
 		beep_fini(&beeper);
 	beep_ok = 0;
-	ctx.beep = NULL;
-	results_set_beep(&results, NULL);
+	cue_set_beep(NULL);
 }
 
 static int start_slot(const struct cfg *c, const struct cfg_scanner *sc, double now_s)
@@ -259,8 +257,8 @@ static int start_slot(const struct cfg *c, const struct cfg_scanner *sc, double 
 		struct track_params tp;
 		cfg_detect_params(c, sc, &dp);
 		cfg_track_params(c, sc, &tp);
-		pipe_init(&pipes[k], sc->name, &dp, &tp, &ctx, NULL, NULL);
-		session_init(&sessions[k], sc, &pipes[k], now_s);
+		pipe_init(pipe_slot(k), sc->name, &dp, &tp, &ctx, NULL, NULL);
+		session_init(&sessions[k], sc, pipe_slot(k), &results, now_s);
 		slot_used[k] = 1;
 		return k;
 	}
@@ -328,7 +326,6 @@ static void reload(const struct opts *o, double now_s)
 			log_msg(LOG_ERR, TAG, "new results place unusable: back to the old one");
 			open_results(&cfg_live, o->out);
 		}
-		results_set_beep(&results, beep_ok ? &beeper : NULL);
 	} else {
 		results_reopen(&results);
 	}

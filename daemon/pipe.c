@@ -9,6 +9,8 @@
  * and are extended with modulo differences.
  */
 #include "pipe.h"
+#include "pipe_state.h"
+#include "cue.h"
 
 #include <errno.h>
 #include <inttypes.h>
@@ -46,6 +48,12 @@ void pipe_init(struct pipe *p, const char *name, const struct detect_params *dp,
 	detect_work_init(&p->work);
 	track_init(&p->trk, &p->tp, 1);
 	p->period_s = 0.04;
+}
+
+void pipe_on_answer(struct pipe *p, pipe_msg_fn on_msg, void *user)
+{
+	p->on_msg = on_msg;
+	p->user = user;
 }
 
 void pipe_use_device_time(struct pipe *p, double mono0_s, const struct timespec *rt0)
@@ -108,19 +116,15 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 			        p->name, id, track_quality_str(f->quality),
 			        f->quality == TRACK_GOOD ? "" : " — ", track_quality_reason(f->quality),
 			        f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
-			/* Without a log nothing can be saved: the tone is the only
-			 * output (tests).  With one, it plays once the record is
-			 * durable (results_set_beep). */
-			if (!p->ctx->results && p->ctx->beep)
-				beep_play(p->ctx->beep, f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR, mono_s);
-			/* in view since the stream began: a sphere left in place, or a
-			 * pole.  With a log, results.c plays its cue after the lock cue. */
-			if (f->standing) {
+			/* in view since the stream began: a sphere left in place, or a pole */
+			if (f->standing)
 				log_msg(LOG_NOTICE, TAG, "[%s] sphere %" PRIu64 " stood there since the stream began",
 				        p->name, id);
-				if (!p->ctx->results && p->ctx->beep)
-					beep_play(p->ctx->beep, BEEP_STANDING, mono_s);
-			}
+			/* Without a log nothing can be saved: the cue is the only
+			 * output (tests).  With one, it plays once the record is
+			 * durable (results.h). */
+			if (!p->ctx->results)
+				cue_locked(f->quality, f->standing, mono_s);
 			break;
 		case TRACK_UPDATE:
 			log_msg(LOG_DEBUG, TAG, "[%s] sphere %" PRIu64 " update, %u scans", p->name, id, (unsigned)f->scans);
@@ -131,8 +135,7 @@ static void handle_events(struct pipe *p, int n, const struct timespec *rt, doub
 			        p->name, id,
 			        ev->end == TRACK_END_ABSENT ? "left" : ev->end == TRACK_END_MOVED ? "moved" : "stopped",
 			        track_quality_str(f->quality), f->x_m, f->y_m, f->z_m, (unsigned)f->scans);
-			if ((ev->end == TRACK_END_ABSENT || ev->end == TRACK_END_MOVED) && p->ctx->beep)
-				beep_play(p->ctx->beep, BEEP_LOST, mono_s);
+			cue_final(ev->end, mono_s);
 			break;
 		}
 		if (p->ctx->results && results_sphere(p->ctx->results, rt, p->name, id, ev) < 0) {
@@ -318,6 +321,34 @@ void pipe_restart(struct pipe *p, const struct timespec *now_rt, double now_mono
 int pipe_tracks(const struct pipe *p, int *locked)
 {
 	return track_count(&p->trk, locked);
+}
+
+const struct pipe_stats *pipe_stats(const struct pipe *p)
+{
+	return &p->st;
+}
+
+uint64_t pipe_stray_bytes(const struct pipe *p)
+{
+	return p->def.skipped_bytes;
+}
+
+double pipe_scan_period_s(const struct pipe *p)
+{
+	return p->period_s;
+}
+
+const struct lmd_scan *pipe_last_scan(const struct pipe *p)
+{
+	return &p->scan;
+}
+
+struct pipe *pipe_slot(int k)
+{
+	static struct pipe slots[CFG_MAX_SCANNERS];
+	if (k < 0 || k >= CFG_MAX_SCANNERS)
+		return NULL;
+	return &slots[k];
 }
 
 int pipe_replay_fd(struct pipe *p, int fd)

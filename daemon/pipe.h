@@ -3,18 +3,17 @@
  * pipe.h — the per-scanner processing chain of lmscald, shared by live
  * sessions and --replay: bytes -> deframer -> LMDscandata decode ->
  * counters (gaps, duplicates, 64-bit extension) -> detect -> track ->
- * results log and beeper (a lock's tone comes from the results log once
- * its record is durable; only without a log does the pipe play it).
+ * results log and cues (a lock's cue comes from the results log once
+ * its record is durable; only without a log does the pipe give it).
  * Non-scan telegrams go to a callback (the session's answer handler).
- * No I/O of its own besides the results and beeper modules; nothing here
- * allocates.
+ * No I/O of its own besides the results and cue modules; nothing here
+ * allocates.  The session sees the pipe only through these functions.
  */
 #ifndef LMSCAL_PIPE_H
 #define LMSCAL_PIPE_H
 
 #include <stdint.h>
 #include <time.h>
-#include "beep.h"
 #include "cola.h"
 #include "config.h"
 #include "detect.h"
@@ -26,7 +25,6 @@
 /* Shared by every pipe of the daemon. */
 struct pipe_ctx {
 	struct results *results;  /* NULL: no results log (tests) */
-	struct beep    *beep;     /* NULL: no beeper */
 	uint64_t next_id;         /* next sphere id, unique across scanners */
 };
 
@@ -59,46 +57,20 @@ struct pipe_scan_info {
 	uint16_t telegram_counter;
 };
 
-struct pipe {
-	char name[CFG_NAME_MAX + 1];
-	struct pipe_ctx *ctx;
-	struct detect_params dp;
-	struct track_params tp;
-	pipe_msg_fn on_msg;
-	void *user;
+/* One scanner's chain; its fields are private to pipe.c (pipe_state.h). */
+struct pipe;
 
-	struct cola_deframer def;
-	struct lmd_scan scan;
-	struct detect_work work;
-	struct detect_result det;
-	struct tracker trk;
-	struct track_event ev[TRACK_MAX_EVENTS];
-	/* tracker id -> daemon id of the locked tracks */
-	struct { uint32_t local; uint64_t global; } idmap[TRACK_MAX_TRACKS];
-	int n_idmap;
+/* The daemon's pipes, one per scanner slot k in 0 .. CFG_MAX_SCANNERS-1:
+ * static storage (about 350 KiB each), so that nothing allocates. */
+struct pipe *pipe_slot(int k);
 
-	/* counter continuity */
-	int have_last;            /* a scan has been seen since init */
-	int resync;               /* next scan starts a new stream (reconnection) */
-	uint16_t last_tc, last_sc;
-	uint32_t last_gen_tick;
-	struct pipe_scan_info last;
-	double period_s;          /* from the last scan's frequency field */
-
-	/* replay: host time synthesised from device ticks */
-	int synth;
-	double synth_mono0_s;
-	struct timespec synth_rt0;
-	uint64_t synth_tick0_us;
-	int synth_have0;
-
-	struct pipe_stats st;
-	struct log_limit lim_bad, lim_gap, lim_status, lim_ssn, lim_res;
-};
 
 void pipe_init(struct pipe *p, const char *name, const struct detect_params *dp,
                const struct track_params *tp, struct pipe_ctx *ctx,
                pipe_msg_fn on_msg, void *user);
+/* Hands later answer telegrams to on_msg(user, ...) instead (the session
+ * that drives this pipe; NULL: dropped). */
+void pipe_on_answer(struct pipe *p, pipe_msg_fn on_msg, void *user);
 /* Replay: stamp scans with mono0 + elapsed device ticks (and rt0 + the
  * same) instead of the arrival time, so time-based tracking rules work at
  * any replay speed. */
@@ -112,6 +84,14 @@ void pipe_feed(struct pipe *p, const uint8_t *data, size_t n, double now_mono_s,
 void pipe_restart(struct pipe *p, const struct timespec *now_rt, double now_mono_s);
 /* Tracks alive and locked, for the status line. */
 int pipe_tracks(const struct pipe *p, int *locked);
+/* The counters so far (they only grow, also across pipe_restart). */
+const struct pipe_stats *pipe_stats(const struct pipe *p);
+/* Bytes the deframer skipped outside frames (stray or garbage bytes). */
+uint64_t pipe_stray_bytes(const struct pipe *p);
+/* The scan period of the last scan's frequency field (0.04 s before one). */
+double pipe_scan_period_s(const struct pipe *p);
+/* The last decoded scan (valid once pipe_stats(p)->scans > 0). */
+const struct lmd_scan *pipe_last_scan(const struct pipe *p);
 
 /* Reads fd to its end through the pipe (replay).  0, or -1 on a read
  * error (errno set).  Calls pipe_restart at the end so open fixes are

@@ -18,7 +18,7 @@
  * the max-id scan runs inside it).
  */
 #include "results.h"
-#include "beep.h"
+#include "cue.h"
 #include "log.h"
 
 #include <dirent.h>
@@ -554,9 +554,9 @@ static int emit(struct results *r, struct results_slot *rec)
 
 /* The record is durable: a locked one now gets its tone.  late: it
  * waited in the queue (the operator heard "not saved" before). */
-static void cue_durable(struct results *r, const struct results_slot *s, int late)
+static void saved_lock(struct results *r, const struct results_slot *s, int late)
 {
-	if (s->cue < 0)
+	if (s->lock_quality < 0)
 		return;
 	if (late) {
 		r->n_late_saved++;
@@ -565,26 +565,21 @@ static void cue_durable(struct results *r, const struct results_slot *s, int lat
 	} else
 		log_msg(LOG_INFO, TAG, "[%s] sphere %" PRIu64 " locked: saved in %s",
 		        s->scanner, s->sphere_id, r->path);
-	if (r->beep) {
-		beep_play(r->beep, (enum beep_pattern)s->cue, mono_s());
-		if (s->cue_after >= 0)
-			beep_play(r->beep, (enum beep_pattern)s->cue_after, mono_s());
-	}
+	cue_locked((enum track_quality)s->lock_quality, s->standing, mono_s());
 }
 
 /* A locked record went to the queue: the operator must know at once that
  * the fix is not yet saved (and keep the sphere in place). */
-static void cue_not_saved(struct results *r, struct results_slot *s, int e)
+static void unsaved_lock(struct results *r, struct results_slot *s, int e)
 {
-	if (s->cue < 0 || s->announced)
+	if (s->lock_quality < 0 || s->announced)
 		return;
 	s->announced = 1;
 	r->n_not_saved++;
 	log_msg(LOG_CRIT, TAG, "[%s] sphere %" PRIu64 " locked but NOT SAVED (%s: %s): kept in "
 	        "memory and retried; the locked tone plays once it is on the disk",
 	        s->scanner, s->sphere_id, r->path[0] ? r->path : "(no file)", strerror(e));
-	if (r->beep)
-		beep_play(r->beep, BEEP_NOT_SAVED, mono_s());
+	cue_not_saved(mono_s());
 }
 
 static void queue_remove(struct results *r, int k)
@@ -621,9 +616,9 @@ static void queue_evict(struct results *r)
 			if (t->sphere_id == s->sphere_id && strcmp(t->scanner, s->scanner) == 0) {
 				victim = k;
 				/* The later record carries the locked tone on. */
-				if (s->cue >= 0 && r->slot[r->order[j]].cue < 0) {
-					r->slot[r->order[j]].cue = s->cue;
-					r->slot[r->order[j]].cue_after = s->cue_after;
+				if (s->lock_quality >= 0 && r->slot[r->order[j]].lock_quality < 0) {
+					r->slot[r->order[j]].lock_quality = s->lock_quality;
+					r->slot[r->order[j]].standing = s->standing;
 				}
 				break;
 			}
@@ -655,8 +650,8 @@ static struct results_slot *queue_push(struct results *r, const struct results_s
 	s->day = rec->day;
 	s->is_sphere = rec->is_sphere;
 	s->announced = rec->announced;
-	s->cue = rec->cue;
-	s->cue_after = rec->cue_after;
+	s->lock_quality = rec->lock_quality;
+	s->standing = rec->standing;
 	s->sphere_id = rec->sphere_id;
 	s->made_s = rec->made_s;
 	memcpy(s->scanner, rec->scanner, sizeof s->scanner);
@@ -672,7 +667,7 @@ static void queue_flush(struct results *r)
 		struct results_slot *s = &r->slot[r->order[0]];
 		if (emit(r, s) != 0)
 			return;
-		cue_durable(r, s, 1);
+		saved_lock(r, s, 1);
 		queue_remove(r, 0);
 	}
 }
@@ -687,12 +682,12 @@ static int submit(struct results *r, struct results_slot *rec)
 	}
 	if (r->q_n == 0) {
 		if (emit(r, rec) == 0) {
-			cue_durable(r, rec, 0);
+			saved_lock(r, rec, 0);
 			return 0;
 		}
 		e = errno;
 	}
-	cue_not_saved(r, queue_push(r, rec), e);
+	unsaved_lock(r, queue_push(r, rec), e);
 	errno = e;
 	return -1;
 }
@@ -805,14 +800,10 @@ int results_sphere(struct results *r, const struct timespec *now_realtime,
 		return -1;
 	r->scratch.is_sphere = 1;
 	r->scratch.announced = 0;
-	r->scratch.cue = -1;
-	r->scratch.cue_after = -1;
-	if (ev->kind == TRACK_LOCKED) {
-		r->scratch.cue = (int8_t)(f->quality == TRACK_GOOD ? BEEP_LOCKED_GOOD : BEEP_LOCKED_POOR);
-		/* in view since the stream began: the standing cue follows the lock cue */
-		if (f->standing)
-			r->scratch.cue_after = (int8_t)BEEP_STANDING;
-	}
+	/* a lock is heard once durable (cue_locked), with the standing cue
+	 * after it when the sphere stood in view since the stream began */
+	r->scratch.lock_quality = (int8_t)(ev->kind == TRACK_LOCKED ? (int)f->quality : -1);
+	r->scratch.standing = (uint8_t)(ev->kind == TRACK_LOCKED && f->standing);
 	r->scratch.sphere_id = id;
 	r->scratch.made_s = mono_s();
 	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
@@ -846,8 +837,8 @@ static int other_end(struct results *r, struct out *o, const struct timespec *no
 		return -1;
 	r->scratch.is_sphere = 0;
 	r->scratch.announced = 0;
-	r->scratch.cue = -1;
-	r->scratch.cue_after = -1;
+	r->scratch.lock_quality = -1;
+	r->scratch.standing = 0;
 	r->scratch.sphere_id = 0;
 	r->scratch.made_s = mono_s();
 	memset(r->scratch.scanner, 0, sizeof r->scratch.scanner);
@@ -1002,11 +993,6 @@ int results_retry(struct results *r)
 int results_queued(const struct results *r)
 {
 	return r->q_n;
-}
-
-void results_set_beep(struct results *r, struct beep *b)
-{
-	r->beep = b;
 }
 
 /* ---- the max-id scan ---------------------------------------------------- */

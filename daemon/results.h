@@ -32,12 +32,9 @@ void results_reopen(struct results *r);
  * reads them exactly; a larger id in a log cannot be this daemon's. */
 #define RESULTS_ID_MAX (UINT64_C(1) << 53)
 
-/* Beeper for the durability cues (NULL: none).  A "locked" record plays
- * its locked tone only once it is durable; one that is not gets the
- * "not saved" tone and a crit line at once, and its locked tone when a
- * later retry writes it. */
-struct beep;
-void results_set_beep(struct results *r, struct beep *b);
+/* The durability cues (cue.h): a "locked" record's lock cue plays only
+ * once the record is durable; one that is not gets the "not saved" cue
+ * and a crit line at once, and its lock cue when a later retry writes it. */
 
 /* A sphere record: event "sphere", the daemon-wide id, state from
  * ev->kind, every measured member from ev->fix (the one place that turns

@@ -34,8 +34,8 @@ struct results_slot {
 	int64_t  day;            /* UTC day number (days since 1970-01-01) */
 	uint8_t  is_sphere;
 	uint8_t  announced;      /* the "not saved" cue was given for it */
-	int8_t   cue;            /* tone once durable (enum beep_pattern), -1: none */
-	int8_t   cue_after;      /* second tone right after it (the standing cue), -1: none */
+	int8_t   lock_quality;   /* a lock heard once durable (enum track_quality), -1: none */
+	uint8_t  standing;       /* ... followed by the standing cue (cue.h) */
 	uint64_t sphere_id;
 	double   made_s;         /* CLOCK_MONOTONIC s when it was made */
 	char     scanner[RESULTS_SCANNER_MAX];
@@ -64,7 +64,6 @@ struct results {
 	int      initialised;
 
 	uint64_t max_id;                  /* highest sphere id seen at init */
-	struct beep *beep;                /* cues for durability, or NULL */
 	double   retry_interval_s;        /* results_retry tries at most this often */
 	double   next_retry_s;            /* CLOCK_MONOTONIC s */
 

@@ -19,7 +19,7 @@
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
-#include "beep.h"
+#include "cue.h"
 #include "cola_a.h"
 #include "lms5xx.h"
 #include "resolve.h"
@@ -192,7 +192,7 @@ static uint32_t rng_next(struct session *s)
  * (which escape every string from outside); none when there is no log. */
 static struct results *results_of(const struct session *s)
 {
-	return s->pipe->ctx->results;
+	return s->results;
 }
 
 static void close_fd(struct session *s)
@@ -249,8 +249,8 @@ static void fail(struct session *s, double now_s, const struct timespec *rt, con
 	if (was_up) {
 		if (res)
 			results_disconnected(res, rt, s->cfg.name, reason, session_state_name(was));
-		if (had_scans && s->pipe->ctx->beep)
-			beep_play(s->pipe->ctx->beep, BEEP_DISCONNECTED, now_s);
+		if (had_scans)
+			cue_disconnected(now_s);
 	} else if (s->failures == 1 || down_s == 0.0) {
 		/* once per outage: the log already holds the repeats */
 		if (res)
@@ -346,8 +346,8 @@ static void request(struct session *s, ssize_t len, enum cola_kind kind, const c
 	s->expect_kind = kind;
 	snprintf(s->expect_name, sizeof s->expect_name, "%s", name);
 	s->deadline_s = now_s + s->cfg.answer_timeout_s;
-	s->bad_frames_at_req = s->pipe->st.bad_frames;
-	s->skipped_at_req = s->pipe->def.skipped_bytes;
+	s->bad_frames_at_req = pipe_stats(s->pipe)->bad_frames;
+	s->skipped_at_req = pipe_stray_bytes(s->pipe);
 	s->rx_at_req = s->rx_bytes;
 	flush_tx(s);
 }
@@ -430,10 +430,10 @@ static void enter(struct session *s, enum session_state st, double now_s)
 	} else if (r->wait == WAIT_SCANS) {
 		s->expect_name[0] = '\0';
 		s->expect_kind = COLA_UNKNOWN;
-		s->scans_seen = s->pipe->st.scans;
+		s->scans_seen = pipe_stats(s->pipe)->scans;
 		/* First scan: the device needs up to a period after sEA (REC:
 		 * 223 ms); allow the answer timeout on top of the watchdog. */
-		s->deadline_s = now_s + s->cfg.answer_timeout_s + s->cfg.watchdog_scans * s->pipe->period_s;
+		s->deadline_s = now_s + s->cfg.answer_timeout_s + s->cfg.watchdog_scans * pipe_scan_period_s(s->pipe);
 	}
 }
 
@@ -800,13 +800,14 @@ static void on_msg(void *user, const struct cola_msg *m, double now_s)
 	enter(s, next_state(s, s->st), now_s);
 }
 
-void session_init(struct session *s, const struct cfg_scanner *c, struct pipe *p, double now_s)
+void session_init(struct session *s, const struct cfg_scanner *c, struct pipe *p,
+                  struct results *res, double now_s)
 {
 	memset(s, 0, sizeof *s);
 	s->cfg = *c;
 	s->pipe = p;
-	p->on_msg = on_msg;
-	p->user = s;
+	s->results = res;
+	pipe_on_answer(p, on_msg, s);
 	s->fd = -1;
 	s->st = SESSION_IDLE;
 	s->deadline_s = now_s;
@@ -897,7 +898,7 @@ int session_pollfd(const struct session *s, short *events)
 
 static void device_event(struct session *s, const struct timespec *rt)
 {
-	const struct lmd_scan *sc = &s->pipe->scan;
+	const struct lmd_scan *sc = pipe_last_scan(s->pipe);
 	const struct lmd_channel *d = sc->n_ch16 > 0 ? &sc->ch16[0] : NULL;
 	const struct results_device dev = {
 		.firmware = s->firmware, .serial = s->serial,
@@ -981,10 +982,10 @@ void session_io(struct session *s, short revents, double now_s, const struct tim
 	}
 	if (act_pending(s, now_s, now_rt))
 		return;
-	if (s->st == SESSION_STREAMING && s->pipe->st.scans != s->scans_seen) {
-		s->scans_seen = s->pipe->st.scans;
+	if (s->st == SESSION_STREAMING && pipe_stats(s->pipe)->scans != s->scans_seen) {
+		s->scans_seen = pipe_stats(s->pipe)->scans;
 		s->last_scan_s = now_s;
-		s->deadline_s = now_s + s->cfg.watchdog_scans * s->pipe->period_s;
+		s->deadline_s = now_s + s->cfg.watchdog_scans * pipe_scan_period_s(s->pipe);
 		if (!s->streaming_seen) {
 			s->streaming_seen = 1;
 			s->backoff_s = SESSION_BACKOFF_MIN_S;
@@ -1030,8 +1031,8 @@ void session_timer(struct session *s, double now_s, const struct timespec *now_r
 			break;
 		}
 		char why[96] = "";
-		uint64_t bad = s->pipe->st.bad_frames - s->bad_frames_at_req;
-		uint64_t stray = s->pipe->def.skipped_bytes - s->skipped_at_req;
+		uint64_t bad = pipe_stats(s->pipe)->bad_frames - s->bad_frames_at_req;
+		uint64_t stray = pipe_stray_bytes(s->pipe) - s->skipped_at_req;
 		if (bad || stray)
 			snprintf(why, sizeof why, " (received %" PRIu64 " unparsable telegrams, %" PRIu64
 			         " stray bytes: not CoLa-B)", bad, stray);
@@ -1088,8 +1089,8 @@ void session_status(struct session *s, double now_s, char *buf, size_t cap)
 {
 	double dt = now_s - s->rate_t0_s;
 	if (dt >= 1.0) {
-		s->scans_per_s = (double)(s->pipe->st.scans - s->rate_scans0) / dt;
-		s->rate_scans0 = s->pipe->st.scans;
+		s->scans_per_s = (double)(pipe_stats(s->pipe)->scans - s->rate_scans0) / dt;
+		s->rate_scans0 = pipe_stats(s->pipe)->scans;
 		s->rate_t0_s = now_s;
 	}
 	int locked = 0;

@@ -85,7 +85,8 @@ enum session_state {
 
 struct session {
 	struct cfg_scanner cfg;
-	struct pipe *pipe;
+	struct pipe *pipe;        /* its chain, through pipe.h only */
+	struct results *results;  /* the daemon's log, or NULL (tests) */
 	enum session_state st;
 	int fd;
 	double deadline_s;        /* of the current state */
@@ -136,7 +137,8 @@ struct session {
 };
 
 /* Prepares a session (no I/O); the first connect is due at now_s. */
-void session_init(struct session *s, const struct cfg_scanner *c, struct pipe *p, double now_s);
+void session_init(struct session *s, const struct cfg_scanner *c, struct pipe *p,
+                  struct results *res, double now_s);
 /* Closes without protocol (after session_stop, or on exit paths). */
 void session_fini(struct session *s);
 /* The descriptor to poll and its events; -1 when there is none. */

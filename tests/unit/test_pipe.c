@@ -22,6 +22,7 @@
 #include "config.h"
 #include "lmd.h"
 #include "pipe.h"
+#include "pipe_state.h"
 #include "results.h"
 #include "sim_device.h"
 #include "sim_scene.h"

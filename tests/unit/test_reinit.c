@@ -21,6 +21,7 @@
 
 #include "cola.h"
 #include "pipe.h"
+#include "pipe_state.h"
 #include "results.h"
 #include "sim_device.h"
 #include "sim_scene.h"

@@ -37,6 +37,8 @@ int results_test_fdatasync(int fd);
 #include "results.c"
 #undef write
 #undef fdatasync
+#include "beep.h"
+#include "cue.h"
 
 /* ---- hooks ------------------------------------------------------------- */
 
@@ -1289,7 +1291,7 @@ static void open_beeping_log(const char *dir, const char *file)
 	char err[128];
 	assert_int_equal(beep_init(&B, "stderr", 0, err, sizeof err), 0);
 	assert_int_equal(results_init(&R, dir, file), 0);
-	results_set_beep(&R, &B);
+	cue_set_beep(&B);
 }
 
 /* The paper's fix as a lock, still tracked. */
@@ -1391,7 +1393,7 @@ static void test_superseded_lock_passes_its_tone_on(void **state)
 	assert_int_equal(R.n_evicted_superseded, 1);
 	int carried = 0;
 	for (int k = 0; k < R.q_n; k++)
-		carried += R.slot[R.order[k]].cue == BEEP_LOCKED_GOOD;
+		carried += R.slot[R.order[k]].lock_quality == TRACK_GOOD;
 	assert_int_equal(carried, 1);
 	R.q_n = 0;   /* nothing of this can be written: leave quietly */
 	results_fini(&R);

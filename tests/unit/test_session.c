@@ -27,6 +27,7 @@
 #include "config.h"
 #include "log.h"
 #include "pipe.h"
+#include "pipe_state.h"
 #include "results.h"
 #include "session.h"
 #include "sim_device.h"
@@ -249,7 +250,7 @@ static void setup_session(enum cfg_scan_mode mode)
 	ctx.next_id = 1;
 	pipe_init(&pipe_, "rear", &dp, &tp, &ctx, NULL, NULL);
 	now_s = 1000.0;
-	session_init(&ses, &sc, &pipe_, now_s);
+	session_init(&ses, &sc, &pipe_, NULL, now_s);
 }
 
 static void teardown(void)
@@ -888,6 +889,7 @@ static void run_logged(enum session_state until, int scans)
 	log_set_level(LOG_INFO);
 	setup_session(CFG_SCAN_KEEP);
 	ctx.results = &res_;
+	ses.results = &res_;
 	pump(200, until);
 	enum session_state got = ses.st;
 	session_status(&ses, now_s, res_status, sizeof res_status);
