@@ -15,6 +15,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "match.hpp"
+#include "plan.hpp"
 #include "stats.hpp"
 #include "survey.hpp"
 
@@ -259,6 +260,36 @@ void joint_propagation(const Eigen::MatrixXd *cov_joint, const std::vector<Commo
 	*cov_E = M * *cov_joint * M.transpose() + scale * Js * cov_th_S * Js.transpose();
 }
 
+// heading: horizontal takes the antennas' horizontal bearing for the
+// heading; with the antennas at different heights above the platform and
+// the van out of level that bearing is off the exact heading (method.md
+// §6) by an amount the survey shows but no sigma does.
+Check heading_bias_check(const VehicleConfig &veh, const Eigen::Vector3d roof_T[6])
+{
+	const HeadingBias hb = plan_heading_bias(veh, roof_T, 2.0);
+	Check c;
+	c.name = "heading_bias";
+	c.basis = "heading: horizontal against the exact heading at the surveyed roof; vehicle file "
+		  "precision.heading_bias_limit_deg";
+	c.ok = std::fabs(hb.measured_deg) <= veh.heading_bias_limit_deg;
+	char buf[400];
+	std::snprintf(buf, sizeof buf,
+		      "heading: horizontal is %.3f deg off the exact heading at this roof (roll %.2f, pitch %.2f deg)%s; "
+		      "2 deg out of level would make it %.2f deg RMS",
+		      hb.measured_deg, hb.roll_deg, hb.pitch_deg,
+		      c.ok ? "" : ", above the limit: level the van or use heading: platform", hb.rms_deg);
+	c.message = buf;
+	CheckItem it;
+	it.name = "heading bias";
+	it.unit = "deg";
+	it.value = hb.measured_deg;
+	it.lo = -veh.heading_bias_limit_deg;
+	it.hi = veh.heading_bias_limit_deg;
+	it.ok = c.ok;
+	c.items.push_back(it);
+	return c;
+}
+
 }  // namespace
 
 std::vector<std::string> van_point_ids(const std::vector<std::string> &roof_ids,
@@ -471,6 +502,8 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 		r.checks.push_back(c);
 	}
 	r.checks.push_back(roof_check(veh, roof_T));
+	if (veh.heading == Heading::Horizontal)
+		r.checks.push_back(heading_bias_check(veh, roof_T));
 	for (const auto &c : r.checks)
 		r.flagged = r.flagged || !c.ok;
 

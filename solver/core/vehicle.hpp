@@ -23,6 +23,7 @@
 //     covariance: a_priori          # or a_posteriori (scaled by sigma0^2)
 //     min_spread_m: 0.05            # refuse near-collinear common points
 //     match_tolerance_m: 0.015      # automatic sphere matching, RMS distance mismatch
+//     heading_bias_limit_deg: 0.2   # heading: horizontal, its bias at the surveyed tilt
 //   instrument:                     # optional: the weights of raw readings (docs/method.md §5)
 //     sigma_hz_arcsec: 1            # direction, one reading
 //     sigma_v_arcsec: 1             # zenith angle (default: sigma_hz_arcsec)
@@ -121,6 +122,9 @@ struct VehicleConfig {
 	bool a_posteriori = false;
 	double min_spread_m = 0.05;
 	double match_tolerance_m = 0.015;
+	// heading: horizontal against the exact heading at the surveyed roof:
+	// a larger difference is flagged (a van standing out of level).
+	double heading_bias_limit_deg = 0.2;
 	// The raw readings' weights: from `instrument:`, else from ts_sigma_m.
 	InstrumentModel instrument;
 	RoofGeometry roof_geometry;

@@ -210,7 +210,8 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 	if ((v = yaml_get(root, "precision"))) {
 		yaml_check_keys(path, *v, "precision",
 				{"ts_sigma_m", "sphere_sigma_floor_m", "points_sigma_m",
-				 "feature_sigma_m", "covariance", "min_spread_m", "match_tolerance_m"});
+				 "feature_sigma_m", "covariance", "min_spread_m", "match_tolerance_m",
+				 "heading_bias_limit_deg"});
 		const YamlNode *p;
 		if ((p = yaml_get(*v, "ts_sigma_m")))
 			c.ts_sigma_m = positive(path, *p, "precision.ts_sigma_m");
@@ -224,6 +225,8 @@ VehicleConfig vehicle_parse(const std::string &path, const std::string &text)
 			c.min_spread_m = positive(path, *p, "precision.min_spread_m");
 		if ((p = yaml_get(*v, "match_tolerance_m")))
 			c.match_tolerance_m = positive(path, *p, "precision.match_tolerance_m");
+		if ((p = yaml_get(*v, "heading_bias_limit_deg")))
+			c.heading_bias_limit_deg = positive(path, *p, "precision.heading_bias_limit_deg");
 		if ((p = yaml_get(*v, "covariance"))) {
 			std::string s = yaml_string(path, *p, "precision.covariance");
 			if (s == "a_priori")
