@@ -34,6 +34,7 @@
 #include "survey.hpp"
 #include "survey_read.hpp"
 #include "vehicle.hpp"
+#include "vehicle_read.hpp"
 
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
 #include <stdarg.h>
@@ -112,6 +113,43 @@ static void test_paper_horizontal(void **state)
 	assert_false(r.flagged);
 	assert_near_msg(r.scale, 1.0, 0, "scale");
 	assert_int_equal(r.inputs.size(), 3);
+	// The paper's bearing against the exact heading on its roof: 0.107°
+	// (docs/method.md §6), inside the default 0.2° limit.
+	const Check *hb = nullptr;
+	for (const Check &c : r.checks)
+		if (c.name == "heading_bias")
+			hb = &c;
+	assert_non_null(hb);
+	assert_true(hb->ok);
+	assert_near_msg(hb->items[0].value, -0.107, 0.001, "heading bias");
+	// The same van 2° more out of level, rolled about its long axis: the
+	// bias grows past the limit and the result is flagged.
+	VehicleConfig veh = vehicle_load("etc/vehicle.yaml");
+	Eigen::Vector3d roof[6];
+	const auto ids6 = veh.roof_ids();
+	const auto pts = survey_read("tests/data/solver/paper_survey.csv", 0.075);
+	const Eigen::Matrix3d tilt = rotation_from_angles(deg2rad(2.0), 0, 0);
+	for (int i = 0; i < 6; ++i)
+		for (const SurveyPoint &p : pts)
+			if (p.id == ids6[i])
+				roof[i] = tilt * p.xyz_m;
+	std::vector<CommonObs> obs;
+	for (const CommonPoint &c : r.points) {
+		CommonObs o;
+		o.id = c.id;
+		o.p_S = Eigen::Vector3d(c.scanner[0], c.scanner[1], c.scanner[2]);
+		o.p_T = tilt * Eigen::Vector3d(c.ts[0], c.ts[1], c.ts[2]);
+		o.cov_S = o.cov_T = 1e-6 * Eigen::Matrix3d::Identity();
+		obs.push_back(o);
+	}
+	const SolveResult t = solve_compute(veh, *veh.scanner("rear"), roof, obs, false);
+	for (const Check &c : t.checks)
+		if (c.name == "heading_bias") {
+			print_message("tilted 2 deg: %s\n", c.message.c_str());
+			assert_false(c.ok);
+			assert_true(std::fabs(c.items[0].value) > 0.2);
+		}
+	assert_true(t.flagged);
 }
 
 static void test_paper_scale(void **state)
