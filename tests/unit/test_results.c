@@ -1,15 +1,16 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_results.c — the results log (daemon/results.c) against the
+ * test_results.c — the results log (daemon/results*.c) against the
  * contract of docs/design.md "Results log" and docs/results-log.md: exact
  * bytes of records, RFC 3339 times, one write(2) per record, torn-line
  * fencing, short writes, day rotation, the retry queue under ENOSPC,
  * EBADF and failed syncs, eviction order, and the max-id scan over
  * garbage.  Every line written is checked by a small JSON syntax checker.
  *
- * Like chrony's tests, this includes results.c to reach its statics, with
- * write(2) and fdatasync(2) routed through hooks that can cut a write
- * short or fail a call; everything else is the real system.
+ * Like chrony's tests, this includes the module that writes the files
+ * (results_file.c), with write(2) and fdatasync(2) routed through hooks
+ * that can cut a write short or fail a call; everything else is the real
+ * system.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -34,7 +35,7 @@ ssize_t results_test_write(int fd, const void *buf, size_t n);
 int results_test_fdatasync(int fd);
 #define write results_test_write
 #define fdatasync results_test_fdatasync
-#include "results.c"
+#include "results_file.c"
 #undef write
 #undef fdatasync
 #include "beep.h"
@@ -449,14 +450,14 @@ static void test_format_time(void **state)
 		assert_string_equal(buf, c[i].want);
 	}
 	/* The day of a record is the day of its rounded time. */
-	int64_t sec;
-	long us;
 	struct timespec t = ts(1798761599, 999999600);
-	time_round_us(&t, &sec, &us);
-	assert_int_equal(day_of_sec(sec), 20819);           /* 2027-01-01 */
-	assert_int_equal(day_of_sec(-1), -1);
-	assert_int_equal(day_of_sec(-86400), -1);
-	assert_int_equal(day_of_sec(-86401), -2);
+	assert_int_equal(results_day_of(&t), 20819);        /* 2027-01-01 */
+	t = ts(-1, 0);
+	assert_int_equal(results_day_of(&t), -1);
+	t = ts(-86400, 0);
+	assert_int_equal(results_day_of(&t), -1);
+	t = ts(-86401, 0);
+	assert_int_equal(results_day_of(&t), -2);
 	/* A cut buffer stays a string. */
 	char small[8];
 	t = ts(T0_SEC, 0);
