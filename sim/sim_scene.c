@@ -102,79 +102,74 @@ struct ctx {
 
 #define fail_at(c, n, ...) yw_error(&(c)->d, (n), __VA_ARGS__)
 
-static const char *scalar(const yaml_node_t *n)
+/* ---- values: the walker's readers (yamlwalk.h), with the scene's own
+ * rules on top — a number is a plain scalar (a quoted "3" is a string),
+ * an id is CSV-safe, a point is a list of numbers ---------------------- */
+
+/* key is "section.name": the walker's messages read the same. */
+static void split_key(const char *key, char *where, size_t cap, const char **name)
 {
-	return yw_text(n);
+	const char *dot = strrchr(key, '.');
+	size_t n = dot ? (size_t)(dot - key) : 0;
+	if (n >= cap)
+		n = cap - 1;
+	memcpy(where, key, n);
+	where[n] = '\0';
+	*name = dot ? dot + 1 : key;
 }
 
-/* ---- typed readers: each reports its own error and returns -1 ---------- */
-
-static int get_double(struct ctx *c, const yaml_node_t *n, const char *key, double *out)
+static int get_ranged(struct ctx *c, const yaml_node_t *n, const char *key, double lo, double hi,
+                      double *out)
 {
+	char where[64];
+	const char *name;
+	split_key(key, where, sizeof where, &name);
 	if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) {
 		fail_at(c, n, "%s: expected a number", key);
 		return -1;
 	}
-	const char *s = scalar(n);
-	char *end;
-	errno = 0;
-	double v = strtod(s, &end);
-	if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
-		fail_at(c, n, "%s: '%s' is not a finite number", key, s);
-		return -1;
-	}
-	*out = v;
-	return 0;
+	return yw_double(&c->d, n, where, name, lo, hi, out);
 }
 
-static int get_uint(struct ctx *c, const yaml_node_t *n, const char *key,
-                    unsigned long long max, unsigned long long *out)
+static int get_double(struct ctx *c, const yaml_node_t *n, const char *key, double *out)
 {
+	return get_ranged(c, n, key, -INFINITY, INFINITY, out);
+}
+
+static int get_uint(struct ctx *c, const yaml_node_t *n, const char *key, long min, long max,
+                    unsigned long *out)
+{
+	char where[64];
+	const char *name;
+	long v;
+	split_key(key, where, sizeof where, &name);
 	if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) {
 		fail_at(c, n, "%s: expected an integer", key);
 		return -1;
 	}
-	const char *s = scalar(n);
-	char *end;
-	errno = 0;
-	if (s[0] == '-' || s[0] == '+' || s[0] == '\0') {
-		fail_at(c, n, "%s: '%s' is not an unsigned integer", key, s);
+	if (yw_long(&c->d, n, where, name, min, max, &v) < 0)
 		return -1;
-	}
-	unsigned long long v = strtoull(s, &end, 10);
-	if (*end != '\0' || errno == ERANGE) {
-		fail_at(c, n, "%s: '%s' is not an unsigned integer", key, s);
-		return -1;
-	}
-	if (v > max) {
-		fail_at(c, n, "%s: %llu is above the maximum %llu", key, v, max);
-		return -1;
-	}
-	*out = v;
+	*out = (unsigned long)v;
 	return 0;
 }
 
+/* An id or a name: it ends up in the survey's CSV, so printable ASCII
+ * without blanks or commas. */
 static int get_string(struct ctx *c, const yaml_node_t *n, const char *key, char *dst,
                       size_t cap)
 {
-	if (n->type != YAML_SCALAR_NODE) {
-		fail_at(c, n, "%s: expected a string", key);
+	char where[64];
+	const char *name;
+	split_key(key, where, sizeof where, &name);
+	if (yw_string(&c->d, n, where, name, dst, cap) < 0)
 		return -1;
-	}
-	size_t len = n->data.scalar.length;
-	if (len == 0 || len >= cap) {
-		fail_at(c, n, "%s: length must be 1..%zu characters", key, cap - 1);
-		return -1;
-	}
-	for (size_t i = 0; i < len; i++) {
-		unsigned char ch = n->data.scalar.value[i];
+	for (const char *p = dst; *p; p++) {
+		unsigned char ch = (unsigned char)*p;
 		if (ch < 0x21 || ch > 0x7e || ch == ',') {
 			fail_at(c, n, "%s: only printable ASCII without blanks or commas allowed", key);
 			return -1;
 		}
 	}
-	memcpy(dst, n->data.scalar.value, len);
-	dst[len] = '\0';
 	return 0;
 }
 
@@ -185,16 +180,14 @@ static int get_vec(struct ctx *c, const yaml_node_t *n, const char *key, double 
 		fail_at(c, n, "%s: expected a list of %d numbers", key, count);
 		return -1;
 	}
-	int have = (int)(n->data.sequence.items.top - n->data.sequence.items.start);
-	if (have != count) {
-		fail_at(c, n, "%s: expected %d numbers, found %d", key, count, have);
+	size_t have = yw_count(n);
+	if (have != (size_t)count) {
+		fail_at(c, n, "%s: expected %d numbers, found %zu", key, count, have);
 		return -1;
 	}
-	for (int i = 0; i < count; i++) {
-		yaml_node_t *it = yaml_document_get_node(&c->d.doc, n->data.sequence.items.start[i]);
-		if (get_double(c, it, key, &out[i]) < 0)
+	for (int i = 0; i < count; i++)
+		if (get_double(c, yw_item(&c->d, n, (size_t)i), key, &out[i]) < 0)
 			return -1;
-	}
 	return 0;
 }
 
@@ -237,23 +230,10 @@ static const struct yw_key scanner_keys[] = {
 	K("spot_mrad"), { NULL, 0, NULL }
 };
 
-/* A number in [lo, hi] or an error naming the key. */
-static int get_ranged(struct ctx *c, const yaml_node_t *n, const char *key, double lo, double hi,
-                      double *out)
-{
-	if (get_double(c, n, key, out) < 0)
-		return -1;
-	if (*out < lo || *out > hi) {
-		fail_at(c, n, "%s: must be in [%g, %g]", key, lo, hi);
-		return -1;
-	}
-	return 0;
-}
-
 static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner *sc)
 {
 	const yaml_node_t *v[MAP_MAX_KEYS];
-	unsigned long long u;
+	unsigned long u;
 	if (read_map(c, n, "scanner", scanner_keys, v) < 0)
 		return -1;
 	if (v[SC_NAME] && get_string(c, v[SC_NAME], "scanner.name", sc->name, sizeof sc->name) < 0)
@@ -291,17 +271,15 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 		return -1;
 	}
 	if (v[SC_ECHOES]) {
-		if (get_uint(c, v[SC_ECHOES], "scanner.echoes", LMS5XX_MAX_ECHOES, &u) < 0)
+		if (get_uint(c, v[SC_ECHOES], "scanner.echoes", 1, LMS5XX_MAX_ECHOES, &u) < 0)
 			return -1;
-		if (u < 1) {
-			fail_at(c, v[SC_ECHOES], "scanner.echoes: must be 1..%u", LMS5XX_MAX_ECHOES);
-			return -1;
-		}
 		sc->echoes = (int)u;
 	}
 	if (v[SC_RSSI]) {
 		const yaml_node_t *r = v[SC_RSSI];
-		const char *s = r->type == YAML_SCALAR_NODE ? scalar(r) : "";
+		const char *s = yw_scalar(&c->d, r, "scanner", "rssi");
+		if (!s)
+			return -1;
 		if (strcmp(s, "none") == 0)
 			sc->rssi = SIM_RSSI_NONE;
 		else if (strcmp(s, "8") == 0)
@@ -314,12 +292,8 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 		}
 	}
 	if (v[SC_SIGMA]) {
-		if (get_double(c, v[SC_SIGMA], "scanner.sigma_r_m", &sc->sigma_r_m) < 0)
+		if (get_ranged(c, v[SC_SIGMA], "scanner.sigma_r_m", 0.0, 1.0, &sc->sigma_r_m) < 0)
 			return -1;
-		if (sc->sigma_r_m < 0.0 || sc->sigma_r_m > 1.0) {
-			fail_at(c, v[SC_SIGMA], "scanner.sigma_r_m: must be 0..1 m");
-			return -1;
-		}
 	}
 	if (v[SC_MAXR]) {
 		if (get_double(c, v[SC_MAXR], "scanner.max_range_m", &sc->max_range_m) < 0)
@@ -332,37 +306,37 @@ static int read_scanner(struct ctx *c, const yaml_node_t *n, struct sim_scanner 
 		}
 	}
 	if (v[SC_SERIAL]) {
-		if (get_uint(c, v[SC_SERIAL], "scanner.serial_number", UINT32_MAX, &u) < 0)
+		if (get_uint(c, v[SC_SERIAL], "scanner.serial_number", 0, UINT32_MAX, &u) < 0)
 			return -1;
 		sc->serial_number = (uint32_t)u;
 	}
 	if (v[SC_DEVNO]) {
-		if (get_uint(c, v[SC_DEVNO], "scanner.device_number", UINT16_MAX, &u) < 0)
+		if (get_uint(c, v[SC_DEVNO], "scanner.device_number", 0, UINT16_MAX, &u) < 0)
 			return -1;
 		sc->device_number = (uint16_t)u;
 	}
 	if (v[SC_TGC]) {
-		if (get_uint(c, v[SC_TGC], "scanner.first_telegram_counter", UINT16_MAX, &u) < 0)
+		if (get_uint(c, v[SC_TGC], "scanner.first_telegram_counter", 0, UINT16_MAX, &u) < 0)
 			return -1;
 		sc->first_telegram_counter = (uint16_t)u;
 	}
 	if (v[SC_SCC]) {
-		if (get_uint(c, v[SC_SCC], "scanner.first_scan_counter", UINT16_MAX, &u) < 0)
+		if (get_uint(c, v[SC_SCC], "scanner.first_scan_counter", 0, UINT16_MAX, &u) < 0)
 			return -1;
 		sc->first_scan_counter = (uint16_t)u;
 	}
 	if (v[SC_TICK]) {
-		if (get_uint(c, v[SC_TICK], "scanner.first_tick_us", UINT32_MAX, &u) < 0)
+		if (get_uint(c, v[SC_TICK], "scanner.first_tick_us", 0, UINT32_MAX, &u) < 0)
 			return -1;
 		sc->first_tick_us = (uint32_t)u;
 	}
 	if (v[SC_TXD]) {
-		if (get_uint(c, v[SC_TXD], "scanner.tx_delay_us", 1000000, &u) < 0)
+		if (get_uint(c, v[SC_TXD], "scanner.tx_delay_us", 0, 1000000, &u) < 0)
 			return -1;
 		sc->tx_delay_us = (uint32_t)u;
 	}
 	if (v[SC_JIT]) {
-		if (get_uint(c, v[SC_JIT], "scanner.tx_jitter_us", 100000, &u) < 0)
+		if (get_uint(c, v[SC_JIT], "scanner.tx_jitter_us", 0, 100000, &u) < 0)
 			return -1;
 		if (u > sc->tx_delay_us) {
 			fail_at(c, v[SC_JIT], "scanner.tx_jitter_us: larger than tx_delay_us");
@@ -393,14 +367,13 @@ static int for_each_item(struct ctx *c, const yaml_node_t *n, const char *what, 
 		fail_at(c, n, "%s: expected a list", what);
 		return -1;
 	}
-	unsigned have = (unsigned)(n->data.sequence.items.top - n->data.sequence.items.start);
+	unsigned have = (unsigned)yw_count(n);
 	if (have > max) {
 		fail_at(c, n, "%s: at most %u entries (found %u)", what, max, have);
 		return -1;
 	}
 	for (unsigned i = 0; i < have; i++) {
-		yaml_node_t *it = yaml_document_get_node(&c->d.doc, n->data.sequence.items.start[i]);
-		if (fn(c, it, s, i) < 0)
+		if (fn(c, yw_item(&c->d, n, i), s, i) < 0)
 			return -1;
 	}
 	*count = have;
@@ -477,13 +450,8 @@ static int read_plane(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, 
 	for (int k = 0; k < 3; k++)
 		pl->normal[k] /= len;
 	if (v[3]) {
-		const char *t = v[3]->type == YAML_SCALAR_NODE ? scalar(v[3]) : "";
-		if (strcmp(t, "true") == 0) {
-			pl->transmit = 1;
-		} else if (strcmp(t, "false") != 0) {
-			fail_at(c, v[3], "planes[].transmit: expected true or false");
+		if (yw_bool(&c->d, v[3], "planes[]", "transmit", &pl->transmit) < 0)
 			return -1;
-		}
 	}
 	return 0;
 }
@@ -639,12 +607,8 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 			return -1;
 	}
 	if (v[6]) {
-		if (get_double(c, v[6], "roof.antenna_height_m", &s->antenna_height_m) < 0)
+		if (get_ranged(c, v[6], "roof.antenna_height_m", 0.0, 5.0, &s->antenna_height_m) < 0)
 			return -1;
-		if (s->antenna_height_m < 0.0 || s->antenna_height_m > 5.0) {
-			fail_at(c, v[6], "roof.antenna_height_m: must be 0..5 m");
-			return -1;
-		}
 	}
 	s->has_roof = 1;
 	return 0;
@@ -663,12 +627,8 @@ static int read_ts(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 	    get_vec(c, v[0], "total_station.vehicle_to_ts", s->vehicle_to_ts, 6) < 0)
 		return -1;
 	if (v[1]) {
-		if (get_double(c, v[1], "total_station.sigma_m", &s->ts_sigma_m) < 0)
+		if (get_ranged(c, v[1], "total_station.sigma_m", 0.0, 1.0, &s->ts_sigma_m) < 0)
 			return -1;
-		if (s->ts_sigma_m < 0.0 || s->ts_sigma_m > 1.0) {
-			fail_at(c, v[1], "total_station.sigma_m: must be 0..1 m");
-			return -1;
-		}
 	}
 	s->has_total_station = 1;
 	return 0;

@@ -122,14 +122,14 @@ static void test_errors(void **state)
 	expect_error("scanner:\n  name: x\n", "t.yaml:2:3: scanner: missing required key 'pose'");
 	expect_error("scanner:\n  pose: [1, 2, 3]\n", "t.yaml:2:9: scanner.pose: expected 6 numbers, found 3");
 	expect_error("scanner:\n  pose: [1, 2, x, 4, 5, 6]\n",
-	             "t.yaml:2:16: scanner.pose: 'x' is not a finite number");
+	             "t.yaml:2:16: scanner.pose: 'x' is not a number");
 	expect_error("scanner:\n  pose: [1, 2, \"3\", 4, 5, 6]\n",
 	             "t.yaml:2:16: scanner.pose: expected a number");
 	expect_error("scanner:\n  pose: 5\n", "t.yaml:2:9: scanner.pose: expected a list of 6 numbers");
 	expect_error(MIN "  rssi: 12\n", "t.yaml:3:9: scanner.rssi: expected none, 8 or 16");
-	expect_error(MIN "  echoes: 6\n", "t.yaml:3:11: scanner.echoes: 6 is above the maximum 5");
-	expect_error(MIN "  echoes: 0\n", "t.yaml:3:11: scanner.echoes: must be 1..5");
-	expect_error(MIN "  echoes: -1\n", "t.yaml:3:11: scanner.echoes: '-1' is not an unsigned integer");
+	expect_error(MIN "  echoes: 6\n", "t.yaml:3:11: scanner.echoes: 6 out of range [1, 5]");
+	expect_error(MIN "  echoes: 0\n", "t.yaml:3:11: scanner.echoes: 0 out of range [1, 5]");
+	expect_error(MIN "  echoes: -1\n", "t.yaml:3:11: scanner.echoes: -1 out of range [1, 5]");
 	expect_error(MIN "  frequency_hz: 30\n", "t.yaml:3:17: scanner.frequency_hz: 30 Hz is not one of");
 	expect_error(MIN "  frequency_hz: 100\n", "t.yaml:2:3: scanner.resolution_deg: 0.1667 deg is not offered at 100 Hz");
 	expect_error(MIN "  resolution_deg: 0.3333\n",
@@ -137,12 +137,12 @@ static void test_errors(void **state)
 	expect_error(MIN "  start_deg: 10\n  stop_deg: 10\n", "t.yaml:3:14: scanner: need -5 <= start_deg < stop_deg <= 185");
 	expect_error(MIN "  stop_deg: 190\n", "t.yaml:3:13: scanner: need -5 <= start_deg < stop_deg <= 185");
 	expect_error(MIN "  first_telegram_counter: 65536\n",
-	             "t.yaml:3:27: scanner.first_telegram_counter: 65536 is above the maximum 65535");
+	             "t.yaml:3:27: scanner.first_telegram_counter: 65536 out of range [0, 65535]");
 	expect_error(MIN "  first_tick_us: 4294967296\n",
-	             "t.yaml:3:18: scanner.first_tick_us: 4294967296 is above the maximum 4294967295");
-	expect_error(MIN "  sigma_r_m: -0.1\n", "t.yaml:3:14: scanner.sigma_r_m: must be 0..1 m");
-	expect_error(MIN "  range_scale: 1.2\n", "t.yaml:3:16: scanner.range_scale: must be in [0.9, 1.1]");
-	expect_error(MIN "  dropout_p: -0.1\n", "t.yaml:3:14: scanner.dropout_p: must be in [0, 1]");
+	             "t.yaml:3:18: scanner.first_tick_us: 4294967296 out of range [0, 4294967295]");
+	expect_error(MIN "  sigma_r_m: -0.1\n", "t.yaml:3:14: scanner.sigma_r_m: -0.1 out of range [0, 1]");
+	expect_error(MIN "  range_scale: 1.2\n", "t.yaml:3:16: scanner.range_scale: 1.2 out of range [0.9, 1.1]");
+	expect_error(MIN "  dropout_p: -0.1\n", "t.yaml:3:14: scanner.dropout_p: -0.1 out of range [0, 1]");
 	expect_error(MIN "  tx_delay_us: 100\n  tx_jitter_us: 200\n",
 	             "t.yaml:4:17: scanner.tx_jitter_us: larger than tx_delay_us");
 	expect_error(MIN "spheres:\n  - centre_m: [0, 0, 0]\n", "t.yaml:4:5: spheres[]: missing required key 'id'");
@@ -159,6 +159,10 @@ static void test_errors(void **state)
 	             "t.yaml:4:3: spheres: id 'C3' is also the id of a roof point");
 	expect_error(MIN "spheres:\n  - {id: \"201\", centre_m: [0, 0, 0]}\n",
 	             "t.yaml:4:3: spheres: id '201' is also the id of a feature point");
+	expect_error(MIN "spheres:\n  - {id: \"\", centre_m: [0, 0, 0]}\n",
+	             "t.yaml:4:10: spheres[].id: empty string");
+	expect_error(MIN "planes:\n  - {name: g, point: [0, 0, 0], normal: [0, 0, 1], transmit: maybe}\n",
+	             "t.yaml:4:62: planes[].transmit: 'maybe' must be true or false");
 	expect_error(MIN "planes:\n  - {name: g, point: [0, 0, 0], normal: [0, 0, 0]}\n",
 	             "t.yaml:4:41: planes[].normal: must not be zero");
 	expect_error(MIN "poles:\n  - {name: p, base: [0, 0, 0], radius_m: 0.1}\n",
