@@ -14,6 +14,7 @@
 #include "beep.h"
 #include "log.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/input.h>
@@ -84,6 +85,7 @@ const char *beep_pattern_name(enum beep_pattern p)
 {
 	if ((int)p < 0 || p >= BEEP_N_PATTERNS)
 		return "unknown";
+	assert(patterns[p].name != NULL);   /* every pattern has its row */
 	return patterns[p].name;
 }
 

@@ -13,6 +13,7 @@
 #include "lms5xx.h"
 #include "yamlwalk.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -132,6 +133,7 @@ const char *cfg_beep_pattern_key(enum beep_pattern p)
 {
 	if ((int)p < 0 || p >= BEEP_N_PATTERNS)
 		return NULL;
+	assert(pattern_keys[p] != NULL);   /* every pattern has its key */
 	return pattern_keys[p];
 }
 

@@ -12,6 +12,7 @@
 #include "pipe_state.h"
 #include "cue.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <stddef.h>
@@ -82,6 +83,9 @@ static uint64_t global_id(struct pipe *p, uint32_t local, int create)
 		if (p->idmap[i].local == local)
 			return p->idmap[i].global;
 	uint64_t g = p->ctx->next_id++;
+	/* one entry per locked track, and the tracker holds no more tracks
+	 * than that: a full map would give a fix two ids */
+	assert(!create || p->n_idmap < TRACK_MAX_TRACKS);
 	if (create && p->n_idmap < TRACK_MAX_TRACKS) {
 		p->idmap[p->n_idmap].local = local;
 		p->idmap[p->n_idmap].global = g;
@@ -245,6 +249,7 @@ static void handle_scan(struct pipe *p, const uint8_t *payload, size_t len,
 	detect_scan(&p->dp, s, &p->work, &p->det);
 	p->st.fits += (uint64_t)p->det.n_fits;
 	int n = track_scan(&p->trk, in->mono_s, in->scan_no, &p->det, p->ev, TRACK_MAX_EVENTS);
+	assert(n <= TRACK_MAX_EVENTS);   /* handle_events reads p->ev[0 .. n-1] */
 	if (n > 0)
 		handle_events(p, n, &in->rt, in->mono_s);
 }
@@ -310,6 +315,7 @@ void pipe_feed(struct pipe *p, const uint8_t *data, size_t n, double now_mono_s,
 void pipe_restart(struct pipe *p, const struct timespec *now_rt, double now_mono_s)
 {
 	int n = track_finish(&p->trk, p->ev, TRACK_MAX_EVENTS);
+	assert(n <= TRACK_MAX_EVENTS);
 	if (n > 0)
 		handle_events(p, n, now_rt, now_mono_s);
 	p->n_idmap = 0;

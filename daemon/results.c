@@ -14,6 +14,7 @@
  * inside it).
  */
 #include "results_int.h"
+#include "config.h"
 #include "log.h"
 
 #include <errno.h>
@@ -28,6 +29,8 @@
  * wait: often enough that a freed disk is used within a scan or two of
  * the operator's next move, rare enough that a dead disk costs nothing. */
 #define RESULTS_RETRY_S 0.25
+
+_Static_assert(RESULTS_SCANNER_MAX > CFG_NAME_MAX, "a queued record keeps its scanner's whole name");
 
 double results_mono_s(void)
 {

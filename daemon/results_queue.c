@@ -11,10 +11,13 @@
 #include "cue.h"
 #include "log.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
+
+_Static_assert(RESULTS_QUEUE_LEN <= UINT16_MAX + 1, "order[] and free_list[] hold slot numbers as uint16_t");
 
 /* The record is durable: a locked one now gets its tone.  late: it
  * waited in the queue (the operator heard "not saved" before). */
@@ -108,6 +111,8 @@ static struct results_slot *queue_push(struct results *r, const struct results_s
 {
 	if (r->n_free == 0)
 		queue_evict(r);
+	/* every slot is either queued or free; eviction freed one */
+	assert(r->n_free > 0 && r->q_n + r->n_free == RESULTS_QUEUE_LEN);
 	uint16_t i = r->free_list[--r->n_free];
 	struct results_slot *s = &r->slot[i];
 	s->len = rec->len;

@@ -15,6 +15,8 @@
 #include <stddef.h>
 #include <string.h>
 
+_Static_assert(LMD_MAX_POINTS <= UINT16_MAX, "a channel's count is a uint16 on the wire");
+
 #define LMD_PREFIX_LEN 16   /* "sSN LMDscandata " / "sRA LMDscandata " */
 
 static const char PREFIX_SSN[] = "sSN LMDscandata ";

@@ -12,27 +12,36 @@
  * LMS531, LMS5xx Lite (docs/cola-b.md §2.3, REC-0302). */
 static const char *const ident_prefixes[] = { "LMS5" };
 
+/* The field of view and the finest step, in the telegram's 1/10000°:
+ * together they are LMS5XX_MAX_POINTS, which sizes arrays. */
+#define FOV_START_1E4DEG   (-50000)
+#define FOV_STOP_1E4DEG    1850000
+#define FINEST_STEP_1E4DEG 1667
+_Static_assert((FOV_STOP_1E4DEG - FOV_START_1E4DEG + FINEST_STEP_1E4DEG / 2) / FINEST_STEP_1E4DEG + 1
+               == LMS5XX_MAX_POINTS,
+               "LMS5XX_MAX_POINTS is the field of view at the finest step, as the device counts");
+
 /* docs/cola-b.md §4 item 2.  The full table is not public; these are the
  * pairs of the operating instructions' table, 25 Hz / 0.1667° confirmed by
  * a recording and 100 Hz / 0.6667° by a device.  The device keeps the last
  * word through its status byte: the daemon only refuses at start what the
  * device would refuse anyway. */
 static const struct lms5xx_mode modes[] = {
-	{ 2500, 1667 }, { 2500, 2500 }, { 2500, 5000 }, { 2500, 10000 },
+	{ 2500, FINEST_STEP_1E4DEG }, { 2500, 2500 }, { 2500, 5000 }, { 2500, 10000 },
 	{ 3500, 2500 }, { 3500, 5000 },
 	{ 5000, 3333 }, { 5000, 5000 }, { 5000, 10000 },
 	{ 7500, 5000 }, { 7500, 10000 },
 	{ 10000, 6667 }, { 10000, 10000 },
 };
 
-static const uint16_t known_steps[] = { 1667, 2500, 3333, 5000, 6667, 7500, 10000 };
+static const uint16_t known_steps[] = { FINEST_STEP_1E4DEG, 2500, 3333, 5000, 6667, 7500, 10000 };
 
 const struct lms5xx_model lms5xx = {
 	.family = "LMS5xx",
 	.ident_prefixes = ident_prefixes,
 	.n_ident_prefixes = sizeof ident_prefixes / sizeof ident_prefixes[0],
-	.fov_start_1e4deg = -50000,
-	.fov_stop_1e4deg = 1850000,
+	.fov_start_1e4deg = FOV_START_1E4DEG,
+	.fov_stop_1e4deg = FOV_STOP_1E4DEG,
 	.max_points = LMS5XX_MAX_POINTS,
 	.modes = modes,
 	.n_modes = sizeof modes / sizeof modes[0],

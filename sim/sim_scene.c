@@ -84,6 +84,7 @@
 #include "lms5xx.h"
 #include "yamlwalk.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -739,6 +740,11 @@ int sim_scene_parse(const char *name, const char *text, size_t len, struct sim_s
 	}
 	yw_unload(&c.d);
 	if (rc == 0) {
+		/* What the scan builder relies on once the scene is valid: a
+		 * scan line fits a telegram, and every echo has its channel. */
+		assert(sim_beam_count(s->scanner.start_deg, s->scanner.stop_deg, s->scanner.resolution_deg) <=
+		       LMS5XX_MAX_POINTS);
+		assert(s->scanner.echoes >= 1 && s->scanner.echoes <= LMS5XX_MAX_ECHOES);
 		sim_pose_from6(&s->scanner.vehicle_T_scanner, s->scanner.pose);
 		sim_pose_from6(&s->ts_T_vehicle, s->vehicle_to_ts);
 	}
