@@ -777,17 +777,33 @@ Eigen::MatrixXd NetworkResult::covariance(const std::vector<std::string> &ids) c
 	return cov_scale * c;
 }
 
-NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
-			     const std::vector<KnownPoint> &known, const NetworkOptions &opt)
+namespace {
+
+// The network before its first iteration: points, the datum, clusters,
+// faces, approximate values, parameters and the readings' a priori sigmas.
+struct PreparedNet {
+	Net n;
+	Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+	std::string datum, inst_note;
+	std::vector<int> obs_point;
+	double centring = 0;
+};
+
+void prepare_net(const RawSurvey &sv, const InstrumentModel &inst, const std::vector<KnownPoint> &known,
+		 const NetworkOptions &opt, PreparedNet *pn)
 {
+	Net &n = pn->n;
+	Eigen::Vector3d &origin = pn->origin;
+	std::string &datum = pn->datum;
+	std::vector<int> &obs_point = pn->obs_point;
+
 	if (sv.obs.empty())
 		throw InputError("network: no readings");
-	Net n;
 	n.sv = &sv;
 	const size_t ns = sv.setups.size();
 	// Points in first-seen order, a set-up's station before its readings.
 	n.station.assign(ns, -1);
-	std::vector<int> obs_point(sv.obs.size());
+	obs_point.assign(sv.obs.size(), 0);
 	auto station_point = [&](size_t s) {
 		if (n.station[s] < 0)
 			n.station[s] = n.point(sv.setups[s].station_id.empty()
@@ -813,7 +829,6 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 
 	// Computed relative to a known point or station: on a national grid
 	// (N 5 400 000 m) a step of 1e-10 m is below the spacing of doubles.
-	Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 	{
 		bool set = false;
 		for (const KnownPoint &k : known)
@@ -828,7 +843,6 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 			}
 	}
 	// The datum.
-	std::string datum;
 	int nfixed = 0;
 	for (const KnownPoint &k : known) {
 		auto it = n.index.find(k.id);
@@ -926,7 +940,7 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 		}
 	}
 	approximate(n);
-	const std::string inst_note = choose_instrument_errors(n, opt.instrument_errors);
+	pn->inst_note = choose_instrument_errors(n, opt.instrument_errors);
 	assign_parameters(n);
 
 	// A priori sigmas from the rough geometry.
@@ -938,7 +952,23 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 		if (!(n.sigma[i] > 0))
 			input_fail(o.file, o.line, obs_kind_name(o.kind), "reading with no positive sigma");
 	}
-	const double centring = inst.from_instrument ? inst.centring_m : 0.0;
+	pn->centring = inst.from_instrument ? inst.centring_m : 0.0;
+}
+
+}  // namespace
+
+NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
+			     const std::vector<KnownPoint> &known, const NetworkOptions &opt)
+{
+	PreparedNet pn;
+	prepare_net(sv, inst, known, opt, &pn);
+	Net &n = pn.n;
+	const Eigen::Vector3d &origin = pn.origin;
+	const std::string &datum = pn.datum, &inst_note = pn.inst_note;
+	const std::vector<int> &obs_point = pn.obs_point;
+	const double centring = pn.centring;
+	const size_t ns = sv.setups.size(), np = n.ids.size();
+	std::vector<bool> &face2 = n.face2;
 
 	NetworkResult res;
 	res.obs.resize(sv.obs.size());
@@ -1087,6 +1117,32 @@ NetworkResult network_adjust(const RawSurvey &sv, const InstrumentModel &inst,
 			r.sigma_orientation_rad = std::sqrt(std::max(0.0, res.cov_scale * so.q_core(n.omega_at[s], n.omega_at[s])));
 	}
 	return res;
+}
+
+double network_weighted_sum(const RawSurvey &sv, const InstrumentModel &inst, const std::vector<KnownPoint> &known,
+			    const NetworkOptions &opt, const std::map<std::string, Eigen::Vector3d> &points,
+			    const std::vector<double> &orientation_rad)
+{
+	NetworkOptions perfect = opt;
+	perfect.instrument_errors = false;
+	PreparedNet pn;
+	prepare_net(sv, inst, known, perfect, &pn);
+	Net &n = pn.n;
+	for (const auto &kv : points) {
+		auto it = n.index.find(kv.first);
+		if (it != n.index.end() && !n.fixed[(size_t)it->second])
+			n.xyz[(size_t)it->second] = kv.second - pn.origin;
+	}
+	for (size_t s = 0; s < orientation_rad.size() && s < n.omega.size(); ++s)
+		if (!n.omega_fixed[s])
+			n.omega[s] = orientation_rad[s];
+	double vtpv = 0;
+	for (const Cluster &c : n.clusters) {
+		const ClusterEq e = cluster_eq(n, c, pn.centring, n.face2);
+		if (!e.rows.empty())
+			vtpv += e.l.dot(e.p * e.l);
+	}
+	return vtpv;
 }
 
 NetworkSummary network_summary(const RawSurvey &sv, const NetworkResult &net)

@@ -23,6 +23,7 @@
 // derivative with respect to the target), never independent noise.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,16 @@ double network_predict(ObsKind k, bool face2, const Eigen::Vector3d &instrument_
 		       const Eigen::Vector3d &target_m, double orientation_rad,
 		       Eigen::RowVector3d *d_target, double *d_orientation,
 		       const double *instrument_rad = nullptr, Eigen::RowVector3d *d_instrument = nullptr);
+
+// vᵀPv of the readings (no rejections, a perfect instrument) with the
+// points at the given coordinates (ids not given keep their approximate
+// values) and the set-ups at the given orientations (rad): how far another
+// program's solution is from this adjustment's minimum under the same
+// weights (tests/data/network).
+double network_weighted_sum(const RawSurvey &survey, const InstrumentModel &inst,
+			    const std::vector<KnownPoint> &known, const NetworkOptions &opt,
+			    const std::map<std::string, Eigen::Vector3d> &points,
+			    const std::vector<double> &orientation_rad);
 
 // The result as reported and stored (result.hpp): degrees for angles.
 NetworkSummary network_summary(const RawSurvey &survey, const NetworkResult &net);

@@ -444,24 +444,35 @@ static GamaRef read_ref(const std::string &path)
 	return r;
 }
 
+struct GamaCase {
+	std::vector<KnownPoint> known;
+	InstrumentModel im;
+	NetworkOptions no;
+};
+
+static GamaCase gama_case(const std::string &known_csv, double centring_mm, bool snooping)
+{
+	const std::string D = "tests/data/network/";
+	GamaCase g;
+	for (const SurveyPoint &p : xyz_csv_parse(D + known_csv, read_text_file(D + known_csv)))
+		g.known.push_back({p.id, p.xyz_m});
+	g.im.from_instrument = true;
+	g.im.sigma_hz_rad = g.im.sigma_v_rad = deg2rad(1.0 / 3600);
+	g.im.sigma_d_m = 0.001;
+	g.im.sigma_d_ppm = 1.5;
+	g.im.centring_m = centring_mm * 1e-3;
+	g.no.snooping = snooping;
+	g.no.instrument_errors = false;   // GaMa's model: a perfect instrument
+	return g;
+}
+
 static NetworkResult adjust_case(const std::string &survey, const std::string &known_csv, double centring_mm,
 				 bool snooping, RawSurvey *raw)
 {
 	const std::string D = "tests/data/network/";
 	survey_parse(D + survey, read_text_file(D + survey), 0.075, nullptr, CsvDialect(), raw);
-	std::vector<KnownPoint> known;
-	for (const SurveyPoint &p : xyz_csv_parse(D + known_csv, read_text_file(D + known_csv)))
-		known.push_back({p.id, p.xyz_m});
-	InstrumentModel im;
-	im.from_instrument = true;
-	im.sigma_hz_rad = im.sigma_v_rad = deg2rad(1.0 / 3600);
-	im.sigma_d_m = 0.001;
-	im.sigma_d_ppm = 1.5;
-	im.centring_m = centring_mm * 1e-3;
-	NetworkOptions no;
-	no.snooping = snooping;
-	no.instrument_errors = false;   // GaMa's model: a perfect instrument
-	return network_adjust(*raw, im, known, no);
+	const GamaCase g = gama_case(known_csv, centring_mm, snooping);
+	return network_adjust(*raw, g.im, g.known, g.no);
 }
 
 static void test_against_gama(void **state)
@@ -534,6 +545,29 @@ static void test_against_gama(void **state)
 			// whitened observations, README.md), so neither is compared.
 			assert_true(dx < 2e-5);
 		}
+		// Where the two differ, this adjustment is the least-squares
+		// minimum under the very weights GaMa was given: vᵀPv at GaMa's
+		// coordinates and orientations is not below ours, and above it by
+		// what a shift of a few hundredths of a sigma costs.
+		std::map<std::string, Eigen::Vector3d> at;
+		for (const auto &kv : ref.points)
+			at[kv.first] = Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]);
+		std::vector<double> om(net.setups.size(), 0.0);
+		for (const auto &o : ref.omega)
+			om[(size_t)o[0] - 1] = o[1];
+		const GamaCase g = gama_case(c.known, c.centring_mm, false);
+		const double ours = net.sigma0 * net.sigma0 * net.redundancy;
+		std::map<std::string, Eigen::Vector3d> mine;
+		for (const NetPoint &p : net.points)
+			mine[p.id] = p.xyz_m;
+		std::vector<double> my_om;
+		for (const NetSetupResult &su : net.setups)
+			my_om.push_back(su.orientation_rad);
+		assert_near(network_weighted_sum(raw, g.im, g.known, g.no, mine, my_om), ours, 1e-9 * ours, "our vTPv");
+		const double theirs = network_weighted_sum(raw, g.im, g.known, g.no, at, om);
+		print_message("  vTPv at gama-local's solution %.6f, at ours %.6f\n", theirs, ours);
+		assert_true(theirs >= ours - 1e-6);
+		assert_true(theirs - ours < 0.02);
 	}
 	// With data snooping, case 4's two blunders go, named by line: the 20″
 	// direction to 203 from R and the 5 mm distance to C2 from L.
