@@ -59,6 +59,22 @@ NetworkResult survey_network(const RawSurvey &raw, const VehicleConfig &veh,
 	NetworkOptions no;
 	no.a_posteriori = veh.a_posteriori;
 	NetworkResult net = network_adjust(raw, veh.instrument, known, no);
+	// Not tied to the points given as coordinates: the network's frame is
+	// its first set-up's, theirs their own.  Only the same frame when those
+	// coordinates were computed from that set-up (station 0, orientation 0).
+	bool tied = !known.empty();
+	for (const RawSetup &su : raw.setups)
+		tied = tied || su.station_known;
+	if (!tied && warnings) {
+		size_t loose = 0;
+		for (const auto &kv : *survey)
+			loose += kv.second.unusable.empty() && !observed.count(kv.first);
+		if (loose)
+			warnings->push_back("survey network: no point given as coordinates is read by the raw readings, so "
+					    "the network's frame is its first set-up's (station at 0, orientation 0); the " +
+					    std::to_string(loose) + " point(s) given as coordinates are taken in that frame as "
+					    "they are: read at least two of them from the set-ups, or give the station");
+	}
 	if (warnings)
 		for (const std::string &n : net.notes)
 			warnings->push_back("survey network: " + n);

@@ -656,6 +656,27 @@ static void test_solve_from_raw_files(void **state)
 	assert_contains(text.str(), "rejected: tests/data/network/case4.gsi:78: hz of point 203");
 	assert_contains(text.str(), "survey_sigma0");
 	assert_contains(report_network_html(blunder.network), "hz (rejected)");
+
+	// The same readings without the control marks, beside a file of
+	// coordinates none of them reads: two frames, said in a warning.
+	const std::string loose = write_temp("id,x,y,z\nX1,100,200,3\n");
+	SolveOptions o;
+	o.vehicle_path = "etc/demo/vehicle.yaml";
+	o.scanner = "rear";
+	o.survey_paths = {"tests/data/network/case2.gsi", loose};
+	o.points_path = write_temp(pts);
+	std::vector<std::string> warn;
+	try {
+		solve_from_files(o, &warn);
+	} catch (const InputError &) {
+		// the solve itself may refuse the geometry; the warning came first
+	}
+	unlink(loose.c_str());
+	unlink(o.points_path.c_str());
+	std::string all;
+	for (const std::string &w : warn)
+		all += w + "\n";
+	assert_contains(all, "no point given as coordinates is read by the raw readings");
 }
 
 // ---- into the calibration
