@@ -13,13 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cloud_args.hpp"
-#include "export.hpp"
 #include "frames.hpp"
 #include "ground.hpp"
 #include "ground_report.hpp"
 #include "recording.hpp"
 #include "report_text.hpp"
 #include "result.hpp"
+#include "rigid.hpp"
 #include "store.hpp"
 #include "surfaces.hpp"
 
@@ -193,8 +193,9 @@ int cmd_ground(int argc, char **argv)
 		SurfaceScanner s;
 		s.name = scanners[i].name;
 		s.points_vehicle = &all_points[i];
-		s.origin_vehicle = Eigen::Vector3d(pose.x_m, pose.y_m, pose.z_m);
-		s.scan_normal = pose_rotation(pose) * Eigen::Vector3d::UnitY();   // the beams lie in scanner y = 0
+		const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(pose);
+		s.origin_vehicle = vehicle_T_scanner.translation();
+		s.scan_normal = vehicle_T_scanner.rotation() * Eigen::Vector3d::UnitY();   // the beams lie in scanner y = 0
 		surf_in.push_back(s);
 	}
 	SurfaceReport srep;
@@ -217,7 +218,7 @@ int cmd_ground(int argc, char **argv)
 			GroundProfile p = ground_profile_make(scanners[i], rep.scanners[i].ok);
 			const Pose &pose = c.sources[i].pose;
 			p.have_origin = true;
-			p.origin_vehicle = Eigen::Vector3d(pose.x_m, pose.y_m, pose.z_m);
+			p.origin_vehicle = Rigid3d::from_pose(pose).translation();
 			profiles.push_back(std::move(p));
 			report_inputs.push_back({c.sources[i].name, c.sources[i].path, c.sources[i].pose_from,
 			                         inputs[i]["scans_used"].get<std::uint64_t>(),

@@ -14,6 +14,7 @@
 
 #include "error.hpp"
 #include "frames.hpp"
+#include "rigid.hpp"
 
 namespace lmscal {
 
@@ -43,16 +44,6 @@ constexpr int kMaxPasses = 8;
 double weighed(const Pose &sigma, int k, double lever_m)
 {
 	return k < 3 ? pose_param(sigma, k) : deg2rad(pose_param(sigma, k)) * lever_m;
-}
-
-Eigen::Matrix3d R_VS_of(const Pose &e)
-{
-	return rotation_from_angles(deg2rad(e.alpha_deg), deg2rad(e.beta_deg), deg2rad(e.gamma_deg));
-}
-
-Eigen::Vector3d t_VS_of(const Pose &e)
-{
-	return Eigen::Vector3d(e.x_m, e.y_m, e.z_m);
 }
 
 // Telegram angle of the in-plane direction of (x, z), in the fan's range
@@ -189,13 +180,13 @@ Eigen::Vector3d plan_scanner_to_ts(const PlanSetup &setup, const Eigen::Vector3d
 {
 	const VehicleFrame vf = vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m,
 							setup.veh.heading);
-	const Eigen::Vector3d p_V = t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
+	const Eigen::Vector3d p_V = Rigid3d::from_pose(setup.extrinsics) * p_S;
 	return vf.O + vf.R_TC * p_V;
 }
 
 Eigen::Vector3d plan_scanner_to_vehicle(const PlanSetup &setup, const Eigen::Vector3d &p_S)
 {
-	return t_VS_of(setup.extrinsics) + R_VS_of(setup.extrinsics) * p_S;
+	return Rigid3d::from_pose(setup.extrinsics) * p_S;
 }
 
 double plan_height_above_ground(const PlanSetup &setup, const Eigen::Vector3d &p_S)
@@ -208,12 +199,13 @@ std::vector<Eigen::Vector3d> plan_stations(const PlanSetup &setup)
 	const VehicleFrame vf = vehicle_frame_from_roof(setup.roof_T, setup.veh.antenna_height_m,
 							setup.veh.heading);
 	// Around the roof and the scanner: they are what every set-up must see.
-	Eigen::Vector3d c = t_VS_of(setup.extrinsics);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(setup.extrinsics);
+	Eigen::Vector3d c = vehicle_T_scanner.translation();
 	for (int i = 0; i < 6; ++i)
 		c += vf.R_TC.transpose() * (setup.roof_T[i] - vf.O);
 	c /= 7.0;
 	const double z = std::isfinite(setup.ground_z_m) ? setup.ground_z_m + setup.survey.instrument_height_m
-							 : t_VS_of(setup.extrinsics)(2);
+							 : vehicle_T_scanner.translation()(2);
 	return plan_survey_stations(setup.survey, vf.R_TC, vf.O, c, z);
 }
 
@@ -386,7 +378,7 @@ std::string explain(const PlanSetup &setup, const std::vector<CommonObs> &obs, c
 			d.normalize();
 			int dj = 0;
 			d.cwiseAbs().maxCoeff(&dj);
-			const Eigen::Vector3d d_V = R_VS_of(setup.extrinsics) * d;
+			const Eigen::Vector3d d_V = Rigid3d::from_pose(setup.extrinsics).rotation() * d;
 			where = std::string("along the scanner's ") + axis_name(dj) +
 				(std::fabs(d_V(2)) > 0.7 ? " (at different heights)" : " (farther apart sideways)");
 		} else {

@@ -15,6 +15,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "match.hpp"
+#include "rigid.hpp"
 #include "plan.hpp"
 #include "stats.hpp"
 #include "survey.hpp"
@@ -69,14 +70,7 @@ Vec6 extrinsics_of(const Vec18 &roof, const Vec6 &th, const VehicleConfig &veh)
 
 Pose to_pose(const Vec6 &v)
 {
-	Pose p;
-	p.x_m = v(0);
-	p.y_m = v(1);
-	p.z_m = v(2);
-	p.alpha_deg = wrap360(rad2deg(v(3)));
-	p.beta_deg = wrap360(rad2deg(v(4)));
-	p.gamma_deg = wrap360(rad2deg(v(5)));
-	return p;
+	return pose_from_angles(v.head<3>(), v.tail<3>());
 }
 
 Pose to_sigma(const Eigen::MatrixXd &cov6)

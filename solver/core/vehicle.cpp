@@ -10,6 +10,7 @@
 #include "error.hpp"
 #include "frames.hpp"
 #include "repeat.hpp"
+#include "rigid.hpp"
 
 namespace lmscal {
 
@@ -130,22 +131,12 @@ RoofMeasured roof_measure(const Eigen::Vector3d roof_T[6])
 	return m;
 }
 
-namespace {
-
-Eigen::Matrix3d rotation_of(const Pose &p)
-{
-	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
-}
-
-}  // namespace
-
 VehicleScene vehicle_scene(const SolveResult &r)
 {
 	VehicleScene s;
-	const Eigen::Matrix3d R_vt = rotation_of(r.vehicle_to_ts.value);
-	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m, r.vehicle_to_ts.value.z_m);
-	// p_vehicle = R_vtᵀ·(p_ts − t_vt), the inverse of vehicle -> TS.
-	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return Eigen::Vector3d(R_vt.transpose() * (p_ts - t_vt)); };
+	// The inverse of vehicle -> TS.
+	const Rigid3d vehicle_T_ts = Rigid3d::from_pose(r.vehicle_to_ts.value).inverse();
+	auto to_vehicle = [&](const Eigen::Vector3d &p_ts) { return vehicle_T_ts * p_ts; };
 	for (const auto &kv : r.roof_ts)
 		if (kv.second.size() == 3)
 			s.roof.push_back({kv.first, to_vehicle(Eigen::Vector3d(kv.second[0], kv.second[1], kv.second[2]))});
@@ -155,10 +146,11 @@ VehicleScene vehicle_scene(const SolveResult &r)
 		for (const Residual &e : r.residuals)
 			if (e.id == c.id)
 				d_ts = Eigen::Vector3d(e.dx_mm, e.dy_mm, e.dz_mm) / 1000.0;
-		s.residual_m.push_back(R_vt.transpose() * d_ts);
+		s.residual_m.push_back(vehicle_T_ts.rotation() * d_ts);
 	}
-	s.scanner_origin = Eigen::Vector3d(r.extrinsics.value.x_m, r.extrinsics.value.y_m, r.extrinsics.value.z_m);
-	s.scanner_axes = rotation_of(r.extrinsics.value);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(r.extrinsics.value);
+	s.scanner_origin = vehicle_T_scanner.translation();
+	s.scanner_axes = vehicle_T_scanner.rotation();
 	auto it = r.settings.find("sphere_radius_m");
 	if (it != r.settings.end() && std::isfinite(it->second) && it->second > 0)
 		s.sphere_radius_m = it->second;

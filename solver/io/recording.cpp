@@ -14,7 +14,6 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "frames.hpp"
 #include "ply.hpp"
 #include "store.hpp"
 
@@ -187,12 +186,10 @@ int RecordingReader::next(std::string *err)
 
 // ---- beam tables ------------------------------------------------------------
 
-BeamTable::BeamTable(const Pose &p)
+BeamTable::BeamTable(const Pose &p) : vehicle_T_scanner_(Rigid3d::from_pose(p))
 {
-	R_ = rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
-	t_d_ = Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
 	for (int i = 0; i < 3; ++i)
-		t_[i] = float(t_d_(i));
+		t_[i] = float(vehicle_T_scanner_.translation()(i));
 }
 
 const float *BeamTable::directions(std::int32_t start, std::uint16_t step, std::uint16_t count)
@@ -208,7 +205,7 @@ const float *BeamTable::directions(std::int32_t start, std::uint16_t step, std::
 	l.dir.resize(std::size_t(count) * 3 + 3);   // +3: never empty, even for count 0
 	for (unsigned i = 0; i < count; ++i) {
 		double angle_deg = (double(start) + double(i) * double(step)) * 1e-4;
-		Eigen::Vector3d d = R_ * scanner_point_from_polar(1.0, angle_deg);
+		Eigen::Vector3d d = vehicle_T_scanner_.rotation() * scanner_point_from_polar(1.0, angle_deg);
 		l.dir[3 * i + 0] = float(d.x());
 		l.dir[3 * i + 1] = float(d.y());
 		l.dir[3 * i + 2] = float(d.z());

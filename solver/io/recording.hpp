@@ -18,6 +18,7 @@
 #include <Eigen/Dense>
 
 #include "result.hpp"
+#include "rigid.hpp"
 
 // lmd.h declares a function lmd_channel() beside struct lmd_channel; in C++
 // the function hides the struct's name (write `struct lmd_channel`), which
@@ -111,8 +112,8 @@ public:
 	const float *directions(std::int32_t start_1e4deg, std::uint16_t step_1e4deg,
 	                        std::uint16_t count);
 	const float *translation() const { return t_; }
-	const Eigen::Matrix3d &rotation() const { return R_; }
-	const Eigen::Vector3d &translation_d() const { return t_d_; }
+	const Eigen::Matrix3d &rotation() const { return vehicle_T_scanner_.rotation(); }
+	const Eigen::Vector3d &translation_d() const { return vehicle_T_scanner_.translation(); }
 
 private:
 	struct Layout {
@@ -121,8 +122,7 @@ private:
 		std::vector<float> dir;
 	};
 	static constexpr std::size_t kLayouts = 4;   // interlaced: up to 4 per sequence
-	Eigen::Matrix3d R_;
-	Eigen::Vector3d t_d_;
+	Rigid3d vehicle_T_scanner_;
 	float t_[3];
 	Layout cache_[kLayouts];
 	std::size_t next_slot_ = 0;

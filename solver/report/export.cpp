@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // export.cpp — the extrinsics in YAML, JSON, matrix, URDF and ROS 2 forms.
-// The conversion to roll-pitch-yaw is explained in
-// export.hpp and docs/store.md.
+// The conversion to roll-pitch-yaw is explained in rigid.hpp and
+// docs/store.md.
 #include "export.hpp"
 
 #include <cctype>
@@ -12,66 +12,10 @@
 
 #include "frames.hpp"
 #include "result_json.hpp"
+#include "rigid.hpp"
 #include "store.hpp"
 
 namespace lmscal {
-
-Eigen::Matrix3d pose_rotation(const Pose &p)
-{
-	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
-}
-
-Eigen::Matrix4d pose_matrix(const Pose &p)
-{
-	Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-	T.topLeftCorner<3, 3>() = pose_rotation(p);
-	T(0, 3) = p.x_m;
-	T(1, 3) = p.y_m;
-	T(2, 3) = p.z_m;
-	return T;
-}
-
-Eigen::Matrix3d rotation_from_rpy(double roll_rad, double pitch_rad, double yaw_rad)
-{
-	return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
-		Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
-		Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
-		.toRotationMatrix();
-}
-
-// With R = Rz(y)·Ry(p)·Rx(r):
-//   R(2,0) = −sin p,  R(0,0) = cos y cos p,  R(1,0) = sin y cos p,
-//   R(2,1) = cos p sin r,  R(2,2) = cos p cos r.
-// Pitch comes from atan2 rather than asin, which loses half its digits near
-// ±90°.  When cos p vanishes, R(1,1) = cos r and R(1,2) = −sin r once yaw is
-// set to 0.
-Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d &R)
-{
-	const double cp = std::hypot(R(0, 0), R(1, 0));
-	const double pitch = std::atan2(-R(2, 0), cp);
-	// Below this cos p the first-column terms are rounding noise.
-	const double kGimbal = 1e-12;
-	if (cp < kGimbal)
-		return Eigen::Vector3d(std::atan2(-R(1, 2), R(1, 1)), pitch, 0.0);
-	return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0)));
-}
-
-Eigen::Vector4d quaternion_from_rotation(const Eigen::Matrix3d &R)
-{
-	// Eigen's quaternion is Hamilton's (q·v·q* rotates v actively), the one
-	// ROS and URDF tools use; its matrix conversion picks the largest
-	// diagonal term first, so no branch loses digits.
-	Eigen::Quaterniond q(R);
-	q.normalize();
-	if (q.w() < 0 || (q.w() == 0 && (q.x() < 0 || (q.x() == 0 && (q.y() < 0 || (q.y() == 0 && q.z() < 0))))))
-		q.coeffs() = -q.coeffs();
-	return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-}
-
-Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d &xyzw)
-{
-	return Eigen::Quaterniond(xyzw[3], xyzw[0], xyzw[1], xyzw[2]).normalized().toRotationMatrix();
-}
 
 ExportFormat export_format_parse(const std::string &name)
 {
@@ -131,8 +75,9 @@ void check_frame_name(const std::string &f)
 std::string yaml_text(const SolveResult &r, const std::string &parent, const std::string &child)
 {
 	const Pose &v = r.extrinsics.value, &s = r.extrinsics.sigma;
-	const Eigen::Matrix3d R = pose_rotation(v);
-	const Eigen::Vector3d rpy = rpy_from_rotation(R);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(v);
+	const Eigen::Matrix3d &R = vehicle_T_scanner.rotation();
+	const Eigen::Vector3d rpy = vehicle_T_scanner.rpy();
 	std::string y;
 	y += "# lmscal extrinsics, scanner -> vehicle: p_" + parent + " = t + R * p_" + child + "\n";
 	y += "# R = R3(gamma)*R2(beta)*R1(alpha) (docs/method.md section 3) = Rz(yaw)*Ry(pitch)*Rx(roll)\n";
@@ -149,7 +94,7 @@ std::string yaml_text(const SolveResult &r, const std::string &parent, const std
 	     ", z_m: " + num_or_null(s.z_m) + ", alpha_deg: " + num_or_null(s.alpha_deg) +
 	     ", beta_deg: " + num_or_null(s.beta_deg) + ", gamma_deg: " + num_or_null(s.gamma_deg) + "}\n";
 	y += "rpy_rad: {roll: " + num(rpy[0]) + ", pitch: " + num(rpy[1]) + ", yaw: " + num(rpy[2]) + "}\n";
-	const Eigen::Vector4d q = quaternion_from_rotation(R);
+	const Eigen::Vector4d q = vehicle_T_scanner.quaternion();
 	y += "quaternion: {x: " + num(q[0]) + ", y: " + num(q[1]) + ", z: " + num(q[2]) + ", w: " + num(q[3]) +
 	     "}   # Hamilton, ROS order\n";
 	y += "rotation:\n";
@@ -160,8 +105,9 @@ std::string yaml_text(const SolveResult &r, const std::string &parent, const std
 
 std::string json_text(const SolveResult &r, const std::string &parent, const std::string &child)
 {
-	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
-	const Eigen::Vector3d rpy = rpy_from_rotation(T.topLeftCorner<3, 3>());
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(r.extrinsics.value);
+	const Eigen::Matrix4d T = vehicle_T_scanner.matrix();
+	const Eigen::Vector3d rpy = vehicle_T_scanner.rpy();
 	nlohmann::json j;
 	j["scanner"] = r.scanner;
 	j["version"] = r.version;
@@ -175,14 +121,14 @@ std::string json_text(const SolveResult &r, const std::string &parent, const std
 		m.push_back({T(i, 0), T(i, 1), T(i, 2), T(i, 3)});
 	j["matrix"] = m;
 	j["rpy"] = {{"roll", rpy[0]}, {"pitch", rpy[1]}, {"yaw", rpy[2]}};
-	const Eigen::Vector4d q = quaternion_from_rotation(T.topLeftCorner<3, 3>());
+	const Eigen::Vector4d q = vehicle_T_scanner.quaternion();
 	j["quaternion"] = {{"x", q[0]}, {"y", q[1]}, {"z", q[2]}, {"w", q[3]}};
 	return j.dump(1, '\t') + "\n";
 }
 
 std::string matrix_text(const SolveResult &r)
 {
-	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
+	const Eigen::Matrix4d T = Rigid3d::from_pose(r.extrinsics.value).matrix();
 	std::string s;
 	for (int i = 0; i < 4; i++) {
 		for (int k = 0; k < 4; k++)
@@ -195,7 +141,7 @@ std::string matrix_text(const SolveResult &r)
 std::string urdf_text(const SolveResult &r, const std::string &parent, const std::string &child)
 {
 	const Pose &v = r.extrinsics.value;
-	const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(v));
+	const Eigen::Vector3d rpy = Rigid3d::from_pose(v).rpy();
 	// A complete <robot>: URDF parsers refuse a joint whose links are not
 	// declared, and a lone <joint> is not a document.
 	return "<?xml version=\"1.0\"?>\n"
@@ -220,7 +166,7 @@ std::string urdf_text(const SolveResult &r, const std::string &parent, const std
 std::string ros_text(const SolveResult &r, const std::string &parent, const std::string &child)
 {
 	const Pose &v = r.extrinsics.value;
-	const Eigen::Vector4d q = quaternion_from_rotation(pose_rotation(v));
+	const Eigen::Vector4d q = Rigid3d::from_pose(v).quaternion();
 	return "ros2 run tf2_ros static_transform_publisher --x " + num(v.x_m) + " --y " + num(v.y_m) +
 	       " --z " + num(v.z_m) + " --qx " + num(q[0]) + " --qy " + num(q[1]) + " --qz " + num(q[2]) +
 	       " --qw " + num(q[3]) + " --frame-id " + parent + " --child-frame-id " + child + "\n";

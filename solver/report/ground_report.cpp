@@ -10,8 +10,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "export.hpp"
 #include "report_html.hpp"
+#include "rigid.hpp"
 
 namespace lmscal {
 
@@ -543,7 +543,7 @@ int ground_profile_section(const std::vector<Eigen::Vector3d> &pts, const std::s
 	     fx(g.line.length_m, 2) + "</td></tr>\n</table>\n";
 	if (vehicle_to_ts) {
 		// The TS's vertical in the vehicle frame: the third row of R(vehicle -> TS).
-		const Eigen::Vector3d up = pose_rotation(*vehicle_to_ts).transpose() * Eigen::Vector3d::UnitZ();
+		const Eigen::Vector3d up = Rigid3d::from_pose(*vehicle_to_ts).rotation().transpose() * Eigen::Vector3d::UnitZ();
 		const double t = std::asin(std::min(1.0, std::fabs(u.dot(up)))) * 180.0 / kPiR;
 		const bool ok = t <= max_tilt_deg;
 		h += std::string("<p class=\"ground-verdict\">Ground tilt against the horizontal (the levelled total "

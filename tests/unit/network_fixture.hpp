@@ -16,6 +16,7 @@
 #include "frames.hpp"
 #include "network.hpp"
 #include "result.hpp"
+#include "rigid.hpp"
 
 using namespace lmscal;
 
@@ -152,13 +153,5 @@ static inline RawSurvey simulate(const Scene &sc, const std::vector<Setup> &su, 
 // The pose (m, degrees in [0, 360)) of a translation and rotation.
 static inline Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 {
-	const Eigen::Vector3d a = angles_from_rotation(R);
-	Pose p;
-	p.x_m = t(0);
-	p.y_m = t(1);
-	p.z_m = t(2);
-	p.alpha_deg = wrap360(rad2deg(a(0)));
-	p.beta_deg = wrap360(rad2deg(a(1)));
-	p.gamma_deg = wrap360(rad2deg(a(2)));
-	return p;
+	return Rigid3d(R, t).pose();
 }

@@ -20,6 +20,7 @@
 #include "frames.hpp"
 #include "ply.hpp"
 #include "recording.hpp"
+#include "rigid.hpp"
 #include "run_command.hpp"
 #include "solver_fixture.hpp"
 #include "store.hpp"
@@ -200,7 +201,7 @@ static void test_pose_parse(void **)
 	}
 }
 
-// Fused float tables against the double path (rotation_from_angles + the
+// Fused float tables against the double path (Rigid3d of the pose + the
 // polar mapping) on the worked example's extrinsics: float rounding at
 // ranges up to 80 m stays below 0.1 mm.
 static void test_fused_tables_match_double(void **)
@@ -221,9 +222,8 @@ static void test_fused_tables_match_double(void **)
 	std::vector<uint8_t> rec(cloud_max_records(s) * kPlyRecordBytes);
 	size_t n = cloud_scan_records(s, beams, kEchoAll, 2, 77, rec.data());
 	assert_int_equal(n, 1141);
-	Eigen::Matrix3d R = rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg),
-	                                         deg2rad(p.gamma_deg));
-	Eigen::Vector3d t(p.x_m, p.y_m, p.z_m);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(p);
+	const Eigen::Vector3d &t = vehicle_T_scanner.translation();
 	std::vector<Eigen::Vector3d> pts;
 	cloud_scan_points(s, beams, kEchoAll, &pts);
 	assert_int_equal(pts.size(), 1141);
@@ -231,7 +231,7 @@ static void test_fused_tables_match_double(void **)
 	for (size_t i = 0; i < n; ++i) {
 		Vertex v = vertex_at(rec, 0, i);
 		double r_m = (dist[i] * 1.25 + 3.0) * 1e-3;
-		Eigen::Vector3d want = t + R * scanner_point_from_polar(r_m, (-50000 + 1667.0 * i) * 1e-4);
+		Eigen::Vector3d want = vehicle_T_scanner * scanner_point_from_polar(r_m, (-50000 + 1667.0 * i) * 1e-4);
 		worst = std::max(worst, (Eigen::Vector3d(v.x, v.y, v.z) - want).norm());
 		worst = std::max(worst, (pts[i] - want).norm());
 		assert_int_equal(v.scanner, 2);

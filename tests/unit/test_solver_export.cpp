@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: BSD-2-Clause
-// test_solver_export.cpp — the extrinsics exports: docs/method.md angles -> matrix
-// -> roll-pitch-yaw -> matrix round trips over many random poses (1e-12),
-// gimbal lock, an independent check of the passive/active relation, the
-// direction of the transform on the worked example, and each text format
-// read back into the same numbers.
+// test_solver_export.cpp — the extrinsics exports: the direction of the
+// transform on the worked example, and each text format read back into the
+// same numbers.  The conversions themselves (matrix, roll-pitch-yaw,
+// quaternion) are tested in test_solver_rigid.cpp.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -19,7 +18,7 @@
 
 #include "commands.hpp"
 #include "export.hpp"
-#include "frames.hpp"
+#include "rigid.hpp"
 #include "run_command.hpp"
 #include "solver_fixture.hpp"
 #include "store.hpp"
@@ -48,70 +47,6 @@ static void assert_near(double a, double b, double tol)
 	}
 }
 
-static void test_rpy_round_trip_random(void **state)
-{
-	(void)state;
-	std::mt19937_64 rng(20261214);
-	std::uniform_real_distribution<double> ang(0.0, 360.0);
-	double worst = 0;
-	for (int i = 0; i < 100000; i++) {
-		Pose p;
-		p.alpha_deg = ang(rng);
-		p.beta_deg = ang(rng);
-		p.gamma_deg = ang(rng);
-		const Eigen::Matrix3d R = pose_rotation(p);
-		const Eigen::Vector3d rpy = rpy_from_rotation(R);
-		assert_true(rpy[1] >= -kPi / 2 && rpy[1] <= kPi / 2);
-		const double e = max_abs_diff(rotation_from_rpy(rpy[0], rpy[1], rpy[2]), R);
-		worst = std::max(worst, e);
-	}
-	std::printf("worst |R - R(rpy(R))| over 1e5 random poses: %.3g\n", worst);
-	assert_true(worst < 1e-12);
-}
-
-// Passive R1(α) is the active rotation by −α, so R3(γ)R2(β)R1(α) =
-// Rz(−γ)Ry(−β)Rx(−α): when cos β > 0 the rpy are (−α, −β, −γ) mod 2π.  An
-// independent check that the extraction is not merely self-consistent.
-static void test_rpy_matches_passive_relation(void **state)
-{
-	(void)state;
-	std::mt19937_64 rng(7);
-	std::uniform_real_distribution<double> ang(-179.0, 179.0), tilt(-89.0, 89.0);
-	for (int i = 0; i < 10000; i++) {
-		Pose p;
-		p.alpha_deg = ang(rng);
-		p.beta_deg = tilt(rng);
-		p.gamma_deg = ang(rng);
-		const Eigen::Vector3d rpy = rpy_from_rotation(pose_rotation(p));
-		assert_near(wrap180(rad2deg(rpy[0]) + p.alpha_deg), 0, 1e-9);
-		assert_near(wrap180(rad2deg(rpy[1]) + p.beta_deg), 0, 1e-9);
-		assert_near(wrap180(rad2deg(rpy[2]) + p.gamma_deg), 0, 1e-9);
-	}
-	// And the elementary cases against their matrices of docs/method.md §3.
-	Pose a;
-	a.alpha_deg = 30;
-	const Eigen::Matrix3d R = pose_rotation(a);
-	assert_near(R(1, 2), std::sin(deg2rad(30)), 1e-15);   // R1 row 2: (0, cos, sin)
-	assert_near(rpy_from_rotation(R)[0], deg2rad(-30), 1e-15);
-}
-
-static void test_rpy_gimbal_lock(void **state)
-{
-	(void)state;
-	for (double beta : {90.0, 270.0, 89.9999999, -90.0000001}) {
-		for (double alpha : {0.0, 17.0, 123.0}) {
-			Pose p;
-			p.alpha_deg = alpha;
-			p.beta_deg = beta;
-			p.gamma_deg = 41.0;
-			const Eigen::Matrix3d R = pose_rotation(p);
-			const Eigen::Vector3d rpy = rpy_from_rotation(R);
-			assert_true(max_abs_diff(rotation_from_rpy(rpy[0], rpy[1], rpy[2]), R) < 1e-12);
-			assert_near(std::fabs(rpy[1]), kPi / 2, 1e-6);
-		}
-	}
-}
-
 // The export is scanner -> vehicle: the feature point 201 in scanner
 // coordinates, mapped by the exported matrix, lands where the TS saw it
 // (taken into the vehicle frame with vehicle -> TS), within the residual
@@ -120,14 +55,12 @@ static void test_matrix_direction_worked_example(void **state)
 {
 	(void)state;
 	const SolveResult r = fixture_result();
-	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
+	const Eigen::Matrix4d T = Rigid3d::from_pose(r.extrinsics.value).matrix();
 	const Eigen::Vector4d p_scanner(0, -0.063, 0, 1);
 	const Eigen::Vector3d p_vehicle = (T * p_scanner).head<3>();
-	const Eigen::Matrix3d R_vt = pose_rotation(r.vehicle_to_ts.value);
-	const Eigen::Vector3d t_vt(r.vehicle_to_ts.value.x_m, r.vehicle_to_ts.value.y_m,
-				   r.vehicle_to_ts.value.z_m);
+	const Rigid3d vehicle_T_ts = Rigid3d::from_pose(r.vehicle_to_ts.value).inverse();
 	const Eigen::Vector3d p_ts(4.2684, 1.3639, -0.6078);
-	const Eigen::Vector3d from_ts = R_vt.transpose() * (p_ts - t_vt);
+	const Eigen::Vector3d from_ts = vehicle_T_ts * p_ts;
 	std::printf("201 in vehicle frame: via extrinsics (%.4f %.4f %.4f), via TS (%.4f %.4f %.4f)\n",
 		    p_vehicle[0], p_vehicle[1], p_vehicle[2], from_ts[0], from_ts[1], from_ts[2]);
 	assert_true((p_vehicle - from_ts).norm() < 0.010);
@@ -166,7 +99,7 @@ static void test_formats_read_back(void **state)
 	(void)state;
 	SolveResult r = fixture_result();
 	r.version = 4;
-	const Eigen::Matrix4d T = pose_matrix(r.extrinsics.value);
+	const Eigen::Matrix4d T = Rigid3d::from_pose(r.extrinsics.value).matrix();
 
 	const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
 	// matrix: 4 rows of 4, row-major, each number reads back as the same double.
@@ -284,39 +217,6 @@ static void test_formats_read_back(void **state)
 	assert_true(threw);
 }
 
-// The quaternion against the matrix over many random poses: the matrix it
-// rebuilds, its unit norm, w >= 0, and Eigen-independent agreement with the
-// rotation's axis and angle on a simple case.
-static void test_quaternion_random(void **state)
-{
-	(void)state;
-	std::mt19937_64 rng(20261217);
-	std::uniform_real_distribution<double> ang(0.0, 360.0);
-	double worst = 0;
-	for (int i = 0; i < 100000; i++) {
-		Pose p;
-		p.alpha_deg = ang(rng);
-		p.beta_deg = ang(rng);
-		p.gamma_deg = ang(rng);
-		const Eigen::Matrix3d R = pose_rotation(p);
-		const Eigen::Vector4d q = quaternion_from_rotation(R);
-		assert_true(q[3] >= 0);
-		assert_near(q.norm(), 1, 1e-15);
-		worst = std::max(worst, max_abs_diff(rotation_from_quaternion(q), R));
-	}
-	std::printf("worst |R - R(q(R))| over 1e5 random poses: %.3g\n", worst);
-	assert_true(worst < 1e-12);
-	// γ alone: R3(γ) is the active rotation by −γ about Z, so
-	// q = (0, 0, −sin(γ/2), cos(γ/2)) up to the sign that makes w >= 0.
-	Pose p;
-	p.gamma_deg = 30;
-	const Eigen::Vector4d q = quaternion_from_rotation(pose_rotation(p));
-	assert_near(q[0], 0, 1e-16);
-	assert_near(q[1], 0, 1e-16);
-	assert_near(q[2], -std::sin(deg2rad(15)), 1e-15);
-	assert_near(q[3], std::cos(deg2rad(15)), 1e-15);
-}
-
 // check_urdf (Debian liburdfdom-tools) parses the URDF export as a robot
 // with the two links joined.
 static void test_urdf_check_urdf(void **state)
@@ -383,12 +283,8 @@ static void test_cmd_export(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_rpy_round_trip_random),
-		cmocka_unit_test(test_rpy_matches_passive_relation),
-		cmocka_unit_test(test_rpy_gimbal_lock),
 		cmocka_unit_test(test_matrix_direction_worked_example),
 		cmocka_unit_test(test_formats_read_back),
-		cmocka_unit_test(test_quaternion_random),
 		cmocka_unit_test(test_urdf_check_urdf),
 		cmocka_unit_test(test_cmd_export),
 	};

@@ -25,6 +25,7 @@
 #include "frames.hpp"
 #include "ground.hpp"
 #include "recording.hpp"
+#include "rigid.hpp"
 #include "run_command.hpp"
 #include "solver_fixture.hpp"
 #include "store.hpp"
@@ -83,8 +84,7 @@ static Pose true_pose(const std::string &name)
 // origin): its ground line across the van tilts by about that much.
 static Pose rolled(Pose p, double deg)
 {
-	Eigen::Matrix3d R = rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg),
-	                                         deg2rad(p.gamma_deg));
+	const Eigen::Matrix3d &R = Rigid3d::from_pose(p).rotation();
 	Eigen::Matrix3d Rr = Eigen::AngleAxisd(deg2rad(deg), Eigen::Vector3d::UnitX()).toRotationMatrix() * R;
 	Eigen::Vector3d a = angles_from_rotation(Rr);
 	p.alpha_deg = rad2deg(a(0));
@@ -98,9 +98,9 @@ static Pose rolled(Pose p, double deg)
 // Ranges (m) of one scan, 1141 beams from −5° in 0.1667° steps; 0 = no echo.
 static std::vector<double> cast_scan(const Pose &truth, std::mt19937_64 &rng)
 {
-	Eigen::Matrix3d R = rotation_from_angles(deg2rad(truth.alpha_deg), deg2rad(truth.beta_deg),
-	                                         deg2rad(truth.gamma_deg));
-	Eigen::Vector3d t(truth.x_m, truth.y_m, truth.z_m);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(truth);
+	const Eigen::Matrix3d &R = vehicle_T_scanner.rotation();
+	const Eigen::Vector3d &t = vehicle_T_scanner.translation();
 	std::normal_distribution<double> noise(0.0, kSigmaR);
 	std::vector<double> r(1141, 0.0);
 	auto planes = scene_planes();
@@ -126,15 +126,13 @@ static std::vector<double> cast_scan(const Pose &truth, std::mt19937_64 &rng)
 static std::vector<Eigen::Vector3d> points(const Pose &truth, const Pose &used, int n, uint64_t seed)
 {
 	std::mt19937_64 rng(seed);
-	Eigen::Matrix3d R = rotation_from_angles(deg2rad(used.alpha_deg), deg2rad(used.beta_deg),
-	                                         deg2rad(used.gamma_deg));
-	Eigen::Vector3d t(used.x_m, used.y_m, used.z_m);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(used);
 	std::vector<Eigen::Vector3d> out;
 	for (int s = 0; s < n; ++s) {
 		std::vector<double> r = cast_scan(truth, rng);
 		for (int i = 0; i < 1141; ++i)
 			if (r[i] > 0)
-				out.push_back(t + R * scanner_point_from_polar(r[i], (-50000 + 1667.0 * i) * 1e-4));
+				out.push_back(vehicle_T_scanner * scanner_point_from_polar(r[i], (-50000 + 1667.0 * i) * 1e-4));
 	}
 	return out;
 }

@@ -23,6 +23,7 @@
 #include "ground_report.hpp"
 #include "recording.hpp"
 #include "report_html.hpp"
+#include "rigid.hpp"
 #include "solver_fixture.hpp"
 
 // cmocka last: its fail() macro would clash with std::ios::fail().
@@ -58,18 +59,14 @@ static Pose scene_pose(const std::string &name)
 	return make_pose(1.0, -0.9, 0.2, 20, 0, 315);
 }
 
-static Eigen::Matrix3d rot(const Pose &p)
-{
-	return rotation_from_angles(deg2rad(p.alpha_deg), deg2rad(p.beta_deg), deg2rad(p.gamma_deg));
-}
-
 // Ranges (m) of one scan of the ground and the wall; 0 = no echo.
 static std::vector<double> cast(const Pose &truth, std::mt19937_64 &rng)
 {
 	const Eigen::Vector3d g_pt(0, 0, -2.4), g_n = Eigen::Vector3d(0.004, -0.002, 1).normalized();
 	const Eigen::Vector3d w_pt(0, 8, 0), w_n(0, 1, 0);
-	const Eigen::Matrix3d R = rot(truth);
-	const Eigen::Vector3d t(truth.x_m, truth.y_m, truth.z_m);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(truth);
+	const Eigen::Matrix3d &R = vehicle_T_scanner.rotation();
+	const Eigen::Vector3d &t = vehicle_T_scanner.translation();
 	std::normal_distribution<double> noise(0.0, kSigmaR);
 	std::vector<double> r(kBeams, 0.0);
 	for (int i = 0; i < kBeams; ++i) {
@@ -95,14 +92,13 @@ static std::vector<double> cast(const Pose &truth, std::mt19937_64 &rng)
 static GroundScanner scanner(const std::string &name, const Pose &used, int scans, uint64_t seed)
 {
 	std::mt19937_64 rng(seed);
-	const Eigen::Matrix3d R = rot(used);
-	const Eigen::Vector3d t(used.x_m, used.y_m, used.z_m);
+	const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(used);
 	std::vector<Eigen::Vector3d> pts;
 	for (int s = 0; s < scans; ++s) {
 		const std::vector<double> r = cast(scene_pose(name), rng);
 		for (int i = 0; i < kBeams; ++i)
 			if (r[i] > 0)
-				pts.push_back(t + R * scanner_point_from_polar(r[i], beam_deg(i)));
+				pts.push_back(vehicle_T_scanner * scanner_point_from_polar(r[i], beam_deg(i)));
 	}
 	GroundScanner g;
 	g.name = name;

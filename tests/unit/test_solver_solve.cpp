@@ -28,6 +28,7 @@
 
 #include "error.hpp"
 #include "frames.hpp"
+#include "rigid.hpp"
 #include "sha256.hpp"
 #include "solve.hpp"
 #include "solve_inputs.hpp"
@@ -262,15 +263,7 @@ static Problem forward(const Truth &t, std::mt19937 &rng, int nspheres, double s
 
 static Pose truth_pose(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 {
-	Eigen::Vector3d a = angles_from_rotation(R);
-	Pose p;
-	p.x_m = t(0);
-	p.y_m = t(1);
-	p.z_m = t(2);
-	p.alpha_deg = wrap360(rad2deg(a(0)));
-	p.beta_deg = wrap360(rad2deg(a(1)));
-	p.gamma_deg = wrap360(rad2deg(a(2)));
-	return p;
+	return Rigid3d(R, t).pose();
 }
 
 static VehicleConfig platform_vehicle(double ts_sigma)
