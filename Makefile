@@ -116,7 +116,7 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILDDIR)/bench/%,$(BENCH_C)) \
               $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX))
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILDDIR)/fuzz/%,$(FUZZ_SRC))
 
-.PHONY: all deps test test-run unit unit-run e2e e2e-run check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
+.PHONY: all deps test test-run unit unit-run e2e e2e-run pkg check check-c-run check-solver check-layers bench bench-run fuzz demo demo-run \
         install uninstall deb clean
 all: $(BINS)
 
@@ -247,7 +247,11 @@ deps:
 # make starts the jobs of the next prerequisite before the recipe of a
 # finished one.)  Each sub-make stops the chain on a build error; the sets
 # already running are waited for, so their output is complete.
+# Then, alone, the package tests (tests/pkg/): they take both processors
+# for minutes and install system-wide, so nothing runs beside them (not in
+# the sanitized make check-solver: the packages are built with their flags).
 TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
+PKG_SET := $(if $(SANITIZE),,pkg)
 # make -n runs a recipe line that names $(MAKE); this one then only says
 # what it would run.  (The short flags are MAKEFLAGS' first word.)
 DRY_RUN = $(findstring n,$(filter-out -%,$(firstword $(MAKEFLAGS))))
@@ -265,11 +269,15 @@ test-run:
 		tools/run-tests.sh $(BUILDDIR) --scripts none $(UNIT_CXX_BINS); u=$$?; \
 	else u=1; fi; \
 	wait $$c; c=$$?; if [ $$s -ne 0 ]; then wait $$s; s=$$?; fi; \
-	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver none && \
-		[ $$c -eq 0 ] && [ $$s -eq 0 ] && [ $$u -eq 0 ]
+	k=0; if [ -n "$(PKG_SET)" ]; then k=1; \
+		[ $$u -ne 0 ] || { tools/run-tests.sh $(BUILDDIR) --scripts pkg; k=$$?; }; fi; \
+	tools/run-tests.sh --summary $(BUILDDIR) without-solver with-solver none $(PKG_SET) && \
+		[ $$c -eq 0 ] && [ $$s -eq 0 ] && [ $$u -eq 0 ] && [ $$k -eq 0 ]
 
 # One tier alone, with the same runner (and so the same SKIP lines and
-# totals): the C and C++ unit tests, or every end-to-end script.
+# totals): the C and C++ unit tests, every end-to-end script, or the
+# package tests of tests/pkg/ (make test runs them last, alone: they build
+# the packages twice and install them; as root, on Debian, skipped otherwise).
 unit: deps
 	@$(MAKE) --no-print-directory $(JOBS) unit-run
 unit-run: $(UNIT_BINS)
@@ -278,6 +286,8 @@ e2e: deps
 	@$(MAKE) --no-print-directory $(JOBS) e2e-run
 e2e-run: all $(BUILDDIR)/bench/bench_inject
 	@tools/run-tests.sh $(BUILDDIR) --scripts all
+pkg: deps
+	@mkdir -p $(BUILDDIR) && tools/run-tests.sh $(BUILDDIR) --scripts pkg
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))

@@ -43,6 +43,10 @@ need_bin mkfs.ext4 e2fsprogs
 need_bin ip iproute2
 need_bin check_urdf liburdfdom-tools
 need_bin chromium chromium
+# The package tests (tests/pkg/): make deb's build and its lintian check.
+need_bin dpkg-buildpackage dpkg-dev
+need_bin dh debhelper
+need_bin lintian lintian
 
 [ -n "$missing" ] || exit 0
 echo "deps: installing$missing" >&2

@@ -15,8 +15,10 @@
 # LMSCAL_REQUIRE_ALL=1 (CI, as root, runs everything) a skip that is not
 # optional is a failure.
 #
-# SET chooses the scripts: all (the default), without-solver, with-solver or
-# none (the unit binaries alone).  A script that runs lmscal says so in a
+# SET chooses the scripts: all (the default), without-solver, with-solver,
+# none (the unit binaries alone) or pkg (the package scripts of tests/pkg/,
+# which build, install and purge the Debian packages; make test runs them
+# last, alone, with a time limit of their own).  A script that runs lmscal says so in a
 # line of its own, "# needs: lmscal".  make test runs the scripts without the
 # solver (and the C unit tests) as soon as the daemon and the simulator are
 # built, while the solver still compiles, and the others once lmscal is
@@ -51,6 +53,7 @@
 # and port 0 for every listening socket.
 UNIT_TIMEOUT_S=600
 E2E_TIMEOUT_S=300
+PKG_TIMEOUT_S=1800
 
 # One test: run-tests.sh --one RESULTDIR KIND PATH (called through xargs,
 # BUILDDIR and LMSCAL_CAPTURES in the environment).
@@ -64,7 +67,9 @@ if [ "${1:-}" = --one ]; then
 		grep -q 'Runs against the clock' "tests/unit/$name.c" 2>/dev/null && niceness=0
 		nice -n "$niceness" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
 	else
-		timeout -k 10 "$E2E_TIMEOUT_S" sh "$t" > "$log" 2>&1; rc=$?
+		limit=$E2E_TIMEOUT_S
+		case $t in tests/pkg/*) limit=$PKG_TIMEOUT_S ;; esac
+		timeout -k 10 "$limit" sh "$t" > "$log" 2>&1; rc=$?
 	fi
 	s=$(( $(date +%s) - t0 ))
 	[ $rc -eq 124 ] && echo "killed after the time limit of this kind of test" >> "$log"
@@ -143,11 +148,11 @@ if [ "${1:-}" = --scripts ]; then
 	set_name=$2; shift 2
 fi
 case $set_name in
-all|with-solver|none) ;;
+all|with-solver|none|pkg) ;;
 without-solver)
 	LMSCAL_SOLVER="$BUILDDIR/lmscal (not run in this set: mark the script \"# needs: lmscal\")"
 	export LMSCAL_SOLVER ;;
-*) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver or none"; exit 2 ;;
+*) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver, none or pkg"; exit 2 ;;
 esac
 rm -f "$BUILDDIR/test-totals.$set_name" "$BUILDDIR/test-skips.$set_name"
 
@@ -180,10 +185,13 @@ times=$BUILDDIR/test-times.$set_name
 # unit binaries and scripts (the slow ones, test_system_*, test_sim_* and
 # test_track, then come early rather than last).
 for t in "$@"; do echo "unit $t"; done > "$R/list"
-for s in tests/e2e/test_*.sh; do
+scripts=tests/e2e/test_*.sh
+[ "$set_name" = pkg ] && scripts=tests/pkg/test_*.sh
+for s in $scripts; do
 	[ -e "$s" ] || continue
 	if grep -q '^# needs: lmscal$' "$s"; then solver=yes; else solver=no; fi
 	case $set_name/$solver in
+	pkg/*) ;;
 	none/*|without-solver/yes|with-solver/no) continue ;;
 	esac
 	echo "e2e $s"
