@@ -20,8 +20,8 @@
 
 #include "cli.hpp"
 #include "error.hpp"
+#include "html.hpp"
 #include "plan.hpp"
-#include "report_html.hpp"
 #include "result_json.hpp"
 #include "resultslog.hpp"
 #include "store.hpp"

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "report_html.hpp"
+#include "html.hpp"
 #include "rigid.hpp"
 
 namespace lmscal {

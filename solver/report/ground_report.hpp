@@ -8,7 +8,7 @@
 // bounded number, and its fitted ground line.  They are drawn as height above
 // a reference plane (mm, exaggerated vertically) against the position along
 // the scanner's ground line (m), plus a plan view (vehicle X–Y) of where each
-// ground line lies.  The page and SVG helpers are report_html.hpp's.
+// ground line lies.  The page and SVG helpers are html.hpp's.
 #pragma once
 
 #include <cstddef>

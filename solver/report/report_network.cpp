@@ -10,7 +10,7 @@
 #include <map>
 #include <vector>
 
-#include "report_html.hpp"
+#include "html.hpp"
 #include "report_text.hpp"
 
 namespace lmscal {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "report_html.hpp"
+#include "html.hpp"
 #include "report_text.hpp"
 
 namespace lmscal {

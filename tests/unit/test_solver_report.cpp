@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "html.hpp"
 #include "repeat.hpp"
 #include "report_html.hpp"
 #include "solver_fixture.hpp"
