@@ -192,12 +192,12 @@ void track_params_default(struct track_params *p)
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
 {
 	/* Slots are cleared whole when they open (slot_open) and nothing
-	 * reads an unused slot past its used flag, so only the flags are
-	 * cleared: the ~100 KiB of rings stay untouched until needed. */
+	 * reads an unused slot (t->used says which are), so only the flags
+	 * are cleared: the ~190 KiB of slots stay untouched until needed. */
 	t->p = *p;
 	t->next_id = first_id;
 	for (int i = 0; i < TRACK_MAX_TRACKS; i++)
-		t->slot[i].used = 0;
+		t->used[i] = 0;
 	t->n_fits_dropped = 0;
 	t->n_events_deferred = 0;
 	t->n_merged = 0;
@@ -1168,7 +1168,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 {
 	struct track_slot *s = NULL;
 	for (int i = 0; i < TRACK_MAX_TRACKS && !s; i++)
-		if (!t->slot[i].used)
+		if (!t->used[i])
 			s = &t->slot[i];
 	if (!s) {
 		/* Full: give the newcomer the slot of the unlocked track with the
@@ -1192,7 +1192,7 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 		}
 	}
 	memset(s, 0, offsetof(struct track_slot, win));
-	s->used = 1;
+	t->used[s - t->slot] = 1;
 	s->id = t->next_id++;
 	s->x0_m = f->xc_m;
 	s->z0_m = f->zc_m;
@@ -1345,7 +1345,7 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 				continue;
 			for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 				const struct track_slot *s = &t->slot[j];
-				if (!s->used || taken[j])
+				if (!t->used[j] || taken[j])
 					continue;
 				double d2 = assoc_dist2(s, &r->fit[i]);
 				if (d2 <= best) {
@@ -1366,7 +1366,7 @@ static void associate(const struct tracker *t, const struct detect_result *r, in
 		int best = 0, bt = -1;
 		for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 			const struct track_slot *s = &t->slot[j];
-			if (!s->used)
+			if (!t->used[j])
 				continue;
 			int ok = profile_match(s, r, &r->fit[i]);
 			if (ok > best) {
@@ -1435,7 +1435,7 @@ static int profiles_same(const struct track_slot *a, const struct track_slot *b,
 	return ok >= CFIT_MIN_POINTS && ok >= TRACK_PROFILE_PRESENT_FRAC * n;
 }
 
-/* Folds the evidence counters of b into a and frees b.  The ring of b is
+/* Folds the evidence counters of b into a (the caller frees b).  The ring of b is
  * not carried over: a's robust estimate stands on its own fits, and its
  * profile already holds every scan. */
 static void slot_merge(struct track_slot *a, struct track_slot *b)
@@ -1461,7 +1461,6 @@ static void slot_merge(struct track_slot *a, struct track_slot *b)
 		a->seen_scan = b->seen_scan;
 	if (b->last_seen_s > a->last_seen_s)
 		a->last_seen_s = b->last_seen_s;
-	b->used = 0;
 }
 
 /*
@@ -1845,7 +1844,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 	int n_moved = 0;
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *s = &t->slot[j];
-		if (!s->used || !s->locked)
+		if (!t->used[j] || !s->locked)
 			continue;
 		if (!s->chg_alarm && !change_test(t, s, scan_no, r))
 			continue;
@@ -1861,7 +1860,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 		struct track_fix f;
 		make_fix(t, s, &f);
 		emit(ev, &n_ev, TRACK_FINAL, TRACK_END_MOVED, &f);
-		s->used = 0;
+		t->used[j] = 0;
 		t->n_moved++;
 	}
 	associate(t, r, match);
@@ -1886,7 +1885,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 	}
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *s = &t->slot[j];
-		if (!s->used || seen[j] || !profile_present(s, r))
+		if (!t->used[j] || seen[j] || !profile_present(s, r))
 			continue;
 		slot_add(t, s, scan_no, now_s, r, NULL);
 	}
@@ -1896,19 +1895,22 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 	 * being in the locked track's profile already. */
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *b = &t->slot[j];
-		if (!b->used || b->locked || !seen[j])
+		if (!t->used[j] || b->locked || !seen[j])
 			continue;
 		for (int i = 0; i < TRACK_MAX_TRACKS; i++) {
+			if (i == j || !t->used[i])
+				continue;
 			struct track_slot *a = &t->slot[i];
 			int older = a->first_scan < b->first_scan || (a->first_scan == b->first_scan && a->id < b->id);
-			if (i == j || !a->used || (!older && !a->locked) || !profiles_same(a, b, r->sigma_r_m))
+			if ((!older && !a->locked) || !profiles_same(a, b, r->sigma_r_m))
 				continue;
 			if (a->locked && !older) {
-				b->used = 0;
+				t->used[j] = 0;
 				t->n_merged++;
 				break;
 			}
 			slot_merge(a, b);
+			t->used[j] = 0;
 			seen[i] = 1;
 			t->n_merged++;
 			break;
@@ -1917,7 +1919,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *s = &t->slot[j];
-		if (!s->used)
+		if (!t->used[j])
 			continue;
 		if (!seen[j]) {
 			if (now_s - s->last_seen_s <= t->p.absent_s)
@@ -1933,7 +1935,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 				make_fix(t, s, &f);
 				emit(ev, &n_ev, TRACK_FINAL, TRACK_END_ABSENT, &f);
 			}
-			s->used = 0;
+			t->used[j] = 0;
 			continue;
 		}
 		if (!s->locked) {
@@ -1978,7 +1980,7 @@ int track_finish(struct tracker *t, struct track_event *ev, int ev_cap)
 	int n_ev = 0;
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
 		struct track_slot *s = &t->slot[j];
-		if (!s->used)
+		if (!t->used[j])
 			continue;
 		if (s->locked) {
 			if (n_ev >= ev_cap) {
@@ -1991,14 +1993,14 @@ int track_finish(struct tracker *t, struct track_event *ev, int ev_cap)
 			make_fix(t, s, &f);
 			emit(ev, &n_ev, TRACK_FINAL, TRACK_END_SHUTDOWN, &f);
 		}
-		s->used = 0;
+		t->used[j] = 0;
 	}
 	return n_ev;
 }
 
 int track_peek(struct tracker *t, int i, struct track_fix *f, int *locked)
 {
-	if (i < 0 || i >= TRACK_MAX_TRACKS || !t->slot[i].used)
+	if (i < 0 || i >= TRACK_MAX_TRACKS || !t->used[i])
 		return 0;
 	struct track_slot *s = &t->slot[i];
 	estimate(t, s);
@@ -2011,7 +2013,7 @@ int track_count(const struct tracker *t, int *locked)
 {
 	int n = 0, l = 0;
 	for (int j = 0; j < TRACK_MAX_TRACKS; j++) {
-		if (!t->slot[j].used)
+		if (!t->used[j])
 			continue;
 		n++;
 		l += t->slot[j].locked != 0;

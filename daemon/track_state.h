@@ -73,7 +73,6 @@ struct track_estimate {
 };
 
 struct track_slot {
-	int      used;
 	int      locked;
 	uint32_t id;
 	double   x0_m, z0_m, r0_m;        /* anchor: the first fit */
@@ -151,6 +150,10 @@ struct track_slot {
 struct tracker {
 	struct track_params p;
 	uint32_t next_id;
+	/* Which slots hold a track: here, not in the slots, so that a scan
+	 * looking for tracks reads nothing of an unused slot, whose ~12 KiB
+	 * of pages then stay out of the resident set. */
+	uint8_t  used[TRACK_MAX_TRACKS];
 	struct track_slot slot[TRACK_MAX_TRACKS];
 	double   scratch[TRACK_MAX_SAMPLES]; /* median selection */
 	uint64_t n_fits_dropped;          /* no slot for a new track */

@@ -1,8 +1,12 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
-# bench_live.sh — lmscald's CPU use live with three simulated scanners at
-# 25 Hz on loopback (docs/design.md target: <= 1 % of one core).  Prints the
-# figure; never fails on it.
+# bench_live.sh — lmscald's CPU use and peak memory live with three
+# simulated scanners at 25 Hz on loopback (docs/design.md targets: <= 1 % of
+# one core, peak RSS <= 4 MiB).  The peak is the kernel's VmHWM after the
+# run, split into the daemon's own pages (anonymous: static state, heap,
+# stack) and the mapped files' (program and shared libraries, whose pages
+# count as soon as they are touched).  Prints the figures; never fails on
+# them.
 set -u
 . tests/e2e/lib.sh
 SECONDS_RUN=${BENCH_LIVE_S:-10}
@@ -33,4 +37,8 @@ scans=$(grep -c '"event":"device"' "$T/r.jsonl")
 awk -v c=$((c1 - c0)) -v hz="$hz" -v ns=$((t1 - t0)) -v n="$scans" 'BEGIN {
 	printf "live 3 scanners x 25 Hz: %.2f %% of one core over %.1f s (%d streaming)  target <= 1 %%\n",
 	       100 * c / hz / (ns / 1e9), ns / 1e9, n }'
+# while it runs: VmHWM is the peak so far, RssAnon/RssFile the split now
+awk '/^(VmHWM|RssAnon|RssFile):/ { v[$1] = $2 } END {
+	printf "live 3 scanners x 25 Hz: peak RSS %d kB (%.2f MiB; now %d kB own, %d kB mapped files)  target <= 4096 kB\n",
+	       v["VmHWM:"], v["VmHWM:"] / 1024, v["RssAnon:"], v["RssFile:"] }' "/proc/$D/status"
 kill "$D"; wait "$D"
