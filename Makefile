@@ -42,7 +42,7 @@ ifneq ($(SANITIZE),)
 SANFLAGS  := -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -fno-sanitize-recover=all
 endif
 
-PKGS_C    := yaml-0.1 libsystemd
+PKGS_C    := yaml-0.1
 PKGS_TEST := cmocka
 PKGS_CXX  := yaml-0.1 eigen3 nlohmann_json
 

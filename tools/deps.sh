@@ -15,10 +15,9 @@ if command -v pkg-config >/dev/null 2>&1; then
 	need_pc yaml-0.1 libyaml-dev
 	need_pc cmocka libcmocka-dev
 	need_pc eigen3 libeigen3-dev
-	need_pc libsystemd libsystemd-dev
 	need_pc nlohmann_json nlohmann-json3-dev
 else
-	missing="$missing libyaml-dev libcmocka-dev libeigen3-dev libsystemd-dev nlohmann-json3-dev"
+	missing="$missing libyaml-dev libcmocka-dev libeigen3-dev nlohmann-json3-dev"
 fi
 need_bin clang clang
 # The fuzzer and sanitizer runtimes are only a Recommends of clang in Debian 12.

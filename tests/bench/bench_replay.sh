@@ -49,8 +49,8 @@ run() { # NAME FILE: prints scans/s and peak RSS
 	}'
 }
 
-# What the dynamic libraries alone cost (libc, libsystemd and its
-# dependencies, libyaml): the replay's own memory is the difference.
+# What the dynamic libraries alone cost (libc, libm, libyaml): the
+# replay's own memory is the difference.
 if [ -x /usr/bin/time ]; then
 	base=$(/usr/bin/time -v "$LMSCALD" --help 2>&1 >/dev/null | sed -n 's/.*Maximum resident set size (kbytes): *\([0-9]*\).*/\1/p')
 	awk -v b="$base" 'BEGIN { printf "lmscald --help peak RSS %.2f MiB (shared libraries, the floor of every run)\n", b / 1024 }'
