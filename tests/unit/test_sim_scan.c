@@ -555,7 +555,7 @@ static void test_glass_key_strict(void **state)
 	char err[256];
 	assert_int_equal(sim_scene_parse("bad.yaml", text, strlen(text), &sc, err, sizeof err), -1);
 	assert_non_null(strstr(err, "bad.yaml:2:"));
-	assert_non_null(strstr(err, "planes[].transmit: expected true or false"));
+	assert_non_null(strstr(err, "planes[].transmit: 'maybe' must be true or false"));
 }
 
 /* The demo scene with a glass pane 0.5 m below the scanner, over the road
