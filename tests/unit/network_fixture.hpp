@@ -16,6 +16,7 @@
 #include "frames.hpp"
 #include "network.hpp"
 #include "result.hpp"
+#include "solve.hpp"
 #include "rigid.hpp"
 
 using namespace lmscal;
@@ -154,4 +155,40 @@ static inline RawSurvey simulate(const Scene &sc, const std::vector<Setup> &su, 
 static inline Pose pose_of(const Eigen::Vector3d &t, const Eigen::Matrix3d &R)
 {
 	return Rigid3d(R, t).pose();
+}
+
+// One simulated survey adjusted (no snooping), and its six roof points.
+static inline NetworkResult adjust_simulated(const Scene &sc, const std::vector<Setup> &su, const Sim &m,
+					     std::mt19937 &rng, Eigen::Vector3d roof[6])
+{
+	const RawSurvey sv = simulate(sc, su, m, rng);
+	NetworkOptions no;
+	no.snooping = false;
+	NetworkResult net = network_adjust(sv, instrument_of(m), {}, no);
+	for (int i = 0; i < 6; ++i)
+		roof[i] = net.points[(size_t)net.point_index(kRoofIds[i])].xyz_m;
+	return net;
+}
+
+// Common points: the network's adjusted points ids (with their covariance)
+// beside scanner-frame points p_S read with sigma_S per axis.
+static inline std::vector<CommonObs> network_common_points(const NetworkResult &net,
+							   const std::vector<std::string> &ids,
+							   const std::vector<Eigen::Vector3d> &p_S, double sigma_S,
+							   std::mt19937 &rng)
+{
+	std::normal_distribution<double> g(0, 1);
+	std::vector<CommonObs> obs;
+	for (size_t i = 0; i < ids.size(); ++i) {
+		CommonObs o;
+		o.id = ids[i];
+		const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
+		o.p_T = p.xyz_m;
+		o.cov_T = p.cov;
+		const double a = g(rng), b = g(rng), c = g(rng);
+		o.p_S = p_S[i] + sigma_S * Eigen::Vector3d(a, b, c);
+		o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
+		obs.push_back(o);
+	}
+	return obs;
 }

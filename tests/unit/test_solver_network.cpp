@@ -702,24 +702,10 @@ static void test_calibration_from_network(void **state)
 	for (size_t i = 6; i < sc.ids.size(); ++i)
 		ids.push_back(sc.ids[i]);
 	for (int run = 0; run < runs; ++run) {
-		const RawSurvey sv = simulate(sc, su, m, rng);
-		NetworkOptions no;
-		no.snooping = false;
-		const NetworkResult net = network_adjust(sv, instrument_of(m), {}, no);
 		Eigen::Vector3d roof[6];
-		for (int i = 0; i < 6; ++i)
-			roof[i] = net.points[(size_t)net.point_index(kRoofIds[i])].xyz_m;
-		std::vector<CommonObs> obs;
-		for (size_t i = 6; i < sc.ids.size(); ++i) {
-			CommonObs o;
-			o.id = sc.ids[i];
-			const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-			o.p_T = p.xyz_m;
-			o.cov_T = p.cov;
-			o.p_S = sc.p_S[i - 6] + Eigen::Vector3d(sigma_S * g(rng), sigma_S * g(rng), sigma_S * g(rng));
-			o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
-			obs.push_back(o);
-		}
+		const NetworkResult net = adjust_simulated(sc, su, m, rng, roof);
+		const std::vector<CommonObs> obs = network_common_points(
+			net, std::vector<std::string>(ids.begin() + 6, ids.end()), sc.p_S, sigma_S, rng);
 		const Eigen::MatrixXd joint = net.covariance(ids);
 		const SolveResult r = solve_compute(veh, scn, roof, obs, false, nullptr, &joint);
 		for (int k = 3; k < 5; ++k)

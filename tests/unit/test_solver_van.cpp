@@ -206,13 +206,8 @@ static void test_van_from_network(void **state)
 	int inside[12] = {0};
 	std::vector<std::string> roof(kRoofIds, kRoofIds + 6);
 	for (int run = 0; run < runs; ++run) {
-		const RawSurvey sv = simulate(sc, su, m, rng);
-		NetworkOptions no;
-		no.snooping = false;
-		const NetworkResult net = network_adjust(sv, instrument_of(m), {}, no);
 		Eigen::Vector3d rf[6];
-		for (int i = 0; i < 6; ++i)
-			rf[i] = net.points[(size_t)net.point_index(kRoofIds[i])].xyz_m;
+		const NetworkResult net = adjust_simulated(sc, su, m, rng, rf);
 		std::vector<SolveSensitivity> sens(2);
 		std::vector<std::vector<std::string>> ids(2);
 		Eigen::Matrix<double, 12, 1> err;
@@ -220,20 +215,10 @@ static void test_van_from_network(void **state)
 			const Mounted &mt = scanners[s];
 			ScannerConfig scn;
 			scn.name = mt.name;
-			std::vector<CommonObs> obs;
+			const std::vector<CommonObs> obs = network_common_points(net, mt.ids, mt.p_S, sigma_S, rng);
+			ids[s] = mt.ids;
 			std::vector<std::string> one = roof;
-			for (size_t i = 0; i < mt.ids.size(); ++i) {
-				CommonObs o;
-				o.id = mt.ids[i];
-				const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-				o.p_T = p.xyz_m;
-				o.cov_T = p.cov;
-				o.p_S = mt.p_S[i] + sigma_S * Eigen::Vector3d(g(rng), g(rng), g(rng));
-				o.cov_S = sigma_S * sigma_S * Eigen::Matrix3d::Identity();
-				obs.push_back(o);
-				ids[s].push_back(o.id);
-				one.push_back(o.id);
-			}
+			one.insert(one.end(), mt.ids.begin(), mt.ids.end());
 			const Eigen::MatrixXd joint = net.covariance(one);
 			const SolveResult r = solve_compute(veh, scn, rf, obs, false, nullptr, &joint, &sens[s]);
 			const Eigen::Vector3d a = angles_from_rotation(mt.R_CS);
