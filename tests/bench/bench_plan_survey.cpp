@@ -21,85 +21,9 @@
 #include "plan_survey.hpp"
 #include "solve.hpp"
 
+#include "../unit/plan_fixture.hpp"
+
 using namespace lmscal;
-
-namespace {
-
-PlanSetup demo(double ground_z_m)
-{
-	PlanSetup s;
-	s.veh.ts_sigma_m = 0.001;
-	s.veh.sphere_sigma_floor_m = 0.0005;
-	ScannerConfig sc;
-	sc.name = "rear";
-	sc.feature_id = "201";
-	s.veh.scanners.push_back(sc);
-	s.sc = sc;
-	s.extrinsics = Pose{2.4884, 0.0, -0.6819, 358.4226, 0.5101, 268.7934};
-	Eigen::Vector3d rv[6];
-	plan_default_roof_vehicle(rv);
-	for (int i = 0; i < 6; ++i)
-		s.roof_T[i] = rv[i] - Eigen::Vector3d(0, -6, 0);
-	s.sensor.dwell_s = 12;
-	s.ground_z_m = ground_z_m;
-	InstrumentModel &im = s.survey.inst;
-	im.from_instrument = true;
-	im.sigma_hz_rad = im.sigma_v_rad = deg2rad(1.0 / 3600);
-	im.sigma_d_m = 0.001;
-	im.sigma_d_ppm = 1.5;
-	im.centring_m = 0.0005;
-	s.survey.raw = true;
-	return s;
-}
-
-double worst_angle(const Pose &p)
-{
-	return std::max(p.alpha_deg, std::max(p.beta_deg, p.gamma_deg));
-}
-
-// RMS error of M calibrations from noisy raw readings and fixes.
-void spread(const PlanSetup &s, const std::vector<PlannedSphere> &sp, int M, uint64_t seed, double rms[6])
-{
-	const PlanPrediction pr = plan_predict(s, sp);
-	const auto obs = plan_observations(s, sp, pr.fixes);
-	std::vector<std::string> ids = s.veh.roof_ids();
-	std::vector<Eigen::Vector3d> xyz(s.roof_T, s.roof_T + 6);
-	for (const auto &o : obs) {
-		ids.push_back(o.id);
-		xyz.push_back(o.p_T);
-	}
-	const auto st = plan_stations(s);
-	std::mt19937_64 rng(seed);
-	std::normal_distribution<double> g(0, 1);
-	double ss[6] = {0};
-	for (int m = 0; m < M; ++m) {
-		const RawSurvey sv = plan_survey_readings(st, ids, xyz, s.survey.faces, s.survey.rounds, s.survey.inst, &rng);
-		const NetworkResult net = network_adjust(sv, s.survey.inst, {}, plan_network_options());
-		Eigen::Vector3d roof[6];
-		for (int i = 0; i < 6; ++i)
-			roof[i] = net.points[(size_t)net.point_index(ids[(size_t)i])].xyz_m;
-		auto noisy = obs;
-		for (auto &o : noisy) {
-			const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-			o.p_T = p.xyz_m;
-			o.cov_T = p.cov;
-			for (int a = 0; a < 3; ++a)
-				o.p_S(a) += std::sqrt(o.cov_S(a, a)) * g(rng);
-		}
-		const Eigen::MatrixXd joint = net.covariance(ids);
-		const SolveResult r = solve_compute(s.veh, s.sc, roof, noisy, false, nullptr, &joint);
-		for (int k = 0; k < 6; ++k) {
-			double d = pose_param(r.extrinsics.value, k) - pose_param(s.extrinsics, k);
-			if (k >= 3)
-				d = wrap180(d);
-			ss[k] += d * d;
-		}
-	}
-	for (int k = 0; k < 6; ++k)
-		rms[k] = std::sqrt(ss[k] / M);
-}
-
-}  // namespace
 
 int main()
 {
@@ -111,7 +35,7 @@ int main()
 	bool within = true;
 	double demo_worst = 0, rec_worst = 0;
 	for (double ground : {-1.74, -2.35}) {
-		const PlanSetup s = demo(ground);
+		const PlanSetup s = demo_plan_setup(ground);
 		const auto t0 = std::chrono::steady_clock::now();
 		const auto rec = plan_recommend(s, 3, PlanReach());
 		const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -122,7 +46,7 @@ int main()
 			const auto &sp = geo == 0 ? demo_sp : rec;
 			const PlanPrediction pr = plan_predict(s, sp);
 			double rms[6];
-			spread(s, sp, M, 77 + geo + (uint64_t)(ground * -100), rms);
+			plan_monte_carlo(s, sp, M, 77 + geo + (uint64_t)(ground * -100), rms);
 			std::printf("  %s, %d runs: param predicted measured ratio\n",
 				    geo == 0 ? "demo spheres" : "recommended", M);
 			for (int k = 0; k < 6; ++k) {
@@ -132,18 +56,18 @@ int main()
 				within = within && std::fabs(p / rms[k] - 1) <= 0.25;
 			}
 			if (ground == -1.74)
-				(geo == 0 ? demo_worst : rec_worst) = worst_angle(pr.sigma);
+				(geo == 0 ? demo_worst : rec_worst) = plan_worst_angle(pr.sigma);
 			std::printf("    floor: alpha %.4f beta %.4f gamma %.4f deg, x %.3f y %.3f z %.3f mm\n",
 				    pr.floor.alpha_deg, pr.floor.beta_deg, pr.floor.gamma_deg, pr.floor.x_m * 1e3,
 				    pr.floor.y_m * 1e3, pr.floor.z_m * 1e3);
 		}
 	}
-	PlanSetup c = demo(-1.74);
+	PlanSetup c = demo_plan_setup(-1.74);
 	c.survey.raw = false;
 	const PlanPrediction pc = plan_predict(c, demo_sp);
 	std::printf("coordinates at 1 mm per axis, demo spheres: worst angle %.4f deg, floor alpha %.4f beta %.4f "
 		    "gamma %.4f deg\n",
-		    worst_angle(pc.sigma), pc.floor.alpha_deg, pc.floor.beta_deg, pc.floor.gamma_deg);
+		    plan_worst_angle(pc.sigma), pc.floor.alpha_deg, pc.floor.beta_deg, pc.floor.gamma_deg);
 	std::printf("raw survey: recommended worst angle %.4f deg vs demo spheres %.4f deg: %.0f %% better "
 		    "(target >= 20 %%: %s)\n",
 		    rec_worst, demo_worst, 100 * (1 - rec_worst / demo_worst),
@@ -153,12 +77,12 @@ int main()
 		PlanTarget t;
 		(which == 0 ? t.deg : t.mm) = which == 0 ? 0.045 : 0.8;
 		const auto t0 = std::chrono::steady_clock::now();
-		const PlanSearch r = plan_cheapest(demo(-1.74), PlanReach(), t);
+		const PlanSearch r = plan_cheapest(demo_plan_setup(-1.74), PlanReach(), t);
 		const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 		std::printf("target %s: %s %d spheres, %d set-ups, %d faces, %d rounds, %.0f field min "
 			    "(worst %.4f deg, %.3f mm; %zu tried, %.0f ms)\n",
 			    which == 0 ? "0.045 deg" : "0.8 mm", r.met ? "met by" : "NOT met, best", r.proc.spheres,
-			    r.proc.setups, r.proc.faces, r.proc.rounds, plan_cost_min(r.proc), worst_angle(r.pred.sigma),
+			    r.proc.setups, r.proc.faces, r.proc.rounds, plan_cost_min(r.proc), plan_worst_angle(r.pred.sigma),
 			    1e3 * std::max(r.pred.sigma.x_m, std::max(r.pred.sigma.y_m, r.pred.sigma.z_m)), r.tried.size(),
 			    ms);
 	}

@@ -29,6 +29,8 @@
 #include "solve.hpp"
 #include "vehicle_read.hpp"
 
+#include "plan_fixture.hpp"
+
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
 #include <stdarg.h>
 #include <stddef.h>
@@ -68,37 +70,6 @@ template <typename F> std::string error_of(F f)
 	return "(no error)";
 }
 
-// The demo van (etc/demo: the vehicle file's precisions and instrument,
-// the scene's pose), its ground 1.06 m below the scanner.
-PlanSetup demo_setup(double ground_z_m = -1.74)
-{
-	PlanSetup s;
-	s.veh.ts_sigma_m = 0.001;
-	s.veh.sphere_sigma_floor_m = 0.0005;
-	s.veh.feature_sigma_m = 0.001;
-	ScannerConfig sc;
-	sc.name = "rear";
-	sc.feature_id = "201";
-	sc.feature_xyz_m = Eigen::Vector3d(0, -0.063, 0);
-	s.veh.scanners.push_back(sc);
-	s.sc = sc;
-	s.extrinsics = Pose{2.4884, 0.0, -0.6819, 358.4226, 0.5101, 268.7934};
-	Eigen::Vector3d rv[6];
-	plan_default_roof_vehicle(rv);
-	for (int i = 0; i < 6; ++i)
-		s.roof_T[i] = rv[i] - Eigen::Vector3d(0, -6, 0);
-	s.sensor.dwell_s = 12;
-	s.ground_z_m = ground_z_m;
-	InstrumentModel &im = s.survey.inst;
-	im.from_instrument = true;
-	im.sigma_hz_rad = im.sigma_v_rad = deg2rad(1.0 / 3600);
-	im.sigma_d_m = 0.001;
-	im.sigma_d_ppm = 1.5;
-	im.centring_m = 0.0005;
-	s.survey.raw = true;
-	return s;
-}
-
 std::vector<PlannedSphere> demo_spheres()
 {
 	return {{"202", Eigen::Vector3d(-1.65, 0.033, -0.78)},
@@ -106,10 +77,6 @@ std::vector<PlannedSphere> demo_spheres()
 		{"204", Eigen::Vector3d(2.24, 0.021, -0.85)}};
 }
 
-double worst_angle(const Pose &p)
-{
-	return std::max(p.alpha_deg, std::max(p.beta_deg, p.gamma_deg));
-}
 
 }  // namespace
 
@@ -118,7 +85,7 @@ static void test_blocks_equal_network(void **state)
 {
 	(void)state;
 	for (int faces = 1; faces <= 2; ++faces) {
-		PlanSetup s = demo_setup();
+		PlanSetup s = demo_plan_setup();
 		s.survey.faces = faces;
 		s.survey.setups = faces == 1 ? 1 : 3;
 		const auto sp = demo_spheres();
@@ -142,52 +109,6 @@ static void test_blocks_equal_network(void **state)
 	}
 }
 
-// One geometry: the prediction against M calibrations from noisy raw
-// surveys (readings, centring) and noisy fixes, each adjusted as the
-// solver adjusts a real one.  Returns the measured RMS error per parameter.
-static void monte_carlo(const PlanSetup &s, const std::vector<PlannedSphere> &sp, int M, uint64_t seed,
-			double rms[6])
-{
-	const PlanPrediction pr = plan_predict(s, sp);
-	assert_true(pr.ok);
-	const std::vector<CommonObs> obs = plan_observations(s, sp, pr.fixes);
-	std::vector<std::string> ids = s.veh.roof_ids();
-	std::vector<Eigen::Vector3d> xyz(s.roof_T, s.roof_T + 6);
-	for (const auto &o : obs) {
-		ids.push_back(o.id);
-		xyz.push_back(o.p_T);
-	}
-	const std::vector<Eigen::Vector3d> st = plan_stations(s);
-	std::mt19937_64 rng(seed);
-	std::normal_distribution<double> g(0, 1);
-	double ss[6] = {0};
-	for (int m = 0; m < M; ++m) {
-		const RawSurvey sv = plan_survey_readings(st, ids, xyz, s.survey.faces, s.survey.rounds, s.survey.inst,
-							  &rng);
-		const NetworkResult net = network_adjust(sv, s.survey.inst, {}, plan_network_options());
-		Eigen::Vector3d roof[6];
-		for (int i = 0; i < 6; ++i)
-			roof[i] = net.points[(size_t)net.point_index(ids[(size_t)i])].xyz_m;
-		std::vector<CommonObs> noisy = obs;
-		for (auto &o : noisy) {
-			const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-			o.p_T = p.xyz_m;
-			o.cov_T = p.cov;
-			for (int a = 0; a < 3; ++a)
-				o.p_S(a) += std::sqrt(o.cov_S(a, a)) * g(rng);
-		}
-		const Eigen::MatrixXd joint = net.covariance(ids);
-		const SolveResult r = solve_compute(s.veh, s.sc, roof, noisy, false, nullptr, &joint);
-		for (int k = 0; k < 6; ++k) {
-			double d = pose_param(r.extrinsics.value, k) - pose_param(s.extrinsics, k);
-			if (k >= 3)
-				d = wrap180(d);
-			ss[k] += d * d;
-		}
-	}
-	for (int k = 0; k < 6; ++k)
-		rms[k] = std::sqrt(ss[k] / M);
-}
 
 // Predicted σ against the spread of simulated raw-survey calibrations for
 // three geometries (the demo's spheres on the demo's ground with two
@@ -205,13 +126,13 @@ static void test_prediction_matches_raw_surveys(void **state)
 		std::vector<PlannedSphere> sp;
 	};
 	std::vector<Geo> geos;
-	geos.push_back({"demo spheres, 2 set-ups, 2 faces", demo_setup(), demo_spheres()});
+	geos.push_back({"demo spheres, 2 set-ups, 2 faces", demo_plan_setup(), demo_spheres()});
 	{
-		PlanSetup s = demo_setup();
+		PlanSetup s = demo_plan_setup();
 		geos.push_back({"recommended, ground -1.74", s, plan_recommend(s, 3, PlanReach())});
 	}
 	{
-		PlanSetup s = demo_setup(-2.35);
+		PlanSetup s = demo_plan_setup(-2.35);
 		s.survey.setups = 3;
 		s.survey.faces = 1;
 		s.survey.rounds = 2;
@@ -225,7 +146,7 @@ static void test_prediction_matches_raw_surveys(void **state)
 		const Geo &g = geos[gi];
 		const PlanPrediction pr = plan_predict(g.s, g.sp);
 		double rms[6];
-		monte_carlo(g.s, g.sp, M, 1000 + 17 * gi, rms);
+		assert_true(plan_monte_carlo(g.s, g.sp, M, 1000 + 17 * gi, rms));
 		print_message("%s:\n", g.name);
 		const double tol = 4.0 / std::sqrt(2.0 * M) + 0.03;
 		for (int k = 0; k < 6; ++k) {
@@ -249,13 +170,13 @@ static void test_prediction_matches_raw_surveys(void **state)
 static void test_floor(void **state)
 {
 	(void)state;
-	PlanSetup raw = demo_setup(), coord = demo_setup();
+	PlanSetup raw = demo_plan_setup(), coord = demo_plan_setup();
 	coord.survey.raw = false;
 	const PlanPrediction a = plan_predict(raw, demo_spheres()), b = plan_predict(coord, demo_spheres());
 	print_message("floor alpha/beta/gamma: raw %.4f/%.4f/%.4f, coordinates %.4f/%.4f/%.4f deg\n",
 		      a.floor.alpha_deg, a.floor.beta_deg, a.floor.gamma_deg, b.floor.alpha_deg, b.floor.beta_deg,
 		      b.floor.gamma_deg);
-	assert_true(worst_angle(a.floor) < 0.5 * worst_angle(b.floor));
+	assert_true(plan_worst_angle(a.floor) < 0.5 * plan_worst_angle(b.floor));
 	for (int k = 0; k < 6; ++k) {
 		assert_true(pose_param(a.floor, k) <= pose_param(a.sigma, k) * (1 + 1e-9));
 		assert_true(pose_param(b.floor, k) <= pose_param(b.sigma, k) * (1 + 1e-9));
@@ -268,13 +189,13 @@ static void test_floor(void **state)
 static void test_target_search(void **state)
 {
 	(void)state;
-	const PlanSetup s = demo_setup();
+	const PlanSetup s = demo_plan_setup();
 	PlanTarget t;
 	t.deg = 0.045;
 	const PlanSearch r = plan_cheapest(s, PlanReach(), t);
 	for (const PlanTried &x : r.tried)
 		print_message("  %d spheres %d set-ups %d faces %d rounds: %.1f min, worst %.4f deg%s\n", x.proc.spheres,
-			      x.proc.setups, x.proc.faces, x.proc.rounds, x.cost_min, worst_angle(x.sigma),
+			      x.proc.setups, x.proc.faces, x.proc.rounds, x.cost_min, plan_worst_angle(x.sigma),
 			      x.met ? " (met)" : "");
 	assert_true(r.met);
 	assert_true(t.met_by(r.pred.sigma));
@@ -286,15 +207,15 @@ static void test_target_search(void **state)
 	print_message("target %.3f deg: %d spheres, %d set-ups, %d faces, %d rounds, %.0f min (worst %.4f deg); "
 		      "the next cheaper (%d/%d/%d/%d, %.0f min) %.4f deg\n",
 		      t.deg, r.proc.spheres, r.proc.setups, r.proc.faces, r.proc.rounds, plan_cost_min(r.proc),
-		      worst_angle(r.pred.sigma), prev.proc.spheres, prev.proc.setups, prev.proc.faces, prev.proc.rounds,
-		      prev.cost_min, worst_angle(prev.sigma));
+		      plan_worst_angle(r.pred.sigma), prev.proc.spheres, prev.proc.setups, prev.proc.faces, prev.proc.rounds,
+		      prev.cost_min, plan_worst_angle(prev.sigma));
 	// The same procedure predicted on its own gives the same sigmas.
 	PlanSetup s2 = s;
 	s2.survey.setups = r.proc.setups;
 	s2.survey.faces = r.proc.faces;
 	s2.survey.rounds = r.proc.rounds;
 	const PlanPrediction again = plan_predict(s2, r.spheres);
-	assert_rel(worst_angle(again.sigma), worst_angle(r.pred.sigma), 1e-9, "found procedure again");
+	assert_rel(plan_worst_angle(again.sigma), plan_worst_angle(r.pred.sigma), 1e-9, "found procedure again");
 	// A target no procedure reaches: the best tried, not met.
 	PlanTarget hard;
 	hard.mm = 0.01;
@@ -363,7 +284,7 @@ static void test_command_site(void **state)
 	std::string out;
 	int rc = run_command(cmd_plan, {"--vehicle", dir + "/nosite.yaml", "--scanner", "rear"}, &out);
 	assert_int_equal(rc, 1);
-	assert_contains(error_of([] { plan_recommend(demo_setup(NAN), 3, PlanReach()); }), "depends on the ground");
+	assert_contains(error_of([] { plan_recommend(demo_plan_setup(NAN), 3, PlanReach()); }), "depends on the ground");
 	rc = run_command(cmd_plan, {"--vehicle", dir + "/nosite.yaml", "--scanner", "rear", "--spheres",
 				    dir + "/spheres.csv"}, &out);
 	assert_int_equal(rc, 0);
@@ -423,7 +344,7 @@ static void test_recommendation_near_grid(void **state)
 	};
 	const Scene scenes[3] = {{-1.74, 0.3, 1.85, 3}, {-2.35, 0.5, 1.5, 3}, {-1.40, 0.3, 1.2, 2}};
 	for (const Scene &sc : scenes) {
-		PlanSetup s = demo_setup(sc.ground);
+		PlanSetup s = demo_plan_setup(sc.ground);
 		s.survey.raw = false;
 		PlanReach reach;
 		reach.stand_min_m = sc.lo;
@@ -490,7 +411,7 @@ static void test_recommendation_near_grid(void **state)
 static void test_heading_bias(void **state)
 {
 	(void)state;
-	PlanSetup s = demo_setup();
+	PlanSetup s = demo_plan_setup();
 	s.veh.heading = Heading::Horizontal;
 	const HeadingBias hb = plan_heading_bias(s.veh, s.roof_T, 2.0);
 	assert_true(std::fabs(hb.measured_deg) < 1e-9);
