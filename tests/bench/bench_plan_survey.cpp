@@ -29,9 +29,7 @@ int main()
 {
 	const char *e = std::getenv("BENCH_PLAN_SURVEY_RUNS");
 	const int M = e ? std::max(10, std::atoi(e)) : 300;
-	const std::vector<PlannedSphere> demo_sp = {{"202", Eigen::Vector3d(-1.65, 0.033, -0.78)},
-						    {"203", Eigen::Vector3d(1.54, 0.029, -0.84)},
-						    {"204", Eigen::Vector3d(2.24, 0.021, -0.85)}};
+	const std::vector<PlannedSphere> demo_sp = demo_plan_spheres();
 	bool within = true;
 	double demo_worst = 0, rec_worst = 0;
 	for (double ground : {-1.74, -2.35}) {

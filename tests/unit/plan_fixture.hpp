@@ -20,8 +20,9 @@
 #include "solve.hpp"
 
 // The demo van, its ground ground_z_m in the vehicle frame (the demo's
-// 1.06 m below the scanner by default).
-static inline lmscal::PlanSetup demo_plan_setup(double ground_z_m = -1.74)
+// 1.06 m below the scanner by default); raw: surveyed as raw readings with
+// the demo's instrument, else as coordinates (ts_sigma_m).
+static inline lmscal::PlanSetup demo_plan_setup(double ground_z_m = -1.74, bool raw = true)
 {
 	using namespace lmscal;
 	PlanSetup s;
@@ -41,6 +42,8 @@ static inline lmscal::PlanSetup demo_plan_setup(double ground_z_m = -1.74)
 		s.roof_T[i] = rv[i] - Eigen::Vector3d(0, -6, 0);
 	s.sensor.dwell_s = 12;
 	s.ground_z_m = ground_z_m;
+	if (!raw)
+		return s;
 	InstrumentModel &im = s.survey.inst;
 	im.from_instrument = true;
 	im.sigma_hz_rad = im.sigma_v_rad = deg2rad(1.0 / 3600);
@@ -49,6 +52,14 @@ static inline lmscal::PlanSetup demo_plan_setup(double ground_z_m = -1.74)
 	im.centring_m = 0.0005;
 	s.survey.raw = true;
 	return s;
+}
+
+// The demo scene's three spheres, scanner frame.
+static inline std::vector<lmscal::PlannedSphere> demo_plan_spheres()
+{
+	return {{"202", Eigen::Vector3d(-1.65, 0.033, -0.78)},
+		{"203", Eigen::Vector3d(1.54, 0.029, -0.84)},
+		{"204", Eigen::Vector3d(2.24, 0.021, -0.85)}};
 }
 
 static inline double plan_worst_angle(const lmscal::Pose &p)

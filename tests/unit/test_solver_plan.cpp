@@ -23,6 +23,8 @@
 #include "run_command.hpp"
 #include "solve.hpp"
 
+#include "plan_fixture.hpp"
+
 // cmocka last: its macros (fail, …) must not meet the C++ headers.
 #include <stdarg.h>
 #include <stddef.h>
@@ -50,36 +52,6 @@ double pose_get(const Pose &p, int k)
 	return v[k];
 }
 
-// The demo van: etc/demo/vehicle.yaml's precisions, the demo scene's pose.
-PlanSetup demo_setup()
-{
-	PlanSetup s;
-	s.veh.ts_sigma_m = 0.001;
-	s.veh.sphere_sigma_floor_m = 0.0005;
-	s.veh.feature_sigma_m = 0.001;
-	ScannerConfig sc;
-	sc.name = "rear";
-	sc.feature_id = "201";
-	sc.feature_xyz_m = Eigen::Vector3d(0, -0.063, 0);
-	s.veh.scanners.push_back(sc);
-	s.sc = sc;
-	s.extrinsics = Pose{2.4884, 0.0, -0.6819, 358.4226, 0.5101, 268.7934};
-	Eigen::Vector3d rv[6];
-	plan_default_roof_vehicle(rv);
-	for (int i = 0; i < 6; ++i)
-		s.roof_T[i] = rv[i] - Eigen::Vector3d(0, -6, 0);
-	s.sensor.dwell_s = 12;
-	s.ground_z_m = -1.74;   // the demo scene's road
-	return s;
-}
-
-std::vector<PlannedSphere> demo_spheres()
-{
-	return {{"202", Eigen::Vector3d(-1.65, 0.033, -0.78)},
-		{"203", Eigen::Vector3d(1.54, 0.029, -0.84)},
-		{"204", Eigen::Vector3d(2.24, 0.021, -0.85)}};
-}
-
 }  // namespace
 
 // The prediction is the spread of solve_compute over observations drawn with
@@ -88,8 +60,8 @@ std::vector<PlannedSphere> demo_spheres()
 static void test_prediction_matches_monte_carlo(void **state)
 {
 	(void)state;
-	const PlanSetup s = demo_setup();
-	const auto sp = demo_spheres();
+	const PlanSetup s = demo_plan_setup(-1.74, false);
+	const auto sp = demo_plan_spheres();
 	const PlanPrediction pr = plan_predict(s, sp);
 	assert_true(pr.ok);
 	const auto obs = plan_observations(s, sp, pr.fixes);
@@ -128,8 +100,8 @@ static void test_prediction_matches_monte_carlo(void **state)
 static void test_same_sigmas_as_solve(void **state)
 {
 	(void)state;
-	const PlanSetup s = demo_setup();
-	const auto sp = demo_spheres();
+	const PlanSetup s = demo_plan_setup(-1.74, false);
+	const auto sp = demo_plan_spheres();
 	const PlanPrediction pr = plan_predict(s, sp);
 	auto obs = plan_observations(s, sp, pr.fixes);
 	std::mt19937_64 rng(7);
@@ -209,8 +181,8 @@ static void test_lock_time(void **state)
 static void test_weakest_demo(void **state)
 {
 	(void)state;
-	const PlanSetup s = demo_setup();
-	auto sp = demo_spheres();
+	const PlanSetup s = demo_plan_setup(-1.74, false);
+	auto sp = demo_plan_spheres();
 	PlanPrediction pr = plan_predict(s, sp);
 	assert_int_equal(pr.weakest, 3);
 	assert_non_null(std::strstr(pr.why.c_str(), "x axis"));
@@ -232,9 +204,9 @@ static void test_weakest_demo(void **state)
 static void test_weakest_translation(void **state)
 {
 	(void)state;
-	PlanSetup s = demo_setup();
+	PlanSetup s = demo_plan_setup(-1.74, false);
 	s.lever_m = 0;
-	const PlanPrediction pr = plan_predict(s, demo_spheres());
+	const PlanPrediction pr = plan_predict(s, demo_plan_spheres());
 	assert_true(pr.weakest >= 0 && pr.weakest < 3);
 	assert_int_equal(pr.weakest, 2);   // z: 2.8 mm against 2.0 and 1.3
 	assert_non_null(std::strstr(pr.why.c_str(), "total station"));
@@ -244,12 +216,12 @@ static void test_weakest_translation(void **state)
 static void test_station_invariance(void **state)
 {
 	(void)state;
-	PlanSetup a = demo_setup(), b = demo_setup();
+	PlanSetup a = demo_plan_setup(-1.74, false), b = demo_plan_setup(-1.74, false);
 	Eigen::Vector3d rv[6];
 	plan_default_roof_vehicle(rv);
 	for (int i = 0; i < 6; ++i)
 		b.roof_T[i] = rv[i] - Eigen::Vector3d(12, 3, -1);
-	const PlanPrediction pa = plan_predict(a, demo_spheres()), pb = plan_predict(b, demo_spheres());
+	const PlanPrediction pa = plan_predict(a, demo_plan_spheres()), pb = plan_predict(b, demo_plan_spheres());
 	for (int k = 0; k < 6; ++k)
 		assert_rel(pose_get(pb.sigma, k), pose_get(pa.sigma, k), 1e-4, kPlanParamNames[k]);
 }
@@ -259,7 +231,7 @@ static void test_station_invariance(void **state)
 static void test_recommendation(void **state)
 {
 	(void)state;
-	const PlanSetup s = demo_setup();
+	const PlanSetup s = demo_plan_setup(-1.74, false);
 	const PlanReach reach;
 	const auto rec = plan_recommend(s, 3, reach);
 	assert_int_equal(rec.size(), 3);
@@ -311,7 +283,7 @@ static void test_command(void **state)
 		std::ofstream q(dir + "/polar.csv");
 		q.precision(12);
 		q << "id,range_m,angle_deg,s_m\n";
-		for (const auto &sp : demo_spheres()) {
+		for (const auto &sp : demo_plan_spheres()) {
 			const double d = std::hypot(sp.p_S(0), sp.p_S(2));
 			q << sp.id << "," << d << "," << rad2deg(std::atan2(-sp.p_S(2), -sp.p_S(0))) << ","
 			  << sp.p_S(1) << "\n";
@@ -337,7 +309,7 @@ static void test_command(void **state)
 	assert_string_equal(j["weakest"].get<std::string>().c_str(), "alpha");
 	assert_true(j["recommended"].is_null());
 	// Same as the library with the demo setup (the empirical range's centre as pose).
-	const PlanPrediction pr = plan_predict(demo_setup(), demo_spheres());
+	const PlanPrediction pr = plan_predict(demo_plan_setup(-1.74, false), demo_plan_spheres());
 	assert_rel(j["predicted_sigma"]["alpha"].get<double>(), pr.sigma.alpha_deg, 1e-6, "alpha via command");
 
 	rc = run_command(cmd_plan, {"--vehicle", dir + "/vehicle.yaml", "--scanner", "rear", "--spheres",
@@ -372,14 +344,14 @@ static void test_report_section(void **state)
 	const std::string dir = "/tmp/lmscal_test_plan_rep_" + std::to_string(getpid());
 	const std::string mk = "mkdir -p " + dir;
 	assert_int_equal(std::system(mk.c_str()), 0);
-	PlanSetup s = demo_setup();
+	PlanSetup s = demo_plan_setup(-1.74, false);
 	{
 		std::ofstream v(dir + "/vehicle.yaml");
 		v << "precision:\n  ts_sigma_m: 0.001\n  sphere_sigma_floor_m: 0.0005\n"
 		     "scanners:\n  - name: rear\n    feature_id: \"201\"\n    feature_xyz_m: [0, -0.063, 0]\n";
 		std::ofstream l(dir + "/results.jsonl");
 		int id = 1;
-		for (const auto &sp : demo_spheres()) {
+		for (const auto &sp : demo_plan_spheres()) {
 			char line[600];
 			std::snprintf(line, sizeof line,
 				      "{\"event\":\"sphere\",\"time\":\"2026-12-17T17:43:00.042071Z\",\"scanner\":\"rear\","
@@ -392,8 +364,8 @@ static void test_report_section(void **state)
 			++id;
 		}
 	}
-	const PlanPrediction pr = plan_predict(s, demo_spheres());
-	const SolveResult r = solve_compute(s.veh, s.sc, s.roof_T, plan_observations(s, demo_spheres(), pr.fixes),
+	const PlanPrediction pr = plan_predict(s, demo_plan_spheres());
+	const SolveResult r = solve_compute(s.veh, s.sc, s.roof_T, plan_observations(s, demo_plan_spheres(), pr.fixes),
 					    false);
 	std::string h = plan_report_section(dir + "/vehicle.yaml", dir + "/results.jsonl", r);
 	assert_non_null(std::strstr(h.c_str(), "Pre-analysis"));

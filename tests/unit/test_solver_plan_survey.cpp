@@ -70,13 +70,6 @@ template <typename F> std::string error_of(F f)
 	return "(no error)";
 }
 
-std::vector<PlannedSphere> demo_spheres()
-{
-	return {{"202", Eigen::Vector3d(-1.65, 0.033, -0.78)},
-		{"203", Eigen::Vector3d(1.54, 0.029, -0.84)},
-		{"204", Eigen::Vector3d(2.24, 0.021, -0.85)}};
-}
-
 
 }  // namespace
 
@@ -88,7 +81,7 @@ static void test_blocks_equal_network(void **state)
 		PlanSetup s = demo_plan_setup();
 		s.survey.faces = faces;
 		s.survey.setups = faces == 1 ? 1 : 3;
-		const auto sp = demo_spheres();
+		const auto sp = demo_plan_spheres();
 		std::vector<std::string> ids = s.veh.roof_ids();
 		std::vector<Eigen::Vector3d> xyz(s.roof_T, s.roof_T + 6);
 		ids.push_back("201");
@@ -126,7 +119,7 @@ static void test_prediction_matches_raw_surveys(void **state)
 		std::vector<PlannedSphere> sp;
 	};
 	std::vector<Geo> geos;
-	geos.push_back({"demo spheres, 2 set-ups, 2 faces", demo_plan_setup(), demo_spheres()});
+	geos.push_back({"demo spheres, 2 set-ups, 2 faces", demo_plan_setup(), demo_plan_spheres()});
 	{
 		PlanSetup s = demo_plan_setup();
 		geos.push_back({"recommended, ground -1.74", s, plan_recommend(s, 3, PlanReach())});
@@ -172,7 +165,7 @@ static void test_floor(void **state)
 	(void)state;
 	PlanSetup raw = demo_plan_setup(), coord = demo_plan_setup();
 	coord.survey.raw = false;
-	const PlanPrediction a = plan_predict(raw, demo_spheres()), b = plan_predict(coord, demo_spheres());
+	const PlanPrediction a = plan_predict(raw, demo_plan_spheres()), b = plan_predict(coord, demo_plan_spheres());
 	print_message("floor alpha/beta/gamma: raw %.4f/%.4f/%.4f, coordinates %.4f/%.4f/%.4f deg\n",
 		      a.floor.alpha_deg, a.floor.beta_deg, a.floor.gamma_deg, b.floor.alpha_deg, b.floor.beta_deg,
 		      b.floor.gamma_deg);
