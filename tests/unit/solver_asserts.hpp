@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // solver_asserts.hpp — the checks the solver's newer tests share: a number
-// within a tolerance (named in the failure), a text containing a fragment,
-// the message of an exception, and a temporary input file.  Include it after
+// within an absolute or relative tolerance (named in the failure), a text
+// containing a fragment, the message of an exception, and a temporary input
+// file.  Include it after
 // <cmocka.h>: it uses cmocka's print_error, fail and assert macros.
 #pragma once
 
@@ -14,6 +15,14 @@ static inline void assert_near(double a, double b, double tol, const char *what)
 {
 	if (!(std::fabs(a - b) <= tol)) {
 		print_error("%s: %.12g != %.12g (tol %g)\n", what, a, b, tol);
+		fail();
+	}
+}
+
+static inline void assert_rel(double got, double want, double rel, const char *what)
+{
+	if (!(std::fabs(got - want) <= rel * std::fabs(want))) {
+		print_error("%s: %.6g vs %.6g (rel tol %g)\n", what, got, want, rel);
 		fail();
 	}
 }

@@ -34,17 +34,11 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "solver_asserts.hpp"
+
 using namespace lmscal;
 
 namespace {
-
-void assert_rel(double got, double want, double rel, const char *what)
-{
-	if (!(std::fabs(got - want) <= rel * std::fabs(want))) {
-		print_error("%s: %.6g vs %.6g (rel tol %g)\n", what, got, want, rel);
-		fail();
-	}
-}
 
 double pose_get(const Pose &p, int k)
 {

@@ -40,35 +40,11 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "solver_asserts.hpp"
+
 using namespace lmscal;
 
 namespace {
-
-void assert_rel(double got, double want, double rel, const char *what)
-{
-	if (!(std::fabs(got - want) <= rel * std::fabs(want))) {
-		print_error("%s: %.6g vs %.6g (rel tol %g)\n", what, got, want, rel);
-		fail();
-	}
-}
-
-void assert_contains(const std::string &s, const std::string &frag)
-{
-	if (s.find(frag) == std::string::npos) {
-		print_error("'%s' does not contain '%s'\n", s.c_str(), frag.c_str());
-		fail();
-	}
-}
-
-template <typename F> std::string error_of(F f)
-{
-	try {
-		f();
-	} catch (const std::exception &e) {
-		return e.what();
-	}
-	return "(no error)";
-}
 
 
 }  // namespace
