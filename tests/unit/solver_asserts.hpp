@@ -2,8 +2,8 @@
 // solver_asserts.hpp — the checks the solver's newer tests share: a number
 // within an absolute or relative tolerance (named in the failure), a text
 // containing a fragment, the message of an exception, and a temporary input
-// file.  Include it after
-// <cmocka.h>: it uses cmocka's print_error, fail and assert macros.
+// file.  Include it after <cmocka.h>: it uses cmocka's print_error, fail
+// and assert macros.
 #pragma once
 
 #include <cmath>
