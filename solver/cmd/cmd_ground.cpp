@@ -27,51 +27,57 @@ namespace lmscal {
 
 namespace {
 
-// The joint covariance (m, degrees) of two scanners' extrinsics for the
-// sigma of a surface they share: from the store when both came from it —
-// the stored joint covariance when one van solve made both versions, else
-// each version's own sigmas, independent.  False when either pose was given
-// on the command line (no covariance known).
-bool pair_covariance(const Common &c, std::size_t a, std::size_t b, Eigen::Matrix<double, 12, 12> *cov,
-                     std::string *basis)
+// The stored version each source's pose came from, read once (false where
+// the pose was given on the command line or the version cannot be read).
+std::vector<bool> stored_versions(const Common &c, std::vector<SolveResult> *r)
 {
-	const Source *src[2] = {&c.sources[a], &c.sources[b]};
-	SolveResult r[2];
-	for (int k = 0; k < 2; ++k) {
-		const std::string &from = src[k]->pose_from;
+	std::vector<bool> ok(c.sources.size(), false);
+	r->assign(c.sources.size(), SolveResult());
+	for (std::size_t k = 0; k < c.sources.size(); ++k) {
+		const std::string &from = c.sources[k].pose_from;
 		if (from.compare(0, 6, "store ") != 0)
-			return false;
+			continue;
 		try {
-			r[k] = store_load(c.store, src[k]->name, store_parse_version(from.substr(6)));
+			(*r)[k] = store_load(c.store, c.sources[k].name, store_parse_version(from.substr(6)));
+			ok[k] = true;
 		} catch (const std::exception &) {
-			return false;
 		}
 	}
-	cov->setZero();
-	if (!r[0].solve_id.empty() && r[0].solve_id == r[1].solve_id) {
+	return ok;
+}
+
+// The joint covariance (m, degrees) of two scanners' extrinsics for the
+// sigma of a surface they share, from their stored versions: the stored
+// joint covariance when one van solve made both, else each version's own
+// sigmas, independent.
+Eigen::Matrix<double, 12, 12> pair_covariance(const SolveResult &ra, const SolveResult &rb, std::string *basis)
+{
+	const SolveResult *r[2] = {&ra, &rb};
+	Eigen::Matrix<double, 12, 12> cov = Eigen::Matrix<double, 12, 12>::Zero();
+	if (!ra.solve_id.empty() && ra.solve_id == rb.solve_id) {
 		int at[2] = {-1, -1};
-		for (size_t i = 0; i < r[0].solve_order.size(); i += 6)
+		for (size_t i = 0; i < ra.solve_order.size(); i += 6)
 			for (int k = 0; k < 2; ++k)
-				if (r[0].solve_order[i].first == src[k]->name)
+				if (ra.solve_order[i].first == r[k]->scanner)
 					at[k] = (int)i;
 		if (at[0] >= 0 && at[1] >= 0) {
 			for (int p = 0; p < 2; ++p)
 				for (int q = 0; q < 2; ++q)
 					for (int i = 0; i < 6; ++i)
 						for (int j = 0; j < 6; ++j)
-							(*cov)(6 * p + i, 6 * q + j) =
-								r[0].solve_covariance[(size_t)(at[p] + i)][(size_t)(at[q] + j)];
-			*basis = "joint solve " + r[0].solve_id;
-			return true;
+							cov(6 * p + i, 6 * q + j) =
+								ra.solve_covariance[(size_t)(at[p] + i)][(size_t)(at[q] + j)];
+			*basis = "joint solve " + ra.solve_id;
+			return cov;
 		}
 	}
 	for (int k = 0; k < 2; ++k)
 		for (int i = 0; i < 6; ++i) {
-			const double sg = pose_param(r[k].extrinsics.sigma, i);
-			(*cov)(6 * k + i, 6 * k + i) = std::isfinite(sg) ? sg * sg : 0.0;
+			const double sg = pose_param(r[k]->extrinsics.sigma, i);
+			cov(6 * k + i, 6 * k + i) = std::isfinite(sg) ? sg * sg : 0.0;
 		}
 	*basis = "separate solves, independent";
-	return true;
+	return cov;
 }
 
 }  // namespace
@@ -204,11 +210,14 @@ int cmd_ground(int argc, char **argv)
 	// What the extrinsics' uncertainty makes of each shared surface's offset.
 	std::vector<double> sigma_mm(srep.surfaces.size(), -1.0);
 	std::vector<std::string> sigma_basis(srep.surfaces.size(), "poses given, no covariance");
+	std::vector<SolveResult> stored;
+	const std::vector<bool> have = srep.surfaces.empty() ? std::vector<bool>() : stored_versions(c, &stored);
 	for (size_t k = 0; k < srep.surfaces.size(); ++k) {
 		const SharedSurface &s = srep.surfaces[k];
-		Eigen::Matrix<double, 12, 12> cov;
-		if (pair_covariance(c, s.a, s.b, &cov, &sigma_basis[k]))
-			sigma_mm[k] = 1e3 * surface_offset_sigma_m(s, c.sources[s.a].pose, c.sources[s.b].pose, cov);
+		if (!have[s.a] || !have[s.b])
+			continue;
+		const Eigen::Matrix<double, 12, 12> cov = pair_covariance(stored[s.a], stored[s.b], &sigma_basis[k]);
+		sigma_mm[k] = 1e3 * surface_offset_sigma_m(s, c.sources[s.a].pose, c.sources[s.b].pose, cov);
 	}
 	auto offset_sigma = [&](const SharedSurface &s) { return sigma_mm[(size_t)(&s - srep.surfaces.data())]; };
 	if (!report_path.empty()) {

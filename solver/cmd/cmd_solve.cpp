@@ -80,27 +80,26 @@ int solve_van(const SolveOptions &opt, const std::string &report_path, bool json
 		return kExitError;
 	}
 	if (json) {
-		nlohmann::json scanners = nlohmann::json::object();
+		nlohmann::json scanners = nlohmann::json::object(), network;
 		for (const SolveResult &r : v.results) {
 			nlohmann::json one = to_json(r);
-			one.erase("network");   // once, at the top
+			if (one.contains("network")) {
+				network = one["network"];   // the same for every scanner: once, at the top
+				one.erase("network");
+			}
 			one.erase("solve");
 			scanners[r.scanner] = {{"extrinsics", pose_json(r.extrinsics)}, {"version", r.version},
 					       {"flagged", r.flagged}, {"result", one}};
 		}
-		std::vector<std::vector<double>> m((size_t)v.covariance.rows(),
-						   std::vector<double>((size_t)v.covariance.cols()));
-		for (Eigen::Index i = 0; i < v.covariance.rows(); ++i)
-			for (Eigen::Index j = 0; j < v.covariance.cols(); ++j)
-				m[(size_t)i][(size_t)j] = v.covariance(i, j);
 		nlohmann::json out;
 		if (v.results.size() == 1)
 			out = to_json(v.results.front());   // one scanner: today's keys as well
 		out["solve_id"] = v.solve_id;
 		out["scanners"] = scanners;
-		out["covariance"] = van_covariance_json(v.order, m);
-		if (v.results.front().network.present)
-			out["network"] = to_json(v.results.front())["network"];
+		// Every result carries the joint covariance as it is stored.
+		out["covariance"] = van_covariance_json(v.order, v.results.front().solve_covariance);
+		if (!network.is_null())
+			out["network"] = network;
 		out["flagged"] = flagged;
 		std::cout << out.dump(2) << "\n";
 	} else {

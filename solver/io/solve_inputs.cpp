@@ -15,7 +15,6 @@
 #include <utility>
 
 #include "error.hpp"
-#include "frames.hpp"
 #include "match.hpp"
 #include "network.hpp"
 #include "resultslog.hpp"
@@ -563,11 +562,8 @@ VanSolve solve_van_from_files(const SolveOptions &opt, std::vector<std::string> 
 	// and the common points (solve.hpp).
 	const auto roof_ids = p.veh.roof_ids();
 	const std::vector<std::string> all = van_point_ids(std::vector<std::string>(roof_ids.begin(), roof_ids.end()), ids);
-	const Eigen::Index np = 3 * (Eigen::Index)all.size();
-	const Eigen::MatrixXd sigma = p.networked ? survey_joint_covariance(p.net, all, p.veh.ts_sigma_m)
-						  : Eigen::MatrixXd(p.veh.ts_sigma_m * p.veh.ts_sigma_m *
-								    Eigen::MatrixXd::Identity(np, np));
-	v.covariance = van_covariance(sens, ids, all, sigma);
+	// Without raw readings the network has no points: ts_sigma_m per axis.
+	v.covariance = van_covariance(sens, ids, all, survey_joint_covariance(p.net, all, p.veh.ts_sigma_m));
 	for (const SolveResult &r : v.results)
 		for (int q = 0; q < 6; ++q)
 			v.order.push_back({r.scanner, kPoseParamNames[q]});
