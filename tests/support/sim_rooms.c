@@ -194,7 +194,8 @@ int sim_rooms_run(const struct sim_rooms_run *run, struct sim_rooms_result *res)
 				int i = match(run, t_s, f->x_m, f->z_m);
 				id_sphere[slot] = i >= 0 ? i : -2;
 				if (i >= 0) {
-					res->sph[i].locks++;
+					if (res->sph[i].locks++ == 0)
+						res->sph[i].lock_t_s = t_s;
 					res->sph[i].standing_locks += f->standing != 0;
 				} else {
 					if (res->false_locks == 0) {

@@ -45,6 +45,7 @@ struct sim_rooms_run {
 
 struct sim_rooms_sphere_result {
 	int locks;                 /* distinct ids locked on this sphere */
+	double lock_t_s;           /* stream time of its first lock (0: none) */
 	int standing_locks;        /* of those, locked as standing since the start */
 	int occluded;              /* the last fix says it was partly hidden */
 	int good;                  /* the last fix is graded good */

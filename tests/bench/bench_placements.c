@@ -1,0 +1,149 @@
+/* SPDX-License-Identifier: BSD-2-Clause */
+/*
+ * bench_placements.c — how honest the fixes' sigmas are where an operator
+ * might put a sphere: the free-standing grid of test_placements (the real
+ * LMS511 room looped, 0.7–2.2 m, S 10–60 mm, angles across the room, the
+ * 5 mrad spot and 7 mm noise on the sphere, seeds 1–2), grouped by range.
+ * Printed per group (never asserted here; test_placements asserts the
+ * locks, test_rooms the sigmas):
+ *   - RMS(error/σ) per axis of the last fixes (target <= 1.2 in every
+ *     group);
+ *   - the mean error along the line of sight and the mean σ in x and z
+ *     (a range bias the sigmas do not carry shows as the first above the
+ *     second);
+ *   - the median and the largest time from the sphere's appearance to its
+ *     lock;
+ *   - false locks (target 0).
+ * BENCH_PLACEMENTS_VERBOSE=1: every fix.  LMSCAL_CAPTURES names the
+ * recordings' directory (tests/data/captures).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim_rooms.h"
+
+#define R_SPHERE 0.075
+#define SIGMA_SPHERE 0.007
+#define FREE_GAP_M 0.15
+#define APPEAR_S 2.0
+#define MAX_PER_GROUP 64
+
+static struct lmd_scan lms[SIM_ROOMS_MAX_SCANS];
+static struct sim_rooms_run base;
+
+/* Nearest recorded range within ±half_deg of theta_deg over the scans. */
+static double room_range(double theta_deg, double half_deg)
+{
+	double best = 1e9;
+	for (int i = 0; i < base.n_scans; i++) {
+		const struct lmd_channel *c = lmd_channel(&lms[i], "DIST1");
+		for (unsigned b = 0; c && b < c->count; b++)
+			if (fabs(lmd_angle_deg(c, b) - theta_deg) <= half_deg && c->data[b] >= 16)
+				best = fmin(best, c->data[b] * c->scale * 1e-3 + c->offset * 1e-3);
+	}
+	return best;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+int main(void)
+{
+	const char *d = getenv("LMSCAL_CAPTURES");
+	const char *vb = getenv("BENCH_PLACEMENTS_VERBOSE");
+	int verbose = vb && *vb && *vb != '0';
+	char path[1024], err[256];
+	snprintf(path, sizeof path, "%s/%s", d && *d ? d : "tests/data/captures", "lms511-20210302-device.bin");
+	base.n_scans = sim_rooms_load(path, lms, SIM_ROOMS_MAX_SCANS, &base.period_s, err, sizeof err);
+	if (base.n_scans < 0) {
+		printf("%s\n", err);
+		return 1;
+	}
+	base.scans = lms;
+	base.sigma_r_m = SIGMA_SPHERE;
+	base.spot_mrad = 5.0;
+	/* the grid of test_placements */
+	static const double ranges[] = {0.7, 0.8, 0.9, 1.0, 1.3, 1.8, 2.2};
+	static const double s_mm[] = {10, 25, 45, 60};
+	static const double angles[] = {5, 30, 115, 140, 150, 160};
+	static struct sim_rooms_run run;
+	static struct sim_rooms_result res;
+	int worst_ok = 1, false_total = 0;
+	printf("free-standing grid in the LMS511 room, 5 mrad spot, sphere sigma_r 7 mm, seeds 1-2\n");
+	for (size_t ri = 0; ri < sizeof ranges / sizeof ranges[0]; ri++) {
+		double D = ranges[ri], half = asin(R_SPHERE / D) * (180.0 / M_PI) + 1.0;
+		double z2[3] = {0, 0, 0}, bias = 0.0, sig = 0.0, delay[MAX_PER_GROUP];
+		int n = 0, missed = 0, fl = 0;
+		for (size_t ai = 0; ai < sizeof angles / sizeof angles[0]; ai++) {
+			if (room_range(angles[ai], half) < D + FREE_GAP_M)
+				continue;
+			for (size_t si = 0; si < sizeof s_mm / sizeof s_mm[0]; si++) {
+				for (uint64_t seed = 1; seed <= 2; seed++) {
+					run = base;
+					run.n = 0;
+					run.seed = seed * 1000 + ri * 100 + ai * 10 + si;
+					run.duration_s = D > 1.5 ? 40.0 : 24.0;
+					struct sim_rooms_obj *o = &run.obj[run.n++];
+					memset(o, 0, sizeof *o);
+					o->kind = SIM_INJECT_SPHERE;
+					o->theta_deg = angles[ai];
+					o->range_m = D;
+					o->s_m = s_mm[si] * 1e-3;
+					o->radius_m = R_SPHERE;
+					o->appear_s = APPEAR_S;
+					o->leave_s = 1e9;
+					o->what = "sphere";
+					if (sim_rooms_run(&run, &res) < 0) {
+						printf("run failed\n");
+						return 1;
+					}
+					const struct sim_rooms_sphere_result *s = &res.sph[0];
+					if (s->visible_beams < 12)
+						continue;
+					fl += res.false_locks;
+					if (s->locks < 1 || n >= MAX_PER_GROUP) {
+						missed += s->locks < 1;
+						continue;
+					}
+					double th = angles[ai] * (M_PI / 180.0);
+					/* line of sight (x, z) = (−cos θ, −sin θ) */
+					double e_los = -s->err_m[0] * cos(th) - s->err_m[2] * sin(th);
+					for (int k = 0; k < 3; k++)
+						z2[k] += pow(s->err_m[k] / s->sigma_m[k], 2);
+					bias += e_los;
+					sig += 0.5 * (s->sigma_m[0] + s->sigma_m[2]);
+					delay[n++] = s->lock_t_s - APPEAR_S;
+					if (verbose)
+						printf("    %.1f m %5.0f deg S %2.0f mm seed %d: err/sigma %+.2f %+.2f %+.2f  "
+						       "err %+.2f %+.2f %+.2f mm (los %+.2f)  sigma %.2f %.2f %.2f mm  lock %.1f s\n",
+						       D, angles[ai], s_mm[si], (int)seed, s->err_m[0] / s->sigma_m[0],
+						       s->err_m[1] / s->sigma_m[1], s->err_m[2] / s->sigma_m[2],
+						       s->err_m[0] * 1e3, s->err_m[1] * 1e3, s->err_m[2] * 1e3, e_los * 1e3,
+						       s->sigma_m[0] * 1e3, s->sigma_m[1] * 1e3, s->sigma_m[2] * 1e3,
+						       s->lock_t_s - APPEAR_S);
+				}
+			}
+		}
+		false_total += fl;
+		if (!n) {
+			printf("  %.1f m: no placement\n", D);
+			continue;
+		}
+		qsort(delay, (size_t)n, sizeof delay[0], cmp_double);
+		double rx = sqrt(z2[0] / n), ry = sqrt(z2[1] / n), rz = sqrt(z2[2] / n);
+		worst_ok &= rx <= 1.2 && ry <= 1.2 && rz <= 1.2;
+		printf("  %.1f m: %2d fixes (missed %d, false locks %d); RMS(error/sigma) x %.2f y %.2f z %.2f; "
+		       "line-of-sight error mean %+.2f mm, sigma x/z mean %.2f mm; lock after %.1f s median, "
+		       "%.1f s max\n",
+		       D, n, missed, fl, rx, ry, rz, bias / n * 1e3, sig / n * 1e3, delay[n / 2], delay[n - 1]);
+	}
+	printf("placements: %s; false locks %d (target 0)\n",
+	       worst_ok ? "RMS(error/sigma) <= 1.2 in every group" : "RMS(error/sigma) above 1.2 in a group",
+	       false_total);
+	return 0;
+}
