@@ -91,6 +91,13 @@ static void put_sphere(struct sim_rooms_run *run, double theta_deg, double range
 	o->what = "sphere";
 }
 
+/* The 99.9 % point of sqrt(χ²ₙ/n): Wilson–Hilferty, z = 3.090. */
+static double chi2_rms_999(int n)
+{
+	double a = 2.0 / (9.0 * n), c = 1.0 - a + 3.090 * sqrt(a);
+	return sqrt(c * c * c);
+}
+
 static void test_room_grid(void **state)
 {
 	(void)state;
@@ -103,6 +110,7 @@ static void test_room_grid(void **state)
 	for (size_t ri = 0; ri < sizeof ranges / sizeof ranges[0]; ri++) {
 		double D = ranges[ri], half = asin(R_SPHERE / D) * (180.0 / M_PI) + 1.0;
 		int found = 0, tried = 0;
+		double z2[3] = {0, 0, 0};
 		for (size_t ai = 0; ai < sizeof angles / sizeof angles[0]; ai++) {
 			if (room_range(angles[ai], half) < D + FREE_GAP_M)
 				continue;
@@ -128,10 +136,22 @@ static void test_room_grid(void **state)
 						         (unsigned long long)res.refused[TRACK_REFUSE_EDGES],
 						         (unsigned long long)res.refused[TRACK_REFUSE_POINTS]);
 					found++;
+					for (int k = 0; k < 3; k++)
+						z2[k] += pow(res.sph[0].err_m[k] / res.sph[0].sigma_m[k], 2);
 				}
 			}
 		}
-		printf("  %.1f m: %d of %d placements found once\n", D, found, tried);
+		printf("  %.1f m: %d of %d placements found once", D, found, tried);
+		if (found) {
+			double bound = chi2_rms_999(found);
+			printf("; RMS(error/sigma) x %.2f y %.2f z %.2f (bound %.2f)", sqrt(z2[0] / found),
+			       sqrt(z2[1] / found), sqrt(z2[2] / found), bound);
+			for (int k = 0; k < 3; k++)
+				if (!(sqrt(z2[k] / found) <= bound))
+					fail_msg("%.1f m axis %d: RMS(error/sigma) %.2f over %d fixes, bound %.2f", D, k,
+					         sqrt(z2[k] / found), found, bound);
+		}
+		printf("\n");
 		placed += tried;
 	}
 	/* the grid reaches every range: the room has free places at each */
