@@ -57,25 +57,30 @@ ALL_CPPFLAGS := -D_GNU_SOURCE -DLMSCAL_VERSION='"$(VERSION)"'
 # include against the direction of use does not compile (make check-layers).
 #   proto/      the protocol, nothing of ours beyond itself
 #   common/     the YAML schema walker, nothing of ours beyond itself
-#   daemon/     the protocol, common and itself
+#   fixmodel/   the model of a sphere fix both the daemon and the solver
+#               apply (circle fits, lock criterion, grading, the plan's
+#               prediction): the protocol's device table and itself
+#   daemon/     the protocol, common, fixmodel and itself
 #   sim/        the protocol, common and itself (it plays the device, not the daemon)
 #   solver/     in layers, each using only those before it:
-#     core/     mathematics on structs: no I/O, no formatting
+#     core/     mathematics on structs: no I/O, no formatting (and fixmodel,
+#               which every solver layer may use)
 #     io/       bytes in, structs out (files, the store, recordings via proto)
 #               and the store's JSON back out
 #     report/   text, JSON and HTML from result structs, never from paths
 #     cmd/      the subcommands, their option parser and exit codes
 #   tests/      what they test: C tests the daemon with the simulator as its
-#               counterpart, C++ tests the solver
+#               counterpart, C++ tests the solver; both the fix model
 INC_PROTO  := -Iproto
 INC_COMMON := -Icommon
-INC_DAEMON := -Iproto -Icommon -Idaemon
+INC_FIXMODEL := -Iproto -Ifixmodel
+INC_DAEMON := -Iproto -Icommon -Ifixmodel -Idaemon
 INC_SIM    := -Iproto -Icommon -Isim
-INC_SOLVER_CORE   := -Isolver/core
-INC_SOLVER_IO     := -Isolver/core -Isolver/io -Iproto
-INC_SOLVER_REPORT := -Isolver/core -Isolver/io -Isolver/report -Iproto
-INC_SOLVER_CMD    := -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
-INC_TEST_C := -Iproto -Icommon -Idaemon -Isim -Itests/support
+INC_SOLVER_CORE   := -Ifixmodel -Isolver/core
+INC_SOLVER_IO     := -Ifixmodel -Isolver/core -Isolver/io -Iproto
+INC_SOLVER_REPORT := -Ifixmodel -Isolver/core -Isolver/io -Isolver/report -Iproto
+INC_SOLVER_CMD    := -Ifixmodel -Isolver/core -Isolver/io -Isolver/report -Isolver/cmd -Iproto
+INC_TEST_C := -Iproto -Icommon -Ifixmodel -Idaemon -Isim -Itests/support
 INC_TEST_CXX := $(INC_SOLVER_CMD)
 ALL_CFLAGS   := -std=c11 $(WARN) -Wmissing-prototypes $(SANFLAGS) $(call pc_cflags,$(PKGS_C) $(PKGS_TEST)) $(CFLAGS)
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(SANFLAGS) $(call pc_cflags,$(PKGS_CXX) $(PKGS_TEST)) $(CXXFLAGS)
@@ -87,6 +92,7 @@ ALL_LDFLAGS  := $(SANFLAGS) $(LDFLAGS)
 # Sources by component.  Adding a module is adding a file: nothing here changes.
 PROTO_SRC  := $(wildcard proto/*.c)
 COMMON_SRC := $(wildcard common/*.c)
+FIXMODEL_SRC := $(wildcard fixmodel/*.c)
 DAEMON_SRC := $(filter-out daemon/main.c,$(wildcard daemon/*.c))
 SIM_SRC    := $(filter-out sim/main.c,$(wildcard sim/*.c))
 # Test harnesses that drive daemon modules with simulated data (scoring,
@@ -103,6 +109,7 @@ obj = $(patsubst %.c,$(BUILDDIR)/obj/%.o,$(patsubst %.cpp,$(BUILDDIR)/obj/%.o,$(
 
 LIBPROTO  := $(BUILDDIR)/lib/libproto.a
 LIBCOMMON := $(BUILDDIR)/lib/libcommon.a
+LIBFIXMODEL := $(BUILDDIR)/lib/libfixmodel.a
 LIBDAEMON := $(BUILDDIR)/lib/libdaemon.a
 LIBSIM    := $(BUILDDIR)/lib/libsim.a
 LIBSUPPORT := $(BUILDDIR)/lib/libsupport.a
@@ -124,6 +131,7 @@ all: $(BINS)
 # gets none and can include only its own directory's headers.
 $(BUILDDIR)/obj/proto/%.o:     INC = $(INC_PROTO)
 $(BUILDDIR)/obj/common/%.o:    INC = $(INC_COMMON)
+$(BUILDDIR)/obj/fixmodel/%.o:  INC = $(INC_FIXMODEL)
 $(BUILDDIR)/obj/daemon/%.o:    INC = $(INC_DAEMON)
 $(BUILDDIR)/obj/sim/%.o:       INC = $(INC_SIM)
 $(BUILDDIR)/obj/solver/core/%.o:   INC = $(INC_SOLVER_CORE)
@@ -192,35 +200,36 @@ $(BUILDDIR)/pch/%.hpp.gch: $(BUILDDIR)/pch/%.hpp
 
 $(LIBPROTO): $(call obj,$(PROTO_SRC))
 $(LIBCOMMON): $(call obj,$(COMMON_SRC))
+$(LIBFIXMODEL): $(call obj,$(FIXMODEL_SRC))
 $(LIBDAEMON): $(call obj,$(DAEMON_SRC))
 $(LIBSIM): $(call obj,$(SIM_SRC))
 $(LIBSUPPORT): $(call obj,$(SUPPORT_SRC))
 $(LIBSOLVER): $(call obj,$(SOLVER_SRC))
-$(LIBPROTO) $(LIBCOMMON) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
+$(LIBPROTO) $(LIBCOMMON) $(LIBFIXMODEL) $(LIBDAEMON) $(LIBSIM) $(LIBSUPPORT) $(LIBSOLVER):
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
+$(BUILDDIR)/lmscald: $(call obj,daemon/main.c) $(LIBDAEMON) $(LIBFIXMODEL) $(LIBCOMMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(BUILDDIR)/lms511-sim: $(call obj,sim/main.c) $(LIBSIM) $(LIBCOMMON) $(LIBPROTO)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
-$(BUILDDIR)/lmscal: $(call obj,solver/cmd/main.cpp) $(LIBSOLVER) $(LIBPROTO)
+$(BUILDDIR)/lmscal: $(call obj,solver/cmd/main.cpp) $(LIBSOLVER) $(LIBFIXMODEL) $(LIBPROTO)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
 # Unit tests: C tests may use proto, daemon and simulator modules; C++ tests the solver.
-$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
+$(BUILDDIR)/tests/%: $(BUILDDIR)/obj/tests/unit/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBFIXMODEL) $(LIBCOMMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) $(TEST_LIBS) -o $@
 $(patsubst tests/unit/%.cpp,$(BUILDDIR)/tests/%,$(UNIT_CXX)): $(BUILDDIR)/tests/%: \
-		$(BUILDDIR)/obj/tests/unit/%.o $(LIBSOLVER) $(LIBPROTO)
+		$(BUILDDIR)/obj/tests/unit/%.o $(LIBSOLVER) $(LIBFIXMODEL) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) $(TEST_LIBS) -o $@
-$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBCOMMON) $(LIBPROTO)
+$(BUILDDIR)/bench/%: $(BUILDDIR)/obj/tests/bench/%.o $(LIBSUPPORT) $(LIBSIM) $(LIBDAEMON) $(LIBFIXMODEL) $(LIBCOMMON) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_LDFLAGS) $^ $(C_LIBS) -o $@
 $(patsubst tests/bench/%.cpp,$(BUILDDIR)/bench/%,$(BENCH_CXX)): $(BUILDDIR)/bench/%: \
-		$(BUILDDIR)/obj/tests/bench/%.o $(LIBSOLVER) $(LIBPROTO)
+		$(BUILDDIR)/obj/tests/bench/%.o $(LIBSOLVER) $(LIBFIXMODEL) $(LIBPROTO)
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_LDFLAGS) $^ $(CXX_LIBS) -o $@
 
@@ -296,14 +305,15 @@ check-layers:
 	@tools/check-layers.sh \
 		'proto|proto|$(LAYER_C) $(INC_PROTO)' \
 		'common|common|$(LAYER_C) $(INC_COMMON)' \
-		'daemon|proto common daemon|$(LAYER_C) $(INC_DAEMON)' \
+		'fixmodel|proto fixmodel|$(LAYER_C) $(INC_FIXMODEL)' \
+		'daemon|proto common fixmodel daemon|$(LAYER_C) $(INC_DAEMON)' \
 		'sim|proto common sim|$(LAYER_C) $(INC_SIM)' \
-		'solver/core|solver/core|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
-		'solver/io|solver/core solver/io proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
-		'solver/report|solver/core solver/io solver/report proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
-		'solver/cmd|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CMD)' \
-		'C tests|proto common daemon sim|$(LAYER_C) $(INC_TEST_C)' \
-		'C++ tests|solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
+		'solver/core|fixmodel solver/core|$(LAYER_CXX) $(INC_SOLVER_CORE)' \
+		'solver/io|fixmodel solver/core solver/io proto|$(LAYER_CXX) $(INC_SOLVER_IO)' \
+		'solver/report|fixmodel solver/core solver/io solver/report proto|$(LAYER_CXX) $(INC_SOLVER_REPORT)' \
+		'solver/cmd|fixmodel solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_SOLVER_CMD)' \
+		'C tests|proto common fixmodel daemon sim|$(LAYER_C) $(INC_TEST_C)' \
+		'C++ tests|fixmodel solver/core solver/io solver/report solver/cmd proto|$(LAYER_CXX) $(INC_TEST_CXX)'
 
 # The sanitizer pass.  make check: the C programs (daemon, simulator, the
 # protocol: what faces the network and runs unattended) and their unit tests

@@ -25,6 +25,7 @@
 #include <string.h>
 #include "circlefit.h"
 #include "detect.h"
+#include "fixmodel.h"
 #include "lms5xx.h"
 
 /* Borges & Aldon 2004: the breakpoint threshold assumes the worst surface
@@ -92,14 +93,14 @@
 
 void detect_params_default(struct detect_params *p)
 {
-	p->radius_m = 0.075;         /* docs/method.md §1: standard target sphere */
+	p->radius_m = FM_RADIUS_M;   /* the fix model's (fixmodel.h), as the plan's */
 	p->sigma_r_m = lms5xx.range_noise_m;    /* the data sheet's, until measured */
 	p->measure_noise = 1;
 	p->echo = 1;
 	p->min_range_m = 0.1;        /* nearer: the housing window and dust */
 	p->max_range_m = lms5xx.max_range_m;    /* the working range */
-	p->min_points = 5;
-	p->trim_end_beams = 1;
+	p->min_points = FM_MIN_POINTS;
+	p->trim_end_beams = FM_TRIM_END_BEAMS;
 	/* Per-line noise on r' is handled by DETECT_RADIUS_SIGMAS; this covers
 	 * the device's systematic range error scaling the arc (±25 mm on the
 	 * range is < 1 mm on r'), with margin. */

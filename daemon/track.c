@@ -40,6 +40,7 @@
 #include <stddef.h>
 #include <string.h>
 #include "circlefit.h"
+#include "fixmodel.h"
 #include "track.h"
 
 /* Trimming window in robust standard deviations; 3 keeps 99.73 % of a
@@ -61,14 +62,8 @@
  * log's 0.1 mm print resolution, or a sigma shrank by 10 %. */
 #define TRACK_UPDATE_MIN_MOVE_M 5e-5
 #define TRACK_UPDATE_SIGMA_GAIN 0.9
-/* Before a lock the estimate is re-evaluated every scan while the ring is
- * short, then every TRACK_EVAL_EVERY scans: bounds the cost of a track that
- * never locks to a few µs per scan. */
-#define TRACK_EVAL_EVERY 8
-#define TRACK_EVAL_DENSE_FACTOR 4
-/* The first few fits are re-estimated every scan so that the association
- * reference leaves a heavy-tailed first fit quickly. */
-#define TRACK_EVAL_EARLY 8
+/* Before a lock the estimate is re-evaluated on the cadence of the fix
+ * model (fixmodel.h, fm_eval_due), which the plan's lock time follows. */
 /* Profile beams: on the fitted arc in at least half the scans (a beam that
  * is mostly on the trimmed arc is on the sphere, not a mixed end pixel). */
 #define TRACK_PROFILE_MIN_ARC 0.5
@@ -158,7 +153,7 @@
 #define TRACK_EDGE_SIGMAS 3.0
 #define TRACK_PIXEL_BEAMS 1.0
 /* detect.c's default trim_end_beams, one more beside an occluder */
-#define TRACK_TRIM_BEAMS 1
+#define TRACK_TRIM_BEAMS FM_TRIM_END_BEAMS
 #define TRACK_MIN_POINT_SHARE 0.75
 #define TRACK_PROFILE_CHI2_MAX 3.0
 #define TRACK_PROFILE_SYS_M 0.001
@@ -169,24 +164,34 @@
 #define TRACK_STANDING_DWELL_FACTOR 2
 #define TRACK_SIDE_SHARE 0.5       /* a side is a silhouette / hidden in most fits */
 
+/* The defaults that decide a fix are the fix model's (fixmodel.h), which
+ * lmscal plan predicts with. */
 void track_params_default(struct track_params *p)
 {
-	p->radius_m = 0.075;
+	p->radius_m = FM_RADIUS_M;
 	p->side = 1;
-	p->lock_min_scans = 25;     /* 1 s at 25 Hz */
-	p->lock_sigma_m = 0.001;
+	p->lock_min_scans = FM_LOCK_MIN_SCANS;
+	p->lock_sigma_m = FM_LOCK_SIGMA_M;
 	p->assoc_dist_m = 0.03;     /* > 3× the per-line centre noise at 5 m */
 	p->absent_s = 1.0;
 	p->update_interval_s = 1.0;
-	p->s_min_good_m = 0.015;    /* docs/method.md §4: good fixes, 15 mm <= S <= 55 mm */
-	p->s_max_good_m = 0.055;
-	p->min_points_good = 8;
-	/* S > 0.066 m is r' < 0.035 m: an arc no operator aims for, and the
-	 * size of pipes, posts and legs (a 0.03 m round object stands in the
-	 * LMS511 recording).  Between s_max_good and this, a sphere (or a
-	 * 0.05 m pole, S = 0.056 m) is reported as "poor: arc too short". */
-	p->s_max_lock_m = 0.066;
-	p->spot_mrad = 5.0;         /* docs/method.md §4: LMS511 beam spot */
+	p->s_min_good_m = FM_S_MIN_GOOD_M;
+	p->s_max_good_m = FM_S_MAX_GOOD_M;
+	p->min_points_good = FM_MIN_POINTS_GOOD;
+	p->s_max_lock_m = FM_S_MAX_LOCK_M;
+	p->spot_mrad = FM_SPOT_MRAD;
+}
+
+void track_lock_model(const struct track_params *p, struct fm_params *m)
+{
+	m->radius_m = p->radius_m;
+	m->lock_min_scans = p->lock_min_scans;
+	m->lock_sigma_m = p->lock_sigma_m;
+	m->s_max_lock_m = p->s_max_lock_m;
+	m->s_min_good_m = p->s_min_good_m;
+	m->s_max_good_m = p->s_max_good_m;
+	m->min_points_good = p->min_points_good;
+	m->spot_mrad = p->spot_mrad;
 }
 
 void track_init(struct tracker *t, const struct track_params *p, uint32_t first_id)
@@ -195,6 +200,7 @@ void track_init(struct tracker *t, const struct track_params *p, uint32_t first_
 	 * reads an unused slot (t->used says which are), so only the flags
 	 * are cleared: the ~190 KiB of slots stay untouched until needed. */
 	t->p = *p;
+	track_lock_model(p, &t->fm);
 	t->next_id = first_id;
 	for (int i = 0; i < TRACK_MAX_TRACKS; i++)
 		t->used[i] = 0;
@@ -1014,12 +1020,8 @@ static void make_fix(const struct tracker *t, struct track_slot *s, struct track
 	/* the circle the change test takes its range gradients at */
 	s->chg_ref_ok = from_profile;
 	memcpy(s->chg_ref, pos, sizeof s->chg_ref);
-	double S = r < R ? sqrt(R * R - r * r) : 0.0;
-	double sigma_r = sig[2];
-	/* dS/dr' = −r'/S diverges at the diameter; there S ≈ sqrt(2R·δr'), so
-	 * the spread of S is capped at sqrt(2R·σ_r'). */
-	double cap = sqrt(2.0 * R * (sigma_r + fmax(0.0, r - R)));
-	double sy = S > 0.0 ? fmin(fabs(r) / S * sigma_r, cap) : cap;
+	double S = fm_s_of_r(R, r);
+	double sy = fm_sigma_y(R, r, sig[2]);
 
 	memset(f, 0, sizeof *f);
 	f->id = s->id;
@@ -1043,12 +1045,9 @@ static void make_fix(const struct tracker *t, struct track_slot *s, struct track
 
 	double pred_x = s->n_all ? sqrt(s->sum_var_x / s->n_all) : 0.0;
 	double pred_z = s->n_all ? sqrt(s->sum_var_z / s->n_all) : 0.0;
-	if (S < p->s_min_good_m)
-		f->quality = TRACK_POOR_NEAR_DIAMETER;
-	else if (S > p->s_max_good_m)
-		f->quality = TRACK_POOR_SHORT_ARC;
-	else if (f->points_mean < p->min_points_good)
-		f->quality = TRACK_POOR_FEW_POINTS;
+	enum fm_grade g = fm_grade(&t->fm, S, f->points_mean);
+	if (g != FM_GOOD)
+		f->quality = (enum track_quality)g;
 	else if (e->std[0] > TRACK_UNSTABLE_RATIO * pred_x || e->std[1] > TRACK_UNSTABLE_RATIO * pred_z)
 		f->quality = TRACK_POOR_UNSTABLE;
 	else
@@ -1268,25 +1267,18 @@ static struct track_slot *slot_open(struct tracker *t, uint64_t scan_no, double 
 	return s;
 }
 
-/* Lock: enough fits, the centre's standard error below lock_sigma_m, and
- * every test of lock_evidence passed.  The per-line scatter is a cheap
- * pre-filter (it runs every scan); the profile fit decides, since its
- * sigmas are the reported ones. */
-#define TRACK_LOCK_PREFILTER 1.5
+/* Lock: the fix model's criterion (fixmodel.h: enough fits, the per-line
+ * scatter as a cheap pre-filter that runs every scan, the profile fit's
+ * standard error, which decides since its sigmas are the reported ones),
+ * then every test of lock_evidence passed. */
 static int lockable(struct tracker *t, const struct track_slot *s)
 {
 	const struct track_estimate *e = &s->est;
-	if (!e->valid || (int)e->n_in < t->p.lock_min_scans)
-		return 0;
-	double sq = sqrt((double)e->n_in), lim = t->p.lock_sigma_m;
-	if (e->std[0] / sq > TRACK_LOCK_PREFILTER * lim || e->std[1] / sq > TRACK_LOCK_PREFILTER * lim)
+	if (!e->valid || fm_lock_scatter(&t->fm, (int)e->n_in, e->std[0], e->std[1]) != FM_LOCK_OK)
 		return 0;
 	double pos[3], sig[3];
 	int from_profile = fused(t, s, pos, sig);
-	double R = t->p.radius_m, r = pos[2];
-	if (r < R && sqrt(R * R - r * r) > t->p.s_max_lock_m)
-		return 0;
-	if (!(sig[0] <= lim && sig[1] <= lim))
+	if (fm_lock_fused(&t->fm, pos[2], sig[0], sig[1]) != FM_LOCK_OK)
 		return 0;
 	struct track_evidence ev;
 	enum track_refusal why = lock_evidence(t, s, pos, sig, from_profile, &ev);
@@ -2001,10 +1993,7 @@ int track_scan(struct tracker *t, double now_s, uint64_t scan_no,
 			continue;
 		}
 		if (!s->locked) {
-			uint32_t dense = (uint32_t)(TRACK_EVAL_DENSE_FACTOR * t->p.lock_min_scans);
-			uint32_t lock_n = (uint32_t)(t->p.lock_min_scans > 0 ? t->p.lock_min_scans : 1);
-			if (s->n_ring <= TRACK_EVAL_EARLY ||
-			    (s->n_ring >= lock_n && s->n_ring <= dense) || s->since_eval >= TRACK_EVAL_EVERY)
+			if (fm_eval_due(&t->fm, s->n_ring, s->since_eval))
 				estimate(t, s);
 			if (!lockable(t, s))
 				continue;

@@ -8,6 +8,7 @@
 
 #include <stdint.h>
 #include "detect.h"
+#include "fixmodel.h"
 
 struct track_params {
 	double radius_m;          /* sphere radius R */
@@ -23,15 +24,20 @@ struct track_params {
 	double s_max_lock_m;      /* no lock beyond: round clutter, not a placement */
 	double spot_mrad;         /* full beam divergence: sizes the mixed-pixel term of the sigmas */
 };
+/* Defaults: the fix model's where it decides a fix (fixmodel.h). */
 void track_params_default(struct track_params *p);
+/* The fields of p the fix model decides by (lock, grade, footprint), as
+ * the tracker hands them to it and lmscal plan's tests compare them. */
+void track_lock_model(const struct track_params *p, struct fm_params *m);
 
 enum track_event_kind { TRACK_LOCKED, TRACK_UPDATE, TRACK_FINAL };
 
+/* The fix model's grades (fm_grade), and what the tracker adds. */
 enum track_quality {
-	TRACK_GOOD = 0,
-	TRACK_POOR_NEAR_DIAMETER,  /* S too small: plane near the diameter */
-	TRACK_POOR_SHORT_ARC,      /* S too near R: arc too short */
-	TRACK_POOR_FEW_POINTS,
+	TRACK_GOOD = FM_GOOD,
+	TRACK_POOR_NEAR_DIAMETER = FM_POOR_NEAR_DIAMETER,  /* S too small: plane near the diameter */
+	TRACK_POOR_SHORT_ARC = FM_POOR_SHORT_ARC,          /* S too near R: arc too short */
+	TRACK_POOR_FEW_POINTS = FM_POOR_FEW_POINTS,
 	TRACK_POOR_UNSTABLE,       /* per-scan centres scatter too much */
 };
 

@@ -149,6 +149,7 @@ struct track_slot {
 
 struct tracker {
 	struct track_params p;
+	struct fm_params fm;              /* p's fields the fix model decides by (track_lock_model) */
 	uint32_t next_id;
 	/* Which slots hold a track: here, not in the slots, so that a scan
 	 * looking for tracks reads nothing of an unused slot, whose ~12 KiB

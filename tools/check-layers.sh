@@ -19,7 +19,7 @@
 set -u
 T=$(mktemp -d /tmp/lmscal-layers.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT INT TERM
-modules="proto common daemon sim solver/core solver/io solver/report solver/cmd"
+modules="proto common fixmodel daemon sim solver/core solver/io solver/report solver/cmd"
 bad=0
 checks=0
 for spec in "$@"; do

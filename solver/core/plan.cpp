@@ -22,13 +22,6 @@ const char *const kPlanParamNames[6] = {"x", "y", "z", "alpha", "beta", "gamma"}
 
 namespace {
 
-// cfit_beam's variance floor as a fraction of σ_r (circlefit.h CFIT_FLOOR_FRAC):
-// the fix model must weight the beams exactly as the daemon's fit does.
-constexpr double kFitFloorFrac = 0.2;
-// The tracker estimates every scan up to this multiple of lock_min_scans,
-// then every kEvalEvery scans (track.c TRACK_EVAL_DENSE_FACTOR, TRACK_EVAL_EVERY).
-constexpr int kEvalDenseFactor = 4;
-constexpr int kEvalEvery = 8;
 // Candidate grid of the placement search.
 constexpr double kGridRange_m = 0.25;
 constexpr double kGridAngle_deg = 2.0;
@@ -46,19 +39,6 @@ double weighed(const Pose &sigma, int k, double lever_m)
 	return k < 3 ? pose_param(sigma, k) : deg2rad(pose_param(sigma, k)) * lever_m;
 }
 
-// Telegram angle of the in-plane direction of (x, z), in the fan's range
-// [start, start + 360).
-double telegram_angle_deg(double x, double z, double start_deg)
-{
-	// (x, z) = (−r·cos θ, −r·sin θ), detect_beam_to_xz.
-	double a = rad2deg(std::atan2(-z, -x));
-	while (a < start_deg)
-		a += 360.0;
-	while (a >= start_deg + 360.0)
-		a -= 360.0;
-	return a;
-}
-
 const char *axis_name(int i)
 {
 	static const char *const n[3] = {"x", "y", "z"};
@@ -67,100 +47,83 @@ const char *axis_name(int i)
 
 }  // namespace
 
+fm_sensor PlanSensor::fm_sensor_of() const
+{
+	fm_sensor m;
+	m.frequency_hz = frequency_hz;
+	m.resolution_deg = resolution_deg;
+	m.start_deg = start_deg;
+	m.stop_deg = stop_deg;
+	m.sigma_r_m = sigma_r_m;
+	m.dwell_s = dwell_s;
+	m.trim_end_beams = trim_end_beams;
+	m.min_points = min_points;
+	m.min_range_m = min_range_m;
+	return m;
+}
+
+fm_params PlanSensor::fm_params_of() const
+{
+	fm_params m;
+	m.radius_m = radius_m;
+	m.lock_min_scans = lock_min_scans;
+	m.lock_sigma_m = lock_sigma_m;
+	m.s_max_lock_m = s_max_lock_m;
+	m.s_min_good_m = s_min_good_m;
+	m.s_max_good_m = s_max_good_m;
+	m.min_points_good = min_points_good;
+	m.spot_mrad = spot_mrad;
+	return m;
+}
+
+namespace {
+
+// The quality as cmd_plan prints it: "good", or why the daemon would not
+// lock or would grade the fix poor (lmscald(8)'s words).
+const char *outcome_words(const fm_prediction &p)
+{
+	switch (p.outcome) {
+	case FM_NOT_CUT: return "not cut: |y| is not less than the sphere radius";
+	case FM_TOO_NEAR: return "too near the scanner";
+	case FM_OUTSIDE_FAN: return "outside the scan fan";
+	case FM_TOO_FEW_BEAMS: return "too few beams on the arc for a fit";
+	case FM_NO_FIT: return "the beams on the arc do not give a circle fit";
+	case FM_NO_LOCK_SHORT_ARC: return "no lock: arc too short (S too near R)";
+	case FM_NO_LOCK_DWELL: return "no lock within the dwell: too far or too short an arc";
+	case FM_LOCKED: break;
+	}
+	switch (p.grade) {
+	case FM_POOR_NEAR_DIAMETER: return "poor: scan plane near the sphere's diameter (S too small)";
+	case FM_POOR_SHORT_ARC: return "poor: arc too short (S too near R)";
+	case FM_POOR_FEW_POINTS: return "poor: too few points on the arc";
+	case FM_GOOD: break;
+	}
+	return "good";
+}
+
+}  // namespace
+
 FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
 {
+	const fm_sensor sn = s.fm_sensor_of();
+	const fm_params pa = s.fm_params_of();
+	const double p[3] = {p_S(0), p_S(1), p_S(2)};
+	fm_prediction m;
+	fm_predict(&sn, &pa, p, &m);
 	FixPrediction f;
-	const double R = s.radius_m;
-	const Eigen::Vector2d c(p_S(0), p_S(2));
-	f.range_m = c.norm();
-	f.angle_deg = telegram_angle_deg(c(0), c(1), s.start_deg);
-	f.s_m = std::fabs(p_S(1));
-	f.scans = (int)std::floor(s.dwell_s * s.frequency_hz + 0.5);
-	if (!(f.s_m < R)) {
-		f.quality = "not cut: |y| is not less than the sphere radius";
-		return f;
-	}
-	f.cut = true;
-	f.r_cut_m = std::sqrt(R * R - f.s_m * f.s_m);
-	if (!(f.range_m > f.r_cut_m) || f.range_m < s.min_range_m) {
-		f.quality = "too near the scanner";
-		return f;
-	}
-	const double half_deg = rad2deg(std::asin(f.r_cut_m / f.range_m));
-	if (f.angle_deg - half_deg < s.start_deg || f.angle_deg + half_deg > s.stop_deg) {
-		f.quality = "outside the scan fan";
-		return f;
-	}
-	// The beams of the telegram's grid that meet the cut circle (near side).
-	const double step = s.resolution_deg;
-	const int count = (int)std::floor((s.stop_deg - s.start_deg) / step + 0.5) + 1;
-	const int k0 = std::max(0, (int)std::floor((f.angle_deg - half_deg - s.start_deg) / step) - 1);
-	const int k1 = std::min(count - 1, (int)std::ceil((f.angle_deg + half_deg - s.start_deg) / step) + 1);
-	std::vector<Eigen::Vector3d> g;    // (n_x, n_z, 1) of each hit
-	std::vector<double> cos_psi;
-	for (int k = k0; k <= k1; ++k) {
-		const double th = deg2rad(s.start_deg + k * step);
-		const Eigen::Vector2d b(-std::cos(th), -std::sin(th));
-		const double Db = b.dot(c);
-		const double q = f.r_cut_m * f.r_cut_m - c.squaredNorm() + Db * Db;
-		if (!(q > 0))
-			continue;
-		const double rho = Db - std::sqrt(q);
-		if (!(rho > 0))
-			continue;
-		const Eigen::Vector2d n = (rho * b - c) / f.r_cut_m;
-		g.emplace_back(n(0), n(1), 1.0);
-		cos_psi.push_back(b.dot(n));
-	}
-	const int trim = std::max(0, s.trim_end_beams);
-	f.beams = std::max(0, (int)g.size() - 2 * trim);
-	if (f.beams < std::max(s.min_points, 4)) {
-		f.quality = "too few beams on the arc for a fit";
-		return f;
-	}
-	f.detected = true;
-	// The beam-weighted fit's normal matrix for one scan (σ_r per range).
-	Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-	const double s2 = s.sigma_r_m * s.sigma_r_m;
-	for (size_t i = (size_t)trim; i + (size_t)trim < g.size(); ++i) {
-		const double w = 1.0 / (s2 * (cos_psi[i] * cos_psi[i] + kFitFloorFrac * kFitFloorFrac));
-		H += w * g[i] * g[i].transpose();
-	}
-	const Eigen::Matrix3d cov1 = H.inverse();   // one scan: (x, z, r')
-	const double n = std::max(1, f.scans);
-	const double sx = std::sqrt(cov1(0, 0) / n), sz = std::sqrt(cov1(1, 1) / n);
-	const double sr = std::sqrt(cov1(2, 2) / n);
-	// y = ±sqrt(R² − r'²): σ_y = r'/S·σ_r', capped at the diameter (track.c).
-	const double cap = std::sqrt(2.0 * R * sr);
-	const double sy = f.s_m > 0 ? std::min(f.r_cut_m / f.s_m * sr, cap) : cap;
-	f.sigma_m = Eigen::Vector3d(sx, sy, sz);
-
-	// Lock: lock_min_scans fits and the in-plane standard error at most
-	// lock_sigma_m; beyond the dense window the tracker re-estimates every
-	// kEvalEvery scans.
-	if (f.s_m <= s.s_max_lock_m) {
-		const double lim2 = s.lock_sigma_m * s.lock_sigma_m;
-		int need = (int)std::ceil(std::max(cov1(0, 0), cov1(1, 1)) / lim2);
-		need = std::max(need, s.lock_min_scans);
-		const int dense = kEvalDenseFactor * s.lock_min_scans;
-		if (need > dense)
-			need = dense + (need - dense + kEvalEvery - 1) / kEvalEvery * kEvalEvery;
-		if (need <= f.scans) {
-			f.locks = true;
-			f.lock_s = need / s.frequency_hz;
-		}
-	}
-	if (!f.locks)
-		f.quality = f.s_m > s.s_max_lock_m ? "no lock: arc too short (S too near R)"
-						    : "no lock within the dwell: too far or too short an arc";
-	else if (f.s_m < s.s_min_good_m)
-		f.quality = "poor: scan plane near the sphere's diameter (S too small)";
-	else if (f.s_m > s.s_max_good_m)
-		f.quality = "poor: arc too short (S too near R)";
-	else if (f.beams < s.min_points_good)
-		f.quality = "poor: too few points on the arc";
-	else
-		f.quality = "good";
+	f.cut = m.outcome != FM_NOT_CUT;
+	f.detected = m.outcome > FM_NO_FIT;
+	f.locks = m.outcome == FM_LOCKED;
+	f.beams = m.beams;
+	f.scans = m.scans;
+	f.range_m = m.range_m;
+	f.angle_deg = m.angle_deg;
+	f.s_m = m.s_m;
+	f.r_cut_m = m.r_cut_m;
+	f.lock_s = f.locks ? m.lock_scans / s.frequency_hz : -1;
+	if (f.detected)
+		f.sigma_m = Eigen::Vector3d(m.sigma_m[0], m.sigma_m[1], m.sigma_m[2]);
+	f.quality = outcome_words(m);
 	return f;
 }
 

@@ -9,17 +9,15 @@
 // covariances the solver would give them, and solve_compute (the solver's
 // own adjustment and propagation, a priori) produces the sigmas.
 //
-// The fix sigma of a sphere comes from the daemon's own model (detect.c,
-// track.c, lmscald(8)): the beams of the scan fan that meet the sphere's
-// cut circle (radius r' = sqrt(R² − S²) at the centre's in-plane position),
-// the outermost trim_end_beams at each end dropped, weighted as the
-// beam-weighted circle fit weights them (variance σ_r²·(cos²ψ + 0.2²) along
-// the circle normal); the fused fix is that fit to the per-beam mean ranges
-// over the dwell, so its covariance is the one-scan covariance over the
-// number of scans.  y = ±sqrt(R² − r'²) gives σ_y = r'/S·σ_r' (capped at the
-// diameter as the tracker caps it).  The lock time is the first scan count
-// at which the tracker's criterion holds (lock_min_scans and the in-plane
-// standard error ≤ lock_sigma_m), on the tracker's evaluation cadence.
+// The fix sigma of a sphere and its lock time come from the daemon's own
+// model, the fix model both link (fixmodel/fixmodel.h, fm_predict): the
+// beams of the scan fan that meet the sphere's cut circle, the outermost
+// trim_end_beams at each end dropped, fitted by the daemon's circle fitter
+// with its beam weights; the fused fix's covariance is that of one scan
+// over the number of scans, σ_y follows from σ_r' as the tracker gives it;
+// the lock time is the first scan at which the tracker's lock criterion
+// (the same functions) holds, on its evaluation cadence; the grade is the
+// tracker's.
 //
 // With a planned survey (PlanSurvey::raw, plan_survey.hpp) the roof points,
 // the feature point and the spheres get the joint covariance the network
@@ -34,6 +32,7 @@
 
 #include <Eigen/Dense>
 
+#include "fixmodel.h"
 #include "plan_survey.hpp"
 #include "result.hpp"
 #include "solve.hpp"
@@ -42,24 +41,30 @@
 namespace lmscal {
 
 // The scanner and the daemon as the plan assumes them (defaults: the LMS511
-// at 25 Hz and 0.1667°, the daemon's default detector and tracker settings).
+// at 25 Hz and 0.1667°, the daemon's default detector and tracker settings,
+// which are the fix model's: fixmodel.h).
 struct PlanSensor {
 	double frequency_hz = 25.0;
 	double resolution_deg = 0.1667;
 	double start_deg = -5.0;          // telegram angles of the first and last beam
 	double stop_deg = 185.0;
 	double sigma_r_m = 0.007;         // range noise, 1 σ
-	double radius_m = 0.075;          // sphere radius R
+	double radius_m = FM_RADIUS_M;    // sphere radius R
 	double dwell_s = 10.0;            // time each sphere stands in view
-	int trim_end_beams = 1;           // mixed pixels dropped at each arc end
-	int min_points = 5;               // points a per-line fit needs after trimming
-	int lock_min_scans = 25;
-	double lock_sigma_m = 0.001;
-	double s_max_lock_m = 0.066;      // no lock beyond (clutter, not a placement)
-	double s_min_good_m = 0.015;      // good fixes: s_min <= S <= s_max
-	double s_max_good_m = 0.055;
-	int min_points_good = 8;
+	int trim_end_beams = FM_TRIM_END_BEAMS;   // mixed pixels dropped at each arc end
+	int min_points = FM_MIN_POINTS;   // points a per-line fit needs after trimming
+	int lock_min_scans = FM_LOCK_MIN_SCANS;
+	double lock_sigma_m = FM_LOCK_SIGMA_M;
+	double s_max_lock_m = FM_S_MAX_LOCK_M;    // no lock beyond (clutter, not a placement)
+	double s_min_good_m = FM_S_MIN_GOOD_M;    // good fixes: s_min <= S <= s_max
+	double s_max_good_m = FM_S_MAX_GOOD_M;
+	int min_points_good = FM_MIN_POINTS_GOOD;
+	double spot_mrad = FM_SPOT_MRAD;  // beam divergence: the footprint term of the sigmas
 	double min_range_m = 0.5;         // nearer spheres are not candidates (detect.h)
+
+	// The fix model's view of these (fixmodel.h).
+	fm_sensor fm_sensor_of() const;
+	fm_params fm_params_of() const;
 };
 
 // What the daemon is expected to log for one sphere position.

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
  * cfit_range.h — range-space maximum-likelihood circle fit, kept for
- * research beside the detector's fitters (daemon/circlefit.h): measured in
+ * research beside the detector's fitters (fixmodel/circlefit.h): measured in
  * bench_detect (a better radius, a centre at 1.17–1.41× the KCR bound, and
  * too slow for the detector's budget), not adopted by the daemon.
  */

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: BSD-2-Clause */
 /*
- * test_circlefit.c — the circle fitters (daemon/circlefit.c): published
+ * test_circlefit.c — the circle fitters (fixmodel/circlefit.c): published
  * reference values, exact arcs of every length, degenerate input, and the
  * beam-weighted fit's covariance against a Monte Carlo spread; the
  * range-space ML fit: exact arcs, stationarity, its second-order bias

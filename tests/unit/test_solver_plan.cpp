@@ -155,6 +155,52 @@ static void test_fix_model(void **state)
 
 // Lock time: a near sphere locks at lock_min_scans (1 s at 25 Hz); a far
 // one needs (σ_1scan / lock_sigma)² scans, so later; beyond the dwell none.
+// plan_fix is the fix model's prediction (fixmodel.h, fm_predict), with the
+// daemon's defaults: PlanSensor's are the model's, and a changed criterion
+// in PlanSensor changes the prediction as it changes fm_predict's
+// (tests/unit/test_lockmodel.c holds fm_predict to the tracker).
+static void test_fix_is_the_model(void **state)
+{
+	(void)state;
+	const PlanSensor sn;
+	fm_params d;
+	fm_params_default(&d);
+	const fm_params m = sn.fm_params_of();
+	assert_true(m.radius_m == d.radius_m && m.lock_min_scans == d.lock_min_scans &&
+		    m.lock_sigma_m == d.lock_sigma_m && m.s_max_lock_m == d.s_max_lock_m &&
+		    m.s_min_good_m == d.s_min_good_m && m.s_max_good_m == d.s_max_good_m &&
+		    m.min_points_good == d.min_points_good && m.spot_mrad == d.spot_mrad);
+	assert_int_equal(sn.trim_end_beams, FM_TRIM_END_BEAMS);
+	assert_int_equal(sn.min_points, FM_MIN_POINTS);
+	const Eigen::Vector3d pts[] = {{-1.65, 0.033, -0.78}, {0.5, 0.03, -2.0}, {-3.5, 0.04, -0.8},
+				       {-1.0, 0.012, -0.5}, {-2.0, 0.07, -1.0}, {1.0, 0.02, 0.3}};
+	PlanSensor tight = sn;
+	tight.lock_sigma_m = 0.0007;
+	tight.lock_min_scans = 40;
+	for (const PlanSensor *ps : std::initializer_list<const PlanSensor *>{&sn, &tight}) {
+		const fm_sensor fs = ps->fm_sensor_of();
+		const fm_params fp = ps->fm_params_of();
+		for (const auto &p : pts) {
+			const FixPrediction f = plan_fix(*ps, p);
+			fm_prediction m2;
+			const double q[3] = {p(0), p(1), p(2)};
+			fm_predict(&fs, &fp, q, &m2);
+			assert_int_equal(f.locks, m2.outcome == FM_LOCKED);
+			assert_int_equal(f.beams, m2.beams);
+			if (f.locks)
+				assert_true(f.lock_s == m2.lock_scans / ps->frequency_hz);
+			if (f.detected)
+				for (int a = 0; a < 3; ++a)
+					assert_true(f.sigma_m(a) == m2.sigma_m[a]);
+		}
+	}
+	// The tighter criterion: later locks at 2.1 m (1/0.7² of the scans)
+	// and at least lock_min_scans near.
+	const FixPrediction a = plan_fix(sn, pts[1]), b = plan_fix(tight, pts[1]);
+	assert_true(a.locks && b.locks && b.lock_s > 1.8 * a.lock_s);
+	assert_true(plan_fix(tight, pts[3]).lock_s >= 40 / sn.frequency_hz);
+}
+
 static void test_lock_time(void **state)
 {
 	(void)state;
@@ -383,6 +429,7 @@ int main(void)
 		cmocka_unit_test(test_prediction_matches_monte_carlo),
 		cmocka_unit_test(test_same_sigmas_as_solve),
 		cmocka_unit_test(test_fix_model),
+		cmocka_unit_test(test_fix_is_the_model),
 		cmocka_unit_test(test_lock_time),
 		cmocka_unit_test(test_weakest_demo),
 		cmocka_unit_test(test_weakest_translation),

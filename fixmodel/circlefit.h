@@ -7,10 +7,15 @@
  * noise along the beams of a scanner at the origin.  Pure functions: no
  * I/O, no allocation.  Every fit returns 0, or -1 with a static reason in
  * *why (may be NULL) for degenerate input (too few points, collinear,
- * non-finite, divergent).
+ * non-finite, divergent).  Part of the fix model's layer (fixmodel.h):
+ * the daemon fits its arcs with it, lmscal plan its planned beams.
  */
 #ifndef LMSCAL_CIRCLEFIT_H
 #define LMSCAL_CIRCLEFIT_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Three parameters plus one redundant point: with fewer there is no
  * residual to judge a fit by. */
@@ -62,5 +67,9 @@ int cfit_beam(const double *x, const double *y, int n, double sigma_r,
  * (Cholesky); -1 when A is not positive definite. */
 int cfit_solve3(const double A[3][3], const double b[3], double s[3]);
 int cfit_inv3(const double A[3][3], double inv[3][3]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
