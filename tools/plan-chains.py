@@ -1,0 +1,450 @@
+#!/usr/bin/env python3
+"""`lmscal plan` against simulated calibrations through the whole chain.
+
+For each geometry (a set of planned sphere positions) on each scene (the
+demo scene, with its road at a given height in the vehicle frame), RUNS
+calibrations, each with seeds of its own for the range noise and for the
+survey noise:
+
+    lms511-sim --capture   (the scene as the device would stream it, all the
+                            spheres in view for the dwell, at ray-casting speed)
+    lmscald --replay       (session parser, detector, tracker, results log)
+    lms511-sim --survey    (the total station's coordinates at ts_sigma_m)
+    lmscal solve           (the extrinsics)
+
+and compares the spread of the solved extrinsics with the sigmas `lmscal
+plan` predicts for that geometry, dwell and survey.  For n runs the ratio
+s/sigma of the sample standard deviation to the true sigma has a chi
+distribution with n-1 degrees of freedom; its interval at level P is
+sqrt(chi2_{(1-P)/2, n-1}/(n-1)) .. sqrt(chi2_{(1+P)/2, n-1}/(n-1)).  The
+pooled ratio of one parameter over several geometries is the root of the
+(n-1)-weighted mean of (s/sigma)^2, chi with N-G degrees of freedom.
+
+Geometries (per scene; the recommendations depend on its ground):
+    demo   the demo's three spheres (etc/demo/scene.yaml, scanner frame)
+    rec    lmscal plan --count 3 --site (ground_z_m of the scene)
+    rec4   lmscal plan --count 4 --site
+    spread four hand-placed spheres at 1.3 to 3.2 m, two on each side of
+           the scanner, at different heights and S
+
+usage: plan-chains.py [--builddir DIR] [--lmscal PATH] [--runs N] [--jobs J]
+                      [--grounds Z,Z] [--only SCENE:GEOMETRY,...] [--seed N]
+                      [--dwell S] [--level P] [--noiseless 0|1]
+                      [--check FAMILY_P] [--workdir DIR]
+
+Scenes are named by their road height, g-1.74 and g-2.34 by default
+(--grounds).  Runs are independent: run i of the geometry with index g has
+the range-noise seed SEED + 100000 g + 2 i and the survey seed one more.
+--noiseless 1 (default) also runs each geometry once without range and
+survey noise: what error is left is the chain's bias.  --level: of the
+printed intervals (0.95).
+
+--check P: exit 1 unless every parameter's pooled ratio is inside its
+interval at 1-(1-P)/6 and every geometry's ratio inside its interval at
+1-(1-P)/(6 G) (Bonferroni: the whole family of checks fails by chance with
+probability at most 1-P when the plan is right), and no run is lost.
+Without it, the exit status is 1 only when a chain breaks.
+"""
+import concurrent.futures
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+PARAMS = ("x", "y", "z", "alpha", "beta", "gamma")
+VEH = "etc/demo/vehicle.yaml"
+SCENE = "etc/demo/scene.yaml"
+POSE = "2.4884,0.0000,-0.6819,358.4226,0.5101,268.7934"   # the demo scene's scanner
+RADIUS_M = 0.075
+FREQ_HZ = 25
+DEMO_CSV = "id,x,y,z\n202,-1.65,0.033,-0.78\n203,1.54,0.029,-0.84\n204,2.24,0.021,-0.85\n"
+# Polar form (range in the scan plane, telegram angle, S): two spheres on each
+# side of the scanner (angles below and above 90 degrees), one near and one far
+# on each, at different heights below the scanner.
+SPREAD_CSV = ("id,range_m,angle_deg,s_m\n"
+              "301,1.30,25,0.025\n302,3.20,8,0.030\n303,2.10,160,0.028\n304,3.20,172,0.032\n")
+GEOMETRIES = ("demo", "rec", "rec4", "spread")
+PROG = {}        # program name -> path
+DWELL = 12       # scene seconds the spheres stand in view
+
+
+# ---- chi distribution -----------------------------------------------------
+
+def gamma_p(a, x):
+    """Regularised lower incomplete gamma P(a, x)."""
+    if x <= 0:
+        return 0.0
+    lg = math.lgamma(a)
+    if x < a + 1:
+        term = s = 1.0 / a
+        ap = a
+        for _ in range(10000):
+            ap += 1
+            term *= x / ap
+            s += term
+            if abs(term) < abs(s) * 1e-15:
+                break
+        return s * math.exp(-x + a * math.log(x) - lg)
+    # Lentz's continued fraction for Q(a, x).
+    b = x + 1 - a
+    c = 1e300
+    d = 1 / b
+    h = d
+    for i in range(1, 10000):
+        an = -i * (i - a)
+        b += 2
+        d = an * d + b
+        d = 1e-300 if abs(d) < 1e-300 else d
+        c = b + an / c
+        c = 1e-300 if abs(c) < 1e-300 else c
+        d = 1 / d
+        dl = d * c
+        h *= dl
+        if abs(dl - 1) < 1e-15:
+            break
+    return 1.0 - math.exp(-x + a * math.log(x) - lg) * h
+
+
+def chi2_quantile(p, dof):
+    lo, hi = 0.0, max(10.0, dof * 10.0)
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        if gamma_p(dof / 2.0, mid / 2.0) < p:
+            lo = mid
+        else:
+            hi = mid
+    return (lo + hi) / 2
+
+
+def ratio_interval(level, dof):
+    """The interval of s/sigma for dof degrees of freedom at this level."""
+    t = (1.0 - level) / 2.0
+    return (math.sqrt(chi2_quantile(t, dof) / dof), math.sqrt(chi2_quantile(1 - t, dof) / dof))
+
+
+# ---- set-up: plans and scenes -----------------------------------------------
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def die(msg):
+    print(f"plan-chains: {msg}", flush=True)
+    sys.exit(1)
+
+
+def plan(work, name, args):
+    r = run([PROG["lmscal"], "plan", "--vehicle", VEH, "--scanner", "rear", "--pose", POSE,
+             "--seconds", str(DWELL), "--json"] + args)
+    if r.returncode != 0:
+        die(f"lmscal plan ({name}) exit {r.returncode}: {r.stderr.strip()}")
+    j = json.loads(r.stdout)
+    with open(f"{work}/plan-{name}.json", "w") as f:
+        f.write(r.stdout)
+    return j
+
+
+def scene_text(base, ground_z, spheres):
+    """The demo scene with the road at ground_z (at the scanner's x, its tilt
+    kept), without the sign post (it could stand in front of a planned
+    sphere), and with the planned spheres all in view for the dwell."""
+    m = re.search(r"(  - name: road\n    point: \[)([^\]]*)(\])", base)
+    if not m:
+        die(f"{SCENE}: no road plane to move")
+    px, py, _ = (float(v) for v in m.group(2).split(","))
+    text = base[:m.start(2)] + f"{px}, {py}, {ground_z}" + base[m.end(2):]
+    text = re.sub(r"\npoles:\n(?:  .*\n|\s*#.*\n)*", "\n", text)
+    sph = "spheres:\n" + "".join(
+        f'  - id: "{s["id"]}"\n    centre_m: [{s["vehicle_m"][0]:.6f}, {s["vehicle_m"][1]:.6f}, '
+        f'{s["vehicle_m"][2]:.6f}]\n    radius_m: {RADIUS_M}\n    appear_s: 0\n'
+        f'    leave_s: {DWELL}\n' for s in spheres)
+    text, n = re.subn(r"\nspheres:\n(?:  .*\n)*", "\n" + sph, text)
+    if n != 1:
+        die(f"{SCENE}: no spheres section to replace")
+    return text
+
+
+def setup(work, grounds, only, jobs):
+    base = open(SCENE).read()
+    with open(f"{work}/demo.csv", "w") as f:
+        f.write(DEMO_CSV)
+    with open(f"{work}/spread.csv", "w") as f:
+        f.write(SPREAD_CSV)
+    todo = []
+    for si, gz in enumerate(grounds):
+        sname = f"g{gz:+.2f}"
+        site = f"{work}/site-{si}.yaml"
+        with open(site, "w") as f:
+            f.write(f"ground_z_m: {gz}\n")
+        for gi, g in enumerate(GEOMETRIES):
+            key = f"{sname}:{g}"
+            if only and key not in only and g not in only and sname not in only:
+                continue
+            if g == "demo":
+                args = ["--spheres", f"{work}/demo.csv", "--site", site]
+            elif g == "spread":
+                args = ["--spheres", f"{work}/spread.csv", "--site", site]
+            else:
+                args = ["--count", "3" if g == "rec" else "4", "--site", site]
+            # The index (and so the seeds) of a geometry does not depend on --only.
+            todo.append((key, si * len(GEOMETRIES) + gi, gz, args))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
+        plans = list(ex.map(lambda t: plan(work, f"{t[1]}", t[3]), todo))
+    cases = []
+    for (key, index, gz, _), j in zip(todo, plans):
+        for s in j["spheres"]:
+            if not s["used"]:
+                die(f"{key}: sphere {s['id']} not used by the plan ({s['quality']})")
+            if s["height_m"] is None or s["height_m"] < RADIUS_M + 0.05:
+                die(f"{key}: sphere {s['id']} {s['height_m']} m above the ground")
+        sc = f"{work}/scene-{index}.yaml"
+        text = scene_text(base, gz, j["spheres"])
+        with open(sc, "w") as f:
+            f.write(text)
+        # The same scene without range and survey noise: what is left of its
+        # error is the chain's bias (beam footprint, frame definitions).
+        quiet, n1 = re.subn(r"(\n  sigma_r_m:) *[0-9.eE+-]+", r"\1 0", text)
+        quiet, n2 = re.subn(r"(\ntotal_station:\n(?:  .*\n|\s*#.*\n)*?  sigma_m:) *[0-9.eE+-]+",
+                            r"\1 0", quiet)
+        if n1 != 1 or n2 != 1:
+            die(f"{SCENE}: no sigma_r_m or total_station sigma_m to set to 0")
+        with open(sc + ".quiet", "w") as f:
+            f.write(quiet)
+        cases.append({"key": key, "scene": sc, "plan": j, "index": index})
+    return cases
+
+
+# ---- one calibration -------------------------------------------------------
+
+DAEMON_CFG = ("scanners:\n  - name: rear\n    host: 127.0.0.1\n    port: 2112\n"
+              "    side: positive\nsphere:\n  radius_m: 0.075\nresults:\n  dir: {d}/results\n"
+              "beep:\n  device: none\n")
+
+
+def chain(work, case, i, seed0, quiet=False):
+    """One calibration (run i; quiet: the scene without noise); returns
+    (extrinsics dict, None) or (None, reason)."""
+    d = f"{work}/run-{case['index']}-{'q' if quiet else i}"
+    scene = case["scene"] + (".quiet" if quiet else "")
+    os.makedirs(f"{d}/results", exist_ok=True)
+    # Independent streams: range noise and survey noise per geometry and run.
+    seed = seed0 + 100000 * case["index"] + 2 * i
+    try:
+        nspheres = len(case["plan"]["spheres"])
+        # The dwell: the spheres stand until the end, where the replay
+        # closes their fixes.
+        scans = DWELL * FREQ_HZ
+        r = run([PROG["lms511-sim"], "--scene", scene, "--capture", f"{d}/c.bin",
+                 "--scans", str(scans), "--seed", str(seed)])
+        if r.returncode != 0:
+            return None, f"capture: {r.stderr.strip()}"
+        with open(f"{d}/lmscald.yaml", "w") as f:
+            f.write(DAEMON_CFG.format(d=d))
+        r = run([PROG["lmscald"], "-c", f"{d}/lmscald.yaml", "-o", f"{d}/results.jsonl",
+                 "--replay", f"{d}/c.bin"])
+        if r.returncode != 0:
+            return None, f"replay: {r.stderr.strip()[-300:]}"
+        finals = [json.loads(l) for l in open(f"{d}/results.jsonl") if '"state":"final"' in l]
+        # The plan has every sphere lock within the dwell: one fix each.  (A
+        # replay is never starved of scans; a fix over fewer scans than the
+        # dwell holds, arcs missed in noisy scans, is part of the chain.)
+        if len(finals) != nspheres:
+            return None, f"{len(finals)} final fixes for {nspheres} spheres"
+        if not quiet:
+            case["fix_scans"].extend(f.get("scans", 0) for f in finals)
+        r = run([PROG["lms511-sim"], "--scene", scene, "--survey", f"{d}/survey.csv",
+                 "--seed", str(seed + 1)])
+        if r.returncode != 0:
+            return None, f"survey: {r.stderr.strip()}"
+        r = run([PROG["lmscal"], "solve", "--vehicle", VEH, "--scanner", "rear", "--survey",
+                 f"{d}/survey.csv", "--spheres", f"{d}/results.jsonl", "--json"])
+        if r.returncode not in (0, 3):
+            return None, f"solve exit {r.returncode}: {r.stderr.strip()[:300]}"
+        return json.loads(r.stdout)["extrinsics"], None
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+# ---- statistics ------------------------------------------------------------
+
+def wrap(k, e):
+    return (e + 180.0) % 360.0 - 180.0 if k in ("alpha", "beta", "gamma") else e
+
+
+def unit(k, v):
+    return (v * 1e3, "mm") if k in ("x", "y", "z") else (v, "deg")
+
+
+def analyse(cases, truth, level, check):
+    G = len(cases)
+    # The Bonferroni levels of --check: 6 pooled checks, 6 G per geometry.
+    lv_pool = 1 - (1 - check) / 6 if check else None
+    lv_geo = 1 - (1 - check) / (6 * G) if check else None
+    failures = []
+    pooled = {k: [0.0, 0, 0.0, 0] for k in PARAMS}   # (n-1) q^2, n-1; n (rms/sigma)^2, n
+    worst = (0.0, None)
+    counts = [0, 0, 0]   # ratios; outside their interval; outside the family's
+    print(f"per geometry: predicted sigma, measured spread s (std about the mean), s/sigma and "
+          f"its {level:.0%} interval" + (f" (--check: {lv_geo:.5f})" if check else "") +
+          ", the mean error (in standard errors s/sqrt(n)) and the error of the noiseless chain")
+    for c in cases:
+        rows = c["solves"]
+        n = len(rows)
+        print(f"{c['key']}: {n} runs ({c['lost']} lost), spheres " +
+              ", ".join(f"{s['id']} {s['range_m']:.2f} m {s['angle_deg']:.0f} deg "
+                        f"S {s['s_m'] * 1e3:.0f} mm h {s['height_m']:.2f} m"
+                        for s in c["plan"]["spheres"]))
+        fs = c["fix_scans"]
+        if fs:
+            print(f"  fixes over {min(fs)}..{max(fs)} scans, mean {sum(fs) / len(fs):.1f} "
+                  f"(the plan: {c['plan']['spheres'][0]['scans']})")
+        if n < 3:
+            failures.append(f"{c['key']}: only {n} runs")
+            continue
+        lo, hi = ratio_interval(level, n - 1)
+        head = f"  param   predicted      s       s/sigma  {level:.0%}: {lo:.2f}..{hi:.2f}"
+        if check:
+            clo, chi = ratio_interval(lv_geo, n - 1)
+            head += f" check: {clo:.2f}..{chi:.2f}"
+        print(head + "     mean            noiseless")
+        for k in PARAMS:
+            errs = [wrap(k, r[k] - truth[k]) for r in rows]
+            mean = sum(errs) / n
+            s = math.sqrt(sum((e - mean) ** 2 for e in errs) / (n - 1))
+            p = c["plan"]["predicted_sigma"][k]
+            q = s / p
+            pk = pooled[k]
+            pk[0] += (n - 1) * q * q
+            pk[1] += n - 1
+            pk[2] += sum(e * e for e in errs) / (p * p)
+            pk[3] += n
+            out = max(q / hi, lo / q)   # beyond its own interval, as a factor
+            if out > worst[0]:
+                worst = (out, f"{c['key']} {k} (s/sigma {q:.2f}, n {n})")
+            flo, fhi = ratio_interval(1 - (1 - level) / (6 * G), n - 1)
+            counts[0] += 1
+            counts[1] += not lo <= q <= hi
+            counts[2] += not flo <= q <= fhi
+            mark = "" if lo <= q <= hi else "OUTSIDE"
+            if check and not clo <= q <= chi:
+                failures.append(f"{c['key']} {k}: s/sigma {q:.3f} outside {clo:.3f}..{chi:.3f}")
+                mark += " CHECK"
+            pv, u = unit(k, p)
+            sv, _ = unit(k, s)
+            mv, _ = unit(k, mean)
+            se = s / math.sqrt(n)
+            bias = "" if c["quiet"] is None else "%+8.4f" % unit(k, wrap(k, c["quiet"][k] - truth[k]))[0]
+            print(f"  {k:6s} {pv:8.4f} {u:3s} {sv:8.4f}   {q:5.2f} {mark:13s}"
+                  f"{mv:+8.4f} ({mean / se if se > 0 else float('nan'):+5.1f})  {bias}")
+        if c["quiet"] is None:
+            print(f"  noiseless chain: {c['quiet_why']}")
+    print("pooled over the geometries: sqrt of the (n-1)-weighted mean of (s/sigma)^2 "
+          "(chi, N-G degrees of freedom); rms/sigma: the errors about the truth, bias included")
+    for k in PARAMS:
+        ss, dof, rr, nn = pooled[k]
+        if dof < 1:
+            continue
+        q = math.sqrt(ss / dof)
+        lo, hi = ratio_interval(level, dof)
+        target = "within 25 %" if abs(q - 1) <= 0.25 else "OUTSIDE 25 %"
+        line = (f"  {k:6s} s/sigma {q:5.3f}  ({nn} runs; {level:.0%}: {lo:.3f}..{hi:.3f})  {target}"
+                f"   rms/sigma {math.sqrt(rr / nn):5.3f}")
+        if check:
+            clo, chi = ratio_interval(lv_pool, dof)
+            line += f"  check: {clo:.3f}..{chi:.3f}"
+            if not clo <= q <= chi:
+                failures.append(f"pooled {k}: s/sigma {q:.3f} outside {clo:.3f}..{chi:.3f}")
+                line += " FAILED"
+        print(line)
+    if worst[1]:
+        print(f"worst geometry: {worst[1]}: {worst[0]:.2f} of its {level:.0%} interval's bound "
+              f"({'inside' if worst[0] <= 1 else 'outside'})")
+        print(f"outside their {level:.0%} interval: {counts[1]} of {counts[0]} ratios "
+              f"({counts[0] * (1 - level):.1f} expected by chance); outside the Bonferroni "
+              f"interval at 1-{1 - level:.2f}/{6 * G} (the {level:.0%} family): {counts[2]}")
+    return failures
+
+
+def main(argv):
+    global DWELL
+    opts = {"--builddir": os.environ.get("BUILDDIR", "build"), "--lmscal": "", "--runs": "20",
+            "--jobs": str(os.cpu_count() or 2), "--grounds": "-1.74,-2.34", "--only": "",
+            "--seed": "1", "--dwell": "12", "--check": "", "--workdir": "", "--level": "0.95",
+            "--noiseless": "1"}
+    rest = list(argv[1:])
+    while rest:
+        a = rest.pop(0)
+        if a not in opts or not rest:
+            print(__doc__[__doc__.index("usage:"):].split("\n\n")[0], file=sys.stderr)
+            return 2
+        opts[a] = rest.pop(0)
+    b = opts["--builddir"]
+    PROG["lms511-sim"] = f"{b}/lms511-sim"
+    PROG["lmscald"] = f"{b}/lmscald"
+    PROG["lmscal"] = opts["--lmscal"] or f"{b}/lmscal"
+    try:
+        runs, jobs, DWELL = int(opts["--runs"]), int(opts["--jobs"]), int(opts["--dwell"])
+        seed0 = int(opts["--seed"])
+        grounds = [float(v) for v in opts["--grounds"].split(",")]
+        check = float(opts["--check"]) if opts["--check"] else None
+        level = float(opts["--level"])
+    except ValueError as e:
+        die(f"bad number: {e}")
+    if runs < 3 or jobs < 1 or DWELL < 2 or not 0 < level < 1 or (check and not 0 < check < 1):
+        die("--runs at least 3, --jobs at least 1, --dwell at least 2 s, levels in (0, 1)")
+    only = set(v for v in opts["--only"].split(",") if v)
+    for p in PROG.values():
+        if not os.access(p, os.X_OK):
+            die(f"{p} not built")
+    work = opts["--workdir"] or tempfile.mkdtemp(prefix="plan-chains.")
+    os.makedirs(work, exist_ok=True)
+    try:
+        t0 = time.time()
+        cases = setup(work, grounds, only, jobs)
+        if not cases:
+            die(f"--only {opts['--only']}: no such scene or geometry")
+        r = run([PROG["lms511-sim"], "--scene", cases[0]["scene"], "--truth"])
+        if r.returncode != 0:
+            die(f"--truth: {r.stderr.strip()}")
+        truth = json.loads(r.stdout)
+        for c in cases:
+            c["solves"], c["lost"], c["quiet"], c["quiet_why"] = [], 0, None, "not run"
+            c["fix_scans"] = []
+        broken = []
+        jobs_list = [(c, i) for i in range(runs) for c in cases]
+        if opts["--noiseless"] == "1":
+            jobs_list = [(c, None) for c in cases] + jobs_list
+        with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
+            futs = {ex.submit(chain, work, c, i or 0, seed0, i is None): (c, i) for c, i in jobs_list}
+            for f in concurrent.futures.as_completed(futs):
+                c, i = futs[f]
+                ext, why = f.result()
+                if i is None:
+                    c["quiet"], c["quiet_why"] = ext, why
+                elif ext is None:
+                    c["lost"] += 1
+                    broken.append(f"{c['key']} run {i}: {why}")
+                else:
+                    c["solves"].append(ext)
+        print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, seeds from "
+              f"{seed0}, {jobs} jobs, {time.time() - t0:.1f} s wall")
+        for m in broken[:10]:
+            print(f"  lost: {m}")
+        failures = analyse(cases, truth, level, check)
+        if broken:
+            failures.append(f"{len(broken)} chains broke")
+        for m in failures:
+            print(f"FAILED: {m}")
+        return 1 if failures and (check or broken) else 0
+    finally:
+        if not opts["--workdir"]:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
