@@ -366,12 +366,13 @@ struct profile_stats {
  * subtracted.  The lock's standard-error test stays on the statistical
  * part: this term does not shrink with scans.  Measured (bench_placements:
  * the free-standing grid of test_placements, 0.7–2.2 m, S 10–60 mm, per
- * range): RMS(error/σ) per axis up to 1.45 / 1.04 / 1.54 / 1.26 / 1.55 /
+ * range): RMS(error/σ) per axis up to 1.45 / 1.07 / 1.54 / 1.29 / 1.55 /
  * 2.35 / 1.85 at 0.7 / 0.8 / 0.9 / 1.0 / 1.3 / 1.8 / 2.2 m with the range
  * bias times the cosine of the incidence at the fitted sphere alone (the
- * model said about half the bias at 1.8 m), 1.03 / 0.76 / 1.06 / 0.82 /
- * 0.83 / 1.01 / 1.02 with the point's distance over the tangents' phases;
- * bench_rooms (5 mrad spot, 84 fixes) 0.68 / 0.73 / 0.74 in x / y / z.
+ * model said about half the bias at 1.8 m), 1.04 / 0.77 / 1.06 / 0.84 /
+ * 0.84 / 1.00 / 1.07 with the point's distance over the tangents' phases;
+ * bench_rooms (5 mrad spot, 84 fixes) 0.69 / 0.74 / 0.75 in x / y / z
+ * (0.83 / 0.93 / 0.86 before).
  */
 #define TRACK_SPOT_RAYS 37
 /* Reuse the term while the fix moves less than this (it changes by a
@@ -426,9 +427,9 @@ static double spot_range(double th_rad, const double c[3], double R, double half
  * the distance from the circle q of the point the footprint's mean range
  * puts on beam i, less r'.  That distance, not the range bias times the
  * cosine of the incidence: at the silhouette the footprint pulls the
- * reading near by millimetres along a beam almost tangent to the circle,
- * which moves the point off the circle by the square of that over 2r'
- * as much as by the linear term; and a beam whose axis passes outside
+ * reading near by d, millimetres, along a beam almost tangent to the
+ * circle, which moves the point off it by about d²/(2r'), as much there
+ * as the linear term d·cosψ; and a beam whose axis passes outside
  * the circle while its footprint meets the sphere (up to the in-plane
  * half-width plus the widening of the nearer cut beyond the tangent) has
  * no range bias at all, only a point outside the circle.  th holds the
@@ -468,15 +469,15 @@ static void spot_shift_at(const double *x, const double *z, const double *th, in
 /*
  * Which beams' footprints straddle a silhouette, and by how much, turns on
  * where the tangent falls between two beams, and the fit cannot tell that:
- * the shift moves the fitted tangent by a good part of a beam.  From one
- * tenth of a beam to the next the shift of a far sphere changes by
- * millimetres (at 1.8 m and S 45 mm from +1.7 to +0.1 mm along the line
- * of sight).  So the term is the RMS of spot_shift_at over the phases of
+ * the shift moves the fitted tangent by a good part of a beam.  Turned by
+ * less than half a beam, a far sphere's shift changes by millimetres (at
+ * 1.8 m and S 45 mm, 0.07°: from +1.7 to +0.1 mm along the line of
+ * sight).  So the term is the RMS of spot_shift_at over the phases of
  * both tangents: the model sphere turned about the scanner by
  * TRACK_SPOT_PHASES fractions of the beam pitch (both tangents move
  * together) and its r' changed by as many (they move apart).
  */
-#define TRACK_SPOT_PHASES 4
+#define TRACK_SPOT_PHASES 3
 static void spot_spread(const double *x, const double *z, const double *th, int n, const double q[3],
                         double R, double half_rad, double pitch_rad, double dp[3])
 {
