@@ -22,6 +22,7 @@
 #include "error.hpp"
 #include "html.hpp"
 #include "plan.hpp"
+#include "plan_van.hpp"
 #include "result_json.hpp"
 #include "resultslog.hpp"
 #include "store.hpp"
@@ -41,7 +42,7 @@ using json = nlohmann::json;
 const double kDefaultStation[3] = {0.0, -6.0, 0.0};
 
 const char kPlanHelp[] =
-	"usage: lmscal plan --vehicle FILE --scanner NAME\n"
+	"usage: lmscal plan --vehicle FILE [--scanner NAME]\n"
 	"                   [--pose x,y,z,alpha,beta,gamma | --store DIR] [--spheres FILE.csv]\n"
 	"                   [--ts-sigma-mm N] [--station x,y,z] [--seconds S] [--range-noise-mm N]\n"
 	"                   [--frequency-hz F] [--resolution-deg D] [--side positive|negative]\n"
@@ -64,7 +65,10 @@ const char kPlanHelp[] =
 	"them the TS points are coordinates at ts_sigma_m.  --target-deg and\n"
 	"--target-mm ask for the cheapest procedure that reaches them.  The pose\n"
 	"defaults to the centre of the scanner's empirical range; --store takes\n"
-	"the accepted version's extrinsics and its surveyed roof points.  See lmscal(1).\n";
+	"the accepted version's extrinsics and its surveyed roof points.  Without\n"
+	"--scanner every scanner of the vehicle file is planned at once (--count\n"
+	"spheres each), under one survey whose set-ups read every scanner's points;\n"
+	"a target is then met by every scanner.  See lmscal(1).\n";
 
 std::vector<double> parse_list(const std::string &opt, const std::string &v, size_t n)
 {
@@ -245,10 +249,56 @@ json sphere_json(const PlanSetup &setup, const PlannedSphere &s, const FixPredic
 	return j;
 }
 
-void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, const PlanPrediction &pr,
-		bool recommended, const std::string &ground_from)
+// One scanner's prediction: its sigmas, spheres, weakest parameter, floor.
+json prediction_json(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres, const PlanPrediction &pr,
+		     bool recommended)
 {
-	std::printf("lmscal plan: scanner %s, %.0f s per sphere, range noise %.1f mm\n", setup.sc.name.c_str(),
+	json j;
+	j["predicted_sigma"] = sigma_json(pr.sigma);
+	json arr = json::array();
+	for (size_t i = 0; i < spheres.size(); ++i)
+		arr.push_back(sphere_json(setup, spheres[i], pr.fixes[i], pr.used[i]));
+	j["spheres"] = arr;
+	j["weakest"] = kPlanParamNames[pr.weakest];
+	j["weakest_reason"] = pr.why;
+	j["floor"] = sigma_json(pr.floor);
+	j["vehicle_sigma"] = sigma_json(pr.vehicle_sigma);
+	if (recommended) {
+		json rec = json::array();
+		for (const auto &s : spheres)
+			rec.push_back({{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}});
+		j["recommended"] = rec;
+	} else {
+		j["recommended"] = nullptr;
+	}
+	return j;
+}
+
+json heading_bias_json(const HeadingBias &hb)
+{
+	return {{"measured_deg", hb.measured_deg}, {"roll_deg", hb.roll_deg}, {"pitch_deg", hb.pitch_deg},
+		{"tilt_deg", hb.tilt_deg}, {"rms_deg", hb.rms_deg}, {"max_deg", hb.max_deg}};
+}
+
+json settings_json(const PlanSetup &setup, const PlanReach &reach, const std::string &ground_from)
+{
+	return {{"ts_sigma_m", setup.veh.ts_sigma_m},
+		{"sphere_sigma_floor_m", setup.veh.sphere_sigma_floor_m},
+		{"feature_sigma_m", setup.veh.feature_sigma_m},
+		{"range_noise_m", setup.sensor.sigma_r_m},
+		{"seconds", setup.sensor.dwell_s},
+		{"frequency_hz", setup.sensor.frequency_hz},
+		{"resolution_deg", setup.sensor.resolution_deg},
+		{"lever_m", setup.lever_m},
+		{"ground_z_m", std::isfinite(setup.ground_z_m) ? json(setup.ground_z_m) : json(nullptr)},
+		{"ground_from", ground_from.empty() ? json(nullptr) : json(ground_from)},
+		{"stand_height_m", {reach.stand_min_m, reach.stand_max_m}}};
+}
+
+// The plan's header: the scanner (or the van), the ground, the survey.
+void print_header(const PlanSetup &setup, const std::string &who, const std::string &ground_from)
+{
+	std::printf("lmscal plan: %s, %.0f s per sphere, range noise %.1f mm\n", who.c_str(),
 		    setup.sensor.dwell_s, setup.sensor.sigma_r_m * 1e3);
 	if (std::isfinite(setup.ground_z_m))
 		std::printf("ground: vehicle z %.3f m (%s)\n", setup.ground_z_m, ground_from.c_str());
@@ -277,6 +327,12 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 		}
 		std::printf("\n");
 	}
+}
+
+// One scanner's spheres and predicted sigmas.
+void print_prediction(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, const PlanPrediction &pr,
+		      bool recommended)
+{
 	std::printf("%s spheres (scanner frame)\n", recommended ? "recommended" : "planned");
 	std::printf("  id        x (m)    y (m)    z (m)  range   angle  height  beams  lock (s)  "
 		    "fix sigma x/y/z (mm)  quality\n");
@@ -305,6 +361,13 @@ void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, co
 	std::printf("\nweakest: %s\n", pr.why.c_str());
 }
 
+void print_text(const PlanSetup &setup, const std::vector<PlannedSphere> &sp, const PlanPrediction &pr,
+		bool recommended, const std::string &ground_from)
+{
+	print_header(setup, "scanner " + setup.sc.name, ground_from);
+	print_prediction(setup, sp, pr, recommended);
+}
+
 // The tilt of the heading bias statement: a van parked on a depot floor or
 // a yard stands within about 2° of level.
 constexpr double kHeadingBiasTiltDeg = 2.0;
@@ -315,6 +378,129 @@ void print_heading_bias(const HeadingBias &hb)
 		    "out of level: %+.3f deg at the roof's tilt (roll %.2f, pitch %.2f deg); at %.0f deg out of level "
 		    "%.3f deg RMS over the tilt's directions, up to %.3f deg, which no sigma shows\n",
 		    hb.measured_deg, hb.roll_deg, hb.pitch_deg, hb.tilt_deg, hb.rms_deg, hb.max_deg);
+}
+
+// The van: every scanner of the vehicle file under one survey whose set-ups
+// they share (plan_van.hpp).  A recommendation, or with a target the
+// cheapest procedure with which every scanner reaches it.
+int plan_van_run(const std::vector<PlanSetup> &setups_in, const PlanReach &reach, int count,
+		 const PlanTarget *target, bool want_json, const std::string &ground_from)
+{
+	std::vector<PlanVanScanner> van;
+	PlanVanSearch search;
+	std::vector<PlanSetup> setups = setups_in;
+	if (target) {
+		search = plan_van_cheapest(setups, reach, *target);
+		van = search.scanners;
+	} else {
+		if (setups[0].survey.raw)
+			setups = plan_van_share_stations(setups);
+		van = plan_van_recommend(setups, count, reach);
+	}
+	for (const auto &v : van)
+		if (!v.pred.ok)
+			throw InputError("scanner " + v.setup.sc.name + ": planned geometry refused by the solver: " +
+					 v.pred.error);
+	const PlanSetup &s0 = van[0].setup;
+	std::vector<int> per;
+	int total = 0;
+	for (const auto &v : van) {
+		int n = 0;
+		for (bool u : v.pred.used)
+			n += u;
+		per.push_back(n);
+		total += n;
+	}
+	const PlanSurvey &sv = s0.survey;
+	const int n_setups = sv.raw ? (int)plan_stations(s0).size() : 1;
+	const double cost = plan_van_cost_min(n_setups, sv.faces, sv.rounds, per);
+	// The worst angle and translation over the scanners, and whose.
+	double worst_deg = 0, worst_m = 0;
+	std::string worst_deg_of, worst_m_of;
+	for (const auto &v : van)
+		for (int k = 0; k < 3; ++k) {
+			if (pose_param(v.pred.sigma, k) > worst_m) {
+				worst_m = pose_param(v.pred.sigma, k);
+				worst_m_of = v.setup.sc.name;
+			}
+			if (pose_param(v.pred.sigma, k + 3) > worst_deg) {
+				worst_deg = pose_param(v.pred.sigma, k + 3);
+				worst_deg_of = v.setup.sc.name;
+			}
+		}
+	const bool horizontal = s0.veh.heading == Heading::Horizontal;
+	HeadingBias hb;
+	if (horizontal)
+		hb = plan_heading_bias(s0.veh, s0.roof_T, kHeadingBiasTiltDeg);
+	if (want_json) {
+		json j;
+		json arr = json::array();
+		for (const auto &v : van) {
+			json one = prediction_json(v.setup, v.spheres, v.pred, true);
+			one["scanner"] = v.setup.sc.name;
+			arr.push_back(one);
+		}
+		j["scanners"] = arr;
+		j["worst"] = {{"deg", worst_deg}, {"deg_scanner", worst_deg_of}, {"m", worst_m}, {"m_scanner", worst_m_of}};
+		json pj = survey_json(s0);
+		pj["spheres"] = total;
+		pj["spheres_per_scanner"] = per;
+		pj["cost_min"] = sv.raw ? json(cost) : json(nullptr);
+		j["procedure"] = pj;
+		if (target) {
+			json tj{{"deg", std::isfinite(target->deg) ? json(target->deg) : json(nullptr)},
+				{"mm", std::isfinite(target->mm) ? json(target->mm) : json(nullptr)},
+				{"met", search.met}};
+			json tried = json::array();
+			for (const auto &t : search.tried) {
+				json sig = json::array();
+				for (const auto &p : t.sigma)
+					sig.push_back(sigma_json(p));
+				tried.push_back({{"spheres_per_scanner", t.proc.spheres}, {"setups", t.proc.setups},
+						 {"faces", t.proc.faces}, {"rounds", t.proc.rounds},
+						 {"cost_min", t.cost_min}, {"met", t.met},
+						 {"sigma", t.ok ? sig : json(nullptr)}});
+			}
+			tj["tried"] = tried;
+			j["target"] = tj;
+		}
+		if (horizontal)
+			j["heading_bias"] = heading_bias_json(hb);
+		j["settings"] = settings_json(s0, reach, ground_from);
+		std::cout << j.dump(2) << "\n";
+	} else {
+		std::string names;
+		for (const auto &v : van)
+			names += (names.empty() ? "" : ", ") + v.setup.sc.name;
+		print_header(s0, "the van, " + std::to_string(van.size()) + " scanner" + (van.size() == 1 ? "" : "s") +
+					 " (" + names + ")" + (sv.raw ? ", every set-up reading every scanner's points" : ""),
+			     ground_from);
+		for (const auto &v : van) {
+			std::printf("== scanner %s\n", v.setup.sc.name.c_str());
+			print_prediction(v.setup, v.spheres, v.pred, true);
+			std::printf("\n");
+		}
+		std::printf("the van: worst angle %.3f deg (%s), worst translation %.2f mm (%s); %d spheres in all",
+			    worst_deg, worst_deg_of.c_str(), worst_m * 1e3, worst_m_of.c_str(), total);
+		if (sv.raw)
+			std::printf(", %d set-up%s, %d face%s, %d round%s: %.0f field minutes", n_setups,
+				    n_setups == 1 ? "" : "s", sv.faces, sv.faces == 1 ? "" : "s", sv.rounds,
+				    sv.rounds == 1 ? "" : "s", cost);
+		std::printf("\n");
+		if (target) {
+			std::printf("target:%s%s -> %s with %d spheres per scanner, %d set-up%s, %d face%s, %d round%s "
+				    "(%zu procedures tried in cost order)\n",
+				    std::isfinite(target->deg) ? (" " + std::to_string(target->deg) + " deg").c_str() : "",
+				    std::isfinite(target->mm) ? (" " + std::to_string(target->mm) + " mm").c_str() : "",
+				    search.met ? "met by every scanner" : "NOT met by every scanner with any procedure tried; the best",
+				    search.proc.spheres, search.proc.setups, search.proc.setups == 1 ? "" : "s",
+				    search.proc.faces, search.proc.faces == 1 ? "" : "s", search.proc.rounds,
+				    search.proc.rounds == 1 ? "" : "s", search.tried.size());
+		}
+		if (horizontal)
+			print_heading_bias(hb);
+	}
+	return target && !search.met ? kExitFlagged : kExitOk;
 }
 
 }  // namespace
@@ -351,8 +537,17 @@ int cmd_plan(int argc, char **argv)
 	}
 	std::map<std::string, std::string> opt = args.opts;
 	const bool want_json = args.has("--json");
-	if (!opt.count("--vehicle") || !opt.count("--scanner")) {
-		std::fprintf(stderr, "lmscal plan: --vehicle and --scanner are required (see lmscal plan --help)\n");
+	if (!opt.count("--vehicle")) {
+		std::fprintf(stderr, "lmscal plan: --vehicle is required (see lmscal plan --help)\n");
+		return kExitUsage;
+	}
+	// Without --scanner every scanner of the vehicle file is planned, under
+	// one survey: a pose or a sphere file is one scanner's.
+	const bool van = !opt.count("--scanner");
+	if (van && (opt.count("--pose") || opt.count("--spheres"))) {
+		std::fprintf(stderr, "lmscal plan: %s is one scanner's: give --scanner, or leave it out to plan "
+				     "every scanner from the empirical ranges or --store\n",
+			     opt.count("--pose") ? "--pose" : "--spheres");
 		return kExitUsage;
 	}
 	if (opt.count("--pose") && opt.count("--store")) {
@@ -365,9 +560,12 @@ int cmd_plan(int argc, char **argv)
 		return kExitUsage;
 	}
 	try {
-		const std::string vpath = opt["--vehicle"], scanner = opt["--scanner"];
+		const std::string vpath = opt["--vehicle"];
 		PlanSetup setup;
 		setup.veh = vehicle_load(vpath);
+		if (setup.veh.scanners.empty())
+			throw InputError(vpath + ":0: scanners: none");
+		const std::string scanner = van ? setup.veh.scanners[0].name : opt["--scanner"];
 		const ScannerConfig *sc = setup.veh.scanner(scanner);
 		if (!sc) {
 			std::string known;
@@ -484,34 +682,54 @@ int cmd_plan(int argc, char **argv)
 		}
 		for (int i = 0; i < 6; ++i)
 			setup.roof_T[i] = roof_V[i] - station;
-		if (opt.count("--pose")) {
-			const auto v = parse_list("--pose", opt["--pose"], 6);
-			setup.extrinsics = Pose{v[0], v[1], v[2], v[3], v[4], v[5]};
-		} else if (opt.count("--store")) {
-			const std::string dir = opt["--store"];
-			const int ver = store_current(dir, scanner);
-			if (ver == 0)
-				throw InputError("--store " + dir + ": scanner '" + scanner + "' has no accepted version");
-			const SolveResult r = store_load(dir, scanner, ver);
-			setup.extrinsics = r.extrinsics.value;
-			const auto ids = setup.veh.roof_ids();
-			for (int i = 0; i < 6; ++i) {
-				auto it = r.roof_ts.find(ids[i]);
-				if (it == r.roof_ts.end() || it->second.size() != 3)
-					throw InputError("--store " + dir + ": version " + std::to_string(ver) +
-							 " has no roof point '" + ids[i] + "'");
-				setup.roof_T[i] = Eigen::Vector3d(it->second[0], it->second[1], it->second[2]);
+		// The approximate pose of a scanner: --pose, its accepted version in
+		// --store (whose surveyed roof points replace the default roof), or
+		// the centre of its empirical range.
+		bool roof_from_store = false;
+		auto pose_of = [&](const ScannerConfig &c) {
+			if (opt.count("--pose")) {
+				const auto v = parse_list("--pose", opt["--pose"], 6);
+				return Pose{v[0], v[1], v[2], v[3], v[4], v[5]};
 			}
-		} else {
-			double c[6];
+			if (opt.count("--store")) {
+				const std::string dir = opt["--store"];
+				const int ver = store_current(dir, c.name);
+				if (ver == 0)
+					throw InputError("--store " + dir + ": scanner '" + c.name + "' has no accepted version");
+				const SolveResult r = store_load(dir, c.name, ver);
+				if (!roof_from_store) {
+					const auto ids = setup.veh.roof_ids();
+					for (int i = 0; i < 6; ++i) {
+						auto it = r.roof_ts.find(ids[i]);
+						if (it == r.roof_ts.end() || it->second.size() != 3)
+							throw InputError("--store " + dir + ": version " + std::to_string(ver) +
+									 " of " + c.name + " has no roof point '" + ids[i] + "'");
+						setup.roof_T[i] = Eigen::Vector3d(it->second[0], it->second[1], it->second[2]);
+					}
+					roof_from_store = true;
+				}
+				return r.extrinsics.value;
+			}
+			double m[6];
 			for (int k = 0; k < 6; ++k) {
-				if (!sc->range[k].set)
-					throw InputError(vpath + ":" + std::to_string(sc->line) + ": empirical_range: " +
-							 kPoseParamNames[k] + " not set for scanner " + scanner +
+				if (!c.range[k].set)
+					throw InputError(vpath + ":" + std::to_string(c.line) + ": empirical_range: " +
+							 kPoseParamNames[k] + " not set for scanner " + c.name +
 							 ": give the pose with --pose or --store");
-				c[k] = sc->range[k].centre;
+				m[k] = c.range[k].centre;
 			}
-			setup.extrinsics = Pose{c[0], c[1], c[2], c[3], c[4], c[5]};
+			return Pose{m[0], m[1], m[2], m[3], m[4], m[5]};
+		};
+		setup.extrinsics = pose_of(*sc);
+		if (van) {
+			std::vector<PlanSetup> setups;
+			for (const auto &c : setup.veh.scanners) {
+				PlanSetup s1 = setup;
+				s1.sc = c;
+				s1.extrinsics = pose_of(c);
+				setups.push_back(s1);
+			}
+			return plan_van_run(setups, reach, count, want_target ? &target : nullptr, want_json, ground_from);
 		}
 
 		std::vector<PlannedSphere> spheres;
@@ -549,16 +767,7 @@ int cmd_plan(int argc, char **argv)
 		proc.faces = sv.faces;
 		proc.rounds = sv.rounds;
 		if (want_json) {
-			json j;
-			j["predicted_sigma"] = sigma_json(pr.sigma);
-			json arr = json::array();
-			for (size_t i = 0; i < spheres.size(); ++i)
-				arr.push_back(sphere_json(setup, spheres[i], pr.fixes[i], pr.used[i]));
-			j["spheres"] = arr;
-			j["weakest"] = kPlanParamNames[pr.weakest];
-			j["weakest_reason"] = pr.why;
-			j["floor"] = sigma_json(pr.floor);
-			j["vehicle_sigma"] = sigma_json(pr.vehicle_sigma);
+			json j = prediction_json(setup, spheres, pr, recommend);
 			json pj = survey_json(setup);
 			pj["spheres"] = proc.spheres;
 			if (sv.raw)
@@ -578,28 +787,8 @@ int cmd_plan(int argc, char **argv)
 				j["target"] = tj;
 			}
 			if (horizontal)
-				j["heading_bias"] = {{"measured_deg", hb.measured_deg}, {"roll_deg", hb.roll_deg},
-						     {"pitch_deg", hb.pitch_deg}, {"tilt_deg", hb.tilt_deg},
-						     {"rms_deg", hb.rms_deg}, {"max_deg", hb.max_deg}};
-			if (recommend) {
-				json rec = json::array();
-				for (const auto &s : spheres)
-					rec.push_back({{"id", s.id}, {"x", s.p_S(0)}, {"y", s.p_S(1)}, {"z", s.p_S(2)}});
-				j["recommended"] = rec;
-			} else {
-				j["recommended"] = nullptr;
-			}
-			j["settings"] = {{"ts_sigma_m", setup.veh.ts_sigma_m},
-					 {"sphere_sigma_floor_m", setup.veh.sphere_sigma_floor_m},
-					 {"feature_sigma_m", setup.veh.feature_sigma_m},
-					 {"range_noise_m", setup.sensor.sigma_r_m},
-					 {"seconds", setup.sensor.dwell_s},
-					 {"frequency_hz", setup.sensor.frequency_hz},
-					 {"resolution_deg", setup.sensor.resolution_deg},
-					 {"lever_m", setup.lever_m},
-					 {"ground_z_m", std::isfinite(setup.ground_z_m) ? json(setup.ground_z_m) : json(nullptr)},
-					 {"ground_from", ground_from.empty() ? json(nullptr) : json(ground_from)},
-					 {"stand_height_m", {reach.stand_min_m, reach.stand_max_m}}};
+				j["heading_bias"] = heading_bias_json(hb);
+			j["settings"] = settings_json(setup, reach, ground_from);
 			std::cout << j.dump(2) << "\n";
 		} else {
 			print_text(setup, spheres, pr, recommend, ground_from);

@@ -447,6 +447,17 @@ PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSph
 	return predict_with(setup, spheres, std::move(fixes), true);
 }
 
+PlanPrediction plan_predict_joint(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
+				  const Eigen::MatrixXd &joint)
+{
+	if (!setup.survey.raw)
+		throw InputError("plan_predict_joint: a joint covariance is a raw survey's");
+	std::vector<FixPrediction> fixes;
+	for (const auto &s : spheres)
+		fixes.push_back(plan_fix(setup.sensor, s.p_S));
+	return predict_with(setup, spheres, std::move(fixes), true, &joint);
+}
+
 namespace {
 
 struct Candidate {

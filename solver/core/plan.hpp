@@ -144,6 +144,13 @@ Eigen::Vector3d plan_scanner_to_ts(const PlanSetup &setup, const Eigen::Vector3d
 // The predicted sigmas for these spheres (plus the feature point).
 PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres);
 
+// The same with the planned survey's joint covariance given (raw surveys
+// only; m², the roof points in roof_ids order, then the observations in
+// plan_observations' order): the van's network, of which this scanner's
+// points are a part (plan_van.hpp).
+PlanPrediction plan_predict_joint(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
+				  const Eigen::MatrixXd &joint);
+
 // The common observations plan_predict gives solve_compute (noiseless; the
 // feature point first), for tests that simulate around them.
 std::vector<CommonObs> plan_observations(const PlanSetup &setup,

@@ -6,7 +6,8 @@
 # (alpha weakest, every sphere locked and used), the text report, a
 # recommendation inside the reachable set whose worst angular sigma is no
 # worse than a reachable hand placement's, the pose from a stored version, and exit 1
-# with messages naming file and line for bad input and refused geometry.
+# with messages naming file and line for bad input and refused geometry; the
+# whole van of the example vehicle file under one survey.
 # Needs python3 for the JSON checks.
 set -u
 . tests/e2e/lib.sh
@@ -56,6 +57,35 @@ for s in j["spheres"]:
 worst = lambda p: max(p[k] for k in ("alpha", "beta", "gamma"))
 assert worst(j["predicted_sigma"]) <= worst(d["predicted_sigma"]), (j["predicted_sigma"], d["predicted_sigma"])
 PY
+
+# The whole van (the example vehicle file's three scanners, each from its
+# empirical range) under one raw survey: a section per scanner, ids unique
+# across the van, the set-ups the same for all, the van's worst the worst of
+# its scanners, and a scanner's own options refused without --scanner.
+run_lmscal 0 "plan, the van" plan --vehicle etc/vehicle.yaml --site "$T/site.yaml" --count 2 --setups 2 \
+	--faces 1 --seconds 12 --json
+python3 - "$T/out" <<'PY' && ok "  three scanners, one survey, unique ids" || bad "  van plan"
+import json, sys
+j = json.load(open(sys.argv[1]))
+sc = j["scanners"]
+assert [s["scanner"] for s in sc] == ["rear", "left", "right"], [s["scanner"] for s in sc]
+ids = [p["id"] for s in sc for p in s["spheres"]]
+assert len(ids) == 6 and len(set(ids)) == 6, ids
+for s in sc:
+    assert all(p["id"].startswith(s["scanner"] + "-R") and p["used"] for p in s["spheres"]), s["spheres"]
+    assert s["recommended"] and len(s["recommended"]) == 2
+pr = j["procedure"]
+assert pr["survey"] == "raw" and len(pr["setups"]) == 2 and pr["faces"] == 1, pr
+assert pr["spheres"] == 6 and pr["spheres_per_scanner"] == [2, 2, 2], pr
+# 3 min per sphere; per set-up 10 min and 0.5 per pointing at 6 roof points + 3 x (feature + 2 spheres)
+assert abs(pr["cost_min"] - (3 * 6 + 2 * (10 + 0.5 * (6 + 9)))) < 1e-9, pr["cost_min"]
+ang = ("alpha", "beta", "gamma")
+worst = max(s["predicted_sigma"][k] for s in sc for k in ang)
+assert abs(j["worst"]["deg"] - worst) < 1e-12, (j["worst"], worst)
+assert j["worst"]["deg_scanner"] in ("rear", "left", "right")
+PY
+run_lmscal 1 "plan, the van with --pose" plan --vehicle etc/vehicle.yaml --pose 0,0,0,0,0,0
+grep -q -- '--pose is one scanner' "$T/err" && ok "  says --pose needs --scanner" || bad "  --pose message"
 
 # The pose from a stored version: the demo's own solve from its rounded
 # centres (1 mm), stored.
