@@ -869,6 +869,19 @@ std::string plan_report_section(const std::string &vehicle_path, const std::stri
 		     html::fx(setup.sensor.sigma_r_m * 1e3, 1) + " mm range noise, the total station at " +
 		     html::fx(setup.veh.ts_sigma_m * 1e3, 2) + " mm per axis, through the same adjustment. "
 		     "Weakest: " + html_escape(pr.why) + ".</p>\n";
+		if (setup.veh.heading == Heading::Horizontal) {
+			// What no sigma above shows: the bias of the antenna line's bearing.
+			const HeadingBias hb = plan_heading_bias(setup.veh, setup.roof_T, kHeadingBiasTiltDeg);
+			const bool flagged = std::fabs(hb.measured_deg) > setup.veh.heading_bias_limit_deg;
+			h += std::string("<p") + (flagged ? " class=\"fail\"" : "") +
+			     ">Heading bias (<code>heading: horizontal</code>, not in any sigma): " +
+			     html::fx(hb.measured_deg, 3) + "° at the roof's tilt as surveyed (roll " +
+			     html::fx(hb.roll_deg, 2) + "°, pitch " + html::fx(hb.pitch_deg, 2) + "°), " +
+			     (flagged ? "beyond" : "within") + " the limit of " +
+			     html::fx(setup.veh.heading_bias_limit_deg, 2) + "° (precision.heading_bias_limit_deg); a van " +
+			     html::fx(hb.tilt_deg, 0) + "° out of level would see " + html::fx(hb.rms_deg, 3) +
+			     "° RMS over the tilt's directions, up to " + html::fx(hb.max_deg, 3) + "°.</p>\n";
+		}
 	} catch (const std::exception &e) {
 		h += "<p>No prediction: " + html_escape(e.what()) + ".</p>\n";
 	}

@@ -417,8 +417,42 @@ static void test_report_section(void **state)
 	for (size_t at = h.find(one); at != std::string::npos; at = h.find(one, at + 1))
 		++n;
 	assert_int_equal(n, 6);
+	assert_null(std::strstr(h.c_str(), "Heading bias"));   // heading: platform has none
 	h = plan_report_section(dir + "/missing.yaml", dir + "/results.jsonl", r);
 	assert_non_null(std::strstr(h.c_str(), "No prediction"));
+	// heading: horizontal: the bias stated at the surveyed roof's tilt, flagged
+	// beyond the limit; the roof rolled 2° about the vehicle's x (the paper's
+	// antennas 0.58 m apart in height: the bias is about 0.4°, see
+	// test_solver_plan_survey's heading test).
+	{
+		std::ofstream v(dir + "/vehicle.yaml");
+		v << "heading: horizontal\nprecision:\n  ts_sigma_m: 0.001\n  sphere_sigma_floor_m: 0.0005\n"
+		     "scanners:\n  - name: rear\n    feature_id: \"201\"\n    feature_xyz_m: [0, -0.063, 0]\n";
+	}
+	SolveResult tilted = r;
+	const auto ids = s.veh.roof_ids();
+	const Eigen::Matrix3d roll = R1(deg2rad(2.0));
+	for (int i = 0; i < 6; ++i) {
+		const Eigen::Vector3d p = roll * s.roof_T[i];
+		tilted.roof_ts[ids[(size_t)i]] = {p(0), p(1), p(2)};
+	}
+	VehicleConfig hv = s.veh;
+	hv.heading = Heading::Horizontal;
+	Eigen::Vector3d roof_tilted[6];
+	for (int i = 0; i < 6; ++i)
+		roof_tilted[i] = roll * s.roof_T[i];
+	const HeadingBias hb = plan_heading_bias(hv, roof_tilted, 2.0);
+	assert_true(std::fabs(hb.measured_deg) > hv.heading_bias_limit_deg);
+	h = plan_report_section(dir + "/vehicle.yaml", dir + "/results.jsonl", tilted);
+	char want[200];
+	std::snprintf(want, sizeof want, "<p class=\"fail\">Heading bias (<code>heading: horizontal</code>, not in any "
+		      "sigma): %.3f° at the roof's tilt", hb.measured_deg);
+	assert_non_null(std::strstr(h.c_str(), want));
+	assert_non_null(std::strstr(h.c_str(), "beyond the limit of 0.20°"));
+	// The level roof: stated, within the limit, not flagged.
+	h = plan_report_section(dir + "/vehicle.yaml", dir + "/results.jsonl", r);
+	assert_non_null(std::strstr(h.c_str(), "<p>Heading bias"));
+	assert_non_null(std::strstr(h.c_str(), "within the limit"));
 	const std::string rm = "rm -rf " + dir;
 	assert_int_equal(std::system(rm.c_str()), 0);
 }
