@@ -29,15 +29,22 @@ Geometries (per scene; the recommendations depend on its ground):
 
 usage: plan-chains.py [--builddir DIR] [--lmscal PATH] [--runs N] [--jobs J]
                       [--grounds Z,Z] [--only SCENE:GEOMETRY,...] [--seed N]
-                      [--dwell S] [--level P] [--noiseless 0|1]
-                      [--check FAMILY_P] [--workdir DIR]
+                      [--dwell S] [--ts-sigma-mm MM] [--feature-sigma-mm MM]
+                      [--level P] [--noiseless 0|1] [--check FAMILY_P]
+                      [--workdir DIR]
 
 Scenes are named by their road height, g-1.74 and g-2.34 by default
 (--grounds).  Runs are independent: run i of the geometry with index g has
 the range-noise seed SEED + 100000 g + 2 i and the survey seed one more.
 --noiseless 1 (default) also runs each geometry once without range and
 survey noise: what error is left is the chain's bias.  --level: of the
-printed intervals (0.95).
+printed intervals (0.95).  --ts-sigma-mm: the total station's noise per axis
+in the scenes, and ts_sigma_m of a copy of the vehicle file that plan and
+solve are given (default: the demo's 1 mm, whose vehicle frame is most of
+the translations' sigma; a finer one leaves the spheres' fixes to dominate).
+--feature-sigma-mm: feature_sigma_m of that copy (the demo's 1 mm is an
+allowance for where the feature mark sits on the housing; the simulator puts
+it exactly there, so the spread cannot show that part of the prediction).
 
 --check P: exit 1 unless every parameter's pooled ratio is inside its
 interval at 1-(1-P)/6 and every geometry's ratio inside its interval at
@@ -71,6 +78,8 @@ SPREAD_CSV = ("id,range_m,angle_deg,s_m\n"
 GEOMETRIES = ("demo", "rec", "rec4", "spread")
 PROG = {}        # program name -> path
 DWELL = 12       # scene seconds the spheres stand in view
+TS_SIGMA_M = None   # --ts-sigma-mm: the total station's noise instead of the demo's
+FEATURE_SIGMA_M = None   # --feature-sigma-mm: the vehicle file's feature_sigma_m instead
 
 
 # ---- chi distribution -----------------------------------------------------
@@ -139,7 +148,7 @@ def die(msg):
 
 
 def plan(work, name, args):
-    r = run([PROG["lmscal"], "plan", "--vehicle", VEH, "--scanner", "rear", "--pose", POSE,
+    r = run([PROG["lmscal"], "plan", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--pose", POSE,
              "--seconds", str(DWELL), "--json"] + args)
     if r.returncode != 0:
         die(f"lmscal plan ({name}) exit {r.returncode}: {r.stderr.strip()}")
@@ -166,11 +175,36 @@ def scene_text(base, ground_z, spheres):
     text, n = re.subn(r"\nspheres:\n(?:  .*\n)*", "\n" + sph, text)
     if n != 1:
         die(f"{SCENE}: no spheres section to replace")
+    if TS_SIGMA_M is not None:
+        text = set_ts_sigma(text, TS_SIGMA_M)
+    return text
+
+
+def set_ts_sigma(text, sigma_m):
+    """The scene with the total station's noise set to sigma_m."""
+    text, n = re.subn(r"(\ntotal_station:\n(?:  .*\n|\s*#.*\n)*?  sigma_m:) *[0-9.eE+-]+",
+                      r"\g<1> %.6g" % sigma_m, text)
+    if n != 1:
+        die(f"{SCENE}: no total_station sigma_m to set")
     return text
 
 
 def setup(work, grounds, only, jobs):
     base = open(SCENE).read()
+    PROG["vehicle"] = VEH
+    veh = open(VEH).read()
+    # The plan and the solve told the same total station as the scenes have,
+    # and the feature point's own sigma if given.
+    for key, v in (("ts_sigma_m", TS_SIGMA_M), ("feature_sigma_m", FEATURE_SIGMA_M)):
+        if v is None:
+            continue
+        veh, n = re.subn(r"(\n  %s:) *[0-9.eE+-]+" % key, r"\g<1> %.6g" % v, veh)
+        if n != 1:
+            die(f"{VEH}: no precision {key} to set")
+        PROG["vehicle"] = f"{work}/vehicle.yaml"
+    if PROG["vehicle"] != VEH:
+        with open(PROG["vehicle"], "w") as f:
+            f.write(veh)
     with open(f"{work}/demo.csv", "w") as f:
         f.write(DEMO_CSV)
     with open(f"{work}/spread.csv", "w") as f:
@@ -209,10 +243,9 @@ def setup(work, grounds, only, jobs):
         # The same scene without range and survey noise: what is left of its
         # error is the chain's bias (beam footprint, frame definitions).
         quiet, n1 = re.subn(r"(\n  sigma_r_m:) *[0-9.eE+-]+", r"\1 0", text)
-        quiet, n2 = re.subn(r"(\ntotal_station:\n(?:  .*\n|\s*#.*\n)*?  sigma_m:) *[0-9.eE+-]+",
-                            r"\1 0", quiet)
-        if n1 != 1 or n2 != 1:
-            die(f"{SCENE}: no sigma_r_m or total_station sigma_m to set to 0")
+        if n1 != 1:
+            die(f"{SCENE}: no sigma_r_m to set to 0")
+        quiet = set_ts_sigma(quiet, 0)
         with open(sc + ".quiet", "w") as f:
             f.write(quiet)
         cases.append({"key": key, "scene": sc, "plan": j, "index": index})
@@ -261,7 +294,7 @@ def chain(work, case, i, seed0, quiet=False):
                  "--seed", str(seed + 1)])
         if r.returncode != 0:
             return None, f"survey: {r.stderr.strip()}"
-        r = run([PROG["lmscal"], "solve", "--vehicle", VEH, "--scanner", "rear", "--survey",
+        r = run([PROG["lmscal"], "solve", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--survey",
                  f"{d}/survey.csv", "--spheres", f"{d}/results.jsonl", "--json"])
         if r.returncode not in (0, 3):
             return None, f"solve exit {r.returncode}: {r.stderr.strip()[:300]}"
@@ -371,11 +404,12 @@ def analyse(cases, truth, level, check):
 
 
 def main(argv):
-    global DWELL
+    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M
     opts = {"--builddir": os.environ.get("BUILDDIR", "build"), "--lmscal": "", "--runs": "20",
             "--jobs": str(os.cpu_count() or 2), "--grounds": "-1.74,-2.34", "--only": "",
             "--seed": "1", "--dwell": "12", "--check": "", "--workdir": "", "--level": "0.95",
-            "--noiseless": "1"}
+            "--noiseless": "1", "--ts-sigma-mm": "",
+            "--feature-sigma-mm": ""}
     rest = list(argv[1:])
     while rest:
         a = rest.pop(0)
@@ -393,6 +427,10 @@ def main(argv):
         grounds = [float(v) for v in opts["--grounds"].split(",")]
         check = float(opts["--check"]) if opts["--check"] else None
         level = float(opts["--level"])
+        if opts["--ts-sigma-mm"]:
+            TS_SIGMA_M = float(opts["--ts-sigma-mm"]) / 1000.0
+        if opts["--feature-sigma-mm"]:
+            FEATURE_SIGMA_M = float(opts["--feature-sigma-mm"]) / 1000.0
     except ValueError as e:
         die(f"bad number: {e}")
     if runs < 3 or jobs < 1 or DWELL < 2 or not 0 < level < 1 or (check and not 0 < check < 1):
@@ -431,7 +469,9 @@ def main(argv):
                     broken.append(f"{c['key']} run {i}: {why}")
                 else:
                     c["solves"].append(ext)
-        print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, seeds from "
+        print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, total station "
+              f"{'as the demo' if TS_SIGMA_M is None else '%g mm' % (TS_SIGMA_M * 1e3)}, feature "
+              f"sigma {'as the demo' if FEATURE_SIGMA_M is None else '%g mm' % (FEATURE_SIGMA_M * 1e3)}, seeds from "
               f"{seed0}, {jobs} jobs, {time.time() - t0:.1f} s wall")
         for m in broken[:10]:
             print(f"  lost: {m}")
