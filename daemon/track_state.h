@@ -113,7 +113,7 @@ struct track_slot {
 	uint32_t prof_cnt[TRACK_PROFILE_BEAMS];   /* valid ranges summed */
 	uint32_t prof_in_arc[TRACK_PROFILE_BEAMS]; /* scans with the beam on the fitted arc */
 	uint32_t since_eval;
-	/* The footprint term of the sigmas (track.c, spot_spread) and the
+	/* The footprint term of the sigmas (fixmodel/spot.c, fm_spot_spread) and the
 	 * fused (xc, zc, r') it was computed at: it depends on the geometry
 	 * only, so it is reused while the fix stays within a fraction of a
 	 * millimetre. */

@@ -159,7 +159,16 @@ enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p,
 	pr->sigma_stat_m[0] = sx;
 	pr->sigma_stat_m[1] = fm_sigma_y(R, pr->r_cut_m, sr);
 	pr->sigma_stat_m[2] = sz;
-	memcpy(pr->sigma_m, pr->sigma_stat_m, sizeof pr->sigma_m);
+	/* The footprint term at the planned circle, on the fit's points and
+	 * their beams, in quadrature (track.c, make_fix: σ_y from the whole
+	 * σ_r'). */
+	const double q[3] = {cx, cz, pr->r_cut_m};
+	if (p->spot_mrad > 0.0)
+		fm_spot_spread(px, pz, th + trim, pr->beams, q, R, 0.5e-3 * p->spot_mrad, step * (M_PI / 180.0),
+		               pr->spot_m);
+	pr->sigma_m[0] = hypot(sx, pr->spot_m[0]);
+	pr->sigma_m[1] = fm_sigma_y(R, pr->r_cut_m, hypot(sr, pr->spot_m[2]));
+	pr->sigma_m[2] = hypot(sz, pr->spot_m[1]);
 
 	/* The lock, scan by scan as the tracker decides it: one fit per scan
 	 * (a sphere in free view), the estimate refreshed on the cadence, the

@@ -102,6 +102,16 @@ double fm_s_of_r(double radius_m, double r_m);
  * sqrt(2R·σ_r')). */
 double fm_sigma_y(double radius_m, double r_m, double sigma_r_m);
 
+/* ---- the footprint term (spot.c) ----
+ * The RMS shift of the fused fit (xc, zc, r') = q that the beam's
+ * footprint gives near the silhouettes of the sphere of radius R at
+ * (q[0], sqrt(R² − q[2]²), q[1]), over where its tangents fall between
+ * beams: x, z the fit's points, th their telegram angles (rad), half_rad
+ * the spot's half-width (rad; 0: none), pitch_rad the beam step.  Added
+ * in quadrature to the statistical sigmas; the lock does not see it. */
+void fm_spot_spread(const double *x, const double *z, const double *th, int n, const double q[3],
+                    double R, double half_rad, double pitch_rad, double dp[3]);
+
 /* ---- the prediction for a planned sphere ---- */
 
 /* The scanner and the detector as the plan assumes them. */
@@ -145,6 +155,7 @@ struct fm_prediction {
 	double r_cut_m;               /* r' */
 	double cov1[3][3];            /* one scan's covariance of (x, z, r') */
 	double sigma_stat_m[3];       /* the fused fix's statistical σ of x, y, z */
+	double spot_m[3];             /* the footprint term of x, z, r' (0 without a spot) */
 	double sigma_m[3];            /* the final fix's σ of x, y, z, as the daemon logs it */
 };
 
@@ -156,7 +167,9 @@ struct fm_prediction {
  * dwell, so its covariance is the one-scan one over the scans.  The lock
  * comes on the first scan at which the tracker, evaluating on its cadence
  * (fm_eval_due), passes fm_lock_scatter (the per-line spread taken as the
- * one-scan σ) and fm_lock_fused.  Returns pr->outcome. */
+ * one-scan σ) and fm_lock_fused.  The final σ adds the footprint term
+ * (fm_spot_spread at the planned circle, spot_mrad) in quadrature, as
+ * make_fix does.  Returns pr->outcome. */
 enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3],
                            struct fm_prediction *pr);
 

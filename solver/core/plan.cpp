@@ -121,8 +121,10 @@ FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
 	f.s_m = m.s_m;
 	f.r_cut_m = m.r_cut_m;
 	f.lock_s = f.locks ? m.lock_scans / s.frequency_hz : -1;
-	if (f.detected)
+	if (f.detected) {
 		f.sigma_m = Eigen::Vector3d(m.sigma_m[0], m.sigma_m[1], m.sigma_m[2]);
+		f.sigma_stat_m = Eigen::Vector3d(m.sigma_stat_m[0], m.sigma_stat_m[1], m.sigma_stat_m[2]);
+	}
 	f.quality = outcome_words(m);
 	return f;
 }

@@ -17,7 +17,9 @@
 // over the number of scans, σ_y follows from σ_r' as the tracker gives it;
 // the lock time is the first scan at which the tracker's lock criterion
 // (the same functions) holds, on its evaluation cadence; the grade is the
-// tracker's.
+// tracker's.  The fix sigma adds the footprint term of the beam's spot
+// (fm_spot_spread, spot_mrad) in quadrature, as the daemon's logged sigmas
+// do: it does not shrink with the dwell, and the lock does not see it.
 //
 // With a planned survey (PlanSurvey::raw, plan_survey.hpp) the roof points,
 // the feature point and the spheres get the joint covariance the network
@@ -79,7 +81,8 @@ struct FixPrediction {
 	double s_m = 0;            // |y|
 	double r_cut_m = 0;        // r'
 	double lock_s = -1;        // seconds from appearance to lock, −1 when none
-	Eigen::Vector3d sigma_m = Eigen::Vector3d::Zero();  // final fix x, y, z
+	Eigen::Vector3d sigma_m = Eigen::Vector3d::Zero();  // final fix x, y, z, as the daemon logs them
+	Eigen::Vector3d sigma_stat_m = Eigen::Vector3d::Zero();  // their statistical part (no footprint term)
 	std::string quality;       // "good", or why the daemon would grade it poor
 };
 

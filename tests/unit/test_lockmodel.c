@@ -8,7 +8,8 @@
  * range noise, through detect and track over many scans, lock where
  * fm_predict says and end with the sigmas it predicts; a changed
  * criterion (lock_sigma_m, lock_min_scans, s_max_lock_m, the grade's
- * s_max_good_m) moves the tracker's decision and the prediction together.
+ * s_max_good_m) moves the tracker's decision and the prediction together;
+ * with the 5 mrad spot the footprint term of both sigmas agrees.
  * Scans from tests/support/scangen.c (thin beams, Gaussian noise, 1 mm
  * quantisation).
  */
@@ -225,15 +226,18 @@ static void assert_lock_near(const struct seeds *sd, int pred, const char *what)
  * The final sigmas against the prediction: per run the ratio scatters by
  * sd (the estimate at a noisy fitted circle: ~4 % in x and z, ~10 % in y,
  * whose r'/S factor moves with the fitted r'); the mean of SEEDS runs
- * within 4 sd/sqrt(SEEDS) of 1, and never more than 6 % off in x and z
- * (a beam more or less on the arc moves them by ~5 %) or 12 % in y.
+ * within 4 sd/sqrt(SEEDS) of 1, and never more than cap_xz off in x and z
+ * (6 % without a spot: a beam more or less on the arc moves them by
+ * ~5 %) or 12 % in y.  With the spot, the footprint term is computed at
+ * the fitted circle, whose tangents' phases move with the fit: the ratio
+ * scatters by 5–12 % per run (measured), and 10 % is 4 of its means' sd.
  */
-static void assert_sigmas_near(const struct seeds *sd, const char *what)
+static void assert_sigmas_near(const struct seeds *sd, double cap_xz, const char *what)
 {
 	static const char *const ax = "xyz";
 	assert_int_equal(sd->finals, SEEDS);
 	for (int a = 0; a < 3; a++) {
-		double tol = 4.0 * sd->sd[a] / sqrt(SEEDS), cap = a == 1 ? 0.12 : 0.06;
+		double tol = 4.0 * sd->sd[a] / sqrt(SEEDS), cap = a == 1 ? 0.12 : cap_xz;
 		if (fabs(sd->mean[a] - 1.0) > fmin(fmax(tol, 0.01), cap))
 			fail_msg("%s: sigma_%c of the final fix %.3f (sd %.3f) of the predicted", what, ax[a],
 			         sd->mean[a], sd->sd[a]);
@@ -256,7 +260,7 @@ static void check_sphere(const double p_S[3], const struct track_params *tp, int
 	run_seeds(p_S, tp, scans, pr->sigma_m, sd);
 	assert_lock_near(sd, pr->lock_scans, what);
 	if (pr->outcome == FM_LOCKED)
-		assert_sigmas_near(sd, what);
+		assert_sigmas_near(sd, tp->spot_mrad > 0.0 ? 0.10 : 0.06, what);
 }
 
 /* The beams of planned spheres with noise, through detect and track:
@@ -286,6 +290,26 @@ static void test_tracker_as_predicted(void **state)
 		check_sphere(cases[i].p, &tp, cases[i].scans, cases[i].what, &pr, &sd);
 		assert_int_equal(pr.outcome, FM_LOCKED);
 		assert_int_equal(sd.locked, SEEDS);
+	}
+}
+
+/* With the daemon's 5 mrad spot the tracker's sigmas carry the footprint
+ * term, computed at its fitted circle; the prediction's, at the planned
+ * one, the same within the tolerance of the statistical part.  Spheres
+ * where the term is a large part: a short arc at 1.4 m (S = 55 mm, 0.2 mm
+ * of 0.3 mm), a long one at 1.8 m (0.45 mm of 0.4 mm in x), demo 204
+ * (0.28 mm of 0.43 mm in x). */
+static void test_footprint_as_predicted(void **state)
+{
+	(void)state;
+	struct track_params tp;
+	track_params_default(&tp);
+	const double pts[][3] = {{-1.0, 0.055, -1.0}, {-1.8, 0.045, -0.3}, {2.24, 0.021, -0.85}};
+	for (unsigned i = 0; i < sizeof pts / sizeof *pts; i++) {
+		struct fm_prediction pr;
+		struct seeds sd;
+		check_sphere(pts[i], &tp, 250, "with the spot", &pr, &sd);
+		assert_int_equal(pr.outcome, FM_LOCKED);
 	}
 }
 
@@ -340,6 +364,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_defaults_are_the_model),
 		cmocka_unit_test(test_tracker_as_predicted),
+		cmocka_unit_test(test_footprint_as_predicted),
 		cmocka_unit_test(test_criterion_moves_both),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -126,16 +126,42 @@ static void test_fix_model(void **state)
 	assert_int_equal(f.scans, 250);   // 10 s at 25 Hz
 	assert_string_equal(f.quality.c_str(), "good");
 
+	// The statistical part scales with σ_r and over sqrt(scans); the
+	// footprint term (spot_mrad) does neither, and without a spot the
+	// sigmas are the statistical part alone.
 	PlanSensor s2 = sn;
 	s2.sigma_r_m *= 2;
 	const FixPrediction f2 = plan_fix(s2, p);
 	for (int a = 0; a < 3; ++a)
-		assert_rel(f2.sigma_m(a), 2 * f.sigma_m(a), 1e-9, "sigma scales with sigma_r");
+		assert_rel(f2.sigma_stat_m(a), 2 * f.sigma_stat_m(a), 1e-9, "sigma scales with sigma_r");
 	PlanSensor s4 = sn;
 	s4.dwell_s *= 4;
 	const FixPrediction f4 = plan_fix(s4, p);
-	assert_rel(f4.sigma_m(0), f.sigma_m(0) / 2, 1e-9, "sigma_x over sqrt(scans)");
-	assert_rel(f4.sigma_m(2), f.sigma_m(2) / 2, 1e-9, "sigma_z over sqrt(scans)");
+	assert_rel(f4.sigma_stat_m(0), f.sigma_stat_m(0) / 2, 1e-9, "sigma_x over sqrt(scans)");
+	assert_rel(f4.sigma_stat_m(2), f.sigma_stat_m(2) / 2, 1e-9, "sigma_z over sqrt(scans)");
+	PlanSensor thin = sn;
+	thin.spot_mrad = 0;
+	const FixPrediction f0 = plan_fix(thin, p);
+	for (int a = 0; a < 3; ++a) {
+		assert_true(f0.sigma_m(a) == f0.sigma_stat_m(a));
+		assert_true(f0.sigma_stat_m(a) == f.sigma_stat_m(a));
+		assert_true(f.sigma_m(a) >= f.sigma_stat_m(a));
+	}
+	// The footprint term stays when the dwell is long: at 1.4 m and S = 55 mm
+	// (short arc, its silhouettes weigh) it is 0.2 mm in x, z and r', and
+	// the same at 16 times the dwell, where it is most of the sigma.
+	const Eigen::Vector3d ps(-1.0, 0.055, -1.0);
+	const FixPrediction g1 = plan_fix(sn, ps);
+	PlanSensor s16 = sn;
+	s16.dwell_s *= 16;
+	const FixPrediction g16 = plan_fix(s16, ps);
+	for (int a : {0, 2}) {
+		const double t1 = std::sqrt(g1.sigma_m(a) * g1.sigma_m(a) - g1.sigma_stat_m(a) * g1.sigma_stat_m(a));
+		const double t16 = std::sqrt(g16.sigma_m(a) * g16.sigma_m(a) - g16.sigma_stat_m(a) * g16.sigma_stat_m(a));
+		assert_true(t1 > 1e-4);
+		assert_rel(t16, t1, 1e-9, "footprint term independent of the dwell");
+		assert_true(g16.sigma_m(a) > 2 * g16.sigma_stat_m(a));
+	}
 
 	// In-plane sigmas of the fit: a priori 0.1–1 mm for a 2 m sphere after
 	// 300 scans at σ_r = 7 mm (lmscald(8) measured 0.15–0.5 mm at 2–3 m).
