@@ -333,7 +333,7 @@ check: deps
 	@if command -v $(CLANG) >/dev/null 2>&1 && [ -n "$(FUZZ_SRC)" ]; then \
 		$(MAKE) --no-print-directory FUZZ_SECONDS=10 fuzz-run; fi
 check-c-run: $(TEST_C_BINS)
-	@tools/run-tests.sh $(BUILDDIR) $(UNIT_C_BINS)
+	@tools/run-tests.sh $(BUILDDIR) --scripts sanitized $(UNIT_C_BINS)
 check-solver: deps
 	@TEST_JOBS_PER_CORE=1 $(MAKE) $(JOBS) $(SAN_ARGS) CFLAGS="-O1 -g1" CXXFLAGS="-O1 -g1" test-run
 

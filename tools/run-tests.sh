@@ -16,7 +16,10 @@
 # optional is a failure.
 #
 # SET chooses the scripts: all (the default), without-solver, with-solver,
-# none (the unit binaries alone) or pkg (the package scripts of tests/pkg/,
+# none (the unit binaries alone), sanitized (all but those whose source has
+# a line "# sanitized: no — reason": the ones that test statistics of a
+# chain whose code other scripts run sanitized, listed with their reason;
+# make check) or pkg (the package scripts of tests/pkg/,
 # which build, install and purge the Debian packages; make test runs them
 # last, alone, with a time limit of their own).  A script that runs lmscal says so in a
 # line of its own, "# needs: lmscal".  make test runs the scripts without the
@@ -46,8 +49,9 @@
 # timeout(1) with its output in a file of its own, printed in one piece when
 # it ends (under a lock in BUILDDIR shared by the two sets), so the outputs
 # of tests running together never mix.  The longest tests of the previous
-# run (BUILDDIR/test-times.SET) start first; on a first run
-# the e2e scripts, which mostly wait on real-time simulators, go first.
+# run (BUILDDIR/test-times.SET) start first; on a first run (a fresh clone)
+# the times in tests/test-times, of a run on a 2-core machine, order them,
+# and tests in neither go first.
 #
 # Test scripts may run together: each uses a temporary directory of its own
 # and port 0 for every listening socket.
@@ -148,11 +152,11 @@ if [ "${1:-}" = --scripts ]; then
 	set_name=$2; shift 2
 fi
 case $set_name in
-all|with-solver|none|pkg) ;;
+all|with-solver|none|pkg|sanitized) ;;
 without-solver)
 	LMSCAL_SOLVER="$BUILDDIR/lmscal (not run in this set: mark the script \"# needs: lmscal\")"
 	export LMSCAL_SOLVER ;;
-*) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver, none or pkg"; exit 2 ;;
+*) echo "run-tests: --scripts $set_name: want all, without-solver, with-solver, none, pkg or sanitized"; exit 2 ;;
 esac
 rm -f "$BUILDDIR/test-totals.$set_name" "$BUILDDIR/test-skips.$set_name"
 
@@ -190,8 +194,12 @@ scripts=tests/e2e/test_*.sh
 for s in $scripts; do
 	[ -e "$s" ] || continue
 	if grep -q '^# needs: lmscal$' "$s"; then solver=yes; else solver=no; fi
+	if [ "$set_name" = sanitized ] && grep -q '^# sanitized: no' "$s"; then
+		echo "$(basename "$s"): $(sed -n 's/^# sanitized: no[ —-]*//p' "$s" | head -n 1)" >> "$R/not-sanitized"
+		continue
+	fi
 	case $set_name/$solver in
-	pkg/*) ;;
+	pkg/*|sanitized/*) ;;
 	none/*|without-solver/yes|with-solver/no) continue ;;
 	esac
 	echo "e2e $s"
@@ -199,11 +207,18 @@ done >> "$R/list"
 while read -r kind t; do
 	name=$(basename "$t")
 	s=$(awk -v n="$name" '$1 == n { print $2 }' "$times" 2>/dev/null | tail -n 1)
+	# Never run here yet (a fresh clone): the time of a run on a 2-core
+	# machine, committed, so that the longest still start first.
+	[ -n "$s" ] || s=$(awk -v n="$name" '$1 == n { print $2 }' tests/test-times 2>/dev/null | tail -n 1)
 	echo "${s:-100000} $kind $name $t"
 done < "$R/list" | sort -k1,1nr -k3,3r | cut -d' ' -f1,2,4 > "$R/order"
 
 n=$(wc -l < "$R/order")
 echo "run-tests ($set_name): $n tests, $jobs at a time"
+if [ -s "$R/not-sanitized" ]; then
+	echo "run-tests ($set_name): not in this set, each run by make test unsanitized:"
+	sed 's/^/  /' "$R/not-sanitized"
+fi
 t0=$(date +%s)
 cut -d' ' -f2- "$R/order" | xargs -P "$jobs" -L 1 sh "$0" --one "$R"
 wall=$(( $(date +%s) - t0 ))

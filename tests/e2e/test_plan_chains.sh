@@ -1,6 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # needs: lmscal
+# sanitized: no — the statistics of 48 chains; the capture and replay they run go through make check sanitized in test_daemon_replay.sh, test_sim_cli.sh and test_daemon_device.sh
 # test_plan_chains.sh — `lmscal plan`'s predicted sigmas against the spread
 # of simulated calibrations through the whole chain (tools/plan-chains.py:
 # lms511-sim --capture, lmscald --replay, lms511-sim --survey, lmscal solve),
