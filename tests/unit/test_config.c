@@ -355,16 +355,36 @@ static void test_error_count(void **state)
 static void test_scan_mode_refused(void **state)
 {
 	(void)state;
-	char modes[256], want[512];
+	char modes[256], want[512], yaml[512];
 	lms5xx_modes_text(modes, sizeof modes);
-	assert_non_null(strstr(modes, "25 Hz: 0.1667 0.25 0.5 1°"));
-	snprintf(want, sizeof want, "t.yaml:7:21: scanners[0]: 50 Hz at 0.25° is not a scan "
-	         "configuration of the LMS5xx (it accepts %s)", modes);
-	expect_error(MIN_SCANNER "    frequency_hz: 50\n    resolution_deg: 0.25\n", want);
+	/* The refused pairs from the table, so that a variant's table changes
+	 * no test here: a step the family knows at a frequency of the family
+	 * that does not offer it, and one the default frequency does not offer. */
+	uint32_t f_other = 0, s_other = 0, s_default = 0;
+	const uint32_t f_default = lms5xx.default_mode->freq_hz100;
+	for (size_t i = 0; i < lms5xx.n_modes; i++)
+		for (size_t j = 0; j < lms5xx.n_known_steps; j++) {
+			uint32_t f = lms5xx.modes[i].freq_hz100, st = lms5xx.known_steps[j];
+			if (lms5xx_mode_accepted(f, st))
+				continue;
+			if (f == f_default && !s_default)
+				s_default = st;
+			if (f != f_default && !f_other) {
+				f_other = f;
+				s_other = st;
+			}
+		}
+	assert_true(f_other && s_default);
+	snprintf(want, sizeof want, "t.yaml:7:21: scanners[0]: %g Hz at %g° is not a scan "
+	         "configuration of the LMS5xx (it accepts %s)", f_other / 100.0, s_other / 10000.0, modes);
+	snprintf(yaml, sizeof yaml, MIN_SCANNER "    frequency_hz: %g\n    resolution_deg: %g\n",
+	         f_other / 100.0, s_other / 10000.0);
+	expect_error(yaml, want);
 	/* the resolution alone, at the default frequency */
-	snprintf(want, sizeof want, "t.yaml:6:21: scanners[0]: 25 Hz at 0.3333° is not a scan "
-	         "configuration of the LMS5xx (it accepts %s)", modes);
-	expect_error(MIN_SCANNER "    resolution_deg: 0.3333\n", want);
+	snprintf(want, sizeof want, "t.yaml:6:21: scanners[0]: %g Hz at %g° is not a scan "
+	         "configuration of the LMS5xx (it accepts %s)", f_default / 100.0, s_default / 10000.0, modes);
+	snprintf(yaml, sizeof yaml, MIN_SCANNER "    resolution_deg: %g\n", s_default / 10000.0);
+	expect_error(yaml, want);
 	/* a frequency within 1..100 Hz that the device does not have */
 	expect_error(MIN_SCANNER "    frequency_hz: 60\n",
 	             "t.yaml:6:19: scanners[0]: 60 Hz at 0.1667° is not a scan configuration");

@@ -17,6 +17,7 @@
 
 #include "cola.h"
 #include "lmd.h"
+#include "lms5xx.h"
 #include "sim_device.h"
 #include "sim_fault.h"
 #include "sim_scene.h"
@@ -178,13 +179,39 @@ static void test_scancfg_status(void **state)
 	(void)state;
 	setup_scene("tests/data/scenes/one_sphere.yaml", 0);
 	login();
-	const struct { uint32_t f; uint32_t res; uint16_t n; uint8_t status; } t[] = {
-		{ 2500, 1667, 1, 0 },  { 2500, 2500, 1, 0 }, { 2500, 5000, 1, 0 }, { 2500, 10000, 1, 0 },
-		{ 3500, 2500, 1, 0 },  { 5000, 3333, 1, 0 }, { 7500, 5000, 1, 0 }, { 10000, 6667, 1, 0 },
-		{ 2600, 1667, 1, 1 },  { 2500, 3333, 1, 2 }, { 10000, 1667, 1, 2 }, { 2600, 1234, 1, 3 },
-		{ 2500, 1667, 2, 4 },
+	/* Every frequency of the table at every step the family knows, as
+	 * the table judges them (test_lms5xx holds the table to cola-b.md §4),
+	 * then a frequency, a step and a sector count the family does not have. */
+	struct { uint32_t f; uint32_t res; uint16_t n; uint8_t status; } t[64];
+	size_t nt = 0;
+	for (size_t i = 0; i < lms5xx.n_modes; i++) {
+		uint32_t f = lms5xx.modes[i].freq_hz100;
+		if (i > 0 && lms5xx.modes[i - 1].freq_hz100 == f)
+			continue;
+		for (size_t j = 0; j < lms5xx.n_known_steps; j++) {
+			assert_true(nt < sizeof t / sizeof t[0]);
+			uint32_t res = lms5xx.known_steps[j];
+			t[nt].f = f;
+			t[nt].res = res;
+			t[nt].n = 1;
+			t[nt].status = lms5xx_mode_accepted(f, res) ? 0 : 2;
+			nt++;
+		}
+	}
+	const struct { uint32_t f; uint32_t res; uint16_t n; uint8_t status; } odd[] = {
+		{ 2600, 1667, 1, 1 },  { 2600, 1234, 1, 3 }, { 2500, 1667, 2, 4 },
 	};
-	for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+	for (size_t i = 0; i < sizeof odd / sizeof odd[0]; i++) {
+		assert_true(nt < sizeof t / sizeof t[0]);
+		t[nt].f = odd[i].f;
+		t[nt].res = odd[i].res;
+		t[nt].n = odd[i].n;
+		t[nt].status = odd[i].status;
+		nt++;
+	}
+	uint32_t last_f = 0, last_res = 0;
+	unsigned n_accepted = 0;
+	for (size_t i = 0; i < nt; i++) {
 		struct cola_scancfg c = { t[i].f, t[i].n, { { t[i].res, -50000, 1850000 },
 		                                            { t[i].res, -50000, 1850000 } } };
 		request(cola_req_set_scancfg(reqbuf, sizeof reqbuf, &c));
@@ -200,30 +227,36 @@ static void test_scancfg_status(void **state)
 		if (status == 0) {
 			assert_int_equal(back.freq_hz100, t[i].f);
 			assert_int_equal(back.sector[0].resolution_1e4deg, t[i].res);
+			last_f = t[i].f;
+			last_res = t[i].res;
+			n_accepted++;
 		}
 	}
-	/* the last good request was 100 Hz / 0.6667°; it applies at Run */
+	assert_int_equal(n_accepted, lms5xx.n_modes);
+	/* the last good request applies at Run, not before */
 	request(cola_req_read(reqbuf, sizeof reqbuf, "LMPscancfg"));
 	struct cola_scancfg cur;
 	assert_int_equal(cola_parse_scancfg(ans.args, ans.args_len, NULL, &cur), 0);
 	assert_int_equal(cur.freq_hz100, 2500);
+	assert_true(last_f != 2500);
 	run();
 	request(cola_req_read(reqbuf, sizeof reqbuf, "LMPscancfg"));
 	assert_int_equal(cola_parse_scancfg(ans.args, ans.args_len, NULL, &cur), 0);
-	assert_int_equal(cur.freq_hz100, 10000);
+	assert_int_equal(cur.freq_hz100, last_f);
 	assert_int_equal(cur.n_sectors, 1);
-	assert_int_equal(cur.sector[0].resolution_1e4deg, 6667);
+	assert_int_equal(cur.sector[0].resolution_1e4deg, last_res);
 	assert_int_equal(cur.sector[0].start_1e4deg, -50000);
 	assert_int_equal(cur.sector[0].stop_1e4deg, 1850000);
-	assert_int_equal(sim_dev_period_us(&dev), 10000);
+	/* the period in whole microseconds */
+	assert_true(fabs(sim_dev_period_us(&dev) - 1e8 / last_f) <= 1.0);
 	dev.subscribed = 1;
 	ssize_t n = sim_dev_next_scan(&dev, 1, frame, sizeof frame);
 	assert_true(n > 0);
 	assert_int_equal(lmd_decode(frame + 8, (size_t)n - 9, &dec, NULL), 0);
-	assert_int_equal(dec.scan_freq_hz100, 10000);
-	assert_int_equal(dec.meas_freq_100hz, 540);
-	assert_int_equal(lmd_channel(&dec, "DIST1")->count, 286);
-	assert_int_equal(lmd_channel(&dec, "DIST1")->step_1e4deg, 6667);
+	assert_int_equal(dec.scan_freq_hz100, last_f);
+	assert_int_equal(dec.meas_freq_100hz, lms5xx_shot_rate_100hz(last_f, last_res));
+	assert_int_equal(lmd_channel(&dec, "DIST1")->count, lms5xx_points(last_res));
+	assert_int_equal(lmd_channel(&dec, "DIST1")->step_1e4deg, last_res);
 }
 
 static void test_output_range_and_datacfg(void **state)

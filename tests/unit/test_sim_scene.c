@@ -132,8 +132,20 @@ static void test_errors(void **state)
 	expect_error(MIN "  echoes: -1\n", "t.yaml:3:11: scanner.echoes: -1 out of range [1, 5]");
 	expect_error(MIN "  frequency_hz: 30\n", "t.yaml:3:17: scanner.frequency_hz: 30 Hz is not one of");
 	expect_error(MIN "  frequency_hz: 100\n", "t.yaml:2:3: scanner.resolution_deg: 0.1667 deg is not offered at 100 Hz");
-	expect_error(MIN "  resolution_deg: 0.3333\n",
-	             "t.yaml:3:19: scanner.resolution_deg: 0.3333 deg is not offered at 25 Hz");
+	{
+		/* a step the family knows that its default frequency does not
+		 * offer, from the table, so that a variant's table changes no test */
+		uint32_t f = lms5xx.default_mode->freq_hz100, st = 0;
+		for (size_t j = 0; j < lms5xx.n_known_steps && !st; j++)
+			if (!lms5xx_mode_accepted(f, lms5xx.known_steps[j]))
+				st = lms5xx.known_steps[j];
+		assert_true(st != 0);
+		char text[128], want[128];
+		snprintf(text, sizeof text, MIN "  resolution_deg: %g\n", st / 10000.0);
+		snprintf(want, sizeof want, "t.yaml:3:19: scanner.resolution_deg: %g deg is not offered at %g Hz",
+		         st / 10000.0, f / 100.0);
+		expect_error(text, want);
+	}
 	expect_error(MIN "  start_deg: 10\n  stop_deg: 10\n", "t.yaml:3:14: scanner: need -5 <= start_deg < stop_deg <= 185");
 	expect_error(MIN "  stop_deg: 190\n", "t.yaml:3:13: scanner: need -5 <= start_deg < stop_deg <= 185");
 	expect_error(MIN "  first_telegram_counter: 65536\n",
