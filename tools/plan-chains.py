@@ -344,7 +344,7 @@ def analyse(cases, truth, level, check):
         if check:
             clo, chi = ratio_interval(lv_geo, n - 1)
             head += f" check: {clo:.2f}..{chi:.2f}"
-        print(head + "     mean            noiseless")
+        print(head + "     mean            noiseless   solve's sigma")
         for k in PARAMS:
             errs = [wrap(k, r[k] - truth[k]) for r in rows]
             mean = sum(errs) / n
@@ -372,8 +372,11 @@ def analyse(cases, truth, level, check):
             mv, _ = unit(k, mean)
             se = s / math.sqrt(n)
             bias = "" if c["quiet"] is None else "%+8.4f" % unit(k, wrap(k, c["quiet"][k] - truth[k]))[0]
+            # What solve itself reported (its a-priori sigma from the logged
+            # fixes), as the root mean square over the runs.
+            rep = unit(k, math.sqrt(sum(r["sigma"][k] ** 2 for r in rows) / n))[0]
             print(f"  {k:6s} {pv:8.4f} {u:3s} {sv:8.4f}   {q:5.2f} {mark:13s}"
-                  f"{mv:+8.4f} ({mean / se if se > 0 else float('nan'):+5.1f})  {bias}")
+                  f"{mv:+8.4f} ({mean / se if se > 0 else float('nan'):+5.1f})  {bias:8s}    {rep:8.4f}")
         if c["quiet"] is None:
             print(f"  noiseless chain: {c['quiet_why']}")
     print("pooled over the geometries: sqrt of the (n-1)-weighted mean of (s/sigma)^2 "
