@@ -30,8 +30,8 @@ Geometries (per scene; the recommendations depend on its ground):
 usage: plan-chains.py [--builddir DIR] [--lmscal PATH] [--runs N] [--jobs J]
                       [--grounds Z,Z] [--only SCENE:GEOMETRY,...] [--seed N]
                       [--dwell S] [--ts-sigma-mm MM] [--feature-sigma-mm MM]
-                      [--level P] [--noiseless 0|1] [--check FAMILY_P]
-                      [--workdir DIR]
+                      [--jitter-mm MM] [--level P] [--noiseless 0|1]
+                      [--check FAMILY_P] [--workdir DIR]
 
 Scenes are named by their road height, g-1.74 and g-2.34 by default
 (--grounds).  Runs are independent: run i of the geometry with index g has
@@ -45,6 +45,11 @@ the translations' sigma; a finer one leaves the spheres' fixes to dominate).
 --feature-sigma-mm: feature_sigma_m of that copy (the demo's 1 mm is an
 allowance for where the feature mark sits on the housing; the simulator puts
 it exactly there, so the spread cannot show that part of the prediction).
+--jitter-mm J: each run moves every sphere by up to J mm (uniform) along the
+scanner's x and z from its planned place; the beam footprint's error of a
+fix depends on where the beams fall on the sphere, fixed for one placement
+and random from one to the next: with J about a beam spacing (6 mm at 2 m)
+it enters the spread as it enters the fix sigmas.
 
 --check P: exit 1 unless every parameter's pooled ratio is inside its
 interval at 1-(1-P)/6 and every geometry's ratio inside its interval at
@@ -56,6 +61,7 @@ import concurrent.futures
 import json
 import math
 import os
+import random
 import re
 import shutil
 import subprocess
@@ -80,6 +86,7 @@ PROG = {}        # program name -> path
 DWELL = 12       # scene seconds the spheres stand in view
 TS_SIGMA_M = None   # --ts-sigma-mm: the total station's noise instead of the demo's
 FEATURE_SIGMA_M = None   # --feature-sigma-mm: the vehicle file's feature_sigma_m instead
+JITTER_M = 0.0   # --jitter-mm: each run's spheres moved by up to this in the scan plane
 
 
 # ---- chi distribution -----------------------------------------------------
@@ -259,6 +266,38 @@ DAEMON_CFG = ("scanners:\n  - name: rear\n    host: 127.0.0.1\n    port: 2112\n"
               "beep:\n  device: none\n")
 
 
+def scanner_axes():
+    """The scanner's x and z axes (its scan plane) in the vehicle frame:
+    p_vehicle = t + R3(gamma) R2(beta) R1(alpha) p_scanner."""
+    a, b, g = (math.radians(float(v)) for v in POSE.split(",")[3:])
+    def rot(axis, t):
+        c, s = math.cos(t), math.sin(t)
+        m = {0: [[1, 0, 0], [0, c, -s], [0, s, c]], 1: [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+             2: [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+        return m
+    def mul(p, q):
+        return [[sum(p[i][k] * q[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    r = mul(rot(2, g), mul(rot(1, b), rot(0, a)))
+    return [r[k][0] for k in range(3)], [r[k][2] for k in range(3)]
+
+
+def jittered(text, rng):
+    """The scene with every sphere moved in the scan plane by up to
+    JITTER_M along the scanner's x and z (S unchanged), so that where the
+    beams fall on it, and with that the beam footprint's error of its fix,
+    differs from run to run as it does from one placement to the next."""
+    ax, az = scanner_axes()
+    def move(m):
+        c = [float(v) for v in m.group(2).split(",")]
+        u, w = rng.uniform(-JITTER_M, JITTER_M), rng.uniform(-JITTER_M, JITTER_M)
+        c = [c[k] + u * ax[k] + w * az[k] for k in range(3)]
+        return m.group(1) + ", ".join(f"{v:.6f}" for v in c) + m.group(3)
+    text, n = re.subn(r"(\n    centre_m: \[)([^\]]*)(\])", move, text)
+    if n == 0:
+        die("no sphere centres to move")
+    return text
+
+
 def chain(work, case, i, seed0, quiet=False):
     """One calibration (run i; quiet: the scene without noise); returns
     (extrinsics dict, None) or (None, reason)."""
@@ -268,6 +307,10 @@ def chain(work, case, i, seed0, quiet=False):
     # Independent streams: range noise and survey noise per geometry and run.
     seed = seed0 + 100000 * case["index"] + 2 * i
     try:
+        if JITTER_M > 0 and not quiet:
+            scene = f"{d}/scene.yaml"
+            with open(scene, "w") as f:
+                f.write(jittered(open(case["scene"]).read(), random.Random(seed)))
         nspheres = len(case["plan"]["spheres"])
         # The dwell: the spheres stand until the end, where the replay
         # closes their fixes.
@@ -407,12 +450,12 @@ def analyse(cases, truth, level, check):
 
 
 def main(argv):
-    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M
+    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M, JITTER_M
     opts = {"--builddir": os.environ.get("BUILDDIR", "build"), "--lmscal": "", "--runs": "20",
             "--jobs": str(os.cpu_count() or 2), "--grounds": "-1.74,-2.34", "--only": "",
             "--seed": "1", "--dwell": "12", "--check": "", "--workdir": "", "--level": "0.95",
             "--noiseless": "1", "--ts-sigma-mm": "",
-            "--feature-sigma-mm": ""}
+            "--feature-sigma-mm": "", "--jitter-mm": "0"}
     rest = list(argv[1:])
     while rest:
         a = rest.pop(0)
@@ -432,6 +475,7 @@ def main(argv):
         level = float(opts["--level"])
         if opts["--ts-sigma-mm"]:
             TS_SIGMA_M = float(opts["--ts-sigma-mm"]) / 1000.0
+        JITTER_M = float(opts["--jitter-mm"]) / 1000.0
         if opts["--feature-sigma-mm"]:
             FEATURE_SIGMA_M = float(opts["--feature-sigma-mm"]) / 1000.0
     except ValueError as e:
@@ -474,7 +518,8 @@ def main(argv):
                     c["solves"].append(ext)
         print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, total station "
               f"{'as the demo' if TS_SIGMA_M is None else '%g mm' % (TS_SIGMA_M * 1e3)}, feature "
-              f"sigma {'as the demo' if FEATURE_SIGMA_M is None else '%g mm' % (FEATURE_SIGMA_M * 1e3)}, seeds from "
+              f"sigma {'as the demo' if FEATURE_SIGMA_M is None else '%g mm' % (FEATURE_SIGMA_M * 1e3)}, "
+              f"spheres moved by up to {JITTER_M * 1e3:g} mm per run, seeds from "
               f"{seed0}, {jobs} jobs, {time.time() - t0:.1f} s wall")
         for m in broken[:10]:
             print(f"  lost: {m}")
