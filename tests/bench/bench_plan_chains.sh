@@ -6,16 +6,29 @@
 # four geometries (the demo's spheres; plan --count 3 and --count 4
 # recommendations; four hand-placed spheres at 1.3-3.2 m on both sides) on
 # two scenes, the demo road at -1.74 m and 0.6 m lower at -2.34 m in the
-# vehicle frame, with the demo's 12 s dwell and a coordinate survey at
-# ts_sigma_m (the simulator writes no raw readings).  Prints, per geometry
-# and parameter, the predicted sigma, the spread s of the solved extrinsics,
-# s/sigma with its 95 % chi interval, the mean error and the error of a
-# noiseless chain (its bias); per parameter the ratio pooled over the eight.
+# vehicle frame, with the demo's 12 s dwell, each run's spheres moved by up
+# to 6 mm in the scan plane (the footprint's error of a fix varies over
+# placements as the fix sigmas assume).  Prints, per geometry and
+# parameter, the predicted sigma, the spread s of the solved extrinsics,
+# s/sigma with its 95 % chi interval, the mean error, the error of a
+# noiseless chain at the planned places (its bias) and the sigma solve
+# reported; per parameter the ratio pooled over the eight geometries.
+#   1. the demo's survey: coordinates at ts_sigma_m 1 mm (the simulator
+#      writes no raw readings), BENCH_PLAN_CHAINS_RUNS (20) runs each;
+#   2. a survey ten times finer (0.1 mm, the feature point exact as the
+#      simulator has it), where the spheres' fixes make most of the sigmas,
+#      BENCH_PLAN_CHAINS_FINE_RUNS (10) runs each.
 # Targets: every pooled s/sigma within 25 % of 1 (>= 80 runs each), no
 # geometry outside its 95 % interval.  Figures only: exit 1 when a chain
-# breaks.  BENCH_PLAN_CHAINS_RUNS (default 20 per geometry: 160 per pooled
-# figure, ~3 min on two busy cores), BENCH_PLAN_CHAINS_SEED (default 1).
+# breaks.  About 7 min on two busy cores.  BENCH_PLAN_CHAINS_SEED (1).
 set -u
 BUILDDIR=${BUILDDIR:-build}
-exec python3 tools/plan-chains.py --builddir "$BUILDDIR" --runs "${BENCH_PLAN_CHAINS_RUNS:-20}" \
-	--seed "${BENCH_PLAN_CHAINS_SEED:-1}" --jobs 2
+SEED=${BENCH_PLAN_CHAINS_SEED:-1}
+rc=0
+echo "bench_plan_chains: 1. the demo's survey"
+python3 tools/plan-chains.py --builddir "$BUILDDIR" --runs "${BENCH_PLAN_CHAINS_RUNS:-20}" \
+	--seed "$SEED" --jobs 2 --jitter-mm 6 || rc=1
+echo "bench_plan_chains: 2. a survey at 0.1 mm"
+python3 tools/plan-chains.py --builddir "$BUILDDIR" --runs "${BENCH_PLAN_CHAINS_FINE_RUNS:-10}" \
+	--seed "$((SEED + 3000000))" --jobs 2 --jitter-mm 6 --ts-sigma-mm 0.1 --feature-sigma-mm 0.001 || rc=1
+exit $rc

@@ -8,7 +8,11 @@
 # 12 runs for each of four geometries: the demo's spheres and the plan's
 # --count 3 recommendation on the demo road (-1.74 m), the --count 4
 # recommendation and four hand-placed spheres on a road 0.6 m lower, with a
-# 6 s dwell.  Each run has seeds of its own (fixed, so a result repeats).
+# 6 s dwell.  Each run has seeds of its own (fixed, so a result repeats) and
+# moves the spheres by up to 6 mm in the scan plane (about a beam spacing):
+# the beam footprint's error of a fix depends on where the beams fall, and
+# the fix sigmas (lmscald's and the plan's) hold it as a random term over
+# placements, which one fixed placement would not show in the spread.
 # Fails when a chain breaks, when a sphere the plan has locking gives no
 # single fix, or when a ratio s/sigma leaves its chi interval: per parameter
 # pooled over the four geometries (44 degrees of freedom) at 1 - 0.001/6,
@@ -25,7 +29,7 @@ SHOW_ON_FAIL=$T/out
 
 start=$(date +%s)
 python3 tools/plan-chains.py --builddir "$BUILDDIR" --lmscal "$LMSCAL" --runs 12 --jobs 2 \
-	--dwell 6 --seed 7001 --noiseless 0 --check 0.999 --workdir "$T/w" \
+	--dwell 6 --jitter-mm 6 --seed 7001 --noiseless 0 --check 0.999 --workdir "$T/w" \
 	--only g-1.74:demo,g-1.74:rec,g-2.34:rec4,g-2.34:spread > "$T/out" 2>&1
 rc=$?
 sed -n '/^pooled/,$p' "$T/out"
