@@ -43,7 +43,8 @@ const char kLmscalHelp[] =
 	"  3  computed but flagged: outside the scanner's empirical range (from the\n"
 	"     store's accepted history once it has 10 versions, else the vehicle file),\n"
 	"     an outlier among the common points (Baarda w-test, 3.29), sigma0 outside\n"
-	"     its 99% chi-square interval, or a roof that differs from the vehicle\n"
-	"     file's roof_geometry; the reasons are printed under 'checks'\n";
+	"     its 99% chi-square interval, a roof that differs from the vehicle file's\n"
+	"     roof_geometry, or with heading: horizontal a heading bias beyond\n"
+	"     precision.heading_bias_limit_deg; the reasons are printed under 'checks'\n";
 
 }  // namespace lmscal

@@ -334,11 +334,11 @@ static void test_criterion_moves_both(void **state)
 
 	/* more scans before a lock: the near sphere waits for them */
 	tp = base;
-	check_sphere(kNear, &tp, 250, "lock_min_scans 25", &p0, &s0);
-	tp.lock_min_scans = 60;
-	check_sphere(kNear, &tp, 250, "lock_min_scans 60", &p1, &s1);
-	assert_int_equal(p1.lock_scans, 60);
-	assert_true(p0.lock_scans <= 26);
+	check_sphere(kNear, &tp, 250, "lock_min_scans default", &p0, &s0);
+	tp.lock_min_scans = base.lock_min_scans + 35;
+	check_sphere(kNear, &tp, 250, "lock_min_scans default + 35", &p1, &s1);
+	assert_int_equal(p1.lock_scans, base.lock_min_scans + 35);
+	assert_true(p0.lock_scans <= base.lock_min_scans + 1);
 
 	/* s_max_lock below the sphere's S (33 mm): neither locks.  13 mm
 	 * below, as S fused over the first 25 scans scatters by ~2 mm and a

@@ -179,7 +179,7 @@ static void test_fix_model(void **state)
 	assert_false(plan_fix(sn, q).locks);
 }
 
-// Lock time: a near sphere locks at lock_min_scans (1 s at 25 Hz); a far
+// Lock time: a near sphere locks at lock_min_scans; a far
 // one needs (σ_1scan / lock_sigma)² scans, so later; beyond the dwell none.
 // plan_fix is the fix model's prediction (fixmodel.h, fm_predict), with the
 // daemon's defaults: PlanSensor's are the model's, and a changed criterion

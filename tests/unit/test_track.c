@@ -617,7 +617,8 @@ static void test_event_capacity(void **state)
 	one_fit(1.0);
 	struct track_event ev[TRACK_MAX_EVENTS];
 	int k = 0;
-	for (; k < 40; k++)
+	/* past the lock's due scan (lock_min_scans and the evaluation cadence) */
+	for (; k < trk.p.lock_min_scans + 15; k++)
 		assert_int_equal(track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, 0), 0);
 	assert_int_equal(track_scan(&trk, k * DT_S, (uint64_t)k, &det, ev, 1), 1);
 	assert_int_equal(ev[0].kind, TRACK_LOCKED);
