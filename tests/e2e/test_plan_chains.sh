@@ -1,11 +1,11 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # needs: lmscal
-# sanitized: no — the statistics of 48 chains; the capture and replay they run go through make check sanitized in test_daemon_replay.sh, test_sim_cli.sh and test_daemon_device.sh
+# sanitized: no — the statistics of 40 chains; the capture and replay they run go through make check sanitized in test_daemon_replay.sh, test_sim_cli.sh and test_daemon_device.sh
 # test_plan_chains.sh — `lmscal plan`'s predicted sigmas against the spread
 # of simulated calibrations through the whole chain (tools/plan-chains.py:
 # lms511-sim --capture, lmscald --replay, lms511-sim --survey, lmscal solve),
-# 12 runs for each of four geometries: the demo's spheres and the plan's
+# 10 runs for each of four geometries: the demo's spheres and the plan's
 # --count 3 recommendation on the demo road (-1.74 m), the --count 4
 # recommendation and four hand-placed spheres on a road 0.6 m lower, with a
 # 6 s dwell.  Each run has seeds of its own (fixed, so a result repeats) and
@@ -15,12 +15,13 @@
 # placements, which one fixed placement would not show in the spread.
 # Fails when a chain breaks, when a sphere the plan has locking gives no
 # single fix, or when a ratio s/sigma leaves its chi interval: per parameter
-# pooled over the four geometries (44 degrees of freedom) at 1 - 0.001/6,
-# per geometry and parameter (11) at 1 - 0.001/24, so that the 30 checks
+# pooled over the four geometries (36 degrees of freedom) at 1 - 0.001/6,
+# per geometry and parameter (9) at 1 - 0.001/24, so that the 30 checks
 # together fail by chance with probability at most 0.1 % when the
 # predictions hold.  A parameter whose sigma the plan gives 1.5x too small
-# fails its pooled check two times in three, one 1.6x too large one time in
-# two (tools/plan-chains.py --runs and --check trade that against time).
+# fails its pooled check one time in two, one 1.6x too large one time in
+# three (tools/plan-chains.py --runs and --check trade that against the
+# time: 10 runs keep the script near a minute beside make test's others).
 set -u
 . tests/e2e/lib.sh
 need_built "$LMSCAL" "$LMSCALD" "$SIM"
@@ -28,13 +29,13 @@ need_cmd python3
 SHOW_ON_FAIL=$T/out
 
 start=$(date +%s)
-python3 tools/plan-chains.py --builddir "$BUILDDIR" --lmscal "$LMSCAL" --runs 12 --jobs 2 \
+python3 tools/plan-chains.py --builddir "$BUILDDIR" --lmscal "$LMSCAL" --runs 10 --jobs 2 \
 	--dwell 6 --jitter-mm 6 --seed 7001 --noiseless 0 --check 0.999 --workdir "$T/w" \
 	--only g-1.74:demo,g-1.74:rec,g-2.34:rec4,g-2.34:spread > "$T/out" 2>&1
 rc=$?
 sed -n '/^pooled/,$p' "$T/out"
 [ $rc -eq 0 ] || fail "plan and chains disagree (exit $rc)"
-[ "$(grep -c '^g-[0-9.+-]*:[a-z0-9]*: 12 runs (0 lost)' "$T/out")" -eq 4 ] || fail "not 12 runs for each of the four geometries"
+[ "$(grep -c '^g-[0-9.+-]*:[a-z0-9]*: 10 runs (0 lost)' "$T/out")" -eq 4 ] || fail "not 10 runs for each of the four geometries"
 [ "$(grep -c ' s/sigma .*within\| s/sigma .*OUTSIDE' "$T/out")" -eq 6 ] || fail "not six pooled ratios"
-ok "plan against 48 chains: every pooled and per-geometry ratio inside its interval ($(($(date +%s) - start)) s)"
+ok "plan against 40 chains: every pooled and per-geometry ratio inside its interval ($(($(date +%s) - start)) s)"
 echo PASS
