@@ -22,6 +22,8 @@
 # fails its pooled check one time in two, one 1.6x too large one time in
 # three (tools/plan-chains.py --runs and --check trade that against the
 # time: 10 runs keep the script near a minute beside make test's others).
+# Measured: a plan told a 2 mm total station (the scenes have 1 mm) fails all
+# six pooled checks; one told 1.5 mm passes them.
 set -u
 . tests/e2e/lib.sh
 need_built "$LMSCAL" "$LMSCALD" "$SIM"
