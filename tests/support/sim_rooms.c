@@ -457,3 +457,15 @@ int sim_rooms_scene(const char *path, double duration_s, uint64_t seed,
 	res->seconds = busy;
 	return 0;
 }
+
+double sim_rooms_nearest_m(const struct sim_rooms_run *run, double theta_deg, double half_deg)
+{
+	double best = 1e9;
+	for (int i = 0; i < run->n_scans; i++) {
+		const struct lmd_channel *c = lmd_channel(&run->scans[i], "DIST1");
+		for (unsigned b = 0; c && b < c->count; b++)
+			if (fabs(lmd_angle_deg(c, b) - theta_deg) <= half_deg && c->data[b] >= 16)
+				best = fmin(best, c->data[b] * c->scale * 1e-3 + c->offset * 1e-3);
+	}
+	return best;
+}

@@ -73,6 +73,11 @@ void sim_rooms_centre(const struct sim_rooms_obj *o, double c[3]);
  * run is malformed. */
 int sim_rooms_run(const struct sim_rooms_run *run, struct sim_rooms_result *res);
 
+/* The nearest range the recording of run has within ±half_deg of
+ * theta_deg over its scans (m; 1e9 when none): where a sphere can stand
+ * free of the room. */
+double sim_rooms_nearest_m(const struct sim_rooms_run *run, double theta_deg, double half_deg);
+
 /* Reads a capture file's scans into scans[] (at most cap); period from the
  * scan frequency.  Returns the count or -1 with the reason in err. */
 int sim_rooms_load(const char *path, struct lmd_scan *scans, int cap, double *period_s,

@@ -63,18 +63,6 @@ static int setup(void **state)
 	return 0;
 }
 
-/* Nearest recorded range within ±half_deg of theta_deg over the scans. */
-static double room_range(double theta_deg, double half_deg)
-{
-	double best = 1e9;
-	for (int i = 0; i < base.n_scans; i++) {
-		const struct lmd_channel *c = lmd_channel(&lms[i], "DIST1");
-		for (unsigned b = 0; c && b < c->count; b++)
-			if (fabs(lmd_angle_deg(c, b) - theta_deg) <= half_deg && c->data[b] >= 16)
-				best = fmin(best, c->data[b] * c->scale * 1e-3 + c->offset * 1e-3);
-	}
-	return best;
-}
 
 static void put_sphere(struct sim_rooms_run *run, double theta_deg, double range_m, double s_m,
                        double appear_s)
@@ -112,7 +100,7 @@ static void test_room_grid(void **state)
 		int found = 0, tried = 0;
 		double z2[3] = {0, 0, 0};
 		for (size_t ai = 0; ai < sizeof angles / sizeof angles[0]; ai++) {
-			if (room_range(angles[ai], half) < D + FREE_GAP_M)
+			if (sim_rooms_nearest_m(&base, angles[ai], half) < D + FREE_GAP_M)
 				continue;
 			for (size_t si = 0; si < sizeof s_mm / sizeof s_mm[0]; si++) {
 				for (uint64_t seed = 1; seed <= 2; seed++) {
