@@ -55,7 +55,10 @@
 #
 # Test scripts may run together: each uses a temporary directory of its own
 # and port 0 for every listening socket.
-UNIT_TIMEOUT_S=600
+# TEST_UNIT_TIMEOUT_S: the limit of one unit binary (emulated runs, whose
+# code is ten times slower, need more).
+UNIT_TIMEOUT_S=${TEST_UNIT_TIMEOUT_S:-600}
+case $UNIT_TIMEOUT_S in ''|*[!0-9]*|0) UNIT_TIMEOUT_S=600 ;; esac
 E2E_TIMEOUT_S=300
 PKG_TIMEOUT_S=1800
 
