@@ -341,7 +341,7 @@ static void test_criterion_moves_both(void **state)
 	assert_true(p0.lock_scans <= base.lock_min_scans + 1);
 
 	/* s_max_lock below the sphere's S (33 mm): neither locks.  13 mm
-	 * below, as S fused over the first 25 scans scatters by ~2 mm and a
+	 * below, as S fused over the first lock_min_scans scans scatters by ~2 mm and a
 	 * tracker that met the limit once would lock. */
 	tp = base;
 	tp.s_max_lock_m = 0.020;

@@ -170,7 +170,7 @@ static void test_lock_after_min_scans(void **state)
 	assert_fix_near(&e->fix, 0.3, 0.03, -3.0);
 	total = track_count(&trk, &locked);
 	assert_int_equal(locked, 1);
-	/* A stricter lock_sigma_m than the noise allows after 25 lines waits. */
+	/* A stricter lock_sigma_m than the noise allows after lock_min_scans lines waits. */
 	tp.lock_sigma_m = 1e-6;
 	track_init(&trk, &tp, 1);
 	memset(&logbuf, 0, sizeof logbuf);
