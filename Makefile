@@ -257,7 +257,8 @@ deps:
 # finished one.)  Each sub-make stops the chain on a build error; the sets
 # already running are waited for, so their output is complete.
 # Then, alone, the package tests (tests/pkg/): they take both processors
-# for minutes and install system-wide, so nothing runs beside them (not in
+# for minutes and install system-wide, so nothing of make test runs beside
+# them (.ci/run runs make check beside make test, niced builds and all; not in
 # the sanitized make check-solver: the packages are built with their flags).
 TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 PKG_SET := $(if $(SANITIZE),,pkg)
