@@ -258,7 +258,7 @@ deps:
 # already running are waited for, so their output is complete.
 # Then, alone, the package tests (tests/pkg/): they take both processors
 # for minutes and install system-wide, so nothing of make test runs beside
-# them (.ci/run runs make check beside make test, niced builds and all; not in
+# them (.ci/run runs make check beside the whole of make test; not in
 # the sanitized make check-solver: the packages are built with their flags).
 TEST_C_BINS := $(BUILDDIR)/lmscald $(BUILDDIR)/lms511-sim $(UNIT_C_BINS) $(BUILDDIR)/bench/bench_inject
 PKG_SET := $(if $(SANITIZE),,pkg)
