@@ -67,6 +67,25 @@ static inline double plan_worst_angle(const lmscal::Pose &p)
 	return std::max(p.alpha_deg, std::max(p.beta_deg, p.gamma_deg));
 }
 
+// One calibration's common points drawn from an adjusted survey: each
+// point's TS side as the network gives it (coordinates, covariance), its
+// scanner side with noise of its own covariance (g: N(0, 1), shared so
+// that a run's draws follow one sequence).
+static inline std::vector<lmscal::CommonObs> plan_noisy_obs(const std::vector<lmscal::CommonObs> &obs,
+							    const lmscal::NetworkResult &net, std::mt19937_64 &rng,
+							    std::normal_distribution<double> &g)
+{
+	std::vector<lmscal::CommonObs> noisy = obs;
+	for (auto &o : noisy) {
+		const lmscal::NetPoint &p = net.points[(size_t)net.point_index(o.id)];
+		o.p_T = p.xyz_m;
+		o.cov_T = p.cov;
+		for (int a = 0; a < 3; ++a)
+			o.p_S(a) += std::sqrt(o.cov_S(a, a)) * g(rng);
+	}
+	return noisy;
+}
+
 // The RMS error per parameter of M such calibrations (m, degrees); false
 // when the plan cannot predict the geometry.
 static inline bool plan_monte_carlo(const lmscal::PlanSetup &s, const std::vector<lmscal::PlannedSphere> &sp, int M,
@@ -94,14 +113,7 @@ static inline bool plan_monte_carlo(const lmscal::PlanSetup &s, const std::vecto
 		Eigen::Vector3d roof[6];
 		for (int i = 0; i < 6; ++i)
 			roof[i] = net.points[(size_t)net.point_index(ids[(size_t)i])].xyz_m;
-		std::vector<CommonObs> noisy = obs;
-		for (auto &o : noisy) {
-			const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-			o.p_T = p.xyz_m;
-			o.cov_T = p.cov;
-			for (int a = 0; a < 3; ++a)
-				o.p_S(a) += std::sqrt(o.cov_S(a, a)) * g(rng);
-		}
+		const std::vector<CommonObs> noisy = plan_noisy_obs(obs, net, rng, g);
 		const Eigen::MatrixXd joint = net.covariance(ids);
 		const SolveResult r = solve_compute(s.veh, s.sc, roof, noisy, false, nullptr, &joint);
 		for (int k = 0; k < 6; ++k) {

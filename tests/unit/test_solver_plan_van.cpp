@@ -162,16 +162,10 @@ static void test_prediction_matches_van_surveys(void **state)
 		for (int i = 0; i < 6; ++i)
 			roof[i] = net.points[(size_t)net.point_index(ids[(size_t)i])].xyz_m;
 		for (size_t s = 0; s < rec.size(); ++s) {
-			std::vector<CommonObs> noisy = obs[s];
+			const std::vector<CommonObs> noisy = plan_noisy_obs(obs[s], net, rng, g);
 			std::vector<std::string> part = van[0].veh.roof_ids();
-			for (auto &o : noisy) {
-				const NetPoint &p = net.points[(size_t)net.point_index(o.id)];
-				o.p_T = p.xyz_m;
-				o.cov_T = p.cov;
-				for (int a = 0; a < 3; ++a)
-					o.p_S(a) += std::sqrt(o.cov_S(a, a)) * g(rng);
+			for (const auto &o : noisy)
 				part.push_back(o.id);
-			}
 			const Eigen::MatrixXd joint = net.covariance(part);
 			const PlanSetup &su = rec[s].setup;
 			const SolveResult r = solve_compute(su.veh, su.sc, roof, noisy, false, nullptr, &joint);
