@@ -12,7 +12,7 @@ const char kLmscalHelp[] =
 	"               [--csv-delimiter comma|semicolon|tab] [--csv-decimal point|comma]\n"
 	"  lmscal history|show|diff|export --store DIR --scanner NAME ...\n"
 	"  lmscal repeat (--store DIR --scanner NAME V1 V2 ... | --runs FILE.csv) [--json]\n"
-	"  lmscal plan --vehicle FILE --scanner NAME [--spheres FILE.csv] ... (see its --help)\n"
+	"  lmscal plan --vehicle FILE [--scanner NAME] [--spheres FILE.csv] ... (see its --help)\n"
 	"  lmscal cloud ...   lmscal ground ...   (see their --help)\n"
 	"  lmscal --help | --version\n"
 	"\n"
