@@ -288,6 +288,9 @@ test-run:
 # totals): the C and C++ unit tests, every end-to-end script, or the
 # package tests of tests/pkg/ (make test runs them last, alone: they build
 # the packages twice and install them; as root, on Debian, skipped otherwise).
+# make pkg includes the solver's package (LMSCAL_PKG_FULL=1); make test's
+# package tier packages lmscald and lms511-sim alone, the solver's package
+# being a second compilation of make all's solver with the packages' flags.
 unit: deps
 	@$(MAKE) --no-print-directory $(JOBS) unit-run
 unit-run: $(UNIT_BINS)
@@ -297,7 +300,7 @@ e2e: deps
 e2e-run: all $(BUILDDIR)/bench/bench_inject
 	@tools/run-tests.sh $(BUILDDIR) --scripts all
 pkg: deps
-	@mkdir -p $(BUILDDIR) && tools/run-tests.sh $(BUILDDIR) --scripts pkg
+	@mkdir -p $(BUILDDIR) && LMSCAL_PKG_FULL=1 tools/run-tests.sh $(BUILDDIR) --scripts pkg
 
 # Each context against one header of every module: CONTEXT|MAY-USE|COMPILER.
 LAYER_C   := $(CC) -D_GNU_SOURCE $(CPPFLAGS) -std=c11 $(call pc_cflags,$(PKGS_C) $(PKGS_TEST))

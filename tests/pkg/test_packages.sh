@@ -18,6 +18,13 @@
 # so.  LMSCAL_PKG_REPRO=all builds the solver a second time too (by default
 # the second build is the quick one of lmscald and lms511-sim, whose
 # packages must be the same bytes as the first build's).
+#
+# The solver's package: its build is minutes of compiler time (Eigen), as
+# long as the rest of make test's CPU time together, and its compilation is
+# make all's with other flags.  So make test builds the quick profile
+# (pkg.lmscal.nosolver: lmscald and lms511-sim) and the demo solves with the
+# tree's lmscal; make pkg, LMSCAL_PKG_FULL=1 or LMSCAL_PKG_REPRO=all build,
+# lint, install, run and purge lmscal's package too.
 set -u
 . tests/e2e/lib.sh
 [ "$(id -u)" -eq 0 ] || skip "needs root: it installs, upgrades and purges the packages"
@@ -45,6 +52,18 @@ SYSTEMD=no
 [ -d /run/systemd/system ] && SYSTEMD=yes
 export DEB_BUILD_OPTIONS="nocheck parallel=$(nproc)"
 APT="apt-get -y -qq --no-install-recommends -o DPkg::Lock::Timeout=600"
+SOLVER_PKG=no PROFILE=-Ppkg.lmscal.nosolver
+if [ "${LMSCAL_PKG_FULL:-}" = 1 ] || [ "${LMSCAL_PKG_REPRO:-}" = all ]; then
+	SOLVER_PKG=yes PROFILE=
+fi
+PKGS="lmscald lms511-sim"
+[ $SOLVER_PKG = yes ] && PKGS="lmscald lmscal lms511-sim"
+SOLVER_BIN=/usr/bin/lmscal
+if [ $SOLVER_PKG = no ]; then
+	case ${BUILDDIR:-build} in /*) b=$BUILDDIR ;; *) b=$(pwd)/${BUILDDIR:-build} ;; esac
+	SOLVER_BIN=${LMSCAL_SOLVER:-$b/lmscal}
+	[ -x "$SOLVER_BIN" ] || fail "no solver at $SOLVER_BIN for the demo (make all first, or LMSCAL_PKG_FULL=1)"
+fi
 
 # What the test put on the machine goes again, whatever happens.
 mine=no
@@ -78,15 +97,16 @@ copy_tree() {
 copy_tree "$T/tree" || fail "copy of the tree"
 sde=$(git log -1 --format=%ct)
 deb() { (cd "$T/$1" && shift && SOURCE_DATE_EPOCH=$sde nice tools/deb.sh "$@"); }
-phase "build: make deb (tools/deb.sh, $DEB_BUILD_OPTIONS; the unit tests are make test's)"
+phase "build: make deb (tools/deb.sh $PROFILE, $DEB_BUILD_OPTIONS; the unit tests are make test's)"
+[ $SOLVER_PKG = yes ] || echo "  (lmscal's package: make pkg or LMSCAL_PKG_FULL=1 builds and tests it too)"
 SHOW_ON_FAIL=$T/build1.log
-deb tree "$T/dist" > "$T/build1.log" 2>&1 || fail "tools/deb.sh"
-for p in lmscald lmscal lms511-sim; do
+deb tree "$T/dist" $PROFILE > "$T/build1.log" 2>&1 || fail "tools/deb.sh $PROFILE"
+for p in $PKGS; do
 	f=$T/dist/${p}_${VERSION}_$ARCH.deb
 	[ -f "$f" ] || fail "no $f"
 	echo "  $(basename "$f"): $(stat -c %s "$f") bytes, installed $(dpkg-deb -f "$f" Installed-Size) KiB"
 done
-ok "three packages built"
+ok "$(echo $PKGS | wc -w) packages built: $PKGS"
 [ "$VERSION" = "$(cat VERSION)" ] || fail "debian/changelog's version $VERSION is not VERSION's $(cat VERSION)"
 
 # Build-Depends against tools/deps.sh: the same libraries, and pkg-config.
@@ -152,27 +172,33 @@ ok "built $V2"
 phase "install"
 SHOW_ON_FAIL=$T/install.log
 mine=yes
-$APT install "$T/dist/lmscald_${VERSION}_$ARCH.deb" "$T/dist/lmscal_${VERSION}_$ARCH.deb" \
-	"$T/dist/lms511-sim_${VERSION}_$ARCH.deb" > "$T/install.log" 2>&1 || fail "apt-get install"
-for c in /usr/sbin/lmscald /usr/bin/lmscal /usr/bin/lms511-sim; do
+$APT install $(for p in $PKGS; do echo "$T/dist/${p}_${VERSION}_$ARCH.deb"; done) \
+	> "$T/install.log" 2>&1 || fail "apt-get install"
+progs="/usr/sbin/lmscald /usr/bin/lms511-sim"
+mans="man8/lmscald.8 man5/lmscald.yaml.5 man1/lms511-sim.1"
+[ $SOLVER_PKG = yes ] && progs="$progs /usr/bin/lmscal" mans="$mans man1/lmscal.1"
+for c in $progs; do
 	[ -x "$c" ] || fail "$c not installed"
 done
-[ "$(command -v lmscal)" = /usr/bin/lmscal ] && [ "$(command -v lms511-sim)" = /usr/bin/lms511-sim ] ||
-	fail "lmscal and lms511-sim are not the PATH's"
-for m in man8/lmscald.8 man5/lmscald.yaml.5 man1/lmscal.1 man1/lms511-sim.1; do
+[ "$(command -v lms511-sim)" = /usr/bin/lms511-sim ] || fail "lms511-sim is not the PATH's"
+for m in $mans; do
 	[ -f "/usr/share/man/$m.gz" ] || fail "/usr/share/man/$m.gz not installed"
 done
 if command -v man > /dev/null 2>&1; then
-	for m in lmscald lmscald.yaml lmscal lms511-sim; do
+	for m in $mans; do
+		m=${m#*/}; m=${m%.*}
 		man -w "$m" > /dev/null 2>&1 || fail "man does not find $m"
 	done
 fi
 zcat /usr/share/man/man8/lmscald.8.gz | grep -q /usr/share/doc/lmscal/cola-b.md ||
 	fail "lmscald(8) does not name /usr/share/doc/lmscal/cola-b.md"
-for d in method.md cola-b.md results-log.md store.md examples/vehicle.yaml; do
-	[ -f "/usr/share/doc/lmscal/$d" ] || fail "/usr/share/doc/lmscal/$d not installed"
-done
-[ "$(lmscal --version)" = "lmscal $VERSION" ] || fail "lmscal --version: $(lmscal --version)"
+if [ $SOLVER_PKG = yes ]; then
+	[ "$(command -v lmscal)" = /usr/bin/lmscal ] || fail "lmscal is not the PATH's"
+	for d in method.md cola-b.md results-log.md store.md examples/vehicle.yaml; do
+		[ -f "/usr/share/doc/lmscal/$d" ] || fail "/usr/share/doc/lmscal/$d not installed"
+	done
+	[ "$(lmscal --version)" = "lmscal $VERSION" ] || fail "lmscal --version: $(lmscal --version)"
+fi
 dpkg-query -W -f='${Conffiles}\n' lmscald | grep -q '^ /etc/lmscald/lmscald.yaml ' ||
 	fail "/etc/lmscald/lmscald.yaml is not a conffile"
 getent group lmscald-beep > /dev/null || fail "no group lmscald-beep after installation"
@@ -181,7 +207,7 @@ getent group lmscald-beep > /dev/null || fail "no group lmscald-beep after insta
 	/lib/systemd/system/lmscald.service ] || fail "lmscald.service is not enabled"
 /usr/sbin/lmscald -n -c /etc/lmscald/lmscald.yaml > "$T/err" 2>&1 ||
 	fail "the installed configuration does not pass lmscald -n"
-ok "installed: programs, man pages, documents, conffile, group, udev rule, unit enabled"
+ok "installed $PKGS: programs, man pages, $([ $SOLVER_PKG = yes ] && echo "documents, ")conffile, group, udev rule, unit enabled"
 
 out=$(timeout 60 systemd-analyze verify /lib/systemd/system/lmscald.service 2>&1) ||
 	fail "systemd-analyze verify: $out"
@@ -204,13 +230,13 @@ else
 fi
 
 # ---- the demo from the installed programs --------------------------------
-phase "demo: lms511-sim -> lmscald -> lmscal solve, installed"
+phase "demo: lms511-sim -> lmscald -> lmscal solve, installed ($SOLVER_BIN)"
 SHOW_ON_FAIL=$T/demo.log
 for f in scene.yaml lmscald.yaml vehicle.yaml; do
 	cmp -s "$T/tree/etc/demo/$f" "/usr/share/lms511-sim/demo/$f" || fail "/usr/share/lms511-sim/demo/$f is not etc/demo/$f"
 done
 mkdir -p "$T/inst"
-ln -s /usr/sbin/lmscald /usr/bin/lmscal /usr/bin/lms511-sim "$T/inst/"
+ln -s /usr/sbin/lmscald "$SOLVER_BIN" /usr/bin/lms511-sim "$T/inst/"
 tools/demo.sh "$T/inst" > "$T/demo.log" 2>&1 || fail "the demo with the installed programs"
 grep -q '^demo: OK$' "$T/demo.log" || fail "the demo did not end with OK"
 ok "demo from the installed programs: $(grep -c '"state":"final"' "$T/inst/demo/results.jsonl") final fixes, extrinsics within tolerance"
