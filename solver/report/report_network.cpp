@@ -157,17 +157,21 @@ std::string network_plan(const NetworkSummary &n)
 			continue;
 		line(w, u.xyz[1], u.xyz[0], p->second.x(), p->second.y(), kv.second ? "#d81b60" : "#c8c8c8", 0.6);
 	}
-	// Ellipses: the largest semi-axis drawn at 12 px.
+	// Ellipses: the largest semi-axis drawn at 12 px.  The closed form of
+	// the 2 x 2 eigenproblem (computeDirect) is exact enough for a drawing;
+	// the iterative solver's 2 x 2 instantiation costs 7 s of compile time.
+	const auto horizontal = [](const NetPointSummary &p) {
+		Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+		es.computeDirect((Eigen::Matrix2d() << p.cov[1][1], p.cov[1][0], p.cov[0][1], p.cov[0][0]).finished());
+		return es;
+	};
 	double smax = 0;
-	for (const NetPointSummary &p : n.points) {
-		const Eigen::Matrix2d c = (Eigen::Matrix2d() << p.cov[1][1], p.cov[1][0], p.cov[0][1], p.cov[0][0]).finished();
-		smax = std::max(smax, std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(c).eigenvalues()(1))));
-	}
+	for (const NetPointSummary &p : n.points)
+		smax = std::max(smax, std::sqrt(std::max(0.0, horizontal(p).eigenvalues()(1))));
 	const double exaggeration = smax > 0 ? 12.0 / (smax * w.scale) : 1.0;
 	for (const NetPointSummary &p : n.points) {
 		const Eigen::Vector2d q = at[p.id];
-		const Eigen::Matrix2d c = (Eigen::Matrix2d() << p.cov[1][1], p.cov[1][0], p.cov[0][1], p.cov[0][0]).finished();
-		Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c);
+		const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es = horizontal(p);
 		const double a = std::sqrt(std::max(0.0, es.eigenvalues()(1))) * exaggeration * w.scale;
 		const double b = std::sqrt(std::max(0.0, es.eigenvalues()(0))) * exaggeration * w.scale;
 		const Eigen::Vector2d major = es.eigenvectors().col(1);
