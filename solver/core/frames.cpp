@@ -46,16 +46,19 @@ Eigen::Matrix3d rotation_from_angles(double alpha_rad, double beta_rad, double g
 }
 
 // For R = R3·R2·R1: R(2,0) = sin β, R(2,1) = −cos β sin α, R(2,2) = cos β cos α,
-// R(1,0) = −sin γ cos β, R(0,0) = cos γ cos β.  asin is clamped because a
-// product of rotations can leave |R(2,0)| a few ulps above 1.
+// R(1,0) = −sin γ cos β, R(0,0) = cos γ cos β.  β comes from atan2 against
+// cos β = |(R(2,1), R(2,2))| rather than from asin(R(2,0)), which loses half
+// its digits near ±90° (10⁻⁸ rad at 10⁻⁸ rad from it) and needs clamping
+// where rounding leaves |R(2,0)| above 1.  When cos β vanishes only α − γ or
+// α + γ is defined: γ is set to 0, and then R(1,1) = cos α, R(1,2) = sin α.
 Eigen::Vector3d angles_from_rotation(const Eigen::Matrix3d &R)
 {
-	double s = R(2, 0);
-	if (s > 1.0)
-		s = 1.0;
-	if (s < -1.0)
-		s = -1.0;
-	const double beta = std::asin(s);
+	const double cb = std::hypot(R(2, 1), R(2, 2));
+	const double beta = std::atan2(R(2, 0), cb);
+	// Below this cos β the terms of α and γ are rounding noise.
+	const double kGimbal = 1e-12;
+	if (std::hypot(R(0, 0), R(1, 0)) < kGimbal || cb < kGimbal)
+		return Eigen::Vector3d(std::atan2(R(1, 2), R(1, 1)), beta, 0.0);
 	const double alpha = std::atan2(-R(2, 1), R(2, 2));
 	const double gamma = std::atan2(-R(1, 0), R(0, 0));
 	return Eigen::Vector3d(alpha, beta, gamma);

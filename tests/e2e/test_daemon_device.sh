@@ -61,9 +61,15 @@ ok "50 Hz / 0.3333°: three spheres locked"
 # Two echoes: the demo scanner sees a second surface behind the arc ends.
 sed -e 's/^  echoes: 1$/  echoes: 2/' etc/demo/scene.yaml > "$T/two.yaml"
 grep -q '^  echoes: 2$' "$T/two.yaml" || fail "two-echo scene not written"
+# The simulator ray-casts every echo at 100 scans/s here; on a loaded
+# machine under the sanitizers it can fall 0.5 s behind, which the
+# default watchdog (25 periods) takes for a stalled stream.  What this
+# checks is that the multi-echo telegrams keep the session up, so the
+# watchdog gets 5 s.
 run_demo echo2 "$T/two.yaml" "    scan_config: set
     frequency_hz: 50
     resolution_deg: 0.3333
+    watchdog_scans: 250
     echo: 2" 0
 E=$T/echo2.err
 has 'device applied: 50.00 Hz 0.3333° -5..185° DIST RSSI8 time all-echoes' "$E" ||

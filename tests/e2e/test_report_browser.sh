@@ -1,6 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # needs: lmscal
+# sanitized: no — runs lmscal alone, which make check leaves unsanitized (make check-solver sanitizes it)
 # test_report_browser.sh — the solve report in a real browser: headless
 # Chromium loads the page (a copy with a small script appended; the report
 # itself has none), and the script measures every drawing's label boxes as

@@ -1,6 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # needs: lmscal
+# sanitized: no — runs lmscal alone, which make check leaves unsanitized (make check-solver sanitizes it)
 # test_solver_checks.sh — the solve's checks through the real binary: the
 # empirical range taken from the store's history once 10 accepted versions
 # exist (a shift inside the vehicle file's window but outside the history

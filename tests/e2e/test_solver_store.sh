@@ -1,6 +1,7 @@
 #!/bin/sh
 # SPDX-License-Identifier: BSD-2-Clause
 # needs: lmscal
+# sanitized: no — runs lmscal alone, which make check leaves unsanitized (make check-solver sanitizes it)
 # test_solver_store.sh — the version store through the real `lmscal` binary:
 # solves of the paper's data saved as immutable versions, `current` moving
 # only for accepted results, a flagged solve kept but not current, eight

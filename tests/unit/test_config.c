@@ -8,7 +8,9 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -420,6 +422,97 @@ static void test_too_many_scanners(void **state)
 	assert_non_null(strstr(e.text, "t.yaml:2:3: scanners: 9 scanners, at most 8 supported"));
 }
 
+/* etc/lmscald.yaml shows each default as a comment, "# key: value" at the
+ * key's place.  With those lines uncommented the daemon must read the same
+ * configuration as without them, byte for byte: a default changed in the
+ * code and not in the file, or the reverse, fails here.  Left commented:
+ * record and file (examples, not defaults) and frequency_hz/resolution_deg,
+ * which would imply scan_config: set; those two are compared with the
+ * scanner's defaults to the file's four decimals. */
+static int commented_key(const char *line, const char **key, size_t *len)
+{
+	const char *p = line;
+	while (*p == ' ')
+		p++;
+	if (p[0] != '#' || p[1] != ' ')
+		return 0;
+	const char *k = p + 1;
+	while (*k == ' ')
+		k++;
+	const char *q = k;
+	while ((*q >= 'a' && *q <= 'z') || *q == '_')
+		q++;
+	if (q == k || *q != ':')
+		return 0;
+	*key = k;
+	*len = (size_t)(q - k);
+	return 1;
+}
+
+static void test_commented_defaults(void **state)
+{
+	(void)state;
+	static char text[16384], open[16384];
+	static struct cfg plain;
+	FILE *f = fopen("etc/lmscald.yaml", "r");
+	assert_non_null(f);
+	size_t n = fread(text, 1, sizeof text - 1, f);
+	fclose(f);
+	assert_true(n > 0 && n < sizeof text - 1);
+	text[n] = 0;
+	size_t o = 0;
+	int uncommented = 0;
+	double freq_hz = 0, res_deg = 0;
+	for (char *line = text; *line;) {
+		char *end = strchr(line, '\n');
+		size_t ll = end ? (size_t)(end - line + 1) : strlen(line);
+		const char *key;
+		size_t kl;
+		int at = commented_key(line, &key, &kl);
+		int keep = at == 0 || (kl == 6 && !strncmp(key, "record", 6)) || (kl == 4 && !strncmp(key, "file", 4));
+		if (at && kl == 12 && !strncmp(key, "frequency_hz", 12))
+			freq_hz = strtod(key + 13, NULL), keep = 1;
+		if (at && kl == 14 && !strncmp(key, "resolution_deg", 14))
+			res_deg = strtod(key + 15, NULL), keep = 1;
+		if (keep) {
+			memcpy(open + o, line, ll);
+			o += ll;
+		} else {
+			/* "    # key: v" and "#   key: v" lose their "# ": the key two
+			 * columns left, at the column of its siblings */
+			size_t col = (size_t)(key - line) - 2, rest = ll - (size_t)(key - line);
+			memset(open + o, ' ', col);
+			memcpy(open + o + col, key, rest);
+			o += col + rest;
+			uncommented++;
+		}
+		line += ll;
+	}
+	open[o] = 0;
+	assert_int_equal(cfg_load("etc/lmscald.yaml", &plain, &e), 0);
+	int rc = cfg_load_buffer("etc/lmscald.yaml, defaults uncommented", open, o, &c, &e);
+	if (rc)
+		fail_msg("%s\n%s", e.text, open);
+	memcpy(c.path, plain.path, sizeof c.path);
+	const unsigned char *a = (const unsigned char *)&plain, *b = (const unsigned char *)&c;
+	for (size_t i = 0; i < sizeof c; i++)
+		if (a[i] != b[i]) {
+			const char *where = i < offsetof(struct cfg, sphere_radius_m) ? "scanners"
+			                  : i < offsetof(struct cfg, detect)          ? "sphere"
+			                  : i < offsetof(struct cfg, track)           ? "detection"
+			                  : i < offsetof(struct cfg, results_dir)     ? "tracking"
+			                  : i < offsetof(struct cfg, beep_device)     ? "results"
+			                                                              : "beep";
+			fail_msg("etc/lmscald.yaml: a commented default in %s is not the daemon's (byte %zu of "
+			         "struct cfg)", where, i);
+		}
+	/* every section's defaults are shown: scanner, detection, tracking, beep patterns */
+	assert_true(uncommented >= 25);
+	cfg_defaults(&c);
+	assert_true(freq_hz == c.scanner[0].frequency_hz);
+	assert_true(fabs(res_deg - c.scanner[0].resolution_deg) < 5e-5);
+}
+
 static void test_files(void **state)
 {
 	(void)state;
@@ -458,6 +551,7 @@ int main(void)
 		cmocka_unit_test(test_scan_mode_refused),
 		cmocka_unit_test(test_too_many_scanners),
 		cmocka_unit_test(test_files),
+		cmocka_unit_test(test_commented_defaults),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -30,6 +30,7 @@
 #include <string.h>
 
 #include "detect.h"
+#include "sample.h"
 #include "scangen.h"
 #include "sim_rooms.h"
 #include "track.h"
@@ -103,7 +104,7 @@ static void test_room_grid(void **state)
 			if (sim_rooms_nearest_m(&base, angles[ai], half) < D + FREE_GAP_M)
 				continue;
 			for (size_t si = 0; si < sizeof s_mm / sizeof s_mm[0]; si++) {
-				for (uint64_t seed = 1; seed <= 2; seed++) {
+				for (uint64_t seed = 1; seed <= TEST_SEEDS(2); seed++) {
 					run = base;
 					run.n = 0;
 					run.seed = seed * 1000 + ri * 100 + ai * 10 + si;
@@ -143,7 +144,7 @@ static void test_room_grid(void **state)
 		placed += tried;
 	}
 	/* the grid reaches every range: the room has free places at each */
-	assert_true(placed >= 150);
+	assert_true(placed >= 75 * TEST_SEEDS(2));
 }
 
 /* Beyond the room's walls: scangen, a wall 1.5 m behind, thin beam. */

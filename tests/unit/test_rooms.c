@@ -32,6 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sample.h"
 #include "sim_rooms.h"
 
 static struct lmd_scan lms[SIM_ROOMS_MAX_SCANS], tim[SIM_ROOMS_MAX_SCANS];
@@ -220,7 +221,7 @@ static void test_partly_hidden_long_hold(void **state)
 	struct sim_rooms_run lms_long = lms_run, tim_long = tim_run;
 	lms_long.duration_s = 72.0;
 	tim_long.duration_s = 240.0;
-	for (uint64_t seed = 1; seed <= 4; seed++) {
+	for (uint64_t seed = 1; seed <= TEST_SEEDS(4); seed++) {
 		run_set(&lms_long, 0, SIM_ROOMS_SET_OCCLUDED, 5.0, seed, &res);
 		assert_spheres(&lms_long, &res, -1);
 		run_set(&tim_long, 1, SIM_ROOMS_SET_CLUTTER, 0.0, seed, &res);

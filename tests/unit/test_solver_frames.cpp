@@ -121,6 +121,29 @@ static void test_asin_clamp(void **state)
 	assert_near(ang(1), kPi / 2, 1e-12);
 }
 
+// Near β = ±90° every digit stays: asin(R(2,0)) would be off by about
+// ε/δ (10⁻⁸ rad at δ = 10⁻⁸ rad from 90°, ε the rounding of R(2,0)).  At
+// 90° itself only α − γ is defined: the angles found give the same R.
+static void test_near_gimbal(void **state)
+{
+	(void)state;
+	for (double d : {1e-4, 1e-6, 1e-8, 1e-10})
+		for (double sgn : {1.0, -1.0}) {
+			const double b = sgn * (kPi / 2 - d);
+			const Eigen::Vector3d ang = angles_from_rotation(rotation_from_angles(0.3, b, -1.1));
+			assert_near(ang(1) - b, 0, 1e-15);
+			assert_near(ang(0), 0.3, 1e-15 / d + 1e-12);
+			assert_near(ang(2), -1.1, 1e-15 / d + 1e-12);
+		}
+	for (double sgn : {1.0, -1.0}) {
+		const Eigen::Matrix3d R = rotation_from_angles(0.3, sgn * kPi / 2, -1.1);
+		const Eigen::Vector3d ang = angles_from_rotation(R);
+		assert_near(ang(1), sgn * kPi / 2, 1e-15);
+		assert_near(ang(2), 0, 0);
+		assert_mat_near(rotation_from_angles(ang(0), ang(1), ang(2)), R, 1e-15);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -128,6 +151,7 @@ int main(void)
 		cmocka_unit_test(test_round_trip_random),
 		cmocka_unit_test(test_wrap_cases),
 		cmocka_unit_test(test_wrap_helpers),
+		cmocka_unit_test(test_near_gimbal),
 		cmocka_unit_test(test_asin_clamp),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
