@@ -123,7 +123,8 @@ static void test_asin_clamp(void **state)
 
 // Near β = ±90° every digit stays: asin(R(2,0)) would be off by about
 // ε/δ (10⁻⁸ rad at δ = 10⁻⁸ rad from 90°, ε the rounding of R(2,0)).  At
-// 90° itself only α − γ is defined: the angles found give the same R.
+// 90° itself only α + γ is defined (α − γ at −90°): the angles found give
+// the same R.
 static void test_near_gimbal(void **state)
 {
 	(void)state;
