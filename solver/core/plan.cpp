@@ -450,13 +450,15 @@ PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSph
 }
 
 PlanPrediction plan_predict_joint(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
-				  const Eigen::MatrixXd &joint)
+				  const Eigen::MatrixXd &joint, std::vector<FixPrediction> fixes)
 {
 	if (!setup.survey.raw)
 		throw InputError("plan_predict_joint: a joint covariance is a raw survey's");
-	std::vector<FixPrediction> fixes;
-	for (const auto &s : spheres)
-		fixes.push_back(plan_fix(setup.sensor, s.p_S));
+	if (fixes.empty())
+		for (const auto &s : spheres)
+			fixes.push_back(plan_fix(setup.sensor, s.p_S));
+	else if (fixes.size() != spheres.size())
+		throw InputError("plan_predict_joint: one fix per sphere");
 	return predict_with(setup, spheres, std::move(fixes), true, &joint);
 }
 

@@ -150,9 +150,10 @@ PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSph
 // The same with the planned survey's joint covariance given (raw surveys
 // only; m², the roof points in roof_ids order, then the observations in
 // plan_observations' order): the van's network, of which this scanner's
-// points are a part (plan_van.hpp).
+// points are a part (plan_van.hpp).  fixes: the spheres' plan_fix, when the
+// caller has them already (empty: computed here).
 PlanPrediction plan_predict_joint(const PlanSetup &setup, const std::vector<PlannedSphere> &spheres,
-				  const Eigen::MatrixXd &joint);
+				  const Eigen::MatrixXd &joint, std::vector<FixPrediction> fixes = {});
 
 // The common observations plan_predict gives solve_compute (noiseless; the
 // feature point first), for tests that simulate around them.

@@ -73,13 +73,13 @@ std::vector<PlanVanScanner> plan_van_predict(const std::vector<PlanSetup> &setup
 	std::vector<std::string> ids = s0.veh.roof_ids();
 	std::vector<Eigen::Vector3d> xyz(s0.roof_T, s0.roof_T + 6);
 	std::vector<std::vector<Eigen::Index>> rows(setups.size());
+	std::vector<std::vector<FixPrediction>> fixes(setups.size());
 	for (size_t i = 0; i < setups.size(); ++i) {
 		for (Eigen::Index r = 0; r < 18; ++r)
 			rows[i].push_back(r);
-		std::vector<FixPrediction> fixes;
 		for (const auto &p : spheres[i])
-			fixes.push_back(plan_fix(setups[i].sensor, p.p_S));
-		for (const auto &o : plan_observations(setups[i], spheres[i], fixes)) {
+			fixes[i].push_back(plan_fix(setups[i].sensor, p.p_S));
+		for (const auto &o : plan_observations(setups[i], spheres[i], fixes[i])) {
 			if (std::find(ids.begin(), ids.end(), o.id) != ids.end())
 				throw InputError("point id '" + o.id + "' of scanner " + setups[i].sc.name +
 						 " is planned twice in the van's survey: ids must be unique");
@@ -98,7 +98,7 @@ std::vector<PlanVanScanner> plan_van_predict(const std::vector<PlanSetup> &setup
 		for (size_t a = 0; a < r.size(); ++a)
 			for (size_t b = 0; b < r.size(); ++b)
 				joint((Eigen::Index)a, (Eigen::Index)b) = all(r[a], r[b]);
-		out[i].pred = plan_predict_joint(setups[i], spheres[i], joint);
+		out[i].pred = plan_predict_joint(setups[i], spheres[i], joint, std::move(fixes[i]));
 	}
 	return out;
 }
