@@ -22,12 +22,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "room_grid.h"
 #include "sim_rooms.h"
 
-#define R_SPHERE 0.075
 #define SIGMA_SPHERE 0.007
-#define FREE_GAP_M 0.15
-#define APPEAR_S 2.0
 #define MAX_PER_GROUP 64
 
 static struct lmd_scan lms[SIM_ROOMS_MAX_SCANS];
@@ -55,66 +53,48 @@ int main(void)
 	base.scans = lms;
 	base.sigma_r_m = SIGMA_SPHERE;
 	base.spot_mrad = 5.0;
-	/* the grid of test_placements */
-	static const double ranges[] = {0.7, 0.8, 0.9, 1.0, 1.3, 1.8, 2.2};
-	static const double s_mm[] = {10, 25, 45, 60};
-	static const double angles[] = {5, 30, 115, 140, 150, 160};
+	static struct room_place grid[ROOM_GRID_MAX];
 	static struct sim_rooms_run run;
 	static struct sim_rooms_result res;
+	const int ng = room_grid(&base, grid, ROOM_GRID_MAX);
 	int worst_ok = 1, false_total = 0;
 	printf("free-standing grid in the LMS511 room, 5 mrad spot, sphere sigma_r 7 mm, seeds 1-2\n");
-	for (size_t ri = 0; ri < sizeof ranges / sizeof ranges[0]; ri++) {
-		double D = ranges[ri], half = asin(R_SPHERE / D) * (180.0 / M_PI) + 1.0;
+	for (int ri = 0, g = 0; ri < ROOM_GRID_RANGES; ri++) {
+		const double D = room_grid_range_m[ri];
 		double z2[3] = {0, 0, 0}, bias = 0.0, sig = 0.0, delay[MAX_PER_GROUP];
 		int n = 0, missed = 0, fl = 0;
-		for (size_t ai = 0; ai < sizeof angles / sizeof angles[0]; ai++) {
-			if (sim_rooms_nearest_m(&base, angles[ai], half) < D + FREE_GAP_M)
-				continue;
-			for (size_t si = 0; si < sizeof s_mm / sizeof s_mm[0]; si++) {
-				for (uint64_t seed = 1; seed <= 2; seed++) {
-					run = base;
-					run.n = 0;
-					run.seed = seed * 1000 + ri * 100 + ai * 10 + si;
-					run.duration_s = D > 1.5 ? 40.0 : 24.0;
-					struct sim_rooms_obj *o = &run.obj[run.n++];
-					memset(o, 0, sizeof *o);
-					o->kind = SIM_INJECT_SPHERE;
-					o->theta_deg = angles[ai];
-					o->range_m = D;
-					o->s_m = s_mm[si] * 1e-3;
-					o->radius_m = R_SPHERE;
-					o->appear_s = APPEAR_S;
-					o->leave_s = 1e9;
-					o->what = "sphere";
-					if (sim_rooms_run(&run, &res) < 0) {
-						printf("run failed\n");
-						return 1;
-					}
-					const struct sim_rooms_sphere_result *s = &res.sph[0];
-					if (s->visible_beams < 12)
-						continue;
-					fl += res.false_locks;
-					if (s->locks < 1 || n >= MAX_PER_GROUP) {
-						missed += s->locks < 1;
-						continue;
-					}
-					double th = angles[ai] * (M_PI / 180.0);
-					/* line of sight (x, z) = (−cos θ, −sin θ) */
-					double e_los = -s->err_m[0] * cos(th) - s->err_m[2] * sin(th);
-					for (int k = 0; k < 3; k++)
-						z2[k] += pow(s->err_m[k] / s->sigma_m[k], 2);
-					bias += e_los;
-					sig += 0.5 * (s->sigma_m[0] + s->sigma_m[2]);
-					delay[n++] = s->lock_t_s - APPEAR_S;
-					if (verbose)
-						printf("    %.1f m %5.0f deg S %2.0f mm seed %d: err/sigma %+.2f %+.2f %+.2f  "
-						       "err %+.2f %+.2f %+.2f mm (los %+.2f)  sigma %.2f %.2f %.2f mm  lock %.1f s\n",
-						       D, angles[ai], s_mm[si], (int)seed, s->err_m[0] / s->sigma_m[0],
-						       s->err_m[1] / s->sigma_m[1], s->err_m[2] / s->sigma_m[2],
-						       s->err_m[0] * 1e3, s->err_m[1] * 1e3, s->err_m[2] * 1e3, e_los * 1e3,
-						       s->sigma_m[0] * 1e3, s->sigma_m[1] * 1e3, s->sigma_m[2] * 1e3,
-						       s->lock_t_s - APPEAR_S);
+		for (; g < ng && grid[g].range_i == ri; g++) {
+			const struct room_place *p = &grid[g];
+			for (uint64_t seed = 1; seed <= 2; seed++) {
+				room_grid_run(&base, p, seed, &run);
+				if (sim_rooms_run(&run, &res) < 0) {
+					printf("run failed\n");
+					return 1;
 				}
+				const struct sim_rooms_sphere_result *s = &res.sph[0];
+				if (s->visible_beams < 12)
+					continue;
+				fl += res.false_locks;
+				if (s->locks < 1 || n >= MAX_PER_GROUP) {
+					missed += s->locks < 1;
+					continue;
+				}
+				double th = p->theta_deg * (M_PI / 180.0);
+				/* line of sight (x, z) = (−cos θ, −sin θ) */
+				double e_los = -s->err_m[0] * cos(th) - s->err_m[2] * sin(th);
+				for (int k = 0; k < 3; k++)
+					z2[k] += pow(s->err_m[k] / s->sigma_m[k], 2);
+				bias += e_los;
+				sig += 0.5 * (s->sigma_m[0] + s->sigma_m[2]);
+				delay[n++] = s->lock_t_s - ROOM_GRID_APPEAR_S;
+				if (verbose)
+					printf("    %.1f m %5.0f deg S %2.0f mm seed %d: err/sigma %+.2f %+.2f %+.2f  "
+					       "err %+.2f %+.2f %+.2f mm (los %+.2f)  sigma %.2f %.2f %.2f mm  lock %.1f s\n",
+					       D, p->theta_deg, p->s_m * 1e3, (int)seed, s->err_m[0] / s->sigma_m[0],
+					       s->err_m[1] / s->sigma_m[1], s->err_m[2] / s->sigma_m[2],
+					       s->err_m[0] * 1e3, s->err_m[1] * 1e3, s->err_m[2] * 1e3, e_los * 1e3,
+					       s->sigma_m[0] * 1e3, s->sigma_m[1] * 1e3, s->sigma_m[2] * 1e3,
+					       s->lock_t_s - ROOM_GRID_APPEAR_S);
 			}
 		}
 		false_total += fl;

@@ -101,8 +101,6 @@ struct sim_rooms_scene_result {
 int sim_rooms_scene(const char *path, double duration_s, uint64_t seed,
                     struct sim_rooms_scene_result *res, char *err, size_t err_cap);
 
-#endif
-
 /* The benchmark's placements.  Recordings: 0 = the LMS511 room
  * (lms511-20210302-device.bin), 1 = the TiM7xx room (tim7xx-device.bin).
  * Sets: SIM_ROOMS_SET_*.  Fills run->obj and run->n from the recording's
@@ -121,3 +119,5 @@ enum {
 };
 const char *sim_rooms_set_name(int set);
 int sim_rooms_setup(int recording, int set, struct sim_rooms_run *run);
+
+#endif

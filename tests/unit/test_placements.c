@@ -30,6 +30,7 @@
 #include <string.h>
 
 #include "detect.h"
+#include "room_grid.h"
 #include "sample.h"
 #include "scangen.h"
 #include "sim_rooms.h"
@@ -38,9 +39,6 @@
 #define R_SPHERE 0.075
 /* The sphere's noise: the LMS5xx data sheet's σ_r, twice the room's. */
 #define SIGMA_SPHERE 0.007
-/* Free-standing: the recorded room this far behind the centre at least,
- * over the sphere's span and a degree either side. */
-#define FREE_GAP_M 0.15
 
 static struct lmd_scan lms[SIM_ROOMS_MAX_SCANS];
 static struct sim_rooms_run base;
@@ -90,44 +88,35 @@ static double chi2_rms_999(int n)
 static void test_room_grid(void **state)
 {
 	(void)state;
-	static const double ranges[] = {0.7, 0.8, 0.9, 1.0, 1.3, 1.8, 2.2};
-	static const double s_mm[] = {10, 25, 45, 60};
-	static const double angles[] = {5, 30, 115, 140, 150, 160};
+	static struct room_place grid[ROOM_GRID_MAX];
 	static struct sim_rooms_run run;
 	static struct sim_rooms_result res;
+	const int ng = room_grid(&base, grid, ROOM_GRID_MAX);
 	int placed = 0;
-	for (size_t ri = 0; ri < sizeof ranges / sizeof ranges[0]; ri++) {
-		double D = ranges[ri], half = asin(R_SPHERE / D) * (180.0 / M_PI) + 1.0;
+	for (int ri = 0, g = 0; ri < ROOM_GRID_RANGES; ri++) {
+		const double D = room_grid_range_m[ri];
 		int found = 0, tried = 0;
 		double z2[3] = {0, 0, 0};
-		for (size_t ai = 0; ai < sizeof angles / sizeof angles[0]; ai++) {
-			if (sim_rooms_nearest_m(&base, angles[ai], half) < D + FREE_GAP_M)
-				continue;
-			for (size_t si = 0; si < sizeof s_mm / sizeof s_mm[0]; si++) {
-				for (uint64_t seed = 1; seed <= TEST_SEEDS(2); seed++) {
-					run = base;
-					run.n = 0;
-					run.seed = seed * 1000 + ri * 100 + ai * 10 + si;
-					/* the 1 mm lock of a 13-beam arc at 2.2 m takes 30 s at 7 mm */
-					run.duration_s = D > 1.5 ? 40.0 : 24.0;
-					put_sphere(&run, angles[ai], D, s_mm[si] * 1e-3, 2.0);
-					assert_int_equal(sim_rooms_run(&run, &res), 0);
-					if (res.sph[0].visible_beams < 12)
-						continue;
-					tried++;
-					if (res.false_locks)
-						fail_msg("%.1f m %.0f deg S %.0f mm: false lock at x %.3f z %.3f", D,
-						         angles[ai], s_mm[si], res.false_x_m, res.false_z_m);
-					if (res.sph[0].locks != 1)
-						fail_msg("%.1f m %.0f deg S %.0f mm seed %d: %d locks (%d beams; refused by "
-						         "edges %llu, points %llu)", D, angles[ai], s_mm[si], (int)run.seed,
-						         res.sph[0].locks, res.sph[0].visible_beams,
-						         (unsigned long long)res.refused[TRACK_REFUSE_EDGES],
-						         (unsigned long long)res.refused[TRACK_REFUSE_POINTS]);
-					found++;
-					for (int k = 0; k < 3; k++)
-						z2[k] += pow(res.sph[0].err_m[k] / res.sph[0].sigma_m[k], 2);
-				}
+		for (; g < ng && grid[g].range_i == ri; g++) {
+			const struct room_place *p = &grid[g];
+			for (uint64_t seed = 1; seed <= TEST_SEEDS(2); seed++) {
+				room_grid_run(&base, p, seed, &run);
+				assert_int_equal(sim_rooms_run(&run, &res), 0);
+				if (res.sph[0].visible_beams < 12)
+					continue;
+				tried++;
+				if (res.false_locks)
+					fail_msg("%.1f m %.0f deg S %.0f mm: false lock at x %.3f z %.3f", D, p->theta_deg,
+					         p->s_m * 1e3, res.false_x_m, res.false_z_m);
+				if (res.sph[0].locks != 1)
+					fail_msg("%.1f m %.0f deg S %.0f mm seed %d: %d locks (%d beams; refused by "
+					         "edges %llu, points %llu)", D, p->theta_deg, p->s_m * 1e3, (int)run.seed,
+					         res.sph[0].locks, res.sph[0].visible_beams,
+					         (unsigned long long)res.refused[TRACK_REFUSE_EDGES],
+					         (unsigned long long)res.refused[TRACK_REFUSE_POINTS]);
+				found++;
+				for (int k = 0; k < 3; k++)
+					z2[k] += pow(res.sph[0].err_m[k] / res.sph[0].sigma_m[k], 2);
 			}
 		}
 		printf("  %.1f m: %d of %d placements found once", D, found, tried);
