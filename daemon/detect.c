@@ -30,8 +30,10 @@
 
 /* Borges & Aldon 2004: the breakpoint threshold assumes the worst surface
  * the segmenter must keep whole is inclined λ to the beam; 10° is their
- * recommended value for indoor/outdoor clutter. */
-#define DETECT_BREAK_ANGLE_DEG 10.0
+ * recommended value for indoor/outdoor clutter.  The fix model's, which
+ * predicts where the segments end at a sphere's silhouettes (fixmodel.h),
+ * as the σ_r allowed on top (points_and_segments). */
+#define DETECT_BREAK_ANGLE_DEG FM_BREAK_ANGLE_DEG
 /* docs/cola-b.md §3: DIST values 0 (no echo), 1 (dazzled) and 4..15 (reserved)
  * are codes, not ranges; valid distances start at 16. */
 #define DETECT_MIN_VALID_RAW 16u
@@ -274,7 +276,7 @@ static int points_and_segments(const struct detect_params *p, double sigma_m,
 {
 	double k = (double)c->scale / 1000.0, off = (double)c->offset / 1000.0;
 	double rmin = fmax(p->min_range_m, DETECT_MIN_VALID_M), rmax = p->max_range_m;
-	double noise3 = 3.0 * sigma_m, ratio = w->break_ratio;
+	double noise3 = FM_BREAK_NOISE_SIGMAS * sigma_m, ratio = w->break_ratio;
 	int n = 0, ns = 0, prev_beam = -2;
 	for (unsigned i = 0; i < count; i++) {
 		uint16_t v = c->data[i];

@@ -65,8 +65,9 @@
 /* Before a lock the estimate is re-evaluated on the cadence of the fix
  * model (fixmodel.h, fm_eval_due), which the plan's lock time follows. */
 /* Profile beams: on the fitted arc in at least half the scans (a beam that
- * is mostly on the trimmed arc is on the sphere, not a mixed end pixel). */
-#define TRACK_PROFILE_MIN_ARC 0.5
+ * is mostly on the trimmed arc is on the sphere, not a mixed end pixel);
+ * the fix model's, which predicts the profile (fixmodel.h). */
+#define TRACK_PROFILE_MIN_ARC FM_PROFILE_MIN_ARC
 /* Per-beam clipping: 5σ keeps all but 6e-7 of Gaussian ranges (no bias
  * worth the name) and drops a hand or a leg passing through the beam; the
  * constant term covers the 1 mm quantisation of a nearly noiseless beam. */

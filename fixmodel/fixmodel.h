@@ -35,6 +35,22 @@ extern "C" {
 #define FM_MIN_POINTS_GOOD   8      /* mean points per scan for a good fix */
 #define FM_SPOT_MRAD         5.0    /* docs/method.md §4: the LMS511's beam divergence */
 
+/* ---- what decides the arc's ends (silhouette.c) ----
+ * The detector's adaptive breakpoints (detect.c; Borges & Aldon 2004: the
+ * worst surface kept whole is inclined λ to the beam, 10° their value for
+ * indoor/outdoor clutter), with this many σ_r of range noise allowed on
+ * top; the tracker's profile keeps a beam that was on the trimmed arc in
+ * at least FM_PROFILE_MIN_ARC of the scans of the most frequent one
+ * (track.c: a beam mostly on the trimmed arc is on the sphere, not a mixed
+ * end pixel).  Returns less than FM_ECHO_MERGE_M apart along one beam are
+ * one echo, the brightness-weighted mean of its footprint's parts (the
+ * pulse does not separate them; lms511-sim's and the injected spheres'
+ * value, sim_raycast.h). */
+#define FM_BREAK_ANGLE_DEG    10.0
+#define FM_BREAK_NOISE_SIGMAS 3.0
+#define FM_PROFILE_MIN_ARC    0.5
+#define FM_ECHO_MERGE_M       0.5
+
 /* ---- the tracker's evaluation cadence ----
  * Before a lock the robust estimate is re-evaluated every scan for the
  * first FM_EVAL_EARLY fits (the association reference leaves a
@@ -124,6 +140,11 @@ struct fm_sensor {
 	int    trim_end_beams;
 	int    min_points;
 	double min_range_m;           /* nearer centres are not candidates */
+	/* The ground the beams past a sphere meet, when known (the site's):
+	 * the plane ground_n_S · p = ground_d_m in the scanner frame, n a unit
+	 * vector.  0: nothing near behind the spheres. */
+	int    ground;
+	double ground_n_S[3], ground_d_m;
 };
 
 /* How a planned sphere fares, in the order the checks run. */
@@ -159,6 +180,20 @@ struct fm_prediction {
 	double sigma_m[3];            /* the final fix's σ of x, y, z, as the daemon logs it */
 };
 
+/* The beams of the tracker's fused profile for a sphere centred at p_S
+ * (scanner frame, m), as silhouette.c models the detector's segments at
+ * the silhouettes: each one's point at its echo's range (the footprint's
+ * mean, noiseless) and its telegram angle (rad), in beam order, at most
+ * cap; *first_beam (when not NULL) the grid index of the first, −1 when
+ * none.  Returns how many (0: no arc in the fan). */
+int fm_profile_beams(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3], double *x,
+                     double *z, double *th, int cap, int *first_beam);
+
+/* The footprint term (x, z, r') lmscald is expected to log for a sphere
+ * placed near p_S: fm_spot_spread on the profile's beams at its circle,
+ * the RMS over placements a fraction of a beam apart (silhouette.c). */
+void fm_spot_expected(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3], double dp[3]);
+
 /* The daemon's fix for a sphere centred at p_S (scanner frame, m): the
  * grid beams of the fan that meet its cut circle (nearest hit), the
  * trim_end_beams outermost at each end dropped, fitted by the daemon's
@@ -169,7 +204,8 @@ struct fm_prediction {
  * (fm_eval_due), passes fm_lock_scatter (the per-line spread taken as the
  * one-scan σ) and fm_lock_fused.  The final σ adds the footprint term
  * (fm_spot_spread at the planned circle, spot_mrad) in quadrature, as
- * make_fix does.  Returns pr->outcome. */
+ * make_fix does.  fm_predict does not use the ground (s->ground).
+ * Returns pr->outcome. */
 enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3],
                            struct fm_prediction *pr);
 

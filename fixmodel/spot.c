@@ -47,12 +47,32 @@
  * bench_rooms (5 mrad spot, 84 fixes) 0.69 / 0.74 / 0.75 in x / y / z
  * (0.83 / 0.93 / 0.86 before).
  */
-#define FM_SPOT_RAYS 37
-#define FM_SPOT_W_FLOOR 0.3
+#include "footprint.h"
 
-/* Range along unit d from the origin to the ball (c, R), or 0 for a miss;
- * *cos_inc the cosine of the incidence there (sqrt(q)/R). */
-static double ray_ball(const double d[3], const double c[3], double R, double *cos_inc)
+void fm_footprint_init(struct fm_footprint *f, double half_rad)
+{
+	static const int ring_n[4] = {1, 6, 12, 18};
+	static const double ring_area[4] = {0.5, 4.0, 13.0, 28.0}; /* radius² × FM_SPOT_RAYS */
+	if (!(half_rad > 0.0)) {
+		f->n = 1;
+		f->a[0] = f->b[0] = 0.0;
+		f->inv_len[0] = 1.0;
+		return;
+	}
+	int n = 0;
+	for (int k = 0; k < 4; k++) {
+		double rr = k ? sqrt(ring_area[k] / FM_SPOT_RAYS) * half_rad : 0.0;
+		for (int j = 0; j < ring_n[k]; j++, n++) {
+			double phi = 2.0 * M_PI * j / ring_n[k] + (k & 1 ? 0.0 : M_PI / ring_n[k]);
+			f->a[n] = rr * cos(phi);
+			f->b[n] = rr * sin(phi);
+			f->inv_len[n] = 1.0 / sqrt(1.0 + rr * rr); /* u and ŷ are normal to the axis */
+		}
+	}
+	f->n = n;
+}
+
+double fm_ray_ball(const double d[3], const double c[3], double R, double *cos_inc)
 {
 	double b = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
 	double q = b * b - (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) + R * R;
@@ -65,28 +85,18 @@ static double ray_ball(const double d[3], const double c[3], double R, double *c
 /* Mean range of the footprint of the beam at telegram angle th_rad on the
  * ball (c, R): the brightness-weighted mean over the rays that meet it,
  * whether or not the beam's axis does; 0 when none does. */
-static double spot_range(double th_rad, const double c[3], double R, double half_rad)
+static double spot_range(const struct fm_footprint *fp, double th_rad, const double c[3], double R)
 {
-	static const int ring_n[4] = {1, 6, 12, 18};
-	static const double ring_area[4] = {0.5, 4.0, 13.0, 28.0}; /* radius² × FM_SPOT_RAYS */
-	double d0[3] = {-cos(th_rad), 0.0, -sin(th_rad)};
-	double u[3] = {sin(th_rad), 0.0, -cos(th_rad)};
+	double cth = cos(th_rad), sth = sin(th_rad);
 	double sum = 0.0, wsum = 0.0;
-	for (int k = 0; k < 4; k++) {
-		double rr = k ? sqrt(ring_area[k] / FM_SPOT_RAYS) * half_rad : 0.0;
-		for (int j = 0; j < ring_n[k]; j++) {
-			double phi = 2.0 * M_PI * j / ring_n[k] + (k & 1 ? 0.0 : M_PI / ring_n[k]);
-			double a = rr * cos(phi), b = rr * sin(phi);
-			double d[3] = {d0[0] + a * u[0], b, d0[2] + a * u[2]};
-			double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-			for (int m = 0; m < 3; m++)
-				d[m] /= len;
-			double ci, t = ray_ball(d, c, R, &ci);
-			if (t > 0.0) {
-				double w = FM_SPOT_W_FLOOR + (1.0 - FM_SPOT_W_FLOOR) * ci;
-				sum += w * t;
-				wsum += w;
-			}
+	for (int k = 0; k < fp->n; k++) {
+		double d[3], ci;
+		fm_footprint_ray(fp, k, cth, sth, d);
+		double t = fm_ray_ball(d, c, R, &ci);
+		if (t > 0.0) {
+			double w = FM_SPOT_W_FLOOR + (1.0 - FM_SPOT_W_FLOOR) * ci;
+			sum += w * t;
+			wsum += w;
 		}
 	}
 	return wsum > 0.0 ? sum / wsum : 0.0;
@@ -104,11 +114,11 @@ static double spot_range(double th_rad, const double c[3], double R, double half
  * half-width plus the widening of the nearer cut beyond the tangent) has
  * no range bias at all, only a point outside the circle.  th holds the
  * beams' telegram angles. */
-static void spot_shift_at(const double *x, const double *z, const double *th, int n, const double q[3],
-                       double R, double half_rad, double dp[3])
+void fm_spot_shift(const double *x, const double *z, const double *th, int n, const double q[3],
+                          double R, const struct fm_footprint *fp, double dp[3])
 {
 	dp[0] = dp[1] = dp[2] = 0.0;
-	if (!(half_rad > 0.0) || !(q[2] > 0.0) || q[2] > R)
+	if (!(q[2] > 0.0) || q[2] > R)
 		return;
 	double c[3] = {q[0], sqrt(R * R - q[2] * q[2]), q[1]};
 	double H[3][3] = {{0}}, g[3] = {0, 0, 0};
@@ -121,7 +131,7 @@ static void spot_shift_at(const double *x, const double *z, const double *th, in
 		double cs = (x[i] * uu + z[i] * vv) / pr;
 		double w = 1.0 / (cs * cs + CFIT_FLOOR_FRAC * CFIT_FLOOR_FRAC);
 		double J[3] = {uu, vv, 1.0};
-		double m = spot_range(th[i], c, R, half_rad), e = 0.0;
+		double m = spot_range(fp, th[i], c, R), e = 0.0;
 		if (m > 0.0)
 			e = hypot(-m * cos(th[i]) - q[0], -m * sin(th[i]) - q[1]) - q[2];
 		for (int a = 0; a < 3; a++) {
@@ -157,6 +167,8 @@ void fm_spot_spread(const double *x, const double *z, const double *th, int n, c
 		return;
 	/* r' that moves each tangent by one beam */
 	double dr_beam = pitch_rad * sqrt(D * D - q[2] * q[2]);
+	struct fm_footprint fp;
+	fm_footprint_init(&fp, half_rad);
 	double sq[3] = {0, 0, 0};
 	int m = 0;
 	for (int a = 0; a < FM_SPOT_PHASES; a++) {
@@ -167,7 +179,7 @@ void fm_spot_spread(const double *x, const double *z, const double *th, int n, c
 			if (!(qm[2] > 0.0) || qm[2] > R)
 				continue;
 			double d[3];
-			spot_shift_at(x, z, th, n, qm, R, half_rad, d);
+			fm_spot_shift(x, z, th, n, qm, R, &fp, d);
 			for (int k = 0; k < 3; k++)
 				sq[k] += d[k] * d[k];
 			m++;

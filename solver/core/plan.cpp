@@ -5,6 +5,7 @@
 #include "plan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -59,6 +60,9 @@ fm_sensor PlanSensor::fm_sensor_of() const
 	m.trim_end_beams = trim_end_beams;
 	m.min_points = min_points;
 	m.min_range_m = min_range_m;
+	m.ground = 0;
+	m.ground_n_S[0] = m.ground_n_S[1] = m.ground_n_S[2] = 0.0;
+	m.ground_d_m = 0.0;
 	return m;
 }
 
@@ -103,10 +107,38 @@ const char *outcome_words(const fm_prediction &p)
 
 }  // namespace
 
+namespace {
+
+// fm_predict is a pure function of these: the sensor, the criterion and
+// the place.  A plan asks it for the same candidate grid once per procedure
+// it tries (plan_cheapest, the van's scanners), and the footprint term is
+// most of a plan's time, so the answers are kept, up to kFixMemoMax of
+// them.  The solver is single threaded.
+constexpr size_t kFixMemoMax = 1 << 16;
+using FixKey = std::array<double, 25>;
+
+FixKey fix_key(const fm_sensor &sn, const fm_params &pa, const Eigen::Vector3d &p_S)
+{
+	return {sn.frequency_hz, sn.resolution_deg, sn.start_deg, sn.stop_deg, sn.sigma_r_m, sn.dwell_s,
+		(double)sn.trim_end_beams, (double)sn.min_points, sn.min_range_m, (double)sn.ground,
+		sn.ground_n_S[0], sn.ground_n_S[1], sn.ground_n_S[2], sn.ground_d_m, pa.radius_m,
+		(double)pa.lock_min_scans, pa.lock_sigma_m, pa.s_max_lock_m, pa.s_min_good_m, pa.s_max_good_m,
+		(double)pa.min_points_good, pa.spot_mrad, p_S(0), p_S(1), p_S(2)};
+}
+
+}  // namespace
+
 FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
 {
 	const fm_sensor sn = s.fm_sensor_of();
 	const fm_params pa = s.fm_params_of();
+	static std::map<FixKey, FixPrediction> memo;
+	const FixKey key = fix_key(sn, pa, p_S);
+	const auto hit = memo.find(key);
+	if (hit != memo.end())
+		return hit->second;
+	if (memo.size() >= kFixMemoMax)
+		memo.clear();
 	const double p[3] = {p_S(0), p_S(1), p_S(2)};
 	fm_prediction m;
 	fm_predict(&sn, &pa, p, &m);
@@ -126,6 +158,7 @@ FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
 		f.sigma_stat_m = Eigen::Vector3d(m.sigma_stat_m[0], m.sigma_stat_m[1], m.sigma_stat_m[2]);
 	}
 	f.quality = outcome_words(m);
+	memo.emplace(key, f);
 	return f;
 }
 

@@ -11,7 +11,9 @@
  * s_max_good_m) moves the tracker's decision and the prediction together;
  * with the 5 mrad spot the footprint term of both sigmas agrees.
  * Scans from tests/support/scangen.c (thin beams, Gaussian noise, 1 mm
- * quantisation).
+ * quantisation); at the silhouettes, where the footprints matter, from
+ * lms511-sim's scan model (fm_profile_beams and fm_spot_expected against
+ * the tracker's profile and term).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -27,6 +29,8 @@
 #include "detect.h"
 #include "fixmodel.h"
 #include "scangen.h"
+#include "sim_scan.h"
+#include "sim_scene.h"
 #include "track.h"
 
 #define DT_S 0.04          /* 25 Hz */
@@ -102,6 +106,7 @@ static void sensor_for(int scans, struct fm_sensor *s)
 	s->trim_end_beams = dp.trim_end_beams;
 	s->min_points = dp.min_points;
 	s->min_range_m = 0.5;
+	s->ground = 0;
 }
 
 static void predict(const double p_S[3], const struct track_params *tp, int scans, struct fm_prediction *pr)
@@ -313,6 +318,154 @@ static void test_footprint_as_predicted(void **state)
 	}
 }
 
+/*
+ * The silhouettes as the tracker meets them, on beams that have
+ * footprints: the simulator's scan model (sim_scan.c: 19 rays per 5 mrad
+ * beam, returns less than 0.5 m apart one echo), two spheres at 1.9 m in
+ * front of a wall at 7 m, one 0.175 m above a ground plane that its lower
+ * silhouette's beams meet just behind it (as the demo's road), the other
+ * with nothing near behind.  Each run turns both by up to half a beam
+ * about the scanner (where the tangents fall between the beams, which
+ * fm_spot_expected averages over).  Checked:
+ *  - the beams of the tracker's fused profile (on the trimmed arc in at
+ *    least FM_PROFILE_MIN_ARC of the scans) are fm_profile_beams' at the
+ *    turned sphere: measured 84 of 90 placements alike in the demo scene,
+ *    the rest one beam apart at one end, where a beam's chance is near one
+ *    half; at most a quarter of the runs may differ (the binomial count at
+ *    10 % over 32 runs is 3.2 ± 1.7);
+ *  - the footprint term the tracker computed for its fix (fm_spot_spread
+ *    on those beams at its fitted circle): the mean over runs of
+ *    (tracker's / fm_spot_expected)² within 4 standard errors of 1 (the
+ *    term changes by a factor of 3 from one placement to the next, so this
+ *    is the sample size's part) plus 0.15 for the 4 turns the expectation
+ *    takes (within 6 % of 32 turns in σ).
+ */
+#define FP_SEEDS 16
+#define FP_SCANS 200
+static const double kFpFree[3] = {0.30, 0.035, -1.90};
+static const double kFpGround[3] = {-0.55, 0.030, -1.85};
+#define FP_GROUND_X_M (-0.80)
+
+static void test_silhouettes_as_tracked(void **state)
+{
+	(void)state;
+	static struct sim_scene scene;
+	char yaml[1024], err[256];
+	const double *pts[2] = {kFpFree, kFpGround};
+	struct fm_sensor sn;
+	sensor_for(FP_SCANS, &sn);
+	sn.start_deg = 65.0;
+	sn.stop_deg = 105.0;
+	sn.ground = 1;
+	sn.ground_n_S[0] = 1.0;
+	sn.ground_n_S[1] = sn.ground_n_S[2] = 0.0;
+	sn.ground_d_m = FP_GROUND_X_M;
+	struct track_params tp;
+	track_params_default(&tp);
+	struct fm_params m;
+	track_lock_model(&tp, &m);
+	const double pitch = sn.resolution_deg * (M_PI / 180.0);
+	double expect[2][3];
+	double q2[2][3] = {{0}}, q4[2][3] = {{0}};
+	int nterm[2] = {0, 0}, differ = 0, runs = 0;
+	for (int i = 0; i < 2; i++) {
+		fm_spot_expected(&sn, &m, pts[i], expect[i]);
+		for (int a = 0; a < 3; a++)
+			assert_true(expect[i][a] > 0.0);
+	}
+	for (int seed = 0; seed < FP_SEEDS; seed++) {
+		struct scangen_rng g;
+		scangen_rng_seed(&g, 500 + (uint64_t)seed);
+		double p[2][3];
+		for (int i = 0; i < 2; i++) {
+			double phi = pitch * (scangen_uniform(&g) - 0.5), c = cos(phi), sn_ = sin(phi);
+			p[i][0] = pts[i][0] * c - pts[i][2] * sn_;
+			p[i][1] = pts[i][1];
+			p[i][2] = pts[i][0] * sn_ + pts[i][2] * c;
+		}
+		/* scan plane = the scanner frame's x-z (pose zero); the sphere's
+		 * y is its S on the +y side */
+		snprintf(yaml, sizeof yaml,
+		         "scanner: {pose: [0, 0, 0, 0, 0, 0], start_deg: %g, stop_deg: %g, spot_mrad: %g, sigma_r_m: %g}\n"
+		         "spheres:\n"
+		         "  - {id: A, centre_m: [%.6f, %.6f, %.6f], radius_m: %g, appear_s: 0.08}\n"
+		         "  - {id: B, centre_m: [%.6f, %.6f, %.6f], radius_m: %g, appear_s: 0.08}\n"
+		         "planes:\n"
+		         "  - {name: wall, point: [0, 0, -7], normal: [0, 0, 1]}\n"
+		         "  - {name: ground, point: [%g, 0, 0], normal: [1, 0, 0]}\n",
+		         sn.start_deg, sn.stop_deg, m.spot_mrad, SIGMA_R_M, p[0][0], p[0][1], p[0][2], m.radius_m,
+		         p[1][0], p[1][1], p[1][2], m.radius_m, FP_GROUND_X_M);
+		if (sim_scene_parse("silhouettes", yaml, strlen(yaml), &scene, err, sizeof err) < 0)
+			fail_msg("scene: %s", err);
+		struct sim_output out;
+		sim_output_default(&scene, &out);
+		struct sim_rng rng;
+		sim_rng_seed(&rng, 900 + (uint64_t)seed, 7);
+		struct detect_params dp;
+		detect_params_default(&dp);
+		track_init(&trk, &tp, 1);
+		detect_work_init(&work);
+		struct track_event ev[TRACK_MAX_EVENTS];
+		for (int k = 0; k < FP_SCANS + 2; k++) {
+			double t = k * DT_S;
+			struct sim_scan_meta meta = {(uint16_t)k, (uint16_t)k, (uint64_t)(t * 1e6), 40500};
+			sim_scan_make(&scene, &out, t, &meta, &rng, &scan);
+			detect_scan(&dp, &scan, &work, &det);
+			track_scan(&trk, t, (uint64_t)k, &det, ev, TRACK_MAX_EVENTS);
+		}
+		/* the profiles' beams and the tracker's term, before the tracks end */
+		for (int s = 0; s < TRACK_MAX_TRACKS; s++) {
+			if (!trk.used[s])
+				continue;
+			const struct track_slot *sl = &trk.slot[s];
+			uint32_t max_arc = 0;
+			int lo = -1, hi = -1;
+			for (int q = 0; q < TRACK_PROFILE_BEAMS; q++)
+				if (sl->prof_in_arc[q] > max_arc)
+					max_arc = sl->prof_in_arc[q];
+			for (int q = 0; q < TRACK_PROFILE_BEAMS; q++)
+				if (sl->prof_cnt[q] >= 2 && sl->prof_in_arc[q] >= FM_PROFILE_MIN_ARC * max_arc) {
+					if (lo < 0)
+						lo = sl->prof_base + q;
+					hi = sl->prof_base + q;
+				}
+			for (int i = 0; i < 2; i++) {
+				if (hypot(sl->est.mean[0] - p[i][0], sl->est.mean[1] - p[i][2]) > 0.03)
+					continue;
+				double x[FM_MAX_ARC_BEAMS], z[FM_MAX_ARC_BEAMS], th[FM_MAX_ARC_BEAMS];
+				int first, n = fm_profile_beams(&sn, &m, p[i], x, z, th, FM_MAX_ARC_BEAMS, &first);
+				runs++;
+				differ += first != lo || first + n - 1 != hi;
+				if (!sl->locked || !sl->spot_valid)
+					continue;
+				for (int a = 0; a < 3; a++) {
+					double r2 = sl->spot_dp[a] * sl->spot_dp[a] / (expect[i][a] * expect[i][a]);
+					q2[i][a] += r2;
+					q4[i][a] += r2 * r2;
+				}
+				nterm[i]++;
+			}
+		}
+	}
+	if (differ > runs / 4)
+		fail_msg("the tracker's profile beams differ from fm_profile_beams' in %d of %d runs", differ, runs);
+	static const char *const ax[3] = {"x", "z", "r'"};
+	for (int i = 0; i < 2; i++) {
+		assert_int_equal(nterm[i], FP_SEEDS);
+		for (int a = 0; a < 3; a++) {
+			double n = nterm[i], mean = q2[i][a] / n;
+			double sd = sqrt(fmax(q4[i][a] - n * mean * mean, 0.0) / (n - 1));
+			double tol = 4.0 * sd / sqrt(n) + 0.15;
+			print_message("%s sphere: (the tracker's term in %s / expected %.3f mm)^2 %.3f (sd %.3f, tolerance %.3f); "
+			              "profile beams differ in %d of %d runs\n",
+			              i ? "near-ground" : "free", ax[a], expect[i][a] * 1e3, mean, sd, tol, differ, runs);
+			if (fabs(mean - 1.0) > tol)
+				fail_msg("%s sphere: (the tracker's term in %s / expected)^2 %.3f, tolerance %.3f",
+				         i ? "near-ground" : "free", ax[a], mean, tol);
+		}
+	}
+}
+
 /* A changed criterion moves the tracker's decision and the prediction
  * together: each change below moves the prediction by more than the
  * tolerance, and the tracker follows. */
@@ -365,6 +518,7 @@ int main(void)
 		cmocka_unit_test(test_defaults_are_the_model),
 		cmocka_unit_test(test_tracker_as_predicted),
 		cmocka_unit_test(test_footprint_as_predicted),
+		cmocka_unit_test(test_silhouettes_as_tracked),
 		cmocka_unit_test(test_criterion_moves_both),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
