@@ -3,7 +3,8 @@
  * main.c — lms511-sim: a simulated SICK LMS511 for tests and the demo.
  * Three modes: a CoLa-B TCP device (default), --capture (the byte stream
  * a subscriber would receive, to a file) and --survey / --truth (what the
- * total station measures, and the true extrinsics).
+ * total station measures, as coordinates or with --survey-raw as raw
+ * readings, and the true extrinsics).
  */
 #include <errno.h>
 #include <getopt.h>
@@ -18,6 +19,7 @@
 #include "sim_scene.h"
 #include "sim_server.h"
 #include "sim_survey.h"
+#include "sim_survey_raw.h"
 
 #ifndef LMSCAL_VERSION
 #define LMSCAL_VERSION "0.0.0"
@@ -33,6 +35,7 @@ static void usage(FILE *f)
 	        "                  [--duration S] [--speed K] [--seed N]\n"
 	        "       lms511-sim --scene FILE --capture OUT.bin --scans N [--faults SPEC] [--seed N]\n"
 	        "       lms511-sim --scene FILE --survey OUT.csv [--seed N] [--truth]\n"
+	        "       lms511-sim --scene FILE --survey OUT.gsi --survey-raw [--seed N] [--truth]\n"
 	        "       lms511-sim --scene FILE --truth\n"
 	        "\n"
 	        "A simulated SICK LMS511 speaking CoLa-B over TCP (default 127.0.0.1:%u).\n"
@@ -45,6 +48,8 @@ static void usage(FILE *f)
 	        "  --capture OUT    write the device->host bytes of N subscribed scans to OUT\n"
 	        "  --scans N        number of scans for --capture\n"
 	        "  --survey OUT     write the total station's points as CSV id,x,y,z (TS frame)\n"
+	        "  --survey-raw     --survey writes raw readings instead: GSI-16, free set-ups,\n"
+	        "                   Hz, V, SD per target and face (the scene's total_station keys)\n"
 	        "  --truth          print the true extrinsics (scanner->vehicle) as JSON on stdout\n"
 	        "  --faults SPEC    inject faults, see below\n"
 	        "Scene time 0 is the first scan streamed to a subscriber; it then runs on,\n"
@@ -135,6 +140,29 @@ static int run_capture(const char *path, unsigned long long scans, uint64_t seed
 	return 0;
 }
 
+/* The raw survey is large (every reading of up to 8 set-ups): static. */
+static struct sim_raw_survey raw_survey;
+
+static int run_survey_raw(const char *path, uint64_t seed)
+{
+	char err[512];
+	if (sim_survey_raw(&scene, seed, &raw_survey, err, sizeof err) < 0) {
+		fprintf(stderr, "lms511-sim: %s\n", err);
+		return EXIT_USAGE;
+	}
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "lms511-sim: %s: %s\n", path, strerror(errno));
+		return EXIT_RUNTIME;
+	}
+	int bad = sim_survey_raw_write_gsi(f, &raw_survey);
+	if (fclose(f) != 0 || bad) {
+		fprintf(stderr, "lms511-sim: %s: write failed\n", path);
+		return EXIT_RUNTIME;
+	}
+	return 0;
+}
+
 static int run_survey(const char *path, uint64_t seed)
 {
 	static struct sim_survey_point pts[SIM_SURVEY_MAX];
@@ -160,7 +188,7 @@ static int run_survey(const char *path, uint64_t seed)
 int main(int argc, char **argv)
 {
 	enum { O_SCENE = 256, O_BIND, O_PORT, O_FAULTS, O_DURATION, O_SPEED, O_SEED, O_CAPTURE,
-	       O_SCANS, O_SURVEY, O_TRUTH, O_HELP, O_VERSION };
+	       O_SCANS, O_SURVEY, O_SURVEY_RAW, O_TRUTH, O_HELP, O_VERSION };
 	static const struct option opts[] = {
 		{ "scene", required_argument, NULL, O_SCENE },
 		{ "bind", required_argument, NULL, O_BIND },
@@ -172,6 +200,7 @@ int main(int argc, char **argv)
 		{ "capture", required_argument, NULL, O_CAPTURE },
 		{ "scans", required_argument, NULL, O_SCANS },
 		{ "survey", required_argument, NULL, O_SURVEY },
+		{ "survey-raw", no_argument, NULL, O_SURVEY_RAW },
 		{ "truth", no_argument, NULL, O_TRUTH },
 		{ "help", no_argument, NULL, O_HELP },
 		{ "version", no_argument, NULL, O_VERSION },
@@ -181,7 +210,7 @@ int main(int argc, char **argv)
 	struct sim_server_opts so = { .bind_addr = "127.0.0.1", .port = lms5xx.port_cola_b, .duration_s = 0.0,
 	                              .speed = 1.0, .seed = 1 };
 	unsigned long long scans = 0, u;
-	int have_scans = 0, truth = 0, c;
+	int have_scans = 0, truth = 0, survey_raw = 0, c;
 	char err[512];
 
 	while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -214,6 +243,7 @@ int main(int argc, char **argv)
 			have_scans = 1;
 			break;
 		case O_SURVEY: survey = optarg; break;
+		case O_SURVEY_RAW: survey_raw = 1; break;
 		case O_TRUTH: truth = 1; break;
 		case O_HELP: usage(stdout); return 0;
 		case O_VERSION: printf("lms511-sim %s\n", LMSCAL_VERSION); return 0;
@@ -234,6 +264,10 @@ int main(int argc, char **argv)
 	}
 	if (capture && !have_scans) {
 		fprintf(stderr, "lms511-sim: --capture needs --scans N\n");
+		return EXIT_USAGE;
+	}
+	if (survey_raw && !survey) {
+		fprintf(stderr, "lms511-sim: --survey-raw needs --survey OUT\n");
 		return EXIT_USAGE;
 	}
 	if (have_scans && !capture) {
@@ -260,7 +294,8 @@ int main(int argc, char **argv)
 		return run_capture(capture, scans, so.seed, &so.faults);
 	}
 	if (survey || truth) {
-		int rc = survey ? run_survey(survey, so.seed) : 0;
+		int rc = !survey ? 0 : survey_raw ? run_survey_raw(survey, so.seed)
+		                                  : run_survey(survey, so.seed);
 		if (rc == 0 && truth && sim_truth_write_json(stdout, &scene) < 0)
 			rc = EXIT_RUNTIME;
 		return rc;

@@ -75,7 +75,21 @@
  *     antenna_height_m: 0.317
  *   total_station:                  # optional; needed for --survey
  *     vehicle_to_ts: [x, y, z, alpha, beta, gamma]   # required, p_ts = t + R p_vehicle
- *     sigma_m: 0.0                  # survey noise per coordinate, 1 sigma
+ *     sigma_m: 0.0                  # survey noise per coordinate, 1 sigma (CSV)
+ *                                   # --survey-raw (GSI-16 readings, sim_survey_raw.c):
+ *     setups: [[x, y, z], ...]      # set-up marks, TS frame, up to 8; default two,
+ *                                   # 6 m either side (vehicle -y, +y) of the centroid
+ *                                   # of the roof and the scanner, the instrument at
+ *                                   # the scanner's height
+ *     instrument_height_m: 1.6      # instrument centre above the mark
+ *     faces: 2                      # 1: face I only; 2: face I and face II
+ *     rounds: 1                     # readings per face, set-up and target (1..10)
+ *     sigma_hz_arcsec: 1            # one reading's noise, 1 sigma
+ *     sigma_v_arcsec: 1
+ *     sigma_d_mm: 1                 # distance sigma = sigma_d_mm + sigma_d_ppm * D
+ *     sigma_d_ppm: 1.5
+ *     centring_mm: 0                # a target's centring, per axis, one offset per
+ *                                   # set-up and target (shared by its faces, rounds)
  *   feature:                        # optional
  *     id: "201"                     # TS point id of the housing feature point
  *     point_scanner_m: [0, -0.063, 0]
@@ -615,22 +629,71 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 	return 0;
 }
 
+enum { TS_POSE, TS_SIGMA, TS_SETUPS, TS_HI, TS_FACES, TS_ROUNDS, TS_SHZ, TS_SV, TS_SD, TS_PPM,
+       TS_CENTRING };
 static const struct yw_key ts_keys[] = {
-	K("vehicle_to_ts"), K("sigma_m"), { NULL, 0, NULL }
+	K("vehicle_to_ts"), K("sigma_m"), K("setups"), K("instrument_height_m"), K("faces"),
+	K("rounds"), K("sigma_hz_arcsec"), K("sigma_v_arcsec"), K("sigma_d_mm"), K("sigma_d_ppm"),
+	K("centring_mm"), { NULL, 0, NULL }
 };
+
+static int read_setup(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
+{
+	return get_vec(c, n, "total_station.setups[]", s->setup_mark_ts_m[i], 3);
+}
+
+/* The raw survey's keys: the instrument model's bounds are wider than any
+ * total station in use (0.5" to 20", 0.3 to 10 mm). */
+static int read_ts_raw(struct ctx *c, const yaml_node_t **v, struct sim_scene *s)
+{
+	if (v[TS_SETUPS]) {
+		if (for_each_item(c, v[TS_SETUPS], "total_station.setups", SIM_TS_MAX_SETUPS,
+		                  &s->n_setups, read_setup, s) < 0)
+			return -1;
+		if (s->n_setups == 0) {
+			fail_at(c, v[TS_SETUPS], "total_station.setups: at least one set-up");
+			return -1;
+		}
+	}
+	unsigned long u;
+	if (v[TS_FACES]) {
+		if (get_uint(c, v[TS_FACES], "total_station.faces", 1, 2, &u) < 0)
+			return -1;
+		s->faces = (int)u;
+	}
+	if (v[TS_ROUNDS]) {
+		if (get_uint(c, v[TS_ROUNDS], "total_station.rounds", 1, 10, &u) < 0)
+			return -1;
+		s->rounds = (int)u;
+	}
+	const struct { int row; const char *key; double lo, hi; double *dst; } r[] = {
+		{ TS_HI, "total_station.instrument_height_m", 0.0, 3.0, &s->instrument_height_m },
+		{ TS_SHZ, "total_station.sigma_hz_arcsec", 0.0, 60.0, &s->sigma_hz_arcsec },
+		{ TS_SV, "total_station.sigma_v_arcsec", 0.0, 60.0, &s->sigma_v_arcsec },
+		{ TS_SD, "total_station.sigma_d_mm", 0.0, 50.0, &s->sigma_d_mm },
+		{ TS_PPM, "total_station.sigma_d_ppm", 0.0, 100.0, &s->sigma_d_ppm },
+		{ TS_CENTRING, "total_station.centring_mm", 0.0, 50.0, &s->centring_mm },
+	};
+	for (size_t k = 0; k < sizeof r / sizeof r[0]; k++)
+		if (v[r[k].row] && get_ranged(c, v[r[k].row], r[k].key, r[k].lo, r[k].hi, r[k].dst) < 0)
+			return -1;
+	return 0;
+}
 
 static int read_ts(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 {
 	const yaml_node_t *v[MAP_MAX_KEYS];
 	if (read_map(c, n, "total_station", ts_keys, v) < 0)
 		return -1;
-	if (need(c, n, v[0], "total_station", "vehicle_to_ts") < 0 ||
-	    get_vec(c, v[0], "total_station.vehicle_to_ts", s->vehicle_to_ts, 6) < 0)
+	if (need(c, n, v[TS_POSE], "total_station", "vehicle_to_ts") < 0 ||
+	    get_vec(c, v[TS_POSE], "total_station.vehicle_to_ts", s->vehicle_to_ts, 6) < 0)
 		return -1;
-	if (v[1]) {
-		if (get_ranged(c, v[1], "total_station.sigma_m", 0.0, 1.0, &s->ts_sigma_m) < 0)
+	if (v[TS_SIGMA]) {
+		if (get_ranged(c, v[TS_SIGMA], "total_station.sigma_m", 0.0, 1.0, &s->ts_sigma_m) < 0)
 			return -1;
 	}
+	if (read_ts_raw(c, v, s) < 0)
+		return -1;
 	s->has_total_station = 1;
 	return 0;
 }
@@ -674,6 +737,15 @@ static void set_defaults(struct sim_scene *s)
 	sc->device_number = 1;
 	sc->tx_delay_us = 40500;
 	s->antenna_height_m = 0.317;
+	/* The raw survey's defaults: a 1" instrument with 1 mm + 1.5 ppm, as
+	 * on the data sheets of the total stations used for such work. */
+	s->instrument_height_m = 1.6;
+	s->faces = 2;
+	s->rounds = 1;
+	s->sigma_hz_arcsec = 1.0;
+	s->sigma_v_arcsec = 1.0;
+	s->sigma_d_mm = 1.0;
+	s->sigma_d_ppm = 1.5;
 	snprintf(s->feature_id, sizeof s->feature_id, "201");
 	s->feature_scanner_m[1] = -0.063;
 }

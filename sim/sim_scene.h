@@ -21,6 +21,7 @@
 #define SIM_SCENE_MAX_WALKERS 8
 #define SIM_SCENE_NAME_MAX    31   /* names and point ids, without NUL */
 #define SIM_ROOF_POINTS       6    /* C1..C6 (docs/method.md §6) */
+#define SIM_TS_MAX_SETUPS     8    /* set-ups of a raw survey */
 
 enum sim_rssi { SIM_RSSI_NONE = 0, SIM_RSSI_8 = 8, SIM_RSSI_16 = 16 };
 
@@ -109,6 +110,16 @@ struct sim_scene {
 	double vehicle_to_ts[6];            /* p_ts = t + R p_vehicle */
 	struct sim_pose ts_T_vehicle;
 	double ts_sigma_m;
+	/* The raw survey (--survey-raw, sim_survey_raw.h): set-up marks in
+	 * the TS frame (none given: the default two), the instrument model. */
+	unsigned n_setups;
+	double setup_mark_ts_m[SIM_TS_MAX_SETUPS][3];
+	double instrument_height_m;         /* instrument centre above each mark */
+	int    faces;                       /* 1: face I; 2: face I and face II */
+	int    rounds;                      /* readings per face, set-up and target */
+	double sigma_hz_arcsec, sigma_v_arcsec;
+	double sigma_d_mm, sigma_d_ppm;     /* distance: a mm + b ppm */
+	double centring_mm;                 /* a target's offset, per set-up, per axis */
 
 	char   feature_id[SIM_SCENE_NAME_MAX + 1];
 	double feature_scanner_m[3];

@@ -26,6 +26,9 @@ struct sim_survey_point {
  * when the scene lacks roof or total_station. */
 int sim_survey_points(const struct sim_scene *sc, uint64_t seed, struct sim_survey_point *pts,
                       char *err, size_t err_cap);
+/* The same points without noise (the raw survey's targets). */
+int sim_survey_true_points(const struct sim_scene *sc, struct sim_survey_point *pts, char *err,
+                           size_t err_cap);
 /* Writes "id,x,y,z" CSV (header first).  0 / -1 on a write error. */
 int sim_survey_write_csv(FILE *f, const struct sim_survey_point *pts, int n);
 /* Writes the scanner->vehicle pose as {"x":..,"y":..,"z":..,"alpha":..,

@@ -3,7 +3,12 @@
  * test_sim_survey.c — the simulated total-station survey and the truth
  * JSON: noiseless points equal the transformed truth (computed here with
  * an independent writing of docs/method.md §3) to 1e-9 m, through the CSV too;
- * noise has the scene's sigma; a scene without roof is refused.
+ * noise has the scene's sigma; a scene without roof is refused.  The raw
+ * survey (sim_survey_raw.h): noiseless face I / face II pairs reduced here
+ * (docs/method.md §5.1's equations, turned around) give the truth to
+ * 1e-9 m, and to 1e-5 m through the GSI-16 text; face II reads Hz + 180°
+ * and 360° − V; the noise of each kind of reading has its sigma; the
+ * centring is one offset per set-up and target; bad set-ups are refused.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -17,6 +22,8 @@
 
 #include "sim_scene.h"
 #include "sim_survey.h"
+#include "sim_survey_raw.h"
+#include "sample.h"
 
 static struct sim_scene sc;
 static struct sim_survey_point pts[SIM_SURVEY_MAX];
@@ -198,6 +205,303 @@ static void test_truth_json(void **state)
 	free(buf);
 }
 
+
+/* ---- the raw survey -------------------------------------------------- */
+
+static struct sim_raw_survey raw, raw2;
+
+/* The demo scene with an exact instrument. */
+static void load_exact_instrument(void)
+{
+	load("etc/demo/scene.yaml");
+	sc.sigma_hz_arcsec = sc.sigma_v_arcsec = 0;
+	sc.sigma_d_mm = sc.sigma_d_ppm = 0;
+	sc.centring_mm = 0;
+}
+
+static double wrap_pi(double a)
+{
+	return atan2(sin(a), cos(a));
+}
+
+/* The target a face I / face II pair of one set-up sees, from the faces'
+ * mean (face II turned back: Hz − 180°, 360° − V), the set-up's mark and
+ * height and its orientation: x = I + SD (sin V cos A, sin V sin A, cos V). */
+static void reduce_pair(const struct sim_raw_setup *su, double hz1, double v1, double sd1,
+                        double hz2, double v2, double sd2, double out[3])
+{
+	double hz = hz1 + 0.5 * wrap_pi(hz2 - M_PI - hz1);
+	double v = 0.5 * (v1 + (2 * M_PI - v2)), sd = 0.5 * (sd1 + sd2);
+	double a = hz + su->omega_rad;
+	out[0] = su->mark_ts_m[0] + sd * sin(v) * cos(a);
+	out[1] = su->mark_ts_m[1] + sd * sin(v) * sin(a);
+	out[2] = su->mark_ts_m[2] + su->hi_m + sd * cos(v);
+}
+
+/* The face II reading of the same set-up and point as face I reading i. */
+static const struct sim_raw_reading *face2_of(const struct sim_raw_survey *s, int i)
+{
+	const struct sim_raw_reading *r = &s->readings[i];
+	for (int j = 0; j < s->n_readings; j++) {
+		const struct sim_raw_reading *q = &s->readings[j];
+		if (q->face == 2 && q->setup == r->setup && q->point == r->point)
+			return q;
+	}
+	fail_msg("no face II reading of point %d from set-up %d", r->point, r->setup);
+	return NULL;
+}
+
+static void test_raw_noiseless_reduces_to_truth(void **state)
+{
+	(void)state;
+	load_exact_instrument();
+	assert_int_equal(sim_survey_raw(&sc, 5, &raw, err, sizeof err), 0);
+	/* The default: two set-ups, the roof, 201 and three spheres, both faces. */
+	assert_int_equal(raw.n_setups, 2);
+	assert_int_equal(raw.n_points, 10);
+	assert_int_equal(raw.n_readings, 2 * 10 * 2);
+	assert_string_equal(raw.setups[0].id, "TS1");
+	assert_string_equal(raw.setups[1].id, "TS2");
+	/* The free set-ups' orientations are random, not zero, and differ. */
+	assert_true(fabs(wrap_pi(raw.setups[0].omega_rad - raw.setups[1].omega_rad)) > 1e-3);
+	int pairs = 0;
+	for (int i = 0; i < raw.n_readings; i++) {
+		const struct sim_raw_reading *r = &raw.readings[i];
+		if (r->face != 1)
+			continue;
+		const struct sim_raw_reading *q = face2_of(&raw, i);
+		/* Face II: the telescope turned over, Hz + 180°, V = 360° − V. */
+		assert_true(fabs(wrap_pi(q->hz_rad - r->hz_rad - M_PI)) < 1e-12);
+		assert_true(fabs(q->v_rad - (2 * M_PI - r->v_rad)) < 1e-12);
+		assert_true(fabs(q->sd_m - r->sd_m) < 1e-12);
+		assert_true(r->hz_rad >= 0 && r->hz_rad < 2 * M_PI && q->hz_rad >= 0 && q->hz_rad < 2 * M_PI);
+		assert_true(r->v_rad > 0 && r->v_rad < M_PI && q->v_rad > M_PI && q->v_rad < 2 * M_PI);
+		double p[3], want[3];
+		reduce_pair(&raw.setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, q->hz_rad, q->v_rad,
+		            q->sd_m, p);
+		expected(raw.points[r->point].id, want);
+		for (int k = 0; k < 3; k++)
+			assert_true(fabs(p[k] - want[k]) < 1e-9);
+		pairs++;
+	}
+	assert_int_equal(pairs, 20);
+	/* The default set-ups stand on either side of the van, 6 m from the
+	 * centroid of the roof and the scanner, the instrument at the
+	 * scanner's height (as lmscal plan's automatic ones). */
+	double c_v[3] = { 0, 0, 0 }, c[3];
+	for (int k = 0; k < 3; k++) {
+		for (int i = 0; i < SIM_ROOF_POINTS; i++)
+			c_v[k] += sc.roof_m[i][k];
+		c_v[k] = (c_v[k] + sc.scanner.pose[k]) / 7;
+	}
+	for (int s = 0; s < 2; s++) {
+		double i_v[3] = { c_v[0], c_v[1] + (s ? 6.0 : -6.0), sc.scanner.pose[2] };
+		transform(sc.vehicle_to_ts, i_v, c);
+		const struct sim_raw_setup *su = &raw.setups[s];
+		assert_true(fabs(su->hi_m - 1.6) < 1e-12);
+		assert_true(fabs(su->mark_ts_m[0] - c[0]) < 1e-9 && fabs(su->mark_ts_m[1] - c[1]) < 1e-9);
+		assert_true(fabs(su->mark_ts_m[2] + su->hi_m - c[2]) < 1e-9);
+	}
+}
+
+/* Reads the data field of a GSI-16 word "WI info sign data" (docs/
+ * survey-formats.md: 2-digit WI, 4 info characters whose last is the unit
+ * code, sign, 16 data characters). */
+static void gsi_word(const char *w, int *wi, char *unit, char data[17])
+{
+	assert_int_equal((int)strlen(w), 23);
+	assert_true(w[6] == '+');
+	char head[3] = { w[0], w[1], '\0' };
+	*wi = atoi(head);
+	*unit = w[5];
+	memcpy(data, w + 7, 16);
+	data[16] = '\0';
+}
+
+static void test_raw_gsi_text(void **state)
+{
+	(void)state;
+	load_exact_instrument();
+	sc.instrument_height_m = 1.5234;   /* written, and read, to the mm */
+	assert_int_equal(sim_survey_raw(&sc, 9, &raw, err, sizeof err), 0);
+	assert_true(fabs(raw.setups[0].hi_m - 1.523) < 1e-12);
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	assert_non_null(f);
+	assert_int_equal(sim_survey_raw_write_gsi(f, &raw), 0);
+	fclose(f);
+	const double gon = M_PI / 200;
+	int setup = -1, blocks = 0, n = 0;
+	char *save = NULL;
+	for (char *line = strtok_r(buf, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+		assert_true(line[0] == '*');    /* GSI-16 */
+		char *ws = NULL, *w = strtok_r(line + 1, " ", &ws);
+		int wi;
+		char unit, data[17];
+		gsi_word(w, &wi, &unit, data);
+		blocks++;
+		if (wi == 41) {
+			/* a free set-up on mark TS<k>, instrument height in mm */
+			setup++;
+			gsi_word(strtok_r(NULL, " ", &ws), &wi, &unit, data);
+			assert_int_equal(wi, 42);
+			char id[16];
+			snprintf(id, sizeof id, "TS%d", setup + 1);
+			assert_int_equal(strlen(data), 16);
+			assert_string_equal(data + 16 - strlen(id), id);
+			gsi_word(strtok_r(NULL, " ", &ws), &wi, &unit, data);
+			assert_int_equal(wi, 43);
+			assert_int_equal(unit, '.');
+			assert_int_equal(atol(data), 1523);
+			assert_null(strtok_r(NULL, " ", &ws));
+			continue;
+		}
+		assert_int_equal(wi, 11);
+		const struct sim_raw_reading *r = &raw.readings[n++];
+		assert_int_equal(r->setup, setup);
+		const char *id = raw.points[r->point].id;
+		assert_string_equal(data + 16 - strlen(id), id);
+		for (size_t k = 0; k < 16 - strlen(id); k++)
+			assert_int_equal(data[k], '0');
+		double hz = 0, v = 0, sd = 0, hr = -1;
+		for (int k = 0; k < 4; k++) {
+			gsi_word(strtok_r(NULL, " ", &ws), &wi, &unit, data);
+			double x = (double)atoll(data);
+			switch (wi) {
+			case 21: assert_int_equal(unit, '2'); hz = x * 1e-5 * gon; break;
+			case 22: assert_int_equal(unit, '2'); v = x * 1e-5 * gon; break;
+			case 31: assert_int_equal(unit, '8'); sd = x * 1e-5; break;
+			case 87: assert_int_equal(unit, '8'); hr = x * 1e-5; break;
+			default: fail_msg("unexpected WI %d", wi);
+			}
+		}
+		assert_null(strtok_r(NULL, " ", &ws));
+		/* The file's resolution: 1e-5 gon (0.16 µrad), 1e-5 m. */
+		assert_true(fabs(wrap_pi(hz - r->hz_rad)) <= 0.5e-5 * gon + 1e-15);
+		assert_true(fabs(v - r->v_rad) <= 0.5e-5 * gon + 1e-15);
+		assert_true(fabs(sd - r->sd_m) <= 0.5e-5 + 1e-15);
+		assert_true(hr == 0);
+	}
+	assert_int_equal(n, raw.n_readings);
+	assert_int_equal(blocks, raw.n_readings + raw.n_setups);
+	free(buf);
+}
+
+/* The noise of each kind of reading against the same seed's exact ones:
+ * the orientations and the centring do not depend on the sigmas, so the
+ * differences are the noise alone.  RMS of e/sigma within 4/sqrt(2m). */
+static void test_raw_noise_sigma(void **state)
+{
+	(void)state;
+	load("etc/demo/scene.yaml");
+	sc.centring_mm = 0;
+	const double as = M_PI / (180 * 3600.0);
+	double sum2[3] = { 0, 0, 0 };
+	int m = 0, seeds = TEST_SEEDS(100);
+	for (int seed = 1; seed <= seeds; seed++) {
+		struct sim_scene keep = sc;
+		sc.sigma_hz_arcsec = sc.sigma_v_arcsec = sc.sigma_d_mm = sc.sigma_d_ppm = 0;
+		assert_int_equal(sim_survey_raw(&sc, (uint64_t)seed, &raw2, err, sizeof err), 0);
+		sc = keep;
+		assert_int_equal(sim_survey_raw(&sc, (uint64_t)seed, &raw, err, sizeof err), 0);
+		for (int i = 0; i < raw.n_readings; i++) {
+			const struct sim_raw_reading *r = &raw.readings[i], *q = &raw2.readings[i];
+			double sd_sigma = (1.0 + 1.5e-3 * q->sd_m) * 1e-3;   /* 1 mm + 1.5 ppm */
+			double e[3] = { wrap_pi(r->hz_rad - q->hz_rad) / as, (r->v_rad - q->v_rad) / as,
+			                (r->sd_m - q->sd_m) / sd_sigma };
+			for (int k = 0; k < 3; k++)
+				sum2[k] += e[k] * e[k];
+			m++;
+		}
+	}
+	for (int k = 0; k < 3; k++)
+		assert_true(fabs(sqrt(sum2[k] / m) - 1) < 4 / sqrt(2.0 * m));
+	/* reproducible by seed, and another seed gives other readings */
+	assert_int_equal(sim_survey_raw(&sc, 17, &raw, err, sizeof err), 0);
+	assert_int_equal(sim_survey_raw(&sc, 17, &raw2, err, sizeof err), 0);
+	assert_memory_equal(&raw, &raw2, sizeof raw);
+	assert_int_equal(sim_survey_raw(&sc, 18, &raw2, err, sizeof err), 0);
+	assert_true(raw.readings[0].hz_rad != raw2.readings[0].hz_rad);
+}
+
+/* Centring alone: both faces of one set-up see the target at the same
+ * wrong place (one offset for the set-up), by centring_mm per axis. */
+static void test_raw_centring(void **state)
+{
+	(void)state;
+	load_exact_instrument();
+	sc.centring_mm = 0.5;
+	double sum2 = 0;
+	int m = 0, seeds = TEST_SEEDS(60);
+	for (int seed = 1; seed <= seeds; seed++) {
+		assert_int_equal(sim_survey_raw(&sc, (uint64_t)seed, &raw, err, sizeof err), 0);
+		for (int i = 0; i < raw.n_readings; i++) {
+			const struct sim_raw_reading *r = &raw.readings[i];
+			if (r->face != 1)
+				continue;
+			const struct sim_raw_reading *q = face2_of(&raw, i);
+			assert_true(fabs(wrap_pi(q->hz_rad - r->hz_rad - M_PI)) < 1e-12);
+			assert_true(fabs(q->v_rad - (2 * M_PI - r->v_rad)) < 1e-12);
+			double p[3], want[3];
+			reduce_pair(&raw.setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, q->hz_rad,
+			            q->v_rad, q->sd_m, p);
+			expected(raw.points[r->point].id, want);
+			for (int k = 0; k < 3; k++) {
+				sum2 += (p[k] - want[k]) * (p[k] - want[k]);
+				m++;
+			}
+		}
+	}
+	assert_true(fabs(sqrt(sum2 / m) / 0.0005 - 1) < 4 / sqrt(2.0 * m));
+}
+
+static void test_raw_scene_keys(void **state)
+{
+	(void)state;
+	const char *base =
+	        "scanner:\n  pose: [2.4884, 0, -0.6819, 358.4226, 0.5101, 268.7934]\n"
+	        "roof:\n  C1: [0.95, -0.5, 0]\n  C2: [-0.03, -0.49, 0]\n  C3: [0, 0, 0.317]\n"
+	        "  C4: [-0.015, 0.48, 0]\n  C5: [0.97, 0.47, 0]\n  C6: [2.235, 0, -0.26]\n"
+	        "total_station:\n  vehicle_to_ts: [1.7, 1.4, 0, 0, 0, 0]\n";
+	char text[2048];
+	/* Three set-ups given, one face, two rounds: 3 * 7 * 2 readings. */
+	snprintf(text, sizeof text, "%s  setups: [[8, 1, -2], [-4, 1.5, -2], [2, 8, -2.1]]\n"
+	         "  faces: 1\n  rounds: 2\n  instrument_height_m: 1.45\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), 0);
+	assert_int_equal(sim_survey_raw(&sc, 1, &raw, err, sizeof err), 0);
+	assert_int_equal(raw.n_setups, 3);
+	assert_int_equal(raw.n_readings, 3 * 7 * 2);
+	assert_true(raw.setups[2].mark_ts_m[2] == -2.1);
+	for (int i = 0; i < raw.n_readings; i++)
+		assert_int_equal(raw.readings[i].face, 1);
+	/* the errors name the place */
+	snprintf(text, sizeof text, "%s  setups: [[8, 1]]\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), -1);
+	assert_non_null(strstr(err, "t.yaml:12:12: total_station.setups[]: expected 3 numbers, found 2"));
+	snprintf(text, sizeof text, "%s  faces: 3\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), -1);
+	assert_non_null(strstr(err, "t.yaml:12:10:"));
+	assert_non_null(strstr(err, "faces"));
+	snprintf(text, sizeof text, "%s  setups: []\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), -1);
+	assert_non_null(strstr(err, "at least one set-up"));
+	/* a set-up standing on a target cannot read it */
+	snprintf(text, sizeof text, "%s  setups: [[1.7, 1.4, -1.283]]\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), 0);
+	assert_int_equal(sim_survey_raw(&sc, 1, &raw, err, sizeof err), -1);
+	assert_non_null(strstr(err, "cannot be read"));
+	/* an id GSI-16 would read back as another */
+	snprintf(text, sizeof text, "%sspheres:\n  - id: \"0042\"\n    centre_m: [2.4, 1.5, -1.5]\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), 0);
+	assert_int_equal(sim_survey_raw(&sc, 1, &raw, err, sizeof err), -1);
+	assert_non_null(strstr(err, "'0042' cannot be written in GSI-16"));
+	snprintf(text, sizeof text, "%sspheres:\n  - id: TS2\n    centre_m: [2.4, 1.5, -1.5]\n", base);
+	assert_int_equal(sim_scene_parse("t.yaml", text, strlen(text), &sc, err, sizeof err), 0);
+	assert_int_equal(sim_survey_raw(&sc, 1, &raw, err, sizeof err), -1);
+	assert_non_null(strstr(err, "'TS2' is also the id of set-up 2"));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -206,6 +510,11 @@ int main(void)
 		cmocka_unit_test(test_noise_sigma),
 		cmocka_unit_test(test_needs_roof),
 		cmocka_unit_test(test_truth_json),
+		cmocka_unit_test(test_raw_noiseless_reduces_to_truth),
+		cmocka_unit_test(test_raw_gsi_text),
+		cmocka_unit_test(test_raw_noise_sigma),
+		cmocka_unit_test(test_raw_centring),
+		cmocka_unit_test(test_raw_scene_keys),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
