@@ -9,7 +9,8 @@ survey noise:
     lms511-sim --capture   (the scene as the device would stream it, all the
                             spheres in view for the dwell, at ray-casting speed)
     lmscald --replay       (session parser, detector, tracker, results log)
-    lms511-sim --survey    (the total station's coordinates at ts_sigma_m)
+    lms511-sim --survey    (the total station's coordinates at ts_sigma_m, or
+                            with --raw-survey its raw readings as GSI-16)
     lmscal solve           (the extrinsics)
 
 and compares the spread of the solved extrinsics with the sigmas `lmscal
@@ -31,7 +32,7 @@ usage: plan-chains.py [--builddir DIR] [--lmscal PATH] [--runs N] [--jobs J]
                       [--grounds Z,Z] [--only SCENE:GEOMETRY,...] [--seed N]
                       [--dwell S] [--ts-sigma-mm MM] [--feature-sigma-mm MM]
                       [--jitter-mm MM] [--level P] [--noiseless 0|1]
-                      [--check FAMILY_P] [--workdir DIR]
+                      [--check FAMILY_P] [--workdir DIR] [--raw-survey SETUPS,FACES]
 
 Scenes are named by their road height, g-1.74 and g-2.34 by default
 (--grounds).  Runs are independent: run i of the geometry with index g has
@@ -50,6 +51,13 @@ scanner's x and z from its planned place; the beam footprint's error of a
 fix depends on where the beams fall on the sphere, fixed for one placement
 and random from one to the next: with J about a beam spacing (6 mm at 2 m)
 it enters the spread as it enters the fix sigmas.
+
+--raw-survey N,F: the survey as a surveyor takes it, raw readings from N
+free set-ups in F faces (lms511-sim --survey-raw, GSI-16): the plan is
+given --setups N --faces F (its automatic set-ups at the scene's ground,
+the vehicle file's instrument block), the scenes the same set-ups, faces,
+rounds and instrument, and the solve adjusts the readings as one network.
+The noiseless chain has an exact instrument too.
 
 --check P: exit 1 unless every parameter's pooled ratio is inside its
 interval at 1-(1-P)/6 and every geometry's ratio inside its interval at
@@ -87,6 +95,8 @@ DWELL = 12       # scene seconds the spheres stand in view
 TS_SIGMA_M = None   # --ts-sigma-mm: the total station's noise instead of the demo's
 FEATURE_SIGMA_M = None   # --feature-sigma-mm: the vehicle file's feature_sigma_m instead
 JITTER_M = 0.0   # --jitter-mm: each run's spheres moved by up to this in the scan plane
+RAW = None       # --raw-survey: (set-ups, faces) of a raw survey instead of coordinates
+INSTRUMENT_KEYS = ("sigma_hz_arcsec", "sigma_v_arcsec", "sigma_d_mm", "sigma_d_ppm", "centring_mm")
 
 
 # ---- chi distribution -----------------------------------------------------
@@ -155,6 +165,8 @@ def die(msg):
 
 
 def plan(work, name, args):
+    if RAW:
+        args = args + ["--setups", str(RAW[0]), "--faces", str(RAW[1])]
     r = run([PROG["lmscal"], "plan", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--pose", POSE,
              "--seconds", str(DWELL), "--json"] + args)
     if r.returncode != 0:
@@ -165,7 +177,37 @@ def plan(work, name, args):
     return j
 
 
-def scene_text(base, ground_z, spheres):
+def pose_apply(six, p):
+    """t + R3(gamma) R2(beta) R1(alpha) p with the matrices of docs/method.md
+    3 (R1(alpha) has +sin in its second row), as sim/sim_geom.c builds them."""
+    a, b, g = (math.radians(v) for v in six[3:])
+    x, y, z = p
+    y, z = math.cos(a) * y + math.sin(a) * z, -math.sin(a) * y + math.cos(a) * z
+    x, z = math.cos(b) * x - math.sin(b) * z, math.sin(b) * x + math.cos(b) * z
+    x, y = math.cos(g) * x + math.sin(g) * y, -math.sin(g) * x + math.cos(g) * y
+    return [six[0] + x, six[1] + y, six[2] + z]
+
+
+def raw_survey_keys(text, procedure):
+    """The scene's total_station keys of the plan's raw survey: its set-ups
+    (instrument centres, vehicle frame) as marks in the TS frame 1.6 m
+    below the instrument, its faces, rounds and instrument."""
+    m = re.search(r"\n  vehicle_to_ts: \[([^\]]*)\]", text)
+    if not m:
+        die(f"{SCENE}: no total_station vehicle_to_ts")
+    six = [float(v) for v in m.group(1).split(",")]
+    hi = 1.6
+    marks = []
+    for su in procedure["setups"]:
+        i = pose_apply(six, (su["x"], su["y"], su["z"]))
+        marks.append(f"[{i[0]:.6f}, {i[1]:.6f}, {i[2] - hi:.6f}]")
+    inst = procedure["instrument"]
+    return (f"  setups: [{', '.join(marks)}]\n  instrument_height_m: {hi}\n"
+            f"  faces: {procedure['faces']}\n  rounds: {procedure['rounds']}\n" +
+            "".join(f"  {k}: {inst[k]:.6g}\n" for k in INSTRUMENT_KEYS))
+
+
+def scene_text(base, ground_z, spheres, procedure=None):
     """The demo scene with the road at ground_z (at the scanner's x, its tilt
     kept), without the sign post (it could stand in front of a planned
     sphere), and with the planned spheres all in view for the dwell."""
@@ -184,6 +226,11 @@ def scene_text(base, ground_z, spheres):
         die(f"{SCENE}: no spheres section to replace")
     if TS_SIGMA_M is not None:
         text = set_ts_sigma(text, TS_SIGMA_M)
+    if RAW:
+        text, n = re.subn(r"\ntotal_station:\n", lambda m: m.group(0) + raw_survey_keys(text, procedure),
+                          text)
+        if n != 1:
+            die(f"{SCENE}: no total_station section")
     return text
 
 
@@ -244,7 +291,7 @@ def setup(work, grounds, only, jobs):
             if s["height_m"] is None or s["height_m"] < RADIUS_M + 0.05:
                 die(f"{key}: sphere {s['id']} {s['height_m']} m above the ground")
         sc = f"{work}/scene-{index}.yaml"
-        text = scene_text(base, gz, j["spheres"])
+        text = scene_text(base, gz, j["spheres"], j.get("procedure"))
         with open(sc, "w") as f:
             f.write(text)
         # The same scene without range and survey noise: what is left of its
@@ -253,6 +300,10 @@ def setup(work, grounds, only, jobs):
         if n1 != 1:
             die(f"{SCENE}: no sigma_r_m to set to 0")
         quiet = set_ts_sigma(quiet, 0)
+        for k in INSTRUMENT_KEYS if RAW else ():
+            quiet, n1 = re.subn(r"(\n  %s:) *[0-9.eE+-]+" % k, r"\1 0", quiet)
+            if n1 != 1:
+                die(f"scene {index}: no {k} to set to 0")
         with open(sc + ".quiet", "w") as f:
             f.write(quiet)
         cases.append({"key": key, "scene": sc, "plan": j, "index": index})
@@ -333,12 +384,13 @@ def chain(work, case, i, seed0, quiet=False):
             return None, f"{len(finals)} final fixes for {nspheres} spheres"
         if not quiet:
             case["fix_scans"].extend(f.get("scans", 0) for f in finals)
-        r = run([PROG["lms511-sim"], "--scene", scene, "--survey", f"{d}/survey.csv",
-                 "--seed", str(seed + 1)])
+        survey = f"{d}/survey.gsi" if RAW else f"{d}/survey.csv"
+        r = run([PROG["lms511-sim"], "--scene", scene, "--survey", survey, "--seed", str(seed + 1)] +
+                (["--survey-raw"] if RAW else []))
         if r.returncode != 0:
             return None, f"survey: {r.stderr.strip()}"
         r = run([PROG["lmscal"], "solve", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--survey",
-                 f"{d}/survey.csv", "--spheres", f"{d}/results.jsonl", "--json"])
+                 survey, "--spheres", f"{d}/results.jsonl", "--json"])
         if r.returncode not in (0, 3):
             return None, f"solve exit {r.returncode}: {r.stderr.strip()[:300]}"
         return json.loads(r.stdout)["extrinsics"], None
@@ -449,13 +501,42 @@ def analyse(cases, truth, level, check):
     return failures
 
 
+def rmse_summary(cases, truth):
+    """Per geometry the root mean square error about the truth (bias and
+    spread) measured and predicted (the plan's sigma, which holds no bias),
+    its worst angle, and how much lower that is than the demo's spheres on
+    the same scene."""
+    print("root mean square error about the truth, measured (the plan's sigma); worst angle")
+    demo = {}
+    for c in cases:
+        rows = c["solves"]
+        if not rows:
+            continue
+        rms = {k: math.sqrt(sum(wrap(k, r[k] - truth[k]) ** 2 for r in rows) / len(rows)) for k in PARAMS}
+        p = c["plan"]["predicted_sigma"]
+        worst = max(("alpha", "beta", "gamma"), key=lambda k: rms[k])
+        pworst = max(p[k] for k in ("alpha", "beta", "gamma"))
+        c["rmse_worst"] = (rms[worst], pworst)
+        cells = "  ".join(f"{k} {unit(k, rms[k])[0]:.4f} ({unit(k, p[k])[0]:.4f})" for k in PARAMS)
+        print(f"  {c['key']}: {cells}  worst {worst} {rms[worst]:.4f} deg (plan {pworst:.4f})")
+        if c["key"].endswith(":demo"):
+            demo[c["key"].split(":")[0]] = c["rmse_worst"]
+    for c in cases:
+        sname = c["key"].split(":")[0]
+        if "rmse_worst" not in c or c["key"].endswith(":demo") or sname not in demo:
+            continue
+        (m, p), (dm, dp) = c["rmse_worst"], demo[sname]
+        print(f"  {c['key']}: worst angle {100 * (1 - m / dm):+.0f} % against the demo's spheres "
+              f"(plan {100 * (1 - p / dp):+.0f} %)")
+
+
 def main(argv):
-    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M, JITTER_M
+    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M, JITTER_M, RAW
     opts = {"--builddir": os.environ.get("BUILDDIR", "build"), "--lmscal": "", "--runs": "20",
             "--jobs": str(os.cpu_count() or 2), "--grounds": "-1.74,-2.34", "--only": "",
             "--seed": "1", "--dwell": "12", "--check": "", "--workdir": "", "--level": "0.95",
             "--noiseless": "1", "--ts-sigma-mm": "",
-            "--feature-sigma-mm": "", "--jitter-mm": "0"}
+            "--feature-sigma-mm": "", "--jitter-mm": "0", "--raw-survey": ""}
     rest = list(argv[1:])
     while rest:
         a = rest.pop(0)
@@ -478,6 +559,10 @@ def main(argv):
         JITTER_M = float(opts["--jitter-mm"]) / 1000.0
         if opts["--feature-sigma-mm"]:
             FEATURE_SIGMA_M = float(opts["--feature-sigma-mm"]) / 1000.0
+        if opts["--raw-survey"]:
+            RAW = tuple(int(v) for v in opts["--raw-survey"].split(","))
+            if len(RAW) != 2 or not 1 <= RAW[0] <= 8 or RAW[1] not in (1, 2):
+                die("--raw-survey SETUPS,FACES: 1 to 8 set-ups, 1 or 2 faces")
     except ValueError as e:
         die(f"bad number: {e}")
     if runs < 3 or jobs < 1 or DWELL < 2 or not 0 < level < 1 or (check and not 0 < check < 1):
@@ -516,14 +601,22 @@ def main(argv):
                     broken.append(f"{c['key']} run {i}: {why}")
                 else:
                     c["solves"].append(ext)
+        if RAW:
+            inst = cases[0]["plan"]["procedure"]["instrument"]
+            ts = (f"raw readings from {RAW[0]} free set-ups in {RAW[1]} face(s), "
+                  f"{inst['sigma_hz_arcsec']:g}\" / {inst['sigma_d_mm']:g} mm + {inst['sigma_d_ppm']:g} ppm, "
+                  f"centring {inst['centring_mm']:g} mm")
+        else:
+            ts = 'as the demo' if TS_SIGMA_M is None else '%g mm' % (TS_SIGMA_M * 1e3)
         print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, total station "
-              f"{'as the demo' if TS_SIGMA_M is None else '%g mm' % (TS_SIGMA_M * 1e3)}, feature "
+              f"{ts}, feature "
               f"sigma {'as the demo' if FEATURE_SIGMA_M is None else '%g mm' % (FEATURE_SIGMA_M * 1e3)}, "
               f"spheres moved by up to {JITTER_M * 1e3:g} mm per run, seeds from "
               f"{seed0}, {jobs} jobs, {time.time() - t0:.1f} s wall")
         for m in broken[:10]:
             print(f"  lost: {m}")
         failures = analyse(cases, truth, level, check)
+        rmse_summary(cases, truth)
         if broken:
             failures.append(f"{len(broken)} chains broke")
         for m in failures:
