@@ -349,6 +349,17 @@ def jittered(text, rng):
     return text
 
 
+def match_by_place(planned, finals):
+    """--match TSID=SPHEREID for every fix, to the planned sphere nearest it
+    in the scanner frame (the spheres stand tens of cm apart, a fix is off by
+    millimetres)."""
+    pairs = []
+    for f in finals:
+        near = min(planned, key=lambda s: math.dist((s["x"], s["y"], s["z"]), (f["x"], f["y"], f["z"])))
+        pairs.append(f"{near['id']}={f['id']}")
+    return ",".join(pairs)
+
+
 def chain(work, case, i, seed0, quiet=False):
     """One calibration (run i; quiet: the scene without noise); returns
     (extrinsics dict, None) or (None, reason)."""
@@ -389,8 +400,16 @@ def chain(work, case, i, seed0, quiet=False):
                 (["--survey-raw"] if RAW else []))
         if r.returncode != 0:
             return None, f"survey: {r.stderr.strip()}"
-        r = run([PROG["lmscal"], "solve", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--survey",
-                 survey, "--spheres", f"{d}/results.jsonl", "--json"])
+        solve = [PROG["lmscal"], "solve", "--vehicle", PROG["vehicle"], "--scanner", "rear", "--survey",
+                 survey, "--spheres", f"{d}/results.jsonl", "--json"]
+        r = run(solve)
+        if r.returncode == 1 and "matching: ambiguous" in r.stderr:
+            # A placement nearly symmetric about the scanner (rec4 under a
+            # raw survey) fits its mirror image within the matcher's
+            # tolerance; in the field the crew knows which sphere stood
+            # where, so each fix is named by the planned sphere nearest it.
+            r = run(solve + ["--match", match_by_place(case["plan"]["spheres"], finals)])
+            case.setdefault("matched", []).append(i)
         if r.returncode not in (0, 3):
             return None, f"solve exit {r.returncode}: {r.stderr.strip()[:300]}"
         return json.loads(r.stdout)["extrinsics"], None
@@ -427,6 +446,9 @@ def analyse(cases, truth, level, check):
               ", ".join(f"{s['id']} {s['range_m']:.2f} m {s['angle_deg']:.0f} deg "
                         f"S {s['s_m'] * 1e3:.0f} mm h {s['height_m']:.2f} m"
                         for s in c["plan"]["spheres"]))
+        if c.get("matched"):
+            print(f"  {len(c['matched'])} runs matched by place: lmscal's matching found the mirror "
+                  f"image fitting too")
         fs = c["fix_scans"]
         if fs:
             print(f"  fixes over {min(fs)}..{max(fs)} scans, mean {sum(fs) / len(fs):.1f} "
