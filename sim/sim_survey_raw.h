@@ -21,7 +21,7 @@
 #define SIM_RAW_MAX_READINGS (SIM_TS_MAX_SETUPS * SIM_SURVEY_MAX * 2 * SIM_RAW_MAX_ROUNDS)
 
 struct sim_raw_setup {
-	char   id[8];             /* the mark's point id, "TS1".. */
+	char   id[16];            /* the mark's point id, "TS1".. */
 	double mark_ts_m[3];      /* the mark on the ground */
 	double hi_m;              /* instrument centre above the mark (to the mm) */
 	double omega_rad;         /* orientation: azimuth = Hz + omega (face I) */
