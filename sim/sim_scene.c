@@ -90,6 +90,9 @@
  *     sigma_d_ppm: 1.5
  *     centring_mm: 0                # a target's centring, per axis, one offset per
  *                                   # set-up and target (shared by its faces, rounds)
+ *     collimation_arcsec: 0         # the instrument's errors, +-600: face I Hz reads
+ *     tilting_axis_arcsec: 0        # c/sin z + i cot z too much, face II as much
+ *     vertical_index_arcsec: 0      # too little; V reads k too much in both faces
  *   feature:                        # optional
  *     id: "201"                     # TS point id of the housing feature point
  *     point_scanner_m: [0, -0.063, 0]
@@ -630,11 +633,12 @@ static int read_roof(struct ctx *c, const yaml_node_t *n, struct sim_scene *s)
 }
 
 enum { TS_POSE, TS_SIGMA, TS_SETUPS, TS_HI, TS_FACES, TS_ROUNDS, TS_SHZ, TS_SV, TS_SD, TS_PPM,
-       TS_CENTRING };
+       TS_CENTRING, TS_COLL, TS_TILT, TS_INDEX };
 static const struct yw_key ts_keys[] = {
 	K("vehicle_to_ts"), K("sigma_m"), K("setups"), K("instrument_height_m"), K("faces"),
 	K("rounds"), K("sigma_hz_arcsec"), K("sigma_v_arcsec"), K("sigma_d_mm"), K("sigma_d_ppm"),
-	K("centring_mm"), { NULL, 0, NULL }
+	K("centring_mm"), K("collimation_arcsec"), K("tilting_axis_arcsec"),
+	K("vertical_index_arcsec"), { NULL, 0, NULL }
 };
 
 static int read_setup(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, unsigned i)
@@ -643,7 +647,8 @@ static int read_setup(struct ctx *c, const yaml_node_t *n, struct sim_scene *s, 
 }
 
 /* The raw survey's keys: the instrument model's bounds are wider than any
- * total station in use (0.5" to 20", 0.3 to 10 mm). */
+ * total station in use (0.5" to 20", 0.3 to 10 mm; errors of a few tens of
+ * seconds, an instrument out of adjustment a few minutes). */
 static int read_ts_raw(struct ctx *c, const yaml_node_t **v, struct sim_scene *s)
 {
 	if (v[TS_SETUPS]) {
@@ -673,6 +678,10 @@ static int read_ts_raw(struct ctx *c, const yaml_node_t **v, struct sim_scene *s
 		{ TS_SD, "total_station.sigma_d_mm", 0.0, 50.0, &s->sigma_d_mm },
 		{ TS_PPM, "total_station.sigma_d_ppm", 0.0, 100.0, &s->sigma_d_ppm },
 		{ TS_CENTRING, "total_station.centring_mm", 0.0, 50.0, &s->centring_mm },
+		{ TS_COLL, "total_station.collimation_arcsec", -600.0, 600.0, &s->collimation_arcsec },
+		{ TS_TILT, "total_station.tilting_axis_arcsec", -600.0, 600.0, &s->tilting_axis_arcsec },
+		{ TS_INDEX, "total_station.vertical_index_arcsec", -600.0, 600.0,
+		  &s->vertical_index_arcsec },
 	};
 	for (size_t k = 0; k < sizeof r / sizeof r[0]; k++)
 		if (v[r[k].row] && get_ranged(c, v[r[k].row], r[k].key, r[k].lo, r[k].hi, r[k].dst) < 0)

@@ -120,6 +120,10 @@ struct sim_scene {
 	double sigma_hz_arcsec, sigma_v_arcsec;
 	double sigma_d_mm, sigma_d_ppm;     /* distance: a mm + b ppm */
 	double centring_mm;                 /* a target's offset, per set-up, per axis */
+	/* The instrument's own errors (docs/method.md §5.1): Hz of face I reads
+	 * c/sin z + i·cot z too much, face II as much too little; both faces'
+	 * V read k too much. */
+	double collimation_arcsec, tilting_axis_arcsec, vertical_index_arcsec;
 
 	char   feature_id[SIM_SCENE_NAME_MAX + 1];
 	double feature_scanner_m[3];

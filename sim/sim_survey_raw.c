@@ -5,7 +5,8 @@
  * docs/method.md §5.1 exactly, so that an adjustment of noiseless readings
  * gives back the scene's points: instrument centre I = mark + (0, 0, hi),
  * d = target − I, Hz = atan2(d_y, d_x) − omega (+ pi in face II), V the
- * zenith angle (2 pi − V in face II), SD = |d|.
+ * zenith angle (2 pi − V in face II), SD = |d|; the instrument's errors
+ * and the noise are added to those.
  */
 #include "sim_survey_raw.h"
 
@@ -85,6 +86,8 @@ int sim_survey_raw(const struct sim_scene *sc, uint64_t seed, struct sim_raw_sur
 	sim_rng_seed(&rng, seed, 8);
 	double s_hz = sc->sigma_hz_arcsec * ARCSEC_RAD, s_v = sc->sigma_v_arcsec * ARCSEC_RAD;
 	double s_c = sc->centring_mm * 1e-3;
+	double c_rad = sc->collimation_arcsec * ARCSEC_RAD, i_rad = sc->tilting_axis_arcsec * ARCSEC_RAD;
+	double k_rad = sc->vertical_index_arcsec * ARCSEC_RAD;
 	int faces = sc->faces, rounds = sc->rounds;
 	if (rounds > SIM_RAW_MAX_ROUNDS)
 		rounds = SIM_RAW_MAX_ROUNDS;
@@ -125,19 +128,27 @@ int sim_survey_raw(const struct sim_scene *sc, uint64_t seed, struct sim_raw_sur
 						d[j] = out->points[p].p_ts[j] + off[p][j] - I[j];
 					double h = hypot(d[0], d[1]);
 					double sd = sqrt(h * h + d[2] * d[2]);
-					if (sd < 0.1) {
+					double az = atan2(d[1], d[0]), zen = atan2(h, d[2]);
+					/* Nearer than 0.1 m, or within 0.06 degrees of the
+					 * plumb line, no telescope can point at it. */
+					if (sd < 0.1 || sin(zen) < 1e-3) {
 						snprintf(err, err_cap, "%s: set-up %d's instrument is %.3f m from "
-						         "point '%s': it cannot be read", sc->path, s + 1, sd,
-						         out->points[p].id);
+						         "point '%s' at a zenith angle of %.3f deg: it cannot be "
+						         "read", sc->path, s + 1, sd, out->points[p].id,
+						         zen * 180.0 / M_PI);
 						return -1;
 					}
-					double az = atan2(d[1], d[0]), zen = atan2(h, d[2]);
 					struct sim_raw_reading *rd = &out->readings[out->n_readings++];
 					rd->setup = s;
 					rd->point = p;
 					rd->face = f;
-					double hz = az - su->omega_rad + (f == 2 ? M_PI : 0.0);
-					double v = f == 2 ? 2.0 * M_PI - zen : zen;
+					/* The instrument's errors: the collimation and
+					 * tilting axis turn the direction one way in
+					 * face I and the other in face II, which is why
+					 * the faces' mean is free of them. */
+					double e_hz = (c_rad / sin(zen) + i_rad / tan(zen)) * (f == 2 ? -1.0 : 1.0);
+					double hz = az - su->omega_rad + (f == 2 ? M_PI : 0.0) + e_hz;
+					double v = (f == 2 ? 2.0 * M_PI - zen : zen) + k_rad;
 					double s_d = (sc->sigma_d_mm + sc->sigma_d_ppm * 1e-3 * sd) * 1e-3;
 					rd->hz_rad = wrap_2pi(hz + s_hz * sim_rng_gauss(&rng));
 					rd->v_rad = v + s_v * sim_rng_gauss(&rng);

@@ -17,8 +17,9 @@
 #   planes:  [{name, point, normal, transmit}]  poles: [{name, base, radius_m, height_m}]
 #   roof: C1..C6, antenna_height_m        total_station: vehicle_to_ts, sigma_m,
 #     and for --survey-raw setups, instrument_height_m, faces, rounds, sigma_hz_arcsec,
-#     sigma_v_arcsec, sigma_d_mm, sigma_d_ppm, centring_mm (defaults: two set-ups, 1.6 m,
-#     2 faces, 1 round, 1", 1", 1 mm + 1.5 ppm, no centring)
+#     sigma_v_arcsec, sigma_d_mm, sigma_d_ppm, centring_mm, collimation_arcsec,
+#     tilting_axis_arcsec, vertical_index_arcsec (defaults: two set-ups, 1.6 m, 2 faces,
+#     1 round, 1", 1", 1 mm + 1.5 ppm, no centring, no instrument errors)
 #   feature: id, point_scanner_m
 
 scanner:

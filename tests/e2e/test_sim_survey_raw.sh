@@ -10,7 +10,10 @@
 # readings) adjusted with none rejected and every check ok; the extrinsics
 # within 3 of the solve's own sigmas of --truth; the distance between the
 # two set-up marks, which no datum changes, within 3 sigma of the scene's
-# 12 m; reproducible by --seed; --survey-raw alone refused.  POSIX sh.
+# 12 m; reproducible by --seed; --survey-raw alone refused.  Then an
+# instrument out of adjustment (collimation 10", tilting axis 8", vertical
+# index 5"): the solve's estimates of the three within 3 of their sigmas,
+# and the extrinsics still within 3 sigma.  POSIX sh.
 set -u
 . tests/e2e/lib.sh
 need_built "$SIM" "$LMSCALD" "$LMSCAL"
@@ -93,3 +96,39 @@ sys.exit(1 if bad else 0)
 PY
 cat "$T/check"
 ok "lmscal solve read the raw survey as one network; extrinsics within 3 sigma of the truth"
+
+# The instrument's own errors: the faces differ by them, the solve estimates them.
+sed 's/^  centring_mm: 0.5$/  centring_mm: 0.5\
+  collimation_arcsec: 10\
+  tilting_axis_arcsec: 8\
+  vertical_index_arcsec: 5/' "$T/scene.yaml" >"$T/scene-errors.yaml"
+grep -q 'vertical_index_arcsec: 5' "$T/scene-errors.yaml" || fail "scene with instrument errors not written"
+timeout 10 "$SIM" --scene "$T/scene-errors.yaml" --survey "$T/e.gsi" --survey-raw --seed 11 2>"$T/err" ||
+	fail "--survey-raw with instrument errors"
+timeout 20 "$LMSCAL" solve --vehicle etc/demo/vehicle.yaml --scanner rear --survey "$T/e.gsi" \
+	--spheres "$T/results.jsonl" --json >"$T/solve-e.json" 2>"$T/err" || fail "lmscal solve (instrument errors) exit $?"
+python3 - "$T/solve-e.json" "$T/truth.json" >"$T/check" 2>&1 <<'PY' || { cat "$T/check"; fail "instrument errors"; }
+import json, sys
+j, truth = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+bad = []
+ie = j["network"]["instrument_errors"]
+for k, want in (("collimation_deg", 10), ("tilting_axis_deg", 8), ("vertical_index_deg", 5)):
+    v, s = ie[k]["value"] * 3600, ie[k]["sigma"] * 3600
+    print('%-18s %+6.2f" +- %.2f" (scene %+d")' % (k, v, s, want))
+    if not abs(v - want) <= 3 * s:
+        bad.append("%s: %.2f\" not within 3 sigma (%.2f\") of %d\"" % (k, v, s, want))
+e = j["extrinsics"]
+for k in ("x", "y", "z", "alpha", "beta", "gamma"):
+    d = e[k] - truth[k]
+    if k in ("alpha", "beta", "gamma"):
+        d = (d + 180) % 360 - 180
+    if not abs(d) <= 3 * e["sigma"][k]:
+        bad.append("%s: error %.6f beyond 3 sigma %.6f" % (k, d, e["sigma"][k]))
+if len(j["network"]["rejections"]):
+    bad.append("readings rejected: %d" % len(j["network"]["rejections"]))
+for m in bad:
+    print("BAD:", m)
+sys.exit(1 if bad else 0)
+PY
+cat "$T/check"
+ok "the instrument's collimation, tilting axis and vertical index recovered within 3 sigma"

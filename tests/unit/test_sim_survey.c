@@ -8,7 +8,8 @@
  * (docs/method.md §5.1's equations, turned around) give the truth to
  * 1e-9 m, and to 1e-5 m through the GSI-16 text; face II reads Hz + 180°
  * and 360° − V; the noise of each kind of reading has its sigma; the
- * centring is one offset per set-up and target; bad set-ups are refused.
+ * centring is one offset per set-up and target; the instrument's errors
+ * turn the faces apart and leave their mean; bad set-ups are refused.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -456,6 +457,38 @@ static void test_raw_centring(void **state)
 	assert_true(fabs(sqrt(sum2 / m) / 0.0005 - 1) < 4 / sqrt(2.0 * m));
 }
 
+/* The instrument's errors alone: each face I direction reads c/sin z +
+ * i cot z too much and its face II as much too little, both V read k too
+ * much, and the mean of the faces is free of all three (so the reduced
+ * pair is the truth again). */
+static void test_raw_instrument_errors(void **state)
+{
+	(void)state;
+	load_exact_instrument();
+	assert_int_equal(sim_survey_raw(&sc, 4, &raw2, err, sizeof err), 0);
+	sc.collimation_arcsec = 12;
+	sc.tilting_axis_arcsec = -9;
+	sc.vertical_index_arcsec = 6;
+	assert_int_equal(sim_survey_raw(&sc, 4, &raw, err, sizeof err), 0);
+	const double as = M_PI / (180 * 3600.0);
+	for (int i = 0; i < raw.n_readings; i++) {
+		const struct sim_raw_reading *r = &raw.readings[i], *q = &raw2.readings[i];
+		double z = r->face == 1 ? q->v_rad : 2 * M_PI - q->v_rad;   /* the true zenith angle */
+		double e = (12 / sin(z) - 9 / tan(z)) * (r->face == 1 ? 1 : -1);
+		assert_true(fabs(wrap_pi(r->hz_rad - q->hz_rad) / as - e) < 1e-6);
+		assert_true(fabs((r->v_rad - q->v_rad) / as - 6) < 1e-6);
+		if (r->face != 1)
+			continue;
+		const struct sim_raw_reading *f2 = face2_of(&raw, i);
+		double p[3], want[3];
+		reduce_pair(&raw.setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, f2->hz_rad, f2->v_rad,
+		            f2->sd_m, p);
+		expected(raw.points[r->point].id, want);
+		for (int k = 0; k < 3; k++)
+			assert_true(fabs(p[k] - want[k]) < 1e-9);
+	}
+}
+
 static void test_raw_scene_keys(void **state)
 {
 	(void)state;
@@ -514,6 +547,7 @@ int main(void)
 		cmocka_unit_test(test_raw_gsi_text),
 		cmocka_unit_test(test_raw_noise_sigma),
 		cmocka_unit_test(test_raw_centring),
+		cmocka_unit_test(test_raw_instrument_errors),
 		cmocka_unit_test(test_raw_scene_keys),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
