@@ -59,6 +59,10 @@ the vehicle file's instrument block), the scenes the same set-ups, faces,
 rounds and instrument, and the solve adjusts the readings as one network.
 The noiseless chain has an exact instrument too.
 
+The last lines give, per geometry, the root mean square error about the
+truth (bias and spread) beside the plan's sigma, and how far the worst
+angle's lies below that of the demo's spheres on the same scene.
+
 --check P: exit 1 unless every parameter's pooled ratio is inside its
 interval at 1-(1-P)/6 and every geometry's ratio inside its interval at
 1-(1-P)/(6 G) (Bonferroni: the whole family of checks fails by chance with
