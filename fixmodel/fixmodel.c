@@ -84,30 +84,6 @@ static double telegram_angle_deg(double x, double z, double start_deg)
 	return a;
 }
 
-/* The near-side hits of the grid beams k0..k1 on the circle (cx, cz, r),
- * in beam order: points and telegram angles.  Returns how many. */
-static int cut_beams(const struct fm_sensor *s, int k0, int k1, double cx, double cz, double r, double *x,
-                     double *z, double *th_rad)
-{
-	int n = 0;
-	for (int k = k0; k <= k1 && n < FM_MAX_ARC_BEAMS; k++) {
-		double th = (s->start_deg + k * s->resolution_deg) * (M_PI / 180.0);
-		double bx = -cos(th), bz = -sin(th);
-		double b = bx * cx + bz * cz;
-		double q = r * r - (cx * cx + cz * cz) + b * b;
-		if (!(q > 0.0))
-			continue;
-		double rho = b - sqrt(q);
-		if (!(rho > 0.0))
-			continue;
-		x[n] = rho * bx;
-		z[n] = rho * bz;
-		th_rad[n] = th;
-		n++;
-	}
-	return n;
-}
-
 enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3],
                            struct fm_prediction *pr)
 {
@@ -126,32 +102,19 @@ enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p,
 	if (pr->angle_deg - half_deg < s->start_deg || pr->angle_deg + half_deg > s->stop_deg)
 		return pr->outcome = FM_OUTSIDE_FAN;
 
-	/* The beams of the telegram's grid that meet the cut circle, one
-	 * beyond each tangent for rounding. */
-	const double step = s->resolution_deg;
-	const int count = (int)floor((s->stop_deg - s->start_deg) / step + 0.5) + 1;
-	int k0 = (int)floor((pr->angle_deg - half_deg - s->start_deg) / step) - 1;
-	int k1 = (int)ceil((pr->angle_deg + half_deg - s->start_deg) / step) + 1;
-	if (k0 < 0)
-		k0 = 0;
-	if (k1 > count - 1)
-		k1 = count - 1;
+	/* The beams of the fused profile (silhouette.c) and the fit
+	 * track.c's profile_fit runs on them, noiseless: its covariance at σ_r
+	 * is one scan's, and with the mean ranges of n scans (σ_r/sqrt(n)) it
+	 * is that over n. */
 	double x[FM_MAX_ARC_BEAMS], z[FM_MAX_ARC_BEAMS], th[FM_MAX_ARC_BEAMS];
-	int hits = cut_beams(s, k0, k1, cx, cz, pr->r_cut_m, x, z, th);
-	const int trim = s->trim_end_beams > 0 ? s->trim_end_beams : 0;
-	pr->beams = hits - 2 * trim > 0 ? hits - 2 * trim : 0;
+	pr->beams = fm_profile_beams(s, p, p_S, x, z, th, FM_MAX_ARC_BEAMS, NULL);
 	int need = s->min_points > CFIT_MIN_POINTS ? s->min_points : CFIT_MIN_POINTS;
 	if (pr->beams < need)
 		return pr->outcome = FM_TOO_FEW_BEAMS;
-
-	/* The fused profile's fit, as track.c's profile_fit runs it, on the
-	 * noiseless trimmed arc: its covariance at σ_r is one scan's, and
-	 * with the mean ranges of n scans (σ_r/sqrt(n)) it is that over n. */
-	const double *px = x + trim, *pz = z + trim;
 	struct cfit_circle init;
 	struct cfit_beam_fit bf;
-	if (cfit_hyper(px, pz, pr->beams, &init, NULL) < 0 ||
-	    cfit_beam(px, pz, pr->beams, s->sigma_r_m, &init, 0, &bf, NULL) < 0)
+	if (cfit_hyper(x, z, pr->beams, &init, NULL) < 0 ||
+	    cfit_beam(x, z, pr->beams, s->sigma_r_m, &init, 0, &bf, NULL) < 0)
 		return pr->outcome = FM_NO_FIT;
 	memcpy(pr->cov1, bf.cov, sizeof pr->cov1);
 	const double n = pr->scans > 1 ? pr->scans : 1;
@@ -159,13 +122,11 @@ enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p,
 	pr->sigma_stat_m[0] = sx;
 	pr->sigma_stat_m[1] = fm_sigma_y(R, pr->r_cut_m, sr);
 	pr->sigma_stat_m[2] = sz;
-	/* The footprint term at the planned circle, on the fit's points and
-	 * their beams, in quadrature (track.c, make_fix: σ_y from the whole
+	/* The footprint term as the tracker computes it on its profile, over
+	 * placements, in quadrature (track.c, make_fix: σ_y from the whole
 	 * σ_r'). */
-	const double q[3] = {cx, cz, pr->r_cut_m};
 	if (p->spot_mrad > 0.0)
-		fm_spot_spread(px, pz, th + trim, pr->beams, q, R, 0.5e-3 * p->spot_mrad, step * (M_PI / 180.0),
-		               pr->spot_m);
+		fm_spot_expected(s, p, p_S, pr->spot_m);
 	pr->sigma_m[0] = hypot(sx, pr->spot_m[0]);
 	pr->sigma_m[1] = fm_sigma_y(R, pr->r_cut_m, hypot(sr, pr->spot_m[2]));
 	pr->sigma_m[2] = hypot(sz, pr->spot_m[1]);

@@ -167,7 +167,7 @@ enum fm_outcome {
 struct fm_prediction {
 	enum fm_outcome outcome;
 	enum fm_grade grade;          /* when locked */
-	int    beams;                 /* beams on the trimmed arc, per scan */
+	int    beams;                 /* beams of the fused profile (fm_profile_beams) */
 	int    scans;                 /* scans over the dwell */
 	int    lock_scans;            /* scans from appearance to lock, 0 when none */
 	double range_m;               /* scanner -> centre, in the scan plane */
@@ -195,17 +195,15 @@ int fm_profile_beams(const struct fm_sensor *s, const struct fm_params *p, const
 void fm_spot_expected(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3], double dp[3]);
 
 /* The daemon's fix for a sphere centred at p_S (scanner frame, m): the
- * grid beams of the fan that meet its cut circle (nearest hit), the
- * trim_end_beams outermost at each end dropped, fitted by the daemon's
+ * beams of its fused profile (fm_profile_beams), fitted by the daemon's
  * fitter (cfit_hyper, then cfit_beam with σ_r) for the one-scan
  * covariance; the fused fix is that fit to per-beam mean ranges over the
  * dwell, so its covariance is the one-scan one over the scans.  The lock
  * comes on the first scan at which the tracker, evaluating on its cadence
  * (fm_eval_due), passes fm_lock_scatter (the per-line spread taken as the
  * one-scan σ) and fm_lock_fused.  The final σ adds the footprint term
- * (fm_spot_spread at the planned circle, spot_mrad) in quadrature, as
- * make_fix does.  fm_predict does not use the ground (s->ground).
- * Returns pr->outcome. */
+ * (fm_spot_expected, spot_mrad) in quadrature, as make_fix does.  Returns
+ * pr->outcome. */
 enum fm_outcome fm_predict(const struct fm_sensor *s, const struct fm_params *p, const double p_S[3],
                            struct fm_prediction *pr);
 

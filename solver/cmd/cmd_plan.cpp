@@ -830,6 +830,10 @@ std::string plan_report_section(const std::string &vehicle_path, const std::stri
 		setup.sc = *sc;
 		setup.sensor.radius_m = setup.veh.sphere_radius_m;
 		setup.extrinsics = r.extrinsics.value;
+		// the ground behind the spheres, where the vehicle file's site:
+		// block gives it (the silhouettes' mixed pixels)
+		if (setup.veh.site.ground_set)
+			setup.ground_z_m = setup.veh.site.ground_z_m;
 		const auto ids = setup.veh.roof_ids();
 		for (int i = 0; i < 6; ++i) {
 			auto it = r.roof_ts.find(ids[i]);

@@ -128,9 +128,10 @@ FixKey fix_key(const fm_sensor &sn, const fm_params &pa, const Eigen::Vector3d &
 
 }  // namespace
 
-FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
+namespace {
+
+FixPrediction fix_of(const PlanSensor &s, const fm_sensor &sn, const Eigen::Vector3d &p_S)
 {
-	const fm_sensor sn = s.fm_sensor_of();
 	const fm_params pa = s.fm_params_of();
 	static std::map<FixKey, FixPrediction> memo;
 	const FixKey key = fix_key(sn, pa, p_S);
@@ -160,6 +161,29 @@ FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
 	f.quality = outcome_words(m);
 	memo.emplace(key, f);
 	return f;
+}
+
+}  // namespace
+
+FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S)
+{
+	return fix_of(s, s.fm_sensor_of(), p_S);
+}
+
+FixPrediction plan_fix(const PlanSetup &setup, const Eigen::Vector3d &p_S)
+{
+	fm_sensor sn = setup.sensor.fm_sensor_of();
+	if (std::isfinite(setup.ground_z_m)) {
+		// The vehicle frame's z = ground_z_m, in the scanner frame: its
+		// normal is the third row of the scanner's rotation.
+		const Rigid3d vehicle_T_scanner = Rigid3d::from_pose(setup.extrinsics);
+		const Eigen::Vector3d n_S = vehicle_T_scanner.rotation().transpose() * Eigen::Vector3d::UnitZ();
+		sn.ground = 1;
+		for (int k = 0; k < 3; ++k)
+			sn.ground_n_S[k] = n_S(k);
+		sn.ground_d_m = setup.ground_z_m - vehicle_T_scanner.translation()(2);
+	}
+	return fix_of(setup.sensor, sn, p_S);
 }
 
 void plan_default_roof_vehicle(Eigen::Vector3d roof_V[6])
@@ -478,7 +502,7 @@ PlanPrediction plan_predict(const PlanSetup &setup, const std::vector<PlannedSph
 {
 	std::vector<FixPrediction> fixes;
 	for (const auto &s : spheres)
-		fixes.push_back(plan_fix(setup.sensor, s.p_S));
+		fixes.push_back(plan_fix(setup, s.p_S));
 	return predict_with(setup, spheres, std::move(fixes), true);
 }
 
@@ -489,7 +513,7 @@ PlanPrediction plan_predict_joint(const PlanSetup &setup, const std::vector<Plan
 		throw InputError("plan_predict_joint: a joint covariance is a raw survey's");
 	if (fixes.empty())
 		for (const auto &s : spheres)
-			fixes.push_back(plan_fix(setup.sensor, s.p_S));
+			fixes.push_back(plan_fix(setup, s.p_S));
 	else if (fixes.size() != spheres.size())
 		throw InputError("plan_predict_joint: one fix per sphere");
 	return predict_with(setup, spheres, std::move(fixes), true, &joint);
@@ -534,7 +558,7 @@ std::vector<PlannedSphere> plan_recommend(const PlanSetup &setup, int count, con
 					continue;
 				Candidate c;
 				c.s.p_S = p;
-				c.f = plan_fix(sn, p);
+				c.f = plan_fix(setup, p);
 				if (!c.f.locks || c.f.quality != "good" ||
 				    c.f.lock_s > reach.lock_fraction * sn.dwell_s)
 					continue;

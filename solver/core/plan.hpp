@@ -86,6 +86,8 @@ struct FixPrediction {
 	std::string quality;       // "good", or why the daemon would grade it poor
 };
 
+// With nothing near behind the sphere; plan_fix(setup, p_S) puts the
+// setup's ground there.
 FixPrediction plan_fix(const PlanSensor &s, const Eigen::Vector3d &p_S);
 
 struct PlannedSphere {
@@ -108,6 +110,11 @@ struct PlanSetup {
 	double ground_z_m = NAN;          // vehicle-frame height of the ground; NaN: not known
 	PlanSurvey survey;                // how the TS points are surveyed
 };
+
+// The fix the daemon is expected to log for a sphere at p_S of this
+// setup: its sensor, and its ground (when known) where the beams that pass
+// the sphere end, which decides the silhouettes' mixed pixels.
+FixPrediction plan_fix(const PlanSetup &setup, const Eigen::Vector3d &p_S);
 
 // The set-ups' instrument centres in the TS frame (automatic ones around
 // the roof and the scanner, at PlanSurvey::instrument_height_m above the

@@ -78,7 +78,7 @@ std::vector<PlanVanScanner> plan_van_predict(const std::vector<PlanSetup> &setup
 		for (Eigen::Index r = 0; r < 18; ++r)
 			rows[i].push_back(r);
 		for (const auto &p : spheres[i])
-			fixes[i].push_back(plan_fix(setups[i].sensor, p.p_S));
+			fixes[i].push_back(plan_fix(setups[i], p.p_S));
 		for (const auto &o : plan_observations(setups[i], spheres[i], fixes[i])) {
 			if (std::find(ids.begin(), ids.end(), o.id) != ids.end())
 				throw InputError("point id '" + o.id + "' of scanner " + setups[i].sc.name +

@@ -298,26 +298,6 @@ static void test_tracker_as_predicted(void **state)
 	}
 }
 
-/* With the daemon's 5 mrad spot the tracker's sigmas carry the footprint
- * term, computed at its fitted circle; the prediction's, at the planned
- * one, the same within the tolerance of the statistical part.  Spheres
- * where the term is a large part: a short arc at 1.4 m (S = 55 mm, 0.2 mm
- * of 0.3 mm), a long one at 1.8 m (0.45 mm of 0.4 mm in x), demo 204
- * (0.28 mm of 0.43 mm in x). */
-static void test_footprint_as_predicted(void **state)
-{
-	(void)state;
-	struct track_params tp;
-	track_params_default(&tp);
-	const double pts[][3] = {{-1.0, 0.055, -1.0}, {-1.8, 0.045, -0.3}, {2.24, 0.021, -0.85}};
-	for (unsigned i = 0; i < sizeof pts / sizeof *pts; i++) {
-		struct fm_prediction pr;
-		struct seeds sd;
-		check_sphere(pts[i], &tp, 250, "with the spot", &pr, &sd);
-		assert_int_equal(pr.outcome, FM_LOCKED);
-	}
-}
-
 /*
  * The silhouettes as the tracker meets them, on beams that have
  * footprints: the simulator's scan model (sim_scan.c: 19 rays per 5 mrad
@@ -338,7 +318,9 @@ static void test_footprint_as_predicted(void **state)
  *    (tracker's / fm_spot_expected)² within 4 standard errors of 1 (the
  *    term changes by a factor of 3 from one placement to the next, so this
  *    is the sample size's part) plus 0.15 for the 4 turns the expectation
- *    takes (within 6 % of 32 turns in σ).
+ *    takes (within 6 % of 32 turns in σ);
+ *  - the final fix's sigmas against fm_predict's (the statistical part on
+ *    the same beams, the term in quadrature) the same way.
  */
 #define FP_SEEDS 16
 #define FP_SCANS 200
@@ -366,9 +348,11 @@ static void test_silhouettes_as_tracked(void **state)
 	track_lock_model(&tp, &m);
 	const double pitch = sn.resolution_deg * (M_PI / 180.0);
 	double expect[2][3];
-	double q2[2][3] = {{0}}, q4[2][3] = {{0}};
-	int nterm[2] = {0, 0}, differ = 0, runs = 0;
+	double q2[2][3] = {{0}}, q4[2][3] = {{0}}, f2[2][3] = {{0}}, f4[2][3] = {{0}};
+	int nterm[2] = {0, 0}, nfix[2] = {0, 0}, differ = 0, runs = 0;
+	struct fm_prediction pr[2];
 	for (int i = 0; i < 2; i++) {
+		assert_int_equal(fm_predict(&sn, &m, pts[i], &pr[i]), FM_LOCKED);
 		fm_spot_expected(&sn, &m, pts[i], expect[i]);
 		for (int a = 0; a < 3; a++)
 			assert_true(expect[i][a] > 0.0);
@@ -446,6 +430,20 @@ static void test_silhouettes_as_tracked(void **state)
 				nterm[i]++;
 			}
 		}
+		int ne = track_finish(&trk, ev, TRACK_MAX_EVENTS);
+		for (int e = 0; e < ne; e++)
+			for (int i = 0; i < 2; i++) {
+				const struct track_fix *f = &ev[e].fix;
+				if (ev[e].kind != TRACK_FINAL || hypot(f->x_m - p[i][0], f->z_m - p[i][2]) > 0.03)
+					continue;
+				const double sg[3] = {f->sigma_x_m, f->sigma_y_m, f->sigma_z_m};
+				for (int a = 0; a < 3; a++) {
+					double r2 = sg[a] * sg[a] / (pr[i].sigma_m[a] * pr[i].sigma_m[a]);
+					f2[i][a] += r2;
+					f4[i][a] += r2 * r2;
+				}
+				nfix[i]++;
+			}
 	}
 	if (differ > runs / 4)
 		fail_msg("the tracker's profile beams differ from fm_profile_beams' in %d of %d runs", differ, runs);
@@ -462,6 +460,17 @@ static void test_silhouettes_as_tracked(void **state)
 			if (fabs(mean - 1.0) > tol)
 				fail_msg("%s sphere: (the tracker's term in %s / expected)^2 %.3f, tolerance %.3f",
 				         i ? "near-ground" : "free", ax[a], mean, tol);
+		}
+		assert_int_equal(nfix[i], FP_SEEDS);
+		for (int a = 0; a < 3; a++) {
+			double n = nfix[i], mean = f2[i][a] / n;
+			double sd = sqrt(fmax(f4[i][a] - n * mean * mean, 0.0) / (n - 1));
+			double tol = 4.0 * sd / sqrt(n) + 0.15;
+			print_message("%s sphere: (final sigma_%c / fm_predict's %.3f mm)^2 %.3f (sd %.3f, tolerance %.3f)\n",
+			              i ? "near-ground" : "free", "xyz"[a], pr[i].sigma_m[a] * 1e3, mean, sd, tol);
+			if (fabs(mean - 1.0) > tol)
+				fail_msg("%s sphere: (final sigma_%c / predicted)^2 %.3f, tolerance %.3f", i ? "near-ground" : "free",
+				         "xyz"[a], mean, tol);
 		}
 	}
 }
@@ -517,7 +526,6 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_defaults_are_the_model),
 		cmocka_unit_test(test_tracker_as_predicted),
-		cmocka_unit_test(test_footprint_as_predicted),
 		cmocka_unit_test(test_silhouettes_as_tracked),
 		cmocka_unit_test(test_criterion_moves_both),
 	};

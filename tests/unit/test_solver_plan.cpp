@@ -109,8 +109,11 @@ static void test_same_sigmas_as_solve(void **state)
 }
 
 // The fix model: beams = the grid beams inside the cut's angular width less
-// the trimmed ends; σ ∝ σ_r and ∝ 1/sqrt(dwell); σ_y = r'/S·σ_r' shows in
-// the ratio of two S; no cut at |y| >= R; outside the fan nothing.
+// the trimmed ends with a thin beam, and with the 5 mrad spot up to the
+// footprint's reach more at each end (its edge beams return from the sphere
+// while their axes miss it: 0.86 beams in the plane, and the nearer cut
+// the footprint meets); σ ∝ σ_r and ∝ 1/sqrt(dwell); σ_y = r'/S·σ_r'
+// shows in the ratio of two S; no cut at |y| >= R; outside the fan nothing.
 static void test_fix_model(void **state)
 {
 	(void)state;
@@ -122,7 +125,11 @@ static void test_fix_model(void **state)
 	assert_rel(f.angle_deg, 30.0, 1e-9, "angle");
 	const double r_cut = std::sqrt(0.075 * 0.075 - 0.03 * 0.03);
 	const double width = 2 * rad2deg(std::asin(r_cut / 2.0)) / sn.resolution_deg;
-	assert_true(std::fabs(f.beams - (width - 2 * sn.trim_end_beams)) <= 1.0);
+	PlanSensor thin = sn;
+	thin.spot_mrad = 0;
+	const FixPrediction f0 = plan_fix(thin, p);
+	assert_true(std::fabs(f0.beams - (width - 2 * sn.trim_end_beams)) <= 1.0);
+	assert_true(f.beams >= f0.beams && f.beams <= f0.beams + 4);
 	assert_int_equal(f.scans, 250);   // 10 s at 25 Hz
 	assert_string_equal(f.quality.c_str(), "good");
 
@@ -139,12 +146,8 @@ static void test_fix_model(void **state)
 	const FixPrediction f4 = plan_fix(s4, p);
 	assert_rel(f4.sigma_stat_m(0), f.sigma_stat_m(0) / 2, 1e-9, "sigma_x over sqrt(scans)");
 	assert_rel(f4.sigma_stat_m(2), f.sigma_stat_m(2) / 2, 1e-9, "sigma_z over sqrt(scans)");
-	PlanSensor thin = sn;
-	thin.spot_mrad = 0;
-	const FixPrediction f0 = plan_fix(thin, p);
 	for (int a = 0; a < 3; ++a) {
 		assert_true(f0.sigma_m(a) == f0.sigma_stat_m(a));
-		assert_true(f0.sigma_stat_m(a) == f.sigma_stat_m(a));
 		assert_true(f.sigma_m(a) >= f.sigma_stat_m(a));
 	}
 	// The footprint term stays when the dwell is long: at 1.4 m and S = 55 mm
@@ -165,8 +168,8 @@ static void test_fix_model(void **state)
 
 	// In-plane sigmas of the fit: a priori 0.1–1 mm for a 2 m sphere after
 	// 300 scans at σ_r = 7 mm (lmscald(8) measured 0.15–0.5 mm at 2–3 m).
-	assert_true(f.sigma_m(0) > 1e-4 && f.sigma_m(0) < 1e-3);
-	assert_true(f.sigma_m(2) > 1e-4 && f.sigma_m(2) < 1e-3);
+	assert_true(f.sigma_stat_m(0) > 1e-4 && f.sigma_stat_m(0) < 1e-3);
+	assert_true(f.sigma_stat_m(2) > 1e-4 && f.sigma_stat_m(2) < 1e-3);
 
 	Eigen::Vector3d q = p;
 	q(1) = 0.075;
@@ -220,9 +223,12 @@ static void test_fix_is_the_model(void **state)
 					assert_true(f.sigma_m(a) == m2.sigma_m[a]);
 		}
 	}
-	// The tighter criterion: later locks at 2.1 m (1/0.7² of the scans)
-	// and at least lock_min_scans near.
-	const FixPrediction a = plan_fix(sn, pts[1]), b = plan_fix(tight, pts[1]);
+	// The tighter criterion: later locks at 2.1 m (1/0.7² of the scans;
+	// thin beams, as with the spot's beams beyond the tangents the fit
+	// reaches 1 mm by lock_min_scans) and at least lock_min_scans near.
+	PlanSensor thin = sn, thin_tight = tight;
+	thin.spot_mrad = thin_tight.spot_mrad = 0;
+	const FixPrediction a = plan_fix(thin, pts[1]), b = plan_fix(thin_tight, pts[1]);
 	assert_true(a.locks && b.locks && b.lock_s > 1.8 * a.lock_s);
 	assert_true(plan_fix(tight, pts[3]).lock_s >= 40 / sn.frequency_hz);
 }
@@ -374,8 +380,9 @@ static void test_command(void **state)
 	}
 	assert_string_equal(j["weakest"].get<std::string>().c_str(), "alpha");
 	assert_true(j["recommended"].is_null());
-	// Same as the library with the demo setup (the empirical range's centre as pose).
-	const PlanPrediction pr = plan_predict(demo_plan_setup(-1.74, false), demo_plan_spheres());
+	// Same as the library with the demo setup (the empirical range's centre
+	// as pose), the ground unknown as the vehicle file leaves it.
+	const PlanPrediction pr = plan_predict(demo_plan_setup(NAN, false), demo_plan_spheres());
 	assert_rel(j["predicted_sigma"]["alpha"].get<double>(), pr.sigma.alpha_deg, 1e-6, "alpha via command");
 
 	rc = run_command(cmd_plan, {"--vehicle", dir + "/vehicle.yaml", "--scanner", "rear", "--spheres",
@@ -410,7 +417,7 @@ static void test_report_section(void **state)
 	const std::string dir = "/tmp/lmscal_test_plan_rep_" + std::to_string(getpid());
 	const std::string mk = "mkdir -p " + dir;
 	assert_int_equal(std::system(mk.c_str()), 0);
-	PlanSetup s = demo_plan_setup(-1.74, false);
+	PlanSetup s = demo_plan_setup(NAN, false);   // the vehicle file below has no site: block
 	{
 		std::ofstream v(dir + "/vehicle.yaml");
 		v << "precision:\n  ts_sigma_m: 0.001\n  sphere_sigma_floor_m: 0.0005\n"
