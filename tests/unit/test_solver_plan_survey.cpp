@@ -160,7 +160,9 @@ static void test_target_search(void **state)
 	(void)state;
 	const PlanSetup s = demo_plan_setup();
 	PlanTarget t;
-	t.deg = 0.045;
+	// Reachable with the fix sigmas of the profile's beams (the best
+	// procedure of the search gives 0.053°), and not by the cheapest.
+	t.deg = 0.06;
 	const PlanSearch r = plan_cheapest(s, PlanReach(), t);
 	for (const PlanTried &x : r.tried)
 		print_message("  %d spheres %d set-ups %d faces %d rounds: %.1f min, worst %.4f deg%s\n", x.proc.spheres,
