@@ -140,6 +140,29 @@ static int run_capture(const char *path, unsigned long long scans, uint64_t seed
 	return 0;
 }
 
+/* The survey's outputs: what sim_survey computed, written to path by one
+ * of its writers; a file that cannot be written is a runtime error. */
+struct survey_out {
+	const struct sim_raw_survey *raw;       /* the readings, or */
+	const struct sim_survey_point *pts;     /* the points */
+	int n;
+};
+
+static int write_survey(const char *path, const struct survey_out *o)
+{
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "lms511-sim: %s: %s\n", path, strerror(errno));
+		return EXIT_RUNTIME;
+	}
+	int bad = o->raw ? sim_survey_raw_write_gsi(f, o->raw) : sim_survey_write_csv(f, o->pts, o->n);
+	if (fclose(f) != 0 || bad) {
+		fprintf(stderr, "lms511-sim: %s: write failed\n", path);
+		return EXIT_RUNTIME;
+	}
+	return 0;
+}
+
 /* The raw survey is large (every reading of up to 8 set-ups): static. */
 static struct sim_raw_survey raw_survey;
 
@@ -150,17 +173,8 @@ static int run_survey_raw(const char *path, uint64_t seed)
 		fprintf(stderr, "lms511-sim: %s\n", err);
 		return EXIT_USAGE;
 	}
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		fprintf(stderr, "lms511-sim: %s: %s\n", path, strerror(errno));
-		return EXIT_RUNTIME;
-	}
-	int bad = sim_survey_raw_write_gsi(f, &raw_survey);
-	if (fclose(f) != 0 || bad) {
-		fprintf(stderr, "lms511-sim: %s: write failed\n", path);
-		return EXIT_RUNTIME;
-	}
-	return 0;
+	const struct survey_out o = {&raw_survey, NULL, 0};
+	return write_survey(path, &o);
 }
 
 static int run_survey(const char *path, uint64_t seed)
@@ -172,17 +186,8 @@ static int run_survey(const char *path, uint64_t seed)
 		fprintf(stderr, "lms511-sim: %s\n", err);
 		return EXIT_USAGE;
 	}
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		fprintf(stderr, "lms511-sim: %s: %s\n", path, strerror(errno));
-		return EXIT_RUNTIME;
-	}
-	int bad = sim_survey_write_csv(f, pts, n);
-	if (fclose(f) != 0 || bad) {
-		fprintf(stderr, "lms511-sim: %s: write failed\n", path);
-		return EXIT_RUNTIME;
-	}
-	return 0;
+	const struct survey_out o = {NULL, pts, n};
+	return write_survey(path, &o);
 }
 
 int main(int argc, char **argv)

@@ -252,6 +252,22 @@ static const struct sim_raw_reading *face2_of(const struct sim_raw_survey *s, in
 	return NULL;
 }
 
+/* Face I reading i and its face II pair: the telescope turned over (Hz +
+ * 180°, V = 360° − V, to 1e-12 rad: the noise is the same reading's), and
+ * the pair reduced minus the scene's point (m) into d. */
+static const struct sim_raw_reading *pair_error(const struct sim_raw_survey *s, int i, double d[3])
+{
+	const struct sim_raw_reading *r = &s->readings[i], *q = face2_of(s, i);
+	assert_true(fabs(wrap_pi(q->hz_rad - r->hz_rad - M_PI)) < 1e-12);
+	assert_true(fabs(q->v_rad - (2 * M_PI - r->v_rad)) < 1e-12);
+	double p[3], want[3];
+	reduce_pair(&s->setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, q->hz_rad, q->v_rad, q->sd_m, p);
+	expected(s->points[r->point].id, want);
+	for (int k = 0; k < 3; k++)
+		d[k] = p[k] - want[k];
+	return q;
+}
+
 static void test_raw_noiseless_reduces_to_truth(void **state)
 {
 	(void)state;
@@ -270,19 +286,13 @@ static void test_raw_noiseless_reduces_to_truth(void **state)
 		const struct sim_raw_reading *r = &raw.readings[i];
 		if (r->face != 1)
 			continue;
-		const struct sim_raw_reading *q = face2_of(&raw, i);
-		/* Face II: the telescope turned over, Hz + 180°, V = 360° − V. */
-		assert_true(fabs(wrap_pi(q->hz_rad - r->hz_rad - M_PI)) < 1e-12);
-		assert_true(fabs(q->v_rad - (2 * M_PI - r->v_rad)) < 1e-12);
+		double d[3];
+		const struct sim_raw_reading *q = pair_error(&raw, i, d);
 		assert_true(fabs(q->sd_m - r->sd_m) < 1e-12);
 		assert_true(r->hz_rad >= 0 && r->hz_rad < 2 * M_PI && q->hz_rad >= 0 && q->hz_rad < 2 * M_PI);
 		assert_true(r->v_rad > 0 && r->v_rad < M_PI && q->v_rad > M_PI && q->v_rad < 2 * M_PI);
-		double p[3], want[3];
-		reduce_pair(&raw.setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, q->hz_rad, q->v_rad,
-		            q->sd_m, p);
-		expected(raw.points[r->point].id, want);
 		for (int k = 0; k < 3; k++)
-			assert_true(fabs(p[k] - want[k]) < 1e-9);
+			assert_true(fabs(d[k]) < 1e-9);
 		pairs++;
 	}
 	assert_int_equal(pairs, 20);
@@ -441,15 +451,10 @@ static void test_raw_centring(void **state)
 			const struct sim_raw_reading *r = &raw.readings[i];
 			if (r->face != 1)
 				continue;
-			const struct sim_raw_reading *q = face2_of(&raw, i);
-			assert_true(fabs(wrap_pi(q->hz_rad - r->hz_rad - M_PI)) < 1e-12);
-			assert_true(fabs(q->v_rad - (2 * M_PI - r->v_rad)) < 1e-12);
-			double p[3], want[3];
-			reduce_pair(&raw.setups[r->setup], r->hz_rad, r->v_rad, r->sd_m, q->hz_rad,
-			            q->v_rad, q->sd_m, p);
-			expected(raw.points[r->point].id, want);
+			double d[3];
+			pair_error(&raw, i, d);
 			for (int k = 0; k < 3; k++) {
-				sum2 += (p[k] - want[k]) * (p[k] - want[k]);
+				sum2 += d[k] * d[k];
 				m++;
 			}
 		}
