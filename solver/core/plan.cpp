@@ -116,6 +116,13 @@ namespace {
 // them.  The solver is single threaded.
 constexpr size_t kFixMemoMax = 1 << 16;
 using FixKey = std::array<double, 25>;
+// fix_key names every member of fm_sensor and fm_params: a member added to
+// either and not to the key would return another sensor's answers.  These
+// sizes (the LP64 layouts of x86-64 and AArch64) change with such a member.
+#if defined(__LP64__)
+static_assert(sizeof(fm_sensor) == 104, "fm_sensor changed: add the new member to fix_key");
+static_assert(sizeof(fm_params) == 64, "fm_params changed: add the new member to fix_key");
+#endif
 
 FixKey fix_key(const fm_sensor &sn, const fm_params &pa, const Eigen::Vector3d &p_S)
 {
