@@ -76,12 +76,16 @@ static double wrap360(double deg)
 void sim_pose_angles_deg(const struct sim_pose *p, double *alpha_deg, double *beta_deg,
                          double *gamma_deg)
 {
-	double s = p->R[2][0];
-	if (s > 1.0)
-		s = 1.0;
-	if (s < -1.0)
-		s = -1.0;
-	*beta_deg = wrap360(asin(s) / DEG);
+	/* β by atan2 against cos β, as docs/method.md §3 takes it back: asin
+	 * of R(2,0) loses half its digits near ±90°.  There only α ± γ is
+	 * defined: γ = 0 and R(1,1) = cos α, R(1,2) = sin α. */
+	double cb = hypot(p->R[2][1], p->R[2][2]);
+	*beta_deg = wrap360(atan2(p->R[2][0], cb) / DEG);
+	if (cb < 1e-12 || hypot(p->R[0][0], p->R[1][0]) < 1e-12) {
+		*alpha_deg = wrap360(atan2(p->R[1][2], p->R[1][1]) / DEG);
+		*gamma_deg = 0.0;
+		return;
+	}
 	*alpha_deg = wrap360(atan2(-p->R[2][1], p->R[2][2]) / DEG);
 	*gamma_deg = wrap360(atan2(-p->R[1][0], p->R[0][0]) / DEG);
 }
