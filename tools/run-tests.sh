@@ -69,16 +69,24 @@ if [ "${1:-}" = --one ]; then
 	name=$(basename "$t")
 	log=$R/$name.log
 	t0=$(date +%s)
+	# The processor time of the test and all it started, where GNU time(1) is
+	# installed: CI's machines give less processor than this one, so its
+	# time follows the processor seconds, not the wall seconds.
+	cpu_file=$R/$name.cpu
+	meter=""
+	[ -x /usr/bin/time ] && meter="/usr/bin/time -q -f %U+%S -o $cpu_file"
 	if [ "$kind" = unit ]; then
 		niceness=${TEST_UNIT_NICE:-0}
 		grep -q 'Runs against the clock' "tests/unit/$name.c" 2>/dev/null && niceness=0
-		nice -n "$niceness" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
+		$meter nice -n "$niceness" timeout -k 10 "$UNIT_TIMEOUT_S" "$t" > "$log" 2>&1; rc=$?
 	else
 		limit=$E2E_TIMEOUT_S
 		case $t in tests/pkg/*) limit=$PKG_TIMEOUT_S ;; esac
-		timeout -k 10 "$limit" sh "$t" > "$log" 2>&1; rc=$?
+		$meter timeout -k 10 "$limit" sh "$t" > "$log" 2>&1; rc=$?
 	fi
 	s=$(( $(date +%s) - t0 ))
+	cpu=$(tail -n 1 "$cpu_file" 2>/dev/null | awk -F+ 'NF == 2 { printf "%.0f", $1 + $2 }')
+	[ -n "$cpu" ] || cpu=-
 	[ $rc -eq 124 ] && echo "killed after the time limit of this kind of test" >> "$log"
 	# The reasons of its skips, one "SKIP name: reason" line each; "(optional)"
 	# after SKIP marks the ones LMSCAL_REQUIRE_ALL=1 accepts.
@@ -120,12 +128,12 @@ if [ "${1:-}" = --one ]; then
 			sed -i '/^SKIP (optional) /!s/^SKIP \([^:]*\): /FAIL \1: skipped, under LMSCAL_REQUIRE_ALL=1: /' "$R/$name.skip"
 		fi
 	fi
-	echo "$kind $name $rc $p $f $sk $s" > "$R/$name.res"
+	echo "$kind $name $rc $p $f $sk $s $cpu" > "$R/$name.res"
 	{
 		flock 9
 		echo "=== $kind: $t"
 		cat "$log"
-		echo "=== $kind $verdict: $t ($s s)"
+		echo "=== $kind $verdict: $t ($s s, $cpu CPU-s)"
 		sed 's/^/    /' "$R/$name.skip"
 	} 9>> "$BUILDDIR/test-output.lock"
 	exit 0
@@ -226,7 +234,7 @@ t0=$(date +%s)
 cut -d' ' -f2- "$R/order" | xargs -P "$jobs" -L 1 sh "$0" --one "$R"
 wall=$(( $(date +%s) - t0 ))
 
-pass=0; fail=0; skip=0; e2e_pass=0; e2e_fail=0; e2e_skip=0; failed=""
+cpu_total=0; pass=0; fail=0; skip=0; e2e_pass=0; e2e_fail=0; e2e_skip=0; failed=""
 : > "$R/times"
 : > "$R/skips"
 while read -r s kind t; do
@@ -236,8 +244,9 @@ while read -r s kind t; do
 		[ "$kind" = unit ] && fail=$((fail + 1)) || e2e_fail=$((e2e_fail + 1))
 		continue
 	fi
-	read -r kind name rc p f k secs < "$R/$name.res"
-	echo "$name $secs" >> "$R/times"
+	read -r kind name rc p f k secs cpu < "$R/$name.res"
+	echo "$name $secs $cpu" >> "$R/times"
+	case $cpu in ''|*[!0-9]*) ;; *) cpu_total=$((cpu_total + cpu)) ;; esac
 	if [ "$kind" = unit ]; then
 		pass=$((pass + p)); fail=$((fail + f)); skip=$((skip + k))
 	else
@@ -251,7 +260,9 @@ done < "$R/order"
 cp "$R/times" "$times" 2>/dev/null
 cp "$R/skips" "$BUILDDIR/test-skips.$set_name" 2>/dev/null
 
-echo "run-tests ($set_name): $wall s wall for $n tests, $jobs at a time"
+cpu_note=""
+[ -x /usr/bin/time ] && cpu_note=", $cpu_total CPU-s"
+echo "run-tests ($set_name): $wall s wall$cpu_note for $n tests, $jobs at a time"
 cat "$R/skips"
 echo "unit tests: $pass passed, $skip skipped, $fail failed; e2e scripts: $e2e_pass passed, $e2e_skip skipped, $e2e_fail failed"
 echo "$pass $fail $e2e_pass $e2e_fail $wall $skip $e2e_skip" > "$BUILDDIR/test-totals.$set_name"
