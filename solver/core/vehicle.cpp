@@ -48,11 +48,16 @@ double slope(const Eigen::Vector3d &p, const Eigen::Vector3d &q, const char *wha
 
 }  // namespace
 
-VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,
-				     Heading heading)
+namespace {
+
+// The paper's frame (method.md §6, `heading: horizontal`): pitch from the long
+// edges, roll from the short ones, heading the antenna line's bearing.  Exact
+// for a rectangle of marks; on marks off square the short edges also climb
+// with the pitch, which leaks into the roll.
+Eigen::Matrix3d roof_frame_slopes(const Eigen::Vector3d roof_T[6], Eigen::Vector3d *angles_rad)
 {
 	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
-	const Eigen::Vector3d &front = roof_T[4], &rear = roof_T[5];
+	const Eigen::Vector3d b = roof_T[5] - roof_T[4];
 	const double beta = 0.5 * (slope(a0, a1, "edge a") + slope(b0, b1, "edge b"));
 	// Short edges a -> b: rear ends (a1 -> b1) and front ends (a0 -> b0).
 	const double s = 0.5 * (slope(a1, b1, "rear short edge") + slope(a0, b0, "front short edge"));
@@ -60,31 +65,55 @@ VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double ant
 	if (std::fabs(sa) > 1)
 		throw InputError("roof points: platform roll has no solution (|sin s / cos beta| > 1)");
 	const double alpha = -std::asin(sa);
+	const double gamma = -std::atan2(b.y(), b.x());
+	*angles_rad = Eigen::Vector3d(alpha, beta, gamma);
+	return rotation_from_angles(alpha, beta, gamma);
+}
+
+// The platform's own frame (method.md §6, `heading: platform`): Z the normal
+// of the plane of the four corners (the cross product of its diagonals, which
+// no squareness or pitch of the marks biases), X the antenna line projected
+// onto that plane, Y = Z × X.
+Eigen::Matrix3d roof_frame_platform(const Eigen::Vector3d roof_T[6], Eigen::Vector3d *angles_rad)
+{
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	const Eigen::Vector3d b = roof_T[5] - roof_T[4];
+	const Eigen::Vector3d n = (a1 - b0).cross(b1 - a0);
+	// Diagonals of 1 m crossing at under 0.06° (or a plane seen edge on) give
+	// no normal to trust.
+	if (n.norm() < 1e-3 * (a1 - b0).norm() * (b1 - a0).norm())
+		throw InputError("roof points: the platform corners do not span a plane (diagonals parallel); "
+				 "check the roof point roles");
+	const Eigen::Vector3d z = n.normalized();
+	if (z.z() <= 0)
+		throw InputError("roof points: the platform's normal points down; edge_b must be on the +Y "
+				 "side of edge_a, edges front -> rear (check the roof point roles)");
+	const Eigen::Vector3d bx = b - b.dot(z) * z;
+	if (bx.norm() < 1e-3)
+		throw InputError("roof points: the antenna line stands normal to the platform (no heading); "
+				 "check the roof point roles");
+	Eigen::Matrix3d R;
+	R.col(0) = bx.normalized();
+	R.col(2) = z;
+	R.col(1) = z.cross(R.col(0));
+	*angles_rad = angles_from_rotation(R);
+	return R;
+}
+
+}  // namespace
+
+VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double antenna_height_m,
+				     Heading heading)
+{
+	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
+	const Eigen::Vector3d &front = roof_T[4], &rear = roof_T[5];
 	const Eigen::Vector3d b = rear - front;
 	if (std::hypot(b.x(), b.y()) < 1e-3)
 		throw InputError("roof points: front and rear antenna coincide in plan");
-	const double gamma_h = -std::atan2(b.y(), b.x());
-	double gamma = gamma_h;
-	if (heading == Heading::Platform) {
-		const Eigen::Vector3d y0(std::sin(beta) * std::sin(alpha), std::cos(alpha),
-					 -std::cos(beta) * std::sin(alpha));
-		const double A = b.x() * y0.x() + b.y() * y0.y();
-		const double B = b.x() * y0.y() - b.y() * y0.x();
-		const double C = b.z() * y0.z();
-		const double rho = std::hypot(A, B);
-		const double q = -C / rho;
-		if (!(rho > 0) || std::fabs(q) > 1)
-			throw InputError("roof points: antenna line cannot lie in the platform's x-z plane "
-					 "(no heading root); check the roof point roles");
-		const double phi = std::atan2(B, A), d = std::acos(q);
-		const double g1 = phi + d, g2 = phi - d;
-		const double e1 = std::fabs(wrap180(rad2deg(g1 - gamma_h)));
-		const double e2 = std::fabs(wrap180(rad2deg(g2 - gamma_h)));
-		gamma = e1 <= e2 ? g1 : g2;
-		gamma = gamma_h + deg2rad(wrap180(rad2deg(gamma - gamma_h)));
-	}
+	Eigen::Vector3d angles;
 	VehicleFrame f;
-	f.R_TC = rotation_from_angles(alpha, beta, gamma);
+	f.R_TC = heading == Heading::Platform ? roof_frame_platform(roof_T, &angles)
+					      : roof_frame_slopes(roof_T, &angles);
 	// The roles must describe the van as §6 assumes, or the frame is silently
 	// mirrored or reversed: edges front -> rear along the antenna line, b on +Y.
 	const Eigen::Vector3d xv = f.R_TC.col(0), yv = f.R_TC.col(1);
@@ -95,7 +124,7 @@ VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double ant
 		throw InputError("roof points: edge_b is not on the +Y side of edge_a; swap edge_a and edge_b "
 				 "(and check front/rear)");
 	f.O = front - antenna_height_m * f.R_TC.col(2);
-	f.angles_rad = Eigen::Vector3d(alpha, beta, gamma);
+	f.angles_rad = angles;
 	return f;
 }
 

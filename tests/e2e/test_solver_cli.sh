@@ -54,8 +54,8 @@ if mode == "horizontal":
     if abs(j["rms_mm"] - 8.9) > 0.05:
         errs.append("rms_mm %r" % j["rms_mm"])
 elif mode == "platform":
-    errs += check("vehicle_to_ts", (1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.4917), 6e-5, 6e-5, "v")
-    errs += check("extrinsics", (2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934), 6e-5, 6e-5, "e")
+    errs += check("vehicle_to_ts", (1.6987, 1.3791, 0.0001, -0.3991, 1.5726, 0.4874), 6e-5, 6e-5, "v")
+    errs += check("extrinsics", (2.4883, 0.0001, -0.6820, 358.4202, 0.5268, 268.7977), 6e-5, 6e-5, "e")
 elif mode == "scale":
     errs += check("scanner_to_ts", (4.2047, 1.3638, -0.6145, 0.0014, 0.8924, 269.2598), 0.00015, 0.002, "s")
 elif mode == "extrinsics":

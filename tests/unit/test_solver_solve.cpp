@@ -114,7 +114,7 @@ static void test_paper_horizontal(void **state)
 	assert_false(r.flagged);
 	assert_near_msg(r.scale, 1.0, 0, "scale");
 	assert_int_equal(r.inputs.size(), 3);
-	// The paper's bearing against the exact heading on its roof: 0.107°
+	// The paper's bearing against the platform's heading on its roof: 0.103°
 	// (docs/method.md §6), inside the default 0.2° limit.
 	const Check *hb = nullptr;
 	for (const Check &c : r.checks)
@@ -122,7 +122,7 @@ static void test_paper_horizontal(void **state)
 			hb = &c;
 	assert_non_null(hb);
 	assert_true(hb->ok);
-	assert_near_msg(hb->items[0].value, -0.107, 0.001, "heading bias");
+	assert_near_msg(hb->items[0].value, -0.103, 0.001, "heading bias");
 	// The same van 2° more out of level, rolled about its long axis: the
 	// bias grows past the limit and the result is flagged.
 	VehicleConfig veh = vehicle_load("etc/vehicle.yaml");
@@ -190,12 +190,12 @@ static void test_paper_platform(void **state)
 	std::vector<std::string> warn;
 	SolveResult r = solve_from_files(paper_options(veh), &warn);
 	std::remove(veh.c_str());
-	const double v_this[6] = {1.6987, 1.3792, 0.0001, -0.4158, 1.5698, 0.4917};
-	const double e_this[6] = {2.4884, 0.0000, -0.6819, 358.4226, 0.5101, 268.7934};
+	const double v_this[6] = {1.6987, 1.3791, 0.0001, -0.3991, 1.5726, 0.4874};
+	const double e_this[6] = {2.4883, 0.0001, -0.6820, 358.4202, 0.5268, 268.7977};
 	assert_pose(r.vehicle_to_ts.value, v_this, 0.00006, 0.00006, "vehicle -> TS, platform");
 	assert_pose(r.extrinsics.value, e_this, 0.00006, 0.00006, "extrinsics, platform");
-	// docs/method.md §6: the exact heading is 0.107° above the horizontal bearing.
-	assert_near_msg(r.vehicle_to_ts.value.gamma_deg - 0.3845, 0.107, 0.001, "heading difference");
+	// docs/method.md §6: the platform's heading is 0.103° above the horizontal bearing.
+	assert_near_msg(r.vehicle_to_ts.value.gamma_deg - 0.3845, 0.103, 0.001, "heading difference");
 }
 
 // ---- forward model: truth -> roof points and common points -> solve.
@@ -295,6 +295,41 @@ static void test_exact_forward(void **state)
 		}
 		assert_true(r.rms_mm < 1e-6);
 	}
+}
+
+// Marks off square, as painted by hand (the simulated vans' roof,
+// tests/data/system/rear.yaml: short edges 1.2° and 0.9° off the normal to
+// the long ones), and the rear antenna lower: `heading: platform` gives the
+// platform's frame exactly at any tilt and heading; the paper's slopes leak
+// the pitch into the roll (docs/method.md §6: 0.028° at 1.6° of pitch).
+static void test_platform_off_square(void **state)
+{
+	(void)state;
+	static const double roof_V[6][3] = {{-0.030, -0.490, 0}, {0.950, -0.500, 0}, {-0.015, 0.480, 0},
+					    {0.970, 0.470, 0}, {0, 0, 0.317}, {2.235, 0, -0.260}};
+	std::mt19937 rng(5);
+	std::uniform_real_distribution<double> tilt(deg2rad(-3), deg2rad(3)), head(-kPi, kPi), pos(-20, 20);
+	double worst_slopes_roll_deg = 0;
+	for (int run = 0; run < 200; ++run) {
+		const Eigen::Matrix3d R = rotation_from_angles(tilt(rng), tilt(rng), head(rng));
+		const Eigen::Vector3d O(pos(rng), pos(rng), pos(rng) / 20);
+		Eigen::Vector3d roof_T[6];
+		for (int i = 0; i < 6; ++i)
+			roof_T[i] = O + R * Eigen::Vector3d(roof_V[i][0], roof_V[i][1], roof_V[i][2]);
+		const VehicleFrame f = vehicle_frame_from_roof(roof_T, 0.317, Heading::Platform);
+		const Eigen::AngleAxisd err(R.transpose() * f.R_TC);
+		assert_near_msg(err.angle(), 0, 1e-12, "platform frame, rotation (rad)");
+		assert_near_msg((f.O - O).norm(), 0, 1e-12, "platform frame, origin (m)");
+		assert_near_msg((rotation_from_angles(f.angles_rad(0), f.angles_rad(1), f.angles_rad(2)) -
+				 f.R_TC).norm(), 0, 1e-12, "angles of the platform frame");
+		const VehicleFrame h = vehicle_frame_from_roof(roof_T, 0.317, Heading::Horizontal);
+		const Eigen::Vector3d truth = angles_from_rotation(R);
+		worst_slopes_roll_deg = std::max(worst_slopes_roll_deg,
+						 std::fabs(wrap180(rad2deg(h.angles_rad(0) - truth(0)))));
+	}
+	// The leak is about skew × pitch, 1.0° (the mean skew) × 3° at most: 0.054°.
+	print_message("slopes' worst roll error over the tilts: %.4f deg\n", worst_slopes_roll_deg);
+	assert_true(worst_slopes_roll_deg > 0.02 && worst_slopes_roll_deg < 0.1);
 }
 
 // The covariance test of docs/design.md's solver target.
@@ -648,6 +683,7 @@ int main(void)
 		cmocka_unit_test(test_paper_scale),
 		cmocka_unit_test(test_paper_platform),
 		cmocka_unit_test(test_exact_forward),
+		cmocka_unit_test(test_platform_off_square),
 		cmocka_unit_test(test_coverage_3sigma),
 		cmocka_unit_test(test_invariant_to_ts_frame),
 		cmocka_unit_test(test_paper_on_grid),
