@@ -60,9 +60,9 @@ VehicleFrame frame_of(const Vec18 &roof, const VehicleConfig &veh)
 	return vehicle_frame_from_roof(r, veh.antenna_height_m, veh.heading);
 }
 
-Vec6 extrinsics_of(const Vec18 &roof, const Vec6 &th, const VehicleConfig &veh)
+// The extrinsics from the vehicle frame f and the scanner -> TS parameters th.
+Vec6 extrinsics_of(const VehicleFrame &f, const Vec6 &th)
 {
-	VehicleFrame f = frame_of(roof, veh);
 	const Eigen::Matrix3d R_TS = rotation_from_angles(th(3), th(4), th(5));
 	const Eigen::Vector3d t_TS = th.head<3>();
 	return pose_vector(f.R_TC.transpose() * (t_TS - f.O), f.R_TC.transpose() * R_TS);
@@ -327,8 +327,23 @@ Eigen::MatrixXd van_covariance(const std::vector<SolveSensitivity> &sens,
 
 void sigma0_bounds(int redundancy, double *lo, double *hi)
 {
+	// The quantiles take a root search over the incomplete gamma function,
+	// and the plan solves thousands of candidate geometries with the same
+	// few redundancies: the small ones are kept once computed.
+	struct Bounds {
+		bool known;
+		double lo, hi;
+	};
+	thread_local Bounds known[64] = {};
+	if (redundancy > 0 && redundancy < 64 && known[redundancy].known) {
+		*lo = known[redundancy].lo;
+		*hi = known[redundancy].hi;
+		return;
+	}
 	*lo = std::sqrt(chi2_quantile(kSigma0Alpha / 2, redundancy) / redundancy);
 	*hi = std::sqrt(chi2_quantile(1 - kSigma0Alpha / 2, redundancy) / redundancy);
+	if (redundancy > 0 && redundancy < 64)
+		known[redundancy] = {true, *lo, *hi};
 }
 
 SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
@@ -366,7 +381,7 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 	in.min_spread_m = veh.min_spread_m;
 	const AdjustResult ar = adjust_scanner_to_ts(in);
 	const Vec6 th = ar.params.head<6>();
-	const Vec6 ext = extrinsics_of(roof, th, veh);
+	const Vec6 ext = extrinsics_of(vf, th);
 
 	// Jacobians by central differences.
 	Eigen::Matrix<double, 6, 18> Jv, Jr;
@@ -377,7 +392,7 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 		VehicleFrame fp = frame_of(rp, veh), fm = frame_of(rm, veh);
 		Jv.col(j) = pose_diff(pose_vector(fp.O, fp.R_TC), pose_vector(fm.O, fm.R_TC)) /
 			    (2 * kRoofStep_m);
-		Jr.col(j) = pose_diff(extrinsics_of(rp, th, veh), extrinsics_of(rm, th, veh)) /
+		Jr.col(j) = pose_diff(extrinsics_of(fp, th), extrinsics_of(fm, th)) /
 			    (2 * kRoofStep_m);
 	}
 	Eigen::Matrix<double, 6, 6> Js;
@@ -385,7 +400,7 @@ SolveResult solve_compute(const VehicleConfig &veh, const ScannerConfig &sc,
 		Vec6 tp = th, tm = th;
 		tp(j) += kParamStep;
 		tm(j) -= kParamStep;
-		Js.col(j) = pose_diff(extrinsics_of(roof, tp, veh), extrinsics_of(roof, tm, veh)) /
+		Js.col(j) = pose_diff(extrinsics_of(vf, tp), extrinsics_of(vf, tm)) /
 			    (2 * kParamStep);
 	}
 	const double s2 = veh.ts_sigma_m * veh.ts_sigma_m;
