@@ -25,6 +25,14 @@ DESTDIR    ?=
 CC        ?= cc
 CXX       ?= c++
 CLANG     ?= clang
+# The compiler of the solver's unit tests (their own sources; the library
+# they test is always $(CXX)'s).  clang++ where it is installed (make deps
+# installs clang for the fuzzers): on these Eigen-heavy sources at -O0 it
+# takes 30 % less processor time than g++ (66 against 98 s for all of
+# them), and its objects link with g++'s (one C++ ABI, one libstdc++).
+# The sanitized builds keep $(CXX): the two compilers' sanitizer runtimes
+# do not mix.  TEST_CXX=$(CXX) for one compiler throughout.
+TEST_CXX  ?= $(if $(SANITIZE),$(CXX),$(if $(shell command -v clang++ 2>/dev/null),clang++,$(CXX)))
 CFLAGS    ?= -O2 -g
 # Line tables for the solver (backtraces, profilers): full debug information
 # of its Eigen code takes half again the build time.  To step through it in
@@ -146,7 +154,7 @@ $(BUILDDIR)/obj/%.o: %.c
 	$(CC) $(INC) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c $< -o $@
 $(BUILDDIR)/obj/%.o: %.cpp
 	@mkdir -p $(@D)
-	$(CXX) $(INC) $(if $(PCH_HDR),-include $(PCH_HDR)) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) $(OPT_LAST) -MMD -MP -c $< -o $@
+	$(OBJ_CXX) $(INC) $(if $(PCH_HDR),-include $(PCH_HDR)) $(ALL_CPPFLAGS) $(CPPFLAGS) $(ALL_CXXFLAGS) $(OPT_LAST) -MMD -MP -c $< -o $@
 
 # The solver's unit tests are compiled without optimisation (OPT_LAST comes
 # after the user's flags): they exercise the library, which is compiled as
@@ -155,6 +163,8 @@ $(BUILDDIR)/obj/%.o: %.cpp
 # TEST_CXX_OPT= compiles them with the user's flags too.
 TEST_CXX_OPT ?= -O0
 $(call obj,$(UNIT_CXX)): OPT_LAST = $(TEST_CXX_OPT)
+OBJ_CXX = $(CXX)
+$(call obj,$(UNIT_CXX)): OBJ_CXX = $(TEST_CXX)
 
 # Precompiled headers for the solver: Eigen and nlohmann-json take two to
 # three seconds to parse in every translation unit, more than most of our
@@ -177,10 +187,16 @@ JSON_SRC := $(shell h=$$(grep -l 'nlohmann/json\.hpp' solver/*/*.hpp | xargs -n 
 	grep -lE "nlohmann/json\.hpp|\"($$h)\"" solver/*/*.cpp)
 $(BUILDDIR)/obj/solver/%.o: PCH_HDR = $(PCH_CORE)
 $(call obj,$(filter-out solver/core/%,$(JSON_SRC)) $(BENCH_CXX)): PCH_HDR = $(PCH_ALL)
+# (g++'s precompiled headers are g++'s: the unit tests get theirs only when
+# g++ compiles them.)
+ifeq ($(TEST_CXX),$(CXX))
 $(call obj,$(UNIT_CXX)): PCH_HDR = $(PCH_TEST)
+$(call obj,$(UNIT_CXX)): $(PCH_TEST).gch
+else
+$(call obj,$(UNIT_CXX)): PCH_HDR =
+endif
 $(call obj,$(SOLVER_SRC) solver/cmd/main.cpp): $(PCH_CORE).gch
 $(call obj,$(filter-out solver/core/%,$(JSON_SRC)) $(BENCH_CXX)): $(PCH_ALL).gch
-$(call obj,$(UNIT_CXX)): $(PCH_TEST).gch
 $(BUILDDIR)/pch/test/%: OPT_LAST = $(TEST_CXX_OPT)
 ALL_CXXFLAGS += -Winvalid-pch
 endif
