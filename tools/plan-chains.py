@@ -27,11 +27,13 @@ Geometries (per scene; the recommendations depend on its ground):
     rec4   lmscal plan --count 4 --site
     spread four hand-placed spheres at 1.3 to 3.2 m, two on each side of
            the scanner, at different heights and S
+    recK   lmscal plan --count K --site, for each K of --more-counts (2, 5, 6)
 
 usage: plan-chains.py [--builddir DIR] [--lmscal PATH] [--runs N] [--jobs J]
                       [--grounds Z,Z] [--only SCENE:GEOMETRY,...] [--seed N]
                       [--dwell S] [--ts-sigma-mm MM] [--feature-sigma-mm MM]
-                      [--jitter-mm MM] [--level P] [--noiseless 0|1]
+                      [--jitter-mm MM] [--feature-draw 0|1] [--more-counts K,...]
+                      [--level P] [--noiseless 0|1]
                       [--check FAMILY_P] [--workdir DIR] [--raw-survey SETUPS,FACES]
 
 Scenes are named by their road height, g-1.74 and g-2.34 by default
@@ -46,6 +48,12 @@ the translations' sigma; a finer one leaves the spheres' fixes to dominate).
 --feature-sigma-mm: feature_sigma_m of that copy (the demo's 1 mm is an
 allowance for where the feature mark sits on the housing; the simulator puts
 it exactly there, so the spread cannot show that part of the prediction).
+--feature-draw 1: each run's survey sees the feature mark off its nominal
+place by a normal draw of feature_sigma_m per axis (the vehicle file's, or
+--feature-sigma-mm), where the solve keeps the nominal one: the mark as it
+sits on one housing, so that the spread holds the part of the prediction
+the allowance makes (on the demo's spheres under a raw survey, 40 % of
+alpha's variance and 70 % of x's).
 --jitter-mm J: each run moves every sphere by up to J mm (uniform) along the
 scanner's x and z from its planned place; the beam footprint's error of a
 fix depends on where the beams fall on the sphere, fixed for one placement
@@ -99,6 +107,9 @@ DWELL = 12       # scene seconds the spheres stand in view
 TS_SIGMA_M = None   # --ts-sigma-mm: the total station's noise instead of the demo's
 FEATURE_SIGMA_M = None   # --feature-sigma-mm: the vehicle file's feature_sigma_m instead
 JITTER_M = 0.0   # --jitter-mm: each run's spheres moved by up to this in the scan plane
+MORE_COUNTS = ()   # --more-counts: further recommended geometries, recK with K spheres
+FEATURE_DRAW = False   # --feature-draw 1: each run's feature mark off its nominal place
+VEH_FEATURE_SIGMA_M = [None]   # the demo vehicle file's feature_sigma_m
 RAW = None       # --raw-survey: (set-ups, faces) of a raw survey instead of coordinates
 INSTRUMENT_KEYS = ("sigma_hz_arcsec", "sigma_v_arcsec", "sigma_d_mm", "sigma_d_ppm", "centring_mm")
 
@@ -251,6 +262,10 @@ def setup(work, grounds, only, jobs):
     base = open(SCENE).read()
     PROG["vehicle"] = VEH
     veh = open(VEH).read()
+    m = re.search(r"\n  feature_sigma_m: *([0-9.eE+-]+)", veh)
+    if not m:
+        die(f"{VEH}: no feature_sigma_m")
+    VEH_FEATURE_SIGMA_M[0] = float(m.group(1))
     # The plan and the solve told the same total station as the scenes have,
     # and the feature point's own sigma if given.
     for key, v in (("ts_sigma_m", TS_SIGMA_M), ("feature_sigma_m", FEATURE_SIGMA_M)):
@@ -273,7 +288,8 @@ def setup(work, grounds, only, jobs):
         site = f"{work}/site-{si}.yaml"
         with open(site, "w") as f:
             f.write(f"ground_z_m: {gz}\n")
-        for gi, g in enumerate(GEOMETRIES):
+        names = list(GEOMETRIES) + [f"rec{k}" for k in MORE_COUNTS]
+        for gi, g in enumerate(names):
             key = f"{sname}:{g}"
             if only and key not in only and g not in only and sname not in only:
                 continue
@@ -282,9 +298,11 @@ def setup(work, grounds, only, jobs):
             elif g == "spread":
                 args = ["--spheres", f"{work}/spread.csv", "--site", site]
             else:
-                args = ["--count", "3" if g == "rec" else "4", "--site", site]
-            # The index (and so the seeds) of a geometry does not depend on --only.
-            todo.append((key, si * len(GEOMETRIES) + gi, gz, args))
+                args = ["--count", "3" if g == "rec" else g[3:], "--site", site]
+            # The index (and so the seeds) of a geometry does not depend on
+            # --only or --more-counts.
+            index = si * len(GEOMETRIES) + gi if gi < len(GEOMETRIES) else 1000 + 10 * si + int(g[3:])
+            todo.append((key, index, gz, args))
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
         plans = list(ex.map(lambda t: plan(work, f"{t[1]}", t[3]), todo))
     cases = []
@@ -353,6 +371,21 @@ def jittered(text, rng):
     return text
 
 
+def feature_moved(text, rng):
+    """The scene with its feature point moved from the nominal place the
+    vehicle file gives it by a normal draw of the file's feature_sigma_m
+    per axis: where the mark sits on this run's housing, which the
+    survey sees and the solve does not."""
+    sigma = FEATURE_SIGMA_M if FEATURE_SIGMA_M is not None else VEH_FEATURE_SIGMA_M[0]
+    def move(m):
+        c = [float(v) + rng.gauss(0.0, sigma) for v in m.group(2).split(",")]
+        return m.group(1) + ", ".join(f"{v:.6f}" for v in c) + m.group(3)
+    text, n = re.subn(r"(\n  point_scanner_m: \[)([^\]]*)(\])", move, text)
+    if n != 1:
+        die("no feature point_scanner_m to move")
+    return text
+
+
 def match_by_place(planned, finals):
     """--match TSID=SPHEREID for every fix, to the planned sphere nearest it
     in the scanner frame (the spheres stand tens of cm apart, a fix is off by
@@ -400,7 +433,12 @@ def chain(work, case, i, seed0, quiet=False):
         if not quiet:
             case["fix_scans"].extend(f.get("scans", 0) for f in finals)
         survey = f"{d}/survey.gsi" if RAW else f"{d}/survey.csv"
-        r = run([PROG["lms511-sim"], "--scene", scene, "--survey", survey, "--seed", str(seed + 1)] +
+        survey_scene = scene
+        if FEATURE_DRAW and not quiet:
+            survey_scene = f"{d}/survey-scene.yaml"
+            with open(survey_scene, "w") as f:
+                f.write(feature_moved(open(scene).read(), random.Random(f"feature {seed}")))
+        r = run([PROG["lms511-sim"], "--scene", survey_scene, "--survey", survey, "--seed", str(seed + 1)] +
                 (["--survey-raw"] if RAW else []))
         if r.returncode != 0:
             return None, f"survey: {r.stderr.strip()}"
@@ -557,12 +595,13 @@ def rmse_summary(cases, truth):
 
 
 def main(argv):
-    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M, JITTER_M, RAW
+    global DWELL, TS_SIGMA_M, FEATURE_SIGMA_M, JITTER_M, FEATURE_DRAW, MORE_COUNTS, RAW
     opts = {"--builddir": os.environ.get("BUILDDIR", "build"), "--lmscal": "", "--runs": "20",
             "--jobs": str(os.cpu_count() or 2), "--grounds": "-1.74,-2.34", "--only": "",
             "--seed": "1", "--dwell": "12", "--check": "", "--workdir": "", "--level": "0.95",
             "--noiseless": "1", "--ts-sigma-mm": "",
-            "--feature-sigma-mm": "", "--jitter-mm": "0", "--raw-survey": ""}
+            "--feature-sigma-mm": "", "--jitter-mm": "0",
+            "--feature-draw": "0", "--more-counts": "", "--raw-survey": ""}
     rest = list(argv[1:])
     while rest:
         a = rest.pop(0)
@@ -583,6 +622,11 @@ def main(argv):
         if opts["--ts-sigma-mm"]:
             TS_SIGMA_M = float(opts["--ts-sigma-mm"]) / 1000.0
         JITTER_M = float(opts["--jitter-mm"]) / 1000.0
+        FEATURE_DRAW = opts["--feature-draw"] == "1"
+        if opts["--more-counts"]:
+            MORE_COUNTS = tuple(int(v) for v in opts["--more-counts"].split(","))
+            if any(k not in (2, 5, 6) for k in MORE_COUNTS) or len(set(MORE_COUNTS)) != len(MORE_COUNTS):
+                die("--more-counts K,...: distinct sphere counts 2, 5 or 6 (3 and 4 are rec and rec4)")
         if opts["--feature-sigma-mm"]:
             FEATURE_SIGMA_M = float(opts["--feature-sigma-mm"]) / 1000.0
         if opts["--raw-survey"]:
@@ -637,7 +681,8 @@ def main(argv):
         print(f"plan-chains: {len(cases)} geometries x {runs} runs, dwell {DWELL} s, total station "
               f"{ts}, feature "
               f"sigma {'as the demo' if FEATURE_SIGMA_M is None else '%g mm' % (FEATURE_SIGMA_M * 1e3)}, "
-              f"spheres moved by up to {JITTER_M * 1e3:g} mm per run, seeds from "
+              f"spheres moved by up to {JITTER_M * 1e3:g} mm per run, feature mark "
+              f"{'drawn per run' if FEATURE_DRAW else 'exact'}, seeds from "
               f"{seed0}, {jobs} jobs, {time.time() - t0:.1f} s wall")
         for m in broken[:10]:
             print(f"  lost: {m}")
