@@ -21,14 +21,18 @@
 #   3. the survey as a surveyor takes it: raw readings from two free
 #      set-ups in two faces (lms511-sim --survey-raw; 1", 1 mm + 1.5 ppm,
 #      0.5 mm centring, the demo vehicle file's instrument block), adjusted
-#      by the solve as one network, BENCH_PLAN_CHAINS_RAW_RUNS (20) runs
-#      each; its last lines give the root mean square error per geometry
-#      and the worst angle against the demo's spheres.
+#      by the solve as one network, the feature mark drawn per run by the
+#      vehicle file's 1 mm allowance (--feature-draw: the part of the
+#      prediction the simulator's exact mark leaves out) and the plan's
+#      six-sphere recommendation besides (--more-counts 6: its best under
+#      this survey), BENCH_PLAN_CHAINS_RAW_RUNS (20) runs each; its last
+#      lines give the root mean square error per geometry and the worst
+#      angle against the demo's spheres.
 # Targets: every pooled s/sigma within 25 % of 1 (>= 80 runs each), no
 # geometry outside its 95 % interval; with the raw survey, the
 # recommendation's worst angular RMSE <= 0.03 deg, every translation's
 # <= 1 mm, and its worst angle >= 20 % below the demo's (issue 22).  Figures only: exit 1 when a chain
-# breaks.  About 9 min on two busy cores.  BENCH_PLAN_CHAINS_SEED (1).
+# breaks.  About 10 min on two busy cores.  BENCH_PLAN_CHAINS_SEED (1).
 set -u
 BUILDDIR=${BUILDDIR:-build}
 SEED=${BENCH_PLAN_CHAINS_SEED:-1}
@@ -41,5 +45,6 @@ python3 tools/plan-chains.py --builddir "$BUILDDIR" --runs "${BENCH_PLAN_CHAINS_
 	--seed "$((SEED + 3000000))" --jobs 2 --jitter-mm 6 --ts-sigma-mm 0.1 --feature-sigma-mm 0.001 || rc=1
 echo "bench_plan_chains: 3. a raw survey, two free set-ups in two faces"
 python3 tools/plan-chains.py --builddir "$BUILDDIR" --runs "${BENCH_PLAN_CHAINS_RAW_RUNS:-20}" \
-	--seed "$((SEED + 6000000))" --jobs 2 --jitter-mm 6 --raw-survey 2,2 || rc=1
+	--seed "$((SEED + 6000000))" --jobs 2 --jitter-mm 6 --raw-survey 2,2 --feature-draw 1 \
+	--more-counts 6 || rc=1
 exit $rc

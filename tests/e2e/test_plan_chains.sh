@@ -12,7 +12,10 @@
 # moves the spheres by up to 6 mm in the scan plane (about a beam spacing):
 # the beam footprint's error of a fix depends on where the beams fall, and
 # the fix sigmas (lmscald's and the plan's) hold it as a random term over
-# placements, which one fixed placement would not show in the spread.
+# placements, which one fixed placement would not show in the spread.  The
+# survey of each run sees the feature mark off its nominal place by a draw
+# of the vehicle file's allowance (--feature-draw), which the plan and the
+# solve count and the simulator would otherwise leave out.
 # Fails when a chain breaks, when a sphere the plan has locking gives no
 # single fix, or when a ratio s/sigma leaves its chi interval: per parameter
 # pooled over the four geometries (36 degrees of freedom) at 1 - 0.001/6,
@@ -32,7 +35,7 @@ SHOW_ON_FAIL=$T/out
 
 start=$(date +%s)
 python3 tools/plan-chains.py --builddir "$BUILDDIR" --lmscal "$LMSCAL" --runs 10 --jobs 2 \
-	--dwell 6 --jitter-mm 6 --seed 7001 --noiseless 0 --check 0.999 --workdir "$T/w" \
+	--dwell 6 --jitter-mm 6 --feature-draw 1 --seed 7001 --noiseless 0 --check 0.999 --workdir "$T/w" \
 	--only g-1.74:demo,g-1.74:rec,g-2.34:rec4,g-2.34:spread > "$T/out" 2>&1
 rc=$?
 sed -n '/^pooled/,$p' "$T/out"
