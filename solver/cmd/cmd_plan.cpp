@@ -793,14 +793,20 @@ int cmd_plan(int argc, char **argv)
 		} else {
 			print_text(setup, spheres, pr, recommend, ground_from);
 			if (want_target) {
+				// As given (0.03 deg, not std::to_string's 0.030000).
+				auto as_given = [](double v, const char *unit) {
+					char b[48];
+					std::snprintf(b, sizeof b, " %g %s", v, unit);
+					return std::string(std::isfinite(v) ? b : "");
+				};
 				std::printf("\ntarget:%s%s -> %s with %d spheres, %d set-up%s, %d face%s, %d round%s "
-					    "(%.0f field minutes; %zu procedures tried in cost order)\n",
-					    std::isfinite(target.deg) ? (" " + std::to_string(target.deg) + " deg").c_str() : "",
-					    std::isfinite(target.mm) ? (" " + std::to_string(target.mm) + " mm").c_str() : "",
+					    "(%.0f field minutes; %zu procedure%s tried in cost order)\n",
+					    as_given(target.deg, "deg").c_str(), as_given(target.mm, "mm").c_str(),
 					    search.met ? "met" : "NOT met by any procedure tried; the best",
 					    search.proc.spheres, search.proc.setups, search.proc.setups == 1 ? "" : "s",
 					    search.proc.faces, search.proc.faces == 1 ? "" : "s", search.proc.rounds,
-					    search.proc.rounds == 1 ? "" : "s", plan_cost_min(search.proc), search.tried.size());
+					    search.proc.rounds == 1 ? "" : "s", plan_cost_min(search.proc), search.tried.size(),
+					    search.tried.size() == 1 ? "" : "s");
 			}
 			if (horizontal)
 				print_heading_bias(hb);

@@ -58,6 +58,13 @@ worst = lambda p: max(p[k] for k in ("alpha", "beta", "gamma"))
 assert worst(j["predicted_sigma"]) <= worst(d["predicted_sigma"]), (j["predicted_sigma"], d["predicted_sigma"])
 PY
 
+# A target the cheapest procedure of the search meets: exit 0, and the
+# target as given (0.5 deg, not 0.500000).
+run_lmscal 0 "plan, a target the cheapest procedure meets" plan --vehicle "$VEH" --scanner rear --seconds 12 \
+	--site "$T/site.yaml" --target-deg 0.5
+grep -q '^target: 0.5 deg -> met with 2 spheres, 1 set-up, 1 face, 1 round (.* 1 procedure tried' "$T/out" &&
+	ok "  the first procedure meets it" || bad "  target line: $(grep '^target' "$T/out")"
+
 # The whole van (the example vehicle file's three scanners, each from its
 # empirical range) under one raw survey: a section per scanner, ids unique
 # across the van, the set-ups the same for all, the van's worst the worst of
