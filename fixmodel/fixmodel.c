@@ -9,6 +9,22 @@
 #include <string.h>
 #include "circlefit.h"
 #include "fixmodel.h"
+#include "lms5xx.h"
+
+void fm_sensor_default(struct fm_sensor *s)
+{
+	memset(s, 0, sizeof *s);
+	s->frequency_hz = lms5xx_mode_hz(lms5xx.default_mode);
+	s->resolution_deg = lms5xx_mode_deg(lms5xx.default_mode);
+	s->start_deg = lms5xx_fov_start_deg();
+	s->stop_deg = lms5xx_fov_stop_deg();
+	s->sigma_r_m = lms5xx.range_noise_m;
+	s->dwell_s = FM_DWELL_S;
+	s->trim_end_beams = FM_TRIM_END_BEAMS;
+	s->min_points = FM_MIN_POINTS;
+	s->min_range_m = FM_MIN_CANDIDATE_RANGE_M;
+	s->ground = 0;
+}
 
 void fm_params_default(struct fm_params *p)
 {

@@ -34,6 +34,11 @@ extern "C" {
 #define FM_S_MAX_GOOD_M      0.055
 #define FM_MIN_POINTS_GOOD   8      /* mean points per scan for a good fix */
 #define FM_SPOT_MRAD         5.0    /* docs/method.md §4: the LMS511's beam divergence */
+/* Nearer sphere centres are not candidates: at 0.5 m a sphere spans the
+ * 104 beams the detector keeps for one arc at the default step (detect.h). */
+#define FM_MIN_CANDIDATE_RANGE_M 0.5
+/* How long the plan assumes a sphere stands in view (lmscal plan --seconds). */
+#define FM_DWELL_S           10.0
 
 /* ---- what decides the arc's ends (silhouette.c) ----
  * The detector's adaptive breakpoints (detect.c; Borges & Aldon 2004: the
@@ -146,6 +151,10 @@ struct fm_sensor {
 	int    ground;
 	double ground_n_S[3], ground_d_m;
 };
+/* Fills s with the LMS5xx's defaults (proto/lms5xx.h: its default mode,
+ * field of view and range noise), the detector's trimming, FM_DWELL_S and
+ * no ground: the scanner lmscald drives when its configuration sets none. */
+void fm_sensor_default(struct fm_sensor *s);
 
 /* How a planned sphere fares, in the order the checks run. */
 enum fm_outcome {

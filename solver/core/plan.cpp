@@ -50,16 +50,7 @@ const char *axis_name(int i)
 
 fm_sensor PlanSensor::fm_sensor_of() const
 {
-	fm_sensor m;
-	m.frequency_hz = frequency_hz;
-	m.resolution_deg = resolution_deg;
-	m.start_deg = start_deg;
-	m.stop_deg = stop_deg;
-	m.sigma_r_m = sigma_r_m;
-	m.dwell_s = dwell_s;
-	m.trim_end_beams = trim_end_beams;
-	m.min_points = min_points;
-	m.min_range_m = min_range_m;
+	fm_sensor m = *this;
 	m.ground = 0;
 	m.ground_n_S[0] = m.ground_n_S[1] = m.ground_n_S[2] = 0.0;
 	m.ground_d_m = 0.0;
@@ -68,16 +59,7 @@ fm_sensor PlanSensor::fm_sensor_of() const
 
 fm_params PlanSensor::fm_params_of() const
 {
-	fm_params m;
-	m.radius_m = radius_m;
-	m.lock_min_scans = lock_min_scans;
-	m.lock_sigma_m = lock_sigma_m;
-	m.s_max_lock_m = s_max_lock_m;
-	m.s_min_good_m = s_min_good_m;
-	m.s_max_good_m = s_max_good_m;
-	m.min_points_good = min_points_good;
-	m.spot_mrad = spot_mrad;
-	return m;
+	return *this;
 }
 
 namespace {

@@ -42,29 +42,21 @@
 
 namespace lmscal {
 
-// The scanner and the daemon as the plan assumes them (defaults: the LMS511
-// at 25 Hz and 0.1667°, the daemon's default detector and tracker settings,
-// which are the fix model's: fixmodel.h).
-struct PlanSensor {
-	double frequency_hz = 25.0;
-	double resolution_deg = 0.1667;
-	double start_deg = -5.0;          // telegram angles of the first and last beam
-	double stop_deg = 185.0;
-	double sigma_r_m = 0.007;         // range noise, 1 σ
-	double radius_m = FM_RADIUS_M;    // sphere radius R
-	double dwell_s = 10.0;            // time each sphere stands in view
-	int trim_end_beams = FM_TRIM_END_BEAMS;   // mixed pixels dropped at each arc end
-	int min_points = FM_MIN_POINTS;   // points a per-line fit needs after trimming
-	int lock_min_scans = FM_LOCK_MIN_SCANS;
-	double lock_sigma_m = FM_LOCK_SIGMA_M;
-	double s_max_lock_m = FM_S_MAX_LOCK_M;    // no lock beyond (clutter, not a placement)
-	double s_min_good_m = FM_S_MIN_GOOD_M;    // good fixes: s_min <= S <= s_max
-	double s_max_good_m = FM_S_MAX_GOOD_M;
-	int min_points_good = FM_MIN_POINTS_GOOD;
-	double spot_mrad = FM_SPOT_MRAD;  // beam divergence: the footprint term of the sigmas
-	double min_range_m = 0.5;         // nearer spheres are not candidates (detect.h)
+// The scanner and the daemon as the plan assumes them: the fix model's own
+// description of both (fixmodel.h), defaults and all, so that a setting
+// added to the model is the plan's too.  Defaults: the LMS5xx's default
+// mode, field of view and range noise (fm_sensor_default, from the device
+// table proto/lms5xx.h), the daemon's default detector and tracker settings
+// (fm_params_default).  The ground of fm_sensor is the site's, set per
+// prediction (plan.cpp), never here.
+struct PlanSensor : fm_sensor, fm_params {
+	PlanSensor()
+	{
+		fm_sensor_default(this);
+		fm_params_default(this);
+	}
 
-	// The fix model's view of these (fixmodel.h).
+	// The fix model's view of these (fixmodel.h), without a ground.
 	fm_sensor fm_sensor_of() const;
 	fm_params fm_params_of() const;
 };

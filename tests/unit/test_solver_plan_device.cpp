@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-2-Clause
 // test_solver_plan_device.cpp — the device `lmscal plan` assumes by default
 // is the one the daemon drives: PlanSensor's defaults (solver/core/plan.hpp,
-// which may not include proto/) against the LMS5xx table (proto/lms5xx.h)
-// that the daemon, the simulator and the test generator read.  Changing
-// either alone fails here.
+// which may not include proto/, takes them from the fix model's
+// fm_sensor_default, which reads the table) against the LMS5xx table
+// (proto/lms5xx.h) that the daemon, the simulator and the test generator
+// read.  A default written anywhere on the way fails here.
 #include "plan.hpp"
 
 #pragma GCC diagnostic push
