@@ -32,7 +32,9 @@ CLANG     ?= clang
 # them), and its objects link with g++'s (one C++ ABI, one libstdc++).
 # The sanitized builds keep $(CXX): the two compilers' sanitizer runtimes
 # do not mix.  TEST_CXX=$(CXX) for one compiler throughout.
-TEST_CXX  ?= $(if $(SANITIZE),$(CXX),$(if $(shell command -v clang++ 2>/dev/null),clang++,$(CXX)))
+ifeq ($(origin TEST_CXX),undefined)
+TEST_CXX  := $(if $(SANITIZE),$(CXX),$(if $(shell command -v clang++ 2>/dev/null),clang++,$(CXX)))
+endif
 CFLAGS    ?= -O2 -g
 # Line tables for the solver (backtraces, profilers): full debug information
 # of its Eigen code takes half again the build time.  To step through it in
