@@ -196,12 +196,14 @@ static void test_prediction_matches_van_surveys(void **state)
 }
 
 // The target search of the van: met by every scanner, not by the procedure
-// tried before it, in order of cost.
+// tried before it, in order of cost.  (A target the fourth procedure meets:
+// the search over set-ups is test_solver_plan_survey's; each procedure
+// tried here plans three scanners.)
 static void test_van_target_search(void **state)
 {
 	(void)state;
 	PlanTarget t;
-	t.deg = 0.07;
+	t.deg = 0.085;
 	const PlanVanSearch r = plan_van_cheapest(three_scanners(), PlanReach(), t);
 	for (const PlanVanTried &x : r.tried) {
 		double worst = 0;
