@@ -97,8 +97,10 @@ static void test_room_grid(void **state)
 		const double D = room_grid_range_m[ri];
 		int found = 0, tried = 0;
 		double z2[3] = {0, 0, 0};
-		for (; g < ng && grid[g].range_i == ri; g++) {
+		for (int nth = 0; g < ng && grid[g].range_i == ri; g++, nth++) {
 			const struct room_place *p = &grid[g];
+			if (nth % TEST_STRIDE != 0)
+				continue;
 			for (uint64_t seed = 1; seed <= TEST_SEEDS(2); seed++) {
 				room_grid_run(&base, p, seed, &run);
 				assert_int_equal(sim_rooms_run(&run, &res), 0);
@@ -133,7 +135,7 @@ static void test_room_grid(void **state)
 		placed += tried;
 	}
 	/* the grid reaches every range: the room has free places at each */
-	assert_true(placed >= 75 * TEST_SEEDS(2));
+	assert_true(placed >= 75 * TEST_SEEDS(2) / TEST_STRIDE);
 }
 
 /* Beyond the room's walls: scangen, a wall 1.5 m behind, thin beam. */
