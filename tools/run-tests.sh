@@ -69,9 +69,10 @@ if [ "${1:-}" = --one ]; then
 	name=$(basename "$t")
 	log=$R/$name.log
 	t0=$(date +%s)
-	# The processor time of the test and all it started, where GNU time(1) is
-	# installed: CI's machines give less processor than this one, so its
-	# time follows the processor seconds, not the wall seconds.
+	# The processor time of the test and of what it started and waited for
+	# (a daemon left to the kernel to reap is not counted), where GNU
+	# time(1) is installed: CI's time follows the processor seconds more
+	# than the wall seconds.
 	cpu_file=$R/$name.cpu
 	meter=""
 	[ -x /usr/bin/time ] && meter="/usr/bin/time -q -f %U+%S -o $cpu_file"
