@@ -13,7 +13,7 @@
 
 void fm_sensor_default(struct fm_sensor *s)
 {
-	memset(s, 0, sizeof *s);
+	memset(s, 0, sizeof *s);   /* and so no ground */
 	s->frequency_hz = lms5xx_mode_hz(lms5xx.default_mode);
 	s->resolution_deg = lms5xx_mode_deg(lms5xx.default_mode);
 	s->start_deg = lms5xx_fov_start_deg();
@@ -23,7 +23,6 @@ void fm_sensor_default(struct fm_sensor *s)
 	s->trim_end_beams = FM_TRIM_END_BEAMS;
 	s->min_points = FM_MIN_POINTS;
 	s->min_range_m = FM_MIN_CANDIDATE_RANGE_M;
-	s->ground = 0;
 }
 
 void fm_params_default(struct fm_params *p)

@@ -54,10 +54,10 @@ namespace {
 // edges, roll from the short ones, heading the antenna line's bearing.  Exact
 // for a rectangle of marks; on marks off square the short edges also climb
 // with the pitch, which leaks into the roll.
-Eigen::Matrix3d roof_frame_slopes(const Eigen::Vector3d roof_T[6], Eigen::Vector3d *angles_rad)
+Eigen::Matrix3d roof_frame_slopes(const Eigen::Vector3d roof_T[6], const Eigen::Vector3d &b,
+				Eigen::Vector3d *angles_rad)
 {
 	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
-	const Eigen::Vector3d b = roof_T[5] - roof_T[4];
 	const double beta = 0.5 * (slope(a0, a1, "edge a") + slope(b0, b1, "edge b"));
 	// Short edges a -> b: rear ends (a1 -> b1) and front ends (a0 -> b0).
 	const double s = 0.5 * (slope(a1, b1, "rear short edge") + slope(a0, b0, "front short edge"));
@@ -74,10 +74,10 @@ Eigen::Matrix3d roof_frame_slopes(const Eigen::Vector3d roof_T[6], Eigen::Vector
 // of the plane of the four corners (the cross product of its diagonals, which
 // no squareness or pitch of the marks biases), X the antenna line projected
 // onto that plane, Y = Z × X.
-Eigen::Matrix3d roof_frame_platform(const Eigen::Vector3d roof_T[6], Eigen::Vector3d *angles_rad)
+Eigen::Matrix3d roof_frame_platform(const Eigen::Vector3d roof_T[6], const Eigen::Vector3d &b,
+				Eigen::Vector3d *angles_rad)
 {
 	const Eigen::Vector3d &a0 = roof_T[0], &a1 = roof_T[1], &b0 = roof_T[2], &b1 = roof_T[3];
-	const Eigen::Vector3d b = roof_T[5] - roof_T[4];
 	const Eigen::Vector3d n = (a1 - b0).cross(b1 - a0);
 	// Diagonals of 1 m crossing at under 0.06° (or a plane seen edge on) give
 	// no normal to trust.
@@ -112,8 +112,9 @@ VehicleFrame vehicle_frame_from_roof(const Eigen::Vector3d roof_T[6], double ant
 		throw InputError("roof points: front and rear antenna coincide in plan");
 	Eigen::Vector3d angles;
 	VehicleFrame f;
-	f.R_TC = heading == Heading::Platform ? roof_frame_platform(roof_T, &angles)
-					      : roof_frame_slopes(roof_T, &angles);
+	// b, the antenna line front -> rear, in both.
+	f.R_TC = heading == Heading::Platform ? roof_frame_platform(roof_T, b, &angles)
+					      : roof_frame_slopes(roof_T, b, &angles);
 	// The roles must describe the van as §6 assumes, or the frame is silently
 	// mirrored or reversed: edges front -> rear along the antenna line, b on +Y.
 	const Eigen::Vector3d xv = f.R_TC.col(0), yv = f.R_TC.col(1);
